@@ -1,0 +1,69 @@
+"""``ispace-viz`` command line: one sub-command per module in :mod:`ispace_viz.commands`.
+
+Sub-commands are imported lazily, so a headless ``run`` never imports viser. With no
+sub-command, ``ispace-viz`` serves the sandbox on the default scene.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from ispace_viz.scene import SceneError
+
+#: name → module; each module has ``HELP``, ``add_arguments(parser)`` and ``main(args) -> int``.
+COMMANDS: dict[str, str] = {
+    "serve": "ispace_viz.commands.serve",
+    "run": "ispace_viz.commands.run",
+    "check": "ispace_viz.commands.check",
+    "learn": "ispace_viz.commands.learn",
+    "sweep": "ispace_viz.commands.sweep",
+}
+
+
+def _available() -> dict[str, object]:
+    mods = {}
+    for name, path in COMMANDS.items():
+        try:
+            mods[name] = importlib.import_module(path)
+        except ModuleNotFoundError as e:
+            if e.name != path:
+                raise
+    return mods
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="ispace-viz",
+        description="Sliding-mode navigation in an Intelligent Space: sandbox, headless runs, learning.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, mod in _available().items():
+        p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        p.set_defaults(_main=mod.main)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help")):
+        if "serve" in _available():
+            argv = ["serve", *argv]
+    args = parser.parse_args(argv)
+    if not getattr(args, "_main", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args._main(args) or 0)
+    except SceneError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

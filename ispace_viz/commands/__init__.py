@@ -1,0 +1,1 @@
+"""Sub-commands of ``ispace-viz`` (see :mod:`ispace_viz.cli`)."""

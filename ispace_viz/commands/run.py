@@ -1,0 +1,56 @@
+"""``ispace-viz run``: one headless sliding-mode run, summarised (or ``--json``)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from ispace_viz.core.sim import run, summarize
+from ispace_viz.jsonout import dumps
+from ispace_viz.scene import SceneError, load_scene
+
+HELP = "run a scene headless and print a summary"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", help="scene file (TOML)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="TABLE.KEY=VALUE",
+                   help="override a scene value, VALUE parsed as TOML (repeatable), e.g. field.boundary_layer=0")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    p.add_argument("--out", metavar="FILE", help="save the per-step record (.npz or .csv)")
+
+
+def main(args: argparse.Namespace) -> int:
+    loaded = load_scene(args.scene, args.overrides)
+    for w in loaded.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    scene = loaded.scene
+    field = scene.build_field()
+    t0 = time.perf_counter()
+    traj = run(scene, field)
+    wall = time.perf_counter() - t0
+    summary = summarize(traj, scene, field)
+    summary["wall_seconds"] = wall
+    summary["steps_per_second"] = summary["steps"] / wall if wall > 0 else None
+    if args.out:
+        if not str(args.out).endswith((".npz", ".csv")):
+            raise SceneError("--out", str(args.out), "must end in .npz or .csv")
+        traj.save(args.out)
+    if args.json:
+        print(dumps(summary))
+        return 0
+    s = summary
+    ttg = f"{s['time_to_goal']:.2f} s" if s["reached_goal"] else f"no ({s['end_reason']})"
+    rt = f"{s['reaching_time']:.3f} s" if s["reaching_time"] is not None else "never"
+    print(f"scene          {s['scene']}  ({scene.source})")
+    print(f"goal reached   {ttg}")
+    print(f"zone entered   {'YES' if s['entered_zone'] else 'no'}   min clearance {s['min_clearance']:.3f} m")
+    print(f"path           {s['path_length']:.2f} m in {s['steps']} steps  (dt {scene.sim.dt:g} s)")
+    print(f"switching      {s['switch_count']} sign changes of sat/sign(σ), heading TV {s['heading_tv']:.2f} rad")
+    print(f"reaching       {rt}  (bound {s['reaching_time_bound']:.3f} s)")
+    print(f"q              {', '.join(f'{q:.4f}' for q in s['q']) or '-'}   δ used {s['boundary_layer_used']:.3g} m")
+    print(f"speed          {s['steps_per_second']:.0f} steps/s")
+    if args.out:
+        print(f"saved          {args.out}")
+    return 0

@@ -1,0 +1,124 @@
+"""Sliding-mode gradient tracking (paper eq 11–19, corrected in SPEC §5).
+
+The robot tracks the direction φ_ρ of the field ρ. The heading error is folded so the robot may
+drive backwards (eq 12, β = −1), the sliding surface is σ = β Δφ (eq 13), S is the rate of change
+of φ_ρ along the heading (eq 15), the equivalent control is φ̃ = atan(S L) (eq 16), and the
+steering law is θ = φ̃ + θ₀ sat(σ/ε) ("saturated") or the paper's ideal θ = φ̃ + θ₀ sign σ
+("paper"). Everything broadcasts over arrays of robots.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ispace_viz.core.field import heading_gradient
+from ispace_viz.core.robot import wrap
+
+Array = np.ndarray
+
+LAWS = ("saturated", "paper")
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Steering-law parameters.
+
+    Attributes:
+        law: "saturated" (θ₀·sat(σ/ε)) or "paper" (θ₀·sign σ, the ideal law of eq 17).
+        amplitude: θ₀, rad, in (0, π/2].
+        epsilon: ε, rad, width of the saturation boundary layer on σ.
+        refold_margin: β is held while |Δφ| ≤ π/2 + this margin (rad); only a larger error
+            refolds (so a robot never flips direction back and forth at |Δ| = π/2).
+    """
+
+    law: str = "saturated"
+    amplitude: float = np.pi / 2
+    epsilon: float = 0.05
+    refold_margin: float = 0.25
+
+
+def fold(delta: Array) -> tuple[Array, Array]:
+    """Eq 12: fold the heading error Δ into (−π/2, π/2] and pick the direction β = ±1."""
+    forward = np.abs(delta) <= np.pi / 2
+    dphi = np.where(forward, delta, delta - np.pi * np.sign(delta))
+    return dphi, np.where(forward, 1.0, -1.0)
+
+
+def sliding_surface(phi_rho: Array, phi: Array, beta_prev: Array, refold_margin: float) -> tuple[Array, Array, Array]:
+    """Eq 13: σ = β Δφ with β held from the previous step where possible.
+
+    Args:
+        phi_rho: field direction, rad.
+        phi: robot heading, rad.
+        beta_prev: previous β (±1), or 0 where none was chosen yet (then eq 12 decides).
+        refold_margin: see :class:`ControllerParams`.
+
+    Returns:
+        (sigma, dphi, beta).
+    """
+    delta = wrap(phi_rho - phi)
+    dphi_f, beta_f = fold(delta)
+    held = np.where(beta_prev < 0, wrap(delta - np.pi), delta)
+    keep = (beta_prev != 0) & (np.abs(held) <= np.pi / 2 + refold_margin)
+    beta = np.where(keep, beta_prev, beta_f)
+    dphi = np.where(keep, held, dphi_f)
+    return beta * dphi, dphi, beta
+
+
+def path_curvature_term(rho: Array, jac: Array, phi: Array) -> Array:
+    """Eq 15: S = ∇φ_ρ · (cos φ, sin φ), (N,)."""
+    g = heading_gradient(rho, jac)
+    return g[:, 0] * np.cos(phi) + g[:, 1] * np.sin(phi)
+
+
+def equivalent_control(S: Array, wheelbase: float) -> Array:
+    """Eq 16: φ̃ = atan(S L), the steering that keeps σ' = 0 (Ackermann: tan θ = L·curvature)."""
+    return np.arctan(S * wheelbase)
+
+
+def switching_term(sigma: Array, params: ControllerParams) -> Array:
+    """sat(σ/ε) for the saturated law, sign σ for the paper's ideal law."""
+    if params.law == "paper":
+        return np.sign(sigma)
+    return np.clip(sigma / params.epsilon, -1.0, 1.0)
+
+
+def steering_angle(sigma: Array, S: Array, wheelbase: float, params: ControllerParams) -> Array:
+    """Eq 17 (corrected): θ = φ̃ + θ₀ · switching_term(σ)."""
+    return equivalent_control(S, wheelbase) + params.amplitude * switching_term(sigma, params)
+
+
+def speed_profile(dist_to_goal: Array, speed: float, slowdown_radius: float, min_speed: float) -> Array:
+    """|v|: full speed far from the goal, linear slow-down inside the radius, never below v_min."""
+    if slowdown_radius <= 0:
+        return np.full_like(np.asarray(dist_to_goal, dtype=float), speed)
+    frac = np.clip(np.asarray(dist_to_goal) / slowdown_radius, 0.0, 1.0)
+    return np.maximum(speed * frac, min(min_speed, speed))
+
+
+def reaching_time_bound(sigma0: float, wheelbase: float, v_min: float, params: ControllerParams,
+                        sigma_reached: float) -> float:
+    """Upper bound on the time for |σ| to fall from |σ₀| to sigma_reached (SPEC §5, eq 20–22).
+
+    With G = |v|√(S² + 1/L²) ≥ v_min/L, outside the boundary layer |σ|' ≤ −(v_min/L) sin θ₀, which
+    gives SPEC's |σ₀| L/(v_min sin θ₀). Inside the layer of the saturated law |σ|' ≤
+    −(v_min/L) sin(θ₀|σ|/ε); integrating that to sigma_reached adds (L/v_min)(ε/θ₀)·ln of the
+    ratio of tan(θ₀|σ|/(2ε)) at the two ends. For the ideal sign law ε → 0 and only the first
+    term remains.
+    """
+    s0 = abs(sigma0)
+    if s0 <= sigma_reached:
+        return 0.0
+    th0 = params.amplitude
+    lv = wheelbase / v_min
+    if params.law == "paper":
+        return s0 * lv / np.sin(th0)
+    eps = params.epsilon
+    outside = max(s0 - eps, 0.0) * lv / np.sin(th0)
+    top = min(s0, eps)
+    if top <= sigma_reached:
+        return float(outside)
+    inner = lv * (eps / th0) * (np.log(np.tan(th0 * top / (2 * eps))) - np.log(np.tan(th0 * sigma_reached / (2 * eps))))
+    return float(outside + inner)

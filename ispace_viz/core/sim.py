@@ -1,0 +1,291 @@
+"""The sliding-mode run loop, its per-step record and its metrics.
+
+:class:`Simulation` is the one mutable object: it owns the scene, the field built from it and
+the robot state, and advances by fixed steps of dt. The same vectorized step serves one robot
+(the live sandbox, ``ispace-viz run``) and many (batch rollouts): state arrays have one entry
+per robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ispace_viz.core.control import (
+    path_curvature_term,
+    reaching_time_bound,
+    sliding_surface,
+    speed_profile,
+    steering_angle,
+    switching_term,
+)
+from ispace_viz.core.field import FieldSample, NavigationField
+from ispace_viz.core.robot import tricycle_step, wrap
+from ispace_viz.core.world import Scene
+
+Array = np.ndarray
+
+#: |σ| below which the sliding surface counts as reached (for reaching_time), rad (1°).
+REACHED_SIGMA = np.deg2rad(1.0)
+
+
+@dataclass
+class StepResult:
+    """Controls and field data of one step for N robots (all arrays of shape (N,))."""
+
+    theta: Array
+    v: Array
+    sigma: Array
+    beta: Array
+    phi_rho: Array
+    S: Array
+    sample: FieldSample
+
+
+def control_step(scene: Scene, field: NavigationField, x: Array, y: Array, phi: Array, beta: Array) -> StepResult:
+    """Field, sliding surface and steering for N robots at their current poses."""
+    sample = field.evaluate(np.stack([x, y], -1))
+    rho = sample.rho
+    phi_rho = np.arctan2(rho[:, 1], rho[:, 0])
+    sigma, _, beta = sliding_surface(phi_rho, phi, beta, scene.controller.refold_margin)
+    S = path_curvature_term(rho, sample.jac, phi)
+    L = scene.robot.wheelbase
+    theta = steering_angle(sigma, S, L, scene.controller)
+    r = scene.robot
+    vmag = speed_profile(scene.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
+    return StepResult(theta, beta * vmag, sigma, beta, phi_rho, S, sample)
+
+
+@dataclass
+class Trajectory:
+    """Per-step record of a run. Row k is the state at t[k] and the controls applied from it.
+
+    The last row is the final state (its controls are what the law would apply there).
+    """
+
+    t: Array
+    x: Array
+    y: Array
+    phi: Array
+    theta: Array
+    v: Array
+    sigma: Array
+    beta: Array
+    phi_rho: Array
+    S: Array
+    clearance: Array
+    zone1: Array
+    zone2: Array
+    lam: Array
+    end_reason: str = "running"
+
+    ARRAYS = ("t", "x", "y", "phi", "theta", "v", "sigma", "beta", "phi_rho", "S", "clearance", "zone1", "zone2", "lam")
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    def as_dict(self) -> dict[str, Array]:
+        return {k: getattr(self, k) for k in self.ARRAYS}
+
+    @staticmethod
+    def from_dict(d: dict[str, Array], end_reason: str) -> Trajectory:
+        return Trajectory(**{k: np.asarray(d[k]) for k in Trajectory.ARRAYS}, end_reason=end_reason)
+
+    def save(self, path: str) -> None:
+        """Write ``.npz`` (arrays + end_reason) or ``.csv`` (one row per step, header line)."""
+        cols = self.as_dict()
+        if str(path).endswith(".csv"):
+            data = np.stack([cols[k].astype(float) for k in self.ARRAYS], -1)
+            np.savetxt(path, data, delimiter=",", header=",".join(self.ARRAYS), comments="", fmt="%.10g")
+        else:
+            np.savez(path, end_reason=np.array(self.end_reason), **cols)
+
+    @staticmethod
+    def load(path: str) -> Trajectory:
+        with np.load(path, allow_pickle=False) as z:
+            return Trajectory.from_dict({k: z[k] for k in Trajectory.ARRAYS}, str(z["end_reason"]))
+
+
+class _Recorder:
+    """Growable column store (amortised O(1) appends, no per-step list of dicts)."""
+
+    def __init__(self, capacity: int = 1024) -> None:
+        self.n = 0
+        self.cols = {k: np.zeros(capacity, dtype=int if k.startswith("zone") else float) for k in Trajectory.ARRAYS}
+
+    def append(self, **vals: float) -> None:
+        if self.n == len(self.cols["t"]):
+            for k, arr in self.cols.items():
+                self.cols[k] = np.concatenate([arr, np.zeros_like(arr)])
+        for k, v in vals.items():
+            self.cols[k][self.n] = v
+        self.n += 1
+
+    def view(self) -> dict[str, Array]:
+        return {k: a[: self.n] for k, a in self.cols.items()}
+
+
+class Simulation:
+    """A live single-robot run: owns scene, field and state, steps at fixed dt.
+
+    A parameter change calls :meth:`set_scene`; the robot continues from where it is unless
+    ``restart`` is set.
+    """
+
+    def __init__(self, scene: Scene, field: NavigationField | None = None) -> None:
+        self.scene = scene
+        self.field = field if field is not None else scene.build_field()
+        self.reset()
+
+    def reset(self) -> None:
+        r = self.scene.robot
+        self.t = 0.0
+        self.x = np.array([r.start[0]], dtype=float)
+        self.y = np.array([r.start[1]], dtype=float)
+        self.phi = np.array([r.heading], dtype=float)
+        self.beta = np.zeros(1)
+        self.end_reason = "running"
+        self._rec = _Recorder()
+        self.last: StepResult | None = None
+
+    def set_scene(self, scene: Scene, field: NavigationField | None = None, restart: bool = False) -> None:
+        self.scene = scene
+        self.field = field if field is not None else scene.build_field()
+        if restart:
+            self.reset()
+
+    @property
+    def done(self) -> bool:
+        return self.end_reason != "running"
+
+    def _record(self, res: StepResult) -> None:
+        s = res.sample
+        self._rec.append(
+            t=self.t, x=self.x[0], y=self.y[0], phi=self.phi[0], theta=res.theta[0], v=res.v[0],
+            sigma=res.sigma[0], beta=res.beta[0], phi_rho=res.phi_rho[0], S=res.S[0],
+            clearance=s.d1[0] if np.isfinite(s.d1[0]) else 1e9, zone1=s.k1[0], zone2=s.k2[0], lam=s.lam[0],
+        )
+
+    def step(self, n: int = 1) -> int:
+        """Advance up to n steps; returns how many were taken (fewer when the run ends)."""
+        sc = self.scene
+        dt = sc.sim.dt
+        taken = 0
+        for _ in range(n):
+            if self.done:
+                break
+            res = control_step(sc, self.field, self.x, self.y, self.phi, self.beta)
+            self.last = res
+            self._record(res)
+            self.beta = res.beta
+            self.x, self.y, self.phi = tricycle_step(self.x, self.y, self.phi, res.v, res.theta, sc.robot.wheelbase, dt)
+            self.t += dt
+            taken += 1
+            self._check_end()
+        return taken
+
+    def _check_end(self) -> None:
+        sc = self.scene
+        x, y = float(self.x[0]), float(self.y[0])
+        if np.hypot(x - sc.goal[0], y - sc.goal[1]) <= sc.goal_tolerance:
+            self.end_reason = "goal"
+        elif not sc.in_room(x, y):
+            self.end_reason = "left_room"
+        elif self.t >= sc.sim.duration - 1e-9:
+            self.end_reason = "timeout"
+
+    def trajectory(self) -> Trajectory:
+        """The record so far, with the current state as its last row."""
+        res = control_step(self.scene, self.field, self.x, self.y, self.phi, self.beta)
+        cols = {k: v.copy() for k, v in self._rec.view().items()}
+        s = res.sample
+        last = dict(t=self.t, x=self.x[0], y=self.y[0], phi=self.phi[0], theta=res.theta[0], v=res.v[0],
+                    sigma=res.sigma[0], beta=res.beta[0], phi_rho=res.phi_rho[0], S=res.S[0],
+                    clearance=s.d1[0] if np.isfinite(s.d1[0]) else 1e9, zone1=s.k1[0], zone2=s.k2[0],
+                    lam=s.lam[0])
+        for k, v in last.items():
+            cols[k] = np.append(cols[k], v)
+        return Trajectory.from_dict(cols, self.end_reason)
+
+
+def run(scene: Scene, field: NavigationField | None = None) -> Trajectory:
+    """A whole headless run: until the goal, the duration, or leaving the room."""
+    sim = Simulation(scene, field)
+    max_steps = int(np.ceil(scene.sim.duration / scene.sim.dt)) + 1
+    sim.step(max_steps)
+    return sim.trajectory()
+
+
+def switch_count(sigma: Array, law_params) -> int:
+    """Sign changes of the switching term after σ first reached zero (a crossing or σ = 0)."""
+    sw = np.sign(switching_term(np.asarray(sigma), law_params))
+    if sw.size < 2:
+        return 0
+    first = np.nonzero(sw[1:] * sw[:-1] <= 0)[0]
+    if first.size == 0:
+        return 0
+    nz = sw[first[0] + 1 :]
+    nz = nz[nz != 0]
+    return int(np.count_nonzero(nz[1:] != nz[:-1]))
+
+
+def heading_total_variation(phi: Array) -> float:
+    """Σ |wrap(φ_{k+1} − φ_k)|, rad."""
+    return float(np.sum(np.abs(wrap(np.diff(phi))))) if len(phi) > 1 else 0.0
+
+
+def reaching(traj: Trajectory, scene: Scene) -> tuple[float | None, float]:
+    """(measured reaching time or None, its bound) — SPEC §5."""
+    s = np.abs(traj.sigma)
+    hit = np.nonzero(s <= REACHED_SIGMA)[0]
+    t_r = None
+    if hit.size:
+        k = int(hit[0])
+        t_r = float(traj.t[k])
+        if k > 0 and s[k - 1] > s[k]:
+            # σ is sampled once a step: interpolate the crossing of 1° inside the last step.
+            frac = (s[k - 1] - REACHED_SIGMA) / (s[k - 1] - s[k])
+            t_r = float(traj.t[k - 1] + frac * (traj.t[k] - traj.t[k - 1]))
+    upto = hit[0] + 1 if hit.size else len(s)
+    v_min = float(np.min(np.abs(traj.v[:upto]))) if upto else scene.robot.speed
+    v_min = max(v_min, 1e-9)
+    bound = reaching_time_bound(float(s[0]), scene.robot.wheelbase, v_min, scene.controller, REACHED_SIGMA)
+    return t_r, bound
+
+
+def summarize(traj: Trajectory, scene: Scene, field: NavigationField | None = None) -> dict:
+    """The run summary of ``ispace-viz run --json`` (strict-JSON-safe values only)."""
+    field = field if field is not None else scene.build_field()
+    reached = traj.end_reason == "goal"
+    t_r, bound = reaching(traj, scene)
+    steps = len(traj) - 1
+    path = float(np.sum(np.hypot(np.diff(traj.x), np.diff(traj.y))))
+    clearance = traj.clearance
+    min_c = float(np.min(clearance)) if len(clearance) else 0.0
+    return {
+        "scene": scene.name,
+        "reached_goal": bool(reached),
+        "time_to_goal": float(traj.t[-1]) if reached else None,
+        "entered_zone": bool(np.any(clearance < 0)),
+        "min_clearance": min_c if min_c < 1e8 else None,
+        "left_room": traj.end_reason == "left_room",
+        "end_reason": traj.end_reason,
+        "steps": int(steps),
+        "duration": float(traj.t[-1]),
+        "path_length": path,
+        "switch_count": switch_count(traj.sigma, scene.controller),
+        "heading_tv": heading_total_variation(traj.phi),
+        "reaching_time": t_r,
+        "reaching_time_bound": float(bound),
+        "beta_flips": int(np.count_nonzero(np.diff(traj.beta) != 0)),
+        "q": list(field.q),
+        "boundary_layer_used": float(field.boundary_layer),
+        "final_pose": [float(traj.x[-1]), float(traj.y[-1]), float(traj.phi[-1])],
+    }
+
+
+__all__ = [
+    "Simulation", "Trajectory", "StepResult", "control_step", "run", "summarize",
+    "switch_count", "heading_total_variation", "reaching",
+]

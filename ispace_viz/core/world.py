@@ -1,0 +1,71 @@
+"""The scene the core computes on: room, robot, goal, security zones and parameters.
+
+Frozen dataclasses; the TOML loader (``ispace_viz.scene``) builds and validates them, and a
+parameter change (a slider, a ``--set``) makes a new one with :func:`dataclasses.replace`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from dataclasses import field as dc_field
+
+import numpy as np
+
+from ispace_viz.core.control import ControllerParams
+from ispace_viz.core.field import NavigationField, build_field
+from ispace_viz.core.geometry import SecurityEllipse
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Tricycle and start pose. Lengths in m, speeds in m/s, heading in rad."""
+
+    start: tuple[float, float] = (1.0, 1.0)
+    heading: float = 0.0
+    wheelbase: float = 0.5
+    speed: float = 0.5
+    slowdown_radius: float = 0.5
+    min_speed: float = 0.05
+
+
+@dataclass(frozen=True)
+class FieldConfig:
+    """q = None means equivalent point placement per zone; boundary_layer is δ, m."""
+
+    q: float | None = None
+    boundary_layer: float = 0.3
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    dt: float = 0.01
+    duration: float = 60.0
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything a run needs. ``room`` is (width, depth) in m: the floor is [0, W] × [0, D]."""
+
+    name: str
+    room: tuple[float, float]
+    robot: RobotConfig
+    goal: tuple[float, float]
+    goal_tolerance: float
+    obstacles: tuple[SecurityEllipse, ...] = ()
+    field: FieldConfig = dc_field(default_factory=FieldConfig)
+    controller: ControllerParams = dc_field(default_factory=ControllerParams)
+    sim: SimConfig = dc_field(default_factory=SimConfig)
+    description: str = ""
+    source: str = ""
+
+    def build_field(self) -> NavigationField:
+        return build_field(self.obstacles, self.goal, self.field.q, self.field.boundary_layer)
+
+    def in_room(self, x: float, y: float) -> bool:
+        return 0.0 <= x <= self.room[0] and 0.0 <= y <= self.room[1]
+
+    def with_start(self, x: float, y: float, heading: float) -> Scene:
+        return replace(self, robot=replace(self.robot, start=(float(x), float(y)), heading=float(heading)))
+
+    def goal_distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.hypot(x - self.goal[0], y - self.goal[1])

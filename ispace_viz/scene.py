@@ -1,0 +1,305 @@
+"""Scene files: TOML (read with tomllib) → validated :class:`~ispace_viz.core.world.Scene`.
+
+Every problem is one :class:`SceneError` line naming the file and the key, e.g.
+``scenes/x.toml: obstacle[1].axes: must be two positive numbers``. Overrides (``--set
+TABLE.KEY=VALUE``) are applied to the raw tables before validation, so they are checked the
+same way.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ispace_viz.core.control import LAWS, ControllerParams
+from ispace_viz.core.field import build_field
+from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, inside
+from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig
+
+#: Allowed keys of each table (a contract: other tools write these files).
+SCHEMA: dict[str, tuple[str, ...]] = {
+    "": ("name", "description", "room", "robot", "goal", "obstacle", "field", "controller", "sim", "learn"),
+    "room": ("size",),
+    "robot": ("start", "heading_deg", "wheelbase", "speed", "slowdown_radius", "min_speed"),
+    "goal": ("position", "tolerance"),
+    "obstacle": ("center", "axes", "angle_deg", "body_axes"),
+    "field": ("q", "boundary_layer"),
+    "controller": ("law", "amplitude_deg", "epsilon"),
+    "sim": ("dt", "duration"),
+    "learn": ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed"),
+}
+REQUIRED = {"": ("room", "robot", "goal"), "room": ("size",), "robot": ("start",), "goal": ("position",),
+            "obstacle": ("center", "axes")}
+
+
+class SceneError(ValueError):
+    """A scene problem, printed as one line: ``<file>: <key>: <message>``."""
+
+    def __init__(self, source: str, key: str, message: str) -> None:
+        self.source, self.key, self.message = source, key, message
+        super().__init__(f"{source}: {key}: {message}" if key else f"{source}: {message}")
+
+
+@dataclass(frozen=True)
+class LoadedScene:
+    scene: Scene
+    warnings: tuple[str, ...]
+    raw: dict
+
+
+def _is_num(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+class _Checker:
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, key: str, msg: str) -> SceneError:
+        return SceneError(self.source, key, msg)
+
+    def keys(self, table: dict, kind: str, path: str) -> None:
+        allowed = SCHEMA[kind]
+        for k in table:
+            if k not in allowed:
+                hint = difflib.get_close_matches(k, allowed, n=1)
+                where = f"{path}.{k}" if path else k
+                extra = f" (did you mean '{hint[0]}'?)" if hint else f" (allowed: {', '.join(allowed)})"
+                raise self.fail(where, f"unknown key{extra}")
+        for k in REQUIRED.get(kind, ()):
+            if k not in table:
+                raise self.fail(f"{path}.{k}" if path else k, "missing required key")
+
+    def table(self, data: dict, key: str) -> dict:
+        v = data.get(key, {})
+        if not isinstance(v, dict):
+            raise self.fail(key, "must be a table")
+        self.keys(v, key, key)
+        return v
+
+    def number(self, t: dict, key: str, path: str, default: float, *, positive: bool = False,
+               nonneg: bool = False) -> float:
+        v = t.get(key, default)
+        if not _is_num(v):
+            raise self.fail(f"{path}.{key}", "must be a number")
+        if positive and v <= 0:
+            raise self.fail(f"{path}.{key}", f"must be positive (got {v})")
+        if nonneg and v < 0:
+            raise self.fail(f"{path}.{key}", f"must be ≥ 0 (got {v})")
+        return float(v)
+
+    def pair(self, t: dict, key: str, path: str, *, positive: bool = False, default: Any = None) -> tuple[float, float]:
+        v = t.get(key, default)
+        ok = isinstance(v, list) and len(v) == 2 and all(_is_num(x) for x in v)
+        if ok and positive:
+            ok = all(x > 0 for x in v)
+        if not ok:
+            what = "two positive numbers" if positive else "two numbers [x, y]"
+            raise self.fail(f"{path}.{key}", f"must be {what}")
+        return float(v[0]), float(v[1])
+
+
+def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedScene:
+    """Validate raw TOML tables and build the scene (raises :class:`SceneError`)."""
+    ck = _Checker(source)
+    if not isinstance(data, dict):
+        raise ck.fail("", "not a TOML document")
+    ck.keys(data, "", "")
+    name = data.get("name", default_name)
+    if not isinstance(name, str) or not name:
+        raise ck.fail("name", "must be a non-empty string")
+    desc = data.get("description", "")
+    if not isinstance(desc, str):
+        raise ck.fail("description", "must be a string")
+
+    room_t = ck.table(data, "room")
+    W, D = ck.pair(room_t, "size", "room", positive=True)
+
+    rt = ck.table(data, "robot")
+    start = ck.pair(rt, "start", "robot")
+    robot = RobotConfig(
+        start=start,
+        heading=math.radians(ck.number(rt, "heading_deg", "robot", 0.0)),
+        wheelbase=ck.number(rt, "wheelbase", "robot", 0.5, positive=True),
+        speed=ck.number(rt, "speed", "robot", 0.5, positive=True),
+        slowdown_radius=ck.number(rt, "slowdown_radius", "robot", 0.5, nonneg=True),
+        min_speed=ck.number(rt, "min_speed", "robot", 0.05, positive=True),
+    )
+
+    gt = ck.table(data, "goal")
+    goal = ck.pair(gt, "position", "goal")
+    tol = ck.number(gt, "tolerance", "goal", 0.15, positive=True)
+
+    obs_raw = data.get("obstacle", [])
+    if not isinstance(obs_raw, list) or not all(isinstance(o, dict) for o in obs_raw):
+        raise ck.fail("obstacle", "must be an array of tables ([[obstacle]])")
+    obstacles = []
+    for i, o in enumerate(obs_raw):
+        p = f"obstacle[{i}]"
+        ck.keys(o, "obstacle", p)
+        center = ck.pair(o, "center", p)
+        axes = ck.pair(o, "axes", p, positive=True)
+        ang = ck.number(o, "angle_deg", p, 0.0)
+        body = None
+        if "body_axes" in o:
+            body = ck.pair(o, "body_axes", p, positive=True)
+            if body[0] > axes[0] or body[1] > axes[1]:
+                raise ck.fail(f"{p}.body_axes", "must fit inside the security ellipse (each ≤ axes)")
+        obstacles.append(SecurityEllipse.make(center, axes, math.radians(ang), body))
+
+    ft = ck.table(data, "field")
+    qv = ft.get("q", "auto")
+    if qv == "auto":
+        q = None
+    elif _is_num(qv) and 0 < qv < 1:
+        q = float(qv)
+    else:
+        raise ck.fail("field.q", f'must be "auto" or a number in (0, 1) (got {qv!r})')
+    fcfg = FieldConfig(q=q, boundary_layer=ck.number(ft, "boundary_layer", "field", 0.3, nonneg=True))
+
+    ct = ck.table(data, "controller")
+    law = ct.get("law", "saturated")
+    if law not in LAWS:
+        hint = difflib.get_close_matches(str(law), LAWS, n=1)
+        extra = f" (did you mean '{hint[0]}'?)" if hint else ""
+        raise ck.fail("controller.law", f"must be one of {', '.join(LAWS)}{extra}")
+    amp = ck.number(ct, "amplitude_deg", "controller", 90.0, positive=True)
+    if amp > 90:
+        raise ck.fail("controller.amplitude_deg", f"must be in (0, 90] (got {amp})")
+    ctrl = ControllerParams(law=law, amplitude=math.radians(amp),
+                            epsilon=ck.number(ct, "epsilon", "controller", 0.05, positive=True))
+
+    st = ck.table(data, "sim")
+    sim = SimConfig(dt=ck.number(st, "dt", "sim", 0.01, positive=True),
+                    duration=ck.number(st, "duration", "sim", 60.0, positive=True))
+    ck.table(data, "learn")  # checked for unknown keys; the learner validates its values
+
+    warnings: list[str] = []
+    for key, pt in (("robot.start", start), ("goal.position", goal)):
+        if not (0 <= pt[0] <= W and 0 <= pt[1] <= D):
+            raise ck.fail(key, f"{list(pt)} is outside the room [0, {W:g}] × [0, {D:g}]")
+    if obstacles:
+        ells = EllipseArrays.of(obstacles)
+        for key, pt in (("robot.start", start), ("goal.position", goal)):
+            hit = np.nonzero(inside(np.array([pt]), ells)[0])[0]
+            if hit.size:
+                raise ck.fail(key, f"{list(pt)} is inside the security ellipse of obstacle[{int(hit[0])}]")
+        fld = build_field(obstacles, goal, q, fcfg.boundary_layer)
+        for i, j in fld.overlapping:
+            warnings.append(f"{source}: obstacle[{i}] and obstacle[{j}]: security ellipses overlap")
+        if fld.clamped:
+            warnings.append(f"{source}: field.boundary_layer: {fcfg.boundary_layer:g} m clamped to "
+                            f"{fld.boundary_layer:.3g} m (95% of the smallest gap between zones)")
+    if ctrl.law == "saturated":
+        need = ctrl.amplitude * robot.speed / robot.wheelbase * sim.dt
+        if ctrl.epsilon < need:
+            warnings.append(f"{source}: controller.epsilon: {ctrl.epsilon:g} rad < θ₀|v|dt/L = {need:.3g}; "
+                            "the discrete loop may overshoot (SPEC §5)")
+
+    scene = Scene(name=name, room=(W, D), robot=robot, goal=goal, goal_tolerance=tol, obstacles=tuple(obstacles),
+                  field=fcfg, controller=ctrl, sim=sim, description=desc, source=source)
+    return LoadedScene(scene, tuple(warnings), data)
+
+
+def parse_override(spec: str) -> tuple[list[str | int], Any]:
+    """``TABLE.KEY=VALUE`` → (path, value); VALUE is parsed as TOML, else taken as a string."""
+    if "=" not in spec:
+        raise SceneError("--set", spec, "expected TABLE.KEY=VALUE")
+    key, _, value = spec.partition("=")
+    try:
+        parsed = tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value
+    path: list[str | int] = [int(p) if p.isdigit() else p for p in key.strip().split(".") if p != ""]
+    if not path:
+        raise SceneError("--set", spec, "empty key")
+    return path, parsed
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    """Return a copy of the raw tables with each ``--set`` applied (creating tables as needed)."""
+    import copy
+
+    out = copy.deepcopy(data)
+    for spec in overrides:
+        path, value = parse_override(spec)
+        node: Any = out
+        for i, part in enumerate(path[:-1]):
+            nxt = path[i + 1]
+            if isinstance(part, int):
+                if not isinstance(node, list) or part >= len(node):
+                    raise SceneError("--set", spec.partition("=")[0], f"no element {part} here")
+                node = node[part]
+            else:
+                if part not in node:
+                    node[part] = [] if isinstance(nxt, int) else {}
+                node = node[part]
+        last = path[-1]
+        if isinstance(last, int) or not isinstance(node, dict):
+            raise SceneError("--set", spec.partition("=")[0], "must name a key of a table")
+        node[last] = value
+    return out
+
+
+def load_scene(path: str | Path, overrides: list[str] | None = None) -> LoadedScene:
+    """Read, override and validate a scene file."""
+    p = Path(path)
+    source = str(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SceneError(source, "", "no such file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise SceneError(source, "", f"cannot read ({e.__class__.__name__}: {e})") from None
+    return loads_scene(text, source, overrides, default_name=p.stem)
+
+
+def loads_scene(text: str, source: str, overrides: list[str] | None = None, default_name: str = "scene") -> LoadedScene:
+    """Validate a scene given as TOML text (an upload, a string in a test)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise SceneError(source, "", f"not valid TOML ({e})") from None
+    if overrides:
+        data = apply_overrides(data, overrides)
+    return parse_scene(data, source, default_name)
+
+
+def scene_to_toml(scene: Scene) -> str:
+    """Write a scene back as TOML in the documented schema (round-trips through the loader)."""
+
+    def num(v: float) -> str:
+        return repr(float(v))
+
+    def pair(p: tuple[float, float]) -> str:
+        return f"[{num(p[0])}, {num(p[1])}]"
+
+    r = scene.robot
+    lines = [f"name = {_toml_str(scene.name)}"]
+    if scene.description:
+        lines.append(f"description = {_toml_str(scene.description)}")
+    lines += ["", "[room]", f"size = {pair(scene.room)}", "", "[robot]", f"start = {pair(r.start)}",
+              f"heading_deg = {num(math.degrees(r.heading))}", f"wheelbase = {num(r.wheelbase)}",
+              f"speed = {num(r.speed)}", f"slowdown_radius = {num(r.slowdown_radius)}",
+              f"min_speed = {num(r.min_speed)}", "", "[goal]", f"position = {pair(scene.goal)}",
+              f"tolerance = {num(scene.goal_tolerance)}"]
+    for e in scene.obstacles:
+        lines += ["", "[[obstacle]]", f"center = {pair(e.center)}", f"axes = {pair((e.a, e.b))}",
+                  f"angle_deg = {num(math.degrees(e.angle))}", f"body_axes = {pair((e.body_a, e.body_b))}"]
+    q = '"auto"' if scene.field.q is None else num(scene.field.q)
+    c = scene.controller
+    lines += ["", "[field]", f"q = {q}", f"boundary_layer = {num(scene.field.boundary_layer)}", "",
+              "[controller]", f'law = "{c.law}"', f"amplitude_deg = {num(math.degrees(c.amplitude))}",
+              f"epsilon = {num(c.epsilon)}", "", "[sim]", f"dt = {num(scene.sim.dt)}",
+              f"duration = {num(scene.sim.duration)}", ""]
+    return "\n".join(lines)
+
+
+def _toml_str(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
