@@ -102,7 +102,9 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
     t = np.maximum(by - b2, ax - a2)
     for _ in range(iterations):
         da = t + a2
-        db = np.maximum(t + b2, 1e-300)
+        # t ≥ by − b² in exact arithmetic; rounding can put t + b² below by (y0 ≈ 1e-17 inside
+        # the evolute), which would overflow rb and turn the step into NaN.
+        db = np.maximum(np.maximum(t + b2, by), 1e-300)
         ra = ax / da
         rb = by / db
         f = ra * ra + rb * rb - 1.0

@@ -8,6 +8,7 @@ per robot.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,8 +21,9 @@ from ispace_viz.core.control import (
     steering_angle,
     switching_term,
 )
+from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, ScalarSample, ScalarStep
 from ispace_viz.core.field import FieldSample, NavigationField
-from ispace_viz.core.robot import tricycle_step, wrap
+from ispace_viz.core.robot import wrap
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
@@ -113,29 +115,71 @@ class _Recorder:
     def __init__(self, capacity: int = 1024) -> None:
         self.n = 0
         self.cols = {k: np.zeros(capacity, dtype=int if k.startswith("zone") else float) for k in Trajectory.ARRAYS}
+        self._order = [self.cols[k] for k in Trajectory.ARRAYS]
+        self._t = self.cols["t"]
 
     def append(self, **vals: float) -> None:
         if self.n == len(self.cols["t"]):
             for k, arr in self.cols.items():
                 self.cols[k] = np.concatenate([arr, np.zeros_like(arr)])
+            self._order = [self.cols[k] for k in Trajectory.ARRAYS]
+            self._t = self.cols["t"]
         for k, v in vals.items():
             self.cols[k][self.n] = v
         self.n += 1
 
+    def append_row(self, row: tuple) -> None:
+        """Append one value per column, in the order of ``Trajectory.ARRAYS``."""
+        n = self.n
+        if n == len(self._t):
+            for k, arr in self.cols.items():
+                self.cols[k] = np.concatenate([arr, np.zeros_like(arr)])
+            self._order = [self.cols[k] for k in Trajectory.ARRAYS]
+            self._t = self.cols["t"]
+        for arr, v in zip(self._order, row, strict=True):
+            arr[n] = v
+        self.n = n + 1
+
     def view(self) -> dict[str, Array]:
         return {k: a[: self.n] for k, a in self.cols.items()}
+
+
+def _step_result(st: ScalarStep) -> StepResult:
+    """One-robot StepResult (arrays of shape (1,)) from the scalar fast path's result."""
+    s = st.sample
+    sample = FieldSample(
+        rho=np.array([[s.rho_x, s.rho_y]]), jac=np.array([[[s.j00, s.j01], [s.j10, s.j11]]]),
+        d1=np.array([s.d1]), d2=np.array([s.d2]), k1=np.array([s.k1]), k2=np.array([s.k2]),
+        lam=np.array([s.lam]), inside=np.array([s.inside]), normal1=np.array([[s.n1x, s.n1y]]),
+    )
+    return StepResult(np.array([st.theta]), np.array([st.v]), np.array([st.sigma]), np.array([st.beta]),
+                      np.array([st.phi_rho]), np.array([st.S]), sample)
+
+
+def _scalar_step(res: StepResult) -> ScalarStep:
+    """The inverse of :func:`_step_result` (used when a step fell back to the vectorized kernel)."""
+    s = res.sample
+    j = s.jac[0]
+    sample = (float(s.rho[0, 0]), float(s.rho[0, 1]), float(j[0, 0]), float(j[0, 1]), float(j[1, 0]), float(j[1, 1]),
+              float(s.d1[0]), float(s.d2[0]), int(s.k1[0]), int(s.k2[0]), float(s.lam[0]), bool(s.inside[0]),
+              float(s.normal1[0, 0]), float(s.normal1[0, 1]))
+    return ScalarStep(float(res.theta[0]), float(res.v[0]), float(res.sigma[0]), float(res.beta[0]),
+                      float(res.phi_rho[0]), float(res.S[0]), ScalarSample(*sample))
 
 
 class Simulation:
     """A live single-robot run: owns scene, field and state, steps at fixed dt.
 
     A parameter change calls :meth:`set_scene`; the robot continues from where it is unless
-    ``restart`` is set.
+    ``restart`` is set. Steps use the scalar fast path (:mod:`ispace_viz.core.fast`), which
+    computes the same maths as :func:`control_step` without numpy's per-call overhead; a
+    non-generic pose falls back to :func:`control_step` for that step.
     """
 
     def __init__(self, scene: Scene, field: NavigationField | None = None) -> None:
         self.scene = scene
         self.field = field if field is not None else scene.build_field()
+        self._fast_key: tuple[object, object] | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -147,7 +191,19 @@ class Simulation:
         self.beta = np.zeros(1)
         self.end_reason = "running"
         self._rec = _Recorder()
-        self.last: StepResult | None = None
+        self.last = None
+
+    @property
+    def last(self) -> StepResult | None:
+        """Controls and field sample of the latest step (None before the first)."""
+        if self._last is None and self._last_fast is not None:
+            self._last = _step_result(self._last_fast)
+        return self._last
+
+    @last.setter
+    def last(self, value: StepResult | None) -> None:
+        self._last = value
+        self._last_fast = None
 
     def set_scene(self, scene: Scene, field: NavigationField | None = None, restart: bool = False) -> None:
         self.scene = scene
@@ -159,52 +215,68 @@ class Simulation:
     def done(self) -> bool:
         return self.end_reason != "running"
 
-    def _record(self, res: StepResult) -> None:
-        s = res.sample
-        self._rec.append(
-            t=self.t, x=self.x[0], y=self.y[0], phi=self.phi[0], theta=res.theta[0], v=res.v[0],
-            sigma=res.sigma[0], beta=res.beta[0], phi_rho=res.phi_rho[0], S=res.S[0],
-            clearance=s.d1[0] if np.isfinite(s.d1[0]) else 1e9, zone1=s.k1[0], zone2=s.k2[0], lam=s.lam[0],
-        )
+    def _fast(self) -> tuple[ScalarField, ScalarController]:
+        # Rebuilt whenever the scene or field object changes (set_scene or direct assignment).
+        key = (self.scene, self.field)
+        if self._fast_key is None or self._fast_key[0] is not key[0] or self._fast_key[1] is not key[1]:
+            self._fast_pair = (ScalarField.of(self.field), ScalarController.of(self.scene))
+            self._fast_key = key
+        return self._fast_pair
+
+    def _control(self, x: float, y: float, phi: float, beta: float) -> ScalarStep:
+        sf, ctl = self._fast()
+        try:
+            return ctl.step(sf, x, y, phi, beta)
+        except FastPathUnavailable:
+            res = control_step(self.scene, self.field, np.array([x]), np.array([y]), np.array([phi]),
+                               np.array([beta]))
+            return _scalar_step(res)
+
+    def _row(self, x: float, y: float, phi: float, st: ScalarStep) -> tuple:
+        s = st.sample
+        return (self.t, x, y, phi, st.theta, st.v, st.sigma, st.beta, st.phi_rho, st.S,
+                s.d1 if math.isfinite(s.d1) else 1e9, s.k1, s.k2, s.lam)
 
     def step(self, n: int = 1) -> int:
         """Advance up to n steps; returns how many were taken (fewer when the run ends)."""
         sc = self.scene
         dt = sc.sim.dt
+        gx, gy = float(sc.goal[0]), float(sc.goal[1])
+        tol = float(sc.goal_tolerance)
+        W, D = float(sc.room[0]), float(sc.room[1])
+        t_end = sc.sim.duration - 1e-9
+        x, y, phi, beta = float(self.x[0]), float(self.y[0]), float(self.phi[0]), float(self.beta[0])
         taken = 0
-        for _ in range(n):
-            if self.done:
-                break
-            res = control_step(sc, self.field, self.x, self.y, self.phi, self.beta)
-            self.last = res
-            self._record(res)
-            self.beta = res.beta
-            self.x, self.y, self.phi = tricycle_step(self.x, self.y, self.phi, res.v, res.theta, sc.robot.wheelbase, dt)
-            self.t += dt
-            taken += 1
-            self._check_end()
+        st = None
+        try:
+            for _ in range(n):
+                if self.end_reason != "running":
+                    break
+                st = self._control(x, y, phi, beta)
+                self._rec.append_row(self._row(x, y, phi, st))
+                beta = st.beta
+                x, y, phi = self._fast()[1].move(x, y, phi, st.v, st.theta, dt)
+                self.t += dt
+                taken += 1
+                if math.hypot(x - gx, y - gy) <= tol:
+                    self.end_reason = "goal"
+                elif not (0.0 <= x <= W and 0.0 <= y <= D):
+                    self.end_reason = "left_room"
+                elif self.t >= t_end:
+                    self.end_reason = "timeout"
+        finally:
+            if taken:
+                self.x, self.y, self.phi = np.array([x]), np.array([y]), np.array([phi])
+                self.beta = np.array([beta])
+                self._last, self._last_fast = None, st
         return taken
-
-    def _check_end(self) -> None:
-        sc = self.scene
-        x, y = float(self.x[0]), float(self.y[0])
-        if np.hypot(x - sc.goal[0], y - sc.goal[1]) <= sc.goal_tolerance:
-            self.end_reason = "goal"
-        elif not sc.in_room(x, y):
-            self.end_reason = "left_room"
-        elif self.t >= sc.sim.duration - 1e-9:
-            self.end_reason = "timeout"
 
     def trajectory(self) -> Trajectory:
         """The record so far, with the current state as its last row."""
-        res = control_step(self.scene, self.field, self.x, self.y, self.phi, self.beta)
+        x, y, phi = float(self.x[0]), float(self.y[0]), float(self.phi[0])
+        st = self._control(x, y, phi, float(self.beta[0]))
         cols = {k: v.copy() for k, v in self._rec.view().items()}
-        s = res.sample
-        last = dict(t=self.t, x=self.x[0], y=self.y[0], phi=self.phi[0], theta=res.theta[0], v=res.v[0],
-                    sigma=res.sigma[0], beta=res.beta[0], phi_rho=res.phi_rho[0], S=res.S[0],
-                    clearance=s.d1[0] if np.isfinite(s.d1[0]) else 1e9, zone1=s.k1[0], zone2=s.k2[0],
-                    lam=s.lam[0])
-        for k, v in last.items():
+        for k, v in zip(Trajectory.ARRAYS, self._row(x, y, phi, st), strict=True):
             cols[k] = np.append(cols[k], v)
         return Trajectory.from_dict(cols, self.end_reason)
 

@@ -1,0 +1,284 @@
+"""Scalar fast path of one robot's step: the same maths as the vectorized kernel, on Python floats.
+
+For the one live robot, numpy's per-call overhead (~1 µs a call, dozens of calls a step) dominates
+the arithmetic. This module evaluates the very same formulas as :meth:`NavigationField.evaluate`,
+:func:`ispace_viz.core.sim.control_step` and :func:`ispace_viz.core.robot.tricycle_step` with
+``math``/``cmath`` scalars. The vectorized kernel stays the source of truth: the constants below
+are read from a built :class:`NavigationField` and :class:`Scene`, and a test checks this path
+against ``control_step`` on random poses of every shipped scene (tests/core/test_fast.py).
+
+Anything outside the generic case (a division by zero at an ellipse centre, a math domain error)
+raises :class:`FastPathUnavailable`, and the caller falls back to the vectorized kernel.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from ispace_viz.core.field import GOAL_GUARD_M, NavigationField
+from ispace_viz.core.robot import STRAIGHT_EPS
+from ispace_viz.core.world import Scene
+
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+_HALF_PI = 0.5 * math.pi
+_INF = math.inf
+#: Same iteration cap and stopping tolerance as geometry._closest_local.
+_NEWTON_ITERATIONS = 40
+
+
+class FastPathUnavailable(ArithmeticError):
+    """The scalar path met a non-generic case; use the vectorized kernel for this step."""
+
+
+class ScalarSample(NamedTuple):
+    """The blended field at one point (the scalar twin of ``FieldSample`` for N = 1)."""
+
+    rho_x: float
+    rho_y: float
+    j00: float
+    j01: float
+    j10: float
+    j11: float
+    d1: float
+    d2: float
+    k1: int
+    k2: int
+    lam: float
+    inside: bool
+    n1x: float
+    n1y: float
+
+
+class ScalarStep(NamedTuple):
+    """Controls of one step (the scalar twin of ``StepResult``)."""
+
+    theta: float
+    v: float
+    sigma: float
+    beta: float
+    phi_rho: float
+    S: float
+    sample: ScalarSample
+
+
+def wrap_scalar(angle: float) -> float:
+    """Map an angle to (−π, π] exactly like :func:`ispace_viz.core.robot.wrap`."""
+    a = (angle + _PI) % _TWO_PI - _PI
+    return a + _TWO_PI if a <= -_PI else a
+
+
+def _sign(v: float) -> float:
+    return 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
+
+
+def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[float, float]:
+    """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of geometry._closest_local)."""
+    ax, by = a * x0, b * y0
+    a2, b2 = a * a, b * b
+    t = max(by - b2, ax - a2)
+    try:
+        for _ in range(_NEWTON_ITERATIONS):
+            da = t + a2
+            db = max(t + b2, by, 1e-300)  # see geometry._closest_local
+            ra = ax / da
+            rb = by / db
+            f = ra * ra + rb * rb - 1.0
+            df = -2.0 * (ra * ra / da + rb * rb / db)
+            step = -f / df if (f > 0 and df < 0) else 0.0
+            t = t + step
+            if not step > 1e-15 * (abs(t) + a2):
+                break
+        xc = min(a2 * x0 / (t + a2), a)
+    except ZeroDivisionError as e:
+        raise FastPathUnavailable("ellipse centre") from e
+    if (t + b2) > 1e-7 * b2:
+        yc = min(b2 * y0 / (t + b2), b)
+    else:
+        r = xc / a
+        yc = b * math.sqrt(max(0.0, 1.0 - r * r))
+    return xc, yc
+
+
+@dataclass(frozen=True)
+class ScalarField:
+    """Per-zone constants of a :class:`NavigationField` as Python scalars (rebuilt per field)."""
+
+    goal: complex
+    delta: float
+    zones: tuple[tuple[float, ...], ...]  # (cx, cy, a, b, cos, sin) per zone
+    fields: tuple[tuple[complex, complex, float, complex, float], ...]  # (center, rot, c, ζ_g, q)
+
+    @staticmethod
+    def of(field: NavigationField) -> ScalarField:
+        e, zp = field.arrays, field.zones
+        zones = tuple(
+            (float(e.cx[k]), float(e.cy[k]), float(e.a[k]), float(e.b[k]), float(e.cos[k]), float(e.sin[k]))
+            for k in range(len(e))
+        )
+        fields = tuple(
+            (complex(zp.center[k]), complex(zp.rot[k]), float(zp.c[k]), complex(zp.zeta_goal[k]), float(zp.q[k]))
+            for k in range(len(zones))
+        )
+        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields)
+
+    def distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
+        """Signed distance to zone k and the world outward normal (twin of geometry.signed_distances)."""
+        cx, cy, a, b, co, si = self.zones[k]
+        dx, dy = px - cx, py - cy
+        lx = co * dx + si * dy
+        ly = -si * dx + co * dy
+        x0, y0 = abs(lx), abs(ly)
+        xc, yc = closest_local_scalar(x0, y0, a, b)
+        qa, qb = x0 / a, y0 / b
+        dist = math.hypot(x0 - xc, y0 - yc)
+        d = -dist if qa * qa + qb * qb < 1.0 else dist
+        nx, ny = xc / (a * a), yc / (b * b)
+        norm = math.hypot(nx, ny)
+        if not norm > 0:
+            norm = 1.0
+        nx = (-nx if lx < 0 else nx) / norm
+        ny = (-ny if ly < 0 else ny) / norm
+        return d, co * nx - si * ny, si * nx + co * ny
+
+    def zone(self, k: int, z: complex) -> tuple[complex, complex]:
+        """F and F' of zone k's own field at z (twin of field.zone_field)."""
+        center, rot, c, zg, q = self.fields[k]
+        w = rot * (z - center)
+        s = cmath.sqrt(w - c) * cmath.sqrt(w + c)
+        zeta = 0.5 * (w + s)
+        try:
+            zeta_z = rot * zeta / s
+            zeta_zz = -(rot * rot) * c * c / (2.0 * s * s * s)
+            u = zeta - zg
+            h = 1.0 / u - q / zeta
+            dh = -1.0 / (u * u) + q / (zeta * zeta)
+        except ZeroDivisionError as e:
+            raise FastPathUnavailable("focal point or goal image") from e
+        F = -zeta_z * h
+        dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
+        return F, dF
+
+    def evaluate(self, px: float, py: float) -> ScalarSample:
+        """Blended ρ, J and switching data at one point (twin of NavigationField.evaluate)."""
+        z = complex(px, py)
+        K = len(self.zones)
+        if K == 0:
+            u = z - self.goal
+            if abs(u) < GOAL_GUARD_M:
+                return ScalarSample(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
+            F, dF = -1.0 / u, 1.0 / (u * u)
+            return ScalarSample(F.real, -F.imag, dF.real, -dF.imag, -dF.imag, -dF.real,
+                                _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
+        d1 = d2 = _INF
+        k1 = k2 = -1
+        n1 = n2 = (0.0, 0.0)
+        for k in range(K):
+            d, nx, ny = self.distance(k, px, py)
+            if d < d1:
+                d2, k2, n2 = d1, k1, n1
+                d1, k1, n1 = d, k, (nx, ny)
+            elif d < d2:
+                d2, k2, n2 = d, k, (nx, ny)
+        F1, dF1 = self.zone(k1, z)
+        rx, ry = F1.real, -F1.imag
+        j00, j01, j10, j11 = dF1.real, -dF1.imag, -dF1.imag, -dF1.real
+        lam = 0.0
+        delta = self.delta
+        if K >= 2 and delta > 0:
+            uu = (d1 - d2) / delta
+            if uu > -1.0:
+                uc = min(max(uu, -1.0), 1.0)
+                lam = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
+                dlam = 0.75 * (1.0 - uc * uc) if abs(uu) < 1.0 else 0.0
+                F2, dF2 = self.zone(k2, z)
+                r2x, r2y = F2.real, -F2.imag
+                gs = dlam / delta
+                gx, gy = gs * (n1[0] - n2[0]), gs * (n1[1] - n2[1])
+                om = 1.0 - lam
+                drx, dry = r2x - rx, r2y - ry
+                j00 = om * j00 + lam * dF2.real + drx * gx
+                j01 = om * j01 + lam * -dF2.imag + drx * gy
+                j10 = om * j10 + lam * -dF2.imag + dry * gx
+                j11 = om * j11 + lam * -dF2.real + dry * gy
+                rx, ry = om * rx + lam * r2x, om * ry + lam * r2y
+        ins = d1 < 0
+        if ins:
+            rx, ry = n1
+            j00 = j01 = j10 = j11 = 0.0
+            lam = 0.0
+        if abs(z - self.goal) < GOAL_GUARD_M:
+            rx = ry = j00 = j01 = j10 = j11 = 0.0
+        return ScalarSample(rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1[0], n1[1])
+
+
+@dataclass(frozen=True)
+class ScalarController:
+    """Scene constants of the steering law, speed profile and kinematics as Python scalars."""
+
+    wheelbase: float
+    speed: float
+    slowdown_radius: float
+    min_speed: float
+    goal_x: float
+    goal_y: float
+    paper_law: bool
+    amplitude: float
+    epsilon: float
+    refold_margin: float
+
+    @staticmethod
+    def of(scene: Scene) -> ScalarController:
+        r, c = scene.robot, scene.controller
+        return ScalarController(float(r.wheelbase), float(r.speed), float(r.slowdown_radius), float(r.min_speed),
+                                float(scene.goal[0]), float(scene.goal[1]), c.law == "paper",
+                                float(c.amplitude), float(c.epsilon), float(c.refold_margin))
+
+    def step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
+        """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose."""
+        s = sf.evaluate(x, y)
+        rx, ry = s.rho_x, s.rho_y
+        phi_rho = math.atan2(ry, rx)
+        delta = wrap_scalar(phi_rho - phi)
+        if abs(delta) <= _HALF_PI:
+            dphi_f, beta_f = delta, 1.0
+        else:
+            dphi_f, beta_f = delta - _PI * _sign(delta), -1.0
+        held = wrap_scalar(delta - _PI) if beta_prev < 0 else delta
+        if beta_prev != 0 and abs(held) <= _HALF_PI + self.refold_margin:
+            beta, dphi = beta_prev, held
+        else:
+            beta, dphi = beta_f, dphi_f
+        sigma = beta * dphi
+        r2 = rx * rx + ry * ry
+        den = r2 if r2 > 0 else _INF
+        gx = (rx * s.j10 - ry * s.j00) / den
+        gy = (rx * s.j11 - ry * s.j01) / den
+        S = gx * math.cos(phi) + gy * math.sin(phi)
+        L = self.wheelbase
+        if self.paper_law:
+            sw = _sign(sigma)
+        else:
+            sw = min(max(sigma / self.epsilon, -1.0), 1.0)
+        theta = math.atan(S * L) + self.amplitude * sw
+        if self.slowdown_radius <= 0:
+            vmag = self.speed
+        else:
+            dist = math.hypot(x - self.goal_x, y - self.goal_y)
+            frac = min(max(dist / self.slowdown_radius, 0.0), 1.0)
+            vmag = max(self.speed * frac, min(self.min_speed, self.speed))
+        return ScalarStep(theta, beta * vmag, sigma, beta, phi_rho, S, s)
+
+    def move(self, x: float, y: float, phi: float, v: float, theta: float, dt: float) -> tuple[float, float, float]:
+        """Exact constant-(v, θ) arc over dt (twin of robot.tricycle_step, SPEC §1)."""
+        u = v * math.cos(theta)
+        omega = v * math.sin(theta) / self.wheelbase
+        dphi = omega * dt
+        phi1 = phi + dphi
+        if abs(dphi) < STRAIGHT_EPS:
+            return x + u * dt * math.cos(phi), y + u * dt * math.sin(phi), phi1
+        r = u / omega
+        return x + r * (math.sin(phi1) - math.sin(phi)), y - r * (math.cos(phi1) - math.cos(phi)), phi1

@@ -1,0 +1,103 @@
+"""The scalar fast path computes exactly what the vectorized kernel computes (one source of truth)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ispace_viz.core.fast import ScalarController, ScalarField, wrap_scalar
+from ispace_viz.core.robot import tricycle_step, wrap
+from ispace_viz.core.sim import Simulation, control_step
+from ispace_viz.scene import load_scene
+from tests.conftest import SCENES
+
+
+def _poses(scene, n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Random poses over the room plus poses near every zone boundary (band, inside, outside)."""
+    rng = np.random.default_rng(seed)
+    W, D = scene.room
+    x = list(rng.uniform(0, W, n))
+    y = list(rng.uniform(0, D, n))
+    for e in scene.obstacles:
+        pts = e.outline(24, scale=1.0)
+        c = np.array(e.center)
+        for s in (0.6, 0.97, 1.0 + 1e-6, 1.03, 1.4):
+            p = c + s * (pts - c)
+            x += list(p[:, 0])
+            y += list(p[:, 1])
+    x, y = np.array(x), np.array(y)
+    phi = rng.uniform(-np.pi, np.pi, x.size)
+    beta = rng.choice([-1.0, 0.0, 1.0], x.size)
+    return x, y, phi, beta
+
+
+def _close(a, b, what: str, tol: float = 1e-12) -> None:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    both_inf = np.isinf(a) & np.isinf(b) & (np.sign(a) == np.sign(b))
+    with np.errstate(invalid="ignore"):
+        err = np.where(both_inf, 0.0, np.abs(a - b) / np.maximum(1.0, np.abs(b)))
+    assert np.all(err <= tol), f"{what}: worst relative error {err.max():.3g} at {np.argmax(err)}"
+
+
+@pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
+def test_scalar_step_equals_control_step(path):
+    scene = load_scene(path).scene
+    for law in ("saturated", "paper"):
+        from dataclasses import replace
+
+        sc = replace(scene, controller=replace(scene.controller, law=law))
+        field = sc.build_field()
+        x, y, phi, beta = _poses(sc, 400, seed=len(path.stem))
+        ref = control_step(sc, field, x, y, phi, beta)
+        sf, ctl = ScalarField.of(field), ScalarController.of(sc)
+        got = [ctl.step(sf, *map(float, args)) for args in zip(x, y, phi, beta, strict=True)]
+        s = ref.sample
+        _close([g.sigma for g in got], ref.sigma, "sigma")
+        _close([g.theta for g in got], ref.theta, "theta")
+        _close([g.v for g in got], ref.v, "v")
+        _close([g.beta for g in got], ref.beta, "beta", 0.0)
+        _close([g.S for g in got], ref.S, "S")
+        _close([g.phi_rho for g in got], ref.phi_rho, "phi_rho")
+        _close([(g.sample.rho_x, g.sample.rho_y) for g in got], s.rho, "rho")
+        _close([((g.sample.j00, g.sample.j01), (g.sample.j10, g.sample.j11)) for g in got], s.jac, "J")
+        _close([g.sample.lam for g in got], s.lam, "lambda")
+        _close([g.sample.d1 for g in got], s.d1, "d1")
+        _close([g.sample.d2 for g in got], s.d2, "d2")
+        _close([(g.sample.n1x, g.sample.n1y) for g in got], s.normal1, "normal1")
+        assert [g.sample.k1 for g in got] == list(s.k1)
+        assert [g.sample.k2 for g in got] == list(s.k2)
+        assert [g.sample.inside for g in got] == list(s.inside)
+        # The poses exercise every branch: blend band, inside a zone, both directions.
+        assert any(g.sample.inside for g in got) == bool(sc.obstacles)
+        if len(sc.obstacles) >= 2 and field.boundary_layer > 0:
+            assert any(0 < g.sample.lam < 1 for g in got)
+        assert {g.beta for g in got} == {-1.0, 1.0}
+
+
+def test_scalar_kinematics_and_wrap_equal_vectorized():
+    rng = np.random.default_rng(3)
+    x, y, phi = rng.uniform(-5, 5, (3, 500))
+    v = rng.uniform(-0.6, 0.6, 500)
+    theta = np.concatenate([rng.uniform(-np.pi / 2, np.pi / 2, 450), np.zeros(50)])
+    ref = tricycle_step(x, y, phi, v, theta, 0.5, 0.01)
+    ctl = ScalarController.of(load_scene(SCENES[0]).scene)
+    ctl = ctl.__class__(**{**ctl.__dict__, "wheelbase": 0.5})
+    got = np.array([ctl.move(*a, 0.01) for a in zip(x, y, phi, v, theta, strict=True)])
+    _close(got, np.stack(ref, -1), "tricycle arc")
+    angles = np.concatenate([rng.uniform(-20, 20, 500), [np.pi, -np.pi, 3 * np.pi, 0.0]])
+    _close([wrap_scalar(a) for a in angles], wrap(angles), "wrap")
+    assert all(-math.pi < wrap_scalar(a) <= math.pi for a in angles)
+
+
+def test_simulation_last_matches_kernel_at_recorded_pose():
+    """`Simulation.last` (built from the fast path) is what control_step gives at that pose."""
+    scene = load_scene(SCENES[0]).scene
+    sim = Simulation(scene)
+    sim.step(5)
+    traj = sim.trajectory()
+    res = control_step(scene, sim.field, traj.x[4:5], traj.y[4:5], traj.phi[4:5], traj.beta[3:4])
+    _close(sim.last.theta, res.theta, "theta")
+    _close(sim.last.sample.jac, res.sample.jac, "J")
+    assert sim.last.sample.rho.shape == (1, 2) and sim.last.theta.shape == (1,)
