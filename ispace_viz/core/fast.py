@@ -79,16 +79,18 @@ def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[floa
     """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of geometry._closest_local)."""
     ax, by = a * x0, b * y0
     a2, b2 = a * a, b * b
-    t = max(by - b2, ax - a2)
+    t = max(by - b2, ax - a2, math.hypot(ax, by) - a2)
     try:
         for _ in range(_NEWTON_ITERATIONS):
             da = t + a2
             db = max(t + b2, by, 1e-300)  # see geometry._closest_local
             ra = ax / da
             rb = by / db
-            f = ra * ra + rb * rb - 1.0
-            df = -2.0 * (ra * ra / da + rb * rb / db)
-            step = -f / df if (f > 0 and df < 0) else 0.0
+            ra *= ra
+            rb *= rb
+            s1 = ra + rb
+            # Newton on H(t) = (f + 1)^(−1/2) − 1, as in geometry._closest_local.
+            step = (s1 * (math.sqrt(s1) - 1.0)) / (ra / da + rb / db) if s1 > 1.0 else 0.0
             t = t + step
             if not step > 1e-15 * (abs(t) + a2):
                 break
@@ -145,17 +147,20 @@ class ScalarField:
         return d, co * nx - si * ny, si * nx + co * ny
 
     def zone(self, k: int, z: complex) -> tuple[complex, complex]:
-        """F and F' of zone k's own field at z (twin of field.zone_field)."""
+        """F and F' of zone k's own field at z (twin of field._zone_derivatives)."""
         center, rot, c, zg, q = self.fields[k]
         w = rot * (z - center)
         s = cmath.sqrt(w - c) * cmath.sqrt(w + c)
         zeta = 0.5 * (w + s)
         try:
-            zeta_z = rot * zeta / s
-            zeta_zz = -(rot * rot) * c * c / (2.0 * s * s * s)
+            inv_s = 1.0 / s
+            zeta_z = rot * zeta * inv_s
+            zeta_zz = -(rot * rot) * c * c * (0.5 * inv_s * inv_s * inv_s)
             u = zeta - zg
-            h = 1.0 / u - q / zeta
-            dh = -1.0 / (u * u) + q / (zeta * zeta)
+            inv_u = 1.0 / u
+            inv_zeta = 1.0 / zeta
+            h = inv_u - q * inv_zeta
+            dh = q * inv_zeta * inv_zeta - inv_u * inv_u
         except ZeroDivisionError as e:
             raise FastPathUnavailable("focal point or goal image") from e
         F = -zeta_z * h

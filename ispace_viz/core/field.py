@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, ellipse_gap, signed_distances
+from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, ellipse_gap, two_closest
 
 Array = np.ndarray
 
@@ -71,17 +71,26 @@ def zone_field(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array]:
         (F, dF, W): F = −dW/dz so ρ_x + iρ_y = conj(F); dF = F'; W the complex potential
         (Re W = Ψ). J = [[Re F', −Im F'], [−Im F', −Re F']].
     """
-    w = zp.rot * (z - zp.center)
-    zeta, s = joukowski_zeta(w, zp.c)
-    zeta_z = zp.rot * zeta / s
-    zeta_zz = -(zp.rot * zp.rot) * zp.c * zp.c / (2.0 * s * s * s)
-    u = zeta - zp.zeta_goal
-    h = 1.0 / u - zp.q / zeta
-    dh = -1.0 / (u * u) + zp.q / (zeta * zeta)
-    F = -zeta_z * h
-    dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
+    F, dF, zeta, u = _zone_derivatives(z, zp)
     W = np.log(u) - zp.q * np.log(zeta)
     return F, dF, W
+
+
+def _zone_derivatives(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Array]:
+    """F, F' (and ζ, ζ − ζ_g) of a zone's field: the part of :func:`zone_field` ρ and J need."""
+    w = zp.rot * (z - zp.center)
+    zeta, s = joukowski_zeta(w, zp.c)
+    inv_s = 1.0 / s
+    zeta_z = zp.rot * zeta * inv_s
+    zeta_zz = -(zp.rot * zp.rot) * zp.c * zp.c * (0.5 * inv_s * inv_s * inv_s)
+    u = zeta - zp.zeta_goal
+    inv_u = 1.0 / u
+    inv_zeta = 1.0 / zeta
+    h = inv_u - zp.q * inv_zeta
+    dh = zp.q * inv_zeta * inv_zeta - inv_u * inv_u
+    F = -zeta_z * h
+    dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
+    return F, dF, zeta, u
 
 
 def rho_and_jacobian(F: Array, dF: Array) -> tuple[Array, Array]:
@@ -187,40 +196,29 @@ class NavigationField:
             return _guard_goal(
                 FieldSample(rho, jac, inf, inf, -np.ones(n, int), -np.ones(n, int), np.zeros(n),
                             np.zeros(n, bool), np.zeros((n, 2))), z, goal)
-        d, normals = signed_distances(p, self.arrays)
-        if K == 1:
-            k1 = np.zeros(n, dtype=int)
-            k2 = -np.ones(n, dtype=int)
-            d1 = d[:, 0]
-            d2 = np.full(n, np.inf)
-        else:
-            order = np.argpartition(d, 1, axis=1)[:, :2]
-            dd = np.take_along_axis(d, order, axis=1)
-            swap = dd[:, 1] < dd[:, 0]
-            k1 = np.where(swap, order[:, 1], order[:, 0])
-            k2 = np.where(swap, order[:, 0], order[:, 1])
-            d1 = np.take_along_axis(d, k1[:, None], 1)[:, 0]
-            d2 = np.take_along_axis(d, k2[:, None], 1)[:, 0]
-        rows = np.arange(n)
-        n1 = normals[rows, k1]
-        F1, dF1, _ = zone_field(z, self.zones.take(k1))
+        d1, d2, k1, k2, n1, n2 = two_closest(p, self.arrays)
+        F1, dF1, _, _ = _zone_derivatives(z, self.zones.take(k1))
         rho, jac = rho_and_jacobian(F1, dF1)
         lam = np.zeros(n)
-        if K >= 2 and self.boundary_layer > 0:
-            u = (d1 - d2) / self.boundary_layer
-            band = u > -1.0
-            if np.any(band):
-                idx = np.nonzero(band)[0]
+        delta = self.boundary_layer
+        if K >= 2 and delta > 0:
+            u = d1 - d2
+            u /= delta
+            idx = np.flatnonzero(u > -1.0)
+            if idx.size:
                 lam_b, dlam_b = smoothstep(u[idx])
-                F2, dF2, _ = zone_field(z[idx], self.zones.take(k2[idx]))
+                F2, dF2, _, _ = _zone_derivatives(z[idx], self.zones.take(k2[idx]))
                 rho2, jac2 = rho_and_jacobian(F2, dF2)
-                n2 = normals[idx, k2[idx]]
-                grad_lam = (dlam_b / self.boundary_layer)[:, None] * (n1[idx] - n2)
+                dlam_b /= delta
+                grad_lam = dlam_b[:, None] * (n1[idx] - n2[idx])
                 r1 = rho[idx]
                 lb = lam_b[:, None]
-                rho[idx] = (1.0 - lb) * r1 + lb * rho2
-                blend = (1.0 - lb[..., None]) * jac[idx] + lb[..., None] * jac2
-                jac[idx] = blend + (rho2 - r1)[:, :, None] * grad_lam[:, None, :]
+                om = 1.0 - lb
+                drho = rho2 - r1
+                rho[idx] = om * r1 + lb * rho2
+                blend = om[..., None] * jac[idx] + lb[..., None] * jac2
+                blend += drho[:, :, None] * grad_lam[:, None, :]
+                jac[idx] = blend
                 lam[idx] = lam_b
         ins = d1 < 0
         if np.any(ins):
