@@ -120,10 +120,11 @@ def rollout(
     mc = min_c.copy()
     t = 0.0
     robot_steps = 0
-    k = 0
+    done_steps = 0
     for k in range(1, max_steps + 1):
         if ids.size == 0:
             break
+        done_steps = k
         res = control_step(scene, field, x, y, phi, beta)
         np.minimum(mc, res.sample.d1, out=mc)
         beta = res.beta
@@ -151,10 +152,10 @@ def rollout(
     if ids.size:  # only if max_steps ran out before the duration (never with run()'s budget)
         final[ids, 0], final[ids, 1], final[ids, 2] = x, y, phi
         min_c[ids] = mc
-        steps[ids] = k
+        steps[ids] = done_steps
         end_time[ids] = t
-    if paths is not None and k < max_steps:
-        paths = paths[: k + 1]
+    if paths is not None:
+        paths = paths[: done_steps + 1]
     # The single run also records the final state's clearance (its trajectory's last row).
     if n:
         np.minimum(min_c, field.evaluate(final[:, :2]).d1, out=min_c)
