@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from ispace_viz.core.field import GOAL_GUARD_M, NavigationField
+from ispace_viz.core.geometry import NEWTON_STOP
 from ispace_viz.core.robot import STRAIGHT_EPS
 from ispace_viz.core.world import Scene
 
@@ -26,7 +27,7 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
 _INF = math.inf
-#: Same iteration cap and stopping tolerance as geometry._closest_local.
+#: Same iteration cap as geometry._closest_local (whose NEWTON_STOP is used too).
 _NEWTON_ITERATIONS = 40
 
 
@@ -92,7 +93,7 @@ def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[floa
             # Newton on H(t) = (f + 1)^(−1/2) − 1, as in geometry._closest_local.
             step = (s1 * (math.sqrt(s1) - 1.0)) / (ra / da + rb / db) if s1 > 1.0 else 0.0
             t = t + step
-            if not step > 1e-15 * (abs(t) + a2):
+            if not step > NEWTON_STOP * (abs(t) + a2):
                 break
         xc = min(a2 * x0 / (t + a2), a)
     except ZeroDivisionError as e:

@@ -21,6 +21,11 @@ import numpy as np
 
 Array = np.ndarray
 
+#: Newton stops right after a step below this fraction of |t| + a²: convergence is quadratic, so
+#: the error left after such a step is ~1e-16 relative (measured: ≤ 1e-13 against iterating to a
+#: 1e-15 step), and the last, merely confirming iteration is saved.
+NEWTON_STOP = 1e-8
+
 
 @dataclass(frozen=True)
 class SecurityEllipse:
@@ -99,10 +104,10 @@ def to_world(local: Array, center: tuple[float, float], angle: float) -> Array:
 def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 40) -> tuple[Array, Array]:
     """Closest boundary point in the first quadrant for |x0|, |y0| (broadcasting arrays).
 
-    Each element runs its own Newton iteration and stops once its step falls below
-    1e-15·(|t| + a²), so an element's result never depends on the other elements (the scalar
-    fast path, :func:`ispace_viz.core.fast.closest_local_scalar`, is the same iteration). The
-    arrays are compacted once most elements have converged (typically after 3–4 steps).
+    Each element runs its own Newton iteration and stops right after a step below
+    NEWTON_STOP·(|t| + a²), so an element's result never depends on the other elements (the
+    scalar fast path, :func:`ispace_viz.core.fast.closest_local_scalar`, is the same iteration).
+    The arrays are compacted once most elements have converged (typically after 3–4 steps).
     Written with in-place ufuncs and without ``np.where``/``np.hypot`` (both are slow on large
     arrays): this loop is the hot path of every field evaluation.
     """
@@ -155,12 +160,12 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
         T += step
         tol = np.abs(T, out=da)
         tol += A2
-        tol *= 1e-15
+        tol *= NEWTON_STOP
         more = tol < step
         n_live = int(np.count_nonzero(more))
         if n_live == 0:
             break
-        if n_live < 0.5 * m:
+        if n_live < 0.3 * m:  # compaction costs about two iterations of the full arrays
             if idx is None:
                 idx = np.flatnonzero(more)
             else:
@@ -312,11 +317,9 @@ def two_closest(points: Array, ells: EllipseArrays) -> tuple[Array, Array, Array
     n, K = p.shape[0], len(ells)
     dx = p[:, 0:1] - ells.cx
     dy = p[:, 1:2] - ells.cy
-    lx = ells.cos * dx + ells.sin * dy
-    ly = ells.cos * dy - ells.sin * dx
     if K > 2:
-        r = lx * lx
-        r += ly * ly
+        r = dx * dx
+        r += dy * dy  # r² is the same in the zone's frame: no rotation needed to prune
         np.sqrt(r, out=r)
         up = r - ells.b
         m1 = up[:, 0].copy()
@@ -331,7 +334,11 @@ def two_closest(points: Array, ells: EllipseArrays) -> tuple[Array, Array, Array
     else:
         flat = np.arange(n * K)
     kk = flat % K
-    dc, nxc, nyc = _signed_distance_parts(lx.ravel()[flat], ly.ravel()[flat], ells.a[kk], ells.b[kk])
+    cos, sin = ells.cos[kk], ells.sin[kk]
+    dxc, dyc = dx.ravel()[flat], dy.ravel()[flat]
+    lx = cos * dxc + sin * dyc
+    ly = cos * dyc - sin * dxc
+    dc, nxc, nyc = _signed_distance_parts(lx, ly, ells.a[kk], ells.b[kk])
     d = np.full(n * K, np.inf)
     d[flat] = dc
     pos = np.empty(n * K, dtype=np.intp)

@@ -1,0 +1,101 @@
+"""The baseline of the field row: a straightforward per-point Python loop of the same maths.
+
+This is what one writes first: for every point, for every ellipse, Eberly's distance by a plain
+Newton loop on f(t), then the two closest zones' Joukowski fields with ``cmath`` and the
+boundary-layer blend (SPEC §3–4). It is checked against ``NavigationField.evaluate`` before it is
+timed, so the benchmark compares two implementations of one result.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import numpy as np
+
+from ispace_viz.core.field import NavigationField
+
+
+def _distance(px: float, py: float, e) -> tuple[float, float, float]:
+    """Signed distance to one security ellipse and the outward normal (world frame)."""
+    c, s = math.cos(e.angle), math.sin(e.angle)
+    lx = c * (px - e.center[0]) + s * (py - e.center[1])
+    ly = -s * (px - e.center[0]) + c * (py - e.center[1])
+    x0, y0, a, b = abs(lx), abs(ly), e.a, e.b
+    t = max(a * x0 - a * a, b * y0 - b * b)
+    for _ in range(100):
+        f = (a * x0 / (t + a * a)) ** 2 + (b * y0 / max(t + b * b, 1e-300)) ** 2 - 1.0
+        df = -2.0 * ((a * x0) ** 2 / (t + a * a) ** 3 + (b * y0) ** 2 / max(t + b * b, 1e-300) ** 3)
+        if not (f > 0 and df < 0 and math.isfinite(f)):
+            break
+        step = -f / df
+        t += step
+        if step <= 1e-15 * (abs(t) + a * a):
+            break
+    xc = min(a * a * x0 / (t + a * a), a)
+    if t + b * b > 1e-7 * b * b:
+        yc = min(b * b * y0 / (t + b * b), b)
+    else:
+        yc = b * math.sqrt(max(0.0, 1.0 - (xc / a) ** 2))
+    dist = math.hypot(x0 - xc, y0 - yc)
+    d = -dist if (x0 / a) ** 2 + (y0 / b) ** 2 < 1.0 else dist
+    nx, ny = xc / (a * a), yc / (b * b)
+    norm = math.hypot(nx, ny) or 1.0
+    nx, ny = math.copysign(nx / norm, 1.0 if lx >= 0 else -1.0), math.copysign(ny / norm, 1.0 if ly >= 0 else -1.0)
+    return d, c * nx - s * ny, s * nx + c * ny
+
+
+def _zone(z: complex, e, goal: complex, q: float | None) -> tuple[complex, complex]:
+    """F and F' of one zone's field (SPEC §3)."""
+    rot = cmath.exp(-1j * e.angle)
+    c = math.sqrt(max(e.a * e.a - e.b * e.b, 0.0))
+    r0 = 0.5 * (e.a + e.b)
+    center = complex(*e.center)
+
+    def zeta_of(w: complex) -> tuple[complex, complex]:
+        s = cmath.sqrt(w - c) * cmath.sqrt(w + c)
+        return 0.5 * (w + s), s
+
+    zg, _ = zeta_of(rot * (goal - center))
+    q = r0 / (r0 + abs(zg)) if q is None else q
+    zeta, s = zeta_of(rot * (z - center))
+    zeta_z = rot * zeta / s
+    zeta_zz = -(rot * rot) * c * c / (2.0 * s**3)
+    h = 1.0 / (zeta - zg) - q / zeta
+    dh = -1.0 / (zeta - zg) ** 2 + q / zeta**2
+    return -zeta_z * h, -(zeta_zz * h + zeta_z**2 * dh)
+
+
+def loop_field(field: NavigationField, points: np.ndarray, q: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """ρ (N, 2) and J (N, 2, 2) of the blended field, one point at a time."""
+    goal = complex(*field.goal)
+    delta = field.boundary_layer
+    rho = np.zeros((len(points), 2))
+    jac = np.zeros((len(points), 2, 2))
+    for i, (px, py) in enumerate(points.tolist()):
+        z = complex(px, py)
+        dists = sorted((*_distance(px, py, e), k) for k, e in enumerate(field.ellipses))
+        d1, n1x, n1y, k1 = dists[0]
+        F, dF = _zone(z, field.ellipses[k1], goal, q)
+        r = [F.real, -F.imag]
+        J = [[dF.real, -dF.imag], [-dF.imag, -dF.real]]
+        if len(dists) > 1 and delta > 0:
+            d2, n2x, n2y, k2 = dists[1]
+            u = (d1 - d2) / delta
+            if u > -1.0:
+                uc = min(u, 1.0)
+                lam = 0.5 + (3 * uc - uc**3) / 4
+                dlam = 0.75 * (1 - uc * uc) if abs(u) < 1 else 0.0
+                F2, dF2 = _zone(z, field.ellipses[k2], goal, q)
+                r2 = [F2.real, -F2.imag]
+                J2 = [[dF2.real, -dF2.imag], [-dF2.imag, -dF2.real]]
+                g = [dlam / delta * (n1x - n2x), dlam / delta * (n1y - n2y)]
+                J = [[(1 - lam) * J[a][b] + lam * J2[a][b] + (r2[a] - r[a]) * g[b] for b in range(2)] for a in range(2)]
+                r = [(1 - lam) * r[a] + lam * r2[a] for a in range(2)]
+        if d1 < 0:
+            r, J = [n1x, n1y], [[0.0, 0.0], [0.0, 0.0]]
+        if abs(z - goal) < 1e-9:
+            r, J = [0.0, 0.0], [[0.0, 0.0], [0.0, 0.0]]
+        rho[i] = r
+        jac[i] = J
+    return rho, jac
