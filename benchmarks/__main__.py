@@ -1,0 +1,48 @@
+"""``python -m benchmarks [--quick] [--json] [--markdown] [--only SUBSTRING]``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from benchmarks.harness import report, run_row, table
+from benchmarks.rows_app import ROWS as APP_ROWS
+from benchmarks.rows_core import ROWS as CORE_ROWS
+from ispace_viz.jsonout import dumps
+
+ALL_ROWS = [*CORE_ROWS[:2], APP_ROWS[0], CORE_ROWS[3], APP_ROWS[1], APP_ROWS[2], APP_ROWS[3], CORE_ROWS[2]]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
+    p.add_argument("--quick", action="store_true", help="small sizes and few repeats (CI: the rows cannot rot)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--markdown", action="store_true", help="print the table as Markdown (for BENCHMARKS.md)")
+    p.add_argument("--only", action="append", default=[], metavar="SUBSTRING",
+                   help="run only rows whose name contains it (repeatable)")
+    args = p.parse_args(argv)
+    fns = [f for f in ALL_ROWS if not args.only or any(s in f.row_name for s in args.only)]
+    rows = []
+    t0 = time.perf_counter()
+    for fn in fns:
+        print(f"[bench] {fn.row_name} ...", file=sys.stderr, flush=True)
+        t = time.perf_counter()
+        rows.append(run_row(fn, args.quick))
+        print(f"[bench]   done in {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
+    out = report(rows)
+    out["mode"] = "quick" if args.quick else "full"
+    out["seconds"] = time.perf_counter() - t0
+    out["date_utc"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    if args.json:
+        print(dumps(out))
+    else:
+        print(table(rows, markdown=args.markdown))
+        m = out["machine"]
+        print(f"\nmachine: {m['cpu']}, {m['cores']} cores, Python {m['python']}; {out['date_utc']}; "
+              f"{out['mode']} mode, {out['seconds']:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,210 @@
+"""Timing, rows and reporting shared by every benchmark row.
+
+A row measures ours and (where there is one) a baseline in the same process run, each as the
+median over repeats with the min–max range, and states its goal and whether it was met. A row
+that cannot run (a peer is not installed, a module has not landed) is still reported, with
+``available: false`` and the reason, so the other rows are unaffected.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from importlib import metadata
+
+
+@dataclass
+class Stat:
+    """Median and range of repeated measurements (seconds, or the row's unit)."""
+
+    median: float
+    lo: float
+    hi: float
+    n: int
+
+    @staticmethod
+    def of(values: list[float]) -> Stat:
+        return Stat(statistics.median(values), min(values), max(values), len(values))
+
+
+def measure(fn: Callable[[], object], repeats: int, number: int = 1, warmup: int = 1) -> Stat:
+    """Seconds per call of fn: `repeats` timings of `number` calls each, after `warmup` calls."""
+    for _ in range(warmup):
+        fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - t0) / number)
+    return Stat.of(times)
+
+
+@dataclass
+class Row:
+    """One line of the table (the ``--json`` row object is :meth:`as_json`).
+
+    ``ratio`` is baseline / ours (how many times less time or memory ours takes); for rows
+    whose baseline is a limit (``baseline`` starts with "limit"), it is the limit over ours.
+    """
+
+    name: str
+    ours: str
+    baseline: str
+    goal: str
+    unit: str = "s"
+    ours_stat: Stat | None = None
+    baseline_stat: Stat | None = None
+    met: bool | None = None
+    detail: str = ""
+    available: bool = True
+    reason: str | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def ratio(self) -> float | None:
+        if self.ours_stat is None or self.baseline_stat is None or self.ours_stat.median <= 0:
+            return None
+        return self.baseline_stat.median / self.ours_stat.median
+
+    def as_json(self) -> dict:
+        """The row object of ``--json``: ``ours_s``/``baseline_s`` are seconds (null for a row in
+        another unit, e.g. MB); ``ours_value``/``baseline_value`` are always in ``unit``."""
+        o, b = self.ours_stat, self.baseline_stat
+        secs = self.unit == "s"
+        return {
+            "name": self.name,
+            "ours": self.ours,
+            "ours_s": o.median if (o and secs) else None,
+            "baseline": self.baseline,
+            "baseline_s": b.median if (b and secs) else None,
+            "ratio": self.ratio,
+            "goal": self.goal,
+            "met": self.met,
+            "unit": self.unit,
+            "ours_value": o.median if o else None,
+            "ours_range": [o.lo, o.hi] if o else None,
+            "baseline_value": b.median if b else None,
+            "baseline_range": [b.lo, b.hi] if b else None,
+            "repeats": o.n if o else 0,
+            "detail": self.detail,
+            "available": self.available,
+            "reason": self.reason,
+            **({"extra": self.extra} if self.extra else {}),
+        }
+
+
+def not_available(row: Row, reason: str) -> Row:
+    row.available, row.reason, row.met = False, reason, None
+    return row
+
+
+def run_row(fn: Callable[[bool], Row], quick: bool) -> Row:
+    """Run one row; an unexpected error becomes a not-available row naming it (never a crash)."""
+    try:
+        return fn(quick)
+    except Exception as e:  # noqa: BLE001 - a broken row must not hide the others
+        name = getattr(fn, "row_name", fn.__name__)
+        tb = traceback.extract_tb(e.__traceback__)[-1]
+        return not_available(Row(name, "-", "-", getattr(fn, "row_goal", "-")),
+                             f"error: {e.__class__.__name__}: {e} ({os.path.basename(tb.filename)}:{tb.lineno})")
+
+
+def machine() -> dict:
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    mem_gb = None
+    try:
+        with open("/proc/meminfo", encoding="utf-8") as f:
+            mem_gb = int(f.readline().split()[1]) / 2**20
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        load = None
+    return {
+        "platform": platform.platform(),
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "memory_gb": round(mem_gb, 1) if mem_gb else None,
+        "python": sys.version.split()[0],
+        "load_average_1min_at_start": load,
+        "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
+    }
+
+
+def versions() -> dict:
+    out = {}
+    for dist in ("ispace-viz", "numpy", "scipy", "viser", "ir-sim", "shapely", "matplotlib"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = None
+    return out
+
+
+def fmt_value(v: float | None, unit: str) -> str:
+    if v is None or not math.isfinite(v):
+        return "-"
+    if unit == "MB":
+        return f"{v:.0f} MB"
+    if v >= 1:
+        return f"{v:.2f} s"
+    if v >= 1e-3:
+        return f"{v * 1e3:.2f} ms"
+    return f"{v * 1e6:.1f} µs"
+
+
+def fmt_stat(s: Stat | None, unit: str) -> str:
+    if s is None:
+        return "-"
+    if s.n <= 1:
+        return fmt_value(s.median, unit)
+    return f"{fmt_value(s.median, unit)} ({fmt_value(s.lo, unit)}–{fmt_value(s.hi, unit)})"
+
+
+def table(rows: list[Row], markdown: bool = False) -> str:
+    """The terminal (or Markdown) table of all rows."""
+    head = ["row", "ours", "median (min–max)", "baseline", "median (min–max)", "ratio", "goal", "met"]
+    body = []
+    for r in rows:
+        if not r.available:
+            body.append([r.name, r.ours, "-", r.baseline, "-", "-", r.goal, f"not available: {r.reason}"])
+            continue
+        ratio = f"{r.ratio:.1f}×" if r.ratio is not None else "-"
+        met = {True: "yes", False: "NO", None: "-"}[r.met]
+        body.append([r.name, r.ours, fmt_stat(r.ours_stat, r.unit), r.baseline, fmt_stat(r.baseline_stat, r.unit),
+                     ratio, r.goal, met + (f" ({r.detail})" if r.detail else "")])
+    if markdown:
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        lines += ["| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" for row in body]
+        return "\n".join(lines)
+    widths = [max(len(str(x[i])) for x in [head, *body]) for i in range(len(head) - 1)]
+    out = []
+    for row in [head, *body]:
+        out.append("  ".join(str(c).ljust(w) for c, w in zip(row[:-1], widths, strict=True)) + "  " + row[-1])
+        if row is head:
+            out.append("-" * (sum(widths) + 2 * len(widths) + 10))
+    return "\n".join(out)
+
+
+def report(rows: list[Row]) -> dict:
+    return {"rows": [r.as_json() for r in rows], "machine": machine(), "versions": versions()}
+
+
+__all__ = ["Stat", "Row", "measure", "not_available", "run_row", "machine", "versions", "table", "report", "asdict"]

@@ -1,0 +1,226 @@
+"""Rows on the layers above the core: range scan, slider → arrows, learner fit, server memory.
+
+Each imports the module it measures when it runs; a module that is not there makes the row
+"not available" with the reason, and the other rows still run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import socket
+import subprocess
+import sys
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from benchmarks import irsim_peer
+from benchmarks.harness import Row, Stat, measure, not_available
+from benchmarks.scenes import ROOT, SCAN_POSE, five_obstacle_scene, shipped
+
+
+def _missing(module: str, issue: str) -> str | None:
+    try:
+        __import__(module)
+    except ModuleNotFoundError as e:
+        return f"{module} is not on this branch yet ({issue}; ModuleNotFoundError: {e.name})"
+    return None
+
+
+def _limit(seconds_or_mb: float) -> Stat:
+    return Stat(seconds_or_mb, seconds_or_mb, seconds_or_mb, 1)
+
+
+def row_scan(quick: bool) -> Row:
+    """One 200-beam scan among 5 obstacles: our range_scan vs IR-SIM's lidar2d."""
+    row = Row("200-beam range scan, 5 obstacles", "learn.scan.range_scan", "IR-SIM lidar2d, 200 beams",
+              "≥ 20× faster")
+    reason = _missing("ispace_viz.learn.scan", "issue 4, branch learn")
+    if reason:
+        return not_available(row, reason)
+    from ispace_viz.learn.scan import range_scan
+
+    scene = five_obstacle_scene()
+    pose = np.array([SCAN_POSE])
+    reps, number = (3, 20) if quick else (9, 200)
+    row.ours_stat = measure(lambda: range_scan(pose, scene, 200, 3.0, 2 * np.pi), repeats=reps, number=number)
+    reason = irsim_peer.available()
+    if reason:
+        return not_available(row, reason)
+    sensor, scan = irsim_peer.lidar(200)
+    row.baseline_stat = measure(scan, repeats=reps, number=max(5, number // 10))
+    # Same world, same beams: the two scans must agree (IR-SIM draws circles as polygons).
+    ours = range_scan(pose, scene, 200, 3.0, 2 * np.pi)[0]
+    theirs = np.asarray(scan(), dtype=float)
+    ang_ours = SCAN_POSE[2] + np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    ang_theirs = SCAN_POSE[2] + np.asarray(sensor.angle_list, dtype=float)
+    theirs_on_ours = np.interp(np.mod(ang_ours, 2 * np.pi), *_sorted_periodic(ang_theirs, theirs))
+    hit = (ours < 3.0) & (theirs_on_ours < 3.0)
+    diff = float(np.median(np.abs(ours[hit] - theirs_on_ours[hit]))) if hit.any() else float("nan")
+    row.met = bool(row.ratio >= 20)
+    row.detail = f"{int(hit.sum())} beams hit in both; median range difference {diff * 1e3:.1f} mm"
+    row.extra = {"median_range_difference_m": diff, "beams_hit": int(hit.sum())}
+    return row
+
+
+def _sorted_periodic(angles: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    a = np.mod(angles, 2 * np.pi)
+    order = np.argsort(a)
+    a, v = a[order], values[order]
+    return np.concatenate([a - 2 * np.pi, a, a + 2 * np.pi]), np.concatenate([v, v, v])
+
+
+def row_arrows(quick: bool) -> Row:
+    """A δ slider change: new scene → build_field → 50×50 arrow segments ready to send."""
+    row = Row("slider change → 50×50 arrows ready to send", "build_field + app.layers.compute_arrow_segments",
+              "limit 5 ms", "≤ 5 ms")
+    reason = _missing("ispace_viz.app.layers", "issue 3, branch app")
+    if reason:
+        return not_available(row, reason)
+    from ispace_viz.app.layers import compute_arrow_segments
+
+    scene = shipped("cluttered_room")
+    values = iter(np.tile(np.linspace(0.1, 0.5, 17), 1000))
+
+    def slider_change() -> None:
+        sc = replace(scene, field=replace(scene.field, boundary_layer=float(next(values))))
+        field = sc.build_field()
+        pts, cols = compute_arrow_segments(field, sc.room, 50)
+        assert np.all(np.isfinite(pts)) and np.all(np.isfinite(cols))
+
+    row.ours_stat = measure(slider_change, repeats=5 if quick else 15, number=3 if quick else 10, warmup=3)
+    row.baseline_stat = _limit(0.005)
+    row.met = bool(row.ours_stat.median <= 0.005)
+    row.detail = "cluttered_room (6 zones); ratio = limit / ours"
+    return row
+
+
+def _training_samples(n: int):
+    """n real traced samples: teacher runs from several starts, traced by the space every step."""
+    from ispace_viz.learn.pipeline import LearnConfig
+    from ispace_viz.learn.tracing import TraceSamples, start_poses, trace
+
+    from ispace_viz.core.sim import run
+
+    scene = shipped("two_ellipses_passage")
+    cfg = LearnConfig()
+    field = scene.build_field()
+    parts, total, k = [], 0, 0
+    while total < n and k < 8:
+        starts = start_poses(scene, 6, seed=k)
+        trajs = [run(scene.with_start(*s), field) for s in starts]
+        s = trace(trajs, scene, cfg.Z, cfg.r_max, cfg.fov_rad, scene.sim.dt, 0.0, seed=k)
+        parts.append(s)
+        total += len(s)
+        k += 1
+    names = ("points", "frame", "scans", "targets", "run")
+    cat = {f: np.concatenate([getattr(p, f) for p in parts])[:n] for f in names}
+    return TraceSamples(**cat), cfg
+
+
+def row_learn_fit(quick: bool) -> Row:
+    """Fit PBG and VFB (ridge least squares) on 20,000 traced samples."""
+    n = 2000 if quick else 20_000
+    row = Row(f"fit PBG + VFB, {n:,} samples", "learn.models PBG.fit + VFB.fit", "limit 2 s", "≤ 2 s")
+    reason = _missing("ispace_viz.learn.models", "issue 4, branch learn")
+    if reason:
+        return not_available(row, reason)
+    from ispace_viz.learn.models import make_model
+
+    samples, cfg = _training_samples(n)
+    if len(samples) < n:
+        return not_available(row, f"only {len(samples)} traced samples could be made")
+
+    def fit() -> None:
+        for kind in ("pbg", "vfb"):
+            m = make_model(kind, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(samples, cfg.ridge)
+            assert m.params is not None and np.all(np.isfinite(m.params))
+
+    row.ours_stat = measure(fit, repeats=3 if quick else 7)
+    row.baseline_stat = _limit(2.0)
+    row.met = bool(row.ours_stat.median <= 2.0)
+    row.detail = f"Z={cfg.Z}, J={cfg.J}; samples traced from real teacher runs (not timed)"
+    return row
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _rss_mb(pid: int) -> tuple[float, float]:
+    vals = {}
+    with open(f"/proc/{pid}/status", encoding="utf-8") as f:
+        for line in f:
+            if line.startswith(("VmRSS:", "VmHWM:")):
+                key, v = line.split(":", 1)
+                vals[key] = int(v.split()[0]) / 1024
+    return vals["VmRSS"], vals["VmHWM"]
+
+
+def row_memory(quick: bool) -> Row:
+    """RSS of a real ``ispace-viz serve`` process serving one scene to one connected client."""
+    row = Row("server memory, one scene", "ispace-viz serve (RSS, one client)", "limit 300 MB", "≤ 300 MB", unit="MB")
+    reason = _missing("ispace_viz.commands.serve", "issue 3, branch app")
+    if reason:
+        return not_available(row, reason)
+    port = _free_port()
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "serve", str(ROOT / "scenes" / "cluttered_room.toml"),
+                             "--port", str(port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        line = proc.stdout.readline()  # the URL line: the server is up
+        if proc.poll() is not None or "http://" not in line:
+            return not_available(row, f"serve did not start: {line.strip() or proc.stderr.read().strip()[:200]}")
+        url_port = int(line.split("http://", 1)[1].split(":", 1)[1].split()[0].strip("/"))
+        clients = _connect_client(url_port, seconds=1.0 if quick else 3.0)
+        samples = []
+        for _ in range(3 if quick else 6):
+            time.sleep(0.3)
+            samples.append(_rss_mb(proc.pid)[0])
+        peak = _rss_mb(proc.pid)[1]
+        row.ours_stat = Stat.of(samples)
+        row.baseline_stat = _limit(300.0)
+        row.met = bool(row.ours_stat.median <= 300.0)
+        row.detail = f"VmRSS of the serve process, peak (VmHWM) {peak:.0f} MB; client: {clients}"
+        row.extra = {"peak_mb": peak}
+        return row
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=5)
+
+
+def _connect_client(port: int, seconds: float) -> str:
+    """Open a websocket to the viser server and take its scene messages for a while."""
+    try:
+        from websockets.sync.client import connect
+    except ImportError:
+        time.sleep(seconds)
+        return "none (websockets not importable)"
+    got = 0
+    with contextlib.suppress(Exception), connect(f"ws://127.0.0.1:{port}", open_timeout=10,
+                                                  subprotocols=["viser-websocket"], max_size=None) as ws:
+        t_end = time.monotonic() + seconds
+        while time.monotonic() < t_end:
+            try:
+                ws.recv(timeout=max(0.05, t_end - time.monotonic()))
+                got += 1
+            except TimeoutError:
+                break
+    return f"{got} messages received" if got else "connected, no messages (or refused)"
+
+
+ROWS = [row_scan, row_arrows, row_learn_fit, row_memory]
+for _fn, _name, _goal in [(row_scan, "200-beam range scan, 5 obstacles", "≥ 20× faster"),
+                          (row_arrows, "slider change → 50×50 arrows ready to send", "≤ 5 ms"),
+                          (row_learn_fit, "fit PBG + VFB, 20,000 samples", "≤ 2 s"),
+                          (row_memory, "server memory, one scene", "≤ 300 MB")]:
+    _fn.row_name, _fn.row_goal = _name, _goal

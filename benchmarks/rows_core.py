@@ -1,0 +1,150 @@
+"""Rows on the navigation core: field evaluation, the single-robot step, batch rollouts."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from benchmarks import irsim_peer
+from benchmarks.harness import Row, Stat, measure, not_available
+from benchmarks.loop_baseline import loop_field
+from benchmarks.scenes import shipped, three_zone_scene
+from ispace_viz.core.batch import rollout, start_grid
+from ispace_viz.core.robot import tricycle_step
+from ispace_viz.core.sim import Simulation, control_step
+
+
+def _scaled(s: Stat, factor: float) -> Stat:
+    return Stat(s.median * factor, s.lo * factor, s.hi * factor, s.n)
+
+
+def grid_points(room: tuple[float, float], n: int) -> np.ndarray:
+    xs = np.linspace(0.0, room[0], n)
+    ys = np.linspace(0.0, room[1], n)
+    X, Y = np.meshgrid(xs, ys)
+    return np.stack([X.ravel(), Y.ravel()], -1)
+
+
+def row_field(quick: bool) -> Row:
+    """ρ + J of the blended field on an n×n grid of the 6-zone scene vs a per-point Python loop."""
+    scene = shipped("cluttered_room")
+    field = scene.build_field()
+    K = len(field.ellipses)
+    n = 60 if quick else 200
+    pts = grid_points(scene.room, n)
+    row = Row(f"field ρ + J, {n}×{n} grid × {K} ellipses", "NavigationField.evaluate (vectorized)",
+              "per-point Python loop (benchmarks/loop_baseline.py)", "≥ 100× and ≥ 10 M point·ellipse/s")
+    row.ours_stat = measure(lambda: field.evaluate(pts), repeats=3 if quick else 9)
+    m = 150 if quick else 4000
+    sub = pts[np.random.default_rng(0).choice(len(pts), m, replace=False)]
+    rho, jac = loop_field(field, sub, scene.field.q)
+    ref = field.evaluate(sub)
+    err = max(float(np.abs(rho - ref.rho).max()), float(np.abs(jac - ref.jac).max()))
+    if not err < 1e-8:
+        return not_available(row, f"loop baseline disagrees with evaluate by {err:.3g}")
+    loop = measure(lambda: loop_field(field, sub, scene.field.q), repeats=3 if quick else 5, warmup=0)
+    row.baseline_stat = _scaled(loop, len(pts) / m)
+    rate = len(pts) * K / row.ours_stat.median
+    row.met = bool(row.ratio >= 100 and rate >= 1e7)
+    row.detail = f"{rate / 1e6:.1f} M point·ellipse/s; loop timed on {m} points and scaled; agree to {err:.1e}"
+    row.extra = {"point_ellipse_per_s": rate, "points": len(pts), "ellipses": K, "max_abs_diff": err}
+    return row
+
+
+def _single_stepper(scene):
+    sim = Simulation(scene)
+
+    def step() -> None:
+        if sim.step(1) == 0:
+            sim.reset()
+            sim.step(1)
+
+    return step
+
+
+def row_step(quick: bool) -> Row:
+    """One controller + kinematics step with 3 zones: ours vs IR-SIM's acker env.step()."""
+    scene = three_zone_scene()
+    row = Row("one controller + kinematics step, 3 zones", "Simulation.step (scalar fast path)",
+              "IR-SIM acker env.step(), 3 obstacles, display off", "≤ 1/5 of its time")
+    reps, number = (3, 100) if quick else (9, 500)
+    row.ours_stat = measure(_single_stepper(scene), repeats=reps, number=number)
+    reason = irsim_peer.available()
+    if reason:
+        return not_available(row, reason)
+    _, step = irsim_peer.step_env()
+    row.baseline_stat = measure(step, repeats=reps, number=number, warmup=5)
+    row.met = bool(row.ratio >= 5)
+    row.detail = f"ours {1 / row.ours_stat.median:,.0f} steps/s, IR-SIM {1 / row.baseline_stat.median:,.0f} steps/s"
+    return row
+
+
+def row_fast_path(quick: bool) -> Row:
+    """The single robot's step: scalar fast path vs the vectorized kernel called with N = 1."""
+    scene = shipped("cluttered_room")
+    field = scene.build_field()
+    row = Row("single-robot step, 6 zones: fast path vs kernel", "Simulation.step (scalar fast path)",
+              "control_step + tricycle_step, N = 1", "- (informational)")
+    reps, number = (3, 100) if quick else (9, 500)
+    row.ours_stat = measure(_single_stepper(scene), repeats=reps, number=number)
+    r = scene.robot
+    state = {"x": np.array([r.start[0]]), "y": np.array([r.start[1]]), "phi": np.array([r.heading]),
+             "beta": np.zeros(1)}
+
+    def kernel_step() -> None:
+        res = control_step(scene, field, state["x"], state["y"], state["phi"], state["beta"])
+        state["beta"] = res.beta
+        state["x"], state["y"], state["phi"] = tricycle_step(state["x"], state["y"], state["phi"], res.v, res.theta,
+                                                             r.wheelbase, scene.sim.dt)
+
+    row.baseline_stat = measure(kernel_step, repeats=reps, number=number)
+    row.detail = (f"fast path {1 / row.ours_stat.median:,.0f} steps/s, kernel {1 / row.baseline_stat.median:,.0f} "
+                  "steps/s")
+    return row
+
+
+def row_batch(quick: bool) -> Row:
+    """10,000 robots at once (sweep engine) vs our single-robot loop run 10,000 times."""
+    scene = shipped("cluttered_room")
+    duration = 1.0 if quick else 5.0  # short enough that (almost) every robot runs the whole time
+    scene = replace(scene, sim=replace(scene.sim, duration=duration))
+    field = scene.build_field()
+    grid = start_grid(scene, 12 if quick else 40, 4 if quick else 8, field)
+    n = min(500 if quick else 10_000, len(grid.starts))
+    starts = grid.starts[:n]
+    row = Row(f"batch rollouts, {n:,} robots", "core.batch.rollout (sweep engine)",
+              f"Simulation run × {n:,}", "≥ 1 M robot-steps/s")
+    last = {}
+
+    def batch() -> None:
+        last["res"] = rollout(scene, starts, field)
+
+    row.ours_stat = measure(batch, repeats=1 if quick else 3, warmup=0 if not quick else 1)
+    robot_steps = last["res"].robot_steps
+    m = 3 if quick else 12
+    sample = starts[np.linspace(0, n - 1, m).astype(int)]
+
+    def singles() -> None:
+        steps = 0
+        for x, y, h in sample:
+            sim = Simulation(scene.with_start(x, y, h), field)
+            steps += sim.step(10**9)
+        last["single_steps"] = steps
+
+    per = measure(singles, repeats=1 if quick else 3, warmup=0)
+    row.baseline_stat = _scaled(per, robot_steps / last["single_steps"])
+    rate = robot_steps / row.ours_stat.median
+    row.met = bool(rate >= 1e6)
+    row.detail = (f"{rate / 1e6:.2f} M robot-steps/s ({robot_steps:,} robot-steps, {duration:g} s simulated); "
+                  f"single loop timed on {m} starts and scaled")
+    row.extra = {"robot_steps": robot_steps, "robot_steps_per_s": rate, "robots": n}
+    return row
+
+
+ROWS = [row_field, row_step, row_fast_path, row_batch]
+for _fn, _name, _goal in [(row_field, "field ρ + J", "≥ 100× and ≥ 10 M point·ellipse/s"),
+                          (row_step, "one controller + kinematics step, 3 zones", "≤ 1/5 of its time"),
+                          (row_fast_path, "single-robot step: fast path vs kernel", "-"),
+                          (row_batch, "batch rollouts", "≥ 1 M robot-steps/s")]:
+    _fn.row_name, _fn.row_goal = _name, _goal

@@ -1,0 +1,52 @@
+"""The benchmarks run in quick mode and report every row (structure only: no timing assertions)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+from tests.conftest import ROOT
+
+ROW_PREFIXES = (
+    "field ρ + J", "one controller + kinematics step", "200-beam range scan", "batch rollouts",
+    "slider change → 50×50 arrows", "fit PBG + VFB", "server memory", "single-robot step",
+)
+
+
+def test_quick_benchmarks_report_every_row():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    r = subprocess.run([sys.executable, "-m", "benchmarks", "--quick", "--json"], capture_output=True, text=True,
+                       cwd=str(ROOT), env=env, timeout=240)
+    assert r.returncode == 0, r.stderr[-2000:]
+
+    def reject(c):
+        raise ValueError(f"non-strict JSON constant {c}")
+
+    out = json.loads(r.stdout, parse_constant=reject)  # stdout is exactly one strict JSON object
+    assert set(out) >= {"rows", "machine", "versions"}
+    assert out["machine"]["cores"] >= 1 and out["versions"]["numpy"]
+    names = [row["name"] for row in out["rows"]]
+    for prefix in ROW_PREFIXES:
+        assert sum(n.startswith(prefix) for n in names) == 1, (prefix, names)
+    for row in out["rows"]:
+        for key in ("name", "ours_s", "baseline", "baseline_s", "ratio", "goal", "met"):
+            assert key in row, (row["name"], key)
+        if not row["available"]:
+            assert row["reason"] and row["met"] is None, row
+            continue
+        assert row["reason"] is None
+        value = row["ours_s"] if row["unit"] == "s" else row["ours_value"]
+        assert isinstance(value, float) and math.isfinite(value) and value > 0, row
+        lo, hi = row["ours_range"]
+        assert lo <= value <= hi
+        if row["baseline_value"] is not None:
+            assert math.isfinite(row["baseline_value"]) and row["ratio"] > 0
+            assert math.isclose(row["ratio"], row["baseline_value"] / value, rel_tol=1e-9)
+        assert row["met"] in (True, False) or row["goal"].startswith("-")
+    # The rows that only need this branch's own code are always measured.
+    core = [row for row in out["rows"] if row["name"].startswith(("field", "batch", "single-robot"))]
+    assert len(core) == 3 and all(row["available"] for row in core)
