@@ -53,6 +53,15 @@ class LoadedScene:
     raw: dict
 
 
+def _suggest(key: str, allowed: tuple[str, ...]) -> list[str]:
+    """Closest allowed key: by edit similarity, else one key a prefix of the other."""
+    hint = difflib.get_close_matches(key, allowed, n=1)
+    if not hint:
+        low = key.lower()
+        hint = [a for a in allowed if low.startswith(a.lower()) or a.lower().startswith(low)][:1]
+    return hint
+
+
 def _is_num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
@@ -68,7 +77,7 @@ class _Checker:
         allowed = SCHEMA[kind]
         for k in table:
             if k not in allowed:
-                hint = difflib.get_close_matches(k, allowed, n=1)
+                hint = _suggest(k, allowed)
                 where = f"{path}.{k}" if path else k
                 extra = f" (did you mean '{hint[0]}'?)" if hint else f" (allowed: {', '.join(allowed)})"
                 raise self.fail(where, f"unknown key{extra}")

@@ -1,0 +1,199 @@
+"""Harmonic fields of elliptical zones (SPEC §2–4): analytic derivatives, harmonicity, the
+equivalent point placement (saddle on the boundary, no inflow), streamlines, blending."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ispace_viz.core.field import build_field, streamlines
+from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distance, to_local
+from ispace_viz.scene import load_scene
+from tests.conftest import scene_path
+
+# (ellipse, goal): major-axis goal, minor-axis goal, rotated, slender with a close goal, circle.
+GEOMETRIES = {
+    "major_axis": (SecurityEllipse.make((0.0, 0.0), (3.0, 1.0)), (6.0, 0.3)),
+    "minor_axis": (SecurityEllipse.make((0.0, 0.0), (3.0, 1.0)), (0.4, 5.0)),
+    "rotated": (SecurityEllipse.make((5.0, 4.0), (2.0, 0.8), np.deg2rad(40)), (9.0, 7.5)),
+    "slender": (SecurityEllipse.make((0.0, 0.0), (4.0, 0.3), 0.3), (0.5, 1.2)),
+    "circle": (SecurityEllipse.make((1.0, 1.0), (1.2, 1.2)), (5.0, 2.0)),
+}
+
+
+def outside_points(e, goal, n=600, seed=0):
+    rng = np.random.default_rng(seed)
+    c = np.array(e.center)
+    pts = c + rng.uniform(-2.5 * e.a, 2.5 * e.a, (n, 2))
+    d, _ = signed_distance(pts, e)
+    far_goal = np.hypot(*(pts - goal).T) > 0.2
+    return pts[(d > 0.05) & far_goal]
+
+
+@pytest.mark.parametrize("name", GEOMETRIES)
+def test_rho_and_jacobian_match_finite_differences(name):
+    e, goal = GEOMETRIES[name]
+    f = build_field([e], goal)
+    p = outside_points(e, goal)
+    s = f.evaluate(p)
+    h = 1e-6
+    dpsi = np.stack([(f.potential(0, p + d) - f.potential(0, p - d)) / (2 * h) for d in ([h, 0], [0, h])], -1)
+    assert np.max(np.abs(s.rho + dpsi) / (1 + np.abs(dpsi))) < 1e-6
+    h = 1e-5
+    cols = [(f.evaluate(p + d).rho - f.evaluate(p - d).rho) / (2 * h) for d in ([h, 0], [0, h])]
+    jac_fd = np.stack(cols, -1)
+    assert np.max(np.abs(s.jac - jac_fd) / (1 + np.abs(jac_fd))) < 1e-5
+
+
+@pytest.mark.parametrize("name", GEOMETRIES)
+def test_potential_is_harmonic_outside(name):
+    e, goal = GEOMETRIES[name]
+    f = build_field([e], goal)
+    p = outside_points(e, goal, seed=1)
+    h = 1e-3
+    psi = lambda q: f.potential(0, q)  # noqa: E731
+    c = psi(p)
+    dxx = (psi(p + [h, 0]) - 2 * c + psi(p - [h, 0])) / h**2
+    dyy = (psi(p + [0, h]) - 2 * c + psi(p - [0, h])) / h**2
+    # the Laplacian vanishes up to FD noise, while each second derivative alone does not
+    assert np.median(np.abs(dxx + dyy)) < 1e-3 * np.median(np.abs(dxx))
+    assert np.max(np.abs(dxx + dyy)) < 1e-3 * np.max(np.abs(dxx)) + 1e-4
+
+
+def test_affine_shortcut_would_not_be_harmonic():
+    """SPEC §3: Ψ_circle(x/a, y/b) is not harmonic for a ≠ b — the reason for the Joukowski map."""
+    a, b = 3.0, 1.0
+    circle = build_field([SecurityEllipse.make((0.0, 0.0), (1.0, 1.0))], (2.0, 0.5))
+    p = np.array([[1.5, 1.7], [-2.0, 1.4], [4.0, -0.8]])
+    psi = lambda q: circle.potential(0, q / [a, b])  # noqa: E731
+    h = 1e-3
+    c = psi(p)
+    dxx = (psi(p + [h, 0]) - 2 * c + psi(p - [h, 0])) / h**2
+    dyy = (psi(p + [0, h]) - 2 * c + psi(p - [0, h])) / h**2
+    assert np.all(np.abs(dxx + dyy) > 0.1 * np.abs(dxx))
+
+
+@pytest.mark.parametrize("name", GEOMETRIES)
+def test_saddle_on_the_boundary_behind_the_obstacle(name):
+    e, goal = GEOMETRIES[name]
+    f = build_field([e], goal)
+    (sx, sy), = f.saddles()
+    d, _ = signed_distance(np.array([[sx, sy]]), e)
+    assert abs(d[0]) < 1e-9
+    rho, _ = f.single_zone(0, np.array([[sx, sy]]))
+    assert np.linalg.norm(rho) < 1e-9
+    to_goal = np.subtract(goal, e.center)
+    assert np.dot(np.subtract((sx, sy), e.center), to_goal) < 0
+
+
+@pytest.mark.parametrize("name", GEOMETRIES)
+def test_no_gradient_line_enters_at_the_boundary(name):
+    """ρ·n ≥ 0 on the whole ellipse with equivalent point placement; a 5% smaller q lets lines in."""
+    e, goal = GEOMETRIES[name]
+    ring = e.outline(4000)
+    _, n = signed_distance(ring, e)
+    f = build_field([e], goal)
+    rho, _ = f.single_zone(0, ring)
+    flux = np.sum(rho * n, axis=1)
+    assert flux.min() > -1e-9 * np.abs(flux).max()
+    weaker = build_field([e], goal, q=0.95 * f.q[0])
+    rho_w, _ = weaker.single_zone(0, ring)
+    assert np.sum(rho_w * n, axis=1).min() < -1e-4
+
+
+def test_circle_reproduces_the_point_source_formula():
+    e, goal = GEOMETRIES["circle"]
+    o, g = np.array(e.center), np.array(goal)
+    R, ecc = e.a, np.linalg.norm(g - o)
+    f = build_field([e], goal)
+    assert f.q[0] == pytest.approx(R / (R + ecc), rel=1e-12)
+    assert np.allclose(f.saddles()[0], o + (R / ecc) * (o - g), atol=1e-12)
+    p = outside_points(e, goal, seed=3)
+    q = f.q[0]
+    expected = -(p - g) / np.sum((p - g) ** 2, 1)[:, None] + q * (p - o) / np.sum((p - o) ** 2, 1)[:, None]
+    assert np.allclose(f.evaluate(p).rho, expected, rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["circle", "rotated", "slender", "minor_axis"])
+def test_streamlines_reach_the_goal_and_never_enter(name):
+    e, goal = GEOMETRIES[name]
+    f = build_field([e], goal)
+    ang = np.linspace(0, 2 * np.pi, 120, endpoint=False)
+    radius = 2.2 * e.a
+    seeds = np.array(e.center) + radius * np.stack([np.cos(ang), np.sin(ang)], -1)
+    seeds = seeds[np.hypot(*(seeds - goal).T) > 0.3]
+    paths, lengths, reached = streamlines(f, seeds, step_m=0.02, max_steps=4000, goal_radius_m=0.05)
+    assert reached.all()
+    loc = to_local(paths.reshape(-1, 2), e.center, e.angle)
+    r2 = (loc[:, 0] / e.a) ** 2 + (loc[:, 1] / e.b) ** 2
+    assert r2.min() > 1.0
+
+
+def test_blended_jacobian_matches_finite_differences_in_the_boundary_layer():
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    f = sc.build_field()
+    rng = np.random.default_rng(5)
+    p = rng.uniform([2.5, 2.5], [6.0, 4.5], (4000, 2))
+    s = f.evaluate(p)
+    band = (s.lam > 0.05) & (s.lam < 0.45) & ~s.inside
+    p = p[band][:200]
+    assert len(p) > 50
+    s = f.evaluate(p)
+    h = 1e-6
+    jac_fd = np.stack([(f.evaluate(p + d).rho - f.evaluate(p - d).rho) / (2 * h) for d in ([h, 0], [0, h])], -1)
+    assert np.max(np.abs(s.jac - jac_fd) / (1 + np.abs(jac_fd))) < 1e-5
+
+
+def test_blend_is_continuous_across_the_equidistant_line():
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    f = sc.build_field()
+    xs = np.linspace(2.8, 5.5, 300)
+    ys = np.linspace(2.6, 4.3, 4000)
+    X, Y = np.meshgrid(xs, ys)
+    s = f.evaluate(np.stack([X.ravel(), Y.ravel()], -1))
+    clear = (s.d1 > 0.05).reshape(len(ys), len(xs))
+    pair = clear[1:] & clear[:-1]
+    assert (s.lam > 0.4).any()  # the line is crossed inside the sampled window
+
+    def max_jump(sample):
+        rho = sample.rho.reshape(len(ys), len(xs), 2)
+        return np.max(np.linalg.norm(np.diff(rho, axis=0), axis=-1)[pair])
+
+    jump = max_jump(s)
+    assert jump < 2e-3  # smooth in y at a 0.4 mm spacing: no switching discontinuity
+    hard_jump = max_jump(build_field(sc.obstacles, sc.goal, None, 0.0).evaluate(np.stack([X.ravel(), Y.ravel()], -1)))
+    assert hard_jump > 10 * jump  # δ = 0 switches abruptly on the line (paper Fig 8a)
+
+
+def test_boundary_layer_clamped_below_the_gap_and_no_entry_kept():
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    f = build_field(sc.obstacles, sc.goal, None, 5.0)
+    assert f.clamped and f.boundary_layer == pytest.approx(0.95 * f.min_gap)
+    for k, e in enumerate(sc.obstacles):
+        ring = e.outline(2000)
+        s = f.evaluate(ring * 1.0)
+        assert np.all(s.k1 == k) and np.all(s.lam == 0)  # each boundary sees only its own field
+        _, n = signed_distance(ring, e)
+        flux = np.sum(s.rho * n, axis=1)
+        assert flux.min() > -1e-9
+
+
+def test_inside_a_zone_gives_a_finite_outward_push():
+    e, goal = GEOMETRIES["rotated"]
+    f = build_field([e], goal, boundary_layer=0.3)
+    p = np.array(e.center) + np.array([[0.0, 0.0], [0.3, 0.1], [-0.5, 0.2]])
+    s = f.evaluate(p)
+    assert s.inside.all() and np.all(s.d1 < 0)
+    assert np.all(np.isfinite(s.rho)) and np.allclose(np.linalg.norm(s.rho, axis=1), 1.0)
+    _, n = signed_distance(p, e)
+    assert np.allclose(s.rho, n)
+
+
+def test_q_auto_per_zone_and_manual_q():
+    sc = load_scene(scene_path("cluttered_room")).scene
+    f = sc.build_field()
+    assert len(f.q) == len(sc.obstacles) and all(0 < q < 1 for q in f.q)
+    assert len(set(np.round(f.q, 6))) > 1
+    manual = build_field(sc.obstacles, sc.goal, q=0.4)
+    assert manual.q == (0.4,) * len(sc.obstacles)
+    assert len(EllipseArrays.of(sc.obstacles)) == len(sc.obstacles)

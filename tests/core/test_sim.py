@@ -1,0 +1,127 @@
+"""Whole runs: the Fig 8 boundary-layer claim, the paper's ideal law stalling, reaching time vs its
+bound, and the per-step record."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.sim import Simulation, Trajectory, run, summarize
+from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig
+from ispace_viz.scene import load_scene
+from tests.conftest import scene_path
+
+
+def passage(**field):
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    return replace(sc, field=replace(sc.field, **field))
+
+
+def test_boundary_layer_removes_chattering_in_the_passage():
+    """Paper Fig 8: δ = 0 zigzags (or stalls) on the equidistant line, δ > 0 slides along it."""
+    hard_sc = replace(passage(boundary_layer=0.0), sim=SimConfig(dt=0.01, duration=20.0))
+    hard = summarize(run(hard_sc), hard_sc)
+    for delta in (0.1, 0.3, 0.6):
+        sc = passage(boundary_layer=delta)
+        soft = summarize(run(sc), sc)
+        assert soft["reached_goal"] and not soft["entered_zone"]
+        assert hard["switch_count"] > 20 * max(soft["switch_count"], 1)
+        assert hard["heading_tv"] > 5 * soft["heading_tv"]
+        assert soft["heading_tv"] < 2.0  # about the net turn of the path
+    assert not hard["reached_goal"]
+
+
+def test_paper_ideal_law_stalls_where_saturated_law_arrives():
+    """SPEC §5: θ = φ̃ + (π/2) sign σ averages to zero speed; the saturated law drives on."""
+    base = load_scene(scene_path("two_ellipses_passage")).scene
+    ten = SimConfig(dt=0.01, duration=10.0)
+    ideal = replace(base, controller=replace(base.controller, law="paper"), sim=ten)
+    sat = replace(base, sim=ten)
+    start = np.array(base.robot.start)
+    t_ideal, t_sat = run(ideal), run(sat)
+    moved_ideal = np.hypot(t_ideal.x[-1] - start[0], t_ideal.y[-1] - start[1])
+    moved_sat = np.hypot(t_sat.x[-1] - start[0], t_sat.y[-1] - start[1])
+    assert moved_sat > 4.0
+    assert moved_ideal < 0.1 * moved_sat
+    s = summarize(t_ideal, ideal)
+    assert s["switch_count"] > 100  # the sign flips nearly every step
+
+
+@pytest.mark.parametrize("heading_deg", [0, 60, 120, 170, -100, -160, 215])
+def test_reaching_time_within_bound_without_direction_flips(heading_deg):
+    base = load_scene(scene_path("single_ellipse")).scene
+    sc = replace(base.with_start(*base.robot.start, np.deg2rad(heading_deg)), sim=SimConfig(dt=0.01, duration=4.0))
+    traj = run(sc)
+    s = summarize(traj, sc)
+    assert s["reaching_time"] is not None
+    assert s["reaching_time"] <= s["reaching_time_bound"]
+    assert s["beta_flips"] == 0
+    # β = −1 exactly when the start heading is more than a quarter turn from the field
+    delta = np.angle(np.exp(1j * (traj.phi_rho[0] - traj.phi[0])))
+    assert traj.beta[0] == (1.0 if abs(delta) <= np.pi / 2 else -1.0)
+
+
+def test_reverse_start_drives_backwards_to_the_goal():
+    sc = load_scene(scene_path("reverse_start")).scene
+    traj = run(sc)
+    s = summarize(traj, sc)
+    assert s["reached_goal"] and s["beta_flips"] == 0
+    assert np.all(traj.beta == -1) and np.all(traj.v[:-1] < 0)
+    assert s["reaching_time"] <= s["reaching_time_bound"]
+
+
+def test_live_simulation_continues_after_a_field_change():
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    sim = Simulation(sc)
+    sim.step(300)
+    x_before = float(sim.x[0])
+    sim.set_scene(replace(sc, field=replace(sc.field, boundary_layer=0.1)))
+    assert float(sim.x[0]) == x_before and sim.t == pytest.approx(3.0)
+    sim.step(5000)
+    assert sim.end_reason == "goal"
+    traj = sim.trajectory()
+    assert np.all(np.diff(traj.t) > 0)
+    sim.reset()
+    assert sim.t == 0.0 and float(sim.x[0]) == sc.robot.start[0]
+
+
+def test_speed_slows_near_the_goal_and_stops_inside_the_tolerance():
+    sc = load_scene(scene_path("corridor")).scene
+    traj = run(sc)
+    d = np.hypot(traj.x - sc.goal[0], traj.y - sc.goal[1])
+    far = d > sc.robot.slowdown_radius + 0.05
+    near = d < 0.5 * sc.robot.slowdown_radius
+    assert np.allclose(np.abs(traj.v[far]), sc.robot.speed)
+    assert np.all(np.abs(traj.v[near]) < sc.robot.speed) and np.all(np.abs(traj.v) >= sc.robot.min_speed - 1e-12)
+    assert d[-1] <= sc.goal_tolerance and np.all(d[:-1] > sc.goal_tolerance)
+
+
+def test_leaving_the_room_ends_the_run():
+    """The field knows no walls: a zone close to the bottom wall sends the path under it, out of the room."""
+    sc = Scene("wall", (10.0, 8.0), RobotConfig(start=(1.0, 0.4), heading=0.0), (9.0, 0.5), 0.15,
+               (SecurityEllipse.make((5.0, 1.2), (2.0, 0.9)),), FieldConfig(None, 0.3), sim=SimConfig(0.01, 30.0))
+    traj = run(sc)
+    s = summarize(traj, sc)
+    assert traj.end_reason == "left_room" and s["left_room"] and not s["reached_goal"]
+    assert traj.y[-1] < 0 and np.all(traj.y[:-1] >= 0)
+
+
+@pytest.mark.parametrize("suffix", [".npz", ".csv"])
+def test_trajectory_save_and_load(tmp_path, suffix):
+    sc = replace(load_scene(scene_path("corridor")).scene, sim=SimConfig(0.01, 2.0))
+    traj = run(sc)
+    path = tmp_path / f"run{suffix}"
+    traj.save(str(path))
+    if suffix == ".npz":
+        back = Trajectory.load(str(path))
+        for k in Trajectory.ARRAYS:
+            assert np.array_equal(getattr(back, k), getattr(traj, k))
+        assert back.end_reason == traj.end_reason
+    else:
+        data = np.loadtxt(path, delimiter=",", skiprows=1)
+        header = path.read_text().splitlines()[0].split(",")
+        assert header == list(Trajectory.ARRAYS) and data.shape == (len(traj), len(header))
+        assert np.allclose(data[:, header.index("x")], traj.x, rtol=1e-9)

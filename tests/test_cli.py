@@ -1,0 +1,64 @@
+"""The CLI contract: `ispace-viz run` (human, --json, --set, --out) and `ispace-viz check`."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from ispace_viz.core.sim import Trajectory
+from tests.conftest import SCENES, scene_path, run_cli
+
+REQUIRED = {"scene", "reached_goal", "time_to_goal", "entered_zone", "min_clearance", "left_room", "steps",
+            "path_length", "switch_count", "heading_tv", "reaching_time", "reaching_time_bound", "q"}
+
+
+def strict_json(text):
+    def bad(c):
+        raise ValueError(f"non-strict JSON constant {c}")
+    return json.loads(text, parse_constant=bad)
+
+
+def test_run_json_is_one_strict_object_with_the_contract_keys():
+    res = run_cli("run", str(scene_path("two_ellipses_passage")), "--json")
+    assert res.returncode == 0, res.stderr
+    lines = [ln for ln in res.stdout.splitlines() if ln.strip()]
+    assert len(lines) == 1
+    d = strict_json(lines[0])
+    assert REQUIRED <= d.keys()
+    assert d["scene"] == "two_ellipses_passage" and d["reached_goal"] is True and d["entered_zone"] is False
+    assert isinstance(d["time_to_goal"], float) and d["min_clearance"] > 0 and len(d["q"]) == 2
+    assert 0 < d["reaching_time"] <= d["reaching_time_bound"]
+
+
+def test_set_overrides_change_the_run():
+    res = run_cli("run", str(scene_path("two_ellipses_passage")), "--json", "--set", "field.boundary_layer=0",
+                  "--set", "sim.duration=15", "--set", 'controller.law="saturated"', "--set", "obstacle.0.axes=[1.5,0.7]")
+    assert res.returncode == 0, res.stderr
+    d = strict_json(res.stdout)
+    assert d["boundary_layer_used"] == 0.0 and d["reached_goal"] is False and d["switch_count"] > 100
+    assert d["time_to_goal"] is None  # null, not NaN
+    bad = run_cli("run", str(scene_path("two_ellipses_passage")), "--set", "obstacle.7.axes=[1,1]")
+    assert bad.returncode == 2 and "obstacle.7.axes" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_run_out_npz_and_csv(tmp_path):
+    npz, csv = tmp_path / "run.npz", tmp_path / "run.csv"
+    for out in (npz, csv):
+        res = run_cli("run", str(scene_path("corridor")), "--out", str(out))
+        assert res.returncode == 0, res.stderr
+        assert "goal reached" in res.stdout and str(out) in res.stdout
+    traj = Trajectory.load(str(npz))
+    assert traj.end_reason == "goal" and np.all(np.isfinite(traj.x))
+    header = csv.read_text().splitlines()[0].split(",")
+    assert header[:4] == ["t", "x", "y", "phi"] and "clearance" in header and "lam" in header
+    bad = run_cli("run", str(scene_path("corridor")), "--out", str(tmp_path / "run.txt"))
+    assert bad.returncode == 2
+
+
+def test_check_all_shipped_scenes_and_missing_file():
+    res = run_cli("check", *map(str, SCENES))
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.count("ok: ") == len(SCENES)
+    missing = run_cli("check", "does/not/exist.toml")
+    assert missing.returncode == 2 and "does/not/exist.toml: no such file" in missing.stderr

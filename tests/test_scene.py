@@ -1,0 +1,130 @@
+"""Scene files: every validation rule gives one line naming the file and the key, exit code 2."""
+
+from __future__ import annotations
+
+import pytest
+
+from ispace_viz.scene import SceneError, apply_overrides, load_scene, loads_scene, scene_to_toml
+from tests.conftest import SCENES, run_cli
+
+BASE = """
+name = "t"
+[room]
+size = [10.0, 8.0]
+[robot]
+start = [1.0, 1.0]
+heading_deg = 0.0
+wheelbase = 0.5
+speed = 0.5
+[goal]
+position = [9.0, 7.0]
+tolerance = 0.15
+[[obstacle]]
+center = [5.0, 4.0]
+axes = [1.2, 0.6]
+angle_deg = 30.0
+[[obstacle]]
+center = [2.0, 6.0]
+axes = [0.8, 0.5]
+[field]
+q = "auto"
+boundary_layer = 0.3
+[controller]
+law = "saturated"
+amplitude_deg = 90.0
+epsilon = 0.05
+[sim]
+dt = 0.01
+duration = 60.0
+"""
+
+# (replace this, with this) → expected "key: message" fragment
+CASES = {
+    "unknown_key": ("wheelbase = 0.5", "wheelbse = 0.5", "robot.wheelbse: unknown key (did you mean 'wheelbase'?)"),
+    "unknown_table": ("[sim]", "[simulation]", "simulation: unknown key (did you mean 'sim'?)"),
+    "wrong_type": ("speed = 0.5", 'speed = "fast"', "robot.speed: must be a number"),
+    "nonpositive_size": ("size = [10.0, 8.0]", "size = [0.0, 8.0]", "room.size: must be two positive numbers"),
+    "nonpositive_axes": ("axes = [0.8, 0.5]", "axes = [0.8, -0.5]", "obstacle[1].axes: must be two positive numbers"),
+    "start_outside": ("start = [1.0, 1.0]", "start = [11.0, 1.0]", "robot.start: [11.0, 1.0] is outside the room"),
+    "goal_outside": ("position = [9.0, 7.0]", "position = [9.0, -0.5]", "goal.position: [9.0, -0.5] is outside the room"),
+    "start_in_zone": ("start = [1.0, 1.0]", "start = [5.1, 4.0]", "robot.start: [5.1, 4.0] is inside the security ellipse of obstacle[0]"),
+    "goal_in_zone": ("position = [9.0, 7.0]", "position = [2.0, 6.1]", "goal.position: [2.0, 6.1] is inside the security ellipse of obstacle[1]"),
+    "q_too_big": ('q = "auto"', "q = 1.5", 'field.q: must be "auto" or a number in (0, 1)'),
+    "q_zero": ('q = "auto"', "q = 0", 'field.q: must be "auto" or a number in (0, 1)'),
+    "dt_zero": ("dt = 0.01", "dt = 0.0", "sim.dt: must be positive"),
+    "dt_negative": ("dt = 0.01", "dt = -0.01", "sim.dt: must be positive"),
+    "missing_key": ("position = [9.0, 7.0]", "", "goal.position: missing required key"),
+    "bad_law": ('law = "saturated"', 'law = "saturate"', "controller.law: must be one of saturated, paper (did you mean 'saturated'?)"),
+    "bad_toml": ("[sim]", "[sim", "not valid TOML"),
+    "negative_delta": ("boundary_layer = 0.3", "boundary_layer = -1", "field.boundary_layer: must be ≥ 0"),
+}
+
+
+def write_case(tmp_path, name):
+    old, new, _ = CASES[name]
+    assert old in BASE
+    path = tmp_path / f"{name}.toml"
+    path.write_text(BASE.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_validation_rule_in_process(tmp_path, name):
+    path = write_case(tmp_path, name)
+    with pytest.raises(SceneError) as exc:
+        load_scene(path)
+    msg = str(exc.value)
+    assert msg.startswith(f"{path}: ")
+    assert CASES[name][2] in msg
+    assert "\n" not in msg
+
+
+@pytest.mark.parametrize("name", ["unknown_key", "nonpositive_axes", "start_in_zone", "q_too_big", "dt_zero", "bad_toml"])
+def test_validation_rule_cli_exit_2_one_line(tmp_path, name):
+    path = write_case(tmp_path, name)
+    for cmd in (["check", str(path)], ["run", str(path), "--json"]):
+        res = run_cli(*cmd)
+        assert res.returncode == 2
+        lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+        assert len(lines) == 1 and CASES[name][2] in lines[0] and str(path) in lines[0]
+        assert "Traceback" not in res.stderr and res.stdout == ""
+
+
+def test_valid_base_and_overlap_warning(tmp_path):
+    ok = loads_scene(BASE, "base.toml")
+    assert ok.warnings == () and len(ok.scene.obstacles) == 2
+    overlap = BASE.replace("center = [2.0, 6.0]", "center = [5.5, 4.2]")
+    loaded = loads_scene(overlap, "overlap.toml")
+    assert any("overlap" in w for w in loaded.warnings)
+    path = tmp_path / "overlap.toml"
+    path.write_text(overlap)
+    res = run_cli("check", str(path))
+    assert res.returncode == 0 and "overlap" in res.stderr
+
+
+def test_name_defaults_to_file_stem(tmp_path):
+    path = tmp_path / "my_room.toml"
+    path.write_text(BASE.replace('name = "t"', ""))
+    assert load_scene(path).scene.name == "my_room"
+
+
+def test_overrides_parse_toml_values_and_are_validated():
+    data = {"field": {"q": "auto"}, "obstacle": [{"center": [1, 1], "axes": [1, 1]}]}
+    out = apply_overrides(data, ["field.boundary_layer=0", "controller.law=paper", "obstacle.0.axes=[1.5,0.4]"])
+    assert out["field"]["boundary_layer"] == 0 and out["controller"]["law"] == "paper"
+    assert out["obstacle"][0]["axes"] == [1.5, 0.4] and data["obstacle"][0]["axes"] == [1, 1]
+    with pytest.raises(SceneError, match="no element 5"):
+        apply_overrides(data, ["obstacle.5.axes=[1,1]"])
+    with pytest.raises(SceneError, match="field.q"):
+        loads_scene(BASE, "x.toml", ["field.q=2"])
+
+
+@pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
+def test_shipped_scenes_are_valid_and_round_trip(path):
+    loaded = load_scene(path)
+    again = loads_scene(scene_to_toml(loaded.scene), "roundtrip.toml")
+    assert again.scene.obstacles == loaded.scene.obstacles or all(
+        abs(a.a - b.a) < 1e-12 and abs(a.angle - b.angle) < 1e-12 for a, b in zip(again.scene.obstacles, loaded.scene.obstacles)
+    )
+    assert again.scene.robot == loaded.scene.robot and again.scene.goal == loaded.scene.goal
+    assert again.scene.field == loaded.scene.field and again.scene.sim == loaded.scene.sim
