@@ -7,7 +7,7 @@ import json
 import numpy as np
 
 from ispace_viz.core.sim import Trajectory
-from tests.conftest import SCENES, scene_path, run_cli
+from tests.conftest import SCENES, run_cli, scene_path
 
 REQUIRED = {"scene", "reached_goal", "time_to_goal", "entered_zone", "min_clearance", "left_room", "steps",
             "path_length", "switch_count", "heading_tv", "reaching_time", "reaching_time_bound", "q"}

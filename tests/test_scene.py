@@ -123,8 +123,9 @@ def test_overrides_parse_toml_values_and_are_validated():
 def test_shipped_scenes_are_valid_and_round_trip(path):
     loaded = load_scene(path)
     again = loads_scene(scene_to_toml(loaded.scene), "roundtrip.toml")
-    assert again.scene.obstacles == loaded.scene.obstacles or all(
-        abs(a.a - b.a) < 1e-12 and abs(a.angle - b.angle) < 1e-12 for a, b in zip(again.scene.obstacles, loaded.scene.obstacles)
-    )
+    assert len(again.scene.obstacles) == len(loaded.scene.obstacles)
+    for a, b in zip(again.scene.obstacles, loaded.scene.obstacles, strict=True):
+        assert a.center == b.center and (a.a, a.b, a.body_a, a.body_b) == (b.a, b.b, b.body_a, b.body_b)
+        assert abs(a.angle - b.angle) < 1e-12
     assert again.scene.robot == loaded.scene.robot and again.scene.goal == loaded.scene.goal
     assert again.scene.field == loaded.scene.field and again.scene.sim == loaded.scene.sim
