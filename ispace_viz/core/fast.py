@@ -80,11 +80,12 @@ def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[floa
     """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of geometry._closest_local)."""
     ax, by = a * x0, b * y0
     a2, b2 = a * a, b * b
-    t = max(by - b2, ax - a2, math.hypot(ax, by) - a2)
+    t = max(by - b2, math.sqrt(ax * ax + by * by) - a2)
+    by = max(by, 1e-300)  # as in geometry._closest_local
     try:
         for _ in range(_NEWTON_ITERATIONS):
             da = t + a2
-            db = max(t + b2, by, 1e-300)  # see geometry._closest_local
+            db = max(t + b2, by)
             ra = ax / da
             rb = by / db
             ra *= ra
@@ -93,7 +94,7 @@ def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[floa
             # Newton on H(t) = (f + 1)^(−1/2) − 1, as in geometry._closest_local.
             step = (s1 * (math.sqrt(s1) - 1.0)) / (ra / da + rb / db) if s1 > 1.0 else 0.0
             t = t + step
-            if not step > NEWTON_STOP * (abs(t) + a2):
+            if not step > NEWTON_STOP * (t + a2):
                 break
         xc = min(a2 * x0 / (t + a2), a)
     except ZeroDivisionError as e:

@@ -21,7 +21,7 @@ import numpy as np
 
 Array = np.ndarray
 
-#: Newton stops right after a step below this fraction of |t| + a²: convergence is quadratic, so
+#: Newton stops right after a step below this fraction of t + a² (> 0): convergence is quadratic, so
 #: the error left after such a step is ~1e-16 relative (measured: ≤ 1e-13 against iterating to a
 #: 1e-15 step), and the last, merely confirming iteration is saved.
 NEWTON_STOP = 1e-8
@@ -105,7 +105,7 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
     """Closest boundary point in the first quadrant for |x0|, |y0| (broadcasting arrays).
 
     Each element runs its own Newton iteration and stops right after a step below
-    NEWTON_STOP·(|t| + a²), so an element's result never depends on the other elements (the
+    NEWTON_STOP·(t + a²), so an element's result never depends on the other elements (the
     scalar fast path, :func:`ispace_viz.core.fast.closest_local_scalar`, is the same iteration).
     The arrays are compacted once most elements have converged (typically after 3–4 steps).
     Written with in-place ufuncs and without ``np.where``/``np.hypot`` (both are slow on large
@@ -118,37 +118,37 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
     by = np.multiply(b, y0).ravel()
     a2 = np.multiply(a, a).ravel()
     b2 = np.multiply(b, b).ravel()
-    # f(t_lo) ≥ 0: each of the three bounds lies left of the root (one of the two terms alone is 1
-    # at the first two; |(ax, by)| − a² bounds the root from below since t + a² ≥ t + b²). The
-    # root may lie below −b² only when y0 = 0 inside the evolute; then Newton stays at t_lo and the
-    # sqrt branch below takes over.
+    # f(t_lo) ≥ 0: both bounds lie left of the root (the term in y alone is 1 at by − b²;
+    # |(ax, by)| − a² ≥ ax − a² bounds the root from below since t + a² ≥ t + b²). The root may
+    # lie below −b² only when y0 = 0 inside the evolute; then Newton stays at t_lo and the sqrt
+    # branch below takes over.
     t = np.sqrt(ax * ax + by * by)
     t -= a2
     np.maximum(t, by - b2, out=t)
-    np.maximum(t, ax - a2, out=t)
+    # by ≥ 1e-300 keeps every quotient finite (at the centre rb = 1 and the step is 0); only the
+    # iteration sees it, the closest point below uses y0 itself.
+    np.maximum(by, 1e-300, out=by)
     idx: Array | None = None  # positions of the compacted elements in t (None: all)
     T, A, B, A2, B2 = t, ax, by, a2, b2
     live: Array | None = None  # None: every element of T is still iterating
     # One workspace reused by every iteration (fresh large temporaries cost page faults).
-    work = np.empty((6, T.size))
+    work = np.empty((5, T.size))
+    da = np.add(T, A2, out=work[0])
     for _ in range(iterations):
         m = T.size
-        da, db, ra, rb, s1, step = (w[:m] for w in work)
-        np.add(T, A2, out=da)
+        db, ra, rb, step = (w[:m] for w in work[1:])
         # T ≥ by − b² in exact arithmetic; rounding can put T + b² below by (y0 ≈ 1e-17 inside the
         # evolute), which would overflow rb and turn the step into NaN.
         np.add(T, B2, out=db)
         np.maximum(db, B, out=db)
-        np.maximum(db, 1e-300, out=db)
         np.divide(A, da, out=ra)
         ra *= ra
         np.divide(B, db, out=rb)
         rb *= rb
-        np.add(ra, rb, out=s1)  # s1 = f + 1
+        s1 = ra + rb  # f + 1
         ra /= da
         rb /= db
         ra += rb  # = −f'(t)/2 > 0
-        ra += 1e-300  # only the centre of the ellipse has f' = 0 (and s1 = 0 there: no step)
         # Newton on H: step = −H/H' = (f + 1)(√(f + 1) − 1) / (−f'/2), taken only where f > 0.
         np.sqrt(s1, out=step)
         step -= 1.0
@@ -158,10 +158,9 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
         if live is not None:
             step *= live
         T += step
-        tol = np.abs(T, out=da)
-        tol += A2
-        tol *= NEWTON_STOP
-        more = tol < step
+        np.add(T, A2, out=da)  # t + a² > 0: the next iteration's da and the stopping scale
+        s1 = np.multiply(da, NEWTON_STOP, out=s1)
+        more = s1 < step
         n_live = int(np.count_nonzero(more))
         if n_live == 0:
             break
@@ -171,7 +170,7 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
             else:
                 t[idx] = T
                 idx = idx[more]
-            T, A, B, A2, B2 = T[more], A[more], B[more], A2[more], B2[more]
+            T, A, B, A2, B2, da = T[more], A[more], B[more], A2[more], B2[more], da[more]
             live = None
         else:
             live = more
