@@ -1,0 +1,128 @@
+"""Saving a :class:`~ispace_viz.learn.pipeline.LearnResult` to a folder and loading it back.
+
+The folder (a contract with the replay GUI): ``scene.toml`` (``scene_to_toml``), ``teacher.npz``,
+``pbg.npz``, ``vfb.npz`` (core Trajectories), ``models.npz`` (fitted parameters and sizes, start
+poses and the train/test split) and ``summary.json`` (metrics, config, timings). Every problem on
+load is one :class:`ReplayLoadError` line naming the folder and the file.
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from ispace_viz.core.sim import Trajectory
+from ispace_viz.jsonout import dumps
+from ispace_viz.learn.models import PBG, VFB
+from ispace_viz.scene import SceneError, loads_scene, scene_to_toml
+
+FILES = ("scene.toml", "teacher.npz", "pbg.npz", "vfb.npz", "models.npz", "summary.json")
+FORMAT_VERSION = 1
+
+
+class ReplayLoadError(ValueError):
+    """A saved learning folder cannot be loaded: ``<folder>/<file>: <message>``."""
+
+
+def save_result(result, directory) -> None:
+    """Write the six files of the folder (created if missing)."""
+    from ispace_viz.learn.pipeline import config_dict
+
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "scene.toml").write_text(scene_to_toml(result.scene), encoding="utf-8")
+    result.teacher.save(str(d / "teacher.npz"))
+    result.pbg.save(str(d / "pbg.npz"))
+    result.vfb.save(str(d / "vfb.npz"))
+    arrays = {**result.pbg_model.to_arrays("pbg"), **result.vfb_model.to_arrays("vfb"),
+              "starts": np.asarray(result.starts, dtype=float), "train_runs": np.asarray(result.train_runs, dtype=int),
+              "test_runs": np.asarray(result.test_runs, dtype=int)}
+    np.savez(d / "models.npz", **arrays)
+    summary = {"format": FORMAT_VERSION, "metrics": result.metrics, "config": config_dict(result.config),
+               "timings": result.timings}
+    (d / "summary.json").write_text(dumps(summary, indent=1) + "\n", encoding="utf-8")
+
+
+def _fail(d: Path, name: str, msg: str) -> ReplayLoadError:
+    return ReplayLoadError(f"{d}/{name}: {msg}")
+
+
+def _trajectory(d: Path, name: str) -> Trajectory:
+    try:
+        tr = Trajectory.load(str(d / name))
+    except FileNotFoundError:
+        raise _fail(d, name, "missing") from None
+    except KeyError as e:
+        raise _fail(d, name, f"not a trajectory record (no {e.args[0]!r} array)") from None
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+        raise _fail(d, name, f"corrupt ({e.__class__.__name__}: {e})") from None
+    n = len(tr)
+    for k, v in tr.as_dict().items():
+        if v.shape != (n,):
+            raise _fail(d, name, f"array {k!r} has shape {v.shape}, expected ({n},)")
+        if not np.all(np.isfinite(v)):
+            raise _fail(d, name, f"array {k!r} is not finite")
+    if n < 1:
+        raise _fail(d, name, "empty trajectory")
+    return tr
+
+
+def load_result(directory):
+    """Load a folder written by :func:`save_result`; raises :class:`ReplayLoadError`."""
+    from ispace_viz.learn.pipeline import LearnResult, config_from_dict
+
+    d = Path(directory)
+    if not d.is_dir():
+        raise ReplayLoadError(f"{d}: not a folder")
+    for name in FILES:
+        if not (d / name).is_file():
+            raise _fail(d, name, "missing")
+    try:
+        scene = loads_scene((d / "scene.toml").read_text(encoding="utf-8"), str(d / "scene.toml")).scene
+    except (SceneError, UnicodeDecodeError) as e:
+        raise _fail(d, "scene.toml", f"invalid scene ({e})") from None
+    try:
+        summary = json.loads((d / "summary.json").read_text(encoding="utf-8"))
+        metrics, config_raw = summary["metrics"], summary["config"]
+        timings = summary.get("timings", {})
+        if not isinstance(metrics, dict) or not isinstance(config_raw, dict):
+            raise TypeError("metrics and config must be objects")
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as e:
+        raise _fail(d, "summary.json", f"corrupt ({e.__class__.__name__}: {e})") from None
+    try:
+        cfg = config_from_dict(config_raw)
+    except (TypeError, ValueError) as e:
+        raise _fail(d, "summary.json", f"invalid config ({e})") from None
+    if metrics.get("scene") != scene.name:
+        raise _fail(d, "summary.json", f"metrics are for scene {metrics.get('scene')!r}, scene.toml is {scene.name!r}")
+    try:
+        with np.load(d / "models.npz", allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+        raise _fail(d, "models.npz", f"corrupt ({e.__class__.__name__}: {e})") from None
+    try:
+        pbg, vfb = PBG.from_arrays(arrays, "pbg"), VFB.from_arrays(arrays, "vfb")
+        starts = np.asarray(arrays["starts"], dtype=float)
+        train_runs, test_runs = np.asarray(arrays["train_runs"], int), np.asarray(arrays["test_runs"], int)
+    except KeyError as e:
+        raise _fail(d, "models.npz", f"missing array {e.args[0]!r}") from None
+    except ValueError as e:
+        raise _fail(d, "models.npz", str(e)) from None
+    for m in (pbg, vfb):
+        if (m.Z, m.J) != (cfg.Z, cfg.J) or not np.isclose(m.r_max, cfg.r_max):
+            raise _fail(d, "models.npz", f"{m.kind} sizes Z={m.Z}, J={m.J}, r_max={m.r_max:g} do not match "
+                        f"summary.json (Z={cfg.Z}, J={cfg.J}, r_max={cfg.r_max:g})")
+    if starts.ndim != 2 or starts.shape[1] != 3 or len(starts) != cfg.starts:
+        raise _fail(d, "models.npz", f"starts has shape {starts.shape}, expected ({cfg.starts}, 3)")
+    trajs = {name: _trajectory(d, f"{name}.npz") for name in ("teacher", "pbg", "vfb")}
+    r = scene.robot
+    for name, tr in trajs.items():
+        if not (np.isclose(tr.x[0], r.start[0]) and np.isclose(tr.y[0], r.start[1])):
+            raise _fail(d, f"{name}.npz", f"starts at ({tr.x[0]:.3g}, {tr.y[0]:.3g}), not at the scene's start "
+                        f"({r.start[0]:.3g}, {r.start[1]:.3g})")
+    return LearnResult(scene=scene, config=cfg, teacher=trajs["teacher"], pbg=trajs["pbg"], vfb=trajs["vfb"],
+                       metrics=metrics, timings=timings, pbg_model=pbg, vfb_model=vfb, starts=starts,
+                       train_runs=train_runs, test_runs=test_runs)
