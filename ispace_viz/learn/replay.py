@@ -53,7 +53,7 @@ def model_field(model: GuidingModel, scene: Scene) -> DirectionField:
     return lambda points: model.direction(points, scene)
 
 
-def replay(model: GuidingModel, scene: Scene, starts: Array | None = None, fd_step_m: float = 0.05,
+def replay(model: GuidingModel, scene: Scene, starts: Array | None = None, fd_step_m: float = 0.0,
            safety: bool = False, cancel: threading.Event | None = None,
            progress: Callable[[float], None] | None = None) -> list[Trajectory]:
     """Replay the model from start poses (N, 3) (default: the scene's start); one Trajectory each.
@@ -62,7 +62,7 @@ def replay(model: GuidingModel, scene: Scene, starts: Array | None = None, fd_st
         model: a fitted PBG or VFB.
         scene: the scene (map, robot, controller, goal).
         starts: start poses [x, y, heading]; None = the scene's own.
-        fd_step_m: central-difference step for S, m (0: S = 0).
+        fd_step_m: central-difference step for S, m (0, the default: S = 0; see LearnConfig.replay_fd_step).
         safety: enable the optional safety layer (off for fair comparisons).
         cancel: set to abort (raises :class:`ispace_viz.learn.rollout.Cancelled`).
         progress: called with the fraction of the scene's duration simulated so far.

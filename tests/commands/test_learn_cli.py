@@ -1,0 +1,54 @@
+"""``ispace-viz learn``: table, strict JSON, --out folder, one-line errors (exit 2)."""
+
+from __future__ import annotations
+
+import json
+
+from ispace_viz.learn.pipeline import LearnResult
+from tests.conftest import run_cli, scene_path
+
+
+def test_learn_json_and_out(tmp_path):
+    out = tmp_path / "fig9"
+    p = run_cli("learn", str(scene_path("paper_fig9")), "--starts", "3", "--json", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    m = json.loads(p.stdout)  # exactly one strict JSON object
+    assert {"scene", "teacher", "pbg", "vfb"} <= set(m) and m["scene"] == "paper_fig9"
+    assert m["teacher"]["starts"] == 3 and m["teacher"]["style"] == "sliding"
+    for k in ("pbg", "vfb"):
+        for key in ("train_angle_error_deg", "test_angle_error_deg", "mean_deviation", "max_deviation",
+                    "reached_goal", "entered_zone", "min_clearance", "heading_tv", "fit_seconds"):
+            assert key in m[k]
+    assert "[100%] done" in p.stderr  # the progress line
+    back = LearnResult.load(out)
+    assert back.metrics == m
+
+
+def test_learn_table_uses_scene_learn_table(tmp_path):
+    text = scene_path("symmetric_pair").read_text().replace('teacher = "sliding"', 'teacher = "keep-right"')
+    text = text.replace("starts = 8", "starts = 2")
+    f = tmp_path / "kr.toml"
+    f.write_text(text)
+    p = run_cli("learn", str(f), "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert p.stderr == ""
+    assert "teacher  keep-right: 2 runs" in p.stdout
+    for row in ("test angle error", "mean deviation m", "goal reached", "zone entered", "heading TV rad", "timings"):
+        assert row in p.stdout
+
+
+def test_learn_bad_input_is_one_line_exit_2(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text(scene_path("symmetric_pair").read_text().replace("starts = 8", "starts = 0"))
+    cases = [
+        (("learn", str(f)), f"{f}: learn.starts: must be an integer"),
+        (("learn", str(scene_path("symmetric_pair")), "--J", "1"), "--J: must be an integer ≥ 2"),
+        (("learn", str(scene_path("symmetric_pair")), "--noise", "-0.1"), "--noise: must be a non-negative"),
+        (("learn", str(tmp_path / "none.toml")), "none.toml: no such file"),
+    ]
+    for args, expected in cases:
+        p = run_cli(*args)
+        assert p.returncode == 2, (args, p.stderr)
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1 and expected in lines[0], (args, p.stderr)
+        assert p.stdout == ""

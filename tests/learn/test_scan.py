@@ -1,0 +1,78 @@
+"""Range scans (SPEC §6) against brute-force ray marching on the map."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ispace_viz.core.geometry import EllipseArrays, inside
+from ispace_viz.learn.scan import range_scan, ray_segment_distance, room_walls, scan_angles
+from ispace_viz.scene import load_scene
+from tests.conftest import scene_path
+
+
+def _blocked(points: np.ndarray, scene, bodies) -> np.ndarray:
+    W, D = scene.room
+    out = (points[..., 0] < 0) | (points[..., 0] > W) | (points[..., 1] < 0) | (points[..., 1] > D)
+    flat = points.reshape(-1, 2)
+    hit = inside(flat, bodies).any(axis=1).reshape(points.shape[:-1])
+    return out | hit
+
+
+def march(poses: np.ndarray, scene, Z: int, r_max: float, fov: float, step: float = 2e-3) -> np.ndarray:
+    """First blocked sample along each ray (marching at `step` m), refined by bisection."""
+    ang = poses[:, 2:3] + scan_angles(Z, fov)
+    u = np.stack([np.cos(ang), np.sin(ang)], -1)
+    o = poses[:, None, :2]
+    bodies = EllipseArrays.of(scene.obstacles, body=True)
+    s = np.arange(0.0, r_max + step, step)
+    pts = o[:, :, None, :] + s[None, None, :, None] * u[:, :, None, :]
+    blocked = _blocked(pts, scene, bodies)
+    first = np.where(blocked.any(-1), blocked.argmax(-1), -1)
+    lo = np.where(first > 0, s[np.maximum(first - 1, 0)], 0.0)
+    hi = np.where(first >= 0, s[np.maximum(first, 0)], r_max)
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        b = _blocked(o + mid[..., None] * u, scene, bodies)
+        hi = np.where(b, mid, hi)
+        lo = np.where(b, lo, mid)
+    return np.where(first >= 0, np.minimum(hi, r_max), r_max)
+
+
+@pytest.mark.parametrize("fov_deg", [360.0, 120.0])
+def test_scan_matches_ray_marching(fov_deg):
+    scene = load_scene(scene_path("cluttered_room")).scene
+    rng = np.random.default_rng(3)
+    W, D = scene.room
+    poses = np.column_stack([rng.uniform(0.2, W - 0.2, 60), rng.uniform(0.2, D - 0.2, 60),
+                             rng.uniform(-np.pi, np.pi, 60)])
+    bodies = EllipseArrays.of(scene.obstacles, body=True)
+    poses = poses[~inside(poses[:, :2], bodies).any(axis=1)][:40]
+    Z, r_max = 16, 3.0
+    got = range_scan(poses, scene, Z, r_max, np.deg2rad(fov_deg))
+    ref = march(poses, scene, Z, r_max, np.deg2rad(fov_deg))
+    assert got.shape == (len(poses), Z)
+    assert np.max(np.abs(got - ref)) < 1e-6, np.max(np.abs(got - ref))
+    assert np.any(got < r_max) and np.any(got == r_max)  # both hits and clipped lines occur
+
+
+def test_scan_geometry_and_edge_cases():
+    scene = load_scene(scene_path("single_ellipse")).scene
+    body = scene.obstacles[0].body()
+    # Straight at the body centre from 2 m to its left: distance 2 − body's extent along x.
+    pose = np.array([[body.center[0] - 2.0, body.center[1], 0.0]])
+    ang = scan_angles(8)
+    assert ang[0] == 0.0 and np.allclose(np.diff(ang), 2 * np.pi / 8)
+    d = range_scan(pose, scene, Z=8, r_max=5.0)
+    ca, sa = np.cos(body.angle), np.sin(body.angle)
+    extent = 1.0 / np.sqrt((ca / body.a) ** 2 + (sa / body.b) ** 2)  # radius of the body along +x
+    assert d[0, 0] == pytest.approx(2.0 - extent, abs=1e-9)
+    # Inside a body every line reads 0; r_max clips.
+    assert np.all(range_scan(np.array([[*body.center, 0.3]]), scene, Z=8) == 0.0)
+    assert np.all(range_scan(pose, scene, Z=8, r_max=0.1) <= 0.1)
+    # Room walls: from the room's centre along +x the wall is W/2 away.
+    W, D = scene.room
+    t = ray_segment_distance(np.array([[W / 2, D / 2]]), np.array([[1.0, 0.0]]), room_walls(scene.room))
+    assert np.min(t) == pytest.approx(W / 2)
+    with pytest.raises(ValueError):
+        scan_angles(0)
