@@ -135,10 +135,8 @@ def rollout(scene: Scene, controller: Controller, starts: Array, cancel: threadi
     W, D = scene.room
 
     def record(rows: Array, idx: Array, tt: float, ctl: Controls) -> None:
-        p = np.stack([x[idx], y[idx]], -1)
-        d1, k1, k2 = _zone_data(p, ells)
         vals = dict(t=tt, x=x[idx], y=y[idx], phi=phi[idx], theta=ctl.theta, v=ctl.v, sigma=ctl.sigma,
-                    beta=ctl.beta, phi_rho=ctl.phi_d, S=ctl.S, clearance=d1, zone1=k1, zone2=k2, lam=ctl.lam)
+                    beta=ctl.beta, phi_rho=ctl.phi_d, S=ctl.S, lam=ctl.lam)
         for k, val in vals.items():
             cols[k][rows, idx] = val
 
@@ -170,9 +168,11 @@ def rollout(scene: Scene, controller: Controller, starts: Array, cancel: threadi
     idx = np.arange(n)
     record(length, idx, 0.0, controller(x, y, phi, beta))
     cols["t"][length, idx] = t_end
+    # Clearance and closest zones do not feed back into the control: one vectorized pass at the end.
     trajs = []
     for i in range(n):
         m = length[i] + 1
         d = {k: cols[k][:m, i].copy() for k in Trajectory.ARRAYS}
+        d["clearance"], d["zone1"], d["zone2"] = _zone_data(np.column_stack([d["x"], d["y"]]), ells)
         trajs.append(Trajectory.from_dict(d, str(reason[i])))
     return trajs

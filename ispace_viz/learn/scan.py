@@ -66,6 +66,23 @@ def ray_segment_distance(origins: Array, directions: Array, segments: Array) -> 
     return np.where(hit, t, np.inf)
 
 
+def ray_room_distance(origins: Array, directions: Array, room: tuple[float, float]) -> Array:
+    """Distance along rays from inside the floor [0, W] × [0, D] to its walls, (...,).
+
+    The closed form of :func:`ray_segment_distance` on :func:`room_walls` for origins inside the
+    room (the exit time of an axis-aligned box), a few array operations instead of a 4-segment solve.
+    """
+    o = np.asarray(origins, dtype=float)
+    u = np.asarray(directions, dtype=float)
+    t = np.inf
+    for axis, hi in ((0, float(room[0])), (1, float(room[1]))):
+        oa, ua = o[..., axis], u[..., axis]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ta = np.where(ua > 0, hi - oa, -oa) / ua
+        t = np.minimum(t, np.where(ua != 0, ta, np.inf))
+    return t
+
+
 def range_scan(poses: Array, scene: Scene, Z: int = 16, r_max: float = 3.0, fov_rad: float = FULL_CIRCLE) -> Array:
     """Distances x_z along Z lines from each pose, clipped to r_max (SPEC §6).
 
@@ -83,7 +100,12 @@ def range_scan(poses: Array, scene: Scene, Z: int = 16, r_max: float = 3.0, fov_
     ang = poses[:, 2:3] + scan_angles(Z, fov_rad)[None, :]
     dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
     origins = np.broadcast_to(poses[:, None, :2], dirs.shape)
-    dist = ray_segment_distance(origins, dirs, room_walls(scene.room)).min(axis=-1)
+    W, D = scene.room
+    p = poses[:, :2]
+    if np.all((p[:, 0] >= 0) & (p[:, 0] <= W) & (p[:, 1] >= 0) & (p[:, 1] <= D)):
+        dist = ray_room_distance(origins, dirs, scene.room)
+    else:
+        dist = ray_segment_distance(origins, dirs, room_walls(scene.room)).min(axis=-1)
     if scene.obstacles:
         bodies = EllipseArrays.of(scene.obstacles, body=True)
         dist = np.minimum(dist, ray_ellipse_distance(origins, dirs, bodies).min(axis=-1))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ispace_viz.core.geometry import EllipseArrays, inside
-from ispace_viz.learn.scan import range_scan, ray_segment_distance, room_walls, scan_angles
+from ispace_viz.learn.scan import range_scan, ray_room_distance, ray_segment_distance, room_walls, scan_angles
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
@@ -76,3 +76,14 @@ def test_scan_geometry_and_edge_cases():
     assert np.min(t) == pytest.approx(W / 2)
     with pytest.raises(ValueError):
         scan_angles(0)
+
+
+def test_room_box_formula_equals_wall_segments():
+    rng = np.random.default_rng(5)
+    room = (7.0, 4.0)
+    o = np.column_stack([rng.uniform(0, 7, 500), rng.uniform(0, 4, 500)])
+    a = rng.uniform(-np.pi, np.pi, 500)
+    a[:4] = [0.0, np.pi / 2, np.pi, -np.pi / 2]  # axis-parallel rays
+    u = np.column_stack([np.cos(a), np.sin(a)])
+    seg = ray_segment_distance(o, u, room_walls(room)).min(axis=-1)
+    assert np.allclose(ray_room_distance(o, u, room), seg, atol=1e-9)
