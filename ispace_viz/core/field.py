@@ -173,8 +173,14 @@ class NavigationField:
     def saddles(self) -> list[tuple[float, float]]:
         return [zone_saddle(self.zones, k) for k in range(len(self.ellipses))]
 
-    def evaluate(self, points: Array) -> FieldSample:
-        """Blended ρ, J and switching data at (N, 2) points."""
+    def evaluate(self, points: Array, distances: tuple[Array, Array] | None = None) -> FieldSample:
+        """Blended ρ, J and switching data at (N, 2) points.
+
+        Args:
+            points: (N, 2) floor points, m.
+            distances: optional ``signed_distances(points, self.arrays)`` computed earlier for the
+                same points and zones (a fixed display grid reuses it while only q or δ change).
+        """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         n = p.shape[0]
         z = p[:, 0] + 1j * p[:, 1]
@@ -187,7 +193,7 @@ class NavigationField:
             return _guard_goal(
                 FieldSample(rho, jac, inf, inf, -np.ones(n, int), -np.ones(n, int), np.zeros(n),
                             np.zeros(n, bool), np.zeros((n, 2))), z, goal)
-        d, normals = signed_distances(p, self.arrays)
+        d, normals = distances if distances is not None else signed_distances(p, self.arrays)
         if K == 1:
             k1 = np.zeros(n, dtype=int)
             k2 = -np.ones(n, dtype=int)

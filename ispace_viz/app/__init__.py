@@ -1,0 +1,1 @@
+"""The viser sandbox (the only package that imports viser)."""

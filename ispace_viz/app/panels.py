@@ -1,0 +1,297 @@
+"""The sandbox's GUI folders, generated from the parameter tables of :mod:`ispace_viz.app.params`.
+
+Folders: Scene, Simulation, Status, Field, Obstacles, Robot & controller, View, Plots. Every
+control maps a GUI event onto one :class:`~ispace_viz.app.sandbox.SandboxApp` call; values are
+written back from the scene (``sync_from_scene``) with the callbacks muted in that thread.
+"""
+
+from __future__ import annotations
+
+import threading
+from contextlib import contextmanager
+from dataclasses import replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import viser
+
+from ispace_viz.app import params as P
+from ispace_viz.app.layers import COLOR_MODES
+from ispace_viz.app.plots import Plots
+from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
+from ispace_viz.core.world import Scene
+from ispace_viz.scene import LoadedScene
+
+if TYPE_CHECKING:
+    from ispace_viz.app.sandbox import SandboxApp
+
+
+def scene_files(scenes_dir: Path) -> dict[str, Path]:
+    """Name → path of the ``*.toml`` files of the scenes folder, sorted by name."""
+    return {p.stem: p for p in sorted(Path(scenes_dir).glob("*.toml"))}
+
+
+def free_spot(scene: Scene, axes: tuple[float, float]) -> tuple[float, float]:
+    """A centre for a new zone: the grid point farthest from zones, walls, the robot and the goal."""
+    W, D = scene.room
+    gx, gy = np.meshgrid(np.linspace(0.1 * W, 0.9 * W, 25), np.linspace(0.1 * D, 0.9 * D, 25))
+    pts = np.stack([gx.ravel(), gy.ravel()], -1)
+    clear = np.minimum.reduce([pts[:, 0], W - pts[:, 0], pts[:, 1], D - pts[:, 1]]) - max(axes)
+    for p in (scene.goal, scene.robot.start):
+        clear = np.minimum(clear, np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1]) - max(axes) - 0.3)
+    if scene.obstacles:
+        d, _ = signed_distances(pts, EllipseArrays.of(scene.obstacles))
+        clear = np.minimum(clear, d.min(1) - max(axes))
+    best = pts[int(np.argmax(clear))]
+    return float(best[0]), float(best[1])
+
+
+class Panels:
+    """All GUI folders of one sandbox."""
+
+    def __init__(self, app: SandboxApp) -> None:
+        self.app = app
+        self._muted = threading.local()
+        gui = app.server.gui
+        scene = app.loaded.scene
+        self.sliders: dict[str, viser.GuiSliderHandle] = {}
+
+        with gui.add_folder("Scene"):
+            files = scene_files(app.scenes_dir)
+            names = tuple(files) or ("(no scene files)",)
+            current = Path(scene.source).stem if Path(scene.source).stem in files else names[0]
+            self.scene_dropdown = gui.add_dropdown("Scene file", names, initial_value=current,
+                                                   hint=f"scenes in {app.scenes_dir}")
+            self.reload_button = gui.add_button("Reload scene", hint="read the current scene file again")
+            self.upload = gui.add_upload_button("Upload .toml", icon=viser.Icon.UPLOAD, mime_type=".toml")
+            self.scene_message = gui.add_markdown("")
+        self.scene_dropdown.on_update(self._muted_cb(lambda _: self._select_scene()))
+        self.reload_button.on_click(lambda _: self._reload())
+        self.upload.on_upload(lambda _: self._uploaded())
+
+        with gui.add_folder("Simulation"):
+            self.play_button = gui.add_button("Pause" if app.playing else "Play", icon=viser.Icon.PLAYER_PLAY)
+            self.step_button = gui.add_button("Step dt", hint="advance one fixed step")
+            self.reset_button = gui.add_button("Reset", icon=viser.Icon.REFRESH,
+                                               hint="start over from the start pose (also clears an error)")
+            lo, hi, step, default = P.TIME_SCALE
+            self.time_scale = gui.add_slider("Time scale (×)", lo, hi, step, default,
+                                             hint="simulated seconds per wall-clock second")
+            self._param_sliders(P.SIM_PARAMS, scene)
+        self.play_button.on_click(lambda _: self.app.pause() if self.app.playing else self.app.resume())
+        self.step_button.on_click(lambda _: self.app.step_once())
+        self.reset_button.on_click(lambda _: self.app.reset())
+        self.time_scale.on_update(lambda _: setattr(self.app, "time_scale", float(self.time_scale.value)))
+
+        with gui.add_folder("Status"):
+            self.status = gui.add_markdown("")
+
+        with gui.add_folder("Field"):
+            self.q_mode = gui.add_dropdown("q mode", ("auto", "manual"),
+                                           initial_value="auto" if scene.field.q is None else "manual",
+                                           hint="auto: equivalent point placement per zone (no gradient line enters)")
+            self._param_sliders(P.FIELD_PARAMS, scene)
+            self.show = {}
+            for key, label in (("arrows", "Show arrows"), ("streamlines", "Show gradient lines"),
+                               ("equidistant", "Show equidistant line σ_eq = 0 and band"),
+                               ("saddles", "Show saddle points")):
+                self.show[key] = gui.add_checkbox(label, app.view.visible[key])
+            lo, hi, step, default = P.ARROW_DENSITY
+            self.density = gui.add_slider("Arrow density (per side)", lo, hi, step, default)
+            self.color_mode = gui.add_dropdown("Arrow colour", COLOR_MODES, initial_value="magnitude",
+                                               hint="magnitude: log10 |ρ| (1/m); zone: closest zone, blended by λ")
+        self.q_mode.on_update(self._muted_cb(lambda _: self._set_q_mode()))
+        self.sliders["q"].disabled = scene.field.q is None
+        self.density.on_update(lambda _: self._set_density())
+        self.color_mode.on_update(lambda _: self._set_color_mode())
+
+        with gui.add_folder("Obstacles"):
+            self.zone_pick = gui.add_dropdown("Zone", self._zone_names(scene), hint="the zone the sliders edit")
+            for zp in P.ZONE_PARAMS:
+                h = gui.add_slider(zp.label, zp.lo, zp.hi, zp.step, zp.get(scene.obstacles[0]) if scene.obstacles
+                                   else zp.lo, hint=zp.hint, disabled=not scene.obstacles)
+                h.on_update(self._muted_cb(lambda _, zp=zp, h=h: self._set_zone_param(zp, h.value)))
+                self.sliders[zp.key] = h
+            self.add_zone = gui.add_button("Add zone", icon=viser.Icon.PLUS)
+            self.remove_zone = gui.add_button("Remove zone", icon=viser.Icon.TRASH, disabled=not scene.obstacles)
+        self.zone_pick.on_update(self._muted_cb(lambda _: self._sync_zone_sliders(self.app.scene)))
+        self.add_zone.on_click(lambda _: self._add_zone())
+        self.remove_zone.on_click(lambda _: self._remove_zone())
+
+        with gui.add_folder("Robot & controller"):
+            self.law = gui.add_dropdown("Law", ("saturated", "paper"), initial_value=scene.controller.law,
+                                        hint="saturated: θ₀·sat(σ/ε); paper: the ideal θ₀·sign σ (chatters, stalls)")
+            self._param_sliders(P.ROBOT_PARAMS, scene)
+            self.show["scan"] = gui.add_checkbox("Show Z = 16 scan lines", False)
+        self.law.on_update(self._muted_cb(
+            lambda _: self.app.update_scene(lambda s: P._ctrl(s, law=str(self.law.value)))))
+
+        with gui.add_folder("View"):
+            self.show["trail"] = gui.add_checkbox("Show trail", True)
+            self.show_gizmos = gui.add_checkbox("Show drag gizmos", True,
+                                                hint="gizmos on the goal, the start pose and each zone centre")
+            self.reset_file = gui.add_button("Reset parameters to the file", hint="undo every slider and drag")
+        for key, h in self.show.items():
+            h.on_update(lambda _, key=key, h=h: self._toggle(key, h.value))
+        self.show_gizmos.on_update(lambda _: self.app.gizmos.set_visible(self.show_gizmos.value))
+        self.reset_file.on_click(lambda _: self.app.load(self.app.loaded))
+
+        with gui.add_folder("Plots", expand_by_default=not app.test_mode):
+            self.plots = Plots(app.server)
+
+    # ---- helpers -------------------------------------------------------------------------
+    @contextmanager
+    def muted(self):
+        """Write GUI values from the scene without their callbacks acting (this thread only)."""
+        prev = getattr(self._muted, "on", False)
+        self._muted.on = True
+        try:
+            yield
+        finally:
+            self._muted.on = prev
+
+    def _muted_cb(self, fn):
+        def cb(event):
+            if not getattr(self._muted, "on", False):
+                fn(event)
+        return cb
+
+    def _param_sliders(self, table: tuple[P.Param, ...], scene: Scene) -> None:
+        gui = self.app.server.gui
+        for p in table:
+            h = gui.add_slider(p.label, p.lo, p.hi, p.step, p.clip(p.get(scene)), hint=p.hint)
+            h.on_update(self._muted_cb(lambda _, p=p, h=h: self.app.update_scene(lambda s: p.put(s, h.value))))
+            self.sliders[p.key] = h
+
+    @staticmethod
+    def _zone_names(scene: Scene) -> tuple[str, ...]:
+        return tuple(f"zone {k}" for k in range(len(scene.obstacles))) or ("(no zones)",)
+
+    def selected_zone(self) -> int | None:
+        v = str(self.zone_pick.value)
+        return int(v.split()[1]) if v.startswith("zone ") else None
+
+    def gizmos_wanted(self) -> bool:
+        return bool(self.show_gizmos.value)
+
+    # ---- callbacks -----------------------------------------------------------------------
+    def _select_scene(self) -> None:
+        path = scene_files(self.app.scenes_dir).get(str(self.scene_dropdown.value))
+        if path is not None:
+            self.app.load_path(path)
+
+    def _reload(self) -> None:
+        src = self.app.loaded.scene.source
+        if Path(src).is_file():
+            self.app.load_path(src)
+        else:  # an upload: re-validate the text it came with
+            self.app.load(self.app.loaded)
+
+    def _uploaded(self) -> None:
+        f = self.upload.value
+        try:
+            text = f.content.decode("utf-8")
+        except UnicodeDecodeError:
+            self.set_scene_message(f"⚠ {f.name}: not UTF-8 text — keeping '{self.app.scene.name}'")
+            return
+        self.app.load_text(text, f"upload:{f.name}")
+
+    def _set_q_mode(self) -> None:
+        manual = self.q_mode.value == "manual"
+        self.sliders["q"].disabled = not manual
+        q = float(self.sliders["q"].value) if manual else None
+        self.app.update_scene(lambda s: P._field(s, q=q))
+
+    def _set_density(self) -> None:
+        self.app.view.arrow_density = int(self.density.value)
+        self.app.refresh_layers()
+
+    def _set_color_mode(self) -> None:
+        self.app.view.color_mode = str(self.color_mode.value)
+        self.app.refresh_layers()
+
+    def _toggle(self, key: str, value: bool) -> None:
+        if key == "scan":
+            self.app.show_scan = bool(value)
+        self.app.view.set_layer_visible(key, value)
+        if value and key in ("arrows", "streamlines", "equidistant", "saddles"):
+            self.app.refresh_layers()
+
+    def _set_zone_param(self, zp: P.ZoneParam, value: float) -> None:
+        k = self.selected_zone()
+        if k is None:
+            return
+        if self.app.update_scene(lambda s: zp.put(s, k, value) if k < len(s.obstacles) else s):
+            self._sync_zone_sliders(self.app.scene)  # a > b normalisation may have swapped the axes
+
+    def _add_zone(self) -> None:
+        scene = self.app.scene
+        axes = (0.6, 0.35)
+        zone = SecurityEllipse.make(free_spot(scene, axes), axes, 0.0)
+        if self.app.update_scene(lambda s: replace(s, obstacles=(*s.obstacles, zone))):
+            new = self.app.scene
+            self.app.gizmos.build(new)
+            self._sync_zone_list(new, select=len(new.obstacles) - 1)
+
+    def _remove_zone(self) -> None:
+        k = self.selected_zone()
+        if k is None:
+            return
+        if self.app.update_scene(lambda s: replace(s, obstacles=s.obstacles[:k] + s.obstacles[k + 1:])):
+            new = self.app.scene
+            self.app.gizmos.build(new)
+            self._sync_zone_list(new, select=max(0, k - 1))
+
+    # ---- scene → GUI ---------------------------------------------------------------------
+    def _sync_zone_list(self, scene: Scene, select: int = 0) -> None:
+        with self.muted():
+            names = self._zone_names(scene)
+            self.zone_pick.options = names
+            self.zone_pick.value = names[min(select, len(names) - 1)]
+            self.remove_zone.disabled = not scene.obstacles
+        self._sync_zone_sliders(scene)
+
+    def _sync_zone_sliders(self, scene: Scene) -> None:
+        k = self.selected_zone()
+        with self.muted():
+            for zp in P.ZONE_PARAMS:
+                h = self.sliders[zp.key]
+                h.disabled = k is None or k >= len(scene.obstacles)
+                if not h.disabled:
+                    h.value = float(np.clip(zp.get(scene.obstacles[k]), zp.lo, zp.hi))
+
+    def sync_from_scene(self, scene: Scene) -> None:
+        """Write every control's value from a (newly loaded) scene."""
+        with self.muted():
+            for p in (*P.FIELD_PARAMS, *P.ROBOT_PARAMS, *P.SIM_PARAMS):
+                self.sliders[p.key].value = p.clip(p.get(scene))
+            self.q_mode.value = "auto" if scene.field.q is None else "manual"
+            self.sliders["q"].disabled = scene.field.q is None
+            self.law.value = scene.controller.law
+            files = scene_files(self.app.scenes_dir)
+            stem = Path(scene.source).stem
+            if stem in files and Path(scene.source).resolve() == files[stem].resolve():
+                self.scene_dropdown.value = stem
+        self._sync_zone_list(scene)
+
+    def set_status(self, markdown: str) -> None:
+        self.status.content = markdown
+
+    def set_scene_message(self, markdown: str) -> None:
+        self.scene_message.content = markdown
+
+    def show_scene_message(self, loaded: LoadedScene, verb: str) -> None:
+        sc = loaded.scene
+        lines = [f"{verb} **{sc.name}** ({sc.source}): room {sc.room[0]:g} × {sc.room[1]:g} m, "
+                 f"{len(sc.obstacles)} zone(s)"]
+        if sc.description:
+            lines.append(f"*{sc.description}*")
+        lines += [f"⚠ {w}" for w in loaded.warnings]
+        self.set_scene_message("  \n".join(lines))
+
+    def show_playing(self, playing: bool) -> None:
+        label = "Pause" if playing else "Play"
+        if self.play_button.label != label:
+            self.play_button.label = label
+            self.play_button.icon = viser.Icon.PLAYER_PAUSE if playing else viser.Icon.PLAYER_PLAY

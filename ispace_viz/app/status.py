@@ -1,0 +1,147 @@
+"""The sandbox's status line: a snapshot of the running simulation, formatted as Markdown.
+
+:func:`take_snapshot` reads the simulation (call it under the app's lock); :func:`format_status`
+is pure, so it is tested without a server. Non-finite numbers print as "–", never "nan".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ispace_viz.core.field import NavigationField
+from ispace_viz.core.geometry import inside
+from ispace_viz.core.sim import Simulation, Trajectory, reaching
+from ispace_viz.core.world import Scene
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """What the GUI shows about the live run, copied out of the simulation."""
+
+    t: float
+    x: float
+    y: float
+    phi: float
+    theta: float
+    v: float
+    sigma: float
+    beta: float
+    k1: int
+    k2: int
+    lam: float
+    clearance: float
+    end_reason: str
+    playing: bool
+    error: str
+    reaching_time: float | None
+    reaching_bound: float
+    q: tuple[float, ...]
+    q_auto: bool
+    delta_used: float
+    delta_requested: float
+    clamped: bool
+    min_gap: float
+    overlapping: tuple[tuple[int, int], ...]
+    goal_inside: tuple[int, ...]
+    start_inside: tuple[int, ...]
+    speed_ratio: float
+
+
+def zones_containing(point: tuple[float, float], field: NavigationField) -> tuple[int, ...]:
+    """Indices of the security ellipses that contain a floor point."""
+    if not field.ellipses:
+        return ()
+    hit = inside(np.array([point], float), field.arrays)[0]
+    return tuple(int(k) for k in np.nonzero(hit)[0])
+
+
+def take_snapshot(sim: Simulation, traj: Trajectory, playing: bool, error: str, speed_ratio: float) -> Snapshot:
+    """Copy the status values out of the simulation (call under the app's lock)."""
+    sc: Scene = sim.scene
+    f = sim.field
+    t_r, bound = reaching(traj, sc) if len(traj) else (None, float("nan"))
+
+    def last(a: np.ndarray) -> float:
+        return float(a[-1]) if len(a) else float("nan")
+
+    return Snapshot(
+        t=float(sim.t), x=float(sim.x[0]), y=float(sim.y[0]), phi=float(sim.phi[0]), theta=last(traj.theta),
+        v=last(traj.v), sigma=last(traj.sigma), beta=last(traj.beta), k1=int(last(traj.zone1)) if len(traj) else -1,
+        k2=int(last(traj.zone2)) if len(traj) else -1, lam=last(traj.lam), clearance=last(traj.clearance),
+        end_reason=sim.end_reason, playing=playing, error=error, reaching_time=t_r, reaching_bound=float(bound),
+        q=f.q, q_auto=sc.field.q is None, delta_used=f.boundary_layer, delta_requested=f.boundary_layer_requested,
+        clamped=f.clamped, min_gap=f.min_gap, overlapping=f.overlapping,
+        goal_inside=zones_containing(sc.goal, f), start_inside=zones_containing(sc.robot.start, f),
+        speed_ratio=float(speed_ratio),
+    )
+
+
+def _num(v: float | None, fmt: str, unit: str = "") -> str:
+    if v is None or not math.isfinite(v):
+        return "–"
+    return f"{v:{fmt}}{unit}"
+
+
+def warnings_of(s: Snapshot) -> list[str]:
+    """The configuration warnings (goal/robot inside a zone, overlapping zones)."""
+    out = []
+    if s.goal_inside:
+        out.append(f"goal is inside zone {', '.join(map(str, s.goal_inside))}: the field has no valid goal there "
+                   "(move the goal or the zone); the loop is paused")
+    if math.isfinite(s.clearance) and s.clearance < 0 and s.clearance < 1e8:
+        out.append(f"robot is inside zone {s.k1} (clearance {s.clearance:.2f} m): outside the model, "
+                   "it is pushed out along the outward normal")
+    if s.start_inside:
+        out.append(f"start pose is inside zone {', '.join(map(str, s.start_inside))}")
+    for i, j in s.overlapping:
+        out.append(f"zones {i} and {j} overlap: no-entry is not guaranteed between them")
+    return out
+
+
+def state_line(s: Snapshot) -> str:
+    if s.error:
+        return f"**error** {s.error} — press Reset to restart"
+    if s.end_reason == "goal":
+        return f"**reached the goal** at t = {s.t:.2f} s"
+    if s.end_reason == "left_room":
+        return f"**left the room** at t = {s.t:.2f} s — press Reset"
+    if s.end_reason == "timeout":
+        return f"**timeout** at t = {s.t:.2f} s — press Reset"
+    if not s.playing:
+        return "**paused**"
+    slow = f" (running at {s.speed_ratio:.2f}× the requested rate)" if s.speed_ratio < 0.95 else ""
+    return "**running**" + slow
+
+
+def format_status(s: Snapshot) -> str:
+    """Markdown of the status folder: state, t, σ, β, zones, clearance, reaching time vs bound."""
+    direction = "forward" if s.beta > 0 else ("backward" if s.beta < 0 else "–")
+    zones = "none"
+    if s.k1 >= 0:
+        zones = f"k₁ = {s.k1}"
+        if s.k2 >= 0 and s.lam > 0.005:
+            zones += f" blended with k₂ = {s.k2} (λ = {s.lam:.2f})"
+        elif s.k2 >= 0:
+            zones += f" (next: {s.k2})"
+    clearance = "no zones" if not math.isfinite(s.clearance) or s.clearance >= 1e8 else f"{s.clearance:.3f} m"
+    rt = "not yet" if s.reaching_time is None else f"{s.reaching_time:.3f} s"
+    lines = [
+        state_line(s),
+        f"t **{s.t:.2f} s** · σ **{_num(math.degrees(s.sigma) if math.isfinite(s.sigma) else None, '+.2f', '°')}**"
+        f" · β {int(s.beta) if math.isfinite(s.beta) else '–'} ({direction})"
+        f" · θ {_num(math.degrees(s.theta), '+.1f', '°')}"
+        f" · |v| {_num(abs(s.v), '.2f', ' m/s')}",
+        f"active zone: {zones} · clearance **{clearance}**",
+        f"reaching |σ| ≤ 1°: {rt} (bound {_num(s.reaching_bound, '.3f', ' s')}, SPEC §5)",
+    ]
+    if s.clamped:
+        lines.append(f"δ clamped: {s.delta_requested:.2f} m requested, **{s.delta_used:.3f} m** used "
+                     f"(95% of the {s.min_gap:.3f} m gap between zones)")
+    if s.q and s.q_auto:
+        lines.append("q (auto): " + ", ".join(f"zone {k} = {q:.3f}" for k, q in enumerate(s.q)))
+    for w in warnings_of(s):
+        lines.append(f"⚠ {w}")
+    return "  \n".join(lines)

@@ -1,0 +1,83 @@
+"""``ispace-viz serve`` (also plain ``ispace-viz``): the live sandbox in the browser.
+
+Prints the URL and serves until Ctrl-C; then the simulation thread stops first, the server
+second. A busy port: viser moves on to the next free one, and this says which was taken.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+DEFAULT_SCENE = "two_ellipses_passage.toml"
+HELP = "open the live sandbox in the browser (the default command)"
+
+
+def find_scenes_dir() -> Path:
+    """The shipped ``scenes/`` folder: $ISPACE_VIZ_SCENES, the repository of this package, or ./scenes."""
+    candidates = []
+    if os.environ.get("ISPACE_VIZ_SCENES"):
+        candidates.append(Path(os.environ["ISPACE_VIZ_SCENES"]))
+    candidates += [Path(__file__).resolve().parents[2] / "scenes", Path.cwd() / "scenes"]
+    for c in candidates:
+        if (c / DEFAULT_SCENE).is_file() or (c.is_dir() and any(c.glob("*.toml"))):
+            return c
+    return candidates[0]
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", nargs="?", default=None,
+                   help=f"scene file (TOML); default: {DEFAULT_SCENE} from the scenes folder")
+    p.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1: this machine only)")
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080; a busy port moves to the next free one)")
+    p.add_argument("--paused", action="store_true", help="start with the simulation paused")
+
+
+def build_app(scene_path: str | Path | None = None, host: str = "127.0.0.1", port: int = 0,
+              test_mode: bool = False, scenes_dir: Path | None = None):
+    """A ViserServer with a :class:`~ispace_viz.app.sandbox.SandboxApp` on it (loop not started).
+
+    Raises:
+        SceneError: the scene file is invalid (before any server is started).
+    """
+    import viser
+
+    from ispace_viz.app.sandbox import SandboxApp
+    from ispace_viz.scene import load_scene
+
+    scenes = Path(scenes_dir) if scenes_dir is not None else find_scenes_dir()
+    loaded = load_scene(scene_path if scene_path is not None else scenes / DEFAULT_SCENE)
+    server = viser.ViserServer(host=host, port=port, verbose=False)
+    try:
+        return SandboxApp(server, loaded, scenes, test_mode=test_mode)
+    except BaseException:
+        server.stop()
+        raise
+
+
+def main(args: argparse.Namespace) -> int:
+    app = build_app(args.scene, args.host, args.port)
+    server = app.server
+    for w in app.loaded.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    actual = server.get_port()
+    if args.port and actual != args.port:
+        print(f"port {args.port} is taken; serving on port {actual} instead", file=sys.stderr)
+    shown = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
+    print(f"ispace-viz sandbox: http://{shown}:{actual}  (scene '{app.scene.name}', Ctrl-C stops)", flush=True)
+    if args.paused:
+        app.pause()
+    app.start()
+    try:
+        while True:
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        app.stop()
+        server.stop()
+        print("stopped", flush=True)
+    return 0
