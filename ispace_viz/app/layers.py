@@ -150,7 +150,7 @@ def streamline_seeds(field: NavigationField, room: tuple[float, float], count: i
     return seeds[keep]
 
 
-def compute_streamline_segments(field: NavigationField, room: tuple[float, float], count: int = 24,
+def compute_streamline_segments(field: NavigationField, room: tuple[float, float], count: int = 16,
                                 step_m: float = 0.06) -> tuple[Array, Array]:
     """Gradient lines from wall seeds to the goal (RK4, :func:`ispace_viz.core.field.streamlines`).
 
@@ -228,7 +228,10 @@ def equidistant_line_segments(field: NavigationField, room: tuple[float, float],
     if len(field.ellipses) < 2:
         return empty, empty
     nodes, cells, _, _ = _grid_cells(room, res)
-    d, _ = signed_distances(nodes, field.arrays)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        d, _ = signed_distances(nodes, field.arrays)
+    # The core's distance is 0/0 exactly at the centre of a circular zone: that node is inside.
+    d = np.where(np.isnan(d), -1.0, d)
     part = np.argsort(d, axis=1)[:, :2]
     k1 = part[:, 0]
     d1 = np.take_along_axis(d, part[:, :1], 1)[:, 0]

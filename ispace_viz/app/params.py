@@ -138,4 +138,4 @@ ZONE_PARAMS: tuple[ZoneParam, ...] = (
 #: Time scale of the real-time loop (not part of the scene): sim seconds per wall second.
 TIME_SCALE = (0.1, 10.0, 0.1, 1.0)
 #: Arrow grid density: arrows per side (lo, hi, step, default).
-ARROW_DENSITY = (10, 80, 5, 40)
+ARROW_DENSITY = (10, 80, 5, 30)

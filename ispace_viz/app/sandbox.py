@@ -257,8 +257,8 @@ class SandboxApp:
     def _frame_camera(self, scene: Scene) -> None:
         """Look at the room from the front, above, at an angle (also for clients already open)."""
         W, D = scene.room
-        look = np.array([W / 2, D / 2 - 0.05 * D, 0.0])
-        pos = look + np.array([0.0, -0.95 * D - 0.2 * W, 0.75 * max(W, D) + 1.5])
+        look = np.array([W / 2 + 0.15 * W, D / 2 + 0.05 * D, 0.0])  # the GUI panel covers the right side
+        pos = look + np.array([0.0, -0.9 * D - 0.1 * W, 0.65 * max(W, D) + 1.0])
         cam = self.server.initial_camera
         cam.position = tuple(pos)
         cam.look_at = tuple(look)

@@ -26,7 +26,7 @@ ROBOT_ALARM_COLOR = (220, 40, 40)
 OBSTACLE_COLOR = (120, 110, 100)
 EQ_LINE_COLOR = (215, 30, 40)
 BAND_COLOR = (240, 150, 150)
-STREAM_COLOR = (50, 50, 60)
+STREAM_COLOR = (90, 90, 100)
 TRAIL_COLOR = (30, 110, 230)
 LAYERS = ("arrows", "streamlines", "equidistant", "saddles", "trail", "scan")
 
@@ -45,7 +45,7 @@ class LiveView:
         self.server = server
         self.root = server.scene.add_frame("/live", show_axes=False)
         self.visible = {name: name not in ("scan",) for name in LAYERS}
-        self.arrow_density = 40
+        self.arrow_density = 30
         self.color_mode = "magnitude"
         self.zones: list[ZoneNodes] = []
         self._send_lock = threading.Lock()

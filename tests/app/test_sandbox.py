@@ -1,0 +1,203 @@
+"""The sandbox in-process on a real ViserServer (port 0): GUI handles drive the real simulation."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+from ispace_viz.app.sandbox import SandboxApp
+from tests.app.conftest import make_app
+from tests.conftest import SCENES, scene_path
+
+
+def wait_for(pred, timeout=10.0):
+    end = time.time() + timeout
+    while time.time() < end:
+        if pred():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
+def test_app_builds_for_every_scene(path):
+    app = make_app(path.stem)
+    try:
+        assert isinstance(app, SandboxApp)
+        sc = app.scene
+        assert len(app.view.zones) == len(sc.obstacles)
+        assert len(app.gizmos.handles) == 2 + len(sc.obstacles)
+        assert app.view.wait_idle(20)
+        assert np.isfinite(app.view.arrows.points).all()
+        if len(sc.obstacles) >= 2:
+            assert app.view.eq_line.points.shape[0] > 1
+        status = app.panels.status.content
+        assert "nan" not in status.lower() and "inf" not in status.lower()
+        assert "paused" in status
+    finally:
+        app.stop()
+        app.server.stop()
+
+
+def test_sliders_change_the_simulation_and_the_handles(app):
+    arrows0 = app.view.arrows.points.copy()
+    app.panels.sliders["boundary_layer"].value = 0.05
+    assert app.sim.scene.field.boundary_layer == pytest.approx(0.05)
+    assert app.sim.field.boundary_layer == pytest.approx(0.05)
+    arrows1 = app.view.arrows.points.copy()
+    assert np.abs(arrows1 - arrows0).max() > 1e-3
+
+    app.panels.q_mode.value = "manual"
+    app.panels.sliders["q"].value = 0.7
+    assert app.sim.field.q == pytest.approx((0.7, 0.7))
+    assert np.abs(app.view.arrows.points - arrows1).max() > 1e-3
+    app.panels.q_mode.value = "auto"
+    assert app.sim.scene.field.q is None and app.sim.field.q[0] != pytest.approx(0.7)
+
+    outline0 = app.view.zones[0].outline.points.copy()
+    app.panels.zone_pick.value = "zone 0"
+    app.panels.sliders["a"].value = 2.0
+    assert app.sim.scene.obstacles[0].a == pytest.approx(2.0)
+    assert np.abs(app.view.zones[0].outline.points - outline0).max() > 0.1
+    app.panels.sliders["speed"].value = 1.0
+    app.panels.sliders["wheelbase"].value = 0.8
+    app.panels.law.value = "paper"
+    sc = app.sim.scene
+    assert (sc.robot.speed, sc.robot.wheelbase, sc.controller.law) == (1.0, 0.8, "paper")
+    app.panels.sliders["dt"].value = 0.005
+    assert app.sim.scene.sim.dt == pytest.approx(0.005)
+
+
+def test_axes_normalise_when_b_exceeds_a(app):
+    app.panels.zone_pick.value = "zone 1"
+    z = app.scene.obstacles[1]
+    app.panels.sliders["b"].value = z.a + 0.5
+    z2 = app.scene.obstacles[1]
+    assert z2.a == pytest.approx(z.a + 0.5) and z2.b == pytest.approx(z.a)
+    assert app.panels.sliders["a"].value == pytest.approx(z2.a)  # the GUI shows the normalised zone
+
+
+def test_playing_drives_the_robot_to_the_goal_and_continues_through_changes(app):
+    sc = app.scene
+    d0 = float(np.hypot(app.sim.x[0] - sc.goal[0], app.sim.y[0] - sc.goal[1]))
+    app.panels.time_scale.value = 8.0
+    app.start()
+    app.resume()
+    assert app.playing and app.panels.play_button.label == "Pause"
+    assert wait_for(lambda: app.sim.t > 3.0)
+    t_before = app.sim.t
+    app.panels.sliders["boundary_layer"].value = 0.2  # a field change mid-run: no restart
+    assert app.sim.t >= t_before
+    assert wait_for(lambda: app.sim.end_reason == "goal", timeout=15)
+    assert not app.playing  # the loop pauses itself at the goal
+    d1 = float(np.hypot(app.sim.x[0] - sc.goal[0], app.sim.y[0] - sc.goal[1]))
+    assert d1 < sc.goal_tolerance < d0
+    app.push(full=True)
+    assert "reached the goal" in app.panels.status.content
+    trail = app.view.trail.points
+    assert trail.shape[0] > 50 and np.isfinite(trail).all()
+    app.pause()
+    app.reset()
+    assert app.sim.t == 0.0 and app.sim.x[0] == pytest.approx(sc.robot.start[0])
+
+
+def test_dragging_the_goal_recomputes_q_and_arrows(app):
+    q0, arrows0 = app.sim.field.q, app.view.arrows.points.copy()
+    h = app.gizmos.handles["goal"]
+    h.position = (8.0, 6.5, 0.05)
+    app.gizmos.on_drag("goal", h.position, h.wxyz)
+    assert app.scene.goal == pytest.approx((8.0, 6.5))
+    assert app.sim.field.goal == pytest.approx((8.0, 6.5))
+    assert app.sim.field.q != pytest.approx(q0)
+    assert np.abs(app.view.arrows.points - arrows0).max() > 1e-3
+    assert tuple(app.view.goal.position[:2]) == pytest.approx((8.0, 6.5))
+    h.position = (50.0, -3.0, 0.05)  # dragged out of the room: clamped to its edge
+    app.gizmos.on_drag("goal", h.position, h.wxyz)
+    assert app.scene.goal == pytest.approx((10.0, 0.0))
+
+
+def test_dragging_a_zone_moves_and_turns_it(app):
+    from ispace_viz.app.meshes import yaw_wxyz
+
+    h = app.gizmos.handles["zone1"]
+    app.gizmos.on_drag("zone1", np.array([6.0, 1.5, 0.4]), np.array(yaw_wxyz(0.5)))
+    z = app.scene.obstacles[1]
+    assert z.center == pytest.approx((6.0, 1.5)) and z.angle == pytest.approx(0.5)
+    assert h is app.gizmos.handles["zone1"]
+    app.gizmos.on_drag("start", np.array([1.5, 6.0, 0.0]), np.array(yaw_wxyz(-1.0)))
+    assert app.scene.robot.start == pytest.approx((1.5, 6.0))
+    assert app.sim.x[0] == pytest.approx(1.5)  # not started yet: the robot moves with its start pose
+
+
+def test_zone_over_robot_or_goal_warns_without_nan(app):
+    start = app.scene.robot.start
+    app.gizmos.on_drag("zone0", np.array([start[0] + 0.2, start[1], 0.4]), np.array([1.0, 0, 0, 0]))
+    app.push(full=True)
+    status = app.panels.status.content
+    assert "robot is inside zone 0" in status and "nan" not in status.lower()
+    assert app.view.robot_body.color == (220, 40, 40)
+    app.step_once()
+    for _ in range(20):
+        app.step_once()
+    assert np.isfinite([app.sim.x[0], app.sim.y[0], app.sim.phi[0]]).all()
+
+    goal = app.scene.goal
+    app.resume()
+    app.gizmos.on_drag("zone1", np.array([goal[0], goal[1], 0.4]), np.array([1.0, 0, 0, 0]))
+    assert not app.playing
+    assert "goal is inside zone 1" in app.panels.status.content
+    assert np.isfinite(app.view.arrows.points).all()
+    app.gizmos.on_drag("zone1", np.array([5.0, 1.0, 0.4]), np.array([1.0, 0, 0, 0]))
+    assert app.playing  # moved off the goal: the loop resumes by itself
+
+
+def test_bad_scene_keeps_the_current_one(app, tmp_path):
+    name = app.scene.name
+    bad = scene_path("single_ellipse").read_text().replace("[room]\nsize = [", "[room]\nsize = [-")
+    assert not app.load_text(bad, "upload:bad.toml")
+    assert "upload:bad.toml: room.size: must be two positive numbers" in app.panels.scene_message.content
+    assert app.scene.name == name
+    assert not app.load_path(tmp_path / "missing.toml")
+    assert "no such file" in app.panels.scene_message.content
+    text = scene_path("single_ellipse").read_text()
+    assert app.load_text(text, "upload:mine.toml")
+    assert app.scene.source == "upload:mine.toml" and len(app.view.zones) == 1
+
+
+def test_scene_dropdown_listeners_and_visibility(app):
+    seen = []
+    app.scene_listeners.append(lambda sc: seen.append(sc.name))
+    app.panels.scene_dropdown.value = "cluttered_room"
+    assert app.scene.name == "cluttered_room" and len(app.view.zones) == 6
+    assert app.panels.zone_pick.options == tuple(f"zone {k}" for k in range(6))
+    app.panels.sliders["boundary_layer"].value = 0.1
+    assert seen == ["cluttered_room", "cluttered_room"]
+    app.panels.add_zone.value = True  # what a click does: the button's callbacks run
+    assert len(app.scene.obstacles) == 7 and len(app.gizmos.handles) == 9 and len(app.view.zones) == 7
+    app.panels.zone_pick.value = "zone 6"
+    app.panels.remove_zone.value = True
+    assert len(app.scene.obstacles) == 6 and len(app.view.zones) == 6
+    app.set_live_visible(False)
+    assert app.view.root.visible is False
+    app.set_live_visible(True)
+    assert app.view.root.visible is True
+
+
+def test_loop_exception_is_shown_and_reset_restarts(app):
+    real_step = app.sim.step
+
+    def broken(n=1):
+        raise RuntimeError("injected fault")
+
+    app.sim.step = broken
+    app.start()
+    app.resume()
+    assert wait_for(lambda: "injected fault" in app.panels.status.content)
+    assert not app.playing
+    app.sim.step = real_step
+    app.reset()
+    assert app.playing
+    assert wait_for(lambda: app.sim.t > 0.05)
+    assert "error" not in app.panels.status.content
