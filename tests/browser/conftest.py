@@ -1,0 +1,45 @@
+"""Real-browser fixture: Debian's Chromium driven by Playwright (see TESTING.md).
+
+Without /usr/bin/chromium (or Playwright) the browser tests skip — unless the environment
+variable ``ISPACE_VIZ_REQUIRE_BROWSER=1`` is set (CI sets it): then they fail.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--enable-unsafe-swiftshader"]
+
+
+def _unavailable(reason: str) -> None:
+    if os.environ.get("ISPACE_VIZ_REQUIRE_BROWSER") == "1":
+        pytest.fail(f"browser test required (ISPACE_VIZ_REQUIRE_BROWSER=1) but {reason}")
+    pytest.skip(reason)
+
+
+@pytest.fixture(scope="session")
+def browser_context():
+    """A persistent Chromium context (1024×640 viewport) for the whole browser session."""
+    if not (os.path.exists(CHROMIUM) or shutil.which("chromium")):
+        _unavailable(f"{CHROMIUM} is missing (apt-get install chromium)")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        _unavailable("playwright is not installed (pip install playwright)")
+    tmp = tempfile.mkdtemp(prefix="ispace-viz-chromium-")
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            tmp, executable_path=CHROMIUM if os.path.exists(CHROMIUM) else shutil.which("chromium"),
+            headless=True, args=CHROMIUM_ARGS, viewport={"width": 1024, "height": 640})
+        try:
+            yield ctx
+        finally:
+            ctx.close()
+    shutil.rmtree(tmp, ignore_errors=True)

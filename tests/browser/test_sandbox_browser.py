@@ -1,0 +1,69 @@
+"""The sandbox in a real headless Chromium: GUI present, a DOM slider drives the server, canvas drawn."""
+
+from __future__ import annotations
+
+import io
+import time
+
+import numpy as np
+import pytest
+
+from tests.app.conftest import make_app
+
+pytestmark = pytest.mark.browser
+
+
+def wait_for(pred, timeout=20.0):
+    end = time.time() + timeout
+    while time.time() < end:
+        if pred():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_sandbox_in_chromium(browser_context):
+    from PIL import Image
+
+    app = make_app()
+    page = browser_context.new_page()
+    try:
+        page.goto(f"http://127.0.0.1:{app.server.get_port()}")
+        assert wait_for(lambda: len(app.server.get_clients()) == 1), "the page never connected"
+        page.wait_for_selector("canvas", timeout=20000)
+        for folder in ("Scene", "Field", "Obstacles", "Simulation", "Robot & controller", "Status"):
+            assert page.get_by_text(folder, exact=True).first.is_visible(), folder
+        for label in ("δ boundary layer (m)", "a semi-axis (m)", "Time scale (×)"):
+            assert page.get_by_text(label, exact=True).count() >= 1, label
+        page.get_by_text("paused", exact=True).first.wait_for(timeout=10000)
+
+        handle = app.panels.sliders["boundary_layer"]
+        before_value = float(app.sim.scene.field.boundary_layer)
+        before_arrows = app.view.arrows.points.copy()
+        root = page.locator(f"[id='{handle._impl.uuid}']")
+        root.scroll_into_view_if_needed()
+        box = root.bounding_box()
+        assert box is not None
+        root.click(position={"x": 0.1 * box["width"], "y": box["height"] / 2})
+        assert wait_for(lambda: abs(float(handle.value) - before_value) > 0.05), "slider value never arrived"
+        assert wait_for(lambda: float(app.sim.scene.field.boundary_layer) == pytest.approx(float(handle.value)))
+        assert app.sim.scene.field.boundary_layer < before_value
+        assert wait_for(lambda: np.abs(app.view.arrows.points - before_arrows).max() > 1e-3), "arrows unchanged"
+        thumb = page.locator(f"[id='{handle._impl.uuid}'] [role='slider']")
+        assert float(thumb.get_attribute("aria-valuenow")) == pytest.approx(float(handle.value))
+
+        app.view.wait_idle(20)
+        time.sleep(1.0)
+        png = page.locator("canvas").first.screenshot()
+        img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+        assert img.shape[0] > 200 and img.shape[1] > 200
+        colours = np.unique(img.reshape(-1, 3) // 16, axis=0).shape[0]
+        assert img.std() > 10 and colours > 20, "the 3D canvas looks blank"
+        # the green goal marker and the red equidistant line are drawn somewhere
+        r, g, b = img[..., 0], img[..., 1], img[..., 2]
+        assert np.count_nonzero((g > 140) & (r < 110) & (b < 120)) > 20
+        assert np.count_nonzero((r > 180) & (g < 90) & (b < 90)) > 20
+    finally:
+        page.close()
+        app.stop()
+        app.server.stop()
