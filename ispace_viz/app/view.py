@@ -48,6 +48,7 @@ class LiveView:
         self.arrow_density = 30
         self.color_mode = "magnitude"
         self.zones: list[ZoneNodes] = []
+        self._shown_zones: tuple = ()  # the zones the outline/body nodes currently show
         self._send_lock = threading.Lock()
         self._sent_version = -1
         self._slow = _SlowWorker(self)
@@ -106,6 +107,7 @@ class LiveView:
             saddle = sc.add_icosphere(f"/live/zones/{k}/saddle", radius=0.06, color=(200, 40, 200),
                                       visible=self.visible["saddles"])
             self.zones.append(ZoneNodes(outline, body, saddle))
+        self._shown_zones = tuple(scene.obstacles)
 
     def _build_robot(self, scene: Scene) -> None:
         sc = self.server.scene
@@ -157,14 +159,17 @@ class LiveView:
                     self.arrows.visible = self.visible["arrows"]
                 if len(self.zones) != len(scene.obstacles):
                     self._build_zones(scene, field)
+                    self._shown_zones = tuple(scene.obstacles)
                 for k, (zone, nodes) in enumerate(zip(scene.obstacles, self.zones, strict=True)):
-                    nodes.outline.points = meshes.ellipse_outline_segments(zone)
-                    nodes.body.vertices = meshes.obstacle_mesh(zone).vertices.astype(np.float32)
+                    if k >= len(self._shown_zones) or self._shown_zones[k] != zone:
+                        nodes.outline.points = meshes.ellipse_outline_segments(zone)
+                        nodes.body.vertices = meshes.obstacle_mesh(zone).vertices.astype(np.float32)
                     sx, sy = saddles[k]
                     ok = bool(np.isfinite(sx) and np.isfinite(sy))
                     nodes.saddle.position = (sx, sy, 0.06) if ok else (0.0, 0.0, -1.0)
                     nodes.saddle.visible = self.visible["saddles"] and ok
                 self.goal.position = (*scene.goal, 0.015)
+                self._shown_zones = tuple(scene.obstacles)
                 self.start.points = self._start_marker(scene)
                 if abs(self._robot_wheelbase - scene.robot.wheelbase) > 1e-9:
                     self._build_robot(scene)

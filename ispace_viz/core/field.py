@@ -12,6 +12,7 @@ All evaluations are vectorized over arrays of points.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -256,6 +257,12 @@ def _guard_goal(fs: FieldSample, z: Array, goal: complex) -> FieldSample:
     return fs
 
 
+@lru_cache(maxsize=4096)
+def _pair_gap(e1: SecurityEllipse, e2: SecurityEllipse) -> float:
+    """Gap between two zones (both directions), memoised: a slider or a drag keeps most pairs."""
+    return float(min(ellipse_gap(e1, e2), ellipse_gap(e2, e1)))
+
+
 def build_field(
     ellipses: tuple[SecurityEllipse, ...] | list[SecurityEllipse],
     goal: tuple[float, float],
@@ -269,7 +276,7 @@ def build_field(
     overlapping: list[tuple[int, int]] = []
     for i in range(len(ellipses)):
         for j in range(i + 1, len(ellipses)):
-            g = min(ellipse_gap(ellipses[i], ellipses[j]), ellipse_gap(ellipses[j], ellipses[i]))
+            g = _pair_gap(ellipses[i], ellipses[j])
             if g <= 0:
                 overlapping.append((i, j))
             else:
