@@ -52,6 +52,13 @@ def test_sandbox_in_chromium(browser_context):
         thumb = page.locator(f"[id='{handle._impl.uuid}'] [role='slider']")
         assert float(thumb.get_attribute("aria-valuenow")) == pytest.approx(float(handle.value))
 
+        # a bad scene uploaded through the file input: its SceneError line shows, the scene stays
+        name = app.scene.name
+        page.locator("input[type='file']").first.set_input_files(
+            files=[{"name": "bad.toml", "mimeType": "text/plain", "buffer": b"[room]\nsize = [4, -1]\n"}])
+        page.get_by_text("upload:bad.toml: robot: missing required key", exact=False).first.wait_for(timeout=15000)
+        assert app.scene.name == name
+
         app.view.wait_idle(20)
         time.sleep(1.0)
         png = page.locator("canvas").first.screenshot()
