@@ -1,0 +1,53 @@
+"""The status line: every quantity shown, no NaN ever printed, warnings for invalid configurations."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from ispace_viz.app.gizmos import Coalescer
+from ispace_viz.app.status import Snapshot, format_status, take_snapshot
+from ispace_viz.core.sim import Simulation
+from ispace_viz.scene import load_scene
+from tests.conftest import scene_path
+
+
+def test_status_of_a_real_run_has_every_field():
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    sim = Simulation(sc)
+    sim.step(300)
+    text = format_status(take_snapshot(sim, sim.trajectory(), True, "", 1.0))
+    for part in ("**running**", "t **3.00 s**", "σ", "β 1 (forward)", "active zone: k₁ =", "clearance **",
+                 "reaching |σ| ≤ 1°:", "bound", "q (auto): zone 0 ="):
+        assert part in text, part
+
+
+def test_status_never_prints_nan_and_warns():
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    sim = Simulation(sc)
+    snap = take_snapshot(sim, sim.trajectory(), False, "", 1.0)
+    nan = float("nan")
+    bad = dataclasses.replace(snap, sigma=nan, theta=nan, v=nan, beta=nan, clearance=-0.2, k1=1, reaching_bound=nan,
+                              goal_inside=(0,), start_inside=(1,), overlapping=((0, 1),), clamped=True,
+                              delta_requested=2.0, delta_used=0.9, min_gap=0.95)
+    text = format_status(bad)
+    assert "nan" not in text.lower()
+    assert "goal is inside zone 0" in text and "robot is inside zone 1" in text
+    assert "start pose is inside zone 1" in text and "zones 0 and 1 overlap" in text
+    assert "δ clamped: 2.00 m requested, **0.900 m** used" in text
+    err = format_status(dataclasses.replace(snap, error="RuntimeError: boom"))
+    assert err.startswith("**error** RuntimeError: boom") and "Reset" in err
+    assert isinstance(bad, Snapshot) and math.isnan(bad.sigma)
+
+
+def test_coalescer_runs_only_the_newest_pending_job():
+    ran = []
+    c = Coalescer()
+
+    def first():
+        ran.append(1)
+        for k in (2, 3, 4):  # arrive while job 1 runs: only the last one is kept
+            c.submit(lambda k=k: ran.append(k))
+
+    c.submit(first)
+    assert ran == [1, 4]
