@@ -151,7 +151,7 @@ def streamline_seeds(field: NavigationField, room: tuple[float, float], count: i
 
 
 def compute_streamline_segments(field: NavigationField, room: tuple[float, float], count: int = 16,
-                                step_m: float = 0.06) -> tuple[Array, Array]:
+                                step_m: float = 0.1) -> tuple[Array, Array]:
     """Gradient lines from wall seeds to the goal (RK4, :func:`ispace_viz.core.field.streamlines`).
 
     Returns:

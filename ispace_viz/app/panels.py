@@ -92,6 +92,7 @@ class Panels:
                                            initial_value="auto" if scene.field.q is None else "manual",
                                            hint="auto: equivalent point placement per zone (no gradient line enters)")
             self._param_sliders(P.FIELD_PARAMS, scene)
+            self.field_info = gui.add_markdown("")
             self.show = {}
             for key, label in (("arrows", "Show arrows"), ("streamlines", "Show gradient lines"),
                                ("equidistant", "Show equidistant line σ_eq = 0 and band"),
@@ -274,6 +275,15 @@ class Panels:
             if stem in files and Path(scene.source).resolve() == files[stem].resolve():
                 self.scene_dropdown.value = stem
         self._sync_zone_list(scene)
+
+    def show_field_info(self, q: tuple[float, ...], auto: bool, delta_used: float, clamped: bool) -> None:
+        """The q each zone uses (auto: equivalent point placement) and the δ actually used."""
+        qs = ", ".join(f"zone {k}: {v:.3f}" for k, v in enumerate(q)) or "no zones"
+        mode = "auto (equivalent point)" if auto else "manual"
+        note = " (clamped to 95% of the smallest gap)" if clamped else ""
+        text = f"q {mode}: {qs}  \nδ used: {delta_used:.3f} m{note}"
+        if self.field_info.content != text:
+            self.field_info.content = text
 
     def set_status(self, markdown: str) -> None:
         self.status.content = markdown

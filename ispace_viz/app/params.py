@@ -129,7 +129,7 @@ ZONE_PARAMS: tuple[ZoneParam, ...] = (
     ZoneParam("b", "b semi-axis (m)", 0.1, 4.0, 0.05, lambda z: z.b,
               lambda s, k, v: _zone_axes(s, k, b=v),
               "the other semi-axis, m (if b > a the zone turns by 90° so that a ≥ b)"),
-    ZoneParam("angle_deg", "γ angle (deg)", -90.0, 90.0, 1.0,
+    ZoneParam("angle_deg", "γ angle (deg)", -90.0, 90.0, 0.5,
               lambda z: math.degrees(math.atan2(math.sin(2 * z.angle), math.cos(2 * z.angle)) / 2),
               lambda s, k, v: _zone_axes(s, k, angle=math.radians(v)),
               "rotation of the major axis from +x, degrees (an ellipse repeats every 180°)"),

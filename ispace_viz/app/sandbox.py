@@ -335,5 +335,6 @@ class SandboxApp:
                 self.view.update_trail(traj.x, traj.y)
                 self.view.update_scan(scan)
                 self.panels.set_status(format_status(snap))
+                self.panels.show_field_info(snap.q, snap.q_auto, snap.delta_used, snap.clamped)
                 self.panels.plots.update(traj, float(np.hypot(*scene.room)))
                 self.panels.show_playing(snap.playing)

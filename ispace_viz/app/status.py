@@ -48,6 +48,8 @@ class Snapshot:
     goal_inside: tuple[int, ...]
     start_inside: tuple[int, ...]
     speed_ratio: float
+    epsilon_needed: float = 0.0  # θ₀|v|dt/L of the saturated law (0 for the paper's law)
+    epsilon: float = 0.0
 
 
 def zones_containing(point: tuple[float, float], field: NavigationField) -> tuple[int, ...]:
@@ -76,6 +78,9 @@ def take_snapshot(sim: Simulation, traj: Trajectory, playing: bool, error: str, 
         clamped=f.clamped, min_gap=f.min_gap, overlapping=f.overlapping,
         goal_inside=zones_containing(sc.goal, f), start_inside=zones_containing(sc.robot.start, f),
         speed_ratio=float(speed_ratio),
+        epsilon_needed=(sc.controller.amplitude * sc.robot.speed / sc.robot.wheelbase * sc.sim.dt
+                        if sc.controller.law == "saturated" else 0.0),
+        epsilon=sc.controller.epsilon,
     )
 
 
@@ -96,6 +101,9 @@ def warnings_of(s: Snapshot) -> list[str]:
                    "it is pushed out along the outward normal")
     if s.start_inside:
         out.append(f"start pose is inside zone {', '.join(map(str, s.start_inside))}")
+    if s.epsilon < s.epsilon_needed:
+        out.append(f"ε = {s.epsilon:.3g} rad < θ₀|v|dt/L = {s.epsilon_needed:.3g} rad: the discrete loop may "
+                   "overshoot and chatter (SPEC §5) — raise ε or lower dt")
     for i, j in s.overlapping:
         out.append(f"zones {i} and {j} overlap: no-entry is not guaranteed between them")
     return out

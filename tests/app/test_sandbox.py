@@ -201,3 +201,34 @@ def test_loop_exception_is_shown_and_reset_restarts(app):
     assert app.playing
     assert wait_for(lambda: app.sim.t > 0.05)
     assert "error" not in app.panels.status.content
+
+
+def test_layer_toggles_density_and_field_info(app):
+    assert app.view.wait_idle(20)
+    app.panels.show["arrows"].value = False
+    assert app.view.arrows.visible is False
+    app.panels.show["arrows"].value = True
+    app.panels.density.value = 20
+    assert app.view.arrows.points.shape == (3 * 20 * 20, 2, 3) and app.view.arrows.visible
+    app.panels.color_mode.value = "zone"
+    assert app.view.wait_idle(20)
+    cols = app.view.arrows.colors.reshape(400, 3, 2, 3)[:, 0, 0]
+    assert len(np.unique(cols, axis=0)) >= 2  # two zones, two colours (plus blends)
+    app.panels.show["equidistant"].value = False
+    assert app.view.eq_line.visible is False and app.view.band.visible is False
+    app.panels.show["saddles"].value = False
+    assert not any(z.saddle.visible for z in app.view.zones)
+    old_stream = app.view.streamlines.points.copy()
+    app.gizmos.on_drag("zone0", np.array([3.6, 4.8, 0.4]), np.array([1.0, 0, 0, 0]))
+    assert app.view.wait_idle(20)
+    assert app.view.streamlines.points.shape != old_stream.shape or \
+        np.abs(app.view.streamlines.points - old_stream).max() > 1e-3
+    assert "zone 0:" in app.panels.field_info.content and "δ used: 0.300 m" in app.panels.field_info.content
+    app.panels.sliders["boundary_layer"].value = 1.5
+    assert "clamped" in app.panels.field_info.content and "δ clamped" in app.panels.status.content
+
+
+def test_discrete_loop_warning(app):
+    app.panels.sliders["dt"].value = 0.05
+    app.panels.sliders["epsilon"].value = 0.01
+    assert "the discrete loop may overshoot" in app.panels.status.content
