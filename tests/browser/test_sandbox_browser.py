@@ -22,6 +22,31 @@ def wait_for(pred, timeout=20.0):
     return False
 
 
+def _projector(app, page):
+    """World point → page pixel for the page's camera (viser: OpenCV convention, +z forward)."""
+    import viser.transforms as tf
+
+    client = next(iter(app.server.get_clients().values()))
+    cam = client.camera
+
+    def ready():
+        try:
+            return cam.image_height > 0
+        except AssertionError:  # no camera message from the browser yet
+            return False
+
+    assert wait_for(ready), "the browser never reported its camera"
+    box = page.locator("canvas").first.bounding_box()
+    R = tf.SO3(cam.wxyz).as_matrix()
+    f = (cam.image_height / 2) / np.tan(cam.fov / 2)
+
+    def project(p):
+        pc = R.T @ (np.asarray(p, float) - cam.position)
+        return (box["x"] + cam.image_width / 2 + f * pc[0] / pc[2], box["y"] + cam.image_height / 2 + f * pc[1] / pc[2])
+
+    return project
+
+
 def test_sandbox_in_chromium(browser_context):
     from PIL import Image
 
@@ -58,6 +83,23 @@ def test_sandbox_in_chromium(browser_context):
             files=[{"name": "bad.toml", "mimeType": "text/plain", "buffer": b"[room]\nsize = [4, -1]\n"}])
         page.get_by_text("upload:bad.toml: robot: missing required key", exact=False).first.wait_for(timeout=15000)
         assert app.scene.name == name
+
+        # drag the goal gizmo's x arrow with the mouse: the goal, q and the arrows follow
+        goal0, q0 = app.scene.goal, app.sim.field.q
+        arrows0 = app.view.arrows.points.copy()
+        project = _projector(app, page)
+        g = np.array([*goal0, 0.05])
+        grab, one_m = project(g + [0.35, 0.0, 0.0]), project(g + [1.35, 0.0, 0.0])
+        page.mouse.move(*grab)
+        page.mouse.down()
+        for k in range(1, 11):
+            page.mouse.move(grab[0] - 0.15 * k * (one_m[0] - grab[0]), grab[1] - 0.15 * k * (one_m[1] - grab[1]))
+            time.sleep(0.05)
+        page.mouse.up()
+        assert wait_for(lambda: app.scene.goal[0] < goal0[0] - 0.5), f"goal not dragged: {app.scene.goal}"
+        assert app.scene.goal[1] == pytest.approx(goal0[1], abs=0.05)
+        assert app.sim.field.q != pytest.approx(q0)
+        assert wait_for(lambda: np.abs(app.view.arrows.points - arrows0).max() > 1e-3)
 
         app.view.wait_idle(20)
         time.sleep(1.0)
