@@ -68,6 +68,7 @@ class SandboxApp:
         self._thread: threading.Thread | None = None
         self._rate = (0.0, 0.0)  # sim seconds advanced, wall seconds spent (last window)
         self._speed_ratio = 1.0
+        self._dirty = False  # the loop owes the browser one full push (it paused itself)
         self.sim = Simulation(loaded.scene)
 
         server.scene.set_up_direction("+z")
@@ -164,6 +165,7 @@ class SandboxApp:
             self._error = f"{type(e).__name__}: {e}"
             self._playing = False
             self._auto_paused = True
+            self._dirty = True
 
     # ---- scene changes ---------------------------------------------------------------------
     def update_scene(self, change: Callable[[Scene], Scene], restart: bool = False, source: str = "gui") -> bool:
@@ -299,12 +301,15 @@ class SandboxApp:
                             window_sim, window_wall = 0.0, 0.0
                         if self.sim.done:
                             self._playing, self._auto_paused = False, True
+                            self._dirty = True
                     else:
                         acc, window_sim, window_wall = 0.0, 0.0, 0.0
                         self._speed_ratio = 1.0
-                if now >= next_push:
+                # paused and unchanged: nothing to send (GUI changes push by themselves)
+                if now >= next_push and (self._playing or self._dirty):
                     pushes += 1
-                    self.push(full=pushes % FULL_EVERY == 0)
+                    full, self._dirty = pushes % FULL_EVERY == 0 or self._dirty, False
+                    self.push(full=full)
                     next_push = now + 1.0 / POSE_HZ
             except Exception as e:
                 self._fail(e)
@@ -312,7 +317,7 @@ class SandboxApp:
                     self.push(full=True)
                 except Exception:
                     log.exception("could not show the loop error")
-            self._stop.wait(0.004)
+            self._stop.wait(0.004 if self._playing else 0.02)
 
     def push(self, full: bool = False) -> None:
         """Send the robot pose (and with ``full`` the trail, status, plots, scan) in one batch."""
