@@ -65,10 +65,13 @@ class Panels:
                                                    hint=f"scenes in {app.scenes_dir}")
             self.reload_button = gui.add_button("Reload scene", hint="read the current scene file again")
             self.upload = gui.add_upload_button("Upload .toml", icon=viser.Icon.UPLOAD, mime_type=".toml")
+            self.download = gui.add_button("Download scene .toml", icon=viser.Icon.DOWNLOAD,
+                                           hint="the current scene with every slider and drag applied")
             self.scene_message = gui.add_markdown("")
         self.scene_dropdown.on_update(self._muted_cb(lambda _: self._select_scene()))
         self.reload_button.on_click(lambda _: self._reload())
         self.upload.on_upload(lambda _: self._uploaded())
+        self.download.on_click(self._download)
 
         with gui.add_folder("Simulation"):
             self.play_button = gui.add_button("Pause" if app.playing else "Play", icon=viser.Icon.PLAYER_PLAY)
@@ -197,6 +200,11 @@ class Panels:
             self.set_scene_message(f"⚠ {f.name}: not UTF-8 text — keeping '{self.app.scene.name}'")
             return
         self.app.load_text(text, f"upload:{f.name}")
+
+    def _download(self, event) -> None:
+        name, text = self.app.scene_toml()
+        target = event.client if event.client is not None else self.app.server
+        target.send_file_download(f"{name}.toml", text.encode("utf-8"))
 
     def _set_q_mode(self) -> None:
         manual = self.q_mode.value == "manual"

@@ -29,7 +29,7 @@ from ispace_viz.app.status import format_status, take_snapshot, zones_containing
 from ispace_viz.app.view import LiveView
 from ispace_viz.core.sim import Simulation
 from ispace_viz.core.world import Scene
-from ispace_viz.scene import LoadedScene, SceneError, load_scene, loads_scene
+from ispace_viz.scene import LoadedScene, SceneError, load_scene, loads_scene, scene_to_toml
 
 log = logging.getLogger(__name__)
 
@@ -248,6 +248,11 @@ class SandboxApp:
             return False
         self.load(loaded)
         return True
+
+    def scene_toml(self) -> tuple[str, str]:
+        """(name, TOML text) of the current scene, every slider and drag applied (Download button)."""
+        sc = self.scene
+        return sc.name, scene_to_toml(sc)
 
     def _notify(self, scene: Scene) -> None:
         for fn in list(self.scene_listeners):

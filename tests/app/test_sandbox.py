@@ -232,3 +232,16 @@ def test_discrete_loop_warning(app):
     app.panels.sliders["dt"].value = 0.05
     app.panels.sliders["epsilon"].value = 0.01
     assert "the discrete loop may overshoot" in app.panels.status.content
+
+
+def test_downloaded_scene_round_trips_with_the_changes(app):
+    from ispace_viz.scene import loads_scene
+
+    app.panels.sliders["boundary_layer"].value = 0.2
+    app.gizmos.on_drag("goal", np.array([8.0, 5.0, 0.0]), np.array([1.0, 0, 0, 0]))
+    name, text = app.scene_toml()
+    back = loads_scene(text, "download.toml").scene
+    assert name == "two_ellipses_passage"
+    assert back.field.boundary_layer == pytest.approx(0.2) and back.goal == pytest.approx((8.0, 5.0))
+    assert len(back.obstacles) == 2
+    app.panels.download.value = True  # the button's callback sends it (no client: to every client)
