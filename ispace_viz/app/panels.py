@@ -301,7 +301,8 @@ class Panels:
 
     def show_scene_message(self, loaded: LoadedScene, verb: str) -> None:
         sc = loaded.scene
-        lines = [f"{verb} **{sc.name}** ({sc.source}): room {sc.room[0]:g} × {sc.room[1]:g} m, "
+        where = Path(sc.source).name if Path(sc.source).is_file() else sc.source
+        lines = [f"{verb} **{sc.name}** ({where}): room {sc.room[0]:g} × {sc.room[1]:g} m, "
                  f"{len(sc.obstacles)} zone(s)"]
         if sc.description:
             lines.append(f"*{sc.description}*")
