@@ -8,10 +8,11 @@ written back from the scene (``sync_from_scene``) with the callbacks muted in th
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import viser
@@ -146,7 +147,7 @@ class Panels:
 
     # ---- helpers -------------------------------------------------------------------------
     @contextmanager
-    def muted(self):
+    def muted(self) -> Iterator[None]:
         """Write GUI values from the scene without their callbacks acting (this thread only)."""
         prev = getattr(self._muted, "on", False)
         self._muted.on = True
@@ -155,8 +156,8 @@ class Panels:
         finally:
             self._muted.on = prev
 
-    def _muted_cb(self, fn):
-        def cb(event):
+    def _muted_cb(self, fn: Callable[[Any], None]) -> Callable[[Any], None]:
+        def cb(event: Any) -> None:
             if not getattr(self._muted, "on", False):
                 fn(event)
         return cb
@@ -201,7 +202,7 @@ class Panels:
             return
         self.app.load_text(text, f"upload:{f.name}")
 
-    def _download(self, event) -> None:
+    def _download(self, event: viser.GuiEvent) -> None:
         name, text = self.app.scene_toml()
         target = event.client if event.client is not None else self.app.server
         target.send_file_download(f"{name}.toml", text.encode("utf-8"))
@@ -240,7 +241,6 @@ class Panels:
         zone = SecurityEllipse.make(free_spot(scene, axes), axes, 0.0)
         if self.app.update_scene(lambda s: replace(s, obstacles=(*s.obstacles, zone))):
             new = self.app.scene
-            self.app.gizmos.build(new)
             self._sync_zone_list(new, select=len(new.obstacles) - 1)
 
     def _remove_zone(self) -> None:
@@ -249,7 +249,6 @@ class Panels:
             return
         if self.app.update_scene(lambda s: replace(s, obstacles=s.obstacles[:k] + s.obstacles[k + 1:])):
             new = self.app.scene
-            self.app.gizmos.build(new)
             self._sync_zone_list(new, select=max(0, k - 1))
 
     # ---- scene → GUI ---------------------------------------------------------------------
@@ -269,6 +268,20 @@ class Panels:
                 h.disabled = k is None or k >= len(scene.obstacles)
                 if not h.disabled:
                     h.value = float(np.clip(zp.get(scene.obstacles[k]), zp.lo, zp.hi))
+
+    def sync_values(self, scene: Scene) -> None:
+        """Write slider values that differ from the scene (after a drag turned a zone or the start)."""
+        with self.muted():
+            for p in (*P.FIELD_PARAMS, *P.ROBOT_PARAMS, *P.SIM_PARAMS):
+                v = p.clip(p.get(scene))
+                if abs(float(self.sliders[p.key].value) - v) > 1e-9:
+                    self.sliders[p.key].value = v
+            k = self.selected_zone()
+            if k is not None and k < len(scene.obstacles):
+                for zp in P.ZONE_PARAMS:
+                    v = float(np.clip(zp.get(scene.obstacles[k]), zp.lo, zp.hi))
+                    if abs(float(self.sliders[zp.key].value) - v) > 1e-9:
+                        self.sliders[zp.key].value = v
 
     def sync_from_scene(self, scene: Scene) -> None:
         """Write every control's value from a (newly loaded) scene."""

@@ -197,6 +197,10 @@ class SandboxApp:
                 self._playing, self._auto_paused = True, False
         self.view.update_field(new, field, version)
         self.view.request_slow(new, field, version)
+        if source != "drag":  # a drag moves its own gizmo; anything else may move (or add) one
+            self.gizmos.sync(new)
+        else:  # a turned zone or start pose: its angle / heading slider follows
+            self.panels.sync_values(new)
         self.panels.show_playing(self._playing)
         self.push(full=True)
         self._notify(new)

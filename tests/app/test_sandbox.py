@@ -126,9 +126,13 @@ def test_dragging_a_zone_moves_and_turns_it(app):
     z = app.scene.obstacles[1]
     assert z.center == pytest.approx((6.0, 1.5)) and z.angle == pytest.approx(0.5)
     assert h is app.gizmos.handles["zone1"]
+    app.panels.zone_pick.value = "zone 1"
+    app.gizmos.on_drag("zone1", np.array([6.0, 1.5, 0.4]), np.array(yaw_wxyz(0.6)))
+    assert app.panels.sliders["angle_deg"].value == pytest.approx(np.degrees(0.6))
     app.gizmos.on_drag("start", np.array([1.5, 6.0, 0.0]), np.array(yaw_wxyz(-1.0)))
     assert app.scene.robot.start == pytest.approx((1.5, 6.0))
     assert app.sim.x[0] == pytest.approx(1.5)  # not started yet: the robot moves with its start pose
+    assert app.panels.sliders["start_heading_deg"].value == pytest.approx(-np.degrees(1.0))
 
 
 def test_zone_over_robot_or_goal_warns_without_nan(app):
@@ -245,3 +249,12 @@ def test_downloaded_scene_round_trips_with_the_changes(app):
     assert back.field.boundary_layer == pytest.approx(0.2) and back.goal == pytest.approx((8.0, 5.0))
     assert len(back.obstacles) == 2
     app.panels.download.value = True  # the button's callback sends it (no client: to every client)
+
+
+def test_start_heading_slider_turns_the_start_pose_and_its_gizmo(app):
+    from ispace_viz.app.meshes import wxyz_yaw
+
+    app.panels.sliders["start_heading_deg"].value = 90.0
+    assert app.scene.robot.heading == pytest.approx(np.pi / 2)
+    assert app.sim.phi[0] == pytest.approx(np.pi / 2)  # t = 0: the robot turns with its start pose
+    assert wxyz_yaw(app.gizmos.handles["start"].wxyz) == pytest.approx(np.pi / 2)
