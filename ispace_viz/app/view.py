@@ -77,7 +77,7 @@ class LiveView:
         self._build_robot(scene)
         self.trail = sc.add_line_segments("/live/trail", np.zeros((1, 2, 3)), TRAIL_COLOR, thickness=2.5,
                                           thickness_units="screen", visible=self.visible["trail"])
-        self.scan = sc.add_line_segments("/live/robot/scan_world", np.zeros((1, 2, 3)), (250, 170, 40),
+        self.scan = sc.add_line_segments("/live/scan", np.zeros((1, 2, 3)), (250, 170, 40),
                                          thickness=1.0, thickness_units="screen", visible=self.visible["scan"])
         self.start = sc.add_line_segments("/live/start", self._start_marker(scene), (120, 120, 120),
                                           thickness=2.0, thickness_units="screen")

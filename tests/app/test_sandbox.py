@@ -66,6 +66,7 @@ def test_sliders_change_the_simulation_and_the_handles(app):
     app.panels.law.value = "paper"
     sc = app.sim.scene
     assert (sc.robot.speed, sc.robot.wheelbase, sc.controller.law) == (1.0, 0.8, "paper")
+    assert app.view.front.position[0] == pytest.approx(0.8)  # the tricycle mesh is rebuilt for the new L
     app.panels.sliders["dt"].value = 0.005
     assert app.sim.scene.sim.dt == pytest.approx(0.005)
 
@@ -230,6 +231,17 @@ def test_layer_toggles_density_and_field_info(app):
     assert "zone 0:" in app.panels.field_info.content and "δ used: 0.300 m" in app.panels.field_info.content
     app.panels.sliders["boundary_layer"].value = 1.5
     assert "clamped" in app.panels.field_info.content and "δ clamped" in app.panels.status.content
+
+
+def test_scan_lines_start_at_the_robot(app):
+    app.panels.show["scan"].value = True
+    for _ in range(30):
+        app.step_once()
+    seg = app.view.scan.points
+    assert app.view.scan.visible and seg.shape == (16, 2, 3)
+    np.testing.assert_allclose(seg[:, 0, :2], np.broadcast_to([app.sim.x[0], app.sim.y[0]], (16, 2)), atol=1e-5)
+    lengths = np.hypot(*(seg[:, 1, :2] - seg[:, 0, :2]).T)
+    assert lengths.max() <= 3.0 + 1e-5 and lengths.min() > 0
 
 
 def test_discrete_loop_warning(app):
