@@ -117,13 +117,19 @@ class SandboxApp:
         self.push(full=True)
 
     def resume(self) -> None:
-        """Play; a finished run (goal, timeout, left the room) or a failed one starts over first."""
+        """Play; a finished run (goal, timeout, left the room) or a failed one starts over first.
+
+        While the goal is inside a zone the loop stays paused (Status says why) and resumes by
+        itself once the goal or the zone is moved.
+        """
         with self.lock:
             if self.sim.done or self._error:
                 self._reset_locked()
-            self._playing = True
-            self._auto_paused = False
-        self.panels.show_playing(True)
+            blocked = self._goal_blocked()
+            self._playing, self._auto_paused = not blocked, blocked
+        self.panels.show_playing(self._playing)
+        if blocked:
+            self.push(full=True)
 
     def set_live_visible(self, visible: bool) -> None:
         """Show/hide every live 3D node (room, zones, field layers, robot, trail, gizmos)."""
@@ -174,7 +180,8 @@ class SandboxApp:
         Args:
             change: pure function old scene → new scene.
             restart: put the robot back at the start pose.
-            source: what caused it (for the log).
+            source: what caused it: "drag" (the dragged gizmo moves itself; the angle/heading
+                sliders follow) or anything else (the gizmos follow the new scene).
 
         Returns:
             True if applied; False if the change was invalid (the message is shown in the GUI and

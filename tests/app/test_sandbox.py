@@ -153,6 +153,8 @@ def test_zone_over_robot_or_goal_warns_without_nan(app):
     app.gizmos.on_drag("zone1", np.array([goal[0], goal[1], 0.4]), np.array([1.0, 0, 0, 0]))
     assert not app.playing
     assert "goal is inside zone 1" in app.panels.status.content
+    app.resume()
+    assert not app.playing  # Play cannot start a run towards a goal inside a zone
     assert np.isfinite(app.view.arrows.points).all()
     app.gizmos.on_drag("zone1", np.array([5.0, 1.0, 0.4]), np.array([1.0, 0, 0, 0]))
     assert app.playing  # moved off the goal: the loop resumes by itself
