@@ -109,8 +109,8 @@ class Panels:
         with gui.add_folder("Obstacles"):
             self.zone_pick = gui.add_dropdown("Zone", self._zone_names(scene), hint="the zone the sliders edit")
             for zp in P.ZONE_PARAMS:
-                h = gui.add_slider(zp.label, zp.lo, zp.hi, zp.step, zp.get(scene.obstacles[0]) if scene.obstacles
-                                   else zp.lo, hint=zp.hint, disabled=not scene.obstacles)
+                first = float(np.clip(zp.get(scene.obstacles[0]), zp.lo, zp.hi)) if scene.obstacles else zp.lo
+                h = gui.add_slider(zp.label, zp.lo, zp.hi, zp.step, first, hint=zp.hint, disabled=not scene.obstacles)
                 h.on_update(self._muted_cb(lambda _, zp=zp, h=h: self._set_zone_param(zp, h.value)))
                 self.sliders[zp.key] = h
             self.add_zone = gui.add_button("Add zone", icon=viser.Icon.PLUS)

@@ -123,10 +123,10 @@ def _zone_axes(sc: Scene, k: int, a: float | None = None, b: float | None = None
 
 
 ZONE_PARAMS: tuple[ZoneParam, ...] = (
-    ZoneParam("a", "a semi-axis (m)", 0.1, 4.0, 0.05, lambda z: z.a,
+    ZoneParam("a", "a semi-axis (m)", 0.1, 8.0, 0.05, lambda z: z.a,
               lambda s, k, v: _zone_axes(s, k, a=v),
               "semi-axis of the security ellipse along its angle, m"),
-    ZoneParam("b", "b semi-axis (m)", 0.1, 4.0, 0.05, lambda z: z.b,
+    ZoneParam("b", "b semi-axis (m)", 0.1, 8.0, 0.05, lambda z: z.b,
               lambda s, k, v: _zone_axes(s, k, b=v),
               "the other semi-axis, m (if b > a the zone turns by 90° so that a ≥ b)"),
     ZoneParam("angle_deg", "γ angle (deg)", -90.0, 90.0, 1.0,
