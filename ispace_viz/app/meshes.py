@@ -9,7 +9,9 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, ray_ellipse_distance
+from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.world import Scene
+from ispace_viz.learn.scan import range_scan, scan_angles
 
 Array = np.ndarray
 
@@ -100,25 +102,17 @@ def wxyz_yaw(wxyz: Array) -> float:
     return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
 
 
-def scan_segments(x: float, y: float, heading: float, obstacles: tuple[SecurityEllipse, ...],
-                  room: tuple[float, float], Z: int = 16, r_max: float = 3.0, z: float = 0.12) -> Array:
-    """Z range-scan lines from the robot centre to the nearest obstacle body or wall (SPEC §6).
+def scan_segments(x: float, y: float, heading: float, scene: Scene, Z: int = 16, r_max: float = 3.0,
+                  z: float = 0.12) -> Array:
+    """The robot's Z range-scan lines (paper Fig 5) as segments, from :func:`ispace_viz.learn.scan.range_scan`.
 
-    Angles ψ_z = heading + 2πz/Z; each line is clipped to r_max. Returns (Z, 2, 3) float32.
+    Line z leaves the robot centre at heading + ψ_z and ends at the nearest obstacle body or wall,
+    or at r_max. Returns (Z, 2, 3) float32.
     """
-    ang = heading + 2 * np.pi * np.arange(Z) / Z
+    dist = range_scan(np.array([[x, y, heading]], float), scene, Z=Z, r_max=r_max)[0]
+    ang = heading + scan_angles(Z)
     dirs = np.stack([np.cos(ang), np.sin(ang)], -1)
-    origin = np.broadcast_to(np.array([x, y], float), dirs.shape)
-    dist = np.full(Z, float(r_max))
-    if obstacles:
-        bodies = EllipseArrays.of([o.body() for o in obstacles])
-        dist = np.minimum(dist, ray_ellipse_distance(origin, dirs, bodies).min(axis=1))
-    W, D = room
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tx = np.where(dirs[:, 0] > 0, (W - x) / dirs[:, 0], np.where(dirs[:, 0] < 0, -x / dirs[:, 0], np.inf))
-        ty = np.where(dirs[:, 1] > 0, (D - y) / dirs[:, 1], np.where(dirs[:, 1] < 0, -y / dirs[:, 1], np.inf))
-    dist = np.clip(np.minimum(dist, np.minimum(tx, ty)), 0.0, r_max)
     seg = np.full((Z, 2, 3), z, np.float32)
-    seg[:, 0, :2] = origin
-    seg[:, 1, :2] = origin + dist[:, None] * dirs
+    seg[:, 0, :2] = (x, y)
+    seg[:, 1, :2] = np.array([x, y]) + dist[:, None] * dirs
     return seg

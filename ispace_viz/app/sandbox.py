@@ -348,7 +348,7 @@ class SandboxApp:
                 traj = sim.trajectory()
                 snap = take_snapshot(sim, traj, self._playing, self._error, self._speed_ratio)
                 inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
-            scan = (meshes.scan_segments(x, y, phi, scene.obstacles, scene.room)
+            scan = (meshes.scan_segments(x, y, phi, scene)
                     if full and self.show_scan else None)
         with self.server.atomic():
             self.view.update_robot(x, y, phi, theta, inside)

@@ -115,10 +115,10 @@ def test_meshes_have_the_scene_sizes(scene):
 
 
 def test_scan_lines_stop_at_bodies_and_walls(scene):
-    seg = meshes.scan_segments(1.0, 3.4, 0.0, scene.obstacles, scene.room, Z=8, r_max=20.0)
+    seg = meshes.scan_segments(1.0, 3.4, 0.0, scene, Z=8, r_max=20.0)
     lengths = np.hypot(*(seg[:, 1, :2] - seg[:, 0, :2]).T)
     assert lengths[4] == pytest.approx(1.0, abs=1e-5)  # straight back to the wall at x = 0
     assert lengths[0] == pytest.approx(9.0, abs=1e-5)  # forward through the passage to the far wall
-    up = meshes.scan_segments(4.0, 3.4, np.pi / 2, scene.obstacles, scene.room, Z=4, r_max=20.0)
+    up = meshes.scan_segments(4.0, 3.4, np.pi / 2, scene, Z=4, r_max=20.0)
     hit = float(np.hypot(*(up[0, 1, :2] - up[0, 0, :2])))
     assert 0.5 < hit < 1.2 - 0.3  # the body of zone 0 (centre 1.2 m above), long before the wall (4.6 m)
