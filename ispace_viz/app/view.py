@@ -36,6 +36,7 @@ class ZoneNodes:
     outline: viser.LineSegmentsHandle
     body: viser.MeshHandle
     saddle: viser.IcosphereHandle
+    label: viser.LabelHandle
 
 
 class LiveView:
@@ -94,7 +95,7 @@ class LiveView:
 
     def _build_zones(self, scene: Scene, field: NavigationField) -> None:
         for z in self.zones:
-            for h in (z.outline, z.body, z.saddle):
+            for h in (z.outline, z.body, z.saddle, z.label):
                 h.remove()
         self.zones = []
         sc = self.server.scene
@@ -106,7 +107,9 @@ class LiveView:
             body = sc.add_mesh_simple(f"/live/zones/{k}/body", m.vertices, m.faces, color=OBSTACLE_COLOR)
             saddle = sc.add_icosphere(f"/live/zones/{k}/saddle", radius=0.06, color=(200, 40, 200),
                                       visible=self.visible["saddles"])
-            self.zones.append(ZoneNodes(outline, body, saddle))
+            label = sc.add_label(f"/live/zones/{k}/label", f"zone {k}", position=self._label_at(zone),
+                                 anchor="bottom-center", font_screen_scale=0.8)
+            self.zones.append(ZoneNodes(outline, body, saddle, label))
         self._shown_zones = tuple(scene.obstacles)
 
     def _build_robot(self, scene: Scene) -> None:
@@ -123,6 +126,11 @@ class LiveView:
         sc.add_mesh_simple("/live/robot/front/wheel", f.vertices, f.faces, color=(30, 30, 30))
         self._robot_wheelbase = scene.robot.wheelbase
         self._alarm = False
+
+    @staticmethod
+    def _label_at(zone) -> tuple[float, float, float]:
+        """Above the obstacle, so the zone number links the 3D view to the Obstacles dropdown."""
+        return (zone.center[0], zone.center[1], meshes.OBSTACLE_HEIGHT_M + 0.15)
 
     @staticmethod
     def _start_marker(scene: Scene) -> np.ndarray:
@@ -164,6 +172,7 @@ class LiveView:
                     if k >= len(self._shown_zones) or self._shown_zones[k] != zone:
                         nodes.outline.points = meshes.ellipse_outline_segments(zone)
                         nodes.body.vertices = meshes.obstacle_mesh(zone).vertices.astype(np.float32)
+                        nodes.label.position = self._label_at(zone)
                     sx, sy = saddles[k]
                     ok = bool(np.isfinite(sx) and np.isfinite(sy))
                     nodes.saddle.position = (sx, sy, 0.06) if ok else (0.0, 0.0, -1.0)
