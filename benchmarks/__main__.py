@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 
@@ -31,6 +32,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(run_row(fn, args.quick))
         print(f"[bench]   done in {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
     out = report(rows)
+    out["machine"]["load_average_1min_at_end"] = os.getloadavg()[0]
     out["mode"] = "quick" if args.quick else "full"
     out["seconds"] = time.perf_counter() - t0
     out["date_utc"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())

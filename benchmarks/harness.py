@@ -28,23 +28,38 @@ class Stat:
     lo: float
     hi: float
     n: int
+    other: Stat | None = None  # the same timings on the other clock (wall vs CPU), if measured
 
     @staticmethod
     def of(values: list[float]) -> Stat:
         return Stat(statistics.median(values), min(values), max(values), len(values))
 
 
+#: What a timing measures: "cpu" (CPU time of this process, the default) or "wall".
+#: This machine's 2 cores are shared with other sessions: wall time then also counts the time the
+#: scheduler gave to someone else (measured: wall medians up to 2× the CPU time under load).
+#: CPU time measures the work done, for ours and the peers alike; wall time is kept alongside.
+CLOCK = os.environ.get("ISPACE_BENCH_CLOCK", "cpu")
+
+
 def measure(fn: Callable[[], object], repeats: int, number: int = 1, warmup: int = 1) -> Stat:
-    """Seconds per call of fn: `repeats` timings of `number` calls each, after `warmup` calls."""
+    """Seconds per call of fn: `repeats` timings of `number` calls each, after `warmup` calls.
+
+    Returns the statistic of the :data:`CLOCK` time; ``.wall`` holds the wall-clock statistic.
+    """
     for _ in range(warmup):
         fn()
-    times = []
+    cpu, wall = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         for _ in range(number):
             fn()
-        times.append((time.perf_counter() - t0) / number)
-    return Stat.of(times)
+        wall.append((time.perf_counter() - t0) / number)
+        cpu.append((time.process_time() - c0) / number)
+    main, other = (cpu, wall) if CLOCK == "cpu" else (wall, cpu)
+    st = Stat.of(main)
+    st.other = Stat.of(other)
+    return st
 
 
 @dataclass
@@ -93,6 +108,9 @@ class Row:
             "ours_range": [o.lo, o.hi] if o else None,
             "baseline_value": b.median if b else None,
             "baseline_range": [b.lo, b.hi] if b else None,
+            "clock": CLOCK if secs else None,
+            "ours_other_clock_s": o.other.median if (o and o.other) else None,
+            "baseline_other_clock_s": b.other.median if (b and b.other) else None,
             "repeats": o.n if o else 0,
             "detail": self.detail,
             "available": self.available,
@@ -145,6 +163,7 @@ def machine() -> dict:
         "python": sys.version.split()[0],
         "load_average_1min_at_start": load,
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
+        "clock": CLOCK,
     }
 
 

@@ -49,6 +49,12 @@ def _world(obstacles, radius: float, robot_state, lidar_beams: int | None) -> st
     )
 
 
+#: Every environment made stays referenced until the process ends: IR-SIM removes its loguru sinks
+#: in a finalizer, and a finalizer run by the garbage collector inside the next environment's
+#: ``logger.add`` deadlocks on loguru's lock (seen here: the second ``irsim.make`` hung).
+_ENVS: list = []
+
+
 def make_env(yaml_text: str):
     import irsim
 
@@ -60,6 +66,7 @@ def make_env(yaml_text: str):
             env = irsim.make(path, display=False, disable_all_plot=True, log_level="ERROR")
     finally:
         os.unlink(path)
+    _ENVS.append(env)
     return env
 
 

@@ -16,7 +16,7 @@ from ispace_viz.core.sim import Simulation, control_step
 
 
 def _scaled(s: Stat, factor: float) -> Stat:
-    return Stat(s.median * factor, s.lo * factor, s.hi * factor, s.n)
+    return Stat(s.median * factor, s.lo * factor, s.hi * factor, s.n, _scaled(s.other, factor) if s.other else None)
 
 
 def grid_points(room: tuple[float, float], n: int) -> np.ndarray:

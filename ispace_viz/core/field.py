@@ -13,10 +13,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from dataclasses import fields as dataclass_fields
+from functools import lru_cache
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, ellipse_gap, two_closest
+from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, ellipse_gap, two_closest, two_closest_of
 
 Array = np.ndarray
 
@@ -186,20 +187,27 @@ class NavigationField:
     def saddles(self) -> list[tuple[float, float]]:
         return [zone_saddle(self.zones, k) for k in range(len(self.ellipses))]
 
-    def evaluate(self, points: Array) -> FieldSample:
+    def evaluate(self, points: Array, distances: tuple[Array, Array] | None = None) -> FieldSample:
         """Blended ρ, J and switching data at (N, 2) points.
+
+        Args:
+            points: (N, 2) floor points, m.
+            distances: optional ``signed_distances(points, self.arrays)`` computed earlier for the
+                same points and zones (a fixed display grid reuses it while only q or δ change).
 
         Large inputs are evaluated in blocks of EVAL_BLOCK points so that the (N, K) work arrays
         stay in the CPU cache (measured ~20% faster on a 200×200 grid; results are identical).
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         if p.shape[0] > EVAL_BLOCK:
-            parts = [self._evaluate(p[i : i + EVAL_BLOCK]) for i in range(0, p.shape[0], EVAL_BLOCK)]
+            parts = [self._evaluate(p[i : i + EVAL_BLOCK],
+                                    None if distances is None else tuple(x[i : i + EVAL_BLOCK] for x in distances))
+                     for i in range(0, p.shape[0], EVAL_BLOCK)]
             return FieldSample(*(np.concatenate([getattr(s, f.name) for s in parts])
                                  for f in dataclass_fields(FieldSample)))
-        return self._evaluate(p)
+        return self._evaluate(p, distances)
 
-    def _evaluate(self, p: Array) -> FieldSample:
+    def _evaluate(self, p: Array, distances: tuple[Array, Array] | None = None) -> FieldSample:
         n = p.shape[0]
         z = p[:, 0] + 1j * p[:, 1]
         goal = complex(*self.goal)
@@ -211,7 +219,10 @@ class NavigationField:
             return _guard_goal(
                 FieldSample(rho, jac, inf, inf, -np.ones(n, int), -np.ones(n, int), np.zeros(n),
                             np.zeros(n, bool), np.zeros((n, 2))), z, goal)
-        d1, d2, k1, k2, n1, n2 = two_closest(p, self.arrays)
+        if distances is not None:
+            d1, d2, k1, k2, n1, n2 = two_closest_of(*distances)
+        else:
+            d1, d2, k1, k2, n1, n2 = two_closest(p, self.arrays)
         F1, dF1, _, _ = _zone_derivatives(z, self.zones.take(k1))
         rho, jac = rho_and_jacobian(F1, dF1)
         lam = np.zeros(n)
@@ -263,6 +274,12 @@ def _guard_goal(fs: FieldSample, z: Array, goal: complex) -> FieldSample:
     return fs
 
 
+@lru_cache(maxsize=4096)
+def _pair_gap(e1: SecurityEllipse, e2: SecurityEllipse) -> float:
+    """Gap between two zones (both directions), memoised: a slider or a drag keeps most pairs."""
+    return float(min(ellipse_gap(e1, e2), ellipse_gap(e2, e1)))
+
+
 def build_field(
     ellipses: tuple[SecurityEllipse, ...] | list[SecurityEllipse],
     goal: tuple[float, float],
@@ -276,7 +293,7 @@ def build_field(
     overlapping: list[tuple[int, int]] = []
     for i in range(len(ellipses)):
         for j in range(i + 1, len(ellipses)):
-            g = min(ellipse_gap(ellipses[i], ellipses[j]), ellipse_gap(ellipses[j], ellipses[i]))
+            g = _pair_gap(ellipses[i], ellipses[j])
             if g <= 0:
                 overlapping.append((i, j))
             else:

@@ -15,6 +15,7 @@ loop.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -265,19 +266,28 @@ class EllipseArrays:
 
     @staticmethod
     def of(ellipses: tuple[SecurityEllipse, ...] | list[SecurityEllipse], body: bool = False) -> EllipseArrays:
-        es = [e.body() for e in ellipses] if body else list(ellipses)
-        ang = np.array([e.angle for e in es], dtype=float)
-        return EllipseArrays(
-            cx=np.array([e.center[0] for e in es], dtype=float),
-            cy=np.array([e.center[1] for e in es], dtype=float),
-            a=np.array([e.a for e in es], dtype=float),
-            b=np.array([e.b for e in es], dtype=float),
-            cos=np.cos(ang),
-            sin=np.sin(ang),
-        )
+        """The arrays of these ellipses (or of their bodies). Memoised: the arrays are read-only."""
+        return _ellipse_arrays(tuple(ellipses), bool(body))
 
     def __len__(self) -> int:
         return int(self.a.shape[0])
+
+
+@functools.lru_cache(maxsize=256)
+def _ellipse_arrays(ellipses: tuple[SecurityEllipse, ...], body: bool) -> EllipseArrays:
+    es = [e.body() for e in ellipses] if body else list(ellipses)
+    ang = np.array([e.angle for e in es], dtype=float)
+    cols = {
+        "cx": np.array([e.center[0] for e in es], dtype=float),
+        "cy": np.array([e.center[1] for e in es], dtype=float),
+        "a": np.array([e.a for e in es], dtype=float),
+        "b": np.array([e.b for e in es], dtype=float),
+        "cos": np.cos(ang),
+        "sin": np.sin(ang),
+    }
+    for v in cols.values():
+        v.setflags(write=False)
+    return EllipseArrays(**cols)
 
 
 def signed_distances_xy(points: Array, ells: EllipseArrays) -> tuple[Array, Array, Array]:
@@ -362,6 +372,21 @@ def two_closest(points: Array, ells: EllipseArrays) -> tuple[Array, Array, Array
     return d1, d2, k1, k2, n1, n2
 
 
+def two_closest_of(d: Array, normals: Array) -> tuple[Array, Array, Array, Array, Array, Array]:
+    """:func:`two_closest` from precomputed ``signed_distances`` (d (N, K), normals (N, K, 2))."""
+    d = np.asarray(d, dtype=float)
+    n, K = d.shape
+    rows = np.arange(n)
+    k1 = d.argmin(axis=1)
+    d1, n1 = d[rows, k1], normals[rows, k1]
+    if K == 1:
+        return d1, np.full(n, np.inf), k1, np.full(n, -1), n1, np.zeros((n, 2))
+    rest = d.copy()
+    rest[rows, k1] = np.inf
+    k2 = rest.argmin(axis=1)
+    return d1, d[rows, k2], k1, k2, n1, normals[rows, k2]
+
+
 def inside(points: Array, ells: EllipseArrays) -> Array:
     """(N, K) boolean: point strictly inside ellipse k."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -372,35 +397,46 @@ def inside(points: Array, ells: EllipseArrays) -> Array:
     return (lx / ells.a) ** 2 + (ly / ells.b) ** 2 < 1.0
 
 
+def _unbroadcast(a: Array) -> Array:
+    """A view with length-1 axes wherever ``a`` is a broadcast (stride-0) view, same values."""
+    if a.ndim == 0 or all(st != 0 or n <= 1 for st, n in zip(a.strides, a.shape, strict=True)):
+        return a
+    return a[tuple(slice(0, 1) if (st == 0 and n > 1) else slice(None) for st, n in zip(a.strides, a.shape,
+                                                                                          strict=True))]
+
+
 def ray_ellipse_distance(origins: Array, directions: Array, ells: EllipseArrays) -> Array:
     """Distance along rays to the first hit of each ellipse (closed-form quadratic).
 
     Args:
-        origins: (..., 2) ray origins.
+        origins: (..., 2) ray origins (a broadcast view, e.g. one origin for many rays, is
+            computed once per distinct origin).
         directions: (..., 2) unit directions, same leading shape as origins.
         ells: K ellipses.
 
     Returns:
         (..., K) distance ≥ 0 to the first crossing of the boundary in front of the origin,
-        +inf where the ray misses. An origin inside an ellipse gets distance 0 to it.
+        +inf where the ray misses. An origin inside (or on) an ellipse gets distance 0 to it.
     """
-    o = np.asarray(origins, dtype=float)[..., None, :]
-    u = np.asarray(directions, dtype=float)[..., None, :]
-    dx, dy = o[..., 0] - ells.cx, o[..., 1] - ells.cy
+    o = _unbroadcast(np.asarray(origins, dtype=float))
+    u = np.asarray(directions, dtype=float)
+    # In the ellipse's frame scaled to the unit circle: origin O, direction U; |O + tU|² = 1.
+    dx, dy = o[..., 0:1] - ells.cx, o[..., 1:2] - ells.cy
     ox = (ells.cos * dx + ells.sin * dy) / ells.a
-    oy = (-ells.sin * dx + ells.cos * dy) / ells.b
-    ux = (ells.cos * u[..., 0] + ells.sin * u[..., 1]) / ells.a
-    uy = (-ells.sin * u[..., 0] + ells.cos * u[..., 1]) / ells.b
+    oy = (ells.cos * dy - ells.sin * dx) / ells.b
+    ux = (ells.cos * u[..., 0:1] + ells.sin * u[..., 1:2]) / ells.a
+    uy = (ells.cos * u[..., 1:2] - ells.sin * u[..., 0:1]) / ells.b
     qa = ux * ux + uy * uy
     qb = ox * ux + oy * uy
     qc = ox * ox + oy * oy - 1.0
     disc = qb * qb - qa * qc
-    root = np.sqrt(np.maximum(disc, 0.0))
-    t1 = (-qb - root) / qa
-    t2 = (-qb + root) / qa
-    t = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.inf))
-    t = np.where(qc < 0, 0.0, t)
-    return np.where(disc >= 0, t, np.inf)
+    # Outside (qc > 0) both roots have one sign, so the first hit is the smaller root when it is
+    # ≥ 0; an origin inside or on the boundary (qc ≤ 0) is at distance 0.
+    with np.errstate(invalid="ignore"):
+        t = -(qb + np.sqrt(disc)) / qa
+    t[~((disc >= 0) & (t >= 0))] = np.inf
+    t[np.broadcast_to(qc <= 0, t.shape)] = 0.0
+    return t
 
 
 def ellipse_gap(e1: SecurityEllipse, e2: SecurityEllipse, samples: int = 1024) -> float:
