@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import contextlib
 import os
+import queue
 import socket
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import replace
 
@@ -99,10 +101,9 @@ def row_arrows(quick: bool) -> Row:
 
 def _training_samples(n: int):
     """n real traced samples: teacher runs from several starts, traced by the space every step."""
+    from ispace_viz.core.sim import run
     from ispace_viz.learn.pipeline import LearnConfig
     from ispace_viz.learn.tracing import TraceSamples, start_poses, trace
-
-    from ispace_viz.core.sim import run
 
     scene = shipped("two_ellipses_passage")
     cfg = LearnConfig()
@@ -173,9 +174,9 @@ def row_memory(quick: bool) -> Row:
     proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "serve", str(ROOT / "scenes" / "cluttered_room.toml"),
                              "--port", str(port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
-        line = proc.stdout.readline()  # the URL line: the server is up
-        if proc.poll() is not None or "http://" not in line:
-            return not_available(row, f"serve did not start: {line.strip() or proc.stderr.read().strip()[:200]}")
+        line = _url_line(proc, timeout_s=90.0)  # the URL line: the server is up
+        if line is None:
+            return not_available(row, f"serve did not print its URL: {proc.stderr.read().strip()[:200]}")
         url_port = int(line.split("http://", 1)[1].split(":", 1)[1].split()[0].strip("/"))
         clients = _connect_client(url_port, seconds=1.0 if quick else 3.0)
         samples = []
@@ -198,6 +199,24 @@ def row_memory(quick: bool) -> Row:
             proc.wait(timeout=5)
 
 
+def _url_line(proc: subprocess.Popen, timeout_s: float) -> str | None:
+    """The first stdout line with the server's URL (viser prints a banner before it)."""
+    found: queue.Queue[str | None] = queue.Queue()
+
+    def reader() -> None:
+        for line in proc.stdout:
+            if "http://" in line and "sandbox" in line:
+                found.put(line)
+                return
+        found.put(None)
+
+    threading.Thread(target=reader, daemon=True).start()
+    try:
+        return found.get(timeout=timeout_s)
+    except queue.Empty:
+        return None
+
+
 def _connect_client(port: int, seconds: float) -> str:
     """Open a websocket to the viser server and take its scene messages for a while."""
     try:
@@ -205,9 +224,11 @@ def _connect_client(port: int, seconds: float) -> str:
     except ImportError:
         time.sleep(seconds)
         return "none (websockets not importable)"
+    import viser
+
     got = 0
-    with contextlib.suppress(Exception), connect(f"ws://127.0.0.1:{port}", open_timeout=10,
-                                                  subprotocols=["viser-websocket"], max_size=None) as ws:
+    with contextlib.suppress(Exception), connect(f"ws://127.0.0.1:{port}", open_timeout=10, max_size=None,
+                                                  subprotocols=[f"viser-v{viser.__version__}"]) as ws:
         t_end = time.monotonic() + seconds
         while time.monotonic() < t_end:
             try:
