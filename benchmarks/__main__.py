@@ -7,7 +7,7 @@ import os
 import sys
 import time
 
-from benchmarks.harness import report, run_row, table
+from benchmarks.harness import markdown_from_json, report, run_row, table
 from benchmarks.rows_app import ROWS as APP_ROWS
 from benchmarks.rows_core import ROWS as CORE_ROWS
 from ispace_viz.jsonout import dumps
@@ -22,9 +22,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--markdown", action="store_true", help="print the table as Markdown (for BENCHMARKS.md)")
     p.add_argument("--only", action="append", default=[], metavar="SUBSTRING",
                    help="run only rows whose name contains it (repeatable)")
+    p.add_argument("--render", metavar="RESULTS.json", help="print the Markdown report of a saved --json run and exit")
     args = p.parse_args(argv)
+    if args.render:
+        import json
+
+        with open(args.render, encoding="utf-8") as f:
+            print(markdown_from_json(json.load(f)))
+        return 0
     fns = [f for f in ALL_ROWS if not args.only or any(s in f.row_name for s in args.only)]
     rows = []
+    load_start = os.getloadavg()[0]
     t0 = time.perf_counter()
     for fn in fns:
         print(f"[bench] {fn.row_name} ...", file=sys.stderr, flush=True)
@@ -32,6 +40,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(run_row(fn, args.quick))
         print(f"[bench]   done in {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
     out = report(rows)
+    out["machine"]["load_average_1min_at_start"] = load_start
     out["machine"]["load_average_1min_at_end"] = os.getloadavg()[0]
     out["mode"] = "quick" if args.quick else "full"
     out["seconds"] = time.perf_counter() - t0

@@ -151,17 +151,12 @@ def machine() -> dict:
             mem_gb = int(f.readline().split()[1]) / 2**20
     except (OSError, ValueError, IndexError):
         pass
-    try:
-        load = os.getloadavg()[0]
-    except OSError:
-        load = None
     return {
         "platform": platform.platform(),
         "cpu": cpu,
         "cores": os.cpu_count(),
         "memory_gb": round(mem_gb, 1) if mem_gb else None,
         "python": sys.version.split()[0],
-        "load_average_1min_at_start": load,
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
         "clock": CLOCK,
     }
@@ -220,6 +215,38 @@ def table(rows: list[Row], markdown: bool = False) -> str:
         if row is head:
             out.append("-" * (sum(widths) + 2 * len(widths) + 10))
     return "\n".join(out)
+
+
+def markdown_from_json(out: dict) -> str:
+    """BENCHMARKS.md's table, machine and versions from a saved ``--json`` object."""
+
+    def stat(value, rng, unit: str) -> str:
+        if value is None:
+            return "-"
+        if not rng or rng[0] == rng[1]:
+            return fmt_value(value, unit)
+        return f"{fmt_value(value, unit)} ({fmt_value(rng[0], unit)}–{fmt_value(rng[1], unit)})"
+
+    head = ["row", "ours", "median (min–max)", "baseline", "median (min–max)", "ratio", "goal", "met"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in out["rows"]:
+        if not r["available"]:
+            cells = [r["name"], r["ours"], "-", r["baseline"], "-", "-", r["goal"], f"not available: {r['reason']}"]
+        else:
+            met = {True: "**yes**", False: "**NO**", None: "-"}[r["met"]]
+            cells = [r["name"], r["ours"], stat(r["ours_value"], r["ours_range"], r["unit"]), r["baseline"],
+                     stat(r["baseline_value"], r["baseline_range"], r["unit"]),
+                     f"{r['ratio']:.1f}×" if r["ratio"] is not None else "-", r["goal"],
+                     met + (f" ({r['detail']})" if r["detail"] else "")]
+        lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
+    m, v = out["machine"], out["versions"]
+    lines += ["", f"- date: {out.get('date_utc')}, mode: {out.get('mode')}, run time {out.get('seconds', 0):.0f} s",
+              f"- machine: {m['cpu']}, {m['cores']} cores, {m['memory_gb']} GB, {m['platform']}, Python {m['python']}",
+              f"- clock: {m.get('clock')} time (see below); load average (1 min) "
+              f"{m.get('load_average_1min_at_start')} at start, {m.get('load_average_1min_at_end')} at end; "
+              f"OPENBLAS_CORETYPE={m.get('OPENBLAS_CORETYPE')}",
+              "- versions: " + ", ".join(f"{k} {val}" for k, val in v.items() if val)]
+    return "\n".join(lines)
 
 
 def report(rows: list[Row]) -> dict:

@@ -61,9 +61,15 @@ def row_scan(quick: bool) -> Row:
     theirs_on_ours = np.interp(np.mod(ang_ours, 2 * np.pi), *_sorted_periodic(ang_theirs, theirs))
     hit = (ours < 3.0) & (theirs_on_ours < 3.0)
     diff = float(np.median(np.abs(ours[hit] - theirs_on_ours[hit]))) if hit.any() else float("nan")
+    # How the learner uses the scanner: many poses in one call (here 1,000 jittered copies).
+    many = pose + np.random.default_rng(0).normal(0.0, 0.05, (1000, 3))
+    batched = measure(lambda: range_scan(many, scene, 200, 3.0, 2 * np.pi), repeats=3, number=1)
+    per_pose = batched.median / len(many)
     row.met = bool(row.ratio >= 20)
-    row.detail = f"{int(hit.sum())} beams hit in both; median range difference {diff * 1e3:.1f} mm"
-    row.extra = {"median_range_difference_m": diff, "beams_hit": int(hit.sum())}
+    row.detail = (f"{int(hit.sum())} beams hit in both, median range difference {diff * 1e3:.1f} mm; "
+                  f"batched over 1,000 poses {per_pose * 1e6:.1f} µs per scan "
+                  f"({row.baseline_stat.median / per_pose:.0f}× IR-SIM)")
+    row.extra = {"median_range_difference_m": diff, "beams_hit": int(hit.sum()), "batched_per_scan_s": per_pose}
     return row
 
 
