@@ -135,62 +135,69 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
     # One workspace reused by every iteration (fresh large temporaries cost page faults).
     work = np.empty((5, T.size))
     da = np.add(T, A2, out=work[0])
-    for _ in range(iterations):
-        m = T.size
-        db, ra, rb, step = (w[:m] for w in work[1:])
-        # T ≥ by − b² in exact arithmetic; rounding can put T + b² below by (y0 ≈ 1e-17 inside the
-        # evolute), which would overflow rb and turn the step into NaN.
-        np.add(T, B2, out=db)
-        np.maximum(db, B, out=db)
-        np.divide(A, da, out=ra)
-        ra *= ra
-        np.divide(B, db, out=rb)
-        rb *= rb
-        s1 = ra + rb  # f + 1
-        ra /= da
-        rb /= db
-        ra += rb  # = −f'(t)/2 > 0
-        # Newton on H: step = −H/H' = (f + 1)(√(f + 1) − 1) / (−f'/2), taken only where f > 0.
-        np.sqrt(s1, out=step)
-        step -= 1.0
-        step *= s1
-        np.maximum(step, 0.0, out=step)
-        step /= ra
-        if live is not None:
-            step *= live
-        T += step
-        np.add(T, A2, out=da)  # t + a² > 0: the next iteration's da and the stopping scale
-        s1 = np.multiply(da, NEWTON_STOP, out=s1)
-        more = s1 < step
-        n_live = int(np.count_nonzero(more))
-        if n_live == 0:
-            break
-        if n_live < 0.3 * m:  # compaction costs about two iterations of the full arrays
-            if idx is None:
-                idx = np.flatnonzero(more)
+    # The exact centre of a circle (a = b, x0 = y0 = 0) has da = 0: its NaN stops at once and is
+    # replaced below; the errstate only silences that case.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for _ in range(iterations):
+            m = T.size
+            db, ra, rb, step = (w[:m] for w in work[1:])
+            # T ≥ by − b² in exact arithmetic; rounding can put T + b² below by (y0 ≈ 1e-17 inside the
+            # evolute), which would overflow rb and turn the step into NaN.
+            np.add(T, B2, out=db)
+            np.maximum(db, B, out=db)
+            np.divide(A, da, out=ra)
+            ra *= ra
+            np.divide(B, db, out=rb)
+            rb *= rb
+            s1 = ra + rb  # f + 1
+            ra /= da
+            rb /= db
+            ra += rb  # = −f'(t)/2 > 0
+            # Newton on H: step = −H/H' = (f + 1)(√(f + 1) − 1) / (−f'/2), taken only where f > 0.
+            np.sqrt(s1, out=step)
+            step -= 1.0
+            step *= s1
+            np.maximum(step, 0.0, out=step)
+            step /= ra
+            if live is not None:
+                step *= live
+            T += step
+            np.add(T, A2, out=da)  # t + a² > 0: the next iteration's da and the stopping scale
+            s1 = np.multiply(da, NEWTON_STOP, out=s1)
+            more = s1 < step
+            n_live = int(np.count_nonzero(more))
+            if n_live == 0:
+                break
+            if n_live < 0.3 * m:  # compaction costs about two iterations of the full arrays
+                if idx is None:
+                    idx = np.flatnonzero(more)
+                else:
+                    t[idx] = T
+                    idx = idx[more]
+                T, A, B, A2, B2, da = T[more], A[more], B[more], A2[more], B2[more], da[more]
+                live = None
             else:
-                t[idx] = T
-                idx = idx[more]
-            T, A, B, A2, B2, da = T[more], A[more], B[more], A2[more], B2[more], da[more]
-            live = None
-        else:
-            live = more
+                live = more
     if idx is not None:
         t[idx] = T
     t = t.reshape(shape)
     a2, b2 = a2.reshape(shape), b2.reshape(shape)
-    xc = a2 * x0
-    xc /= t + a2
-    np.minimum(xc, a, out=xc)
     tb = t + b2
     well = tb > 1e-7 * b2
     with np.errstate(divide="ignore", invalid="ignore"):
+        xc = a2 * x0
+        xc /= t + a2
+        np.minimum(xc, a, out=xc)
         yc = b2 * y0
         yc /= tb
         np.minimum(yc, b, out=yc)
     if not well.all():
         r = xc / a
         yc = np.where(well, yc, b * np.sqrt(np.maximum(0.0, 1.0 - r * r)))
+        centre = (x0 == 0) & (y0 == 0)
+        if centre.any():  # the nearest boundary points of a centre are (0, ±b): take +b
+            xc = np.where(centre, 0.0, xc)
+            yc = np.where(centre, b, yc)
     return xc, yc
 
 

@@ -101,3 +101,31 @@ def test_simulation_last_matches_kernel_at_recorded_pose():
     _close(sim.last.theta, res.theta, "theta")
     _close(sim.last.sample.jac, res.sample.jac, "J")
     assert sim.last.sample.rho.shape == (1, 2) and sim.last.theta.shape == (1,)
+
+
+def test_exact_zone_centre_falls_back_to_the_kernel():
+    """At the exact centre of a circular zone the scalar path divides by zero: the step falls back."""
+    from dataclasses import replace
+
+    import pytest
+
+    from ispace_viz.core.fast import FastPathUnavailable
+    from tests.conftest import scene_path
+
+    scene = load_scene(scene_path("circle_equivalent_point")).scene
+    cx, cy = scene.obstacles[0].center
+    scene = replace(scene, robot=replace(scene.robot, start=(cx, cy), heading=0.3))
+    field = scene.build_field()
+    sf, ctl = ScalarField.of(field), ScalarController.of(scene)
+    with pytest.raises(FastPathUnavailable):
+        ctl.step(sf, cx, cy, 0.3, 0.0)
+    sim = Simulation(scene, field)
+    assert sim.step(1) == 1
+    ref = control_step(scene, field, np.array([cx]), np.array([cy]), np.array([0.3]), np.zeros(1))
+    _close(sim.last.theta, ref.theta, "theta")
+    _close(sim.last.sample.rho, ref.sample.rho, "rho")
+    assert sim.last.sample.inside[0] and np.all(np.isfinite(sim.last.sample.rho))
+    # Inside the zone ρ is the outward normal and the clearance is −R (the centre is R deep).
+    assert sim.last.sample.d1[0] == pytest.approx(-scene.obstacles[0].a)
+    traj = sim.trajectory()
+    assert traj.clearance[0] == pytest.approx(-scene.obstacles[0].a)
