@@ -99,3 +99,19 @@ def loop_field(field: NavigationField, points: np.ndarray, q: float | None = Non
         rho[i] = r
         jac[i] = J
     return rho, jac
+
+
+def loop_zone_fields(field: NavigationField, points: np.ndarray,
+                     q: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """ρ (N, K, 2) and J (N, K, 2, 2) of every zone's own field at every point, one pair at a time."""
+    goal = complex(*field.goal)
+    K = len(field.ellipses)
+    rho = np.zeros((len(points), K, 2))
+    jac = np.zeros((len(points), K, 2, 2))
+    for i, (px, py) in enumerate(points.tolist()):
+        z = complex(px, py)
+        for k, e in enumerate(field.ellipses):
+            F, dF = _zone(z, e, goal, q)
+            rho[i, k] = (F.real, -F.imag)
+            jac[i, k] = ((dF.real, -dF.imag), (-dF.imag, -dF.real))
+    return rho, jac

@@ -8,7 +8,7 @@ import numpy as np
 
 from benchmarks import irsim_peer
 from benchmarks.harness import Row, Stat, measure, not_available
-from benchmarks.loop_baseline import loop_field
+from benchmarks.loop_baseline import loop_field, loop_zone_fields
 from benchmarks.scenes import shipped, three_zone_scene
 from ispace_viz.core.batch import rollout, start_grid
 from ispace_viz.core.robot import tricycle_step
@@ -49,6 +49,41 @@ def row_field(quick: bool) -> Row:
     row.met = bool(row.ratio >= 100 and rate >= 1e7)
     row.detail = f"{rate / 1e6:.1f} M point·ellipse/s; loop timed on {m} points and scaled; agree to {err:.1e}"
     row.extra = {"point_ellipse_per_s": rate, "points": len(pts), "ellipses": K, "max_abs_diff": err}
+    return row
+
+
+def row_zone_fields(quick: bool) -> Row:
+    """Every zone's own ρ + J (Joukowski map, SPEC §3) at every grid point: the field maths alone."""
+    from ispace_viz.core.field import _zone_derivatives, rho_and_jacobian
+
+    scene = shipped("cluttered_room")
+    field = scene.build_field()
+    K = len(field.ellipses)
+    n = 60 if quick else 200
+    pts = grid_points(scene.room, n)
+    z = (pts[:, 0] + 1j * pts[:, 1])[:, None]
+    row = Row(f"zone fields ρ + J, {n}×{n} grid × {K} ellipses", "_zone_derivatives over all pairs (vectorized)",
+              "per-point, per-zone Python loop", "- (informational)")
+
+    def ours():
+        F, dF, _, _ = _zone_derivatives(z, field.zones)
+        return rho_and_jacobian(F, dF)
+
+    row.ours_stat = measure(ours, repeats=3 if quick else 9)
+    m = 150 if quick else 3000
+    idx = np.random.default_rng(1).choice(len(pts), m, replace=False)
+    rho, jac = loop_zone_fields(field, pts[idx], scene.field.q)
+    r_ours, j_ours = ours()
+    ok = np.isfinite(rho).all(axis=-1)
+    err = max(float(np.abs(rho - r_ours[idx])[ok].max()), float(np.abs(jac - j_ours[idx])[ok].max()))
+    if not err < 1e-8:
+        return not_available(row, f"loop baseline disagrees by {err:.3g}")
+    loop = measure(lambda: loop_zone_fields(field, pts[idx], scene.field.q), repeats=3 if quick else 5, warmup=0)
+    row.baseline_stat = _scaled(loop, len(pts) / m)
+    rate = len(pts) * K / row.ours_stat.median
+    row.detail = (f"{rate / 1e6:.1f} M point·ellipse/s; no closest-zone switching (compare the row above); "
+                  f"loop timed on {m} points and scaled; agree to {err:.1e}")
+    row.extra = {"point_ellipse_per_s": rate}
     return row
 
 
@@ -142,8 +177,9 @@ def row_batch(quick: bool) -> Row:
     return row
 
 
-ROWS = [row_field, row_step, row_fast_path, row_batch]
+ROWS = [row_field, row_step, row_fast_path, row_batch, row_zone_fields]
 for _fn, _name, _goal in [(row_field, "field ρ + J", "≥ 100× and ≥ 10 M point·ellipse/s"),
+                          (row_zone_fields, "zone fields ρ + J", "-"),
                           (row_step, "one controller + kinematics step, 3 zones", "≤ 1/5 of its time"),
                           (row_fast_path, "single-robot step: fast path vs kernel", "-"),
                           (row_batch, "batch rollouts", "≥ 1 M robot-steps/s")]:

@@ -11,7 +11,7 @@ import sys
 from tests.conftest import ROOT
 
 ROW_PREFIXES = (
-    "field ρ + J", "one controller + kinematics step", "200-beam range scan", "batch rollouts",
+    "field ρ + J", "zone fields ρ + J", "one controller + kinematics step", "200-beam range scan", "batch rollouts",
     "slider change → 50×50 arrows", "fit PBG + VFB", "server memory", "single-robot step",
 )
 
@@ -48,5 +48,5 @@ def test_quick_benchmarks_report_every_row():
             assert math.isclose(row["ratio"], row["baseline_value"] / value, rel_tol=1e-9)
         assert row["met"] in (True, False) or row["goal"].startswith("-")
     # The rows that only need this branch's own code are always measured.
-    core = [row for row in out["rows"] if row["name"].startswith(("field", "batch", "single-robot"))]
-    assert len(core) == 3 and all(row["available"] for row in core)
+    core = [row for row in out["rows"] if row["name"].startswith(("field", "zone fields", "batch", "single-robot"))]
+    assert len(core) == 4 and all(row["available"] for row in core)
