@@ -29,6 +29,7 @@ class Stat:
     hi: float
     n: int
     other: Stat | None = None  # the same timings on the other clock (wall vs CPU), if measured
+    clock: str | None = None  # "cpu" or "wall"
 
     @staticmethod
     def of(values: list[float]) -> Stat:
@@ -42,10 +43,13 @@ class Stat:
 CLOCK = os.environ.get("ISPACE_BENCH_CLOCK", "cpu")
 
 
-def measure(fn: Callable[[], object], repeats: int, number: int = 1, warmup: int = 1) -> Stat:
+def measure(fn: Callable[[], object], repeats: int, number: int = 1, warmup: int = 1,
+            clock: str | None = None) -> Stat:
     """Seconds per call of fn: `repeats` timings of `number` calls each, after `warmup` calls.
 
-    Returns the statistic of the :data:`CLOCK` time; ``.wall`` holds the wall-clock statistic.
+    Returns the statistic of ``clock`` (default :data:`CLOCK`); ``.other`` holds the other clock's.
+    Multithreaded code (BLAS) should pass clock="wall": its idle threads spin, and CPU time counts
+    the spinning of every thread.
     """
     for _ in range(warmup):
         fn()
@@ -56,8 +60,9 @@ def measure(fn: Callable[[], object], repeats: int, number: int = 1, warmup: int
             fn()
         wall.append((time.perf_counter() - t0) / number)
         cpu.append((time.process_time() - c0) / number)
-    main, other = (cpu, wall) if CLOCK == "cpu" else (wall, cpu)
+    main, other = (cpu, wall) if (clock or CLOCK) == "cpu" else (wall, cpu)
     st = Stat.of(main)
+    st.clock = clock or CLOCK
     st.other = Stat.of(other)
     return st
 
@@ -108,7 +113,7 @@ class Row:
             "ours_range": [o.lo, o.hi] if o else None,
             "baseline_value": b.median if b else None,
             "baseline_range": [b.lo, b.hi] if b else None,
-            "clock": CLOCK if secs else None,
+            "clock": (o.clock or CLOCK) if (o and secs) else None,
             "ours_other_clock_s": o.other.median if (o and o.other) else None,
             "baseline_other_clock_s": b.other.median if (b and b.other) else None,
             "repeats": o.n if o else 0,

@@ -145,10 +145,10 @@ def row_learn_fit(quick: bool) -> Row:
             m = make_model(kind, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(samples, cfg.ridge)
             assert m.params is not None and np.all(np.isfinite(m.params))
 
-    row.ours_stat = measure(fit, repeats=3 if quick else 7)
+    row.ours_stat = measure(fit, repeats=3 if quick else 7, clock="wall")  # BLAS threads: wall clock
     row.baseline_stat = _limit(2.0)
     row.met = bool(row.ours_stat.median <= 2.0)
-    row.detail = f"Z={cfg.Z}, J={cfg.J}; samples traced from real teacher runs (not timed)"
+    row.detail = f"Z={cfg.Z}, J={cfg.J}; samples traced from real teacher runs (not timed); wall clock (BLAS threads)"
     return row
 
 
