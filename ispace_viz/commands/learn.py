@@ -100,6 +100,8 @@ def format_table(m: dict, source: str) -> str:
     row("                     p90", "", "train_angle_error_p90_deg", ".2f")
     row("test angle error °   med", "", "test_angle_error_deg", ".2f")
     row("                     p90", "", "test_angle_error_p90_deg", ".2f")
+    if cfg["noise"] > 0:
+        row("  vs noise-free motion med", "", "test_angle_error_clean_deg", ".2f")
     row("mean deviation m", "0", "mean_deviation", ".3f")
     row("max deviation m", "0", "max_deviation", ".3f")
 

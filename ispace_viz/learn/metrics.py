@@ -86,14 +86,21 @@ def replay_metrics(replay: Trajectory, teacher: Trajectory) -> dict:
 
 
 def fit_metrics(model: GuidingModel, train: TraceSamples, test: TraceSamples) -> dict:
-    """Median / 90th-percentile angle errors (deg) on training and held-out samples."""
+    """Median / 90th-percentile angle errors (deg) on training and held-out samples.
+
+    Against the observed (possibly noisy) directions the space trained on, and — as
+    ``test_angle_error_clean_deg`` — the held-out error against the noise-free motion directions.
+    """
     tr_med, tr_p90 = error_stats(angle_errors_deg(model, train))
     te_med, te_p90 = error_stats(angle_errors_deg(model, test))
+    clean_med, clean_p90 = error_stats(angle_errors_deg(model, test.clean()))
     return {
         "train_angle_error_deg": tr_med,
         "train_angle_error_p90_deg": tr_p90,
         "test_angle_error_deg": te_med,
         "test_angle_error_p90_deg": te_p90,
+        "test_angle_error_clean_deg": clean_med,
+        "test_angle_error_clean_p90_deg": clean_p90,
         "train_samples": len(train),
         "test_samples": len(test),
         "n_params": model.n_params,

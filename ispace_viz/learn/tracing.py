@@ -32,6 +32,8 @@ class TraceSamples:
         scans: (N, Z) goal-frame scan distances from the map.
         targets: (N, 2) unit observed motion directions in the goal-aligned frame.
         run: (N,) index of the teacher run each sample came from.
+        true_targets: (N, 2) the same directions from the noise-free positions (for evaluation
+            only: the space never sees them). Equal to ``targets`` when noise = 0.
     """
 
     points: Array
@@ -39,6 +41,12 @@ class TraceSamples:
     scans: Array
     targets: Array
     run: Array
+    true_targets: Array | None = None
+
+    def clean(self) -> TraceSamples:
+        """The samples with the noise-free directions as targets (evaluation only)."""
+        t = self.targets if self.true_targets is None else self.true_targets
+        return TraceSamples(self.points, self.frame, self.scans, t, self.run, t)
 
     def __len__(self) -> int:
         return int(self.points.shape[0])
@@ -95,45 +103,49 @@ def split_starts(n: int, holdout: float) -> tuple[Array, Array]:
 
 
 def trace_run(traj: Trajectory, dt: float, interval_s: float, noise_m: float, rng: np.random.Generator
-              ) -> tuple[Array, Array]:
-    """Tracked positions (M, 2) and observed motion directions (M,) of one run.
+              ) -> tuple[Array, Array, Array]:
+    """Tracked positions (M, 2), observed and noise-free motion directions (M,), (M,) of one run.
 
     Positions are sampled every interval_s, perturbed by N(0, noise_m²) per axis; the direction at
     sample k is that of p_{k+1} − p_{k−1}. Samples whose observed displacement is below the
     noise's own spread (or ~0 when noise-free) are dropped: the space cannot see a direction there.
     """
     k = max(1, int(round(interval_s / dt)))
-    p = np.column_stack([traj.x[::k], traj.y[::k]])
-    if noise_m > 0:
-        p = p + rng.normal(0.0, noise_m, p.shape)
+    clean = np.column_stack([traj.x[::k], traj.y[::k]])
+    p = clean + rng.normal(0.0, noise_m, clean.shape) if noise_m > 0 else clean
     if p.shape[0] < 3:
-        return np.zeros((0, 2)), np.zeros(0)
+        return np.zeros((0, 2)), np.zeros(0), np.zeros(0)
     delta = p[2:] - p[:-2]
+    true = clean[2:] - clean[:-2]
     disp = np.hypot(delta[:, 0], delta[:, 1])
-    keep = disp > max(1e-9, 2.5 * np.sqrt(2) * noise_m)
-    return p[1:-1][keep], np.arctan2(delta[keep, 1], delta[keep, 0])
+    keep = (disp > max(1e-9, 2.5 * np.sqrt(2) * noise_m)) & (np.hypot(true[:, 0], true[:, 1]) > 1e-9)
+    return p[1:-1][keep], np.arctan2(delta[keep, 1], delta[keep, 0]), np.arctan2(true[keep, 1], true[keep, 0])
 
 
 def trace(trajs: list[Trajectory], scene: Scene, Z: int, r_max: float, fov_rad: float, interval_s: float,
           noise_m: float, seed: int) -> TraceSamples:
     """Samples of all runs: traced positions, goal-frame scans (one vectorized call) and targets."""
     rng = np.random.default_rng(seed + 7919)
-    pts, dirs, runs = [], [], []
+    pts, dirs, trues, runs = [np.zeros((0, 2))], [np.zeros(0)], [np.zeros(0)], [np.zeros(0, int)]
     for i, tr in enumerate(trajs):
-        p, d = trace_run(tr, scene.sim.dt, interval_s, noise_m, rng)
+        p, d, dt = trace_run(tr, scene.sim.dt, interval_s, noise_m, rng)
         pts.append(p)
         dirs.append(d)
+        trues.append(dt)
         runs.append(np.full(len(d), i))
-    points = np.concatenate(pts) if pts else np.zeros((0, 2))
-    ang = np.concatenate(dirs) if dirs else np.zeros(0)
+    points = np.concatenate(pts)
     frame = goal_bearing(points, scene.goal)
     scans = range_scan(np.column_stack([points, frame]), scene, Z, r_max, fov_rad)
-    rel = ang - frame
-    targets = np.stack([np.cos(rel), np.sin(rel)], -1)
-    return TraceSamples(points, frame, scans, targets, np.concatenate(runs) if runs else np.zeros(0, int))
+
+    def unit(ang: Array) -> Array:
+        return np.stack([np.cos(ang - frame), np.sin(ang - frame)], -1)
+
+    return TraceSamples(points, frame, scans, unit(np.concatenate(dirs)), np.concatenate(runs),
+                        unit(np.concatenate(trues)))
 
 
 def subset(samples: TraceSamples, runs: Array) -> TraceSamples:
     """The samples of the given run indices."""
     m = np.isin(samples.run, runs)
-    return TraceSamples(samples.points[m], samples.frame[m], samples.scans[m], samples.targets[m], samples.run[m])
+    tt = None if samples.true_targets is None else samples.true_targets[m]
+    return TraceSamples(samples.points[m], samples.frame[m], samples.scans[m], samples.targets[m], samples.run[m], tt)
