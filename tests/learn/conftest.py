@@ -9,6 +9,8 @@ from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
 _CACHE: dict = {}
+#: progress(fraction, message) calls seen by each cached run.
+PROGRESS: dict = {}
 
 
 def learned(scene_name: str, teacher: str = "sliding", **kw):
@@ -16,7 +18,8 @@ def learned(scene_name: str, teacher: str = "sliding", **kw):
     key = (scene_name, teacher, tuple(sorted(kw.items())))
     if key not in _CACHE:
         scene = load_scene(scene_path(scene_name)).scene
-        _CACHE[key] = learn_scene(scene, LearnConfig(teacher=teacher, **kw))
+        seen = PROGRESS.setdefault((scene_name, teacher), [])
+        _CACHE[key] = learn_scene(scene, LearnConfig(teacher=teacher, **kw), progress=lambda f, m: seen.append((f, m)))
     return _CACHE[key]
 
 

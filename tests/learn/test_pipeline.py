@@ -22,6 +22,7 @@ from ispace_viz.learn.replay import replay
 from ispace_viz.learn.rollout import rollout, sliding_controller
 from ispace_viz.scene import SceneError, load_scene
 from tests.conftest import scene_path
+from tests.learn.conftest import PROGRESS
 
 MODEL_KEYS = ("train_angle_error_deg", "test_angle_error_deg", "mean_deviation", "max_deviation", "reached_goal",
               "entered_zone", "min_clearance", "heading_tv", "fit_seconds")
@@ -120,7 +121,7 @@ def test_load_detects_inconsistent_files(fig9, tmp_path):
         LearnResult.load(tmp_path / "missing")
 
 
-def test_cancel_and_progress():
+def test_cancel_and_progress(fig9):
     scene = load_scene(scene_path("paper_fig9")).scene
     ev = threading.Event()
     ev.set()
@@ -138,9 +139,9 @@ def test_cancel_and_progress():
     with pytest.raises(LearnCancelled):
         learn_scene(scene, LearnConfig(starts=2), progress=progress, cancel=ev)
     assert max(seen) < 0.45  # stopped inside the teacher phase
-    fracs: list[float] = []
-    learn_scene(scene, LearnConfig(starts=2, holdout=0.5), progress=lambda f, m: fracs.append(f))
-    assert fracs[-1] == 1.0 and all(b >= a for a, b in zip(fracs, fracs[1:], strict=False))
+    fracs = [f for f, _ in PROGRESS[("paper_fig9", "sliding")]]  # the uncancelled fig9 run
+    assert fracs[0] == 0.0 and fracs[-1] == 1.0 and len(fracs) > 10
+    assert all(b >= a for a, b in zip(fracs, fracs[1:], strict=False))
 
 
 def test_config_validation():
