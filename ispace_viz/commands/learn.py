@@ -115,6 +115,11 @@ def format_table(m: dict, source: str) -> str:
                 + "".join(f"{_f(m[k]['min_clearance'], '.3f'):>10}" for k in ("pbg", "vfb")))
     rows.append(f"{'heading TV rad':26}{t['heading_tv']:>10.2f}"
                 + "".join(f"{m[k]['heading_tv']:>10.2f}" for k in ("pbg", "vfb")))
+    n_ho = m["pbg"].get("heldout_starts", 0)
+    if n_ho:
+        row(f"held-out replays ({n_ho}) dev m", "0", "heldout_mean_deviation", ".3f")
+        cells = (f"{m[k]['heldout_reached_goal']:>6} / {m[k]['heldout_entered_zone']}" for k in ("pbg", "vfb"))
+        rows.append(f"{'  reached goal / entered':26}{'':>10}" + "".join(cells))
     row("fit s", "", "fit_seconds", ".3f")
     row("replay s", "", "replay_seconds", ".2f")
     tm = m["timings"]

@@ -85,6 +85,18 @@ def replay_metrics(replay: Trajectory, teacher: Trajectory) -> dict:
     }
 
 
+def heldout_metrics(replays: list[Trajectory], teachers: list[Trajectory]) -> dict:
+    """Closed-loop generalisation: replays from the held-out starts against their teacher runs."""
+    n = len(replays)
+    devs = [path_deviation(r, t)[0] for r, t in zip(replays, teachers, strict=True)]
+    return {
+        "heldout_starts": n,
+        "heldout_mean_deviation": float(np.mean(devs)) if n else None,
+        "heldout_reached_goal": sum(r.end_reason == "goal" for r in replays),
+        "heldout_entered_zone": sum(bool(np.any(r.clearance < 0)) for r in replays),
+    }
+
+
 def fit_metrics(model: GuidingModel, train: TraceSamples, test: TraceSamples) -> dict:
     """Median / 90th-percentile angle errors (deg) on training and held-out samples.
 

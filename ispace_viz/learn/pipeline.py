@@ -19,7 +19,7 @@ import numpy as np
 
 from ispace_viz.core.sim import Trajectory, summarize
 from ispace_viz.core.world import Scene
-from ispace_viz.learn.metrics import fit_metrics, replay_metrics
+from ispace_viz.learn.metrics import fit_metrics, heldout_metrics, replay_metrics
 from ispace_viz.learn.models import PBG, VFB, GuidingModel, make_model
 from ispace_viz.learn.replay import replay
 from ispace_viz.learn.rollout import Cancelled, rollout, sliding_controller, steer_to
@@ -221,12 +221,14 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
         timings["fit_s"] = time.perf_counter() - t0
         check()
 
-        replays: dict[str, Trajectory] = {}
+        # Replays from the scene's start and, in the same vectorized rollout, the held-out starts.
+        replays: dict[str, list[Trajectory]] = {}
+        replay_starts = np.concatenate([starts[:1], starts[test_idx]])
         lo = 0.5
         for k in ("pbg", "vfb"):
             t0 = time.perf_counter()
-            replays[k] = replay(models[k], scene, fd_step_m=cfg.replay_fd_step, safety=cfg.safety, cancel=cancel,
-                                progress=phase(f"replaying {k.upper()}", lo, lo + 0.22))[0]
+            replays[k] = replay(models[k], scene, replay_starts, fd_step_m=cfg.replay_fd_step, safety=cfg.safety,
+                                cancel=cancel, progress=phase(f"replaying {k.upper()}", lo, lo + 0.22))
             timings[f"replay_{k}_s"] = time.perf_counter() - t0
             lo += 0.22
     except Cancelled:
@@ -243,7 +245,8 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
     out = {"scene": scene.name, "teacher": tsum}
     for k in ("pbg", "vfb"):
         m = fit_metrics(models[k], train, test)
-        m.update(replay_metrics(replays[k], teacher))
+        m.update(replay_metrics(replays[k][0], teacher))
+        m.update(heldout_metrics(replays[k][1:], [runs[i] for i in test_idx]))
         m["replay_seconds"] = timings[f"replay_{k}_s"]
         m["safety_layer"] = cfg.safety
         out[k] = m
@@ -252,7 +255,7 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
     out["timings"] = dict(timings)
     out["config"] = config_dict(cfg)
     report(1.0, "done")
-    return LearnResult(scene=scene, config=cfg, teacher=teacher, pbg=replays["pbg"], vfb=replays["vfb"],
+    return LearnResult(scene=scene, config=cfg, teacher=teacher, pbg=replays["pbg"][0], vfb=replays["vfb"][0],
                        metrics=out, timings=timings, pbg_model=models["pbg"], vfb_model=models["vfb"],
                        starts=starts, train_runs=train_idx, test_runs=test_idx, teacher_runs=runs, samples=samples)
 

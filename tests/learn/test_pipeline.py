@@ -37,6 +37,9 @@ def test_fig9_vfb_reproduces_the_teacher_better_than_pbg(fig9):
     assert m["vfb"]["train_angle_error_deg"] < m["pbg"]["train_angle_error_deg"]
     assert m["vfb"]["mean_deviation"] < m["pbg"]["mean_deviation"]
     assert m["vfb"]["reached_goal"]
+    # Closed loop from the held-out starts too.
+    assert m["vfb"]["heldout_mean_deviation"] < m["pbg"]["heldout_mean_deviation"]
+    assert m["vfb"]["heldout_reached_goal"] == m["vfb"]["heldout_starts"] == len(fig9.test_runs)
 
 
 def test_result_contract(fig9):
