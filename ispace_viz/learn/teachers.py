@@ -14,8 +14,10 @@ turned by +90° (anticlockwise round the zone) and wall distances / inward norma
 - ``keep-right`` — an *asymmetric potential*: a short-range push whose tangential part always
   circulates anticlockwise (s_k = +1), so every zone is passed keeping it on the robot's left.
 
-On each zone boundary y·n_k ≥ κ − 1 − (walls) > 0 for ``far`` and ``keep-right``, so the styles do
-not enter a zone; ``close`` holds d* > 0 by its pull onto the offset curve.
+On a zone's own boundary its push alone gives y·n_k ≥ κ − 1 > 0 for ``far`` and ``keep-right``
+(κ = 1.6, 1.5; other zones' and the walls' terms are small there in the shipped scenes), and
+``close`` holds d* > 0 by its pull onto the offset curve: a test checks that no teacher run on
+paper_fig9 enters a zone.
 """
 
 from __future__ import annotations
