@@ -118,7 +118,11 @@ SCENE_KEYS = ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed")
 
 @dataclass
 class LearnResult:
-    """Everything one :func:`learn_scene` produced (see the module docstring for the folder)."""
+    """Everything one :func:`learn_scene` produced (see the module docstring for the folder).
+
+    ``teacher_runs`` (all starts, in ``starts`` order), ``samples`` and ``heldout_replays`` (per
+    model, one per ``test_runs`` entry) are kept in memory only; a loaded result has them None.
+    """
 
     scene: Scene
     config: LearnConfig
@@ -134,6 +138,7 @@ class LearnResult:
     test_runs: Array
     teacher_runs: list[Trajectory] | None = None
     samples: TraceSamples | None = None
+    heldout_replays: dict[str, list[Trajectory]] | None = None
 
     def model(self, kind: str) -> GuidingModel:
         return {"pbg": self.pbg_model, "vfb": self.vfb_model}[kind]
@@ -257,7 +262,8 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
     report(1.0, "done")
     return LearnResult(scene=scene, config=cfg, teacher=teacher, pbg=replays["pbg"][0], vfb=replays["vfb"][0],
                        metrics=out, timings=timings, pbg_model=models["pbg"], vfb_model=models["vfb"],
-                       starts=starts, train_runs=train_idx, test_runs=test_idx, teacher_runs=runs, samples=samples)
+                       starts=starts, train_runs=train_idx, test_runs=test_idx, teacher_runs=runs, samples=samples,
+                       heldout_replays={k: v[1:] for k, v in replays.items()})
 
 
 def config_from_scene(table: dict, source: str) -> dict:

@@ -43,6 +43,9 @@ def safety_layer(scene: Scene, direction: DirectionField, margin_m: float = SAFE
         inward = np.minimum(np.einsum("nc,nc->n", u, nk), 0.0)
         act = dk < margin_m
         u = np.where(act[:, None], u - inward[:, None] * nk, u)
+        # Straight into the zone leaves nothing: slide along it (anticlockwise) instead.
+        dead = act & (np.hypot(u[:, 0], u[:, 1]) < 1e-9)
+        u = np.where(dead[:, None], np.stack([-nk[:, 1], nk[:, 0]], -1), u)
         return np.arctan2(u[:, 1], u[:, 0])
 
     return safe
