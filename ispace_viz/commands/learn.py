@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 from ispace_viz.jsonout import dumps
 from ispace_viz.learn.pipeline import LearnConfig, config_from_scene, learn_scene
@@ -18,8 +19,17 @@ OPTIONS = {"teacher": "teacher", "starts": "starts", "Z": "Z", "J": "J", "noise"
            "r_max": "r_max", "ridge": "ridge", "fov_deg": "fov_deg", "replay_fd_step": "replay_fd_step"}
 
 
+def _one_line_error(prog: str):
+    def error(message: str):
+        print(f"error: {prog}: {message} (see --help)", file=sys.stderr)
+        sys.exit(2)
+
+    return error
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     d = LearnConfig()
+    p.error = _one_line_error(p.prog)  # a bad option is one line on stderr, exit 2 (no usage block)
     p.add_argument("scene", help="scene file (TOML); its optional [learn] table gives defaults")
     p.add_argument("--teacher", choices=TEACHERS, default=None, help=f"teacher to learn from (default {d.teacher})")
     p.add_argument("--starts", type=int, default=None,
@@ -135,6 +145,11 @@ def main(args: argparse.Namespace) -> int:
     for w in loaded.warnings:
         print(f"warning: {w}", file=sys.stderr)
     cfg = build_config(args, loaded.raw, loaded.scene.source)
+    if args.out:  # fail before spending seconds on learning
+        try:
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise SceneError("--out", str(args.out), f"cannot create the folder ({e.strerror or e})") from None
     line = _ProgressLine(not args.quiet)
     try:
         result = learn_scene(loaded.scene, cfg, progress=line)

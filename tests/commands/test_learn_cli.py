@@ -45,6 +45,8 @@ def test_learn_bad_input_is_one_line_exit_2(tmp_path):
         (("learn", str(scene_path("symmetric_pair")), "--J", "1"), "--J: must be an integer ≥ 2"),
         (("learn", str(scene_path("symmetric_pair")), "--noise", "-0.1"), "--noise: must be a non-negative"),
         (("learn", str(tmp_path / "none.toml")), "none.toml: no such file"),
+        (("learn", str(scene_path("symmetric_pair")), "--out", str(f / "sub")), "--out: "),
+        (("learn", str(scene_path("symmetric_pair")), "--teacher", "wander"), "invalid choice: 'wander'"),
     ]
     for args, expected in cases:
         p = run_cli(*args)
