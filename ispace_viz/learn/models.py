@@ -125,11 +125,22 @@ class GuidingModel:
         self.fit_seconds = time.perf_counter() - t0
         return self
 
+    def line_vectors_of_sets(self) -> Array:
+        """(Z·J, 2): the vector each fuzzy set of each line contributes at full membership."""
+        raise NotImplementedError
+
     def output(self, scans: Array) -> Array:
-        """y (N, 2) in the goal-aligned frame for goal-frame scans (N, Z)."""
+        """y (N, 2) in the goal-aligned frame for goal-frame scans (N, Z).
+
+        Equal to Φ(x) b, computed as b_g e_g + μ(x) M with M = :meth:`line_vectors_of_sets`
+        (no (N, 2, P) feature tensor on the replay's per-step path).
+        """
         if self.params is None:
             raise RuntimeError(f"{self.kind} model is not fitted")
-        return self.features(scans) @ self.params
+        mu = memberships(scans, self.cores).reshape(-1, self.Z * self.J)
+        y = mu @ self.line_vectors_of_sets()
+        y[:, 0] += self.params[0]
+        return y
 
     def scan(self, points: Array, scene: Scene) -> tuple[Array, Array]:
         """Goal-frame scans (N, Z) at points (N, 2) and the frame angles (goal bearings) (N,)."""
@@ -205,6 +216,9 @@ class PBG(GuidingModel):
         phi[:, :, 1:] = obs.reshape(n, self.Z * self.J, 2).transpose(0, 2, 1)
         return phi
 
+    def line_vectors_of_sets(self) -> Array:
+        return -self.params[1:, None] * np.repeat(self.line_vectors, self.J, axis=0)
+
     def obstacle_term(self, scans: Array) -> Array:
         """The plain sum of eq 2, Σ_z Σ_j μ_j(x_z) b_{z,j}(−e_z), (N, 2) (goal frame, no b_g)."""
         return self.features(scans)[:, :, 1:] @ self.params[1:]
@@ -232,6 +246,9 @@ class VFB(GuidingModel):
         phi[:, 0, 1::2] = mu
         phi[:, 1, 2::2] = mu
         return phi
+
+    def line_vectors_of_sets(self) -> Array:
+        return self.params[1:].reshape(self.Z * self.J, 2)
 
     def pbg_form_basis(self) -> Array:
         """T (P_vfb, P_pbg) with b_vfb = T b_pbg: B_{z,j} = −b_{z,j} e_z (PBG as a special VFB)."""

@@ -98,3 +98,9 @@ def test_model_arrays_round_trip(samples):
     bad["vfb_params"] = bad["vfb_params"][:-1]
     with pytest.raises(ValueError, match="shape"):
         VFB.from_arrays(bad, "vfb")
+
+
+def test_fast_output_equals_features_times_params(scene, samples):
+    for kind in ("pbg", "vfb"):
+        m = make_model(kind, 16, 5, 3.0).fit(samples)
+        assert np.allclose(m.output(samples.scans), m.features(samples.scans) @ m.params, atol=1e-12)
