@@ -32,17 +32,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.error = _one_line_error(p.prog)  # a bad option is one line on stderr, exit 2 (no usage block)
     p.add_argument("scene", help="scene file (TOML); its optional [learn] table gives defaults")
     p.add_argument("--teacher", choices=TEACHERS, default=None, help=f"teacher to learn from (default {d.teacher})")
-    p.add_argument("--starts", type=int, default=None,
+    p.add_argument("--starts", type=int, default=None, metavar="N",
                    help=f"teacher runs: the scene's start + N−1 seeded others (default {d.starts})")
     p.add_argument("--Z", type=int, default=None, help=f"scanned lines (default {d.Z})")
     p.add_argument("--J", type=int, default=None, help=f"fuzzy sets per line (default {d.J})")
-    p.add_argument("--noise", type=float, default=None, help=f"tracking noise σ, m (default {d.noise})")
-    p.add_argument("--seed", type=int, default=None, help=f"seed of the start poses and noise (default {d.seed})")
-    p.add_argument("--r-max", dest="r_max", type=float, default=None, help=f"scan range R_max, m (default {d.r_max})")
-    p.add_argument("--ridge", type=float, default=None, help=f"ridge λ (default {d.ridge})")
-    p.add_argument("--fov-deg", dest="fov_deg", type=float, default=None,
+    p.add_argument("--noise", type=float, default=None, metavar="M", help=f"tracking noise σ, m (default {d.noise})")
+    p.add_argument("--seed", type=int, default=None, metavar="S",
+                   help=f"seed of the start poses and noise (default {d.seed})")
+    p.add_argument("--r-max", dest="r_max", type=float, default=None, metavar="M",
+                   help=f"scan range R_max, m (default {d.r_max})")
+    p.add_argument("--ridge", type=float, default=None, metavar="λ", help=f"ridge λ (default {d.ridge})")
+    p.add_argument("--fov-deg", dest="fov_deg", type=float, default=None, metavar="DEG",
                    help=f"scanned sector around the goal direction, deg (default {d.fov_deg:g})")
-    p.add_argument("--replay-fd-step", dest="replay_fd_step", type=float, default=None,
+    p.add_argument("--replay-fd-step", dest="replay_fd_step", type=float, default=None, metavar="M",
                    help="central-difference step for S in the replays, m (default 0: S = 0)")
     p.add_argument("--safety", action="store_true",
                    help="enable the optional safety layer in the replays (off by default)")
