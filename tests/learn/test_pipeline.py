@@ -20,6 +20,7 @@ from ispace_viz.learn.pipeline import (
 )
 from ispace_viz.learn.replay import replay
 from ispace_viz.learn.rollout import rollout, sliding_controller
+from ispace_viz.learn.tracing import trace
 from ispace_viz.scene import SceneError, load_scene
 from tests.conftest import scene_path
 from tests.learn.conftest import PROGRESS
@@ -157,3 +158,15 @@ def test_config_validation():
         config_from_scene({"noise": -1.0}, "s.toml")
     with pytest.raises(SceneError, match=r"^s\.toml: learn\.starts: "):
         config_from_scene({"starts": 2.5}, "s.toml")
+
+
+def test_learning_is_reproducible():
+    """Same scene and config (noise included): identical samples, models and replays."""
+    scene = load_scene(scene_path("symmetric_pair")).scene
+    cfg = LearnConfig(starts=2, noise=0.01, seed=3)
+    a, b = learn_scene(scene, cfg), learn_scene(scene, cfg)
+    assert np.array_equal(a.samples.targets, b.samples.targets)
+    assert np.array_equal(a.vfb_model.params, b.vfb_model.params)
+    assert np.array_equal(a.vfb.x, b.vfb.x) and np.array_equal(a.pbg.y, b.pbg.y)
+    other = trace(a.teacher_runs, scene, 16, 3.0, 2 * np.pi, 0.1, 0.01, seed=4)
+    assert not np.array_equal(a.samples.targets, other.targets)  # the seed drives the noise
