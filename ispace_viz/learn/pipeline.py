@@ -22,9 +22,9 @@ from ispace_viz.core.world import Scene
 from ispace_viz.learn.metrics import fit_metrics, heldout_metrics, replay_metrics
 from ispace_viz.learn.models import PBG, VFB, GuidingModel, make_model
 from ispace_viz.learn.replay import replay
-from ispace_viz.learn.rollout import Cancelled, rollout, sliding_controller, steer_to
+from ispace_viz.learn.rollout import Cancelled, rollout
 from ispace_viz.learn.storage import ReplayLoadError, load_result, save_result
-from ispace_viz.learn.teachers import TEACHERS, GuidingStyle
+from ispace_viz.learn.teachers import TEACHERS, teacher_controller
 from ispace_viz.learn.tracing import TraceSamples, split_starts, start_poses, subset, trace
 
 __all__ = ["LearnConfig", "LearnResult", "LearnCancelled", "ReplayLoadError", "learn_scene", "SCENE_KEYS"]
@@ -168,13 +168,6 @@ def config_from_dict(d: dict) -> LearnConfig:
     return cfg
 
 
-def teacher_controller(scene: Scene, cfg: LearnConfig, field=None):
-    """The controller of the configured teacher."""
-    if cfg.teacher == "sliding":
-        return sliding_controller(scene, field)
-    return steer_to(scene, GuidingStyle(cfg.teacher, scene).direction, cfg.fd_step)
-
-
 def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progress | None = None,
                 cancel: threading.Event | None = None) -> LearnResult:
     """Teach, trace, fit PBG and VFB, replay both from the scene's start and measure.
@@ -205,7 +198,7 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
         t0 = time.perf_counter()
         starts = start_poses(scene, cfg.starts, cfg.seed, cfg.start_spread)
         report(0.0, f"teacher '{cfg.teacher}': {len(starts)} runs")
-        runs = rollout(scene, teacher_controller(scene, cfg, field), starts, cancel,
+        runs = rollout(scene, teacher_controller(scene, cfg.teacher, cfg.fd_step, field), starts, cancel,
                        phase(f"teacher '{cfg.teacher}': {len(starts)} runs", 0.0, 0.4))
         timings["teacher_s"] = time.perf_counter() - t0
         check()

@@ -28,6 +28,7 @@ import numpy as np
 
 from ispace_viz.core.geometry import EllipseArrays, signed_distances
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.rollout import Controller, sliding_controller, steer_to
 
 Array = np.ndarray
 
@@ -123,3 +124,11 @@ class GuidingStyle:
         """Desired headings (N,) rad in the world frame."""
         v = self.vectors(points)
         return np.arctan2(v[:, 1], v[:, 0])
+
+
+def teacher_controller(scene: Scene, name: str, fd_step_m: float = 0.02, field=None) -> Controller:
+    """The controller of a teacher: the core's sliding-mode law ("sliding") or a guiding style
+    followed with the same steering law (S by central differences of step fd_step_m)."""
+    if name == "sliding":
+        return sliding_controller(scene, field)
+    return steer_to(scene, GuidingStyle(name, scene).direction, fd_step_m)
