@@ -8,7 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ispace_viz.jsonout import dumps
-from ispace_viz.learn.pipeline import LearnConfig, config_from_scene, learn_scene
+from ispace_viz.learn.pipeline import LearnConfig, config_from_scene, learn_scene, learn_styles
 from ispace_viz.learn.teachers import TEACHERS
 from ispace_viz.scene import SceneError, load_scene
 
@@ -31,7 +31,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     d = LearnConfig()
     p.error = _one_line_error(p.prog)  # a bad option is one line on stderr, exit 2 (no usage block)
     p.add_argument("scene", help="scene file (TOML); its optional [learn] table gives defaults")
-    p.add_argument("--teacher", choices=TEACHERS, default=None, help=f"teacher to learn from (default {d.teacher})")
+    p.add_argument("--teacher", choices=(*TEACHERS, "all"), default=None,
+                   help=f"teacher to learn from (default {d.teacher}); 'all' learns each and compares them")
     p.add_argument("--starts", type=int, default=None, metavar="N",
                    help=f"teacher runs: the scene's start + N−1 seeded others (default {d.starts})")
     p.add_argument("--Z", type=int, default=None, help=f"scanned lines (default {d.Z})")
@@ -83,6 +84,8 @@ def build_config(args: argparse.Namespace, raw: dict, source: str) -> LearnConfi
     """Scene [learn] defaults, then the command-line options; bad values → SceneError."""
     cfg = LearnConfig(**config_from_scene(raw.get("learn", {}), source))
     given = {f: getattr(args, opt) for opt, f in OPTIONS.items() if getattr(args, opt, None) is not None}
+    if given.get("teacher") == "all":
+        del given["teacher"]
     if args.safety:
         given["safety"] = True
     cfg = replace(cfg, **given)
@@ -153,6 +156,8 @@ def main(args: argparse.Namespace) -> int:
         except OSError as e:
             raise SceneError("--out", str(args.out), f"cannot create the folder ({e.strerror or e})") from None
     line = _ProgressLine(not args.quiet)
+    if args.teacher == "all":
+        return _main_all(args, loaded.scene, cfg, line)
     try:
         result = learn_scene(loaded.scene, cfg, progress=line)
     except ValueError as e:
@@ -171,3 +176,49 @@ def main(args: argparse.Namespace) -> int:
         if args.out:
             print(f"saved    {args.out}  (scene.toml, teacher/pbg/vfb.npz, models.npz, summary.json)")
     return 0
+
+
+def format_styles(cmp: dict, source: str) -> str:
+    """The strategy comparison of ``--teacher all``: who stays closest to whom."""
+    names = list(cmp["teachers"])
+    first = cmp["teachers"][names[0]]["teacher"]
+    rows = [f"scene    {cmp['scene']}  ({source})",
+            f"teachers {', '.join(names)}: {first['starts']} runs each ({first['train_starts']} train / "
+            f"{first['test_starts']} held out)", "",
+            "VFB replay: mean distance (m) to each teacher's path  (* = its own teacher)",
+            f"{'learned from':14}" + "".join(f"{n:>12}" for n in names)]
+    for a in names:
+        cells = []
+        for b in names:
+            v = cmp["cross_deviation"]["vfb"][a][b]
+            cells.append(f"{v:.3f}{'*' if a == b else ' '}")
+        rows.append(f"{a:14}" + "".join(f"{c:>12}" for c in cells))
+    rows += ["", f"{'':14}{'test ° PBG':>11}{'VFB':>7}{'dev m PBG':>11}{'VFB':>7}{'goal/zone PBG':>15}{'VFB':>8}"]
+
+    def gz(x: dict) -> str:
+        return f"{'yes' if x['reached_goal'] else 'no'}/{'YES' if x['entered_zone'] else 'no'}"
+
+    for a in names:
+        p, v = cmp["teachers"][a]["pbg"], cmp["teachers"][a]["vfb"]
+        rows.append(f"{a:14}{_f(p['test_angle_error_deg'], '.2f'):>11}{_f(v['test_angle_error_deg'], '.2f'):>7}"
+                    f"{p['mean_deviation']:>11.3f}{v['mean_deviation']:>7.3f}{gz(p):>15}{gz(v):>8}")
+    total = sum(m["timings"]["total_s"] for m in cmp["teachers"].values())
+    rows += ["", f"timings  {total:.2f} s for {len(names)} teachers"]
+    return "\n".join(r.rstrip() for r in rows)
+
+
+def _main_all(args: argparse.Namespace, scene, cfg: LearnConfig, line: _ProgressLine) -> int:
+    try:
+        results, cmp = learn_styles(scene, cfg, progress=line)
+    except ValueError as e:
+        line.close()
+        raise SceneError(scene.source, "", str(e)) from None
+    line.close()
+    if args.out:
+        for name, r in results.items():
+            r.save(Path(args.out) / name)
+    print(dumps(cmp) if args.json else format_styles(cmp, scene.source))
+    if args.out and not args.json:
+        print(f"saved    {args.out}/<teacher>/  ({', '.join(results)})")
+    return 0
+

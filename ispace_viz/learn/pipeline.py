@@ -276,3 +276,35 @@ def config_from_scene(table: dict, source: str) -> dict:
     for key, msg in LearnConfig(**out).problems():
         raise SceneError(source, f"learn.{key}", msg)
     return out
+
+
+def learn_styles(scene: Scene, cfg: LearnConfig = LearnConfig(), teachers: tuple[str, ...] = TEACHERS,
+                 progress: Progress | None = None, cancel: threading.Event | None = None
+                 ) -> tuple[dict[str, LearnResult], dict]:
+    """Learn each teacher in turn with the same settings and compare them (:func:`compare_styles`)."""
+    from dataclasses import replace
+
+    results: dict[str, LearnResult] = {}
+    for i, name in enumerate(teachers):
+        def sub(frac: float, msg: str, i: int = i, name: str = name) -> None:
+            if progress is not None:
+                progress((i + frac) / len(teachers), f"[{name}] {msg}")
+
+        results[name] = learn_scene(scene, replace(cfg, teacher=name), sub, cancel)
+    return results, compare_styles(results)
+
+
+def compare_styles(results: dict[str, LearnResult]) -> dict:
+    """One description, several strategies (paper Fig 3): how close each replay is to each teacher.
+
+    Returns:
+        ``{"scene", "teachers": {name: metrics}, "cross_deviation": {"vfb"|"pbg": {learned from:
+        {teacher: mean distance of that replay to that teacher's path, m}}}}``.
+    """
+    from ispace_viz.learn.metrics import path_deviation
+
+    names = list(results)
+    cross = {kind: {a: {b: path_deviation(getattr(results[a], kind), results[b].teacher)[0] for b in names}
+                    for a in names} for kind in ("vfb", "pbg")}
+    scene = next(iter(results.values())).scene.name if results else ""
+    return {"scene": scene, "teachers": {n: r.metrics for n, r in results.items()}, "cross_deviation": cross}

@@ -54,3 +54,15 @@ def test_learn_bad_input_is_one_line_exit_2(tmp_path):
         lines = p.stderr.strip().splitlines()
         assert len(lines) == 1 and expected in lines[0], (args, p.stderr)
         assert p.stdout == ""
+
+
+def test_learn_all_teachers_json(tmp_path):
+    p = run_cli("learn", str(scene_path("symmetric_pair")), "--teacher", "all", "--starts", "1", "--json", "--quiet",
+                "--out", str(tmp_path / "all"))
+    assert p.returncode == 0, p.stderr
+    cmp = json.loads(p.stdout)
+    assert set(cmp["teachers"]) == {"sliding", "far", "close", "keep-right"}
+    assert set(cmp["cross_deviation"]["vfb"]["far"]) == set(cmp["teachers"])
+    assert cmp["teachers"]["far"]["teacher"]["style"] == "far"
+    assert LearnResult.load(tmp_path / "all" / "close").config.teacher == "close"
+

@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ispace_viz.commands.learn import format_styles
 from ispace_viz.learn.metrics import path_deviation
+from ispace_viz.learn.pipeline import compare_styles
 from ispace_viz.learn.teachers import TEACHERS, GuidingStyle
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
@@ -37,11 +39,17 @@ def test_styles_are_different_strategies(styles):
 
 def test_each_style_is_learned(styles):
     """Its VFB replay stays closer to its own teacher than to any other style's teacher."""
+    cmp = compare_styles(styles)
     for name, r in styles.items():
-        own = path_deviation(r.vfb, r.teacher)[0]
-        others = {o: path_deviation(r.vfb, styles[o].teacher)[0] for o in TEACHERS if o != name}
+        row = cmp["cross_deviation"]["vfb"][name]
+        own = row[name]
+        assert own == path_deviation(r.vfb, r.teacher)[0]
+        others = {o: v for o, v in row.items() if o != name}
         assert own < min(others.values()), (name, own, others)
         assert r.metrics["vfb"]["reached_goal"], name
+    table = format_styles(cmp, "scenes/paper_fig9.toml")
+    for name in TEACHERS:
+        assert f"{cmp['cross_deviation']['vfb'][name][name]:.3f}*" in table
 
 
 def test_style_fields_are_unit_and_finite():
