@@ -66,6 +66,7 @@ def test_sliders_change_the_simulation_and_the_handles(app):
     app.panels.law.value = "paper"
     sc = app.sim.scene
     assert (sc.robot.speed, sc.robot.wheelbase, sc.controller.law) == (1.0, 0.8, "paper")
+    assert app.view.front.position[0] == pytest.approx(0.8)  # the tricycle mesh is rebuilt for the new L
     app.panels.sliders["dt"].value = 0.005
     assert app.sim.scene.sim.dt == pytest.approx(0.005)
 
@@ -126,9 +127,13 @@ def test_dragging_a_zone_moves_and_turns_it(app):
     z = app.scene.obstacles[1]
     assert z.center == pytest.approx((6.0, 1.5)) and z.angle == pytest.approx(0.5)
     assert h is app.gizmos.handles["zone1"]
+    app.panels.zone_pick.value = "zone 1"
+    app.gizmos.on_drag("zone1", np.array([6.0, 1.5, 0.4]), np.array(yaw_wxyz(0.6)))
+    assert app.panels.sliders["angle_deg"].value == pytest.approx(np.degrees(0.6))
     app.gizmos.on_drag("start", np.array([1.5, 6.0, 0.0]), np.array(yaw_wxyz(-1.0)))
     assert app.scene.robot.start == pytest.approx((1.5, 6.0))
     assert app.sim.x[0] == pytest.approx(1.5)  # not started yet: the robot moves with its start pose
+    assert app.panels.sliders["start_heading_deg"].value == pytest.approx(-np.degrees(1.0))
 
 
 def test_zone_over_robot_or_goal_warns_without_nan(app):
@@ -148,6 +153,8 @@ def test_zone_over_robot_or_goal_warns_without_nan(app):
     app.gizmos.on_drag("zone1", np.array([goal[0], goal[1], 0.4]), np.array([1.0, 0, 0, 0]))
     assert not app.playing
     assert "goal is inside zone 1" in app.panels.status.content
+    app.resume()
+    assert not app.playing  # Play cannot start a run towards a goal inside a zone
     assert np.isfinite(app.view.arrows.points).all()
     app.gizmos.on_drag("zone1", np.array([5.0, 1.0, 0.4]), np.array([1.0, 0, 0, 0]))
     assert app.playing  # moved off the goal: the loop resumes by itself
@@ -201,3 +208,67 @@ def test_loop_exception_is_shown_and_reset_restarts(app):
     assert app.playing
     assert wait_for(lambda: app.sim.t > 0.05)
     assert "error" not in app.panels.status.content
+
+
+def test_layer_toggles_density_and_field_info(app):
+    assert app.view.wait_idle(20)
+    app.panels.show["arrows"].value = False
+    assert app.view.arrows.visible is False
+    app.panels.show["arrows"].value = True
+    app.panels.density.value = 20
+    assert app.view.arrows.points.shape == (3 * 20 * 20, 2, 3) and app.view.arrows.visible
+    app.panels.color_mode.value = "zone"
+    assert app.view.wait_idle(20)
+    cols = app.view.arrows.colors.reshape(400, 3, 2, 3)[:, 0, 0]
+    assert len(np.unique(cols, axis=0)) >= 2  # two zones, two colours (plus blends)
+    app.panels.show["equidistant"].value = False
+    assert app.view.eq_line.visible is False and app.view.band.visible is False
+    app.panels.show["saddles"].value = False
+    assert not any(z.saddle.visible for z in app.view.zones)
+    old_stream = app.view.streamlines.points.copy()
+    app.gizmos.on_drag("zone0", np.array([3.6, 4.8, 0.4]), np.array([1.0, 0, 0, 0]))
+    assert app.view.wait_idle(20)
+    assert app.view.streamlines.points.shape != old_stream.shape or \
+        np.abs(app.view.streamlines.points - old_stream).max() > 1e-3
+    assert "zone 0:" in app.panels.field_info.content and "δ used: 0.300 m" in app.panels.field_info.content
+    app.panels.sliders["boundary_layer"].value = 1.5
+    assert "clamped" in app.panels.field_info.content and "δ clamped" in app.panels.status.content
+
+
+def test_scan_lines_start_at_the_robot(app):
+    app.panels.show["scan"].value = True
+    for _ in range(30):
+        app.step_once()
+    seg = app.view.scan.points
+    assert app.view.scan.visible and seg.shape == (16, 2, 3)
+    np.testing.assert_allclose(seg[:, 0, :2], np.broadcast_to([app.sim.x[0], app.sim.y[0]], (16, 2)), atol=1e-5)
+    lengths = np.hypot(*(seg[:, 1, :2] - seg[:, 0, :2]).T)
+    assert lengths.max() <= 3.0 + 1e-5 and lengths.min() > 0
+
+
+def test_discrete_loop_warning(app):
+    app.panels.sliders["dt"].value = 0.05
+    app.panels.sliders["epsilon"].value = 0.01
+    assert "the discrete loop may overshoot" in app.panels.status.content
+
+
+def test_downloaded_scene_round_trips_with_the_changes(app):
+    from ispace_viz.scene import loads_scene
+
+    app.panels.sliders["boundary_layer"].value = 0.2
+    app.gizmos.on_drag("goal", np.array([8.0, 5.0, 0.0]), np.array([1.0, 0, 0, 0]))
+    name, text = app.scene_toml()
+    back = loads_scene(text, "download.toml").scene
+    assert name == "two_ellipses_passage"
+    assert back.field.boundary_layer == pytest.approx(0.2) and back.goal == pytest.approx((8.0, 5.0))
+    assert len(back.obstacles) == 2
+    app.panels.download.value = True  # the button's callback sends it (no client: to every client)
+
+
+def test_start_heading_slider_turns_the_start_pose_and_its_gizmo(app):
+    from ispace_viz.app.meshes import wxyz_yaw
+
+    app.panels.sliders["start_heading_deg"].value = 90.0
+    assert app.scene.robot.heading == pytest.approx(np.pi / 2)
+    assert app.sim.phi[0] == pytest.approx(np.pi / 2)  # t = 0: the robot turns with its start pose
+    assert wxyz_yaw(app.gizmos.handles["start"].wxyz) == pytest.approx(np.pi / 2)
