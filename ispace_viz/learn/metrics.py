@@ -44,18 +44,29 @@ def point_to_path(points: Array, path: Array, spacing_m: float = 0.01) -> Array:
     """Distance (M,) of each point to the polyline ``path`` (T, 2), m.
 
     The path is decimated to vertices ≥ spacing_m apart (its chord error is far below that).
+    Exact point-to-segment distances, in blocks of points; each block only looks at the segments
+    that can be nearest: those whose bounding box comes within U of the block's, U being the block's
+    largest distance to its nearest path *vertex* (an upper bound of every answer in the block).
     """
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     poly = _decimate(np.asarray(path, dtype=float).reshape(-1, 2), spacing_m)
     if len(poly) == 1:
         return np.hypot(pts[:, 0] - poly[0, 0], pts[:, 1] - poly[0, 1])
+    from scipy.spatial import cKDTree
+
     a, e = poly[:-1], np.diff(poly, axis=0)
     ee = np.maximum(np.einsum("sc,sc->s", e, e), 1e-18)
+    seg_lo, seg_hi = np.minimum(poly[:-1], poly[1:]), np.maximum(poly[:-1], poly[1:])
+    vertex_d, _ = cKDTree(poly).query(pts)
     out = np.empty(len(pts))
     for i in range(0, len(pts), BLOCK):
-        p = pts[i:i + BLOCK, None, :]
-        t = np.clip(np.einsum("msc,sc->ms", p - a, e) / ee, 0.0, 1.0)
-        q = a + t[..., None] * e
+        blk = pts[i:i + BLOCK]
+        u = vertex_d[i:i + BLOCK].max() + 1e-12
+        lo, hi = blk.min(axis=0) - u, blk.max(axis=0) + u
+        near = np.nonzero(np.all((seg_hi >= lo) & (seg_lo <= hi), axis=1))[0]
+        p = blk[:, None, :]
+        t = np.clip(np.einsum("msc,sc->ms", p - a[near], e[near]) / ee[near], 0.0, 1.0)
+        q = a[near] + t[..., None] * e[near]
         out[i:i + BLOCK] = np.sqrt(np.min(np.sum((p - q) ** 2, axis=-1), axis=1))
     return out
 

@@ -42,3 +42,17 @@ def test_no_hidden_safety_layer():
     assert bare.end_reason == guarded.end_reason == "goal"
     assert bare.clearance.min() < -0.1
     assert guarded.clearance.min() > 0.0
+
+
+def test_point_to_path_is_exact():
+    """The pruned search equals brute force over every segment."""
+    from ispace_viz.learn.metrics import point_to_path
+
+    rng = np.random.default_rng(2)
+    s = np.linspace(0, 6, 800)
+    path = np.column_stack([s, np.sin(s)])
+    pts = np.column_stack([rng.uniform(-1, 7, 3000), rng.uniform(-2, 2, 3000)])
+    a, e = path[:-1], np.diff(path, axis=0)
+    t = np.clip(np.einsum("msc,sc->ms", pts[:, None] - a, e) / np.einsum("sc,sc->s", e, e), 0, 1)
+    brute = np.sqrt(np.min(np.sum((pts[:, None] - (a + t[..., None] * e)) ** 2, -1), 1))
+    assert np.allclose(point_to_path(pts, path, spacing_m=1e-6), brute, atol=1e-12)
