@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 from ispace_viz.jsonout import dumps
-from ispace_viz.learn.pipeline import LearnConfig, config_from_scene, learn_scene
+from ispace_viz.learn.pipeline import LearnConfig, config_from_scene, learn_scene, learn_styles
 from ispace_viz.learn.teachers import TEACHERS
 from ispace_viz.scene import SceneError, load_scene
 
@@ -18,21 +19,33 @@ OPTIONS = {"teacher": "teacher", "starts": "starts", "Z": "Z", "J": "J", "noise"
            "r_max": "r_max", "ridge": "ridge", "fov_deg": "fov_deg", "replay_fd_step": "replay_fd_step"}
 
 
+def _one_line_error(prog: str):
+    def error(message: str):
+        print(f"error: {prog}: {message} (see --help)", file=sys.stderr)
+        sys.exit(2)
+
+    return error
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     d = LearnConfig()
+    p.error = _one_line_error(p.prog)  # a bad option is one line on stderr, exit 2 (no usage block)
     p.add_argument("scene", help="scene file (TOML); its optional [learn] table gives defaults")
-    p.add_argument("--teacher", choices=TEACHERS, default=None, help=f"teacher to learn from (default {d.teacher})")
-    p.add_argument("--starts", type=int, default=None,
+    p.add_argument("--teacher", choices=(*TEACHERS, "all"), default=None,
+                   help=f"teacher to learn from (default {d.teacher}); 'all' learns each and compares them")
+    p.add_argument("--starts", type=int, default=None, metavar="N",
                    help=f"teacher runs: the scene's start + N−1 seeded others (default {d.starts})")
     p.add_argument("--Z", type=int, default=None, help=f"scanned lines (default {d.Z})")
     p.add_argument("--J", type=int, default=None, help=f"fuzzy sets per line (default {d.J})")
-    p.add_argument("--noise", type=float, default=None, help=f"tracking noise σ, m (default {d.noise})")
-    p.add_argument("--seed", type=int, default=None, help=f"seed of the start poses and noise (default {d.seed})")
-    p.add_argument("--r-max", dest="r_max", type=float, default=None, help=f"scan range R_max, m (default {d.r_max})")
-    p.add_argument("--ridge", type=float, default=None, help=f"ridge λ (default {d.ridge})")
-    p.add_argument("--fov-deg", dest="fov_deg", type=float, default=None,
+    p.add_argument("--noise", type=float, default=None, metavar="M", help=f"tracking noise σ, m (default {d.noise})")
+    p.add_argument("--seed", type=int, default=None, metavar="S",
+                   help=f"seed of the start poses and noise (default {d.seed})")
+    p.add_argument("--r-max", dest="r_max", type=float, default=None, metavar="M",
+                   help=f"scan range R_max, m (default {d.r_max})")
+    p.add_argument("--ridge", type=float, default=None, metavar="λ", help=f"ridge λ (default {d.ridge})")
+    p.add_argument("--fov-deg", dest="fov_deg", type=float, default=None, metavar="DEG",
                    help=f"scanned sector around the goal direction, deg (default {d.fov_deg:g})")
-    p.add_argument("--replay-fd-step", dest="replay_fd_step", type=float, default=None,
+    p.add_argument("--replay-fd-step", dest="replay_fd_step", type=float, default=None, metavar="M",
                    help="central-difference step for S in the replays, m (default 0: S = 0)")
     p.add_argument("--safety", action="store_true",
                    help="enable the optional safety layer in the replays (off by default)")
@@ -71,6 +84,8 @@ def build_config(args: argparse.Namespace, raw: dict, source: str) -> LearnConfi
     """Scene [learn] defaults, then the command-line options; bad values → SceneError."""
     cfg = LearnConfig(**config_from_scene(raw.get("learn", {}), source))
     given = {f: getattr(args, opt) for opt, f in OPTIONS.items() if getattr(args, opt, None) is not None}
+    if given.get("teacher") == "all":
+        del given["teacher"]
     if args.safety:
         given["safety"] = True
     cfg = replace(cfg, **given)
@@ -100,6 +115,8 @@ def format_table(m: dict, source: str) -> str:
     row("                     p90", "", "train_angle_error_p90_deg", ".2f")
     row("test angle error °   med", "", "test_angle_error_deg", ".2f")
     row("                     p90", "", "test_angle_error_p90_deg", ".2f")
+    if cfg["noise"] > 0:
+        row("  vs noise-free motion med", "", "test_angle_error_clean_deg", ".2f")
     row("mean deviation m", "0", "mean_deviation", ".3f")
     row("max deviation m", "0", "max_deviation", ".3f")
 
@@ -113,6 +130,11 @@ def format_table(m: dict, source: str) -> str:
                 + "".join(f"{_f(m[k]['min_clearance'], '.3f'):>10}" for k in ("pbg", "vfb")))
     rows.append(f"{'heading TV rad':26}{t['heading_tv']:>10.2f}"
                 + "".join(f"{m[k]['heading_tv']:>10.2f}" for k in ("pbg", "vfb")))
+    n_ho = m["pbg"].get("heldout_starts", 0)
+    if n_ho:
+        row(f"held-out replays ({n_ho}) dev m", "0", "heldout_mean_deviation", ".3f")
+        cells = (f"{m[k]['heldout_reached_goal']:>6} / {m[k]['heldout_entered_zone']}" for k in ("pbg", "vfb"))
+        rows.append(f"{'  reached goal / entered':26}{'':>10}" + "".join(cells))
     row("fit s", "", "fit_seconds", ".3f")
     row("replay s", "", "replay_seconds", ".2f")
     tm = m["timings"]
@@ -128,7 +150,14 @@ def main(args: argparse.Namespace) -> int:
     for w in loaded.warnings:
         print(f"warning: {w}", file=sys.stderr)
     cfg = build_config(args, loaded.raw, loaded.scene.source)
+    if args.out:  # fail before spending seconds on learning
+        try:
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise SceneError("--out", str(args.out), f"cannot create the folder ({e.strerror or e})") from None
     line = _ProgressLine(not args.quiet)
+    if args.teacher == "all":
+        return _main_all(args, loaded.scene, cfg, line)
     try:
         result = learn_scene(loaded.scene, cfg, progress=line)
     except ValueError as e:
@@ -147,3 +176,49 @@ def main(args: argparse.Namespace) -> int:
         if args.out:
             print(f"saved    {args.out}  (scene.toml, teacher/pbg/vfb.npz, models.npz, summary.json)")
     return 0
+
+
+def format_styles(cmp: dict, source: str) -> str:
+    """The strategy comparison of ``--teacher all``: who stays closest to whom."""
+    names = list(cmp["teachers"])
+    first = cmp["teachers"][names[0]]["teacher"]
+    rows = [f"scene    {cmp['scene']}  ({source})",
+            f"teachers {', '.join(names)}: {first['starts']} runs each ({first['train_starts']} train / "
+            f"{first['test_starts']} held out)", "",
+            "VFB replay: mean distance (m) to each teacher's path  (* = its own teacher)",
+            f"{'learned from':14}" + "".join(f"{n:>12}" for n in names)]
+    for a in names:
+        cells = []
+        for b in names:
+            v = cmp["cross_deviation"]["vfb"][a][b]
+            cells.append(f"{v:.3f}{'*' if a == b else ' '}")
+        rows.append(f"{a:14}" + "".join(f"{c:>12}" for c in cells))
+    rows += ["", f"{'':14}{'test ° PBG':>11}{'VFB':>7}{'dev m PBG':>11}{'VFB':>7}{'goal/zone PBG':>15}{'VFB':>8}"]
+
+    def gz(x: dict) -> str:
+        return f"{'yes' if x['reached_goal'] else 'no'}/{'YES' if x['entered_zone'] else 'no'}"
+
+    for a in names:
+        p, v = cmp["teachers"][a]["pbg"], cmp["teachers"][a]["vfb"]
+        rows.append(f"{a:14}{_f(p['test_angle_error_deg'], '.2f'):>11}{_f(v['test_angle_error_deg'], '.2f'):>7}"
+                    f"{p['mean_deviation']:>11.3f}{v['mean_deviation']:>7.3f}{gz(p):>15}{gz(v):>8}")
+    total = sum(m["timings"]["total_s"] for m in cmp["teachers"].values())
+    rows += ["", f"timings  {total:.2f} s for {len(names)} teachers"]
+    return "\n".join(r.rstrip() for r in rows)
+
+
+def _main_all(args: argparse.Namespace, scene, cfg: LearnConfig, line: _ProgressLine) -> int:
+    try:
+        results, cmp = learn_styles(scene, cfg, progress=line)
+    except ValueError as e:
+        line.close()
+        raise SceneError(scene.source, "", str(e)) from None
+    line.close()
+    if args.out:
+        for name, r in results.items():
+            r.save(Path(args.out) / name)
+    print(dumps(cmp) if args.json else format_styles(cmp, scene.source))
+    if args.out and not args.json:
+        print(f"saved    {args.out}/<teacher>/  ({', '.join(results)})")
+    return 0
+

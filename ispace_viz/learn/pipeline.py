@@ -19,12 +19,12 @@ import numpy as np
 
 from ispace_viz.core.sim import Trajectory, summarize
 from ispace_viz.core.world import Scene
-from ispace_viz.learn.metrics import fit_metrics, replay_metrics
+from ispace_viz.learn.metrics import fit_metrics, heldout_metrics, replay_metrics
 from ispace_viz.learn.models import PBG, VFB, GuidingModel, make_model
 from ispace_viz.learn.replay import replay
-from ispace_viz.learn.rollout import Cancelled, rollout, sliding_controller, steer_to
+from ispace_viz.learn.rollout import Cancelled, rollout
 from ispace_viz.learn.storage import ReplayLoadError, load_result, save_result
-from ispace_viz.learn.teachers import TEACHERS, GuidingStyle
+from ispace_viz.learn.teachers import TEACHERS, teacher_controller
 from ispace_viz.learn.tracing import TraceSamples, split_starts, start_poses, subset, trace
 
 __all__ = ["LearnConfig", "LearnResult", "LearnCancelled", "ReplayLoadError", "learn_scene", "SCENE_KEYS"]
@@ -118,7 +118,11 @@ SCENE_KEYS = ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed")
 
 @dataclass
 class LearnResult:
-    """Everything one :func:`learn_scene` produced (see the module docstring for the folder)."""
+    """Everything one :func:`learn_scene` produced (see the module docstring for the folder).
+
+    ``teacher_runs`` (all starts, in ``starts`` order), ``samples`` and ``heldout_replays`` (per
+    model, one per ``test_runs`` entry) are kept in memory only; a loaded result has them None.
+    """
 
     scene: Scene
     config: LearnConfig
@@ -134,6 +138,7 @@ class LearnResult:
     test_runs: Array
     teacher_runs: list[Trajectory] | None = None
     samples: TraceSamples | None = None
+    heldout_replays: dict[str, list[Trajectory]] | None = None
 
     def model(self, kind: str) -> GuidingModel:
         return {"pbg": self.pbg_model, "vfb": self.vfb_model}[kind]
@@ -161,13 +166,6 @@ def config_from_dict(d: dict) -> LearnConfig:
     cfg = LearnConfig(**d)
     cfg.validate()
     return cfg
-
-
-def teacher_controller(scene: Scene, cfg: LearnConfig, field=None):
-    """The controller of the configured teacher."""
-    if cfg.teacher == "sliding":
-        return sliding_controller(scene, field)
-    return steer_to(scene, GuidingStyle(cfg.teacher, scene).direction, cfg.fd_step)
 
 
 def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progress | None = None,
@@ -200,7 +198,7 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
         t0 = time.perf_counter()
         starts = start_poses(scene, cfg.starts, cfg.seed, cfg.start_spread)
         report(0.0, f"teacher '{cfg.teacher}': {len(starts)} runs")
-        runs = rollout(scene, teacher_controller(scene, cfg, field), starts, cancel,
+        runs = rollout(scene, teacher_controller(scene, cfg.teacher, cfg.fd_step, field), starts, cancel,
                        phase(f"teacher '{cfg.teacher}': {len(starts)} runs", 0.0, 0.4))
         timings["teacher_s"] = time.perf_counter() - t0
         check()
@@ -221,12 +219,14 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
         timings["fit_s"] = time.perf_counter() - t0
         check()
 
-        replays: dict[str, Trajectory] = {}
+        # Replays from the scene's start and, in the same vectorized rollout, the held-out starts.
+        replays: dict[str, list[Trajectory]] = {}
+        replay_starts = np.concatenate([starts[:1], starts[test_idx]])
         lo = 0.5
         for k in ("pbg", "vfb"):
             t0 = time.perf_counter()
-            replays[k] = replay(models[k], scene, fd_step_m=cfg.replay_fd_step, safety=cfg.safety, cancel=cancel,
-                                progress=phase(f"replaying {k.upper()}", lo, lo + 0.22))[0]
+            replays[k] = replay(models[k], scene, replay_starts, fd_step_m=cfg.replay_fd_step, safety=cfg.safety,
+                                cancel=cancel, progress=phase(f"replaying {k.upper()}", lo, lo + 0.22))
             timings[f"replay_{k}_s"] = time.perf_counter() - t0
             lo += 0.22
     except Cancelled:
@@ -243,7 +243,8 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
     out = {"scene": scene.name, "teacher": tsum}
     for k in ("pbg", "vfb"):
         m = fit_metrics(models[k], train, test)
-        m.update(replay_metrics(replays[k], teacher))
+        m.update(replay_metrics(replays[k][0], teacher))
+        m.update(heldout_metrics(replays[k][1:], [runs[i] for i in test_idx]))
         m["replay_seconds"] = timings[f"replay_{k}_s"]
         m["safety_layer"] = cfg.safety
         out[k] = m
@@ -252,9 +253,10 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
     out["timings"] = dict(timings)
     out["config"] = config_dict(cfg)
     report(1.0, "done")
-    return LearnResult(scene=scene, config=cfg, teacher=teacher, pbg=replays["pbg"], vfb=replays["vfb"],
+    return LearnResult(scene=scene, config=cfg, teacher=teacher, pbg=replays["pbg"][0], vfb=replays["vfb"][0],
                        metrics=out, timings=timings, pbg_model=models["pbg"], vfb_model=models["vfb"],
-                       starts=starts, train_runs=train_idx, test_runs=test_idx, teacher_runs=runs, samples=samples)
+                       starts=starts, train_runs=train_idx, test_runs=test_idx, teacher_runs=runs, samples=samples,
+                       heldout_replays={k: v[1:] for k, v in replays.items()})
 
 
 def config_from_scene(table: dict, source: str) -> dict:
@@ -274,3 +276,35 @@ def config_from_scene(table: dict, source: str) -> dict:
     for key, msg in LearnConfig(**out).problems():
         raise SceneError(source, f"learn.{key}", msg)
     return out
+
+
+def learn_styles(scene: Scene, cfg: LearnConfig = LearnConfig(), teachers: tuple[str, ...] = TEACHERS,
+                 progress: Progress | None = None, cancel: threading.Event | None = None
+                 ) -> tuple[dict[str, LearnResult], dict]:
+    """Learn each teacher in turn with the same settings and compare them (:func:`compare_styles`)."""
+    from dataclasses import replace
+
+    results: dict[str, LearnResult] = {}
+    for i, name in enumerate(teachers):
+        def sub(frac: float, msg: str, i: int = i, name: str = name) -> None:
+            if progress is not None:
+                progress((i + frac) / len(teachers), f"[{name}] {msg}")
+
+        results[name] = learn_scene(scene, replace(cfg, teacher=name), sub, cancel)
+    return results, compare_styles(results)
+
+
+def compare_styles(results: dict[str, LearnResult]) -> dict:
+    """One description, several strategies (paper Fig 3): how close each replay is to each teacher.
+
+    Returns:
+        ``{"scene", "teachers": {name: metrics}, "cross_deviation": {"vfb"|"pbg": {learned from:
+        {teacher: mean distance of that replay to that teacher's path, m}}}}``.
+    """
+    from ispace_viz.learn.metrics import path_deviation
+
+    names = list(results)
+    cross = {kind: {a: {b: path_deviation(getattr(results[a], kind), results[b].teacher)[0] for b in names}
+                    for a in names} for kind in ("vfb", "pbg")}
+    scene = next(iter(results.values())).scene.name if results else ""
+    return {"scene": scene, "teachers": {n: r.metrics for n, r in results.items()}, "cross_deviation": cross}

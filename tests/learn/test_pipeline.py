@@ -20,8 +20,10 @@ from ispace_viz.learn.pipeline import (
 )
 from ispace_viz.learn.replay import replay
 from ispace_viz.learn.rollout import rollout, sliding_controller
+from ispace_viz.learn.tracing import trace
 from ispace_viz.scene import SceneError, load_scene
 from tests.conftest import scene_path
+from tests.learn.conftest import PROGRESS
 
 MODEL_KEYS = ("train_angle_error_deg", "test_angle_error_deg", "mean_deviation", "max_deviation", "reached_goal",
               "entered_zone", "min_clearance", "heading_tv", "fit_seconds")
@@ -36,6 +38,9 @@ def test_fig9_vfb_reproduces_the_teacher_better_than_pbg(fig9):
     assert m["vfb"]["train_angle_error_deg"] < m["pbg"]["train_angle_error_deg"]
     assert m["vfb"]["mean_deviation"] < m["pbg"]["mean_deviation"]
     assert m["vfb"]["reached_goal"]
+    # Closed loop from the held-out starts too.
+    assert m["vfb"]["heldout_mean_deviation"] < m["pbg"]["heldout_mean_deviation"]
+    assert m["vfb"]["heldout_reached_goal"] == m["vfb"]["heldout_starts"] == len(fig9.test_runs)
 
 
 def test_result_contract(fig9):
@@ -120,7 +125,7 @@ def test_load_detects_inconsistent_files(fig9, tmp_path):
         LearnResult.load(tmp_path / "missing")
 
 
-def test_cancel_and_progress():
+def test_cancel_and_progress(fig9):
     scene = load_scene(scene_path("paper_fig9")).scene
     ev = threading.Event()
     ev.set()
@@ -138,9 +143,9 @@ def test_cancel_and_progress():
     with pytest.raises(LearnCancelled):
         learn_scene(scene, LearnConfig(starts=2), progress=progress, cancel=ev)
     assert max(seen) < 0.45  # stopped inside the teacher phase
-    fracs: list[float] = []
-    learn_scene(scene, LearnConfig(starts=2, holdout=0.5), progress=lambda f, m: fracs.append(f))
-    assert fracs[-1] == 1.0 and all(b >= a for a, b in zip(fracs, fracs[1:], strict=False))
+    fracs = [f for f, _ in PROGRESS[("paper_fig9", "sliding")]]  # the uncancelled fig9 run
+    assert fracs[0] == 0.0 and fracs[-1] == 1.0 and len(fracs) > 10
+    assert all(b >= a for a, b in zip(fracs, fracs[1:], strict=False))
 
 
 def test_config_validation():
@@ -153,3 +158,15 @@ def test_config_validation():
         config_from_scene({"noise": -1.0}, "s.toml")
     with pytest.raises(SceneError, match=r"^s\.toml: learn\.starts: "):
         config_from_scene({"starts": 2.5}, "s.toml")
+
+
+def test_learning_is_reproducible():
+    """Same scene and config (noise included): identical samples, models and replays."""
+    scene = load_scene(scene_path("symmetric_pair")).scene
+    cfg = LearnConfig(starts=2, noise=0.01, seed=3)
+    a, b = learn_scene(scene, cfg), learn_scene(scene, cfg)
+    assert np.array_equal(a.samples.targets, b.samples.targets)
+    assert np.array_equal(a.vfb_model.params, b.vfb_model.params)
+    assert np.array_equal(a.vfb.x, b.vfb.x) and np.array_equal(a.pbg.y, b.pbg.y)
+    other = trace(a.teacher_runs, scene, 16, 3.0, 2 * np.pi, 0.1, 0.01, seed=4)
+    assert not np.array_equal(a.samples.targets, other.targets)  # the seed drives the noise
