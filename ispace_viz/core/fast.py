@@ -18,8 +18,8 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+from ispace_viz.core.eberly import NEWTON_STOP
 from ispace_viz.core.field import GOAL_GUARD_M, NavigationField
-from ispace_viz.core.geometry import NEWTON_STOP
 from ispace_viz.core.robot import STRAIGHT_EPS
 from ispace_viz.core.world import Scene
 
@@ -27,7 +27,7 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
 _INF = math.inf
-#: Same iteration cap as geometry._closest_local (whose NEWTON_STOP is used too).
+#: Same iteration cap as eberly._closest_local (whose NEWTON_STOP is used too).
 _NEWTON_ITERATIONS = 40
 
 
@@ -77,11 +77,11 @@ def _sign(v: float) -> float:
 
 
 def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[float, float]:
-    """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of geometry._closest_local)."""
+    """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of eberly._closest_local)."""
     ax, by = a * x0, b * y0
     a2, b2 = a * a, b * b
     t = max(by - b2, math.sqrt(ax * ax + by * by) - a2)
-    by = max(by, 1e-300)  # as in geometry._closest_local
+    by = max(by, 1e-300)  # as in eberly._closest_local
     try:
         for _ in range(_NEWTON_ITERATIONS):
             da = t + a2
@@ -91,7 +91,7 @@ def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[floa
             ra *= ra
             rb *= rb
             s1 = ra + rb
-            # Newton on H(t) = (f + 1)^(−1/2) − 1, as in geometry._closest_local.
+            # Newton on H(t) = (f + 1)^(−1/2) − 1, as in eberly._closest_local.
             step = (s1 * (math.sqrt(s1) - 1.0)) / (ra / da + rb / db) if s1 > 1.0 else 0.0
             t = t + step
             if not step > NEWTON_STOP * (t + a2):
