@@ -1,9 +1,10 @@
 """The baseline of the field row: a straightforward per-point Python loop of the same maths.
 
 This is what one writes first: for every point, for every ellipse, Eberly's distance by a plain
-Newton loop on f(t), then the two closest zones' Joukowski fields with ``cmath`` and the
-boundary-layer blend (SPEC §3–4). It is checked against ``NavigationField.evaluate`` before it is
-timed, so the benchmark compares two implementations of one result.
+Newton loop on f(t), then the closest zones' Joukowski fields with ``cmath`` and the
+boundary-layer blend (SPEC §3–4, with the three-zone weights at junctions). It is checked
+against ``NavigationField.evaluate`` before it is timed, so the benchmark compares two
+implementations of one result.
 """
 
 from __future__ import annotations
@@ -79,19 +80,39 @@ def loop_field(field: NavigationField, points: np.ndarray, q: float | None = Non
         F, dF = _zone(z, field.ellipses[k1], goal, q)
         r = [F.real, -F.imag]
         J = [[dF.real, -dF.imag], [-dF.imag, -dF.real]]
-        if len(dists) > 1 and delta > 0:
-            d2, n2x, n2y, k2 = dists[1]
-            u = (d1 - d2) / delta
-            if u > -1.0:
-                uc = min(u, 1.0)
-                lam = 0.5 + (3 * uc - uc**3) / 4
-                dlam = 0.75 * (1 - uc * uc) if abs(u) < 1 else 0.0
-                F2, dF2 = _zone(z, field.ellipses[k2], goal, q)
-                r2 = [F2.real, -F2.imag]
-                J2 = [[dF2.real, -dF2.imag], [-dF2.imag, -dF2.real]]
-                g = [dlam / delta * (n1x - n2x), dlam / delta * (n1y - n2y)]
-                J = [[(1 - lam) * J[a][b] + lam * J2[a][b] + (r2[a] - r[a]) * g[b] for b in range(2)] for a in range(2)]
-                r = [(1 - lam) * r[a] + lam * r2[a] for a in range(2)]
+        if len(dists) > 1 and delta > 0 and d1 - dists[1][0] > -delta:
+            # weights w_k = Π_{j≠k} s((d_j − d_k)/δ) over the three closest zones, normalised
+            # (= the two-zone λ blend wherever the third zone is δ farther than the second)
+            near = dists[:3]
+            fields = []
+            for _, _, _, k in near:
+                Fk, dFk = _zone(z, field.ellipses[k], goal, q)
+                fields.append(([Fk.real, -Fk.imag], [[dFk.real, -dFk.imag], [-dFk.imag, -dFk.real]]))
+            ws, gs = [], []
+            for k, (dk, nkx, nky, _) in enumerate(near):
+                w, g = 1.0, [0.0, 0.0]
+                for j, (dj, njx, njy, _) in enumerate(near):
+                    if j == k:
+                        continue
+                    u = (dj - dk) / delta
+                    uc = max(-1.0, min(u, 1.0))
+                    sj = 0.5 + (3 * uc - uc**3) / 4
+                    dsj = 0.75 * (1 - uc * uc) if abs(u) < 1 else 0.0
+                    g = [g[0] * sj + w * dsj / delta * (njx - nkx), g[1] * sj + w * dsj / delta * (njy - nky)]
+                    w *= sj
+                ws.append(w)
+                gs.append(g)
+            W = sum(ws)
+            gW = [sum(g[0] for g in gs), sum(g[1] for g in gs)]
+            r = [0.0, 0.0]
+            J = [[0.0, 0.0], [0.0, 0.0]]
+            for (rk, Jk), w, g in zip(fields, ws, gs, strict=True):
+                wt = w / W
+                gwt = [(g[b] - wt * gW[b]) / W for b in range(2)]
+                for a in range(2):
+                    r[a] += wt * rk[a]
+                    for b in range(2):
+                        J[a][b] += wt * Jk[a][b] + rk[a] * gwt[b]
         if d1 < 0:
             r, J = [n1x, n1y], [[0.0, 0.0], [0.0, 0.0]]
         if abs(z - goal) < 1e-9:

@@ -180,16 +180,20 @@ class ScalarField:
             F, dF = -1.0 / u, 1.0 / (u * u)
             return ScalarSample(F.real, -F.imag, dF.real, -dF.imag, -dF.imag, -dF.real,
                                 _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
-        d1 = d2 = _INF
+        d1 = d2 = d3 = _INF
         k1 = k2 = -1
         n1 = n2 = (0.0, 0.0)
         for k in range(K):
             d, nx, ny = self.distance(k, px, py)
             if d < d1:
+                d3 = d2
                 d2, k2, n2 = d1, k1, n1
                 d1, k1, n1 = d, k, (nx, ny)
             elif d < d2:
+                d3 = d2
                 d2, k2, n2 = d, k, (nx, ny)
+            elif d < d3:
+                d3 = d
         F1, dF1 = self.zone(k1, z)
         rx, ry = F1.real, -F1.imag
         j00, j01, j10, j11 = dF1.real, -dF1.imag, -dF1.imag, -dF1.real
@@ -197,6 +201,9 @@ class ScalarField:
         delta = self.delta
         if K >= 2 and delta > 0:
             uu = (d1 - d2) / delta
+            if uu > -1.0 and d3 - d2 < delta:
+                # a triple junction: the three-zone blend lives in the vectorized kernel only
+                raise FastPathUnavailable("third zone inside the boundary layer")
             if uu > -1.0:
                 uc = min(max(uu, -1.0), 1.0)
                 lam = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0

@@ -17,7 +17,14 @@ from functools import lru_cache
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, ellipse_gap, two_closest, two_closest_of
+from ispace_viz.core.geometry import (
+    EllipseArrays,
+    SecurityEllipse,
+    ellipse_gap,
+    signed_distances,
+    two_closest,
+    two_closest_of,
+)
 
 Array = np.ndarray
 
@@ -246,12 +253,68 @@ class NavigationField:
                 blend += drho[:, :, None] * grad_lam[:, None, :]
                 jac[idx] = blend
                 lam[idx] = lam_b
+                if K >= 3:
+                    self._third_zone(p, z, idx, d1, d2, k1, k2, n1, n2, rho, jac, lam)
         ins = d1 < 0
         if np.any(ins):
             rho[ins] = n1[ins]
             jac[ins] = 0.0
             lam[ins] = 0.0
         return _guard_goal(FieldSample(rho, jac, d1, d2, k1, k2, lam, ins, n1), z, goal)
+
+    def _third_zone(self, p: Array, z: Array, idx: Array, d1: Array, d2: Array, k1: Array, k2: Array,
+                    n1: Array, n2: Array, rho: Array, jac: Array, lam: Array) -> None:
+        """Where a third zone is within δ of the second, blend all three (in place).
+
+        The two-closest blend alone switches its partner zone abruptly where d₂ = d₃ inside the
+        boundary layer (a jump of ρ at triple junctions that stalls a robot there). The weights
+        w_k = Π_{j≠k} s((d_j − d_k)/δ), normalised, are symmetric in the zones, hence continuous
+        everywhere; they equal (1 − λ, λ) of SPEC §4 wherever the third zone is δ farther than
+        the second, so only these points change.
+        """
+        delta = self.boundary_layer
+        d_all, n_all = signed_distances(p[idx], self.arrays)
+        rows = np.arange(idx.size)
+        d_all[rows, k1[idx]] = np.inf
+        d_all[rows, k2[idx]] = np.inf
+        k3 = d_all.argmin(axis=1)
+        d3 = d_all[rows, k3]
+        near = d3 - d2[idx] < delta
+        if not near.any():
+            return
+        sel = idx[near]
+        k3, n3, d3 = k3[near], n_all[rows[near], k3[near]], d3[near]
+        ds = (d1[sel], d2[sel], d3)
+        ns = (n1[sel], n2[sel], n3)
+        fields = []
+        for kk in (k1[sel], k2[sel], k3):
+            F, dF, _, _ = _zone_derivatives(z[sel], self.zones.take(kk))
+            fields.append(rho_and_jacobian(F, dF))
+        w, grad = [], []
+        for k in range(3):
+            wk = np.ones(sel.size)
+            gk = np.zeros((sel.size, 2))
+            for j in range(3):
+                if j == k:
+                    continue
+                sj, dsj = smoothstep((ds[j] - ds[k]) / delta)
+                gk = gk * sj[:, None] + (wk * dsj / delta)[:, None] * (ns[j] - ns[k])
+                wk = wk * sj
+            w.append(wk)
+            grad.append(gk)
+        W = w[0] + w[1] + w[2]
+        gW = grad[0] + grad[1] + grad[2]
+        r_new = np.zeros((sel.size, 2))
+        j_new = np.zeros((sel.size, 2, 2))
+        for k in range(3):
+            wt = w[k] / W
+            gwt = (grad[k] - wt[:, None] * gW) / W[:, None]
+            rk, jk = fields[k]
+            r_new += wt[:, None] * rk
+            j_new += wt[:, None, None] * jk + rk[:, :, None] * gwt[:, None, :]
+        rho[sel] = r_new
+        jac[sel] = j_new
+        lam[sel] = w[1] / W
 
     def single_zone(self, k: int, points: Array) -> tuple[Array, Array]:
         """ρ and J of zone k's own field alone (no switching), at (N, 2) points."""

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ispace_viz.core.fast import ScalarController, ScalarField, wrap_scalar
+from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, wrap_scalar
 from ispace_viz.core.robot import tricycle_step, wrap
 from ispace_viz.core.sim import Simulation, control_step
 from ispace_viz.scene import load_scene
@@ -52,7 +52,16 @@ def test_scalar_step_equals_control_step(path):
         x, y, phi, beta = _poses(sc, 400, seed=len(path.stem))
         ref = control_step(sc, field, x, y, phi, beta)
         sf, ctl = ScalarField.of(field), ScalarController.of(sc)
-        got = [ctl.step(sf, *map(float, args)) for args in zip(x, y, phi, beta, strict=True)]
+        got, keep = [], []
+        for args in zip(x, y, phi, beta, strict=True):
+            try:
+                got.append(ctl.step(sf, *map(float, args)))
+                keep.append(True)
+            except FastPathUnavailable:  # a triple junction: Simulation falls back to control_step
+                keep.append(False)
+        keep = np.array(keep)
+        assert keep.mean() > 0.95
+        ref = control_step(sc, field, x[keep], y[keep], phi[keep], beta[keep])
         s = ref.sample
         _close([g.sigma for g in got], ref.sigma, "sigma")
         _close([g.theta for g in got], ref.theta, "theta")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ispace_viz.core.field import build_field, streamlines
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distance, to_local
+from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distance, signed_distances, to_local
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
@@ -197,3 +197,63 @@ def test_q_auto_per_zone_and_manual_q():
     manual = build_field(sc.obstacles, sc.goal, q=0.4)
     assert manual.q == (0.4,) * len(sc.obstacles)
     assert len(EllipseArrays.of(sc.obstacles)) == len(sc.obstacles)
+
+
+def triple_junction_scene():
+    """paper_fig9 with its third zone moved so that three zones meet (a layout that stalled the
+    two-closest blend: its partner zone switched inside the boundary layer where d₂ = d₃)."""
+    from dataclasses import replace
+
+    sc = load_scene(scene_path("paper_fig9")).scene
+    obs = list(sc.obstacles)
+    obs[2] = SecurityEllipse.make((5.6, 6.7), (0.8, 0.5), 0.0)
+    return replace(sc, obstacles=tuple(obs))
+
+
+def test_three_zone_blend_is_continuous_with_exact_jacobian():
+    sc = triple_junction_scene()
+    f = sc.build_field()
+    xs = np.linspace(0.5, 9.5, 500)
+    ys = np.linspace(0.5, 7.5, 400)
+    X, Y = np.meshgrid(xs, ys)
+    pts = np.stack([X.ravel(), Y.ravel()], -1)
+    s = f.evaluate(pts)
+    d_all, _ = signed_distances(pts, f.arrays)
+    d_sorted = np.sort(d_all, axis=1)
+    triple = (d_sorted[:, 2] - d_sorted[:, 1] < f.boundary_layer) & (d_sorted[:, 1] - d_sorted[:, 0] < f.boundary_layer)
+    assert triple.sum() > 20  # the grid crosses the junction region
+    rho = s.rho.reshape(len(ys), len(xs), 2)
+    jnorm = np.linalg.norm(s.jac, axis=(1, 2)).reshape(len(ys), len(xs))
+    far_goal = np.hypot(X - sc.goal[0], Y - sc.goal[1]) > 0.5
+    clear = (s.d1 > 0.02).reshape(len(ys), len(xs)) & far_goal
+    for axis, h_grid in ((0, ys[1] - ys[0]), (1, xs[1] - xs[0])):
+        jump = np.linalg.norm(np.diff(rho, axis=axis), axis=-1)
+        lip = np.maximum(jnorm[1:], jnorm[:-1]) if axis == 0 else np.maximum(jnorm[:, 1:], jnorm[:, :-1])
+        ok = clear[1:] & clear[:-1] if axis == 0 else clear[:, 1:] & clear[:, :-1]
+        # continuous: every step between neighbours is bounded by |J| × spacing (no switching jump)
+        assert np.all((jump <= 2.0 * h_grid * lip + 1e-4)[ok])
+    p = pts[triple & (s.d1 > 0.02)][:150]
+    h = 1e-6
+    sample = f.evaluate(p)
+    jac_fd = np.stack([(f.evaluate(p + d).rho - f.evaluate(p - d).rho) / (2 * h) for d in ([h, 0], [0, h])], -1)
+    assert np.max(np.abs(sample.jac - jac_fd) / (1 + np.abs(jac_fd))) < 1e-5
+    # away from the junction it is exactly the two-zone blend of SPEC §4
+    two = ~triple
+    lam_two = np.clip(0.5 + (3 * ((d_sorted[:, 0] - d_sorted[:, 1]) / f.boundary_layer).clip(-1, 1)
+                             - ((d_sorted[:, 0] - d_sorted[:, 1]) / f.boundary_layer).clip(-1, 1) ** 3) / 4, 0, 1)
+    assert np.allclose(s.lam[two & ~s.inside], lam_two[two & ~s.inside], atol=1e-12)
+
+
+def test_robots_cross_a_triple_junction_without_stalling():
+    from ispace_viz.core.batch import rollout
+
+    sc = triple_junction_scene()
+    f = sc.build_field()
+    rng = np.random.default_rng(0)
+    starts = []
+    while len(starts) < 20:
+        x, y = rng.uniform(0.5, 9.5), rng.uniform(0.5, 7.5)
+        if f.evaluate(np.array([[x, y]])).d1[0] > 0.3 and np.hypot(x - sc.goal[0], y - sc.goal[1]) > 2:
+            starts.append((x, y, rng.uniform(-np.pi, np.pi)))
+    res = rollout(sc, np.array(starts), f)
+    assert res.reached.all(), np.array(starts)[~res.reached]
