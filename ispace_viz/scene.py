@@ -34,6 +34,12 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "sim": ("dt", "duration"),
     "learn": ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed"),
 }
+#: Smallest length the numerics are meant for (axes, sizes, wheelbase), m.
+MIN_LENGTH_M = 1e-3
+#: Limits on the time grid: dt ≥ MIN_DT_S and at most MAX_STEPS steps per run.
+MIN_DT_S = 1e-5
+MAX_STEPS = 10_000_000
+
 REQUIRED = {"": ("room", "robot", "goal"), "room": ("size",), "robot": ("start",), "goal": ("position",),
             "obstacle": ("center", "axes")}
 
@@ -93,12 +99,14 @@ class _Checker:
         return v
 
     def number(self, t: dict, key: str, path: str, default: float, *, positive: bool = False,
-               nonneg: bool = False) -> float:
+               nonneg: bool = False, at_least: float = -math.inf) -> float:
         v = t.get(key, default)
         if not _is_num(v):
             raise self.fail(f"{path}.{key}", "must be a number")
         if positive and v <= 0:
             raise self.fail(f"{path}.{key}", f"must be positive (got {v})")
+        if v < at_least:
+            raise self.fail(f"{path}.{key}", f"must be at least {at_least:g} (got {v:g})")
         if nonneg and v < 0:
             raise self.fail(f"{path}.{key}", f"must be ≥ 0 (got {v})")
         return float(v)
@@ -111,6 +119,8 @@ class _Checker:
         if not ok:
             what = "two positive numbers" if positive else "two numbers [x, y]"
             raise self.fail(f"{path}.{key}", f"must be {what}")
+        if positive and min(v) < MIN_LENGTH_M:
+            raise self.fail(f"{path}.{key}", f"must be at least {MIN_LENGTH_M:g} m each (got {v})")
         return float(v[0]), float(v[1])
 
 
@@ -135,7 +145,7 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     robot = RobotConfig(
         start=start,
         heading=math.radians(ck.number(rt, "heading_deg", "robot", 0.0)),
-        wheelbase=ck.number(rt, "wheelbase", "robot", 0.5, positive=True),
+        wheelbase=ck.number(rt, "wheelbase", "robot", 0.5, positive=True, at_least=MIN_LENGTH_M),
         speed=ck.number(rt, "speed", "robot", 0.5, positive=True),
         slowdown_radius=ck.number(rt, "slowdown_radius", "robot", 0.5, nonneg=True),
         min_speed=ck.number(rt, "min_speed", "robot", 0.05, positive=True),
@@ -185,14 +195,30 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
                             epsilon=ck.number(ct, "epsilon", "controller", 0.05, positive=True))
 
     st = ck.table(data, "sim")
-    sim = SimConfig(dt=ck.number(st, "dt", "sim", 0.01, positive=True),
+    sim = SimConfig(dt=ck.number(st, "dt", "sim", 0.01, positive=True, at_least=MIN_DT_S),
                     duration=ck.number(st, "duration", "sim", 60.0, positive=True))
+    if sim.dt > sim.duration:
+        raise ck.fail("sim.dt", f"must not exceed sim.duration ({sim.dt:g} s > {sim.duration:g} s)")
+    if sim.duration / sim.dt > MAX_STEPS:
+        raise ck.fail("sim.duration", f"{sim.duration:g} s at dt {sim.dt:g} s is over {MAX_STEPS:,} steps")
+    if robot.min_speed > robot.speed:
+        raise ck.fail("robot.min_speed", f"must not exceed robot.speed ({robot.min_speed:g} > {robot.speed:g} m/s)")
     ck.table(data, "learn")  # checked for unknown keys; the learner validates its values
 
     warnings: list[str] = []
     for key, pt in (("robot.start", start), ("goal.position", goal)):
         if not (0 <= pt[0] <= W and 0 <= pt[1] <= D):
             raise ck.fail(key, f"{list(pt)} is outside the room [0, {W:g}] × [0, {D:g}]")
+    if math.hypot(start[0] - goal[0], start[1] - goal[1]) <= tol:
+        raise ck.fail("goal.tolerance", f"{tol:g} m: the start is already within it of the goal")
+    for i, e in enumerate(obstacles):
+        ring = e.outline(256)
+        in_room = (ring[:, 0] >= 0) & (ring[:, 0] <= W) & (ring[:, 1] >= 0) & (ring[:, 1] <= D)
+        if not in_room.any() and not (0 <= e.center[0] <= W and 0 <= e.center[1] <= D):
+            raise ck.fail(f"obstacle[{i}].center", f"{list(e.center)}: the security ellipse lies outside the room")
+        if not in_room.all():
+            warnings.append(f"{source}: obstacle[{i}]: the security ellipse crosses a room wall; "
+                            "the harmonic field knows no walls, so gradient lines may leave the room")
     if obstacles:
         ells = EllipseArrays.of(obstacles)
         for key, pt in (("robot.start", start), ("goal.position", goal)):
@@ -239,19 +265,22 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
     for spec in overrides:
         path, value = parse_override(spec)
         node: Any = out
+        key = spec.partition("=")[0]
         for i, part in enumerate(path[:-1]):
             nxt = path[i + 1]
             if isinstance(part, int):
                 if not isinstance(node, list) or part >= len(node):
-                    raise SceneError("--set", spec.partition("=")[0], f"no element {part} here")
+                    raise SceneError("--set", key, f"no element {part} here")
                 node = node[part]
             else:
+                if not isinstance(node, dict):
+                    raise SceneError("--set", key, f"'{part}' is not an index (use a number ≥ 0, e.g. obstacle.0.axes)")
                 if part not in node:
                     node[part] = [] if isinstance(nxt, int) else {}
                 node = node[part]
         last = path[-1]
         if isinstance(last, int) or not isinstance(node, dict):
-            raise SceneError("--set", spec.partition("=")[0], "must name a key of a table")
+            raise SceneError("--set", key, "must name a key of a table")
         node[last] = value
     return out
 

@@ -54,6 +54,9 @@ def test_run_out_npz_and_csv(tmp_path):
     assert header[:4] == ["t", "x", "y", "phi"] and "clearance" in header and "lam" in header
     bad = run_cli("run", str(scene_path("corridor")), "--out", str(tmp_path / "run.txt"))
     assert bad.returncode == 2
+    missing = run_cli("run", str(scene_path("corridor")), "--out", str(tmp_path / "no" / "such" / "run.npz"))
+    assert missing.returncode == 2 and "--out" in missing.stderr and "cannot write" in missing.stderr
+    assert "Traceback" not in missing.stderr and missing.stdout == ""
 
 
 def test_check_all_shipped_scenes_and_missing_file():

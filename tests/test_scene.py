@@ -56,6 +56,14 @@ CASES = {
     "missing_key": ("position = [9.0, 7.0]", "", "goal.position: missing required key"),
     "bad_law": ('law = "saturated"', 'law = "saturate"', "controller.law: must be one of saturated, paper (did you mean 'saturated'?)"),
     "bad_toml": ("[sim]", "[sim", "not valid TOML"),
+    "min_speed_above_speed": ("speed = 0.5", "speed = 0.5\nmin_speed = 0.8", "robot.min_speed: must not exceed robot.speed"),
+    "tolerance_covers_start": ("tolerance = 0.15", "tolerance = 1e300", "goal.tolerance: 1e+300 m: the start is already within it of the goal"),
+    "zone_outside_room": ("center = [2.0, 6.0]", "center = [14.0, 6.0]", "obstacle[1].center: [14.0, 6.0]: the security ellipse lies outside the room"),
+    "tiny_axes": ("axes = [0.8, 0.5]", "axes = [1e-300, 1e-300]", "obstacle[1].axes: must be at least 0.001 m each"),
+    "tiny_wheelbase": ("wheelbase = 0.5", "wheelbase = 1e-300", "robot.wheelbase: must be at least 0.001"),
+    "tiny_dt": ("dt = 0.01", "dt = 1e-300", "sim.dt: must be at least 1e-05"),
+    "too_many_steps": ("duration = 60.0", "duration = 1e9", "sim.duration: 1e+09 s at dt 0.01 s is over 10,000,000 steps"),
+    "dt_over_duration": ("duration = 60.0", "duration = 0.001", "sim.dt: must not exceed sim.duration"),
     "negative_delta": ("boundary_layer = 0.3", "boundary_layer = -1", "field.boundary_layer: must be ≥ 0"),
 }
 
@@ -115,6 +123,9 @@ def test_overrides_parse_toml_values_and_are_validated():
     assert out["obstacle"][0]["axes"] == [1.5, 0.4] and data["obstacle"][0]["axes"] == [1, 1]
     with pytest.raises(SceneError, match="no element 5"):
         apply_overrides(data, ["obstacle.5.axes=[1,1]"])
+    for bad in ("obstacle.-1.axes=[1,1]", "obstacle.x.axes=[1,1]"):
+        with pytest.raises(SceneError, match="is not an index"):
+            apply_overrides(data, [bad])
     with pytest.raises(SceneError, match="field.q"):
         loads_scene(BASE, "x.toml", ["field.q=2"])
 
@@ -129,3 +140,15 @@ def test_shipped_scenes_are_valid_and_round_trip(path):
         assert abs(a.angle - b.angle) < 1e-12
     assert again.scene.robot == loaded.scene.robot and again.scene.goal == loaded.scene.goal
     assert again.scene.field == loaded.scene.field and again.scene.sim == loaded.scene.sim
+
+
+def test_zone_crossing_a_wall_is_warned_about():
+    loaded = loads_scene(BASE.replace("center = [2.0, 6.0]", "center = [0.3, 6.0]"), "wall.toml")
+    assert any("obstacle[1]: the security ellipse crosses a room wall" in w for w in loaded.warnings)
+
+
+def test_check_validates_the_learn_table_values(tmp_path):
+    path = tmp_path / "learn.toml"
+    path.write_text(BASE + '\n[learn]\nteacher = "bogus"\n')
+    res = run_cli("check", str(path))
+    assert res.returncode == 2 and f"{path}: learn.teacher" in res.stderr and "Traceback" not in res.stderr

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ispace_viz.learn.pipeline import config_from_scene
 from ispace_viz.scene import SceneError, load_scene
 
-HELP = "validate scene files"
+HELP = "validate scene files (including the values of their [learn] table)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -19,6 +20,8 @@ def main(args: argparse.Namespace) -> int:
     for path in args.scenes:
         try:
             loaded = load_scene(path)
+            if "learn" in loaded.raw:  # the learner's defaults: check their values too
+                config_from_scene(loaded.raw["learn"], str(path))
         except SceneError as e:
             print(f"error: {e}", file=sys.stderr)
             bad += 1

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
+from pathlib import Path
 
 from ispace_viz.core.sim import run, summarize
 from ispace_viz.jsonout import dumps
@@ -21,7 +23,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="FILE", help="save the per-step record (.npz or .csv)")
 
 
+def _check_out(out: str) -> None:
+    """Fail before the run, not after it, when the record cannot be written."""
+    if not str(out).endswith((".npz", ".csv")):
+        raise SceneError("--out", str(out), "must end in .npz or .csv")
+    parent = Path(out).expanduser().resolve().parent
+    if not parent.is_dir():
+        raise SceneError("--out", str(out), f"cannot write: no directory {parent}")
+    if not os.access(parent, os.W_OK):
+        raise SceneError("--out", str(out), f"cannot write: {parent} is not writable")
+
+
 def main(args: argparse.Namespace) -> int:
+    if args.out:
+        _check_out(args.out)
     loaded = load_scene(args.scene, args.overrides)
     for w in loaded.warnings:
         print(f"warning: {w}", file=sys.stderr)
@@ -34,9 +49,10 @@ def main(args: argparse.Namespace) -> int:
     summary["wall_seconds"] = wall
     summary["steps_per_second"] = summary["steps"] / wall if wall > 0 else None
     if args.out:
-        if not str(args.out).endswith((".npz", ".csv")):
-            raise SceneError("--out", str(args.out), "must end in .npz or .csv")
-        traj.save(args.out)
+        try:
+            traj.save(args.out)
+        except OSError as e:
+            raise SceneError("--out", str(args.out), f"cannot write ({e.strerror or e})") from None
     if args.json:
         print(dumps(summary))
         return 0

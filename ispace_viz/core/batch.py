@@ -129,7 +129,7 @@ def rollout(
         np.minimum(mc, res.sample.d1, out=mc)
         beta = res.beta
         x, y, phi = tricycle_step(x, y, phi, res.v, res.theta, L, dt)
-        t += dt
+        t = k * dt  # not a running sum: no accumulated round-off
         robot_steps += ids.size
         if paths is not None:
             paths[k] = paths[k - 1]

@@ -30,6 +30,8 @@ Array = np.ndarray
 
 #: |σ| below which the sliding surface counts as reached (for reaching_time), rad (1°).
 REACHED_SIGMA = np.deg2rad(1.0)
+#: |σ| below this counts as zero in switch_count, rad.
+SIGMA_ROUNDOFF = 1e-9
 
 
 @dataclass
@@ -185,6 +187,8 @@ class Simulation:
     def reset(self) -> None:
         r = self.scene.robot
         self.t = 0.0
+        # t = t0 + k·dt within a stretch of constant dt (no accumulated round-off in t)
+        self._seg_t0, self._seg_k, self._seg_dt = 0.0, 0, self.scene.sim.dt
         self.x = np.array([r.start[0]], dtype=float)
         self.y = np.array([r.start[1]], dtype=float)
         self.phi = np.array([r.heading], dtype=float)
@@ -246,6 +250,8 @@ class Simulation:
         W, D = float(sc.room[0]), float(sc.room[1])
         t_end = sc.sim.duration - 1e-9
         x, y, phi, beta = float(self.x[0]), float(self.y[0]), float(self.phi[0]), float(self.beta[0])
+        if dt != self._seg_dt:
+            self._seg_t0, self._seg_k, self._seg_dt = self.t, 0, dt
         taken = 0
         st = None
         try:
@@ -256,7 +262,8 @@ class Simulation:
                 self._rec.append_row(self._row(x, y, phi, st))
                 beta = st.beta
                 x, y, phi = self._fast()[1].move(x, y, phi, st.v, st.theta, dt)
-                self.t += dt
+                self._seg_k += 1
+                self.t = self._seg_t0 + self._seg_k * dt
                 taken += 1
                 if math.hypot(x - gx, y - gy) <= tol:
                     self.end_reason = "goal"
@@ -290,8 +297,10 @@ def run(scene: Scene, field: NavigationField | None = None) -> Trajectory:
 
 
 def switch_count(sigma: Array, law_params) -> int:
-    """Sign changes of the switching term after σ first reached zero (a crossing or σ = 0)."""
-    sw = np.sign(switching_term(np.asarray(sigma), law_params))
+    """Sign changes of the switching term after σ first reached zero (a crossing or |σ| ≤ 1e-9)."""
+    sig = np.asarray(sigma, dtype=float)
+    # |σ| below SIGMA_ROUNDOFF is round-off, not a switch (a symmetric run sits at σ ≈ 1e-16)
+    sw = np.where(np.abs(sig) > SIGMA_ROUNDOFF, np.sign(switching_term(sig, law_params)), 0.0)
     if sw.size < 2:
         return 0
     first = np.nonzero(sw[1:] * sw[:-1] <= 0)[0]

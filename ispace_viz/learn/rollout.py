@@ -154,7 +154,7 @@ def rollout(scene: Scene, controller: Controller, starts: Array, cancel: threadi
         length[idx] += 1
         beta[idx] = ctl.beta
         x[idx], y[idx], phi[idx] = tricycle_step(x[idx], y[idx], phi[idx], ctl.v, ctl.theta, L, dt)
-        t += dt
+        t = (step + 1) * dt  # as core.sim: k·dt, not a running sum
         at_goal = np.hypot(x[idx] - scene.goal[0], y[idx] - scene.goal[1]) <= scene.goal_tolerance
         out = ~((x[idx] >= 0) & (x[idx] <= W) & (y[idx] >= 0) & (y[idx] <= D))
         timeout = np.full(idx.shape, t >= scene.sim.duration - 1e-9)

@@ -125,3 +125,15 @@ def test_trajectory_save_and_load(tmp_path, suffix):
         header = path.read_text().splitlines()[0].split(",")
         assert header == list(Trajectory.ARRAYS) and data.shape == (len(traj), len(header))
         assert np.allclose(data[:, header.index("x")], traj.x, rtol=1e-9)
+
+
+def test_round_off_is_neither_switching_nor_clock_drift():
+    """A symmetric run sits at |σ| ≈ 1e-16: that is not chattering; and t is k·dt, not a running sum."""
+    sc = load_scene(scene_path("symmetric_pair")).scene
+    traj = run(sc)
+    s = summarize(traj, sc)
+    assert np.max(np.abs(traj.sigma[len(traj) // 4 :])) < 1e-9
+    assert s["switch_count"] == 0
+    steps = len(traj) - 1
+    assert s["time_to_goal"] == steps * sc.sim.dt
+    assert np.array_equal(traj.t, np.arange(len(traj)) * sc.sim.dt)
