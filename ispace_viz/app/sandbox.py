@@ -231,7 +231,10 @@ class SandboxApp:
             self._version += 1
             version = self._version
             if self._goal_blocked():
-                self._playing, self._auto_paused = False, True
+                # resume by itself once the goal is freed, if it was playing
+                self._playing, self._auto_paused = False, self._playing
+            else:
+                self._auto_paused = False  # a pause of the old scene never resumes the new one
         self._frame_camera(loaded.scene)
         self.view.build(loaded.scene, field, version)
         self.gizmos.build(loaded.scene)
@@ -316,7 +319,8 @@ class SandboxApp:
                             self._speed_ratio = window_sim / (window_wall * self.time_scale)
                             window_sim, window_wall = 0.0, 0.0
                         if self.sim.done:
-                            self._playing, self._auto_paused = False, True
+                            # a finished run is an ordinary pause: only Play starts it over
+                            self._playing, self._auto_paused = False, False
                             self._dirty = True
                     else:
                         acc, window_sim, window_wall = 0.0, 0.0, 0.0
