@@ -1,0 +1,241 @@
+"""Numbers behind the replay view: poses at a time t, distance to the teacher path, staleness.
+
+Pure numpy (no viser): the replay view and its tests compute on the same functions.
+
+* :func:`pose_at` puts a recorded run at any time t of the shared timeline — linear between
+  recorded rows (the heading along the shorter arc), the last recorded pose after the run ended.
+* :func:`distance_to_path` / :func:`deviation_curve` give a replay's distance to the teacher's
+  path over time (the uPlot of the replay panel).
+* :func:`scene_fingerprint` / :func:`changed_parts` tell whether the live scene still is the one
+  the models were learned on (a moved zone makes the replay stale).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ispace_viz.core.robot import wrap
+from ispace_viz.core.sim import Trajectory, summarize
+from ispace_viz.core.world import Scene
+
+Array = np.ndarray
+
+#: The three runs of a replay, in display order: (key, room label).
+RUNS: tuple[tuple[str, str], ...] = (("teacher", "Sliding mode"), ("pbg", "PBG"), ("vfb", "VFB"))
+
+#: Scene parts a replay depends on. The teacher's path depends on all of them (the sliding-mode
+#: field is built from zones, goal and field settings; the replays use the same steering law),
+#: so a change of any one makes the recorded runs stale. ``sim`` (dt, duration) is left out: it
+#: is the integration resolution, not the behaviour.
+FINGERPRINT_PARTS: tuple[str, ...] = ("room", "zones", "goal", "start", "robot", "field", "controller")
+
+#: Absolute tolerance when comparing fingerprints (scene files store floats in decimal form).
+FINGERPRINT_TOL = 1e-7
+
+
+@dataclass(frozen=True)
+class ReplayRuns:
+    """What the replay view shows: a scene and the teacher / PBG / VFB runs recorded in it.
+
+    Attributes:
+        scene: the scene the runs were recorded in (the rooms are drawn from it).
+        teacher: the teacher's run from the scene's start.
+        pbg: the PBG model's closed-loop replay from the same start.
+        vfb: the VFB model's closed-loop replay from the same start.
+        metrics: ``{"scene", "teacher", "pbg", "vfb"}`` — the object of ``ispace-viz learn --json``.
+        source: where the runs came from ("learned in the GUI", a folder path, ...).
+    """
+
+    scene: Scene
+    teacher: Trajectory
+    pbg: Trajectory
+    vfb: Trajectory
+    metrics: dict
+    source: str = ""
+
+    def run(self, key: str) -> Trajectory:
+        return getattr(self, key)
+
+    @property
+    def duration_s(self) -> float:
+        """Length of the shared timeline: the longest of the three runs, s."""
+        return float(max(self.run(k).t[-1] for k, _ in RUNS))
+
+    @staticmethod
+    def of(result: Any, source: str = "") -> ReplayRuns:
+        """From a learn result (anything with scene, teacher, pbg, vfb and metrics)."""
+        return ReplayRuns(result.scene, result.teacher, result.pbg, result.vfb, dict(result.metrics), source)
+
+    @staticmethod
+    def from_runs(scene: Scene, teacher: Trajectory, pbg: Trajectory, vfb: Trajectory, source: str = "") -> ReplayRuns:
+        """Three recorded runs compared without a learner: run summaries plus deviations."""
+        field = scene.build_field()
+        metrics: dict[str, Any] = {"scene": scene.name, "teacher": summarize(teacher, scene, field)}
+        for key, traj in (("pbg", pbg), ("vfb", vfb)):
+            d = distance_to_path(np.stack([traj.x, traj.y], -1), np.stack([teacher.x, teacher.y], -1))
+            metrics[key] = {**summarize(traj, scene, field), "mean_deviation": float(d.mean()),
+                            "max_deviation": float(d.max())}
+        return ReplayRuns(scene, teacher, pbg, vfb, metrics, source)
+
+
+def pose_at(traj: Trajectory, t_s: Array | float) -> tuple[Array, Array, Array]:
+    """Pose (x m, y m, heading rad) of a recorded run at times t_s.
+
+    Between recorded rows the position is linear and the heading turns along the shorter arc; at
+    a recorded time the recorded row is returned exactly; before the start the first row, after
+    the end the last row (a finished run holds its final pose).
+    """
+    q = np.atleast_1d(np.asarray(t_s, dtype=float))
+    t = np.asarray(traj.t, dtype=float)
+    if t.size == 1:
+        n = q.shape
+        return np.full(n, traj.x[0], float), np.full(n, traj.y[0], float), np.full(n, traj.phi[0], float)
+    i = np.clip(np.searchsorted(t, q, side="right") - 1, 0, t.size - 2)
+    span = t[i + 1] - t[i]
+    frac = np.clip(np.divide(q - t[i], span, out=np.zeros_like(q), where=span > 0), 0.0, 1.0)
+    j = np.where(frac >= 1.0, i + 1, i)  # at (or past) a recorded row: that row, exactly
+
+    def lerp(col: Array) -> Array:
+        return np.where((frac > 0) & (frac < 1), col[i] + frac * (col[i + 1] - col[i]), col[j])
+
+    phi = np.where((frac > 0) & (frac < 1), wrap(traj.phi[i] + frac * wrap(traj.phi[i + 1] - traj.phi[i])), traj.phi[j])
+    x, y = lerp(traj.x), lerp(traj.y)
+    return x, y, phi
+
+
+def row_at(traj: Trajectory, t_s: float) -> int:
+    """Index of the last recorded row at or before t_s (clipped to the run)."""
+    return int(np.clip(np.searchsorted(traj.t, t_s, side="right") - 1, 0, len(traj) - 1))
+
+
+def distance_to_path(points: Array, path: Array, chunk: int = 256) -> Array:
+    """Distance (m) of each point (N, 2) to the polyline path (M, 2); vectorized in chunks."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(path) == 1:
+        return np.hypot(*(points - path[0]).T)
+    a, ab = path[:-1], np.diff(path, axis=0)
+    ab2 = np.einsum("ij,ij->i", ab, ab)
+    out = np.empty(len(points))
+    for s in range(0, len(points), chunk):
+        d = points[s : s + chunk, None, :] - a[None]
+        u = np.clip(np.divide(np.einsum("pmj,mj->pm", d, ab), ab2, out=np.zeros(d.shape[:2]), where=ab2 > 0), 0, 1)
+        gap = d - u[..., None] * ab[None]
+        out[s : s + chunk] = np.sqrt(np.min(np.einsum("pmj,pmj->pm", gap, gap), axis=1))
+    return out
+
+
+def deviation_curve(runs: ReplayRuns, n_samples: int = 400) -> tuple[Array, dict[str, Array]]:
+    """Each model's distance to the teacher path on the shared timeline.
+
+    Returns:
+        (t_s (n,), {"pbg": d_m (n,), "vfb": d_m (n,)}); a finished run holds its final pose.
+    """
+    t = np.linspace(0.0, runs.duration_s, max(int(n_samples), 2))
+    teacher_xy = np.stack([runs.teacher.x, runs.teacher.y], -1)
+    curves = {}
+    for key in ("pbg", "vfb"):
+        x, y, _ = pose_at(runs.run(key), t)
+        curves[key] = distance_to_path(np.stack([x, y], -1), teacher_xy)
+    return t, curves
+
+
+def _flat(obj: Any) -> tuple:
+    """A dataclass / tuple / number tree as a flat tuple of floats and strings."""
+    if dataclasses.is_dataclass(obj):
+        return sum((_flat(getattr(obj, f.name)) for f in dataclasses.fields(obj)), ())
+    if isinstance(obj, (tuple, list)):
+        return sum((_flat(v) for v in obj), ("[", str(len(obj))))
+    if obj is None or isinstance(obj, str):
+        return (str(obj),)
+    return (float(obj),)
+
+
+def scene_fingerprint(scene: Scene) -> dict[str, tuple]:
+    """The scene parts of :data:`FINGERPRINT_PARTS`, each as a flat tuple (compare with
+    :func:`changed_parts`)."""
+    r = scene.robot
+    return {
+        "room": _flat(scene.room),
+        "zones": _flat(scene.obstacles),
+        "goal": _flat((scene.goal, scene.goal_tolerance)),
+        "start": _flat((r.start, r.heading)),
+        "robot": _flat((r.wheelbase, r.speed, r.slowdown_radius, r.min_speed)),
+        "field": _flat(scene.field),
+        "controller": _flat(scene.controller),
+    }
+
+
+def changed_parts(a: dict[str, tuple], b: dict[str, tuple], tol: float = FINGERPRINT_TOL) -> list[str]:
+    """Names of the fingerprint parts that differ between a and b (numbers within tol agree)."""
+    out = []
+    for part in FINGERPRINT_PARTS:
+        x, y = a.get(part, ()), b.get(part, ())
+        same = len(x) == len(y) and all(
+            (p == q) if isinstance(p, str) or isinstance(q, str) else math.isclose(p, q, rel_tol=0, abs_tol=tol)
+            for p, q in zip(x, y, strict=True)
+        )
+        if not same:
+            out.append(part)
+    return out
+
+
+#: Rows of the metrics table: (label, key in each model's metrics object).
+METRIC_ROWS: tuple[tuple[str, str], ...] = (
+    ("Mean deviation from teacher (m)", "mean_deviation"),
+    ("Max deviation from teacher (m)", "max_deviation"),
+    ("Reached goal", "reached_goal"),
+    ("Time to goal (s)", "time_to_goal"),
+    ("Entered a zone", "entered_zone"),
+    ("Min clearance (m)", "min_clearance"),
+    ("Heading TV (rad)", "heading_tv"),
+    ("Angle error, training (°)", "train_angle_error_deg"),
+    ("Angle error, held-out (°)", "test_angle_error_deg"),
+    ("Fit time (s)", "fit_seconds"),
+)
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
+    if isinstance(v, dict):
+        return " / ".join(_cell(x) for x in v.values())
+    if isinstance(v, (list, tuple)):
+        return " / ".join(_cell(x) for x in v)
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        if not np.isfinite(f):
+            return "—"
+        return f"{f:.3g}" if abs(f) < 1000 else f"{f:.0f}"
+    return str(v)
+
+
+def metrics_markdown(metrics: dict, angle_note: str = "") -> str:
+    """The replay metrics as a markdown table: one column per run (Sliding mode / PBG / VFB).
+
+    A value the learner did not report for a run (e.g. the teacher's angle error) shows "—".
+    """
+    head = "| | " + " | ".join(label for _, label in RUNS) + " |"
+    rule = "|---|" + "---:|" * len(RUNS)
+    rows = [head, rule]
+    for label, key in METRIC_ROWS:
+        cells = []
+        for run, _ in RUNS:
+            obj = metrics.get(run) or {}
+            if run == "teacher" and key in ("mean_deviation", "max_deviation"):
+                cells.append("0 (reference)")
+            else:
+                cells.append(_cell(obj.get(key)))
+        if any(c != "—" for c in cells):
+            rows.append(f"| {label} | " + " | ".join(cells) + " |")
+    out = "\n".join(rows)
+    return f"{out}\n\n{angle_note}" if angle_note else out

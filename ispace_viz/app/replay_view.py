@@ -1,0 +1,261 @@
+"""The three-room replay view: Sliding mode / PBG / VFB side by side in the one 3D scene.
+
+viser has a single viewport, so "side by side" is three copies of the room laid out along x,
+each under its own frame node (``/replay/room0`` …), each with its floor, walls, security zones,
+goal, robot and trail. The teacher's path is ghosted (grey) into the PBG and VFB rooms. In
+overlay mode the PBG and VFB frames move onto the teacher's room and their furniture hides, so
+the three paths share one room in their own colours.
+
+Coordinates inside a room frame are the scene's own (floor = [0, W] × [0, D], z up), so a robot
+node's ``position`` is exactly the recorded (x, y) of its run.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import viser
+
+from ispace_viz.app.replay_data import RUNS, ReplayRuns, pose_at, row_at
+from ispace_viz.core.world import Scene
+
+Array = np.ndarray
+
+#: Colour of each run's robot, trail and path (RGB); the legend uses the same names.
+COLORS: dict[str, tuple[int, int, int]] = {"teacher": (37, 99, 235), "pbg": (234, 88, 12), "vfb": (22, 163, 74)}
+COLOR_NAMES: dict[str, str] = {"teacher": "blue", "pbg": "orange", "vfb": "green"}
+GHOST = (150, 150, 160)
+ZONE = (220, 60, 60)
+BODY = (120, 110, 105)
+#: At most this many recorded points per trail update (the trail is sent at every timeline step).
+TRAIL_POINTS = 300
+
+
+def prism_mesh(outline: Array, z0: float, z1: float) -> tuple[Array, Array]:
+    """Vertices (2n+2, 3) and faces of a closed vertical prism over a convex outline (n, 2)."""
+    n = len(outline)
+    bottom = np.column_stack([outline, np.full(n, z0)])
+    top = np.column_stack([outline, np.full(n, z1)])
+    c = outline.mean(axis=0)
+    verts = np.vstack([bottom, top, [[c[0], c[1], z0], [c[0], c[1], z1]]]).astype(np.float32)
+    i = np.arange(n)
+    j = (i + 1) % n
+    sides = np.concatenate([np.stack([i, j, n + j], 1), np.stack([i, n + j, n + i], 1)])
+    caps = np.concatenate([np.stack([np.full(n, 2 * n), j, i], 1), np.stack([np.full(n, 2 * n + 1), n + i, n + j], 1)])
+    return verts, np.concatenate([sides, caps]).astype(np.uint32)
+
+
+def robot_mesh(wheelbase_m: float) -> tuple[Array, Array]:
+    """A tricycle-shaped body: a rounded rear and a pointed nose along +x (the heading)."""
+    L = float(wheelbase_m)
+    w = 0.3 * L
+    outline = np.array([[-0.3 * L, -w], [0.75 * L, -w], [1.15 * L, 0.0], [0.75 * L, w], [-0.3 * L, w]])
+    return prism_mesh(outline, 0.02, 0.16)
+
+
+def polyline_segments(xy: Array, z: float) -> Array:
+    """Line-segment points (M−1, 2, 3) of a polyline (M, 2) at height z (one degenerate
+    segment for a single point)."""
+    xy = np.asarray(xy, dtype=np.float32).reshape(-1, 2)
+    if len(xy) == 1:
+        xy = np.vstack([xy, xy])
+    p = np.column_stack([xy, np.full(len(xy), z, np.float32)])
+    return np.stack([p[:-1], p[1:]], axis=1)
+
+
+def heading_wxyz(phi_rad: float) -> tuple[float, float, float, float]:
+    """Quaternion of a rotation by phi about +z."""
+    return (float(np.cos(phi_rad / 2)), 0.0, 0.0, float(np.sin(phi_rad / 2)))
+
+
+def _tint(rgb: tuple[int, int, int], amount: float) -> tuple[int, int, int]:
+    return tuple(int(round(c + (255 - c) * amount)) for c in rgb)  # type: ignore[return-value]
+
+
+class ReplayView:
+    """Scene nodes of the replay under one root; :meth:`show`, :meth:`set_time`, :meth:`set_overlay`.
+
+    Thread-safe: the playback thread and GUI callbacks both call :meth:`set_time`.
+    """
+
+    def __init__(self, server: viser.ViserServer, root: str = "/replay") -> None:
+        self.server = server
+        self.root = root
+        self.runs: ReplayRuns | None = None
+        self.overlay = False
+        self.visible = False
+        self.t_s = 0.0
+        self.frames: dict[str, viser.FrameHandle] = {}
+        self.furniture: dict[str, viser.FrameHandle] = {}
+        self.robots: dict[str, viser.MeshHandle] = {}
+        self.trails: dict[str, viser.LineSegmentsHandle] = {}
+        self.paths: dict[str, viser.LineSegmentsHandle] = {}
+        self.ghosts: dict[str, viser.LineSegmentsHandle] = {}
+        self.labels: dict[str, viser.LabelHandle] = {}
+        self.stale_labels: dict[str, viser.LabelHandle] = {}
+        #: The pose (x m, y m, heading rad) each robot was last put at, in its room's frame.
+        self.poses: dict[str, tuple[float, float, float]] = {}
+        self._root_frame: viser.FrameHandle | None = None
+        self._trail_keep: dict[str, Array] = {}
+        self._lock = threading.RLock()
+
+    # -- layout -------------------------------------------------------------------------------
+    @staticmethod
+    def room_gap(scene: Scene) -> float:
+        """Free space between two rooms along x, m."""
+        return 0.12 * scene.room[0] + 0.6
+
+    def room_offset(self, index: int) -> Array:
+        """World position (x, y, z) of room `index`'s frame in side-by-side mode, m."""
+        assert self.runs is not None
+        w = self.runs.scene.room[0] + self.room_gap(self.runs.scene)
+        return np.array([index * w, 0.0, 0.0])
+
+    def extent(self) -> tuple[Array, Array]:
+        """(min corner, max corner) of what is shown, world metres (for the camera)."""
+        assert self.runs is not None
+        W, D = self.runs.scene.room
+        n = 1 if self.overlay else len(RUNS)
+        return np.array([0.0, 0.0, 0.0]), self.room_offset(n - 1) + np.array([W, D, 0.0])
+
+    # -- building -----------------------------------------------------------------------------
+    def clear(self) -> None:
+        with self._lock:
+            if self._root_frame is not None:
+                self._root_frame.remove()
+            self._root_frame = None
+            for d in (self.frames, self.furniture, self.robots, self.trails, self.paths, self.ghosts,
+                      self.labels, self.stale_labels, self.poses, self._trail_keep):
+                d.clear()
+            self.runs = None
+
+    def show(self, runs: ReplayRuns) -> None:
+        """Build the three rooms for these runs (replacing any previous replay), at t = 0."""
+        with self._lock, self.server.atomic():
+            self.clear()
+            self.runs = runs
+            sc = self.server.scene
+            self._root_frame = sc.add_frame(self.root, show_axes=False, visible=self.visible)
+            teacher_xy = np.stack([runs.teacher.x, runs.teacher.y], -1)
+            for i, (key, label) in enumerate(RUNS):
+                traj = runs.run(key)
+                base = f"{self.root}/room{i}"
+                self.frames[key] = sc.add_frame(base, show_axes=False, position=self.room_offset(i))
+                self.furniture[key] = self._add_room(f"{base}/room", runs.scene)
+                W, D = runs.scene.room
+                self.labels[key] = sc.add_label(f"{base}/room/label", label, position=(W / 2, D + 0.25, 0.05),
+                                                anchor="bottom-center", font_screen_scale=1.4)
+                self.stale_labels[key] = sc.add_label(f"{base}/room/stale", "", position=(W / 2, -0.25, 0.05),
+                                                      anchor="top-center", visible=False, font_screen_scale=1.2)
+                if key != "teacher":
+                    self.ghosts[key] = sc.add_line_segments(f"{base}/room/teacher_ghost",
+                                                            polyline_segments(teacher_xy, 0.025), GHOST,
+                                                            thickness=2.0, thickness_units="screen")
+                xy = np.stack([traj.x, traj.y], -1)
+                self.paths[key] = sc.add_line_segments(f"{base}/path", polyline_segments(xy, 0.03),
+                                                       _tint(COLORS[key], 0.6), thickness=2.0,
+                                                       thickness_units="screen")
+                self.trails[key] = sc.add_line_segments(f"{base}/trail", polyline_segments(xy[:1], 0.04),
+                                                        COLORS[key], thickness=4.0, thickness_units="screen")
+                verts, faces = robot_mesh(runs.scene.robot.wheelbase)
+                self.robots[key] = sc.add_mesh_simple(f"{base}/robot", verts, faces, color=COLORS[key],
+                                                      flat_shading=True, cast_shadow=False)
+                stride = max(1, int(np.ceil(len(traj) / TRAIL_POINTS)))
+                self._trail_keep[key] = np.arange(0, len(traj), stride)
+            self._apply_overlay()
+            self.set_time(0.0)
+
+    def _add_room(self, name: str, scene: Scene) -> viser.FrameHandle:
+        """Floor, low walls, security zones (outline + physical body) and goal of one room."""
+        sc = self.server.scene
+        W, D = scene.room
+        frame = sc.add_frame(name, show_axes=False)
+        sc.add_box(f"{name}/floor", (236, 236, 232), (W, D, 0.02), position=(W / 2, D / 2, -0.011),
+                   cast_shadow=False, receive_shadow=False)
+        t, h = 0.06, 0.15
+        for k, (cx, cy, sx, sy) in enumerate([(W / 2, -t / 2, W + 2 * t, t), (W / 2, D + t / 2, W + 2 * t, t),
+                                              (-t / 2, D / 2, t, D), (W + t / 2, D / 2, t, D)]):
+            sc.add_box(f"{name}/wall{k}", (150, 150, 145), (sx, sy, h), position=(cx, cy, h / 2), cast_shadow=False)
+        for k, ell in enumerate(scene.obstacles):
+            ring = polyline_segments(np.vstack([ell.outline(96), ell.outline(96)[:1]]), 0.015)
+            sc.add_line_segments(f"{name}/zone{k}/outline", ring, ZONE, thickness=2.5, thickness_units="screen")
+            verts, faces = prism_mesh(ell.body().outline(48), 0.0, 0.3)
+            sc.add_mesh_simple(f"{name}/zone{k}/body", verts, faces, color=BODY, cast_shadow=False)
+        theta = np.linspace(0, 2 * np.pi, 32, endpoint=False)
+        disc = np.column_stack([np.cos(theta), np.sin(theta)]) * scene.goal_tolerance + np.asarray(scene.goal)
+        verts, faces = prism_mesh(disc, 0.0, 0.02)
+        sc.add_mesh_simple(f"{name}/goal", verts, faces, color=(250, 204, 21), cast_shadow=False)
+        return frame
+
+    # -- updates ------------------------------------------------------------------------------
+    def set_time(self, t_s: float) -> None:
+        """Put every robot at its recorded pose at t_s and draw its trail up to there."""
+        with self._lock:
+            if self.runs is None:
+                return
+            self.t_s = float(t_s)
+            with self.server.atomic():
+                for key, _ in RUNS:
+                    traj = self.runs.run(key)
+                    x, y, phi = (float(v[0]) for v in pose_at(traj, self.t_s))
+                    self.poses[key] = (x, y, phi)
+                    robot = self.robots[key]
+                    robot.position = (x, y, 0.0)
+                    robot.wxyz = heading_wxyz(phi)
+                    keep = self._trail_keep[key]
+                    k = row_at(traj, self.t_s)
+                    idx = keep[keep <= k]
+                    xy = np.vstack([np.stack([traj.x[idx], traj.y[idx]], -1), [[x, y]]])
+                    self.trails[key].points = polyline_segments(xy, 0.04)
+
+    def set_overlay(self, overlay: bool) -> None:
+        """Overlay mode: the three runs in the teacher's room, distinct colours, no ghost."""
+        with self._lock:
+            self.overlay = bool(overlay)
+            if self.runs is not None:
+                with self.server.atomic():
+                    self._apply_overlay()
+
+    def _apply_overlay(self) -> None:
+        for i, (key, _) in enumerate(RUNS):
+            self.frames[key].position = self.room_offset(0 if self.overlay else i)
+            if key != "teacher":
+                self.furniture[key].visible = not self.overlay
+        legend = " · ".join(f"{COLOR_NAMES[k]}: {lab}" for k, lab in RUNS)
+        self.labels["teacher"].text = f"Overlay — {legend}" if self.overlay else RUNS[0][1]
+
+    def set_visible(self, visible: bool) -> None:
+        with self._lock:
+            self.visible = bool(visible)
+            if self._root_frame is not None:
+                self._root_frame.visible = self.visible
+
+    def set_stale(self, message: str | None) -> None:
+        """Show (or clear) a stale warning under every room."""
+        with self._lock:
+            for lab in self.stale_labels.values():
+                lab.text = message or ""
+                lab.visible = bool(message)
+
+    def world_pose(self, key: str) -> Array:
+        """World (x, y) of a robot: its room frame's offset plus its pose in the room."""
+        x, y, _ = self.poses[key]
+        return np.asarray(self.frames[key].position)[:2] + np.array([x, y])
+
+    def fit_cameras(self, clients: list | None = None) -> None:
+        """Point every client's camera (and new clients') at the rooms shown."""
+        if self.runs is None:
+            return
+        lo, hi = self.extent()
+        c = (lo + hi) / 2
+        span = float(max(hi[0] - lo[0], 1.4 * (hi[1] - lo[1])))
+        eye = c + np.array([0.0, -0.45 * span, 0.75 * span])
+        cams = [self.server.initial_camera] + [cl.camera for cl in (clients or self.server.get_clients().values())]
+        for cam in cams:
+            cam.position = tuple(eye)
+            cam.look_at = tuple(c)
+            if hasattr(cam, "up_direction"):
+                cam.up_direction = (0.0, 0.0, 1.0)
+            elif hasattr(cam, "up"):
+                cam.up = (0.0, 0.0, 1.0)
