@@ -93,7 +93,7 @@ class ReplayView:
         self.paths: dict[str, viser.LineSegmentsHandle] = {}
         self.ghosts: dict[str, viser.LineSegmentsHandle] = {}
         self.labels: dict[str, viser.LabelHandle] = {}
-        self.stale_labels: dict[str, viser.LabelHandle] = {}
+        self.stale_label: viser.LabelHandle | None = None
         #: The pose (x m, y m, heading rad) each robot was last put at, in its room's frame.
         self.poses: dict[str, tuple[float, float, float]] = {}
         self._root_frame: viser.FrameHandle | None = None
@@ -126,9 +126,10 @@ class ReplayView:
                 self._root_frame.remove()
             self._root_frame = None
             for d in (self.frames, self.furniture, self.robots, self.trails, self.paths, self.ghosts,
-                      self.labels, self.stale_labels, self.poses, self._trail_keep):
+                      self.labels, self.poses, self._trail_keep):
                 d.clear()
             self.runs = None
+            self.stale_label = None
 
     def show(self, runs: ReplayRuns) -> None:
         """Build the three rooms for these runs (replacing any previous replay), at t = 0."""
@@ -146,8 +147,6 @@ class ReplayView:
                 W, D = runs.scene.room
                 self.labels[key] = sc.add_label(f"{base}/room/label", label, position=(W / 2, D + 0.25, 0.05),
                                                 anchor="bottom-center", font_screen_scale=1.4)
-                self.stale_labels[key] = sc.add_label(f"{base}/room/stale", "", position=(W / 2, -0.25, 0.05),
-                                                      anchor="top-center", visible=False, font_screen_scale=1.2)
                 if key != "teacher":
                     self.ghosts[key] = sc.add_line_segments(f"{base}/room/teacher_ghost",
                                                             polyline_segments(teacher_xy, 0.025), GHOST,
@@ -156,13 +155,15 @@ class ReplayView:
                 self.paths[key] = sc.add_line_segments(f"{base}/path", polyline_segments(xy, 0.03),
                                                        _tint(COLORS[key], 0.6), thickness=2.0,
                                                        thickness_units="screen")
-                self.trails[key] = sc.add_line_segments(f"{base}/trail", polyline_segments(xy[:1], 0.04),
+                self.trails[key] = sc.add_line_segments(f"{base}/trail", polyline_segments(xy[:1], self._z(key)),
                                                         COLORS[key], thickness=4.0, thickness_units="screen")
                 verts, faces = robot_mesh(runs.scene.robot.wheelbase)
                 self.robots[key] = sc.add_mesh_simple(f"{base}/robot", verts, faces, color=COLORS[key],
                                                       flat_shading=True, cast_shadow=False)
                 stride = max(1, int(np.ceil(len(traj) / TRAIL_POINTS)))
                 self._trail_keep[key] = np.arange(0, len(traj), stride)
+            self.stale_label = sc.add_label(f"{self.root}/stale", "", anchor="top-center", visible=False,
+                                            font_screen_scale=1.3)
             self._apply_overlay()
             self.set_time(0.0)
 
@@ -188,6 +189,11 @@ class ReplayView:
         sc.add_mesh_simple(f"{name}/goal", verts, faces, color=(250, 204, 21), cast_shadow=False)
         return frame
 
+    @staticmethod
+    def _z(key: str) -> float:
+        """Trail height per run, m (distinct, so overlaid trails do not z-fight)."""
+        return 0.04 + 0.006 * [k for k, _ in RUNS].index(key)
+
     # -- updates ------------------------------------------------------------------------------
     def set_time(self, t_s: float) -> None:
         """Put every robot at its recorded pose at t_s and draw its trail up to there."""
@@ -207,7 +213,7 @@ class ReplayView:
                     k = row_at(traj, self.t_s)
                     idx = keep[keep <= k]
                     xy = np.vstack([np.stack([traj.x[idx], traj.y[idx]], -1), [[x, y]]])
-                    self.trails[key].points = polyline_segments(xy, 0.04)
+                    self.trails[key].points = polyline_segments(xy, self._z(key))
 
     def set_overlay(self, overlay: bool) -> None:
         """Overlay mode: the three runs in the teacher's room, distinct colours, no ghost."""
@@ -224,6 +230,8 @@ class ReplayView:
                 self.furniture[key].visible = not self.overlay
         legend = " · ".join(f"{COLOR_NAMES[k]}: {lab}" for k, lab in RUNS)
         self.labels["teacher"].text = f"Overlay — {legend}" if self.overlay else RUNS[0][1]
+        lo, hi = self.extent()
+        self.stale_label.position = ((lo[0] + hi[0]) / 2, -0.3, 0.05)
 
     def set_visible(self, visible: bool) -> None:
         with self._lock:
@@ -232,11 +240,11 @@ class ReplayView:
                 self._root_frame.visible = self.visible
 
     def set_stale(self, message: str | None) -> None:
-        """Show (or clear) a stale warning under every room."""
+        """Show (or clear) a stale warning under the rooms."""
         with self._lock:
-            for lab in self.stale_labels.values():
-                lab.text = message or ""
-                lab.visible = bool(message)
+            if self.stale_label is not None:
+                self.stale_label.text = message or ""
+                self.stale_label.visible = bool(message)
 
     def world_pose(self, key: str) -> Array:
         """World (x, y) of a robot: its room frame's offset plus its pose in the room."""
@@ -249,8 +257,10 @@ class ReplayView:
             return
         lo, hi = self.extent()
         c = (lo + hi) / 2
-        span = float(max(hi[0] - lo[0], 1.4 * (hi[1] - lo[1])))
-        eye = c + np.array([0.0, -0.45 * span, 0.75 * span])
+        span = float(max(hi[0] - lo[0], 2.0 * (hi[1] - lo[1])))
+        # Aim a little right of the centre: the GUI panel covers the right of the viewport.
+        c = c + np.array([0.1 * (hi[0] - lo[0]), 0.0, 0.0])
+        eye = c + np.array([0.0, -0.3 * span, 0.62 * span])
         cams = [self.server.initial_camera] + [cl.camera for cl in (clients or self.server.get_clients().values())]
         for cam in cams:
             cam.position = tuple(eye)

@@ -1,0 +1,173 @@
+"""The "Learn & replay" GUI folder: learner parameters, Learn / Cancel, progress.
+
+Parameters are declared once (:data:`LEARN_PARAMS`: name, label with unit, range) and the GUI is
+generated from them; defaults come from ``LearnConfig()`` and the scene file's ``[learn]`` table.
+Learn runs ``learn_scene`` on a snapshot of the live scene in a worker thread: the live loop and
+the GUI stay responsive, the progress bar follows the learner's progress callback, and Cancel
+sets the ``threading.Event`` the learner polls.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import viser
+
+from ispace_viz.core.world import Scene
+from ispace_viz.learn.pipeline import LearnCancelled, LearnConfig, LearnResult, learn_scene
+
+log = logging.getLogger(__name__)
+
+TEACHERS: tuple[str, ...] = ("sliding", "far", "close", "keep-right")
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One learner parameter as a slider: ``LearnConfig`` field, label (with unit), range."""
+
+    name: str
+    label: str
+    lo: float
+    hi: float
+    step: float
+    hint: str
+
+
+LEARN_PARAMS: tuple[ParamSpec, ...] = (
+    ParamSpec("starts", "Start poses", 1, 24, 1, "teacher runs: the scene's start plus N−1 seeded others"),
+    ParamSpec("Z", "Z scan lines", 4, 64, 1, "range-scan lines per traced pose"),
+    ParamSpec("J", "J fuzzy sets", 2, 12, 1, "triangular memberships on [0, R_max] (Ruspini partition)"),
+    ParamSpec("r_max", "R_max (m)", 0.5, 10.0, 0.1, "range-scan clip distance, m"),
+    ParamSpec("noise", "Tracking noise (m)", 0.0, 0.2, 0.005, "Gaussian noise on the traced positions, m"),
+)
+
+
+def learn_defaults(scene_raw: dict | None) -> LearnConfig:
+    """``LearnConfig()`` overridden by a scene file's ``[learn]`` table (unknown keys ignored)."""
+    cfg = LearnConfig()
+    table = (scene_raw or {}).get("learn", {}) if isinstance(scene_raw, dict) else {}
+    names = {f.name for f in dataclasses.fields(LearnConfig)}
+    try:
+        return dataclasses.replace(cfg, **{k: v for k, v in table.items() if k in names})
+    except (TypeError, ValueError):
+        return cfg
+
+
+class LearnPanel:
+    """GUI folder driving ``learn_scene`` in a worker thread.
+
+    Args:
+        server: the viser server.
+        get_scene: returns a snapshot of the live scene (called when Learn is pressed).
+        on_result: called (in the worker thread) with the result and the wall time in seconds.
+        defaults: initial parameter values.
+    """
+
+    def __init__(self, server: viser.ViserServer, get_scene: Callable[[], Scene],
+                 on_result: Callable[[LearnResult, float], None], defaults: LearnConfig | None = None,
+                 order: float | None = None) -> None:
+        self.server = server
+        self._get_scene = get_scene
+        self._on_result = on_result
+        self.cancel_event = threading.Event()
+        self.thread: threading.Thread | None = None
+        self.last_error: str | None = None
+        #: Wall time of the last finished Learn (s) and the learner's per-phase timings.
+        self.last_seconds: float | None = None
+        self.last_timings: dict = {}
+        self._last_push = 0.0
+        cfg = defaults or LearnConfig()
+        gui = server.gui
+        self.folder = gui.add_folder("Learn & replay", order=order)
+        with self.folder:
+            self.teacher = gui.add_dropdown("Teacher", TEACHERS, initial_value=cfg.teacher if cfg.teacher in TEACHERS
+                                            else TEACHERS[0], hint="the guiding style the Intelligent Space traces")
+            self.sliders: dict[str, viser.GuiSliderHandle] = {}
+            for p in LEARN_PARAMS:
+                v = getattr(cfg, p.name)
+                self.sliders[p.name] = gui.add_slider(p.label, p.lo, p.hi, p.step, min(max(v, p.lo), p.hi), hint=p.hint)
+            self.ridge = gui.add_number("Ridge λ", float(cfg.ridge), min=0.0, step=1e-4,
+                                        hint="ridge regularisation of the least-squares fits")
+            self.seed = gui.add_number("Seed", int(cfg.seed), min=0, step=1, hint="start poses and tracking noise")
+            self.learn_button = gui.add_button("Learn", icon=viser.Icon.BRAIN,
+                                               hint="trace the teacher, fit PBG and VFB, replay both")
+            self.cancel_button = gui.add_button("Cancel", disabled=True, color="red")
+            self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
+            self.status = gui.add_markdown("Learn the live scene's behaviour, then scrub the replays.")
+        self.learn_button.on_click(lambda _: self.start())
+        self.cancel_button.on_click(lambda _: self.cancel())
+
+    @property
+    def running(self) -> bool:
+        return self.thread is not None and self.thread.is_alive()
+
+    def config(self) -> LearnConfig:
+        """The learner configuration the GUI shows."""
+        vals: dict[str, Any] = {p.name: self.sliders[p.name].value for p in LEARN_PARAMS}
+        for name in ("starts", "Z", "J"):
+            vals[name] = int(round(vals[name]))
+        vals["r_max"] = float(vals["r_max"])
+        vals["noise"] = float(vals["noise"])
+        return dataclasses.replace(LearnConfig(), teacher=str(self.teacher.value), ridge=float(self.ridge.value),
+                                   seed=int(self.seed.value), **vals)
+
+    def start(self) -> bool:
+        """Start learning the live scene (False when a Learn is already running)."""
+        if self.running:
+            return False
+        scene, cfg = self._get_scene(), self.config()
+        self.cancel_event.clear()
+        self.last_error = None
+        self.learn_button.disabled = True
+        self.cancel_button.disabled = False
+        self.progress.value = 0.0
+        self.progress.visible = True
+        self.status.content = f"Learning *{scene.name}* with the {cfg.teacher} teacher …"
+        self.thread = threading.Thread(target=self._work, args=(scene, cfg), name="ispace-learn", daemon=True)
+        self.thread.start()
+        return True
+
+    def cancel(self) -> None:
+        self.cancel_event.set()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Block until the running Learn ends (tests, shutdown); True when it has."""
+        t = self.thread
+        if t is not None:
+            t.join(timeout)
+        return t is None or not t.is_alive()
+
+    def _progress(self, fraction: float, message: str) -> None:
+        now = time.perf_counter()
+        if now - self._last_push < 0.05 and fraction < 1.0:
+            return  # the browser needs no more than ~20 updates a second
+        self._last_push = now
+        self.progress.value = float(min(max(fraction, 0.0), 1.0) * 100.0)
+        self.status.content = f"{message} ({fraction * 100:.0f} %)"
+
+    def _work(self, scene: Scene, cfg: LearnConfig) -> None:
+        t0 = time.perf_counter()
+        try:
+            result = learn_scene(scene, cfg, progress=self._progress, cancel=self.cancel_event)
+            wall = time.perf_counter() - t0
+            self.last_seconds, self.last_timings = wall, dict(getattr(result, "timings", {}) or {})
+            phases = ", ".join(f"{k} {v:.2f} s" for k, v in self.last_timings.items()
+                               if isinstance(v, (int, float)))
+            self.status.content = f"Learned in {wall:.2f} s" + (f" ({phases})" if phases else "") + "."
+            self._on_result(result, wall)
+        except LearnCancelled:
+            self.status.content = f"Learn cancelled after {time.perf_counter() - t0:.1f} s; nothing changed."
+        except Exception as e:  # shown, logged, and the panel stays usable
+            log.exception("learn failed")
+            self.last_error = f"{e.__class__.__name__}: {e}"
+            self.status.content = f"**Learn failed:** {self.last_error}"
+        finally:
+            self.progress.visible = False
+            self.learn_button.disabled = False
+            self.cancel_button.disabled = True

@@ -1,0 +1,300 @@
+"""Side-by-side replays in the sandbox: the "Learn & replay" panel and the replay GUI.
+
+:func:`attach_replay` is the one call that adds it to a running :class:`SandboxApp`:
+
+* the Learn panel (:mod:`ispace_viz.app.learn_panel`) learns the live scene in a worker thread;
+* the result opens the three-room view (:mod:`ispace_viz.app.replay_view`): the live nodes are
+  hidden and the live loop paused, and "Back to live sandbox" undoes exactly that;
+* the "Replay" folder: the Timeline slider (s), Play / Pause / speed, overlay mode, the metrics
+  table, a uPlot of each model's distance to the teacher path, save / load of replay folders;
+* a scene listener compares the live scene with the one the runs were learned on and marks the
+  replay stale (GUI banner, a label in every room, a Re-learn button) when they differ.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+import viser
+
+from ispace_viz.app.learn_panel import LearnPanel, learn_defaults
+from ispace_viz.app.replay_data import (
+    RUNS,
+    ReplayRuns,
+    changed_parts,
+    deviation_curve,
+    metrics_markdown,
+    scene_fingerprint,
+)
+from ispace_viz.app.replay_io import load_replay
+from ispace_viz.app.replay_view import COLOR_NAMES, COLORS, ReplayView
+from ispace_viz.core.world import Scene
+from ispace_viz.learn.pipeline import ReplayLoadError
+
+#: Playback frame rate of the timeline (Hz).
+PLAYBACK_HZ = 30.0
+
+
+class LiveSandbox(Protocol):
+    """What the replay needs of the live sandbox (``SandboxApp`` provides it)."""
+
+    server: viser.ViserServer
+    lock: Any
+    scene: Scene
+    playing: bool
+    scene_listeners: list
+
+    def pause(self) -> None: ...
+    def resume(self) -> None: ...
+    def set_live_visible(self, visible: bool) -> None: ...
+
+
+def _hex(rgb: tuple[int, int, int]) -> str:
+    return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
+class ReplayController:
+    """Owns the replay view, its GUI and the link to the live sandbox."""
+
+    def __init__(self, app: LiveSandbox, order: float | None = None) -> None:
+        self.app = app
+        self.server = app.server
+        self.view = ReplayView(self.server)
+        self.result: Any = None
+        self.runs: ReplayRuns | None = None
+        self.fingerprint: dict | None = None
+        self.stale_parts: list[str] = []
+        self.showing = False
+        self._live_was_playing = False
+        self._saved_camera: tuple | None = None
+        self._lock = threading.RLock()
+        self._play = threading.Event()
+        self._player: threading.Thread | None = None
+        loaded = getattr(app, "loaded", None)
+        self.learn = LearnPanel(self.server, self._live_scene, self._on_learned,
+                                learn_defaults(getattr(loaded, "raw", None)), order=order)
+        self._build_gui(order)
+        app.scene_listeners.append(self.on_scene_changed)
+
+    # -- GUI ---------------------------------------------------------------------------------
+    def _build_gui(self, order: float | None) -> None:
+        gui = self.server.gui
+        self.folder = gui.add_folder("Replay", order=None if order is None else order + 0.5, visible=False)
+        with self.folder:
+            self.stale_md = gui.add_markdown("", visible=False)
+            self.relearn_button = gui.add_button("Re-learn", visible=False, color="orange",
+                                                 hint="learn again on the live scene")
+            self.back_button = gui.add_button("Back to live sandbox", icon=viser.Icon.ARROW_BACK)
+            self.show_button = gui.add_button("Show replay", visible=False)
+            self.timeline = gui.add_slider("Timeline", 0.0, 1.0, 0.01, 0.0, hint="time of all three runs, s")
+            self.play_button = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
+            self.pause_button = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE, disabled=True)
+            self.speed = gui.add_slider("Speed (×)", 0.1, 4.0, 0.1, 1.0, hint="playback speed, × real time")
+            self.overlay = gui.add_checkbox("Overlay (one room)", False,
+                                            hint="all three paths in the teacher's room, in their own colours")
+            self.readout = gui.add_markdown("")
+            self.legend = gui.add_markdown(" · ".join(f"**{COLOR_NAMES[k]}** {lab}" for k, lab in RUNS))
+            self.metrics_md = gui.add_markdown("")
+            self.plot = gui.add_uplot(
+                (np.zeros(2), np.zeros(2), np.zeros(2)),
+                ({"label": "t (s)"}, {"label": "PBG (m)", "stroke": _hex(COLORS["pbg"]), "width": 2},
+                 {"label": "VFB (m)", "stroke": _hex(COLORS["vfb"]), "width": 2}),
+                title="Distance to the teacher path (m)", aspect=1.6)
+            with gui.add_folder("Save / load", expand_by_default=False):
+                self.path_text = gui.add_text("Replay folder", "replays/latest", hint="a folder path on the server")
+                self.save_button = gui.add_button("Save replay")
+                self.load_button = gui.add_button("Load replay")
+                self.io_md = gui.add_markdown("")
+        self.timeline.on_update(lambda _: self._on_timeline())
+        self.play_button.on_click(lambda _: self.play())
+        self.pause_button.on_click(lambda _: self.pause())
+        self.overlay.on_update(lambda _: self._on_overlay())
+        self.back_button.on_click(lambda _: self.back_to_live())
+        self.show_button.on_click(lambda _: self.show_replay())
+        self.relearn_button.on_click(lambda _: self.learn.start())
+        self.save_button.on_click(lambda _: self.save(self.path_text.value))
+        self.load_button.on_click(lambda _: self.load(self.path_text.value))
+
+    def _live_scene(self) -> Scene:
+        with self.app.lock:
+            return self.app.scene
+
+    # -- installing a replay -----------------------------------------------------------------
+    def _on_learned(self, result: Any, wall_s: float) -> None:
+        self.install(result, f"learned in the GUI in {wall_s:.2f} s")
+
+    def install(self, result: Any, source: str) -> None:
+        """Show a learn result (learned or loaded) in the replay view and switch to it."""
+        runs = ReplayRuns.of(result, source)
+        t, curves = deviation_curve(runs)
+        dt = float(np.median(np.diff(runs.teacher.t))) if len(runs.teacher) > 1 else 0.01
+        with self._lock:
+            self.pause()
+            self.result, self.runs = result, runs
+            self.fingerprint = scene_fingerprint(runs.scene)
+            self.view.show(runs)
+            self.timeline.max = runs.duration_s
+            self.timeline.step = dt
+            self.timeline.value = 0.0
+            self.metrics_md.content = (f"**{runs.scene.name}** — {source}\n\n"
+                                       + metrics_markdown(runs.metrics))
+            self.plot.data = (t, curves["pbg"], curves["vfb"])
+            self.folder.visible = True
+            self._on_timeline()
+        self.on_scene_changed(self._live_scene())
+        self.show_replay()
+
+    # -- live ↔ replay ------------------------------------------------------------------------
+    def show_replay(self) -> None:
+        """Hide the live scene (pausing its loop) and show the three rooms."""
+        with self._lock:
+            if self.runs is None:
+                return
+            if not self.showing:
+                self._live_was_playing = bool(self.app.playing)
+                self.app.pause()
+                self.app.set_live_visible(False)
+                cam = self.server.initial_camera
+                self._saved_camera = (tuple(cam.position), tuple(cam.look_at))
+            self.view.set_visible(True)
+            self.view.fit_cameras()
+            self.showing = True
+            self.back_button.visible, self.show_button.visible = True, False
+
+    def back_to_live(self) -> None:
+        """One click back: the live nodes reappear and the loop resumes if it was playing."""
+        with self._lock:
+            self.pause()
+            if not self.showing:
+                return
+            self.view.set_visible(False)
+            self.app.set_live_visible(True)
+            if self._saved_camera is not None:
+                pos, look = self._saved_camera
+                for cam in [self.server.initial_camera] + [c.camera for c in self.server.get_clients().values()]:
+                    cam.position, cam.look_at = pos, look
+            if self._live_was_playing:
+                self.app.resume()
+            self.showing = False
+            self.back_button.visible, self.show_button.visible = False, True
+
+    # -- timeline ------------------------------------------------------------------------------
+    def _on_timeline(self) -> None:
+        if self.runs is None:
+            return
+        t = float(min(max(self.timeline.value, 0.0), self.runs.duration_s))
+        self.view.set_time(t)
+        parts = []
+        for key, label in RUNS:
+            traj = self.runs.run(key)
+            state = "running" if t < traj.t[-1] else f"ended at {traj.t[-1]:.2f} s ({traj.end_reason})"
+            parts.append(f"{label}: {state}")
+        self.readout.content = f"t = {t:.2f} s of {self.runs.duration_s:.2f} s — " + " · ".join(parts)
+
+    def set_time(self, t_s: float) -> None:
+        """Move the Timeline (and so the three robots) to t_s."""
+        self.timeline.value = float(t_s)
+
+    def play(self) -> None:
+        """Advance the Timeline in real time × Speed until its end (or Pause)."""
+        if self.runs is None or self._play.is_set():
+            return
+        if self.timeline.value >= self.runs.duration_s:
+            self.timeline.value = 0.0
+        self._play.set()
+        self.play_button.disabled, self.pause_button.disabled = True, False
+        self._player = threading.Thread(target=self._playback, name="ispace-replay", daemon=True)
+        self._player.start()
+
+    def pause(self) -> None:
+        self._play.clear()
+        player = self._player
+        if player is not None and player is not threading.current_thread():
+            player.join(timeout=1.0)
+        self._player = None
+        self.play_button.disabled, self.pause_button.disabled = False, True
+
+    @property
+    def playing(self) -> bool:
+        return self._play.is_set()
+
+    def _playback(self) -> None:
+        last = time.perf_counter()
+        while self._play.is_set() and self.runs is not None:
+            time.sleep(1.0 / PLAYBACK_HZ)
+            now = time.perf_counter()
+            t = min(self.timeline.value + (now - last) * float(self.speed.value), self.runs.duration_s)
+            last = now
+            self.timeline.value = t
+            if t >= self.runs.duration_s:
+                break
+        self._play.clear()
+        self.play_button.disabled, self.pause_button.disabled = False, True
+
+    def _on_overlay(self) -> None:
+        self.view.set_overlay(bool(self.overlay.value))
+        if self.showing:
+            self.view.fit_cameras()
+
+    # -- staleness -------------------------------------------------------------------------------
+    def on_scene_changed(self, scene: Scene) -> None:
+        """Scene listener: compare the live scene with the replay's; flag or clear staleness."""
+        with self._lock:
+            if self.fingerprint is None:
+                return
+            self.stale_parts = changed_parts(self.fingerprint, scene_fingerprint(scene))
+            if self.stale_parts:
+                what = ", ".join(self.stale_parts)
+                self.stale_md.content = (f"**⚠ Stale replay:** the live scene's {what} changed since these runs "
+                                         "were learned. The rooms show the scene they were learned on; "
+                                         "Re-learn to learn the live scene.")
+                self.view.set_stale(f"STALE — live scene's {what} changed")
+            else:
+                self.view.set_stale(None)
+            self.stale_md.visible = self.relearn_button.visible = bool(self.stale_parts)
+
+    @property
+    def stale(self) -> bool:
+        return bool(self.stale_parts)
+
+    # -- save / load ------------------------------------------------------------------------------
+    def save(self, directory: str) -> bool:
+        """Save the current replay to a folder (the learner's format); message in the GUI."""
+        if self.result is None:
+            self.io_md.content = "Nothing to save yet: Learn or load a replay first."
+            return False
+        d = Path(str(directory).strip()).expanduser()
+        try:
+            self.result.save(d)
+        except (OSError, ValueError) as e:
+            self.io_md.content = f"**Could not save** to `{d}`: {e}"
+            return False
+        self.io_md.content = f"Saved to `{d}`."
+        return True
+
+    def load(self, directory: str) -> bool:
+        """Load a replay folder; a bad folder leaves everything as it was and says why."""
+        try:
+            result = load_replay(directory)
+        except ReplayLoadError as e:
+            self.io_md.content = f"**Could not load:** {e}. The current replay is unchanged."
+            return False
+        self.install(result, f"loaded from `{Path(str(directory).strip()).expanduser()}`")
+        self.io_md.content = f"Loaded `{directory}`." + (" It was learned on a different scene (see the warning)."
+                                                         if self.stale else "")
+        return True
+
+    def stop(self) -> None:
+        """Stop playback and any running Learn (before the server stops)."""
+        self.pause()
+        self.learn.cancel()
+        self.learn.wait(timeout=5.0)
+
+
+def attach_replay(app: LiveSandbox, order: float | None = None) -> ReplayController:
+    """Add the "Learn & replay" panel and the replay view to a sandbox (one call)."""
+    return ReplayController(app, order=order)
