@@ -157,8 +157,9 @@ class LearnPanel:
             result = learn_scene(scene, cfg, progress=self._progress, cancel=self.cancel_event)
             wall = time.perf_counter() - t0
             self.last_seconds, self.last_timings = wall, dict(getattr(result, "timings", {}) or {})
-            phases = ", ".join(f"{k} {v:.2f} s" for k, v in self.last_timings.items()
-                               if isinstance(v, (int, float)))
+            phases = ", ".join(f"{k.removesuffix('_s').replace('_', ' ')} {v:.2f} s"
+                               for k, v in self.last_timings.items()
+                               if isinstance(v, (int, float)) and not k.startswith("total"))
             self.status.content = f"Learned in {wall:.2f} s" + (f" ({phases})" if phases else "") + "."
             self._on_result(result, wall)
         except LearnCancelled:

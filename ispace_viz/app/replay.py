@@ -77,13 +77,14 @@ class ReplayController:
         loaded = getattr(app, "loaded", None)
         self.learn = LearnPanel(self.server, self._live_scene, self._on_learned,
                                 learn_defaults(getattr(loaded, "raw", None)), order=order)
-        self._build_gui(order)
+        self._build_gui()
         app.scene_listeners.append(self.on_scene_changed)
 
     # -- GUI ---------------------------------------------------------------------------------
-    def _build_gui(self, order: float | None) -> None:
+    def _build_gui(self) -> None:
         gui = self.server.gui
-        self.folder = gui.add_folder("Replay", order=None if order is None else order + 0.5, visible=False)
+        # Right below "Learn & replay": after a click on Learn its controls appear where the user is.
+        self.folder = gui.add_folder("Replay", visible=False)
         with self.folder:
             self.stale_md = gui.add_markdown("", visible=False)
             self.relearn_button = gui.add_button("Re-learn", visible=False, color="orange",
@@ -244,6 +245,8 @@ class ReplayController:
     def on_scene_changed(self, scene: Scene) -> None:
         """Scene listener: compare the live scene with the replay's; flag or clear staleness."""
         with self._lock:
+            if self.showing:
+                self.app.set_live_visible(False)  # a scene load rebuilds live nodes: keep them hidden
             if self.fingerprint is None:
                 return
             self.stale_parts = changed_parts(self.fingerprint, scene_fingerprint(scene))

@@ -259,7 +259,7 @@ class ReplayView:
         c = (lo + hi) / 2
         span = float(max(hi[0] - lo[0], 2.0 * (hi[1] - lo[1])))
         # Aim a little right of the centre: the GUI panel covers the right of the viewport.
-        c = c + np.array([0.1 * (hi[0] - lo[0]), 0.0, 0.0])
+        c = c + np.array([0.22 * (hi[0] - lo[0]), 0.0, 0.0])
         eye = c + np.array([0.0, -0.3 * span, 0.62 * span])
         cams = [self.server.initial_camera] + [cl.camera for cl in (clients or self.server.get_clients().values())]
         for cam in cams:

@@ -12,7 +12,7 @@ import pytest
 import viser
 
 from ispace_viz.app.replay import attach_replay
-from ispace_viz.app.replay_data import RUNS, pose_at, scene_fingerprint
+from ispace_viz.app.replay_data import RUNS, changed_parts, pose_at, scene_fingerprint
 from ispace_viz.app.sandbox import SandboxApp
 from ispace_viz.core.sim import Trajectory
 from ispace_viz.scene import load_scene
@@ -117,7 +117,7 @@ def test_overlay_checkbox_shows_three_paths_in_one_room(learned):
     ctrl.overlay.value = True
     try:
         assert len({tuple(ctrl.view.frames[k].position) for k, _ in RUNS}) == 1
-        assert len({tuple(np.asarray(ctrl.view.paths[k].colors)[0, 0]) for k, _ in RUNS}) == 3
+        assert len({tuple(np.asarray(ctrl.view.paths[k].colors).reshape(-1, 3)[0]) for k, _ in RUNS}) == 3
         n = {k: len(ctrl.runs.run(k)) - 1 for k, _ in RUNS}
         assert all(len(ctrl.view.paths[k].points) == n[k] for k, _ in RUNS)
     finally:
@@ -152,7 +152,7 @@ def test_save_then_load_round_trips_identical_arrays(learned, tmp_path):
     assert "Loaded" in ctrl.io_md.content and ctrl.result is not before
     for key, _ in RUNS:
         assert _same_run(getattr(before, key), getattr(ctrl.result, key))
-    assert scene_fingerprint(ctrl.result.scene) == scene_fingerprint(before.scene)
+    assert changed_parts(scene_fingerprint(ctrl.result.scene), scene_fingerprint(before.scene)) == []
     assert ctrl.result.metrics == before.metrics and not ctrl.stale
 
 
