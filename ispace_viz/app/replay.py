@@ -26,6 +26,7 @@ from ispace_viz.app.replay_data import (
     RUNS,
     ReplayRuns,
     changed_parts,
+    config_note,
     deviation_curve,
     metrics_markdown,
     scene_fingerprint,
@@ -141,8 +142,9 @@ class ReplayController:
             self.timeline.max = runs.duration_s
             self.timeline.step = dt
             self.timeline.value = 0.0
+            note = config_note(getattr(result, "config", None), runs.metrics)
             self.metrics_md.content = (f"**{runs.scene.name}** — {source}\n\n"
-                                       + metrics_markdown(runs.metrics))
+                                       + metrics_markdown(runs.metrics, note))
             self.plot.data = (t, curves["pbg"], curves["vfb"])
             self.folder.visible = True
             self._on_timeline()

@@ -185,18 +185,20 @@ def changed_parts(a: dict[str, tuple], b: dict[str, tuple], tol: float = FINGERP
     return out
 
 
-#: Rows of the metrics table: (label, key in each model's metrics object).
-METRIC_ROWS: tuple[tuple[str, str], ...] = (
-    ("Mean deviation from teacher (m)", "mean_deviation"),
-    ("Max deviation from teacher (m)", "max_deviation"),
-    ("Reached goal", "reached_goal"),
-    ("Time to goal (s)", "time_to_goal"),
-    ("Entered a zone", "entered_zone"),
-    ("Min clearance (m)", "min_clearance"),
-    ("Heading TV (rad)", "heading_tv"),
-    ("Angle error, training (°)", "train_angle_error_deg"),
-    ("Angle error, held-out (°)", "test_angle_error_deg"),
-    ("Fit time (s)", "fit_seconds"),
+#: Rows of the metrics table: (label, keys in each run's metrics object; several keys show as "a / b").
+METRIC_ROWS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("Mean deviation (m)", ("mean_deviation",)),
+    ("Max deviation (m)", ("max_deviation",)),
+    ("Reached goal", ("reached_goal",)),
+    ("Time to goal (s)", ("time_to_goal",)),
+    ("Entered a zone", ("entered_zone",)),
+    ("Min clearance (m)", ("min_clearance",)),
+    ("Heading TV (rad)", ("heading_tv",)),
+    ("Path length (m)", ("path_length",)),
+    ("Angle error train, median / p90 (°)", ("train_angle_error_deg", "train_angle_error_p90_deg")),
+    ("Angle error held-out, median / p90 (°)", ("test_angle_error_deg", "test_angle_error_p90_deg")),
+    ("Parameters", ("n_params",)),
+    ("Fit time (s)", ("fit_seconds",)),
 )
 
 
@@ -219,7 +221,7 @@ def _cell(v: Any) -> str:
     return str(v)
 
 
-def metrics_markdown(metrics: dict, angle_note: str = "") -> str:
+def metrics_markdown(metrics: dict, note: str = "") -> str:
     """The replay metrics as a markdown table: one column per run (Sliding mode / PBG / VFB).
 
     A value the learner did not report for a run (e.g. the teacher's angle error) shows "—".
@@ -227,15 +229,28 @@ def metrics_markdown(metrics: dict, angle_note: str = "") -> str:
     head = "| | " + " | ".join(label for _, label in RUNS) + " |"
     rule = "|---|" + "---:|" * len(RUNS)
     rows = [head, rule]
-    for label, key in METRIC_ROWS:
+    for label, keys in METRIC_ROWS:
         cells = []
         for run, _ in RUNS:
             obj = metrics.get(run) or {}
-            if run == "teacher" and key in ("mean_deviation", "max_deviation"):
-                cells.append("0 (reference)")
+            if run == "teacher" and keys[0] in ("mean_deviation", "max_deviation"):
+                cells.append("ref.")
+            elif all(obj.get(k) is None for k in keys):
+                cells.append("—")
             else:
-                cells.append(_cell(obj.get(key)))
-        if any(c != "—" for c in cells):
+                cells.append(" / ".join(_cell(obj.get(k)) for k in keys))
+        if any(c not in ("—", "ref.") for c in cells):
             rows.append(f"| {label} | " + " | ".join(cells) + " |")
     out = "\n".join(rows)
-    return f"{out}\n\n{angle_note}" if angle_note else out
+    return f"{out}\n\n{note}" if note else out
+
+
+def config_note(config: Any, metrics: dict) -> str:
+    """One line naming the learner settings of a result (empty when there is no config)."""
+    if config is None:
+        return ""
+    t = metrics.get("teacher") or {}
+    split = (f" ({t['train_starts']} training / {t['test_starts']} held-out)"
+             if "train_starts" in t and "test_starts" in t else "")
+    return (f"Teacher *{config.teacher}*, {config.starts} start poses{split}, Z = {config.Z}, J = {config.J}, "
+            f"R_max = {config.r_max:g} m, tracking noise {config.noise:g} m, ridge λ = {config.ridge:g}.")
