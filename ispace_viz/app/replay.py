@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import threading
 import time
-from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
@@ -31,7 +30,7 @@ from ispace_viz.app.replay_data import (
     metrics_markdown,
     scene_fingerprint,
 )
-from ispace_viz.app.replay_io import load_replay
+from ispace_viz.app.replay_io import load_replay, replay_dir
 from ispace_viz.app.replay_view import COLOR_NAMES, COLORS, ReplayView
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.pipeline import ReplayLoadError
@@ -272,7 +271,7 @@ class ReplayController:
         if self.result is None:
             self.io_md.content = "Nothing to save yet: Learn or load a replay first."
             return False
-        d = Path(str(directory).strip()).expanduser()
+        d = replay_dir(directory)
         try:
             self.result.save(d)
         except (OSError, ValueError) as e:
@@ -288,7 +287,7 @@ class ReplayController:
         except ReplayLoadError as e:
             self.io_md.content = f"**Could not load:** {e}. The current replay is unchanged."
             return False
-        self.install(result, f"loaded from `{Path(str(directory).strip()).expanduser()}`")
+        self.install(result, f"loaded from `{replay_dir(directory)}`")
         self.io_md.content = f"Loaded `{directory}`." + (" It was learned on a different scene (see the warning)."
                                                          if self.stale else "")
         return True

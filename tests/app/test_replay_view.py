@@ -1,4 +1,4 @@
-"""The three-room replay view on a real ViserServer with real recorded runs."""
+"""The three-room replay view on a real ViserServer with a real learner result."""
 
 from __future__ import annotations
 
@@ -8,14 +8,14 @@ import viser
 
 from ispace_viz.app.replay_data import RUNS, pose_at
 from ispace_viz.app.replay_view import COLORS, ReplayView
-from tests.app.replay_fixtures import three_runs
+from tests.app.replay_fixtures import learned_runs
 
 
 @pytest.fixture(scope="module")
 def view():
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     v = ReplayView(server)
-    v.show(three_runs())
+    v.show(learned_runs())
     v.set_visible(True)
     yield v
     server.stop()
@@ -58,13 +58,15 @@ def test_timeline_puts_each_robot_at_its_recorded_pose(view, fraction):
 
 
 def test_recorded_time_gives_the_recorded_row_and_finished_runs_hold(view):
-    vfb = view.runs.vfb  # the shortest run
-    k = len(vfb) // 3
-    view.set_time(float(vfb.t[k]))
-    assert view.poses["vfb"] == (vfb.x[k], vfb.y[k], vfb.phi[k])
+    short = min((k for k, _ in RUNS), key=lambda k: view.runs.run(k).t[-1])
+    run = view.runs.run(short)
+    assert run.t[-1] < view.runs.duration_s  # the runs end at different times
+    k = len(run) // 3
+    view.set_time(float(run.t[k]))
+    assert view.poses[short] == (run.x[k], run.y[k], run.phi[k])
+    view.set_time(0.5 * (run.t[-1] + view.runs.duration_s))  # after its end, before the others'
+    assert view.poses[short] == (run.x[-1], run.y[-1], run.phi[-1])
     view.set_time(view.runs.duration_s)
-    assert vfb.t[-1] < view.runs.duration_s
-    assert view.poses["vfb"] == (vfb.x[-1], vfb.y[-1], vfb.phi[-1])
     for key, _ in RUNS:  # at the end of the timeline every run shows its final row
         traj = view.runs.run(key)
         assert view.poses[key] == (traj.x[-1], traj.y[-1], traj.phi[-1])
