@@ -12,6 +12,7 @@ All evaluations are vectorized over arrays of points.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -173,8 +174,14 @@ class NavigationField:
     def saddles(self) -> list[tuple[float, float]]:
         return [zone_saddle(self.zones, k) for k in range(len(self.ellipses))]
 
-    def evaluate(self, points: Array) -> FieldSample:
-        """Blended ρ, J and switching data at (N, 2) points."""
+    def evaluate(self, points: Array, distances: tuple[Array, Array] | None = None) -> FieldSample:
+        """Blended ρ, J and switching data at (N, 2) points.
+
+        Args:
+            points: (N, 2) floor points, m.
+            distances: optional ``signed_distances(points, self.arrays)`` computed earlier for the
+                same points and zones (a fixed display grid reuses it while only q or δ change).
+        """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         n = p.shape[0]
         z = p[:, 0] + 1j * p[:, 1]
@@ -187,7 +194,7 @@ class NavigationField:
             return _guard_goal(
                 FieldSample(rho, jac, inf, inf, -np.ones(n, int), -np.ones(n, int), np.zeros(n),
                             np.zeros(n, bool), np.zeros((n, 2))), z, goal)
-        d, normals = signed_distances(p, self.arrays)
+        d, normals = distances if distances is not None else signed_distances(p, self.arrays)
         if K == 1:
             k1 = np.zeros(n, dtype=int)
             k2 = -np.ones(n, dtype=int)
@@ -250,6 +257,12 @@ def _guard_goal(fs: FieldSample, z: Array, goal: complex) -> FieldSample:
     return fs
 
 
+@lru_cache(maxsize=4096)
+def _pair_gap(e1: SecurityEllipse, e2: SecurityEllipse) -> float:
+    """Gap between two zones (both directions), memoised: a slider or a drag keeps most pairs."""
+    return float(min(ellipse_gap(e1, e2), ellipse_gap(e2, e1)))
+
+
 def build_field(
     ellipses: tuple[SecurityEllipse, ...] | list[SecurityEllipse],
     goal: tuple[float, float],
@@ -263,7 +276,7 @@ def build_field(
     overlapping: list[tuple[int, int]] = []
     for i in range(len(ellipses)):
         for j in range(i + 1, len(ellipses)):
-            g = min(ellipse_gap(ellipses[i], ellipses[j]), ellipse_gap(ellipses[j], ellipses[i]))
+            g = _pair_gap(ellipses[i], ellipses[j])
             if g <= 0:
                 overlapping.append((i, j))
             else:
