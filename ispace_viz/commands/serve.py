@@ -34,11 +34,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=int, default=8080, help="port (default 8080; a busy port moves to the next free one)")
     p.add_argument("--paused", action="store_true", help="start with the simulation paused")
+    p.add_argument("--replay", metavar="DIR", default=None,
+                   help="open a saved replay folder (Save replay in the GUI, or ispace-viz learn --out DIR); "
+                        "without SCENE the sandbox opens the replay's own scene.toml")
 
 
 def build_app(scene_path: str | Path | None = None, host: str = "127.0.0.1", port: int = 0,
-              test_mode: bool = False, scenes_dir: Path | None = None):
+              test_mode: bool = False, scenes_dir: Path | None = None, replay: bool = True):
     """A ViserServer with a :class:`~ispace_viz.app.sandbox.SandboxApp` on it (loop not started).
+
+    With ``replay`` the "Learn & replay" panel is attached as ``app.replay``
+    (:class:`~ispace_viz.app.replay.ReplayController`).
 
     Raises:
         SceneError: the scene file is invalid (before any server is started).
@@ -52,24 +58,43 @@ def build_app(scene_path: str | Path | None = None, host: str = "127.0.0.1", por
     loaded = load_scene(scene_path if scene_path is not None else scenes / DEFAULT_SCENE)
     server = viser.ViserServer(host=host, port=port, verbose=False)
     try:
-        return SandboxApp(server, loaded, scenes, test_mode=test_mode)
+        app = SandboxApp(server, loaded, scenes, test_mode=test_mode)
+        if replay:
+            from ispace_viz.app.replay import attach_replay
+
+            app.replay = attach_replay(app)
+        return app
     except BaseException:
         server.stop()
         raise
 
 
 def main(args: argparse.Namespace) -> int:
-    app = build_app(args.scene, args.host, args.port)
+    result = None
+    if args.replay:
+        from ispace_viz.app.replay_io import load_replay
+        from ispace_viz.learn.pipeline import ReplayLoadError
+
+        try:
+            result = load_replay(args.replay)  # before any server starts: a bad folder is one line, exit 2
+        except ReplayLoadError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+    scene = args.scene if args.scene is not None or result is None else Path(args.replay) / "scene.toml"
+    app = build_app(scene, args.host, args.port)
     server = app.server
     for w in app.loaded.warnings:
         print(f"warning: {w}", file=sys.stderr)
+    if args.paused:
+        app.pause()
+    if result is not None:  # opens the replay view (the live loop pauses until "Back to live sandbox")
+        app.replay.install(result, f"loaded from {args.replay}")
+        print(f"replay: {args.replay} (scene '{result.scene.name}')", flush=True)
     actual = server.get_port()
     if args.port and actual != args.port:
         print(f"port {args.port} is taken; serving on port {actual} instead", file=sys.stderr)
     shown = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
     print(f"ispace-viz sandbox: http://{shown}:{actual}  (scene '{app.scene.name}', Ctrl-C stops)", flush=True)
-    if args.paused:
-        app.pause()
     app.start()
     try:
         while True:
@@ -77,6 +102,7 @@ def main(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         pass
     finally:
+        app.replay.stop()
         app.stop()
         server.stop()
         print("stopped", flush=True)

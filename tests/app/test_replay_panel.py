@@ -9,14 +9,10 @@ import time
 
 import numpy as np
 import pytest
-import viser
 
-from ispace_viz.app.replay import attach_replay
 from ispace_viz.app.replay_data import RUNS, changed_parts, pose_at, scene_fingerprint
-from ispace_viz.app.sandbox import SandboxApp
 from ispace_viz.core.sim import Trajectory
-from ispace_viz.scene import load_scene
-from tests.conftest import ROOT, scene_path
+from tests.app.conftest import make_app
 
 #: A small learning run (3 teacher starts) keeps the module under ~10 s on 2 cores.
 STARTS = 3
@@ -28,15 +24,15 @@ def _click(button) -> None:
 
 @pytest.fixture(scope="module")
 def sandbox():
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    app = SandboxApp(server, load_scene(scene_path("two_ellipses_passage")), ROOT / "scenes", test_mode=True)
-    ctrl = attach_replay(app)
+    app = make_app()  # build_app attaches the panel: app.replay
+    ctrl = app.replay
+    assert ctrl.learn.folder is not None and ctrl in [getattr(f, "__self__", None) for f in app.scene_listeners]
     app.start()
     app.resume()
     yield app, ctrl
     ctrl.stop()
     app.stop()
-    server.stop()
+    app.server.stop()
 
 
 @pytest.fixture(scope="module")
