@@ -17,6 +17,7 @@ import threading
 import numpy as np
 import viser
 
+from ispace_viz.app import meshes
 from ispace_viz.app.replay_data import RUNS, ReplayRuns, pose_at, row_at
 from ispace_viz.core.world import Scene
 
@@ -28,30 +29,11 @@ COLOR_NAMES: dict[str, str] = {"teacher": "blue", "pbg": "orange", "vfb": "green
 GHOST = (150, 150, 160)
 ZONE = (220, 60, 60)
 BODY = (120, 110, 105)
+GOAL = (250, 204, 21)
+#: Robot body colour while its recorded clearance is negative (inside a security ellipse), as live.
+INSIDE_ZONE = (220, 38, 38)
 #: At most this many recorded points per trail update (the trail is sent at every timeline step).
 TRAIL_POINTS = 300
-
-
-def prism_mesh(outline: Array, z0: float, z1: float) -> tuple[Array, Array]:
-    """Vertices (2n+2, 3) and faces of a closed vertical prism over a convex outline (n, 2)."""
-    n = len(outline)
-    bottom = np.column_stack([outline, np.full(n, z0)])
-    top = np.column_stack([outline, np.full(n, z1)])
-    c = outline.mean(axis=0)
-    verts = np.vstack([bottom, top, [[c[0], c[1], z0], [c[0], c[1], z1]]]).astype(np.float32)
-    i = np.arange(n)
-    j = (i + 1) % n
-    sides = np.concatenate([np.stack([i, j, n + j], 1), np.stack([i, n + j, n + i], 1)])
-    caps = np.concatenate([np.stack([np.full(n, 2 * n), j, i], 1), np.stack([np.full(n, 2 * n + 1), n + i, n + j], 1)])
-    return verts, np.concatenate([sides, caps]).astype(np.uint32)
-
-
-def robot_mesh(wheelbase_m: float) -> tuple[Array, Array]:
-    """A tricycle-shaped body: a rounded rear and a pointed nose along +x (the heading)."""
-    L = float(wheelbase_m)
-    w = 0.3 * L
-    outline = np.array([[-0.3 * L, -w], [0.75 * L, -w], [1.15 * L, 0.0], [0.75 * L, w], [-0.3 * L, w]])
-    return prism_mesh(outline, 0.02, 0.16)
 
 
 def polyline_segments(xy: Array, z: float) -> Array:
@@ -62,11 +44,6 @@ def polyline_segments(xy: Array, z: float) -> Array:
         xy = np.vstack([xy, xy])
     p = np.column_stack([xy, np.full(len(xy), z, np.float32)])
     return np.stack([p[:-1], p[1:]], axis=1)
-
-
-def heading_wxyz(phi_rad: float) -> tuple[float, float, float, float]:
-    """Quaternion of a rotation by phi about +z."""
-    return (float(np.cos(phi_rad / 2)), 0.0, 0.0, float(np.sin(phi_rad / 2)))
 
 
 def _tint(rgb: tuple[int, int, int], amount: float) -> tuple[int, int, int]:
@@ -88,7 +65,9 @@ class ReplayView:
         self.t_s = 0.0
         self.frames: dict[str, viser.FrameHandle] = {}
         self.furniture: dict[str, viser.FrameHandle] = {}
-        self.robots: dict[str, viser.MeshHandle] = {}
+        self.robots: dict[str, viser.FrameHandle] = {}
+        self.bodies: dict[str, viser.MeshHandle] = {}
+        self.front_wheels: dict[str, viser.FrameHandle] = {}
         self.trails: dict[str, viser.LineSegmentsHandle] = {}
         self.paths: dict[str, viser.LineSegmentsHandle] = {}
         self.ghosts: dict[str, viser.LineSegmentsHandle] = {}
@@ -125,7 +104,8 @@ class ReplayView:
             if self._root_frame is not None:
                 self._root_frame.remove()
             self._root_frame = None
-            for d in (self.frames, self.furniture, self.robots, self.trails, self.paths, self.ghosts,
+            for d in (self.frames, self.furniture, self.robots, self.bodies, self.front_wheels, self.trails,
+                      self.paths, self.ghosts,
                       self.labels, self.poses, self._trail_keep):
                 d.clear()
             self.runs = None
@@ -157,9 +137,7 @@ class ReplayView:
                                                        thickness_units="screen")
                 self.trails[key] = sc.add_line_segments(f"{base}/trail", polyline_segments(xy[:1], self._z(key)),
                                                         COLORS[key], thickness=4.0, thickness_units="screen")
-                verts, faces = robot_mesh(runs.scene.robot.wheelbase)
-                self.robots[key] = sc.add_mesh_simple(f"{base}/robot", verts, faces, color=COLORS[key],
-                                                      flat_shading=True, cast_shadow=False)
+                self._add_robot(f"{base}/robot", key, runs.scene.robot.wheelbase)
                 stride = max(1, int(np.ceil(len(traj) / TRAIL_POINTS)))
                 self._trail_keep[key] = np.arange(0, len(traj), stride)
             self.stale_label = sc.add_label(f"{self.root}/stale", "", anchor="top-center", visible=False,
@@ -170,24 +148,32 @@ class ReplayView:
     def _add_room(self, name: str, scene: Scene) -> viser.FrameHandle:
         """Floor, low walls, security zones (outline + physical body) and goal of one room."""
         sc = self.server.scene
-        W, D = scene.room
         frame = sc.add_frame(name, show_axes=False)
-        sc.add_box(f"{name}/floor", (236, 236, 232), (W, D, 0.02), position=(W / 2, D / 2, -0.011),
-                   cast_shadow=False, receive_shadow=False)
-        t, h = 0.06, 0.15
-        for k, (cx, cy, sx, sy) in enumerate([(W / 2, -t / 2, W + 2 * t, t), (W / 2, D + t / 2, W + 2 * t, t),
-                                              (-t / 2, D / 2, t, D), (W + t / 2, D / 2, t, D)]):
-            sc.add_box(f"{name}/wall{k}", (150, 150, 145), (sx, sy, h), position=(cx, cy, h / 2), cast_shadow=False)
+        floor, walls = meshes.floor_mesh(scene.room), meshes.wall_mesh(scene.room)
+        sc.add_mesh_simple(f"{name}/floor", floor.vertices, floor.faces, color=(236, 236, 232), cast_shadow=False,
+                           receive_shadow=False)
+        sc.add_mesh_simple(f"{name}/walls", walls.vertices, walls.faces, color=(150, 155, 170), cast_shadow=False)
         for k, ell in enumerate(scene.obstacles):
-            ring = polyline_segments(np.vstack([ell.outline(96), ell.outline(96)[:1]]), 0.015)
-            sc.add_line_segments(f"{name}/zone{k}/outline", ring, ZONE, thickness=2.5, thickness_units="screen")
-            verts, faces = prism_mesh(ell.body().outline(48), 0.0, 0.3)
-            sc.add_mesh_simple(f"{name}/zone{k}/body", verts, faces, color=BODY, cast_shadow=False)
-        theta = np.linspace(0, 2 * np.pi, 32, endpoint=False)
-        disc = np.column_stack([np.cos(theta), np.sin(theta)]) * scene.goal_tolerance + np.asarray(scene.goal)
-        verts, faces = prism_mesh(disc, 0.0, 0.02)
-        sc.add_mesh_simple(f"{name}/goal", verts, faces, color=(250, 204, 21), cast_shadow=False)
+            sc.add_line_segments(f"{name}/zone{k}/outline", meshes.ellipse_outline_segments(ell, 0.015), ZONE,
+                                 thickness=2.5, thickness_units="screen")
+            body = meshes.obstacle_mesh(ell)
+            sc.add_mesh_simple(f"{name}/zone{k}/body", body.vertices, body.faces, color=BODY, cast_shadow=False)
+        # Gold, not the live sandbox's green: green is the VFB run's colour here.
+        sc.add_cylinder(f"{name}/goal", radius=max(scene.goal_tolerance, 0.08), height=0.03, color=GOAL,
+                        position=(*scene.goal, 0.015), cast_shadow=False)
         return frame
+
+    def _add_robot(self, name: str, key: str, wheelbase_m: float) -> None:
+        """The sandbox's tricycle in the run's colour; the front wheel turns by the recorded θ."""
+        sc = self.server.scene
+        parts = meshes.robot_parts(wheelbase_m)
+        self.robots[key] = sc.add_frame(name, show_axes=False)
+        b, w, f = parts["body"], parts["rear_wheels"], parts["front_wheel"]
+        self.bodies[key] = sc.add_mesh_simple(f"{name}/body", b.vertices, b.faces, color=COLORS[key],
+                                              flat_shading=True, cast_shadow=False)
+        sc.add_mesh_simple(f"{name}/rear_wheels", w.vertices, w.faces, color=(30, 30, 30), cast_shadow=False)
+        self.front_wheels[key] = sc.add_frame(f"{name}/front", show_axes=False, position=(wheelbase_m, 0.0, 0.0))
+        sc.add_mesh_simple(f"{name}/front/wheel", f.vertices, f.faces, color=(30, 30, 30), cast_shadow=False)
 
     @staticmethod
     def _z(key: str) -> float:
@@ -208,9 +194,13 @@ class ReplayView:
                     self.poses[key] = (x, y, phi)
                     robot = self.robots[key]
                     robot.position = (x, y, 0.0)
-                    robot.wxyz = heading_wxyz(phi)
-                    keep = self._trail_keep[key]
+                    robot.wxyz = meshes.yaw_wxyz(phi)
                     k = row_at(traj, self.t_s)
+                    theta = float(traj.theta[k])
+                    self.front_wheels[key].wxyz = meshes.yaw_wxyz(theta if np.isfinite(theta) else 0.0)
+                    inside = bool(traj.clearance[k] < 0)
+                    self.bodies[key].color = INSIDE_ZONE if inside else COLORS[key]
+                    keep = self._trail_keep[key]
                     idx = keep[keep <= k]
                     xy = np.vstack([np.stack([traj.x[idx], traj.y[idx]], -1), [[x, y]]])
                     self.trails[key].points = polyline_segments(xy, self._z(key))
@@ -259,7 +249,7 @@ class ReplayView:
         c = (lo + hi) / 2
         span = float(max(hi[0] - lo[0], 2.0 * (hi[1] - lo[1])))
         # Aim a little right of the centre: the GUI panel covers the right of the viewport.
-        c = c + np.array([0.22 * (hi[0] - lo[0]), 0.0, 0.0])
+        c = c + np.array([0.17 * (hi[0] - lo[0]), 0.0, 0.0])
         eye = c + np.array([0.0, -0.3 * span, 0.62 * span])
         cams = [self.server.initial_camera] + [cl.camera for cl in (clients or self.server.get_clients().values())]
         for cam in cams:

@@ -7,7 +7,7 @@ import pytest
 import viser
 
 from ispace_viz.app.replay_data import RUNS, pose_at
-from ispace_viz.app.replay_view import COLORS, ReplayView
+from ispace_viz.app.replay_view import COLORS, INSIDE_ZONE, ReplayView
 from tests.app.replay_fixtures import learned_runs
 
 
@@ -90,6 +90,11 @@ def test_overlay_shows_three_paths_in_one_room(view):
     assert _room_of(view, view.world_pose("vfb")[0]) == 2
 
 
-def test_robot_colours_match_the_legend(view):
+def test_robot_colours_match_the_legend_and_the_front_wheel_turns_by_theta(view):
     for key, _ in RUNS:
-        assert tuple(view.robots[key].color) == COLORS[key]
+        traj = view.runs.run(key)
+        k = len(traj) // 4
+        view.set_time(float(traj.t[k]))
+        assert tuple(view.bodies[key].color) == (COLORS[key] if traj.clearance[k] >= 0 else INSIDE_ZONE)
+        w = np.asarray(view.front_wheels[key].wxyz)
+        assert np.isclose(2 * np.arctan2(w[3], w[0]), traj.theta[k], atol=1e-9)

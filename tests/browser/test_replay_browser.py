@@ -61,11 +61,13 @@ def canvas_shot(page, path: Path) -> np.ndarray:
 
 
 def run_colour(img: np.ndarray, key: str) -> np.ndarray:
-    """Pixels in a run's colour (blue teacher, orange PBG, green VFB; see replay_view.COLORS)."""
+    """Pixels of a run's colour as lit on the canvas, by dominant channel: blue teacher, orange PBG
+    (not the red zone outlines: orange has green well above blue), green VFB (see replay_view.COLORS;
+    the goal is gold and the paths' light tints fall below these margins)."""
     r, g, b = img[..., 0], img[..., 1], img[..., 2]
-    return {"teacher": (b > 170) & (r < 110) & (g < 170),
-            "pbg": (r > 190) & (g > 60) & (g < 170) & (b < 90),
-            "vfb": (g > 120) & (r < 90) & (b < 130)}[key]
+    return {"teacher": (b > r + 60) & (b > g + 40),
+            "pbg": (r > g + 60) & (g > b + 25),
+            "vfb": (g > r + 50) & (g > b + 30)}[key]
 
 
 def test_learn_then_three_rooms_and_the_timeline_moves_the_robots(browser_context, tmp_path):
