@@ -71,6 +71,7 @@ class ReplayController:
         self.showing = False
         self._live_was_playing = False
         self._saved_camera: tuple | None = None
+        self._live_room = app.scene.room
         self._lock = threading.RLock()
         self._play = threading.Event()
         self._player: threading.Thread | None = None
@@ -248,6 +249,13 @@ class ReplayController:
         with self._lock:
             if self.showing:
                 self.app.set_live_visible(False)  # a scene load rebuilds live nodes: keep them hidden
+                if scene.room != self._live_room:
+                    # The sandbox has just framed its new room: keep that for "Back to live", and
+                    # frame the replay again.
+                    cam = self.server.initial_camera
+                    self._saved_camera = (tuple(cam.position), tuple(cam.look_at))
+                    self.view.fit_cameras()
+            self._live_room = scene.room
             if self.fingerprint is None:
                 return
             self.stale_parts = changed_parts(self.fingerprint, scene_fingerprint(scene))

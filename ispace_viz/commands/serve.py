@@ -90,6 +90,9 @@ def main(args: argparse.Namespace) -> int:
     if result is not None:  # opens the replay view (the live loop pauses until "Back to live sandbox")
         app.replay.install(result, f"loaded from {args.replay}")
         print(f"replay: {args.replay} (scene '{result.scene.name}')", flush=True)
+        if app.replay.stale:
+            print(f"warning: the replay does not match the live scene ({', '.join(app.replay.stale_parts)} "
+                  "differ); it is shown marked stale", file=sys.stderr)
     actual = server.get_port()
     if args.port and actual != args.port:
         print(f"port {args.port} is taken; serving on port {actual} instead", file=sys.stderr)

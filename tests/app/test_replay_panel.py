@@ -13,6 +13,7 @@ import pytest
 from ispace_viz.app.replay_data import RUNS, changed_parts, pose_at, scene_fingerprint
 from ispace_viz.core.sim import Trajectory
 from tests.app.conftest import make_app
+from tests.conftest import ROOT
 
 #: A small learning run (3 teacher starts) keeps the module under ~10 s on 2 cores.
 STARTS = 3
@@ -206,3 +207,22 @@ def test_cancel_stops_a_learn_and_changes_nothing(learned):
     finally:
         ctrl.learn.sliders["starts"].value = STARTS
     assert "cancelled" in ctrl.learn.status.content and ctrl.result is current
+
+
+def test_a_replay_of_another_scene_is_flagged_and_the_live_view_stays_hidden(learned, tmp_path):
+    app, ctrl, _ = learned
+    d = tmp_path / "fig8"
+    assert ctrl.save(str(d))
+    if not ctrl.showing:
+        _click(ctrl.show_button)
+    original = app.loaded
+    try:
+        assert app.load_path(ROOT / "scenes" / "corridor.toml")
+        assert ctrl.stale and {"room", "zones", "goal"} <= set(ctrl.stale_parts)
+        assert not app.view.root.visible  # the scene load rebuilt the live nodes; they stay hidden
+        assert ctrl.load(str(d))
+        assert ctrl.stale and "different scene" in ctrl.io_md.content
+        assert ctrl.runs.scene.name == "two_ellipses_passage"  # the rooms show the replay's own scene
+    finally:
+        app.load(original)
+    assert not ctrl.stale
