@@ -121,7 +121,14 @@ class LearnPanel:
         """Start learning the live scene (False when a Learn is already running)."""
         if self.running:
             return False
-        scene, cfg = self._get_scene(), self.config()
+        try:
+            cfg = self.config()
+            cfg.validate()
+        except (TypeError, ValueError) as e:
+            self.last_error = str(e)
+            self.status.content = f"**⚠ Not learning:** {e}"
+            return False
+        scene = self._get_scene()
         self.cancel_event.clear()
         self.last_error = None
         self.learn_button.disabled = True

@@ -226,3 +226,27 @@ def test_a_replay_of_another_scene_is_flagged_and_the_live_view_stays_hidden(lea
     finally:
         app.load(original)
     assert not ctrl.stale
+
+
+def test_an_invalid_setting_is_shown_and_nothing_starts(learned):
+    _, ctrl, _ = learned
+    current = ctrl.result
+    ctrl.learn.ridge.value = 0.0
+    try:
+        _click(ctrl.learn.learn_button)
+        assert not ctrl.learn.running and "ridge" in ctrl.learn.status.content and ctrl.result is current
+    finally:
+        ctrl.learn.ridge.value = 1e-3
+
+
+def test_relearn_after_a_zone_moved_learns_the_live_scene(learned):
+    # Last in the module: it leaves a replay of the moved scene.
+    app, ctrl, _ = learned
+    z = app.scene.obstacles[1]
+    moved = dataclasses.replace(z, center=(z.center[0] + 0.4, z.center[1]))
+    assert app.update_scene(lambda s: dataclasses.replace(s, obstacles=(s.obstacles[0], moved)))
+    assert ctrl.stale and ctrl.relearn_button.visible
+    _click(ctrl.relearn_button)
+    assert ctrl.learn.wait(timeout=120) and ctrl.learn.last_error is None
+    assert not ctrl.stale and not ctrl.relearn_button.visible and ctrl.showing
+    assert ctrl.runs.scene.obstacles[1].center == moved.center
