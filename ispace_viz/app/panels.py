@@ -8,10 +8,11 @@ written back from the scene (``sync_from_scene``) with the callbacks muted in th
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import viser
@@ -65,10 +66,13 @@ class Panels:
                                                    hint=f"scenes in {app.scenes_dir}")
             self.reload_button = gui.add_button("Reload scene", hint="read the current scene file again")
             self.upload = gui.add_upload_button("Upload .toml", icon=viser.Icon.UPLOAD, mime_type=".toml")
+            self.download = gui.add_button("Download scene .toml", icon=viser.Icon.DOWNLOAD,
+                                           hint="the current scene with every slider and drag applied")
             self.scene_message = gui.add_markdown("")
         self.scene_dropdown.on_update(self._muted_cb(lambda _: self._select_scene()))
         self.reload_button.on_click(lambda _: self._reload())
         self.upload.on_upload(lambda _: self._uploaded())
+        self.download.on_click(self._download)
 
         with gui.add_folder("Simulation"):
             self.play_button = gui.add_button("Pause" if app.playing else "Play", icon=viser.Icon.PLAYER_PLAY)
@@ -92,6 +96,7 @@ class Panels:
                                            initial_value="auto" if scene.field.q is None else "manual",
                                            hint="auto: equivalent point placement per zone (no gradient line enters)")
             self._param_sliders(P.FIELD_PARAMS, scene)
+            self.field_info = gui.add_markdown("")
             self.show = {}
             for key, label in (("arrows", "Show arrows"), ("streamlines", "Show gradient lines"),
                                ("equidistant", "Show equidistant line σ_eq = 0 and band"),
@@ -142,7 +147,7 @@ class Panels:
 
     # ---- helpers -------------------------------------------------------------------------
     @contextmanager
-    def muted(self):
+    def muted(self) -> Iterator[None]:
         """Write GUI values from the scene without their callbacks acting (this thread only)."""
         prev = getattr(self._muted, "on", False)
         self._muted.on = True
@@ -151,8 +156,8 @@ class Panels:
         finally:
             self._muted.on = prev
 
-    def _muted_cb(self, fn):
-        def cb(event):
+    def _muted_cb(self, fn: Callable[[Any], None]) -> Callable[[Any], None]:
+        def cb(event: Any) -> None:
             if not getattr(self._muted, "on", False):
                 fn(event)
         return cb
@@ -197,6 +202,11 @@ class Panels:
             return
         self.app.load_text(text, f"upload:{f.name}")
 
+    def _download(self, event: viser.GuiEvent) -> None:
+        name, text = self.app.scene_toml()
+        target = event.client if event.client is not None else self.app.server
+        target.send_file_download(f"{name}.toml", text.encode("utf-8"))
+
     def _set_q_mode(self) -> None:
         manual = self.q_mode.value == "manual"
         self.sliders["q"].disabled = not manual
@@ -231,7 +241,6 @@ class Panels:
         zone = SecurityEllipse.make(free_spot(scene, axes), axes, 0.0)
         if self.app.update_scene(lambda s: replace(s, obstacles=(*s.obstacles, zone))):
             new = self.app.scene
-            self.app.gizmos.build(new)
             self._sync_zone_list(new, select=len(new.obstacles) - 1)
 
     def _remove_zone(self) -> None:
@@ -240,7 +249,6 @@ class Panels:
             return
         if self.app.update_scene(lambda s: replace(s, obstacles=s.obstacles[:k] + s.obstacles[k + 1:])):
             new = self.app.scene
-            self.app.gizmos.build(new)
             self._sync_zone_list(new, select=max(0, k - 1))
 
     # ---- scene → GUI ---------------------------------------------------------------------
@@ -261,6 +269,20 @@ class Panels:
                 if not h.disabled:
                     h.value = float(np.clip(zp.get(scene.obstacles[k]), zp.lo, zp.hi))
 
+    def sync_values(self, scene: Scene) -> None:
+        """Write slider values that differ from the scene (after a drag turned a zone or the start)."""
+        with self.muted():
+            for p in (*P.FIELD_PARAMS, *P.ROBOT_PARAMS, *P.SIM_PARAMS):
+                v = p.clip(p.get(scene))
+                if abs(float(self.sliders[p.key].value) - v) > 1e-9:
+                    self.sliders[p.key].value = v
+            k = self.selected_zone()
+            if k is not None and k < len(scene.obstacles):
+                for zp in P.ZONE_PARAMS:
+                    v = float(np.clip(zp.get(scene.obstacles[k]), zp.lo, zp.hi))
+                    if abs(float(self.sliders[zp.key].value) - v) > 1e-9:
+                        self.sliders[zp.key].value = v
+
     def sync_from_scene(self, scene: Scene) -> None:
         """Write every control's value from a (newly loaded) scene."""
         with self.muted():
@@ -275,6 +297,15 @@ class Panels:
                 self.scene_dropdown.value = stem
         self._sync_zone_list(scene)
 
+    def show_field_info(self, q: tuple[float, ...], auto: bool, delta_used: float, clamped: bool) -> None:
+        """The q each zone uses (auto: equivalent point placement) and the δ actually used."""
+        qs = ", ".join(f"zone {k}: {v:.3f}" for k, v in enumerate(q)) or "no zones"
+        mode = "auto (equivalent point)" if auto else "manual"
+        note = " (clamped to 95% of the smallest gap)" if clamped else ""
+        text = f"q {mode}: {qs}  \nδ used: {delta_used:.3f} m{note}"
+        if self.field_info.content != text:
+            self.field_info.content = text
+
     def set_status(self, markdown: str) -> None:
         self.status.content = markdown
 
@@ -283,7 +314,8 @@ class Panels:
 
     def show_scene_message(self, loaded: LoadedScene, verb: str) -> None:
         sc = loaded.scene
-        lines = [f"{verb} **{sc.name}** ({sc.source}): room {sc.room[0]:g} × {sc.room[1]:g} m, "
+        where = Path(sc.source).name if Path(sc.source).is_file() else sc.source
+        lines = [f"{verb} **{sc.name}** ({where}): room {sc.room[0]:g} × {sc.room[1]:g} m, "
                  f"{len(sc.obstacles)} zone(s)"]
         if sc.description:
             lines.append(f"*{sc.description}*")

@@ -29,7 +29,7 @@ from ispace_viz.app.status import format_status, take_snapshot, zones_containing
 from ispace_viz.app.view import LiveView
 from ispace_viz.core.sim import Simulation
 from ispace_viz.core.world import Scene
-from ispace_viz.scene import LoadedScene, SceneError, load_scene, loads_scene
+from ispace_viz.scene import LoadedScene, SceneError, load_scene, loads_scene, scene_to_toml
 
 log = logging.getLogger(__name__)
 
@@ -68,6 +68,7 @@ class SandboxApp:
         self._thread: threading.Thread | None = None
         self._rate = (0.0, 0.0)  # sim seconds advanced, wall seconds spent (last window)
         self._speed_ratio = 1.0
+        self._dirty = False  # the loop owes the browser one full push (it paused itself)
         self.sim = Simulation(loaded.scene)
 
         server.scene.set_up_direction("+z")
@@ -116,13 +117,19 @@ class SandboxApp:
         self.push(full=True)
 
     def resume(self) -> None:
-        """Play; a finished run (goal, timeout, left the room) or a failed one starts over first."""
+        """Play; a finished run (goal, timeout, left the room) or a failed one starts over first.
+
+        While the goal is inside a zone the loop stays paused (Status says why) and resumes by
+        itself once the goal or the zone is moved.
+        """
         with self.lock:
             if self.sim.done or self._error:
                 self._reset_locked()
-            self._playing = True
-            self._auto_paused = False
-        self.panels.show_playing(True)
+            blocked = self._goal_blocked()
+            self._playing, self._auto_paused = not blocked, blocked
+        self.panels.show_playing(self._playing)
+        if blocked:
+            self.push(full=True)
 
     def set_live_visible(self, visible: bool) -> None:
         """Show/hide every live 3D node (room, zones, field layers, robot, trail, gizmos)."""
@@ -164,6 +171,7 @@ class SandboxApp:
             self._error = f"{type(e).__name__}: {e}"
             self._playing = False
             self._auto_paused = True
+            self._dirty = True
 
     # ---- scene changes ---------------------------------------------------------------------
     def update_scene(self, change: Callable[[Scene], Scene], restart: bool = False, source: str = "gui") -> bool:
@@ -172,7 +180,8 @@ class SandboxApp:
         Args:
             change: pure function old scene → new scene.
             restart: put the robot back at the start pose.
-            source: what caused it (for the log).
+            source: what caused it: "drag" (the dragged gizmo moves itself; the angle/heading
+                sliders follow) or anything else (the gizmos follow the new scene).
 
         Returns:
             True if applied; False if the change was invalid (the message is shown in the GUI and
@@ -195,6 +204,10 @@ class SandboxApp:
                 self._playing, self._auto_paused = True, False
         self.view.update_field(new, field, version)
         self.view.request_slow(new, field, version)
+        if source != "drag":  # a drag moves its own gizmo; anything else may move (or add) one
+            self.gizmos.sync(new)
+        else:  # a turned zone or start pose: its angle / heading slider follows
+            self.panels.sync_values(new)
         self.panels.show_playing(self._playing)
         self.push(full=True)
         self._notify(new)
@@ -246,6 +259,11 @@ class SandboxApp:
             return False
         self.load(loaded)
         return True
+
+    def scene_toml(self) -> tuple[str, str]:
+        """(name, TOML text) of the current scene, every slider and drag applied (Download button)."""
+        sc = self.scene
+        return sc.name, scene_to_toml(sc)
 
     def _notify(self, scene: Scene) -> None:
         for fn in list(self.scene_listeners):
@@ -299,12 +317,15 @@ class SandboxApp:
                             window_sim, window_wall = 0.0, 0.0
                         if self.sim.done:
                             self._playing, self._auto_paused = False, True
+                            self._dirty = True
                     else:
                         acc, window_sim, window_wall = 0.0, 0.0, 0.0
                         self._speed_ratio = 1.0
-                if now >= next_push:
+                # paused and unchanged: nothing to send (GUI changes push by themselves)
+                if now >= next_push and (self._playing or self._dirty):
                     pushes += 1
-                    self.push(full=pushes % FULL_EVERY == 0)
+                    full, self._dirty = pushes % FULL_EVERY == 0 or self._dirty, False
+                    self.push(full=full)
                     next_push = now + 1.0 / POSE_HZ
             except Exception as e:
                 self._fail(e)
@@ -312,7 +333,7 @@ class SandboxApp:
                     self.push(full=True)
                 except Exception:
                     log.exception("could not show the loop error")
-            self._stop.wait(0.004)
+            self._stop.wait(0.004 if self._playing else 0.02)
 
     def push(self, full: bool = False) -> None:
         """Send the robot pose (and with ``full`` the trail, status, plots, scan) in one batch."""
@@ -327,7 +348,7 @@ class SandboxApp:
                 traj = sim.trajectory()
                 snap = take_snapshot(sim, traj, self._playing, self._error, self._speed_ratio)
                 inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
-            scan = (meshes.scan_segments(x, y, phi, scene.obstacles, scene.room)
+            scan = (meshes.scan_segments(x, y, phi, scene)
                     if full and self.show_scan else None)
         with self.server.atomic():
             self.view.update_robot(x, y, phi, theta, inside)
@@ -335,5 +356,6 @@ class SandboxApp:
                 self.view.update_trail(traj.x, traj.y)
                 self.view.update_scan(scan)
                 self.panels.set_status(format_status(snap))
+                self.panels.show_field_info(snap.q, snap.q_auto, snap.delta_used, snap.clamped)
                 self.panels.plots.update(traj, float(np.hypot(*scene.room)))
                 self.panels.show_playing(snap.playing)
