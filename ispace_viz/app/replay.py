@@ -27,6 +27,7 @@ from ispace_viz.app.replay_data import (
     changed_parts,
     config_note,
     deviation_curve,
+    distance_to_path,
     metrics_markdown,
     scene_fingerprint,
 )
@@ -72,6 +73,7 @@ class ReplayController:
         self._live_was_playing = False
         self._saved_camera: tuple | None = None
         self._live_room = app.scene.room
+        self._teacher_xy = np.zeros((1, 2))
         self._lock = threading.RLock()
         self._play = threading.Event()
         self._player: threading.Thread | None = None
@@ -137,6 +139,7 @@ class ReplayController:
         with self._lock:
             self.pause()
             self.result, self.runs = result, runs
+            self._teacher_xy = np.stack([runs.teacher.x, runs.teacher.y], -1)
             self.fingerprint = scene_fingerprint(runs.scene)
             self.view.show(runs)
             self.timeline.max = runs.duration_s
@@ -192,11 +195,15 @@ class ReplayController:
         t = float(min(max(self.timeline.value, 0.0), self.runs.duration_s))
         self.view.set_time(t)
         parts = []
+        teacher_xy = self._teacher_xy
         for key, label in RUNS:
             traj = self.runs.run(key)
             state = "running" if t < traj.t[-1] else f"ended at {traj.t[-1]:.2f} s ({traj.end_reason})"
+            if key != "teacher":
+                x, y, _ = self.view.poses[key]
+                state += f", {distance_to_path(np.array([[x, y]]), teacher_xy)[0]:.3f} m from the teacher's path"
             parts.append(f"{label}: {state}")
-        self.readout.content = f"t = {t:.2f} s of {self.runs.duration_s:.2f} s — " + " · ".join(parts)
+        self.readout.content = f"t = {t:.2f} s of {self.runs.duration_s:.2f} s\n\n" + "  \n".join(parts)
 
     def set_time(self, t_s: float) -> None:
         """Move the Timeline (and so the three robots) to t_s."""
