@@ -292,7 +292,7 @@ class ReplayController:
         except (OSError, ValueError) as e:
             self.io_md.content = f"**Could not save** to `{d}`: {e}"
             return False
-        self.io_md.content = f"Saved to `{d}`."
+        self.io_md.content = f"Saved to `{d.resolve()}`."
         return True
 
     def load(self, directory: str) -> bool:
