@@ -183,7 +183,10 @@ def test_back_to_live_is_one_click_and_keeps_the_live_scene(learned):
     live_before = scene_fingerprint(app.scene)
     if not ctrl.showing:
         _click(ctrl.show_button)
+    t_paused, finished = app.sim.t, app.sim.done  # (a finished live run would start over on resume)
+    assert t_paused > 0 and not app.view.root.visible
     _click(ctrl.back_button)
+    assert app.view.root.visible
     assert not ctrl.showing and ctrl.show_button.visible and not ctrl.view.visible
     assert app.playing  # it was playing before the replay opened
     assert scene_fingerprint(app.scene) == live_before
@@ -192,6 +195,7 @@ def test_back_to_live_is_one_click_and_keeps_the_live_scene(learned):
     while app.sim.t == t0 and time.time() < deadline:
         time.sleep(0.02)
     assert app.sim.t > t0
+    assert finished or t0 >= t_paused  # the live run continued where it was, not from the start
     _click(ctrl.show_button)
     assert ctrl.showing and ctrl.view.visible and not app.playing
 
