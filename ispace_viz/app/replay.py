@@ -169,7 +169,7 @@ class ReplayController:
             self.view.set_visible(True)
             self.view.fit_cameras()
             self.showing = True
-            self.back_button.visible, self.show_button.visible = True, False
+            self._show_player(True)
 
     def back_to_live(self) -> None:
         """One click back: the live nodes reappear and the loop resumes if it was playing."""
@@ -186,7 +186,14 @@ class ReplayController:
             if self._live_was_playing:
                 self.app.resume()
             self.showing = False
-            self.back_button.visible, self.show_button.visible = False, True
+            self._show_player(False)
+
+    def _show_player(self, showing: bool) -> None:
+        """Playback controls only while the replay shows; "Show replay" while the live one does."""
+        for h in (self.back_button, self.timeline, self.play_button, self.pause_button, self.speed, self.overlay,
+                  self.readout, self.legend):
+            h.visible = showing
+        self.show_button.visible = not showing
 
     # -- timeline ------------------------------------------------------------------------------
     def _on_timeline(self) -> None:

@@ -188,6 +188,7 @@ def test_back_to_live_is_one_click_and_keeps_the_live_scene(learned):
     _click(ctrl.back_button)
     assert app.view.root.visible
     assert not ctrl.showing and ctrl.show_button.visible and not ctrl.view.visible
+    assert not ctrl.timeline.visible and not ctrl.play_button.visible  # no controls for a hidden replay
     assert app.playing  # it was playing before the replay opened
     assert scene_fingerprint(app.scene) == live_before
     t0 = app.sim.t
@@ -197,7 +198,7 @@ def test_back_to_live_is_one_click_and_keeps_the_live_scene(learned):
     assert app.sim.t > t0
     assert finished or t0 >= t_paused  # the live run continued where it was, not from the start
     _click(ctrl.show_button)
-    assert ctrl.showing and ctrl.view.visible and not app.playing
+    assert ctrl.showing and ctrl.view.visible and not app.playing and ctrl.timeline.visible
 
 
 def test_cancel_stops_a_learn_and_changes_nothing(learned):
