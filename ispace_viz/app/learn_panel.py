@@ -82,6 +82,7 @@ class LearnPanel:
         self.last_seconds: float | None = None
         self.last_timings: dict = {}
         self._last_push = 0.0
+        self._start_lock = threading.Lock()
         cfg = defaults or LearnConfig()
         gui = server.gui
         self.folder = gui.add_folder("Learn & replay", order=order)
@@ -119,6 +120,10 @@ class LearnPanel:
 
     def start(self) -> bool:
         """Start learning the live scene (False when a Learn is already running)."""
+        with self._start_lock:  # two tabs may click Learn at once (viser's callback thread pool)
+            return self._start()
+
+    def _start(self) -> bool:
         if self.running:
             return False
         try:
