@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import viser
 
-from ispace_viz.app.replay_data import RUNS, pose_at
+from ispace_viz.app.replay_data import RUNS, ReplayRuns, pose_at
 from ispace_viz.app.replay_view import COLORS, INSIDE_ZONE, ReplayView
+from ispace_viz.core.sim import run
+from ispace_viz.scene import load_scene
 from tests.app.replay_fixtures import learned_runs
+from tests.conftest import SCENES
 
 
 @pytest.fixture(scope="module")
@@ -98,3 +103,24 @@ def test_robot_colours_match_the_legend_and_the_front_wheel_turns_by_theta(view)
         assert tuple(view.bodies[key].color) == (COLORS[key] if traj.clearance[k] >= 0 else INSIDE_ZONE)
         w = np.asarray(view.front_wheels[key].wxyz)
         assert np.isclose(2 * np.arctan2(w[3], w[0]), traj.theta[k], atol=1e-9)
+
+
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
+def test_the_view_builds_for_every_scene(path):
+    sc = load_scene(path).scene
+    sc = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, dt=0.05))  # a coarse, quick teacher run
+    teacher = run(sc)
+    slow = run(dataclasses.replace(sc, robot=dataclasses.replace(sc.robot, speed=0.7 * sc.robot.speed)))
+    runs = ReplayRuns.from_runs(sc, teacher, slow, teacher)
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        v = ReplayView(server)
+        v.show(runs)
+        v.set_time(0.5 * runs.duration_s)
+        W = sc.room[0]
+        for i, (key, _) in enumerate(RUNS):
+            x = v.world_pose(key)[0]
+            assert v.room_offset(i)[0] <= x <= v.room_offset(i)[0] + W
+        assert v.poses["vfb"] == v.poses["teacher"] and v.poses["pbg"] != v.poses["teacher"]
+    finally:
+        server.stop()
