@@ -48,15 +48,21 @@ LEARN_PARAMS: tuple[ParamSpec, ...] = (
 )
 
 
-def learn_defaults(scene_raw: dict | None) -> LearnConfig:
-    """``LearnConfig()`` overridden by a scene file's ``[learn]`` table (unknown keys ignored)."""
-    cfg = LearnConfig()
-    table = (scene_raw or {}).get("learn", {}) if isinstance(scene_raw, dict) else {}
+def learn_table(scene_raw: dict | None) -> dict[str, Any]:
+    """The ``LearnConfig`` fields a scene file's ``[learn]`` table sets (unknown keys dropped)."""
+    table = scene_raw.get("learn", {}) if isinstance(scene_raw, dict) else {}
     names = {f.name for f in dataclasses.fields(LearnConfig)}
+    return {k: v for k, v in table.items() if k in names} if isinstance(table, dict) else {}
+
+
+def learn_defaults(scene_raw: dict | None) -> LearnConfig:
+    """``LearnConfig()`` overridden by a scene file's ``[learn]`` table (an invalid table is ignored)."""
     try:
-        return dataclasses.replace(cfg, **{k: v for k, v in table.items() if k in names})
-    except (TypeError, ValueError):
+        cfg = dataclasses.replace(LearnConfig(), **learn_table(scene_raw))
+        cfg.validate()
         return cfg
+    except (TypeError, ValueError):
+        return LearnConfig()
 
 
 class LearnPanel:
@@ -103,6 +109,14 @@ class LearnPanel:
             self.status = gui.add_markdown("Learn the live scene's behaviour, then scrub the replays.")
         self.learn_button.on_click(lambda _: self.start())
         self.cancel_button.on_click(lambda _: self.cancel())
+
+    def show_config(self, cfg: LearnConfig) -> None:
+        """Put a configuration's values into the panel's controls."""
+        self.teacher.value = cfg.teacher if cfg.teacher in TEACHERS else TEACHERS[0]
+        for p in LEARN_PARAMS:
+            self.sliders[p.name].value = min(max(getattr(cfg, p.name), p.lo), p.hi)
+        self.ridge.value = float(cfg.ridge)
+        self.seed.value = int(cfg.seed)
 
     @property
     def running(self) -> bool:

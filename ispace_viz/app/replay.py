@@ -20,7 +20,7 @@ from typing import Any, Protocol
 import numpy as np
 import viser
 
-from ispace_viz.app.learn_panel import LearnPanel, learn_defaults
+from ispace_viz.app.learn_panel import LearnPanel, learn_defaults, learn_table
 from ispace_viz.app.replay_data import (
     RUNS,
     ReplayRuns,
@@ -78,6 +78,7 @@ class ReplayController:
         self._play = threading.Event()
         self._player: threading.Thread | None = None
         loaded = getattr(app, "loaded", None)
+        self._loaded = loaded
         self.learn = LearnPanel(self.server, self._live_scene, self._on_learned,
                                 learn_defaults(getattr(loaded, "raw", None)), order=order)
         self._build_gui()
@@ -259,7 +260,15 @@ class ReplayController:
 
     # -- staleness -------------------------------------------------------------------------------
     def on_scene_changed(self, scene: Scene) -> None:
-        """Scene listener: compare the live scene with the replay's; flag or clear staleness."""
+        """Scene listener: compare the live scene with the replay's; flag or clear staleness.
+
+        A newly loaded scene file with a ``[learn]`` table also sets the panel's learner settings.
+        """
+        loaded = getattr(self.app, "loaded", None)
+        if loaded is not self._loaded:
+            self._loaded = loaded
+            if learn_table(getattr(loaded, "raw", None)):
+                self.learn.show_config(learn_defaults(loaded.raw))
         with self._lock:
             if self.showing:
                 self.app.set_live_visible(False)  # a scene load rebuilds live nodes: keep them hidden

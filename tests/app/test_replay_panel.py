@@ -12,6 +12,8 @@ import pytest
 
 from ispace_viz.app.replay_data import RUNS, changed_parts, pose_at, scene_fingerprint
 from ispace_viz.core.sim import Trajectory
+from ispace_viz.learn.pipeline import LearnConfig
+from ispace_viz.scene import scene_to_toml
 from tests.app.conftest import make_app
 from tests.conftest import ROOT
 
@@ -242,6 +244,23 @@ def test_an_invalid_setting_is_shown_and_nothing_starts(learned):
         assert not ctrl.learn.running and "ridge" in ctrl.learn.status.content and ctrl.result is current
     finally:
         ctrl.learn.ridge.value = 1e-3
+
+
+def test_a_scene_file_with_a_learn_table_sets_the_panel(learned, tmp_path):
+    app, ctrl, _ = learned
+    original = app.loaded
+    f = tmp_path / "with_learn.toml"
+    f.write_text(scene_to_toml(app.scene) + '\n[learn]\nteacher = "far"\nstarts = 5\nZ = 12\nnoise = 0.02\n',
+                 encoding="utf-8")
+    try:
+        assert app.load_path(f)
+        cfg = ctrl.learn.config()
+        assert (cfg.teacher, cfg.starts, cfg.Z, cfg.noise) == ("far", 5, 12, 0.02)
+        assert cfg.J == LearnConfig().J  # keys the table does not set keep the learner's defaults
+    finally:
+        app.load(original)
+        ctrl.learn.show_config(LearnConfig(starts=STARTS))
+    assert ctrl.learn.config() == LearnConfig(starts=STARTS)
 
 
 def test_relearn_after_a_zone_moved_learns_the_live_scene(learned):
