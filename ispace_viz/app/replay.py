@@ -109,11 +109,12 @@ class ReplayController:
                 ({"label": "t (s)"}, {"label": "PBG (m)", "stroke": _hex(COLORS["pbg"]), "width": 2},
                  {"label": "VFB (m)", "stroke": _hex(COLORS["vfb"]), "width": 2}),
                 title="Distance to the teacher path (m)", aspect=1.6)
-            with gui.add_folder("Save / load", expand_by_default=False):
-                self.path_text = gui.add_text("Replay folder", "replays/latest", hint="a folder path on the server")
-                self.save_button = gui.add_button("Save replay")
-                self.load_button = gui.add_button("Load replay")
-                self.io_md = gui.add_markdown("")
+        # In the always-visible Learn folder: a saved replay can be loaded before anything is learned.
+        with self.learn.folder, gui.add_folder("Save / load a replay", expand_by_default=False):
+            self.path_text = gui.add_text("Replay folder", "replays/latest", hint="a folder path on the server")
+            self.save_button = gui.add_button("Save replay", icon=viser.Icon.DEVICE_FLOPPY)
+            self.load_button = gui.add_button("Load replay", icon=viser.Icon.FOLDER_OPEN)
+            self.io_md = gui.add_markdown("")
         self.timeline.on_update(lambda _: self._on_timeline())
         self.play_button.on_click(lambda _: self.play())
         self.pause_button.on_click(lambda _: self.pause())

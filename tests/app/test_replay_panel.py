@@ -274,3 +274,22 @@ def test_relearn_after_a_zone_moved_learns_the_live_scene(learned):
     assert ctrl.learn.wait(timeout=120) and ctrl.learn.last_error is None
     assert not ctrl.stale and not ctrl.relearn_button.visible and ctrl.showing
     assert ctrl.runs.scene.obstacles[1].center == moved.center
+
+
+def test_a_fresh_sandbox_can_load_a_replay_before_learning(tmp_path):
+    from tests.app.replay_fixtures import learned as learned_result
+
+    d = tmp_path / "saved"
+    learned_result().save(d)
+    app = make_app()
+    try:
+        ctrl = app.replay
+        assert not ctrl.folder.visible and ctrl.result is None
+        ctrl.path_text.value = str(d)
+        _click(ctrl.load_button)
+        assert "Loaded" in ctrl.io_md.content and ctrl.folder.visible and ctrl.showing and not ctrl.stale
+        assert ctrl.runs.teacher.t[-1] == learned_result().teacher.t[-1]
+    finally:
+        app.replay.stop()
+        app.stop()
+        app.server.stop()
