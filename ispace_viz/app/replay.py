@@ -286,9 +286,10 @@ class ReplayController:
             if self.stale_parts:
                 what = ", ".join(self.stale_parts)
                 self.stale_md.content = (f"**⚠ Stale replay:** the live scene's {what} changed since these runs "
-                                         "were learned. The rooms show the scene they were learned on; "
-                                         "Re-learn to learn the live scene.")
-                self.view.set_stale(f"STALE — live scene's {what} changed")
+                                         "were learned. The rooms show the scene they were learned on (the "
+                                         "live scene's zones and goal in magenta); Re-learn to learn the "
+                                         "live scene.")
+                self.view.set_stale(f"STALE — live scene's {what} changed", scene)
             else:
                 self.view.set_stale(None)
             self.stale_md.visible = self.relearn_button.visible = bool(self.stale_parts)

@@ -30,6 +30,8 @@ GHOST = (150, 150, 160)
 ZONE = (220, 60, 60)
 BODY = (120, 110, 105)
 GOAL = (250, 204, 21)
+#: Outlines of the live scene's zones and goal drawn into a stale replay's rooms.
+LIVE_NOW = (200, 40, 200)
 #: Robot body colour while its recorded clearance is negative (inside a security ellipse), as live.
 INSIDE_ZONE = (220, 38, 38)
 #: At most this many recorded points per trail update (the trail is sent at every timeline step).
@@ -44,6 +46,15 @@ def polyline_segments(xy: Array, z: float) -> Array:
         xy = np.vstack([xy, xy])
     p = np.column_stack([xy, np.full(len(xy), z, np.float32)])
     return np.stack([p[:-1], p[1:]], axis=1)
+
+
+def live_outline_segments(scene: Scene, z: float = 0.02) -> Array:
+    """Line segments of a scene's security ellipses and goal circle (the "live scene now" overlay)."""
+    parts = [meshes.ellipse_outline_segments(e, z, 72) for e in scene.obstacles]
+    theta = np.linspace(0.0, 2 * np.pi, 32, endpoint=False)
+    ring = np.column_stack([np.cos(theta), np.sin(theta)]) * max(scene.goal_tolerance, 0.08) + np.asarray(scene.goal)
+    parts.append(meshes.closed_outline_segments(ring, z))
+    return np.concatenate(parts).astype(np.float32)
 
 
 def _tint(rgb: tuple[int, int, int], amount: float) -> tuple[int, int, int]:
@@ -73,6 +84,7 @@ class ReplayView:
         self.ghosts: dict[str, viser.LineSegmentsHandle] = {}
         self.labels: dict[str, viser.LabelHandle] = {}
         self.stale_label: viser.LabelHandle | None = None
+        self.live_outlines: dict[str, viser.LineSegmentsHandle] = {}
         #: The pose (x m, y m, heading rad) each robot was last put at, in its room's frame.
         self.poses: dict[str, tuple[float, float, float]] = {}
         self._root_frame: viser.FrameHandle | None = None
@@ -105,7 +117,7 @@ class ReplayView:
                 self._root_frame.remove()
             self._root_frame = None
             for d in (self.frames, self.furniture, self.robots, self.bodies, self.front_wheels, self.trails,
-                      self.paths, self.ghosts,
+                      self.paths, self.ghosts, self.live_outlines,
                       self.labels, self.poses, self._trail_keep):
                 d.clear()
             self.runs = None
@@ -229,12 +241,22 @@ class ReplayView:
             if self._root_frame is not None:
                 self._root_frame.visible = self.visible
 
-    def set_stale(self, message: str | None) -> None:
-        """Show (or clear) a stale warning under the rooms."""
+    def set_stale(self, message: str | None, live: Scene | None = None) -> None:
+        """Show (or clear) a stale warning under the rooms; with ``live``, draw the live scene's
+        zones and goal (magenta outlines) into every room, so what changed is visible."""
         with self._lock:
-            if self.stale_label is not None:
-                self.stale_label.text = message or ""
-                self.stale_label.visible = bool(message)
+            if self.stale_label is None or self.runs is None:
+                return
+            self.stale_label.text = message or ""
+            self.stale_label.visible = bool(message)
+            with self.server.atomic():
+                for i, (key, _) in enumerate(RUNS):
+                    name = f"{self.root}/room{i}/room/live_now"
+                    if message and live is not None:
+                        self.live_outlines[key] = self.server.scene.add_line_segments(
+                            name, live_outline_segments(live), LIVE_NOW, thickness=2.0, thickness_units="screen")
+                    elif key in self.live_outlines:
+                        self.live_outlines.pop(key).remove()
 
     def world_pose(self, key: str) -> Array:
         """World (x, y) of a robot: its room frame's offset plus its pose in the room."""

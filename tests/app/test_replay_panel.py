@@ -133,8 +133,14 @@ def test_moving_a_zone_marks_the_replay_stale_and_moving_it_back_clears_it(learn
     assert ctrl.stale and ctrl.stale_parts == ["zones"]
     assert ctrl.stale_md.visible and "zones" in ctrl.stale_md.content and ctrl.relearn_button.visible
     assert ctrl.view.stale_label.visible and "STALE" in ctrl.view.stale_label.text
+    # the live scene's zones are drawn into every room: the moved zone's outline is among them
+    assert set(ctrl.view.live_outlines) == {k for k, _ in RUNS}
+    pts = ctrl.view.live_outlines["pbg"].points[:, 0, :2]
+    ring = moved.outline(72)
+    assert np.min(np.hypot(*(pts[:, None, :] - ring[None]).transpose(2, 0, 1)), axis=0).max() < 1e-5
     assert app.update_scene(lambda s: dataclasses.replace(s, obstacles=original.obstacles))
     assert not ctrl.stale and not ctrl.stale_md.visible and not ctrl.view.stale_label.visible
+    assert ctrl.view.live_outlines == {}
 
 
 def _same_run(a: Trajectory, b: Trajectory) -> bool:
