@@ -14,8 +14,10 @@ turned by +90° (anticlockwise round the zone) and wall distances / inward norma
 - ``keep-right`` — an *asymmetric potential*: a short-range push whose tangential part always
   circulates anticlockwise (s_k = +1), so every zone is passed keeping it on the robot's left.
 
-On each zone boundary y·n_k ≥ κ − 1 − (walls) > 0 for ``far`` and ``keep-right``, so the styles do
-not enter a zone; ``close`` holds d* > 0 by its pull onto the offset curve.
+On a zone's own boundary its push alone gives y·n_k ≥ κ − 1 > 0 for ``far`` and ``keep-right``
+(κ = 1.6, 1.5; other zones' and the walls' terms are small there in the shipped scenes), and
+``close`` holds d* > 0 by its pull onto the offset curve: a test checks that no teacher run on
+paper_fig9 enters a zone.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import numpy as np
 
 from ispace_viz.core.geometry import EllipseArrays, signed_distances
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.rollout import Controller, sliding_controller, steer_to
 
 Array = np.ndarray
 
@@ -121,3 +124,11 @@ class GuidingStyle:
         """Desired headings (N,) rad in the world frame."""
         v = self.vectors(points)
         return np.arctan2(v[:, 1], v[:, 0])
+
+
+def teacher_controller(scene: Scene, name: str, fd_step_m: float = 0.02, field=None) -> Controller:
+    """The controller of a teacher: the core's sliding-mode law ("sliding") or a guiding style
+    followed with the same steering law (S by central differences of step fd_step_m)."""
+    if name == "sliding":
+        return sliding_controller(scene, field)
+    return steer_to(scene, GuidingStyle(name, scene).direction, fd_step_m)
