@@ -27,13 +27,14 @@ from ispace_viz.app.replay_data import (
     changed_parts,
     config_note,
     deviation_curve,
-    distance_to_path,
     metrics_markdown,
+    row_at,
     scene_fingerprint,
 )
 from ispace_viz.app.replay_io import load_replay, replay_dir
 from ispace_viz.app.replay_view import COLOR_NAMES, COLORS, ReplayView
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.metrics import point_to_path
 from ispace_viz.learn.pipeline import ReplayLoadError
 
 #: Playback frame rate of the timeline (Hz).
@@ -73,7 +74,7 @@ class ReplayController:
         self._live_was_playing = False
         self._saved_camera: tuple | None = None
         self._live_room = app.scene.room
-        self._teacher_xy = np.zeros((1, 2))
+        self._row_deviation: dict[str, np.ndarray] = {}
         self._lock = threading.RLock()
         self._play = threading.Event()
         self._player: threading.Thread | None = None
@@ -141,7 +142,10 @@ class ReplayController:
         with self._lock:
             self.pause()
             self.result, self.runs = result, runs
-            self._teacher_xy = np.stack([runs.teacher.x, runs.teacher.y], -1)
+            teacher_xy = np.stack([runs.teacher.x, runs.teacher.y], -1)
+            # Each recorded row's distance to the teacher's path (what mean/max_deviation average).
+            self._row_deviation = {k: point_to_path(np.stack([runs.run(k).x, runs.run(k).y], -1), teacher_xy)
+                                   for k in ("pbg", "vfb")}
             self.fingerprint = scene_fingerprint(runs.scene)
             self.view.show(runs)
             self.timeline.max = runs.duration_s
@@ -204,13 +208,11 @@ class ReplayController:
         t = float(min(max(self.timeline.value, 0.0), self.runs.duration_s))
         self.view.set_time(t)
         parts = []
-        teacher_xy = self._teacher_xy
         for key, label in RUNS:
             traj = self.runs.run(key)
             state = "running" if t < traj.t[-1] else f"ended at {traj.t[-1]:.2f} s ({traj.end_reason})"
-            if key != "teacher":
-                x, y, _ = self.view.poses[key]
-                state += f", {distance_to_path(np.array([[x, y]]), teacher_xy)[0]:.3f} m from the teacher's path"
+            if key in self._row_deviation:  # at the last recorded row at or before t
+                state += f", {self._row_deviation[key][row_at(traj, t)]:.3f} m from the teacher's path"
             parts.append(f"{label}: {state}")
         self.readout.content = f"t = {t:.2f} s of {self.runs.duration_s:.2f} s\n\n" + "  \n".join(parts)
 

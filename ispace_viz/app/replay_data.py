@@ -1,11 +1,12 @@
 """Numbers behind the replay view: poses at a time t, distance to the teacher path, staleness.
 
-Pure numpy (no viser): the replay view and its tests compute on the same functions.
+No viser here: the replay view and its tests compute on the same functions.
 
 * :func:`pose_at` puts a recorded run at any time t of the shared timeline — linear between
   recorded rows (the heading along the shorter arc), the last recorded pose after the run ended.
-* :func:`distance_to_path` / :func:`deviation_curve` give a replay's distance to the teacher's
-  path over time (the uPlot of the replay panel).
+* :func:`deviation_curve` gives a replay's distance to the teacher's path over time (the uPlot
+  of the replay panel), with the learner's own ``point_to_path`` (the metric of its
+  ``mean_deviation`` / ``max_deviation``).
 * :func:`scene_fingerprint` / :func:`changed_parts` tell whether the live scene still is the one
   the models were learned on (a moved zone makes the replay stale).
 """
@@ -22,6 +23,7 @@ import numpy as np
 from ispace_viz.core.robot import wrap
 from ispace_viz.core.sim import Trajectory, summarize
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.metrics import point_to_path
 
 Array = np.ndarray
 
@@ -77,7 +79,7 @@ class ReplayRuns:
         field = scene.build_field()
         metrics: dict[str, Any] = {"scene": scene.name, "teacher": summarize(teacher, scene, field)}
         for key, traj in (("pbg", pbg), ("vfb", vfb)):
-            d = distance_to_path(np.stack([traj.x, traj.y], -1), np.stack([teacher.x, teacher.y], -1))
+            d = point_to_path(np.stack([traj.x, traj.y], -1), np.stack([teacher.x, teacher.y], -1))
             metrics[key] = {**summarize(traj, scene, field), "mean_deviation": float(d.mean()),
                             "max_deviation": float(d.max())}
         return ReplayRuns(scene, teacher, pbg, vfb, metrics, source)
@@ -113,23 +115,6 @@ def row_at(traj: Trajectory, t_s: float) -> int:
     return int(np.clip(np.searchsorted(traj.t, t_s, side="right") - 1, 0, len(traj) - 1))
 
 
-def distance_to_path(points: Array, path: Array, chunk: int = 256) -> Array:
-    """Distance (m) of each point (N, 2) to the polyline path (M, 2); vectorized in chunks."""
-    points = np.asarray(points, dtype=float).reshape(-1, 2)
-    path = np.asarray(path, dtype=float).reshape(-1, 2)
-    if len(path) == 1:
-        return np.hypot(*(points - path[0]).T)
-    a, ab = path[:-1], np.diff(path, axis=0)
-    ab2 = np.einsum("ij,ij->i", ab, ab)
-    out = np.empty(len(points))
-    for s in range(0, len(points), chunk):
-        d = points[s : s + chunk, None, :] - a[None]
-        u = np.clip(np.divide(np.einsum("pmj,mj->pm", d, ab), ab2, out=np.zeros(d.shape[:2]), where=ab2 > 0), 0, 1)
-        gap = d - u[..., None] * ab[None]
-        out[s : s + chunk] = np.sqrt(np.min(np.einsum("pmj,pmj->pm", gap, gap), axis=1))
-    return out
-
-
 def deviation_curve(runs: ReplayRuns, n_samples: int = 400) -> tuple[Array, dict[str, Array]]:
     """Each model's distance to the teacher path on the shared timeline.
 
@@ -141,7 +126,7 @@ def deviation_curve(runs: ReplayRuns, n_samples: int = 400) -> tuple[Array, dict
     curves = {}
     for key in ("pbg", "vfb"):
         x, y, _ = pose_at(runs.run(key), t)
-        curves[key] = distance_to_path(np.stack([x, y], -1), teacher_xy)
+        curves[key] = point_to_path(np.stack([x, y], -1), teacher_xy)
     return t, curves
 
 

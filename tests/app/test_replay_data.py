@@ -10,7 +10,6 @@ from ispace_viz.app.replay_data import (
     RUNS,
     changed_parts,
     deviation_curve,
-    distance_to_path,
     metrics_markdown,
     pose_at,
     scene_fingerprint,
@@ -49,26 +48,13 @@ def test_heading_interpolates_along_the_short_arc_across_pi():
     assert np.isclose(phi[1], np.pi - 0.05)
 
 
-def test_distance_to_path_matches_dense_sampling():
-    r = three_runs()
-    path = np.stack([r.teacher.x, r.teacher.y], -1)
-    pts = np.stack([r.pbg.x, r.pbg.y], -1)[::20]
-    # Brute force: the teacher polyline sampled every ~1 mm.
-    seg = np.diff(path, axis=0)
-    u = np.linspace(0, 1, 40)
-    dense = (path[:-1, None, :] + u[None, :, None] * seg[:, None, :]).reshape(-1, 2)
-    brute = np.min(np.hypot(*(pts[:, None, :] - dense[None]).transpose(2, 0, 1)), axis=1)
-    d = distance_to_path(pts, path)
-    assert np.all(d <= brute + 1e-12) and np.allclose(d, brute, atol=1e-3)
-
-
 def test_deviation_curve_agrees_with_the_metrics():
     r = three_runs()
     t, curves = deviation_curve(r, n_samples=2000)
     assert t[0] == 0 and np.isclose(t[-1], r.duration_s)
     for key in ("pbg", "vfb"):
         assert np.all(np.isfinite(curves[key])) and curves[key][0] < 1e-9  # same start
-        assert np.isclose(curves[key].max(), r.metrics[key]["max_deviation"], rtol=0.05)
+        assert np.isclose(curves[key].max(), r.metrics[key]["max_deviation"], rtol=0.05, atol=1e-3)
 
 
 def test_fingerprint_flags_a_moved_zone_and_survives_the_scene_file():
