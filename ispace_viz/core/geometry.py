@@ -1,20 +1,23 @@
 """Ellipse geometry of the security zones: signed distance, outward normal, inside test, rays.
 
 Everything here is vectorized over points (and over ellipses where it says so). The signed
-distance is Eberly's formulation (SPEC §4): in the ellipse's own frame the closest boundary point
-of p = (x₀, y₀) is (a²x₀/(t+a²), b²y₀/(t+b²)) where t is the root of
-
-    f(t) = (a x₀/(t+a²))² + (b y₀/(t+b²))² − 1 = 0      on t > −b²
-
-f is convex and decreasing there, so Newton started left of the root (where f ≥ 0) climbs to it
-monotonically; a fixed, small number of vectorized iterations replaces a per-point loop.
+distance is Eberly's formulation (SPEC §4), in :mod:`ispace_viz.core.eberly`.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
+
+from ispace_viz.core.eberly import (  # noqa: F401 - re-exported
+    NEWTON_STOP,
+    _signed_distance_parts,
+    signed_distance_local,
+    two_closest,
+    two_closest_of,
+)
 
 Array = np.ndarray
 
@@ -93,58 +96,6 @@ def to_world(local: Array, center: tuple[float, float], angle: float) -> Array:
     return np.stack([c * x - s * y + center[0], s * x + c * y + center[1]], axis=-1)
 
 
-def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 40) -> tuple[Array, Array]:
-    """Closest boundary point in the first quadrant for |x0|, |y0| (broadcasting arrays)."""
-    ax, by = a * x0, b * y0
-    a2, b2 = a * a, b * b
-    # f(t_lo) ≥ 0: one of the two terms alone is 1 there.  The root may lie below −b² only when
-    # y0 = 0 inside the evolute; then Newton stays at t_lo and the sqrt branch below takes over.
-    t = np.maximum(by - b2, ax - a2)
-    for _ in range(iterations):
-        da = t + a2
-        db = np.maximum(t + b2, 1e-300)
-        ra = ax / da
-        rb = by / db
-        f = ra * ra + rb * rb - 1.0
-        df = -2.0 * (ra * ra / da + rb * rb / db)
-        step = np.where((f > 0) & (df < 0), -f / np.where(df < 0, df, -1.0), 0.0)
-        t = t + step
-        if not np.any(step > 1e-15 * (np.abs(t) + a2)):
-            break
-    xc = np.minimum(a2 * x0 / (t + a2), a)
-    well = (t + b2) > 1e-7 * b2
-    yc_formula = b2 * y0 / np.where(well, t + b2, 1.0)
-    yc_sqrt = b * np.sqrt(np.maximum(0.0, 1.0 - (xc / a) ** 2))
-    yc = np.where(well, np.minimum(yc_formula, b), yc_sqrt)
-    return xc, yc
-
-
-def signed_distance_local(local: Array, a: Array, b: Array) -> tuple[Array, Array]:
-    """Signed distance (negative inside) and unit outward normal, in the ellipse frame.
-
-    Args:
-        local: (..., 2) points in the ellipse frame.
-        a, b: semi-axes (a ≥ b), broadcastable against local[..., 0].
-
-    Returns:
-        (d, n): d of shape (...), n of shape (..., 2), n the outward normal at the closest
-        boundary point (so ∇d = n wherever d is differentiable).
-    """
-    x, y = local[..., 0], local[..., 1]
-    sx = np.where(x < 0, -1.0, 1.0)
-    sy = np.where(y < 0, -1.0, 1.0)
-    x0, y0 = np.abs(x), np.abs(y)
-    xc, yc = _closest_local(x0, y0, a, b)
-    inside = (x0 / a) ** 2 + (y0 / b) ** 2 < 1.0
-    dist = np.hypot(x0 - xc, y0 - yc)
-    d = np.where(inside, -dist, dist)
-    nx, ny = xc / (a * a), yc / (b * b)
-    norm = np.hypot(nx, ny)
-    norm = np.where(norm > 0, norm, 1.0)
-    n = np.stack([sx * nx / norm, sy * ny / norm], axis=-1)
-    return d, n
-
-
 def signed_distance(points: Array, ellipse: SecurityEllipse) -> tuple[Array, Array]:
     """Signed distance of world points (..., 2) to one ellipse and the world outward normal."""
     local = to_local(np.asarray(points, dtype=float), ellipse.center, ellipse.angle)
@@ -167,31 +118,46 @@ class EllipseArrays:
 
     @staticmethod
     def of(ellipses: tuple[SecurityEllipse, ...] | list[SecurityEllipse], body: bool = False) -> EllipseArrays:
-        es = [e.body() for e in ellipses] if body else list(ellipses)
-        ang = np.array([e.angle for e in es], dtype=float)
-        return EllipseArrays(
-            cx=np.array([e.center[0] for e in es], dtype=float),
-            cy=np.array([e.center[1] for e in es], dtype=float),
-            a=np.array([e.a for e in es], dtype=float),
-            b=np.array([e.b for e in es], dtype=float),
-            cos=np.cos(ang),
-            sin=np.sin(ang),
-        )
+        """The arrays of these ellipses (or of their bodies). Memoised: the arrays are read-only."""
+        return _ellipse_arrays(tuple(ellipses), bool(body))
 
     def __len__(self) -> int:
         return int(self.a.shape[0])
 
 
-def signed_distances(points: Array, ells: EllipseArrays) -> tuple[Array, Array]:
-    """Signed distances (N, K) and world outward normals (N, K, 2) of N points to K ellipses."""
+@functools.lru_cache(maxsize=256)
+def _ellipse_arrays(ellipses: tuple[SecurityEllipse, ...], body: bool) -> EllipseArrays:
+    es = [e.body() for e in ellipses] if body else list(ellipses)
+    ang = np.array([e.angle for e in es], dtype=float)
+    cols = {
+        "cx": np.array([e.center[0] for e in es], dtype=float),
+        "cy": np.array([e.center[1] for e in es], dtype=float),
+        "a": np.array([e.a for e in es], dtype=float),
+        "b": np.array([e.b for e in es], dtype=float),
+        "cos": np.cos(ang),
+        "sin": np.sin(ang),
+    }
+    for v in cols.values():
+        v.setflags(write=False)
+    return EllipseArrays(**cols)
+
+
+def signed_distances_xy(points: Array, ells: EllipseArrays) -> tuple[Array, Array, Array]:
+    """Signed distances (N, K) and the world outward normals' x and y parts, each (N, K)."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     dx = p[:, 0:1] - ells.cx
     dy = p[:, 1:2] - ells.cy
     lx = ells.cos * dx + ells.sin * dy
-    ly = -ells.sin * dx + ells.cos * dy
-    d, n_local = signed_distance_local(np.stack([lx, ly], -1), ells.a, ells.b)
-    nx = ells.cos * n_local[..., 0] - ells.sin * n_local[..., 1]
-    ny = ells.sin * n_local[..., 0] + ells.cos * n_local[..., 1]
+    ly = ells.cos * dy - ells.sin * dx
+    d, nlx, nly = _signed_distance_parts(lx, ly, ells.a, ells.b)
+    nx = ells.cos * nlx - ells.sin * nly
+    ny = ells.sin * nlx + ells.cos * nly
+    return d, nx, ny
+
+
+def signed_distances(points: Array, ells: EllipseArrays) -> tuple[Array, Array]:
+    """Signed distances (N, K) and world outward normals (N, K, 2) of N points to K ellipses."""
+    d, nx, ny = signed_distances_xy(points, ells)
     return d, np.stack([nx, ny], -1)
 
 
@@ -205,35 +171,46 @@ def inside(points: Array, ells: EllipseArrays) -> Array:
     return (lx / ells.a) ** 2 + (ly / ells.b) ** 2 < 1.0
 
 
+def _unbroadcast(a: Array) -> Array:
+    """A view with length-1 axes wherever ``a`` is a broadcast (stride-0) view, same values."""
+    if a.ndim == 0 or all(st != 0 or n <= 1 for st, n in zip(a.strides, a.shape, strict=True)):
+        return a
+    return a[tuple(slice(0, 1) if (st == 0 and n > 1) else slice(None) for st, n in zip(a.strides, a.shape,
+                                                                                          strict=True))]
+
+
 def ray_ellipse_distance(origins: Array, directions: Array, ells: EllipseArrays) -> Array:
     """Distance along rays to the first hit of each ellipse (closed-form quadratic).
 
     Args:
-        origins: (..., 2) ray origins.
+        origins: (..., 2) ray origins (a broadcast view, e.g. one origin for many rays, is
+            computed once per distinct origin).
         directions: (..., 2) unit directions, same leading shape as origins.
         ells: K ellipses.
 
     Returns:
         (..., K) distance ≥ 0 to the first crossing of the boundary in front of the origin,
-        +inf where the ray misses. An origin inside an ellipse gets distance 0 to it.
+        +inf where the ray misses. An origin inside (or on) an ellipse gets distance 0 to it.
     """
-    o = np.asarray(origins, dtype=float)[..., None, :]
-    u = np.asarray(directions, dtype=float)[..., None, :]
-    dx, dy = o[..., 0] - ells.cx, o[..., 1] - ells.cy
+    o = _unbroadcast(np.asarray(origins, dtype=float))
+    u = np.asarray(directions, dtype=float)
+    # In the ellipse's frame scaled to the unit circle: origin O, direction U; |O + tU|² = 1.
+    dx, dy = o[..., 0:1] - ells.cx, o[..., 1:2] - ells.cy
     ox = (ells.cos * dx + ells.sin * dy) / ells.a
-    oy = (-ells.sin * dx + ells.cos * dy) / ells.b
-    ux = (ells.cos * u[..., 0] + ells.sin * u[..., 1]) / ells.a
-    uy = (-ells.sin * u[..., 0] + ells.cos * u[..., 1]) / ells.b
+    oy = (ells.cos * dy - ells.sin * dx) / ells.b
+    ux = (ells.cos * u[..., 0:1] + ells.sin * u[..., 1:2]) / ells.a
+    uy = (ells.cos * u[..., 1:2] - ells.sin * u[..., 0:1]) / ells.b
     qa = ux * ux + uy * uy
     qb = ox * ux + oy * uy
     qc = ox * ox + oy * oy - 1.0
     disc = qb * qb - qa * qc
-    root = np.sqrt(np.maximum(disc, 0.0))
-    t1 = (-qb - root) / qa
-    t2 = (-qb + root) / qa
-    t = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.inf))
-    t = np.where(qc < 0, 0.0, t)
-    return np.where(disc >= 0, t, np.inf)
+    # Outside (qc > 0) both roots have one sign, so the first hit is the smaller root when it is
+    # ≥ 0; an origin inside or on the boundary (qc ≤ 0) is at distance 0.
+    with np.errstate(invalid="ignore"):
+        t = -(qb + np.sqrt(disc)) / qa
+    t[~((disc >= 0) & (t >= 0))] = np.inf
+    t[np.broadcast_to(qc <= 0, t.shape)] = 0.0
+    return t
 
 
 def ellipse_gap(e1: SecurityEllipse, e2: SecurityEllipse, samples: int = 1024) -> float:
