@@ -1,0 +1,42 @@
+"""Replay folders (no viser here).
+
+A replay folder is the ``LearnResult.save`` format of the learner (``scene.toml``,
+``teacher.npz``, ``pbg.npz``, ``vfb.npz``, ``models.npz``, ``summary.json``). ``LearnResult.load``
+checks each file (present, readable, finite, consistent with the scene and the config, runs
+starting at the scene's start); :func:`load_replay` adds what the shared Timeline relies on —
+every run's times strictly increase. Every problem is one :class:`ReplayLoadError` line naming
+the folder and the file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ispace_viz.app.replay_data import RUNS
+from ispace_viz.learn.pipeline import LearnResult, ReplayLoadError
+
+
+def replay_dir(directory: str | Path) -> Path:
+    """The folder a user typed (surrounding spaces dropped, ``~`` expanded)."""
+    return Path(str(directory).strip()).expanduser()
+
+
+def load_replay(directory: str | Path) -> LearnResult:
+    """Load a replay folder; raises :class:`ReplayLoadError` (one line) on any problem."""
+    if not str(directory).strip():
+        raise ReplayLoadError("replay folder: no folder given")
+    d = replay_dir(directory)
+    result = LearnResult.load(d)
+    check_timeline(result, d)
+    return result
+
+
+def check_timeline(result: Any, where: Path | str) -> None:
+    """Each run's times must strictly increase (the Timeline interpolates between rows)."""
+    for key, _ in RUNS:
+        t = np.asarray(getattr(result, key).t)
+        if t.size > 1 and not np.all(np.diff(t) > 0):
+            raise ReplayLoadError(f"{where}/{key}.npz: times do not increase")
