@@ -65,3 +65,8 @@ def test_check_all_shipped_scenes_and_missing_file():
     assert res.stdout.count("ok: ") == len(SCENES)
     missing = run_cli("check", "does/not/exist.toml")
     assert missing.returncode == 2 and "does/not/exist.toml: no such file" in missing.stderr
+
+
+def test_serve_rejects_a_port_out_of_range():
+    res = run_cli("serve", "--port", "99999", timeout=60)
+    assert res.returncode == 2 and "99999 is outside 0–65535" in res.stderr

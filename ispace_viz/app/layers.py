@@ -163,6 +163,11 @@ def compute_streamline_segments(field: NavigationField, room: tuple[float, float
     max_steps = int(np.ceil(1.5 * (room[0] + room[1]) / step_m))
     paths, lengths, reached = streamlines(field, seeds, step_m=step_m, max_steps=max_steps,
                                           goal_radius_m=max(field_goal_radius(room), 1.5 * step_m))
+    # the harmonic field knows no walls: draw each line only up to where it first leaves the room
+    x, y = paths[..., 0], paths[..., 1]
+    out = (x < 0) | (x > room[0]) | (y < 0) | (y > room[1])
+    first_out = np.where(out.any(axis=1), out.argmax(axis=1), paths.shape[1])
+    lengths = np.minimum(lengths, first_out)
     return polylines_to_segments(paths, lengths), reached
 
 

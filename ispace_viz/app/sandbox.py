@@ -256,7 +256,9 @@ class SandboxApp:
     def load_text(self, text: str, source: str) -> bool:
         """Load a scene from TOML text (an upload), with the same error handling as :meth:`load_path`."""
         try:
-            loaded = loads_scene(text, source, default_name=Path(source).stem or "upload")
+            # "upload:room.toml" → "room" (the name defaults to the file's stem, as for files)
+            stem = Path(source.split(":", 1)[-1]).stem
+            loaded = loads_scene(text, source, default_name=stem or "upload")
         except SceneError as e:
             self.panels.set_scene_message(f"⚠ {e} — keeping '{self.scene.name}'")
             return False

@@ -71,7 +71,9 @@ def take_snapshot(sim: Simulation, traj: Trajectory, playing: bool, error: str, 
 
     return Snapshot(
         t=float(sim.t), x=float(sim.x[0]), y=float(sim.y[0]), phi=float(sim.phi[0]), theta=last(traj.theta),
-        v=last(traj.v), sigma=last(traj.sigma), beta=last(traj.beta), k1=int(last(traj.zone1)) if len(traj) else -1,
+        # the last row holds the controls the law *would* apply; a robot at its goal has stopped
+        v=0.0 if sim.end_reason == "goal" else last(traj.v), sigma=last(traj.sigma), beta=last(traj.beta),
+        k1=int(last(traj.zone1)) if len(traj) else -1,
         k2=int(last(traj.zone2)) if len(traj) else -1, lam=last(traj.lam), clearance=last(traj.clearance),
         end_reason=sim.end_reason, playing=playing, error=error, reaching_time=t_r, reaching_bound=float(bound),
         q=f.q, q_auto=sc.field.q is None, delta_used=f.boundary_layer, delta_requested=f.boundary_layer_requested,

@@ -32,11 +32,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", nargs="?", default=None,
                    help=f"scene file (TOML); default: {DEFAULT_SCENE} from the scenes folder")
     p.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1: this machine only)")
-    p.add_argument("--port", type=int, default=8080, help="port (default 8080; a busy port moves to the next free one)")
+    p.add_argument("--port", type=_port, default=8080,
+                   help="port 0–65535 (default 8080; a busy port moves to the next free one)")
     p.add_argument("--paused", action="store_true", help="start with the simulation paused")
     p.add_argument("--replay", metavar="DIR", default=None,
                    help="open a saved replay folder (Save replay in the GUI, or ispace-viz learn --out DIR); "
                         "without SCENE the sandbox opens the replay's own scene.toml")
+
+
+def _port(text: str) -> int:
+    """argparse type: a TCP port 0–65535 (0 = any free port)."""
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{port} is outside 0–65535")
+    return port
 
 
 def build_app(scene_path: str | Path | None = None, host: str = "127.0.0.1", port: int = 0,

@@ -272,3 +272,50 @@ def test_start_heading_slider_turns_the_start_pose_and_its_gizmo(app):
     assert app.scene.robot.heading == pytest.approx(np.pi / 2)
     assert app.sim.phi[0] == pytest.approx(np.pi / 2)  # t = 0: the robot turns with its start pose
     assert wxyz_yaw(app.gizmos.handles["start"].wxyz) == pytest.approx(np.pi / 2)
+
+
+def test_a_finished_run_stays_paused_until_play():
+    """Review finding: after the goal, loading a scene, a slider or Reset must not start the robot."""
+    import time
+
+    from ispace_viz.commands.serve import build_app
+
+    app = build_app(port=0, test_mode=True)
+    try:
+        app.start()
+        app.time_scale = 10.0
+        app.resume()
+        t0 = time.time()
+        while not app.sim.done and time.time() - t0 < 60:
+            time.sleep(0.05)
+        assert app.sim.end_reason == "goal" and not app.playing
+        app.push(full=True)
+        assert "|v| 0.00 m/s" in app.panels.status.content  # stopped at the goal
+        app.panels.scene_dropdown.value = "corridor"
+        app.panels.sliders["boundary_layer"].value = 0.25
+        app.reset()
+        time.sleep(0.3)
+        assert not app.playing and app.sim.t == 0.0
+        app.resume()
+        time.sleep(0.5)
+        assert app.playing and app.sim.t > 0
+    finally:
+        app.stop()
+        app.server.stop()
+
+
+def test_gradient_lines_stay_inside_the_room():
+    from dataclasses import replace
+
+    from ispace_viz.app.layers import compute_streamline_segments
+    from ispace_viz.core.geometry import SecurityEllipse
+    from ispace_viz.scene import load_scene
+    from tests.conftest import scene_path
+
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    big = replace(sc, obstacles=(SecurityEllipse.make((4.0, 4.6), (8.0, 0.7), 0.2), sc.obstacles[1]))
+    seg, _ = compute_streamline_segments(big.build_field(), big.room)
+    assert len(seg) > 100
+    xy = seg[:, :, :2]
+    assert xy[..., 0].min() >= 0 and xy[..., 0].max() <= big.room[0]
+    assert xy[..., 1].min() >= 0 and xy[..., 1].max() <= big.room[1]
