@@ -21,7 +21,7 @@ from ispace_viz.core.geometry import (
     EllipseArrays,
     SecurityEllipse,
     ellipse_gap,
-    signed_distances,
+    signed_distance_local,
     two_closest,
     two_closest_of,
 )
@@ -273,17 +273,32 @@ class NavigationField:
         the second, so only these points change.
         """
         delta = self.boundary_layer
-        d_all, n_all = signed_distances(p[idx], self.arrays)
+        ea = self.arrays
+        # Candidates by the bound d ≥ |p − o| − a (no Eberly iteration for zones that cannot be
+        # within δ of the second): most band points have none.
+        dx = p[idx, 0:1] - ea.cx
+        dy = p[idx, 1:2] - ea.cy
+        lower = np.hypot(dx, dy) - ea.a
         rows = np.arange(idx.size)
-        d_all[rows, k1[idx]] = np.inf
-        d_all[rows, k2[idx]] = np.inf
-        k3 = d_all.argmin(axis=1)
-        d3 = d_all[rows, k3]
-        near = d3 - d2[idx] < delta
+        lower[rows, k1[idx]] = np.inf
+        lower[rows, k2[idx]] = np.inf
+        bi, kk = np.nonzero(lower < (d2[idx] + delta)[:, None])
+        if bi.size == 0:
+            return
+        cx, sx = ea.cos[kk], ea.sin[kk]
+        lx = cx * dx[bi, kk] + sx * dy[bi, kk]
+        ly = -sx * dx[bi, kk] + cx * dy[bi, kk]
+        dk, nl = signed_distance_local(np.stack([lx, ly], -1), ea.a[kk], ea.b[kk])
+        order = np.lexsort((dk, bi))  # per point, its closest candidate first
+        first = order[np.unique(bi[order], return_index=True)[1]]
+        bi, kk, dk, nl, cx, sx = bi[first], kk[first], dk[first], nl[first], cx[first], sx[first]
+        near = dk - d2[idx[bi]] < delta
         if not near.any():
             return
-        sel = idx[near]
-        k3, n3, d3 = k3[near], n_all[rows[near], k3[near]], d3[near]
+        sel = idx[bi[near]]
+        k3, d3 = kk[near], dk[near]
+        nl, cx, sx = nl[near], cx[near], sx[near]
+        n3 = np.stack([cx * nl[:, 0] - sx * nl[:, 1], sx * nl[:, 0] + cx * nl[:, 1]], -1)
         ds = (d1[sel], d2[sel], d3)
         ns = (n1[sel], n2[sel], n3)
         fields = []
