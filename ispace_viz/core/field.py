@@ -89,19 +89,25 @@ def zone_field(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array]:
 
 
 def _zone_derivatives(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Array]:
-    """F, F' (and ζ, ζ − ζ_g) of a zone's field: the part of :func:`zone_field` ρ and J need."""
-    w = zp.rot * (z - zp.center)
-    zeta, s = joukowski_zeta(w, zp.c)
-    inv_s = 1.0 / s
-    zeta_z = zp.rot * zeta * inv_s
-    zeta_zz = -(zp.rot * zp.rot) * zp.c * zp.c * (0.5 * inv_s * inv_s * inv_s)
-    u = zeta - zp.zeta_goal
-    inv_u = 1.0 / u
-    inv_zeta = 1.0 / zeta
-    h = inv_u - zp.q * inv_zeta
-    dh = zp.q * inv_zeta * inv_zeta - inv_u * inv_u
-    F = -zeta_z * h
-    dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
+    """F, F' (and ζ, ζ − ζ_g) of a zone's field: the part of :func:`zone_field` ρ and J need.
+
+    Only points inside a zone (its centre, its focal segment) or at the goal can divide by
+    zero here; the callers replace those values (push-out normal, goal guard), so the
+    floating-point warnings are silenced rather than printed into a live sandbox's log.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = zp.rot * (z - zp.center)
+        zeta, s = joukowski_zeta(w, zp.c)
+        inv_s = 1.0 / s
+        zeta_z = zp.rot * zeta * inv_s
+        zeta_zz = -(zp.rot * zp.rot) * zp.c * zp.c * (0.5 * inv_s * inv_s * inv_s)
+        u = zeta - zp.zeta_goal
+        inv_u = 1.0 / u
+        inv_zeta = 1.0 / zeta
+        h = inv_u - zp.q * inv_zeta
+        dh = zp.q * inv_zeta * inv_zeta - inv_u * inv_u
+        F = -zeta_z * h
+        dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
     return F, dF, zeta, u
 
 
