@@ -17,6 +17,7 @@ PBG exactly.
 from __future__ import annotations
 
 import time
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -61,7 +62,7 @@ def ridge_solve(phi: Array, targets: Array, ridge: float, weights: Array | None 
 
 
 @dataclass
-class GuidingModel:
+class GuidingModel(ABC):
     """A learned guiding model (base of :class:`PBG` and :class:`VFB`).
 
     Attributes:
@@ -97,12 +98,14 @@ class GuidingModel:
         return np.stack([np.cos(a), np.sin(a)], axis=-1)
 
     @property
+    @abstractmethod
     def n_params(self) -> int:
-        raise NotImplementedError
+        ...
 
+    @abstractmethod
     def features(self, scans: Array) -> Array:
         """Φ (N, 2, P) with y = Φ b, from goal-frame scans (N, Z)."""
-        raise NotImplementedError
+        ...
 
     def fit(self, samples, ridge: float = 1e-3, basis: Array | None = None, weights: Array | None = None):
         """Ridge least squares of y = Φ b against the samples' unit target directions.
@@ -125,9 +128,10 @@ class GuidingModel:
         self.fit_seconds = time.perf_counter() - t0
         return self
 
+    @abstractmethod
     def line_vectors_of_sets(self) -> Array:
         """(Z·J, 2): the vector each fuzzy set of each line contributes at full membership."""
-        raise NotImplementedError
+        ...
 
     def output(self, scans: Array) -> Array:
         """y (N, 2) in the goal-aligned frame for goal-frame scans (N, Z).
