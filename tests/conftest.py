@@ -29,3 +29,15 @@ def run_cli(*args: str, timeout: float = 300.0, cwd: Path | None = None):
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     return subprocess.run([sys.executable, "-m", "ispace_viz", *args], capture_output=True, text=True,
                           timeout=timeout, cwd=str(cwd or ROOT), env=env)
+
+
+def poll_until(pred, timeout: float, interval: float = 0.05) -> bool:
+    """True as soon as pred() is true, False if it is still false after timeout seconds."""
+    import time
+
+    end = time.time() + timeout
+    while time.time() < end:
+        if pred():
+            return True
+        time.sleep(interval)
+    return False

@@ -9,16 +9,11 @@ import pytest
 
 from ispace_viz.app.sandbox import SandboxApp
 from tests.app.conftest import make_app
-from tests.conftest import SCENES, scene_path
+from tests.conftest import SCENES, poll_until, scene_path
 
 
 def wait_for(pred, timeout=10.0):
-    end = time.time() + timeout
-    while time.time() < end:
-        if pred():
-            return True
-        time.sleep(0.02)
-    return False
+    return poll_until(pred, timeout, 0.02)
 
 
 @pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
@@ -276,7 +271,6 @@ def test_start_heading_slider_turns_the_start_pose_and_its_gizmo(app):
 
 def test_a_finished_run_stays_paused_until_play():
     """Review finding: after the goal, loading a scene, a slider or Reset must not start the robot."""
-    import time
 
     from ispace_viz.commands.serve import build_app
 

@@ -13,17 +13,13 @@ import pytest
 
 from ispace_viz.app.replay_data import RUNS
 from tests.app.conftest import make_app
+from tests.conftest import poll_until
 
 pytestmark = pytest.mark.browser
 
 
 def wait_for(pred, timeout=30.0):
-    end = time.time() + timeout
-    while time.time() < end:
-        if pred():
-            return True
-        time.sleep(0.05)
-    return False
+    return poll_until(pred, timeout, 0.05)
 
 
 def floor_segments(img: np.ndarray, min_rows: int = 40, min_width_frac: float = 0.05) -> list[tuple[int, int]]:

@@ -9,17 +9,13 @@ import numpy as np
 import pytest
 
 from tests.app.conftest import make_app
+from tests.conftest import poll_until
 
 pytestmark = pytest.mark.browser
 
 
 def wait_for(pred, timeout=20.0):
-    end = time.time() + timeout
-    while time.time() < end:
-        if pred():
-            return True
-        time.sleep(0.05)
-    return False
+    return poll_until(pred, timeout, 0.05)
 
 
 def _projector(app, page):

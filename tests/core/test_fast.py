@@ -50,7 +50,6 @@ def test_scalar_step_equals_control_step(path):
         sc = replace(scene, controller=replace(scene.controller, law=law))
         field = sc.build_field()
         x, y, phi, beta = _poses(sc, 400, seed=len(path.stem))
-        ref = control_step(sc, field, x, y, phi, beta)
         sf, ctl = ScalarField.of(field), ScalarController.of(sc)
         got, keep = [], []
         for args in zip(x, y, phi, beta, strict=True):
