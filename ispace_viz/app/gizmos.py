@@ -1,6 +1,7 @@
 """Transform gizmos on the goal, each zone centre and the start pose (drag in the 3D view).
 
-A drag event carries a pose; it becomes a new scene through :meth:`SandboxApp.update_scene`.
+A drag event carries a pose; it becomes a scene change ``Scene -> Scene`` handed to the
+``apply`` callback (the sandbox's ``update_scene(change, source="drag")``).
 Events of one gizmo that arrive while the previous one is still being applied are coalesced
 (only the newest pose is applied next), so a fast drag stays live on two cores.
 """
@@ -10,7 +11,6 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 import viser
@@ -19,9 +19,6 @@ from ispace_viz.app import meshes
 from ispace_viz.app.params import replace_zone
 from ispace_viz.core.geometry import SecurityEllipse
 from ispace_viz.core.world import Scene
-
-if TYPE_CHECKING:
-    from ispace_viz.app.sandbox import SandboxApp
 
 
 class Coalescer:
@@ -74,10 +71,17 @@ def move_start(scene: Scene, x: float, y: float, heading: float) -> Scene:
 
 
 class Gizmos:
-    """The gizmos of the current scene (rebuilt when the zone count changes)."""
+    """The gizmos of the current scene (rebuilt when the zone count changes).
 
-    def __init__(self, app: SandboxApp) -> None:
-        self.app = app
+    Args:
+        server: the viser server the gizmos are added to.
+        apply: applies a scene change, returns whether it was valid (``SandboxApp.update_scene``
+            with ``source="drag"``).
+    """
+
+    def __init__(self, server: viser.ViserServer, apply: Callable[[Callable[[Scene], Scene]], bool]) -> None:
+        self.server = server
+        self.apply = apply
         self.handles: dict[str, viser.TransformControlsHandle] = {}
         self.visible = True
         self._coalescers: dict[str, Coalescer] = {}
@@ -94,7 +98,7 @@ class Gizmos:
     def _add(self, key: str, position: tuple[float, float, float], yaw: float, rotate: bool) -> None:
         # x/y axes only: the arrows and the xy-plane handle translate on the floor, the ring turns
         # about z (a zone's angle, the start heading); only the yaw of the gizmo is used.
-        h = self.app.server.scene.add_transform_controls(
+        h = self.server.scene.add_transform_controls(
             f"/live/gizmos/{key}", scale=0.6, active_axes=(True, True, False), disable_rotations=not rotate,
             depth_test=False, position=position, wxyz=meshes.yaw_wxyz(yaw), visible=self.visible,
         )
@@ -113,7 +117,7 @@ class Gizmos:
         else:
             k = int(key[4:])
             fn = lambda s: move_zone(s, k, x, y, yaw) if k < len(s.obstacles) else s  # noqa: E731
-        self._coalescers.setdefault(key, Coalescer()).submit(lambda: self.app.update_scene(fn, source="drag"))
+        self._coalescers.setdefault(key, Coalescer()).submit(lambda: self.apply(fn))
 
     def set_visible(self, visible: bool) -> None:
         self.visible = bool(visible)

@@ -1,8 +1,9 @@
 """The sandbox's GUI folders, generated from the parameter tables of :mod:`ispace_viz.app.params`.
 
 Folders: Scene, Simulation, Status, Field, Obstacles, Robot & controller, View, Plots. Every
-control maps a GUI event onto one :class:`~ispace_viz.app.sandbox.SandboxApp` call; values are
-written back from the scene (``sync_from_scene``) with the callbacks muted in that thread.
+control maps a GUI event onto one call of the :class:`SandboxControls` it was given (the
+sandbox app provides them); values are written back from the scene (``sync_from_scene``) with
+the callbacks muted in that thread.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 import viser
@@ -24,8 +25,32 @@ from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_dist
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene
 
-if TYPE_CHECKING:
-    from ispace_viz.app.sandbox import SandboxApp
+
+class SandboxControls(Protocol):
+    """What the panels use of the sandbox (``SandboxApp`` provides it)."""
+
+    server: viser.ViserServer
+    scenes_dir: Path
+    test_mode: bool
+    time_scale: float
+
+    @property
+    def scene(self) -> Scene: ...
+    @property
+    def playing(self) -> bool: ...
+    def pause(self) -> None: ...
+    def resume(self) -> None: ...
+    def step_once(self) -> None: ...
+    def reset(self) -> None: ...
+    def update_scene(self, change: Callable[[Scene], Scene]) -> bool: ...
+    def load_path(self, path: str | Path) -> bool: ...
+    def load_text(self, text: str, source: str) -> bool: ...
+    def reload(self) -> None: ...
+    def reset_to_file(self) -> None: ...
+    def scene_toml(self) -> tuple[str, str]: ...
+    def set_gizmos_visible(self, visible: bool) -> None: ...
+    def set_layer_visible(self, key: str, visible: bool) -> None: ...
+    def set_arrow_style(self, density: int | None = None, color_mode: str | None = None) -> None: ...
 
 
 def scene_files(scenes_dir: Path) -> dict[str, Path]:
@@ -49,13 +74,19 @@ def free_spot(scene: Scene, axes: tuple[float, float]) -> tuple[float, float]:
 
 
 class Panels:
-    """All GUI folders of one sandbox."""
+    """All GUI folders of one sandbox.
 
-    def __init__(self, app: SandboxApp) -> None:
+    Args:
+        app: the sandbox controls the GUI events call.
+        layer_visible: initial visibility of the field layers ("arrows", "streamlines",
+            "equidistant", "saddles").
+    """
+
+    def __init__(self, app: SandboxControls, layer_visible: dict[str, bool]) -> None:
         self.app = app
         self._muted = threading.local()
         gui = app.server.gui
-        scene = app.loaded.scene
+        scene = app.scene
         self.sliders: dict[str, viser.GuiSliderHandle] = {}
 
         with gui.add_folder("Scene"):
@@ -70,7 +101,7 @@ class Panels:
                                            hint="the current scene with every slider and drag applied")
             self.scene_message = gui.add_markdown("")
         self.scene_dropdown.on_update(self._muted_cb(lambda _: self._select_scene()))
-        self.reload_button.on_click(lambda _: self._reload())
+        self.reload_button.on_click(lambda _: self.app.reload())
         self.upload.on_upload(lambda _: self._uploaded())
         self.download.on_click(self._download)
 
@@ -101,7 +132,7 @@ class Panels:
             for key, label in (("arrows", "Show arrows"), ("streamlines", "Show gradient lines"),
                                ("equidistant", "Show equidistant line σ_eq = 0 and band"),
                                ("saddles", "Show saddle points")):
-                self.show[key] = gui.add_checkbox(label, app.view.visible[key])
+                self.show[key] = gui.add_checkbox(label, layer_visible[key])
             lo, hi, step, default = P.ARROW_DENSITY
             self.density = gui.add_slider("Arrow density (per side)", lo, hi, step, default)
             self.color_mode = gui.add_dropdown("Arrow colour", COLOR_MODES, initial_value="magnitude",
@@ -130,7 +161,7 @@ class Panels:
             self._param_sliders(P.ROBOT_PARAMS, scene)
             self.show["scan"] = gui.add_checkbox("Show Z = 16 scan lines", False)
         self.law.on_update(self._muted_cb(
-            lambda _: self.app.update_scene(lambda s: P._ctrl(s, law=str(self.law.value)))))
+            lambda _: self.app.update_scene(lambda s: P.with_controller(s, law=str(self.law.value)))))
 
         with gui.add_folder("View"):
             self.show["trail"] = gui.add_checkbox("Show trail", True)
@@ -139,8 +170,8 @@ class Panels:
             self.reset_file = gui.add_button("Reset parameters to the file", hint="undo every slider and drag")
         for key, h in self.show.items():
             h.on_update(lambda _, key=key, h=h: self._toggle(key, h.value))
-        self.show_gizmos.on_update(lambda _: self.app.gizmos.set_visible(self.show_gizmos.value))
-        self.reset_file.on_click(lambda _: self.app.load(self.app.loaded))
+        self.show_gizmos.on_update(lambda _: self.app.set_gizmos_visible(self.show_gizmos.value))
+        self.reset_file.on_click(lambda _: self.app.reset_to_file())
 
         with gui.add_folder("Plots", expand_by_default=not app.test_mode):
             self.plots = Plots(app.server)
@@ -186,13 +217,6 @@ class Panels:
         if path is not None:
             self.app.load_path(path)
 
-    def _reload(self) -> None:
-        src = self.app.loaded.scene.source
-        if Path(src).is_file():
-            self.app.load_path(src)
-        else:  # an upload: re-validate the text it came with
-            self.app.load(self.app.loaded)
-
     def _uploaded(self) -> None:
         f = self.upload.value
         try:
@@ -211,22 +235,16 @@ class Panels:
         manual = self.q_mode.value == "manual"
         self.sliders["q"].disabled = not manual
         q = float(self.sliders["q"].value) if manual else None
-        self.app.update_scene(lambda s: P._field(s, q=q))
+        self.app.update_scene(lambda s: P.with_field_config(s, q=q))
 
     def _set_density(self) -> None:
-        self.app.view.arrow_density = int(self.density.value)
-        self.app.refresh_layers()
+        self.app.set_arrow_style(density=int(self.density.value))
 
     def _set_color_mode(self) -> None:
-        self.app.view.color_mode = str(self.color_mode.value)
-        self.app.refresh_layers()
+        self.app.set_arrow_style(color_mode=str(self.color_mode.value))
 
     def _toggle(self, key: str, value: bool) -> None:
-        if key == "scan":
-            self.app.show_scan = bool(value)
-        self.app.view.set_layer_visible(key, value)
-        if value and key in ("arrows", "streamlines", "equidistant", "saddles"):
-            self.app.refresh_layers()
+        self.app.set_layer_visible(key, bool(value))
 
     def _set_zone_param(self, zp: P.ZoneParam, value: float) -> None:
         k = self.selected_zone()

@@ -39,56 +39,56 @@ class Param:
         return float(min(max(v, self.lo), self.hi))
 
 
-def _field(sc: Scene, **kw) -> Scene:
+def with_field_config(sc: Scene, **kw) -> Scene:
     return replace(sc, field=replace(sc.field, **kw))
 
 
-def _robot(sc: Scene, **kw) -> Scene:
+def with_robot(sc: Scene, **kw) -> Scene:
     return replace(sc, robot=replace(sc.robot, **kw))
 
 
-def _ctrl(sc: Scene, **kw) -> Scene:
+def with_controller(sc: Scene, **kw) -> Scene:
     return replace(sc, controller=replace(sc.controller, **kw))
 
 
-def _sim(sc: Scene, **kw) -> Scene:
+def with_sim(sc: Scene, **kw) -> Scene:
     return replace(sc, sim=replace(sc.sim, **kw))
 
 
 FIELD_PARAMS: tuple[Param, ...] = (
     Param("q", "q (manual)", 0.01, 0.99, 0.01,
           lambda s: s.field.q if s.field.q is not None else 0.5,
-          lambda s, v: _field(s, q=float(v)),
+          lambda s, v: with_field_config(s, q=float(v)),
           "source strength q of every zone when q mode is manual (equivalent point placement when auto)"),
     Param("boundary_layer", "δ boundary layer (m)", 0.0, 1.5, 0.01,
           lambda s: s.field.boundary_layer,
-          lambda s, v: _field(s, boundary_layer=float(v)),
+          lambda s, v: with_field_config(s, boundary_layer=float(v)),
           "width of the blend around the equidistant line σ_eq = 0, m (clamped to 95% of the smallest gap)"),
 )
 
 ROBOT_PARAMS: tuple[Param, ...] = (
     Param("speed", "|v| speed (m/s)", 0.05, 2.0, 0.05,
-          lambda s: s.robot.speed, lambda s, v: _robot(s, speed=float(v)),
+          lambda s: s.robot.speed, lambda s, v: with_robot(s, speed=float(v)),
           "front-wheel speed far from the goal, m/s"),
     Param("start_heading_deg", "start heading (deg)", -180.0, 180.0, 1.0,
           lambda s: math.degrees(s.robot.heading),
           lambda s, v: s.with_start(*s.robot.start, math.radians(float(v))),
           "heading of the start pose, degrees from +x (used at Reset; moves the robot while t = 0)"),
     Param("wheelbase", "L wheelbase (m)", 0.1, 1.5, 0.05,
-          lambda s: s.robot.wheelbase, lambda s, v: _robot(s, wheelbase=float(v)),
+          lambda s: s.robot.wheelbase, lambda s, v: with_robot(s, wheelbase=float(v)),
           "distance rear axle → steered front wheel, m"),
     Param("amplitude_deg", "θ₀ amplitude (deg)", 5.0, 90.0, 1.0,
           lambda s: math.degrees(s.controller.amplitude),
-          lambda s, v: _ctrl(s, amplitude=math.radians(float(v))),
+          lambda s, v: with_controller(s, amplitude=math.radians(float(v))),
           "switching amplitude θ₀ of the steering law θ = φ̃ + θ₀ sat(σ/ε), degrees"),
     Param("epsilon", "ε sat. layer (rad)", 0.005, 0.5, 0.005,
-          lambda s: s.controller.epsilon, lambda s, v: _ctrl(s, epsilon=float(v)),
+          lambda s: s.controller.epsilon, lambda s, v: with_controller(s, epsilon=float(v)),
           "width of the saturation layer on σ (saturated law), rad"),
 )
 
 SIM_PARAMS: tuple[Param, ...] = (
     Param("dt", "dt step (s)", 0.001, 0.05, 0.001,
-          lambda s: s.sim.dt, lambda s, v: _sim(s, dt=float(v)),
+          lambda s: s.sim.dt, lambda s, v: with_sim(s, dt=float(v)),
           "fixed integration step of the loop, s"),
 )
 

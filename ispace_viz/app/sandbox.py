@@ -6,14 +6,20 @@ and gizmos that map its state onto handles. Every parameter change goes through
 :meth:`SandboxApp.update_scene`: a new frozen Scene (``dataclasses.replace``), a new field, and the
 robot continues from where it is.
 
-Public API (used by the replay panel): ``server``, ``lock``, ``sim``, ``scene``, ``start()``,
-``stop()``, ``pause()``, ``resume()``, ``playing``, ``set_live_visible(bool)`` and
-``scene_listeners`` (each called with the new Scene, outside the lock, after any change).
+The lock guards ``sim``, ``play`` (the :class:`~ispace_viz.app.play_state.PlayState`),
+``clock``, ``loaded``, ``_version`` and ``_owes_push``: read or write them only while holding it;
+viser handles are written outside it (a push copies what it shows under the lock, then sends).
+
+Public API (used by the replay panel and the GUI panels): ``server``, ``lock``, ``sim``,
+``scene``, ``start()``, ``stop()``, ``pause()``, ``resume()``, ``playing``,
+``set_live_visible(bool)`` and ``scene_listeners`` (each called with the new Scene, outside the
+lock, after any change).
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import threading
 import time
 from collections.abc import Callable
@@ -25,8 +31,9 @@ import viser
 from ispace_viz.app import meshes
 from ispace_viz.app.gizmos import Gizmos
 from ispace_viz.app.panels import Panels
-from ispace_viz.app.status import format_status, take_snapshot, zones_containing
-from ispace_viz.app.view import LiveView
+from ispace_viz.app.play_state import Phase, PlayState, RealTimeClock
+from ispace_viz.app.status import LiveCopy, format_status, take_snapshot, zones_containing
+from ispace_viz.app.view import LiveView, frame_camera
 from ispace_viz.core.sim import Simulation
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene, SceneError, load_scene, loads_scene, scene_to_toml
@@ -55,28 +62,26 @@ class SandboxApp:
         self.server = server
         self.scenes_dir = Path(scenes_dir)
         self.test_mode = test_mode
+        # Guards sim, play, clock, loaded, _version and _owes_push (see the module docstring).
         self.lock = threading.RLock()
         self.scene_listeners: list[Callable[[Scene], None]] = []
         self.loaded = loaded
-        self.time_scale = 1.0
+        self._time_scale = 1.0
         self.show_scan = False
-        self._playing = not test_mode
-        self._auto_paused = False
-        self._error = ""
+        self.play = PlayState(Phase.PAUSED if test_mode else Phase.PLAYING)
+        self.clock = RealTimeClock(MAX_CATCH_UP_S)
         self._version = 0
+        self._owes_push = False  # the loop owes the browser one full push (the run ended or failed)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self._rate = (0.0, 0.0)  # sim seconds advanced, wall seconds spent (last window)
-        self._speed_ratio = 1.0
-        self._dirty = False  # the loop owes the browser one full push (it paused itself)
         self.sim = Simulation(loaded.scene)
 
         server.scene.set_up_direction("+z")
         server.scene.configure_default_lights(cast_shadow=not test_mode)
-        self._frame_camera(loaded.scene)
+        frame_camera(self.server, loaded.scene)
         self.view = LiveView(server)
-        self.gizmos = Gizmos(self)
-        self.panels = Panels(self)
+        self.gizmos = Gizmos(server, lambda change: self.update_scene(change, source="drag"))
+        self.panels = Panels(self, layer_visible=dict(self.view.visible))
         self.view.build(loaded.scene, self.sim.field, self._version)
         self.gizmos.build(loaded.scene)
         self.panels.show_scene_message(loaded, "loaded")
@@ -91,7 +96,20 @@ class SandboxApp:
 
     @property
     def playing(self) -> bool:
-        return self._playing
+        with self.lock:
+            return self.play.playing
+
+    @property
+    def time_scale(self) -> float:
+        """Simulated seconds per wall-clock second (> 0)."""
+        return self._time_scale
+
+    @time_scale.setter
+    def time_scale(self, value: float) -> None:
+        value = float(value)
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"time scale must be a positive number (got {value!r})")
+        self._time_scale = value
 
     def start(self) -> None:
         """Start the real-time loop thread (idempotent)."""
@@ -111,8 +129,7 @@ class SandboxApp:
 
     def pause(self) -> None:
         with self.lock:
-            self._playing = False
-            self._auto_paused = False
+            self.play.pause()
         self.panels.show_playing(False)
         self.push(full=True)
 
@@ -123,11 +140,12 @@ class SandboxApp:
         itself once the goal or the zone is moved.
         """
         with self.lock:
-            if self.sim.done or self._error:
-                self._reset_locked()
+            if self.sim.done or self.play.needs_restart:
+                self.sim.reset()
             blocked = self._goal_blocked()
-            self._playing, self._auto_paused = not blocked, blocked
-        self.panels.show_playing(self._playing)
+            self.play.play(blocked)
+            playing = self.play.playing
+        self.panels.show_playing(playing)
         if blocked:
             self.push(full=True)
 
@@ -136,30 +154,65 @@ class SandboxApp:
         self.view.set_visible(visible)
         self.gizmos.set_visible(visible and self.panels.gizmos_wanted())
 
+    # ---- what the panels call (besides the contract API) ----------------------------------
+    def set_gizmos_visible(self, visible: bool) -> None:
+        self.gizmos.set_visible(visible)
+
+    def set_layer_visible(self, key: str, visible: bool) -> None:
+        """Show/hide one layer of the view ("arrows", "trail", "scan", …); a shown field layer is
+        recomputed for the current scene."""
+        if key == "scan":
+            self.show_scan = bool(visible)
+        self.view.set_layer_visible(key, visible)
+        if visible and key in ("arrows", "streamlines", "equidistant", "saddles"):
+            self.refresh_layers()
+
+    def set_arrow_style(self, density: int | None = None, color_mode: str | None = None) -> None:
+        """Arrows per side and/or their colouring; the field layers are recomputed."""
+        if density is not None:
+            self.view.arrow_density = int(density)
+        if color_mode is not None:
+            self.view.color_mode = str(color_mode)
+        self.refresh_layers()
+
+    def reload(self) -> None:
+        """Read the current scene's file again (an upload: re-validate the text it came with)."""
+        with self.lock:
+            loaded = self.loaded
+        if Path(loaded.scene.source).is_file():
+            self.load_path(loaded.scene.source)
+        else:
+            self.load(loaded)
+
+    def reset_to_file(self) -> None:
+        """Undo every slider and drag: load the scene as it was loaded."""
+        with self.lock:
+            loaded = self.loaded
+        self.load(loaded)
+
     # ---- simulation control ----------------------------------------------------------------
     def reset(self) -> None:
         """Start over from the start pose; clears an error. Resumes if the loop paused itself."""
         with self.lock:
-            self._reset_locked()
-            if self._auto_paused and not self._goal_blocked():
-                self._playing = True
-                self._auto_paused = False
-        self.panels.show_playing(self._playing)
+            self.sim.reset()
+            self.play.restart(self._goal_blocked())
+            playing = self.play.playing
+        self.panels.show_playing(playing)
         self.push(full=True)
-
-    def _reset_locked(self) -> None:
-        self.sim.reset()
-        self._error = ""
 
     def step_once(self) -> None:
         """One fixed step of dt (the Step button)."""
         with self.lock:
             if self.sim.done:
-                self._reset_locked()
+                self.sim.reset()
+                self.play.rewound()
             try:
                 self.sim.step(1)
             except Exception as e:  # shown in the status, never raised into viser's thread pool
                 self._fail(e)
+            else:
+                if self.sim.done and not self.play.needs_restart:
+                    self.play.finish()
         self.push(full=True)
 
     def _goal_blocked(self) -> bool:
@@ -168,10 +221,8 @@ class SandboxApp:
     def _fail(self, e: BaseException) -> None:
         log.exception("simulation loop failed")
         with self.lock:
-            self._error = f"{type(e).__name__}: {e}"
-            self._playing = False
-            self._auto_paused = True
-            self._dirty = True
+            self.play.fail(f"{type(e).__name__}: {e}")
+            self._owes_push = True
 
     # ---- scene changes ---------------------------------------------------------------------
     def update_scene(self, change: Callable[[Scene], Scene], restart: bool = False, source: str = "gui") -> bool:
@@ -194,21 +245,19 @@ class SandboxApp:
             except (ValueError, ArithmeticError) as e:
                 self.panels.set_scene_message(f"⚠ change rejected ({source}): {e}")
                 return False
-            at_start = self.sim.t == 0.0
-            self.sim.set_scene(new, field, restart=restart or at_start)
+            restarted = restart or self.sim.t == 0.0
+            self.sim.set_scene(new, field, restart=restarted)
             self._version += 1
             version = self._version
-            if self._goal_blocked() and self._playing:
-                self._playing, self._auto_paused = False, True
-            elif self._auto_paused and not self._goal_blocked() and not self._error and not self.sim.done:
-                self._playing, self._auto_paused = True, False
+            self.play.scene_changed(self._goal_blocked(), restarted)
+            playing = self.play.playing
         self.view.update_field(new, field, version)
         self.view.request_slow(new, field, version)
         if source != "drag":  # a drag moves its own gizmo; anything else may move (or add) one
             self.gizmos.sync(new)
         else:  # a turned zone or start pose: its angle / heading slider follows
             self.panels.sync_values(new)
-        self.panels.show_playing(self._playing)
+        self.panels.show_playing(playing)
         self.push(full=True)
         self._notify(new)
         return True
@@ -226,16 +275,11 @@ class SandboxApp:
         with self.lock:
             field = loaded.scene.build_field()
             self.sim.set_scene(loaded.scene, field, restart=True)
-            self._error = ""
             self.loaded = loaded
             self._version += 1
             version = self._version
-            if self._goal_blocked():
-                # resume by itself once the goal is freed, if it was playing
-                self._playing, self._auto_paused = False, self._playing
-            else:
-                self._auto_paused = False  # a pause of the old scene never resumes the new one
-        self._frame_camera(loaded.scene)
+            self.play.loaded(self._goal_blocked())
+        frame_camera(self.server, loaded.scene)
         self.view.build(loaded.scene, field, version)
         self.gizmos.build(loaded.scene)
         self.panels.sync_from_scene(loaded.scene)
@@ -277,85 +321,73 @@ class SandboxApp:
             except Exception:
                 log.exception("scene listener %r failed", fn)
 
-    def _frame_camera(self, scene: Scene) -> None:
-        """Look at the room from the front, above, at an angle (also for clients already open)."""
-        W, D = scene.room
-        look = np.array([W / 2 + 0.15 * W, D / 2 + 0.05 * D, 0.0])  # the GUI panel covers the right side
-        pos = look + np.array([0.0, -0.9 * D - 0.1 * W, 0.65 * max(W, D) + 1.0])
-        cam = self.server.initial_camera
-        cam.position = tuple(pos)
-        cam.look_at = tuple(look)
-        cam.up = (0.0, 0.0, 1.0)
-        for client in self.server.get_clients().values():
-            client.camera.position = tuple(pos)
-            client.camera.look_at = tuple(look)
-
     # ---- the real-time loop ----------------------------------------------------------------
     def _run(self) -> None:
         last = time.perf_counter()
-        acc = 0.0
         pushes = 0
         next_push = last
-        window_sim, window_wall = 0.0, 0.0
         while not self._stop.is_set():
+            playing = False
             now = time.perf_counter()
             elapsed, last = now - last, now
             try:
                 with self.lock:
-                    if self._playing and not self.sim.done:
-                        dt = self.sim.scene.sim.dt
-                        acc += min(elapsed, MAX_CATCH_UP_S) * self.time_scale
-                        n = int(acc / dt)
-                        if n:
-                            t0 = time.perf_counter()
-                            taken = self.sim.step(n)
-                            acc -= n * dt
-                            window_sim += taken * dt
-                            # never fall behind by more than one catch-up window (a slow machine
-                            # runs slower than real time instead of freezing)
-                            acc = min(acc, MAX_CATCH_UP_S * self.time_scale)
-                            if time.perf_counter() - t0 > 0.5 * MAX_CATCH_UP_S:
-                                acc = 0.0
-                        window_wall += elapsed
-                        if window_wall >= 1.0:
-                            self._speed_ratio = window_sim / (window_wall * self.time_scale)
-                            window_sim, window_wall = 0.0, 0.0
-                        if self.sim.done:
-                            # a finished run is an ordinary pause: only Play starts it over
-                            self._playing, self._auto_paused = False, False
-                            self._dirty = True
-                    else:
-                        acc, window_sim, window_wall = 0.0, 0.0, 0.0
-                        self._speed_ratio = 1.0
+                    self._tick(elapsed)
+                    playing = self.play.playing
+                    owes, self._owes_push = self._owes_push, False
                 # paused and unchanged: nothing to send (GUI changes push by themselves)
-                if now >= next_push and (self._playing or self._dirty):
+                if now >= next_push and (playing or owes):
                     pushes += 1
-                    full, self._dirty = pushes % FULL_EVERY == 0 or self._dirty, False
-                    self.push(full=full)
+                    self.push(full=pushes % FULL_EVERY == 0 or owes)
                     next_push = now + 1.0 / POSE_HZ
+                elif owes:
+                    with self.lock:
+                        self._owes_push = True  # not yet: the next push is full
             except Exception as e:
                 self._fail(e)
                 try:
                     self.push(full=True)
                 except Exception:
                     log.exception("could not show the loop error")
-            self._stop.wait(0.004 if self._playing else 0.02)
+            self._stop.wait(0.004 if playing else 0.02)
+
+    def _tick(self, elapsed: float) -> None:
+        """Advance the run by the steps the clock owes (call under the lock)."""
+        if not self.play.playing:
+            self.clock.idle()
+            return
+        if not self.sim.done:
+            dt, scale = self.sim.scene.sim.dt, self._time_scale
+            n = self.clock.owed(elapsed, dt, scale)
+            if n:
+                t0 = time.perf_counter()
+                taken = self.sim.step(n)
+                self.clock.stepped(n, taken, dt, scale, time.perf_counter() - t0)
+            self.clock.ticked(elapsed, scale)
+        if self.sim.done:  # a finished run is an ordinary pause: only Play starts it over
+            self.play.finish()
+            self._owes_push = True
 
     def push(self, full: bool = False) -> None:
-        """Send the robot pose (and with ``full`` the trail, status, plots, scan) in one batch."""
+        """Send the robot pose (and with ``full`` the trail, status, plots, scan) in one batch.
+
+        Under the lock it copies only the pose, the last controls and (``full``) the record;
+        the status, the scan and every viser write are computed from that copy outside it.
+        """
         with self.lock:
             sim = self.sim
-            x, y, phi = float(sim.x[0]), float(sim.y[0]), float(sim.phi[0])
+            live = LiveCopy.of(sim)
             last = sim.last
             theta = float(last.theta[0]) if last is not None else 0.0
             inside = bool(last is not None and last.sample.d1[0] < 0)
-            scene = sim.scene
             if full:
                 traj = sim.trajectory()
-                snap = take_snapshot(sim, traj, self._playing, self._error, self._speed_ratio)
-                inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
-            scan = (meshes.scan_segments(x, y, phi, scene)
-                    if full and self.show_scan else None)
+                playing, error, speed_ratio = self.play.playing, self.play.error, self.clock.speed_ratio
+        x, y, phi, scene = live.x, live.y, live.phi, live.scene
+        if full:
+            snap = take_snapshot(live, traj, playing, error, speed_ratio)
+            inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
+        scan = meshes.scan_segments(x, y, phi, scene) if full and self.show_scan else None
         with self.server.atomic():
             self.view.update_robot(x, y, phi, theta, inside)
             if full:

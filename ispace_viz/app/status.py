@@ -1,7 +1,9 @@
 """The sandbox's status line: a snapshot of the running simulation, formatted as Markdown.
 
-:func:`take_snapshot` reads the simulation (call it under the app's lock); :func:`format_status`
-is pure, so it is tested without a server. Non-finite numbers print as "–", never "nan".
+:class:`LiveCopy` is what the app copies out of the simulation under its lock (cheap: scalars and
+references to frozen objects); :func:`take_snapshot` then works on that copy and the trajectory,
+outside the lock. :func:`format_status` is pure, so it is tested without a server.
+Non-finite numbers print as "–", never "nan".
 """
 
 from __future__ import annotations
@@ -60,22 +62,42 @@ def zones_containing(point: tuple[float, float], field: NavigationField) -> tupl
     return tuple(int(k) for k in np.nonzero(hit)[0])
 
 
-def take_snapshot(sim: Simulation, traj: Trajectory, playing: bool, error: str, speed_ratio: float) -> Snapshot:
-    """Copy the status values out of the simulation (call under the app's lock)."""
-    sc: Scene = sim.scene
-    f = sim.field
+@dataclass(frozen=True)
+class LiveCopy:
+    """The simulation's current state, copied under the app's lock (scene and field are frozen)."""
+
+    scene: Scene
+    field: NavigationField
+    t: float
+    x: float
+    y: float
+    phi: float
+    end_reason: str
+
+    @staticmethod
+    def of(sim: Simulation) -> LiveCopy:
+        return LiveCopy(sim.scene, sim.field, float(sim.t), float(sim.x[0]), float(sim.y[0]), float(sim.phi[0]),
+                        sim.end_reason)
+
+
+def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, error: str,
+                  speed_ratio: float) -> Snapshot:
+    """The status values of a run: from a :class:`LiveCopy` (or a Simulation nobody else steps)."""
+    live = sim if isinstance(sim, LiveCopy) else LiveCopy.of(sim)
+    sc: Scene = live.scene
+    f = live.field
     t_r, bound = reaching(traj, sc) if len(traj) else (None, float("nan"))
 
     def last(a: np.ndarray) -> float:
         return float(a[-1]) if len(a) else float("nan")
 
     return Snapshot(
-        t=float(sim.t), x=float(sim.x[0]), y=float(sim.y[0]), phi=float(sim.phi[0]), theta=last(traj.theta),
+        t=live.t, x=live.x, y=live.y, phi=live.phi, theta=last(traj.theta),
         # the last row holds the controls the law *would* apply; a robot at its goal has stopped
-        v=0.0 if sim.end_reason == "goal" else last(traj.v), sigma=last(traj.sigma), beta=last(traj.beta),
+        v=0.0 if live.end_reason == "goal" else last(traj.v), sigma=last(traj.sigma), beta=last(traj.beta),
         k1=int(last(traj.zone1)) if len(traj) else -1,
         k2=int(last(traj.zone2)) if len(traj) else -1, lam=last(traj.lam), clearance=last(traj.clearance),
-        end_reason=sim.end_reason, playing=playing, error=error, reaching_time=t_r, reaching_bound=float(bound),
+        end_reason=live.end_reason, playing=playing, error=error, reaching_time=t_r, reaching_bound=float(bound),
         q=f.q, q_auto=sc.field.q is None, delta_used=f.boundary_layer, delta_requested=f.boundary_layer_requested,
         clamped=f.clamped, min_gap=f.min_gap, overlapping=f.overlapping,
         goal_inside=zones_containing(sc.goal, f), start_inside=zones_containing(sc.robot.start, f),

@@ -305,3 +305,17 @@ class _SlowWorker:
                 with self.cv:
                     self.busy = False
                     self.cv.notify_all()
+
+
+def frame_camera(server: viser.ViserServer, scene: Scene) -> None:
+    """Look at the room from the front, above, at an angle (also for clients already open)."""
+    W, D = scene.room
+    look = np.array([W / 2 + 0.15 * W, D / 2 + 0.05 * D, 0.0])  # the GUI panel covers the right side
+    pos = look + np.array([0.0, -0.9 * D - 0.1 * W, 0.65 * max(W, D) + 1.0])
+    cam = server.initial_camera
+    cam.position = tuple(pos)
+    cam.look_at = tuple(look)
+    cam.up = (0.0, 0.0, 1.0)
+    for client in server.get_clients().values():
+        client.camera.position = tuple(pos)
+        client.camera.look_at = tuple(look)
