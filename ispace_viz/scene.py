@@ -32,6 +32,7 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "field": ("q", "boundary_layer"),
     "controller": ("law", "amplitude_deg", "epsilon"),
     "sim": ("dt", "duration"),
+    # LearnConfig fields a scene may set: the one list (learn.results.SCENE_KEYS, the learn CLI's options)
     "learn": ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed"),
 }
 #: Smallest length the numerics are meant for (axes, sizes, wheelbase), m.

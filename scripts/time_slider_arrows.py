@@ -8,7 +8,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ispace_viz.app.perf import measure_slider_to_arrows  # noqa: E402
+from benchmarks.slider_timing import measure_slider_to_arrows  # noqa: E402
 from ispace_viz.jsonout import dumps  # noqa: E402
 
 if __name__ == "__main__":

@@ -35,7 +35,7 @@ from ispace_viz.app.replay_io import load_replay, replay_dir
 from ispace_viz.app.replay_view import COLOR_NAMES, COLORS, ReplayView
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.metrics import point_to_path
-from ispace_viz.learn.pipeline import ReplayLoadError
+from ispace_viz.learn.storage import ReplayLoadError, save_result
 
 #: Playback frame rate of the timeline (Hz).
 PLAYBACK_HZ = 30.0
@@ -308,7 +308,7 @@ class ReplayController:
             return False
         d = replay_dir(directory)
         try:
-            self.result.save(d)
+            save_result(self.result, d)
         except (OSError, ValueError) as e:
             self.io_md.content = f"**Could not save** to `{d}`: {e}"
             return False

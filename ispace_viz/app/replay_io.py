@@ -1,7 +1,7 @@
 """Replay folders (no viser here).
 
 A replay folder is the ``LearnResult.save`` format of the learner (``scene.toml``,
-``teacher.npz``, ``pbg.npz``, ``vfb.npz``, ``models.npz``, ``summary.json``). ``LearnResult.load``
+``teacher.npz``, ``pbg.npz``, ``vfb.npz``, ``models.npz``, ``summary.json``). ``learn.storage.load_result``
 checks each file (present, readable, finite, consistent with the scene and the config, runs
 starting at the scene's start); :func:`load_replay` adds what the shared Timeline relies on —
 every run's times strictly increase. Every problem is one :class:`ReplayLoadError` line naming
@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from ispace_viz.app.replay_data import RUNS
-from ispace_viz.learn.pipeline import LearnResult, ReplayLoadError
+from ispace_viz.learn.results import LearnResult
+from ispace_viz.learn.storage import ReplayLoadError, load_result
 
 
 def replay_dir(directory: str | Path) -> Path:
@@ -29,7 +30,7 @@ def load_replay(directory: str | Path) -> LearnResult:
     if not str(directory).strip():
         raise ReplayLoadError("replay folder: no folder given")
     d = replay_dir(directory)
-    result = LearnResult.load(d)
+    result = load_result(d)
     check_timeline(result, d)
     return result
 

@@ -8,15 +8,15 @@ from dataclasses import replace
 from pathlib import Path
 
 from ispace_viz.jsonout import dumps
-from ispace_viz.learn.pipeline import LearnConfig, config_from_scene, learn_scene, learn_styles
+from ispace_viz.learn.pipeline import SCENE_KEYS, LearnConfig, config_from_scene, learn_scene, learn_styles
+from ispace_viz.learn.storage import save_result
 from ispace_viz.learn.teachers import TEACHERS
 from ispace_viz.scene import SceneError, load_scene
 
 HELP = "learn a teacher's strategy with the PBG and VFB models, replay both and compare"
 
 #: CLI option → LearnConfig field (None defaults: the scene's [learn] table, then LearnConfig's).
-OPTIONS = {"teacher": "teacher", "starts": "starts", "Z": "Z", "J": "J", "noise": "noise", "seed": "seed",
-           "r_max": "r_max", "ridge": "ridge", "fov_deg": "fov_deg", "replay_fd_step": "replay_fd_step"}
+OPTIONS = {key: key for key in (*SCENE_KEYS, "fov_deg", "replay_fd_step")}
 
 
 def _one_line_error(prog: str):
@@ -166,7 +166,7 @@ def main(args: argparse.Namespace) -> int:
     line.close()
     if args.out:
         try:
-            result.save(args.out)
+            save_result(result, args.out)
         except OSError as e:
             raise SceneError("--out", str(args.out), f"cannot write ({e.strerror or e})") from None
     if args.json:
@@ -216,7 +216,7 @@ def _main_all(args: argparse.Namespace, scene, cfg: LearnConfig, line: _Progress
     line.close()
     if args.out:
         for name, r in results.items():
-            r.save(Path(args.out) / name)
+            save_result(r, Path(args.out) / name)
     print(dumps(cmp) if args.json else format_styles(cmp, scene.source))
     if args.out and not args.json:
         print(f"saved    {args.out}/<teacher>/  ({', '.join(results)})")

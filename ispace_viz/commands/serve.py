@@ -7,25 +7,13 @@ second. A busy port: viser moves on to the next free one, and this says which wa
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
 
-DEFAULT_SCENE = "two_ellipses_passage.toml"
+from ispace_viz.app.scenes_dir import DEFAULT_SCENE
+
 HELP = "open the live sandbox in the browser (the default command)"
-
-
-def find_scenes_dir() -> Path:
-    """The shipped ``scenes/`` folder: $ISPACE_VIZ_SCENES, the repository of this package, or ./scenes."""
-    candidates = []
-    if os.environ.get("ISPACE_VIZ_SCENES"):
-        candidates.append(Path(os.environ["ISPACE_VIZ_SCENES"]))
-    candidates += [Path(__file__).resolve().parents[2] / "scenes", Path.cwd() / "scenes"]
-    for c in candidates:
-        if (c / DEFAULT_SCENE).is_file() or (c.is_dir() and any(c.glob("*.toml"))):
-            return c
-    return candidates[0]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -51,42 +39,14 @@ def _port(text: str) -> int:
     return port
 
 
-def build_app(scene_path: str | Path | None = None, host: str = "127.0.0.1", port: int = 0,
-              test_mode: bool = False, scenes_dir: Path | None = None, replay: bool = True):
-    """A ViserServer with a :class:`~ispace_viz.app.sandbox.SandboxApp` on it (loop not started).
-
-    With ``replay`` the "Learn & replay" panel is attached as ``app.replay``
-    (:class:`~ispace_viz.app.replay.ReplayController`).
-
-    Raises:
-        SceneError: the scene file is invalid (before any server is started).
-    """
-    import viser
-
-    from ispace_viz.app.sandbox import SandboxApp
-    from ispace_viz.scene import load_scene
-
-    scenes = Path(scenes_dir) if scenes_dir is not None else find_scenes_dir()
-    loaded = load_scene(scene_path if scene_path is not None else scenes / DEFAULT_SCENE)
-    server = viser.ViserServer(host=host, port=port, verbose=False)
-    try:
-        app = SandboxApp(server, loaded, scenes, test_mode=test_mode)
-        if replay:
-            from ispace_viz.app.replay import attach_replay
-
-            app.replay = attach_replay(app)
-        return app
-    except BaseException:
-        server.stop()
-        raise
-
-
 def main(args: argparse.Namespace) -> int:
+    # imported here: the CLI imports every command to build its parser, and `run` must not import viser
+    from ispace_viz.app.factory import build_app
+    from ispace_viz.app.replay_io import load_replay
+    from ispace_viz.learn.storage import ReplayLoadError
+
     result = None
     if args.replay:
-        from ispace_viz.app.replay_io import load_replay
-        from ispace_viz.learn.pipeline import ReplayLoadError
-
         try:
             result = load_replay(args.replay)  # before any server starts: a bad folder is one line, exit 2
         except ReplayLoadError as e:

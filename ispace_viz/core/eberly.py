@@ -14,14 +14,27 @@ loop. :mod:`ispace_viz.core.geometry` re-exports everything public here.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from ispace_viz.core.geometry import EllipseArrays
-
 Array = np.ndarray
+
+
+class EllipseColumns(Protocol):
+    """K ellipses as columns (K,) — what :func:`two_closest` reads; ``geometry.EllipseArrays`` is one.
+
+    A protocol rather than an import: geometry builds on this module, not the other way round.
+    """
+
+    cx: Array
+    cy: Array
+    a: Array
+    b: Array
+    cos: Array
+    sin: Array
+
+    def __len__(self) -> int: ...
 
 #: Newton stops right after a step below this fraction of t + a² (> 0): convergence is quadratic, so
 #: the error left after such a step is ~1e-16 relative (measured: ≤ 1e-13 against iterating to a
@@ -178,7 +191,7 @@ def signed_distance_local(local: Array, a: Array, b: Array) -> tuple[Array, Arra
     return d, np.stack([nx, ny], axis=-1)
 
 
-def two_closest(points: Array, ells: EllipseArrays) -> tuple[Array, Array, Array, Array, Array, Array]:
+def two_closest(points: Array, ells: EllipseColumns) -> tuple[Array, Array, Array, Array, Array, Array]:
     """The two closest of K ≥ 1 ellipses to each of N points (the closest-zone switch, SPEC §4).
 
     Same distances as :func:`signed_distances`, but Eberly's iteration runs only for the zones

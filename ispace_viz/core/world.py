@@ -61,9 +61,6 @@ class Scene:
     def build_field(self) -> NavigationField:
         return build_field(self.obstacles, self.goal, self.field.q, self.field.boundary_layer)
 
-    def in_room(self, x: float, y: float) -> bool:
-        return 0.0 <= x <= self.room[0] and 0.0 <= y <= self.room[1]
-
     def with_start(self, x: float, y: float, heading: float) -> Scene:
         return replace(self, robot=replace(self.robot, start=(float(x), float(y)), heading=float(heading)))
 

@@ -1,4 +1,4 @@
-"""Saving a :class:`~ispace_viz.learn.pipeline.LearnResult` to a folder and loading it back.
+"""Saving a :class:`~ispace_viz.learn.results.LearnResult` to a folder and loading it back.
 
 The folder (a contract with the replay GUI): ``scene.toml`` (``scene_to_toml``), ``teacher.npz``,
 ``pbg.npz``, ``vfb.npz`` (core Trajectories), ``models.npz`` (fitted parameters and sizes, start
@@ -17,6 +17,7 @@ import numpy as np
 from ispace_viz.core.sim import Trajectory
 from ispace_viz.jsonout import dumps
 from ispace_viz.learn.models import PBG, VFB
+from ispace_viz.learn.results import LearnResult, config_dict, config_from_dict
 from ispace_viz.scene import SceneError, loads_scene, scene_to_toml
 
 FILES = ("scene.toml", "teacher.npz", "pbg.npz", "vfb.npz", "models.npz", "summary.json")
@@ -27,10 +28,8 @@ class ReplayLoadError(ValueError):
     """A saved learning folder cannot be loaded: ``<folder>/<file>: <message>``."""
 
 
-def save_result(result, directory) -> None:
+def save_result(result: LearnResult, directory: str | Path) -> None:
     """Write the six files of the folder (created if missing)."""
-    from ispace_viz.learn.pipeline import config_dict
-
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
     (d / "scene.toml").write_text(scene_to_toml(result.scene), encoding="utf-8")
@@ -70,10 +69,9 @@ def _trajectory(d: Path, name: str) -> Trajectory:
     return tr
 
 
-def load_result(directory):
-    """Load a folder written by :func:`save_result`; raises :class:`ReplayLoadError`."""
-    from ispace_viz.learn.pipeline import LearnResult, config_from_dict
-
+def load_result(directory: str | Path) -> LearnResult:
+    """Load a folder written by :func:`save_result`; raises :class:`ReplayLoadError` naming the
+    folder and the file."""
     d = Path(directory)
     if not d.is_dir():
         raise ReplayLoadError(f"{d}: not a folder")

@@ -10,14 +10,14 @@ import pytest
 from ispace_viz.app.replay_data import RUNS
 from ispace_viz.app.replay_io import load_replay
 from ispace_viz.core.sim import Trajectory
-from ispace_viz.learn.pipeline import ReplayLoadError
+from ispace_viz.learn.storage import ReplayLoadError, save_result
 from tests.app.replay_fixtures import learned
 
 
 @pytest.fixture(scope="module")
 def saved(tmp_path_factory):
     d = tmp_path_factory.mktemp("replay") / "fig8"
-    learned().save(d)
+    save_result(learned(), d)
     return d
 
 

@@ -13,6 +13,7 @@ import pytest
 from ispace_viz.app.replay_data import RUNS, changed_parts, pose_at, scene_fingerprint
 from ispace_viz.core.sim import Trajectory
 from ispace_viz.learn.pipeline import LearnConfig
+from ispace_viz.learn.storage import save_result
 from ispace_viz.scene import scene_to_toml
 from tests.app.conftest import make_app
 from tests.conftest import ROOT
@@ -290,7 +291,7 @@ def test_a_fresh_sandbox_can_load_a_replay_before_learning(tmp_path):
     from tests.app.replay_fixtures import learned as learned_result
 
     d = tmp_path / "saved"
-    learned_result().save(d)
+    save_result(learned_result(), d)
     app = make_app()
     try:
         ctrl = app.replay

@@ -9,13 +9,14 @@ import subprocess
 import sys
 import time
 
+from ispace_viz.learn.storage import save_result
 from tests.app.replay_fixtures import learned
 from tests.conftest import ROOT, run_cli
 
 
 def test_serve_replay_with_a_corrupt_folder_is_one_line_and_exit_2(tmp_path):
     d = tmp_path / "replay"
-    learned().save(d)
+    save_result(learned(), d)
     (d / "summary.json").write_text("{not json", encoding="utf-8")
     r = run_cli("serve", "--replay", str(d), "--port", "0", timeout=60)
     assert r.returncode == 2
@@ -29,7 +30,7 @@ def test_serve_replay_with_a_corrupt_folder_is_one_line_and_exit_2(tmp_path):
 
 def test_serve_replay_opens_the_replay_on_its_own_scene_and_stops_on_ctrl_c(tmp_path):
     d = tmp_path / "fig8"
-    learned().save(d)
+    save_result(learned(), d)
     env = dict(os.environ, PYTHONPATH=str(ROOT), PYTHONUNBUFFERED="1")
     proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "serve", "--replay", str(d), "--port", "0"],
                             cwd=str(ROOT), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -272,7 +272,7 @@ def test_start_heading_slider_turns_the_start_pose_and_its_gizmo(app):
 def test_a_finished_run_stays_paused_until_play():
     """Review finding: after the goal, loading a scene, a slider or Reset must not start the robot."""
 
-    from ispace_viz.commands.serve import build_app
+    from ispace_viz.app.factory import build_app
 
     app = build_app(port=0, test_mode=True)
     try:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from ispace_viz.learn.pipeline import LearnResult
+from ispace_viz.learn.storage import load_result
 from tests.conftest import run_cli, scene_path
 
 
@@ -20,7 +20,7 @@ def test_learn_json_and_out(tmp_path):
                     "reached_goal", "entered_zone", "min_clearance", "heading_tv", "fit_seconds"):
             assert key in m[k]
     assert "[100%] done" in p.stderr  # the progress line
-    back = LearnResult.load(out)
+    back = load_result(out)
     assert back.metrics == m
 
 
@@ -64,5 +64,5 @@ def test_learn_all_teachers_json(tmp_path):
     assert set(cmp["teachers"]) == {"sliding", "far", "close", "keep-right"}
     assert set(cmp["cross_deviation"]["vfb"]["far"]) == set(cmp["teachers"])
     assert cmp["teachers"]["far"]["teacher"]["style"] == "far"
-    assert LearnResult.load(tmp_path / "all" / "close").config.teacher == "close"
+    assert load_result(tmp_path / "all" / "close").config.teacher == "close"
 

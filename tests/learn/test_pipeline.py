@@ -13,13 +13,13 @@ from ispace_viz.jsonout import dumps
 from ispace_viz.learn.pipeline import (
     LearnCancelled,
     LearnConfig,
-    LearnResult,
     ReplayLoadError,
     config_from_scene,
     learn_scene,
 )
 from ispace_viz.learn.replay import replay
 from ispace_viz.learn.rollout import rollout, sliding_controller
+from ispace_viz.learn.storage import load_result, save_result
 from ispace_viz.learn.tracing import trace
 from ispace_viz.scene import SceneError, load_scene
 from tests.conftest import scene_path
@@ -72,8 +72,8 @@ def test_sliding_teacher_is_the_core_controller():
 
 
 def test_save_load_round_trip_and_replay_reproduces(fig9, tmp_path):
-    fig9.save(tmp_path / "run")
-    back = LearnResult.load(tmp_path / "run")
+    save_result(fig9, tmp_path / "run")
+    back = load_result(tmp_path / "run")
     assert back.metrics == json.loads(dumps(fig9.metrics))
     assert back.config == fig9.config and back.scene.name == fig9.scene.name
     for name in ("teacher", "pbg", "vfb"):
@@ -88,7 +88,7 @@ def test_save_load_round_trip_and_replay_reproduces(fig9, tmp_path):
 
 def _saved(fig9, tmp_path):
     d = tmp_path / "run"
-    fig9.save(d)
+    save_result(fig9, d)
     return d
 
 
@@ -102,7 +102,7 @@ def test_load_errors_name_folder_and_file(fig9, tmp_path, damage, file):
     d = _saved(fig9, tmp_path)
     damage(d)
     with pytest.raises(ReplayLoadError) as e:
-        LearnResult.load(d)
+        load_result(d)
     msg = str(e.value)
     assert msg.startswith(f"{d}/{file}: ") and "\n" not in msg
 
@@ -113,16 +113,16 @@ def test_load_detects_inconsistent_files(fig9, tmp_path):
     s["config"]["Z"] = 12
     (d / "summary.json").write_text(json.dumps(s))
     with pytest.raises(ReplayLoadError, match="models.npz: .*do not match"):
-        LearnResult.load(d)
+        load_result(d)
     d2 = tmp_path / "other"
-    fig9.save(d2)
+    save_result(fig9, d2)
     z = dict(np.load(d2 / "teacher.npz"))
     z["x"] = z["x"] + 1.0
     np.savez(d2 / "teacher.npz", **z)
     with pytest.raises(ReplayLoadError, match="teacher.npz: starts at"):
-        LearnResult.load(d2)
+        load_result(d2)
     with pytest.raises(ReplayLoadError, match="not a folder"):
-        LearnResult.load(tmp_path / "missing")
+        load_result(tmp_path / "missing")
 
 
 def test_cancel_and_progress(fig9):

@@ -1,16 +1,19 @@
-"""Server-side timing of the slider → 50×50 arrows path (for benchmarks and docs/app.md).
+"""Server-side timing of the slider → 50×50 arrows path on a real sandbox (for docs/app.md).
 
-Not used by the sandbox itself. ``python scripts/time_slider_arrows.py`` prints the numbers.
+Moved here from ``ispace_viz/app/perf.py``: it measures the app, the app does not use it.
+``python scripts/time_slider_arrows.py`` prints the numbers.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 
 import numpy as np
 
 from ispace_viz.app import layers
+from ispace_viz.app.factory import build_app
 
 
 def measure_slider_to_arrows(scene_path: str | Path | None = None, n: int = 50, repeats: int = 40) -> dict:
@@ -22,8 +25,6 @@ def measure_slider_to_arrows(scene_path: str | Path | None = None, n: int = 50, 
          "slider_callback_ms": ``slider.value = v`` until its callback returned (new scene,
          field, sim, arrows sent, zones, status and plots pushed; slow layers are queued)}.
     """
-    from ispace_viz.commands.serve import build_app
-
     app = build_app(scene_path, port=0, test_mode=True)
     try:
         app.view.arrow_density = n
@@ -34,8 +35,6 @@ def measure_slider_to_arrows(scene_path: str | Path | None = None, n: int = 50, 
         pure, sent, callback = [], [], []
         for v in values:
             sc = app.scene
-            import dataclasses
-
             new = dataclasses.replace(sc, field=dataclasses.replace(sc.field, boundary_layer=float(v) + 0.001))
             t0 = time.perf_counter()
             field = new.build_field()
