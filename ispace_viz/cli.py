@@ -8,9 +8,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from ispace_viz.scene import SceneError
+
+#: Exit status when stdout's reader went away (128 + SIGPIPE, what a shell reports for `yes | head`).
+BROKEN_PIPE_EXIT = 141
 
 #: name → module; each module has ``HELP``, ``add_arguments(parser)`` and ``main(args) -> int``.
 COMMANDS: dict[str, str] = {
@@ -57,12 +61,19 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args._main(args) or 0)
+        code = int(args._main(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+        return code
     except SceneError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:
+        # `ispace-viz run SCENE | head`: the reader left; stop quietly, as a killed-by-SIGPIPE tool does
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # the final flush at exit must not raise again
+        return BROKEN_PIPE_EXIT
 
 
 if __name__ == "__main__":

@@ -70,3 +70,38 @@ def test_check_all_shipped_scenes_and_missing_file():
 def test_serve_rejects_a_port_out_of_range():
     res = run_cli("serve", "--port", "99999", timeout=60)
     assert res.returncode == 2 and "99999 is outside 0–65535" in res.stderr
+
+
+def test_a_closed_stdout_pipe_ends_quietly():
+    """`ispace-viz run SCENE | head`: the reader leaves before the summary is printed."""
+    import os
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    for args in (["run", str(scene_path("two_ellipses_passage"))], ["learn", "--help"]):
+        r, w = os.pipe()
+        os.close(r)  # nobody will read: the first write fails with EPIPE
+        proc = subprocess.run([sys.executable, "-m", "ispace_viz", *args], stdout=w, stderr=subprocess.PIPE,
+                              text=True, timeout=120, cwd=str(ROOT), env=env)
+        os.close(w)
+        assert "Traceback" not in proc.stderr and "BrokenPipeError" not in proc.stderr, proc.stderr
+        # run: stops as a SIGPIPE'd tool would; --help: argparse exits 0 before anything is flushed
+        assert proc.returncode == (141 if args[0] == "run" else 0), (args, proc.returncode, proc.stderr)
+
+
+def test_ci_runs_the_readme_test_command():
+    """.ci/run's last command is the README's (Set up) test command, ruff included."""
+    import re
+
+    from tests.conftest import ROOT
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    setup = readme.split("## Set up", 1)[1].split("```", 2)[1]
+    readme_cmd = next(line.split("#")[0].strip() for line in setup.splitlines() if "pytest" in line)
+    ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+          if line.strip() and not line.lstrip().startswith("#")]
+    assert ci[-1] == readme_cmd
+    assert re.match(r"ruff check \. && python -m pytest$", readme_cmd)
