@@ -7,6 +7,8 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+from ispace_viz.commands.progress import ProgressReporter
+from ispace_viz.commands.tables import table
 from ispace_viz.jsonout import dumps
 from ispace_viz.learn.pipeline import SCENE_KEYS, LearnConfig, config_from_scene, learn_scene, learn_styles
 from ispace_viz.learn.storage import save_result
@@ -57,29 +59,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
 
 
-class _ProgressLine:
-    """One progress line on stderr (rewritten in place on a terminal, one line per phase otherwise)."""
-
-    def __init__(self, enabled: bool) -> None:
-        self.enabled = enabled
-        self.tty = sys.stderr.isatty()
-        self.last = ""
-
-    def __call__(self, frac: float, msg: str) -> None:
-        if not self.enabled:
-            return
-        if self.tty:
-            sys.stderr.write(f"\r[{100 * frac:3.0f}%] {msg:<48}")
-            sys.stderr.flush()
-        elif msg != self.last:
-            sys.stderr.write(f"[{100 * frac:3.0f}%] {msg}\n")
-        self.last = msg
-
-    def close(self) -> None:
-        if self.enabled and self.tty:
-            sys.stderr.write("\n")
-
-
 def build_config(args: argparse.Namespace, raw: dict, source: str) -> LearnConfig:
     """Scene [learn] defaults, then the command-line options; bad values → SceneError."""
     cfg = LearnConfig(**config_from_scene(raw.get("learn", {}), source))
@@ -101,15 +80,15 @@ def _f(v, fmt: str) -> str:
 def format_table(m: dict, source: str) -> str:
     """The teacher / PBG / VFB comparison table."""
     t, cfg = m["teacher"], m["config"]
-    rows = [f"scene    {m['scene']}  ({source})",
+    head = [f"scene    {m['scene']}  ({source})",
             f"teacher  {t['style']}: {t['starts']} runs ({t['train_starts']} train / {t['test_starts']} held out), "
             f"{t['runs_reached_goal']} reached the goal; {t['traced_samples']} traced samples "
             f"(Z={cfg['Z']}, J={cfg['J']}, R_max={cfg['r_max']:g} m, noise {cfg['noise']:g} m)",
-            "",
-            f"{'':26}{'teacher':>10}{'PBG':>10}{'VFB':>10}"]
+            ""]
+    rows: list[list[str]] = []
 
     def row(label: str, tv: str, key: str, fmt: str) -> None:
-        rows.append(f"{label:26}{tv:>10}" + "".join(f"{_f(m[k].get(key), fmt):>10}" for k in ("pbg", "vfb")))
+        rows.append([label, tv, *(_f(m[k].get(key), fmt) for k in ("pbg", "vfb"))])
 
     row("train angle error °  med", "", "train_angle_error_deg", ".2f")
     row("                     p90", "", "train_angle_error_p90_deg", ".2f")
@@ -123,26 +102,22 @@ def format_table(m: dict, source: str) -> str:
     def goal(s: dict) -> str:
         return f"{s['time_to_goal']:.1f} s" if s["reached_goal"] else s["end_reason"]
 
-    rows.append(f"{'goal reached':26}{goal(t):>10}{goal(m['pbg']):>10}{goal(m['vfb']):>10}")
+    rows.append(["goal reached", goal(t), goal(m["pbg"]), goal(m["vfb"])])
     yn = lambda s: "YES" if s["entered_zone"] else "no"  # noqa: E731
-    rows.append(f"{'zone entered':26}{yn(t):>10}{yn(m['pbg']):>10}{yn(m['vfb']):>10}")
-    rows.append(f"{'min clearance m':26}{_f(t['min_clearance'], '.3f'):>10}"
-                + "".join(f"{_f(m[k]['min_clearance'], '.3f'):>10}" for k in ("pbg", "vfb")))
-    rows.append(f"{'heading TV rad':26}{t['heading_tv']:>10.2f}"
-                + "".join(f"{m[k]['heading_tv']:>10.2f}" for k in ("pbg", "vfb")))
+    rows.append(["zone entered", yn(t), yn(m["pbg"]), yn(m["vfb"])])
+    rows.append(["min clearance m", *(_f(s["min_clearance"], ".3f") for s in (t, m["pbg"], m["vfb"]))])
+    rows.append(["heading TV rad", *(f"{s['heading_tv']:.2f}" for s in (t, m["pbg"], m["vfb"]))])
     n_ho = m["pbg"].get("heldout_starts", 0)
     if n_ho:
         row(f"held-out replays ({n_ho}) dev m", "0", "heldout_mean_deviation", ".3f")
-        cells = (f"{m[k]['heldout_reached_goal']:>6} / {m[k]['heldout_entered_zone']}" for k in ("pbg", "vfb"))
-        rows.append(f"{'  reached goal / entered':26}{'':>10}" + "".join(cells))
+        rows.append(["  reached goal / entered", "",
+                     *(f"{m[k]['heldout_reached_goal']} / {m[k]['heldout_entered_zone']}" for k in ("pbg", "vfb"))])
     row("fit s", "", "fit_seconds", ".3f")
     row("replay s", "", "replay_seconds", ".2f")
-    tm = m["timings"]
-    rows.append("")
-    rows.append("timings  " + ", ".join(f"{k[:-2].replace('_', ' ')} {v:.2f} s" for k, v in tm.items()))
+    tail = ["", "timings  " + ", ".join(f"{k[:-2].replace('_', ' ')} {v:.2f} s" for k, v in m["timings"].items())]
     if m["pbg"].get("safety_layer"):
-        rows.append("note     the optional safety layer was ON in the replays")
-    return "\n".join(rows)
+        tail.append("note     the optional safety layer was ON in the replays")
+    return "\n".join([*head, table(["", "teacher", "PBG", "VFB"], rows), *tail])
 
 
 def main(args: argparse.Namespace) -> int:
@@ -155,7 +130,7 @@ def main(args: argparse.Namespace) -> int:
             Path(args.out).mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise SceneError("--out", str(args.out), f"cannot create the folder ({e.strerror or e})") from None
-    line = _ProgressLine(not args.quiet)
+    line = ProgressReporter("learn", enabled=not args.quiet, plain=lambda frac, msg, _s: f"[{100 * frac:3.0f}%] {msg}")
     if args.teacher == "all":
         return _main_all(args, loaded.scene, cfg, line)
     try:
@@ -182,32 +157,28 @@ def format_styles(cmp: dict, source: str) -> str:
     """The strategy comparison of ``--teacher all``: who stays closest to whom."""
     names = list(cmp["teachers"])
     first = cmp["teachers"][names[0]]["teacher"]
-    rows = [f"scene    {cmp['scene']}  ({source})",
+    head = [f"scene    {cmp['scene']}  ({source})",
             f"teachers {', '.join(names)}: {first['starts']} runs each ({first['train_starts']} train / "
             f"{first['test_starts']} held out)", "",
-            "VFB replay: mean distance (m) to each teacher's path  (* = its own teacher)",
-            f"{'learned from':14}" + "".join(f"{n:>12}" for n in names)]
-    for a in names:
-        cells = []
-        for b in names:
-            v = cmp["cross_deviation"]["vfb"][a][b]
-            cells.append(f"{v:.3f}{'*' if a == b else ' '}")
-        rows.append(f"{a:14}" + "".join(f"{c:>12}" for c in cells))
-    rows += ["", f"{'':14}{'test ° PBG':>11}{'VFB':>7}{'dev m PBG':>11}{'VFB':>7}{'goal/zone PBG':>15}{'VFB':>8}"]
+            "VFB replay: mean distance (m) to each teacher's path  (* = its own teacher)"]
+    cross = [[a, *(f"{cmp['cross_deviation']['vfb'][a][b]:.3f}{'*' if a == b else ' '}" for b in names)]
+             for a in names]
 
     def gz(x: dict) -> str:
         return f"{'yes' if x['reached_goal'] else 'no'}/{'YES' if x['entered_zone'] else 'no'}"
 
+    per = []
     for a in names:
         p, v = cmp["teachers"][a]["pbg"], cmp["teachers"][a]["vfb"]
-        rows.append(f"{a:14}{_f(p['test_angle_error_deg'], '.2f'):>11}{_f(v['test_angle_error_deg'], '.2f'):>7}"
-                    f"{p['mean_deviation']:>11.3f}{v['mean_deviation']:>7.3f}{gz(p):>15}{gz(v):>8}")
+        per.append([a, _f(p["test_angle_error_deg"], ".2f"), _f(v["test_angle_error_deg"], ".2f"),
+                    f"{p['mean_deviation']:.3f}", f"{v['mean_deviation']:.3f}", gz(p), gz(v)])
     total = sum(m["timings"]["total_s"] for m in cmp["teachers"].values())
-    rows += ["", f"timings  {total:.2f} s for {len(names)} teachers"]
-    return "\n".join(r.rstrip() for r in rows)
+    return "\n".join([*head, table(["learned from", *names], cross), "",
+                      table(["", "test ° PBG", "VFB", "dev m PBG", "VFB", "goal/zone PBG", "VFB"], per),
+                      "", f"timings  {total:.2f} s for {len(names)} teachers"])
 
 
-def _main_all(args: argparse.Namespace, scene, cfg: LearnConfig, line: _ProgressLine) -> int:
+def _main_all(args: argparse.Namespace, scene, cfg: LearnConfig, line: ProgressReporter) -> int:
     try:
         results, cmp = learn_styles(scene, cfg, progress=line)
     except ValueError as e:

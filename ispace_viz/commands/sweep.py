@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 import numpy as np
 
+from ispace_viz.commands.progress import ProgressReporter
 from ispace_viz.core.batch import END_REASONS, BatchResult, StartGrid, rollout, start_grid
 from ispace_viz.core.world import Scene
 from ispace_viz.jsonout import dumps
@@ -56,32 +56,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.add_argument("--out", metavar="MAP.npz", help="save per-start outcomes and grid metadata (.npz)")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-
-
-class ProgressBar:
-    """A text progress bar on stderr: redrawn in place on a terminal, one line per 10% otherwise."""
-
-    def __init__(self, total: int, stream=None, width: int = 30) -> None:
-        self.total, self.width = total, width
-        self.stream = stream if stream is not None else sys.stderr
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.t0 = time.perf_counter()
-        self.last_decile = -1
-
-    def __call__(self, fraction: float, running: int) -> None:
-        fraction = min(max(fraction, 0.0), 1.0)
-        fill = int(round(fraction * self.width))
-        line = (f"sweep [{'#' * fill}{'.' * (self.width - fill)}] {100 * fraction:5.1f}%  "
-                f"{running}/{self.total} running  {time.perf_counter() - self.t0:6.1f} s")
-        if self.tty:
-            self.stream.write("\r" + line + ("\n" if fraction >= 1.0 else ""))
-        else:
-            decile = int(fraction * 10)
-            if decile == self.last_decile:
-                return
-            self.last_decile = decile
-            self.stream.write(line + "\n")
-        self.stream.flush()
 
 
 def summarize_sweep(scene: Scene, grid: StartGrid, res: BatchResult) -> dict:
@@ -148,8 +122,9 @@ def main(args: argparse.Namespace) -> int:
     scene = loaded.scene
     field = scene.build_field()
     grid = start_grid(scene, args.grid, args.headings, field)
-    bar = None if args.quiet else ProgressBar(len(grid.starts))
-    res = rollout(scene, grid.starts, field, progress=bar)
+    total = len(grid.starts)
+    with ProgressReporter("sweep", enabled=not args.quiet, every=0.1) as bar:
+        res = rollout(scene, grid.starts, field, progress=lambda frac, running: bar(frac, f"{running}/{total} running"))
     summary = summarize_sweep(scene, grid, res)
     if args.out:
         save_map(args.out, scene, grid, res)
