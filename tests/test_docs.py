@@ -1,0 +1,135 @@
+"""Every function, class, module and file that docs/maths.md and docs/architecture.md name exists.
+
+A name in backticks is checked when it reads as code: a dotted path (``geometry.inside``), a
+call (``build_field(ellipses, goal)``), a method (``.outline(n)``), a file (``core/field.py``) or
+a bare identifier. Bare identifiers may also be data the docs quote: scene keys and tables,
+controller laws, teacher names, scene file names.
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import importlib
+import inspect
+import pkgutil
+import re
+
+import pytest
+
+import ispace_viz
+from tests.conftest import ROOT
+
+DOCS = ("docs/maths.md", "docs/architecture.md")
+IDENT = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*$")
+
+
+def _modules() -> dict[str, object]:
+    mods = {"ispace_viz": ispace_viz, "tests.conftest": importlib.import_module("tests.conftest")}
+    for info in pkgutil.walk_packages(ispace_viz.__path__, "ispace_viz."):
+        if not info.name.endswith("__main__"):  # running it would parse pytest's argv
+            mods[info.name] = importlib.import_module(info.name)
+    return mods
+
+
+MODULES = _modules()
+
+
+def _defined_names() -> set[str]:
+    """Every name the package defines: module attributes, class members and fields, ``self.x``."""
+    names = {n.rsplit(".", 1)[-1] for n in MODULES}
+    for mod in MODULES.values():
+        for name, obj in vars(mod).items():
+            names.add(name)
+            if inspect.isclass(obj) and obj.__module__.startswith("ispace_viz"):
+                names.update(dir(obj))
+                if dataclasses.is_dataclass(obj):
+                    names.update(f.name for f in dataclasses.fields(obj))
+        tree = ast.parse(inspect.getsource(mod))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "self":
+                names.add(node.attr)
+    return names
+
+
+def _data_words() -> set[str]:
+    from ispace_viz.core.control import LAWS
+    from ispace_viz.learn.teachers import TEACHERS
+    from ispace_viz.scene import SCHEMA
+
+    words = {p.stem for p in (ROOT / "scenes").glob("*.toml")} | set(LAWS) | set(TEACHERS)
+    for table, keys in SCHEMA.items():
+        words.add(table)
+        words.update(keys)
+    return words
+
+
+NAMES = _defined_names()
+WORDS = _data_words()
+FILES = [p.relative_to(ROOT).as_posix() for p in ROOT.rglob("*") if ".git" not in p.parts]
+
+
+def _resolves(dotted: str) -> bool:
+    parts = dotted.split(".")
+    for mod_name, mod in MODULES.items():
+        # "ispace_viz.core.field.build_field", "core.field.build_field", "field.build_field", "geometry.inside"
+        short = mod_name.split(".")
+        for k in range(len(short)):
+            prefix = short[k:]
+            if parts[:len(prefix)] == prefix:
+                obj, rest = mod, parts[len(prefix):]
+                break
+        else:
+            obj, rest = mod, parts  # a name of this module: "NavigationField.evaluate"
+        try:
+            for p in rest:
+                if dataclasses.is_dataclass(obj) and p in {f.name for f in dataclasses.fields(obj)}:
+                    obj = None
+                    continue
+                obj = getattr(obj, p)
+            return True
+        except AttributeError:
+            continue
+    return False
+
+
+def code_names(text: str) -> list[str]:
+    """The backticked tokens that read as code names (see the module docstring)."""
+    out = []
+    for raw in re.findall(r"`([^`\n]+)`", text):
+        raw = raw.strip()
+        head = re.match(r"[\w./<>…-]*", raw).group(0)
+        rest = raw[len(head):]
+        if rest and not rest.startswith("("):
+            continue  # prose or a command line ("python -m …", "file: key: message")
+        token = head.rstrip("/")
+        if not token or any(c in token for c in "<>…") or token.startswith("-"):
+            continue  # a placeholder or an option
+        pieces = token.split("/") if token.startswith(".") else [token]  # ".x/.y/.phi"
+        for piece in pieces:
+            out.append(piece)
+    return out
+
+
+def missing(token: str) -> bool:
+    if "/" in token or token.endswith((".py", ".md", ".toml")):
+        return not any(f == token or f.endswith("/" + token) for f in FILES)
+    name = token.lstrip(".")
+    if not IDENT.match(name):
+        return False  # not a code name (a formula, an option, a value)
+    if "." not in name:
+        return name not in NAMES and name not in WORDS
+    return not _resolves(name)
+
+
+@pytest.mark.parametrize("doc", DOCS)
+def test_every_code_name_in_the_docs_exists(doc):
+    names = code_names((ROOT / doc).read_text(encoding="utf-8"))
+    assert len(names) > 15  # the parser found the names
+    gone = sorted({t for t in names if missing(t)})
+    assert not gone, f"{doc} names what is not in the package: {gone}"
+
+
+def test_the_checker_catches_a_moved_function():
+    assert missing("geometry.no_such_function") and missing("no_such_helper") and missing("core/nowhere.py")
+    assert not missing("field.build_field") and not missing(".outline") and not missing("core/field.py")
