@@ -1,6 +1,6 @@
 """Replay folders (no viser here).
 
-A replay folder is the ``LearnResult.save`` format of the learner (``scene.toml``,
+A replay folder is the ``learn.storage.save_result`` format of the learner (``scene.toml``,
 ``teacher.npz``, ``pbg.npz``, ``vfb.npz``, ``models.npz``, ``summary.json``). ``learn.storage.load_result``
 checks each file (present, readable, finite, consistent with the scene and the config, runs
 starting at the scene's start); :func:`load_replay` adds what the shared Timeline relies on —

@@ -313,3 +313,22 @@ def test_gradient_lines_stay_inside_the_room():
     xy = seg[:, :, :2]
     assert xy[..., 0].min() >= 0 and xy[..., 0].max() <= big.room[0]
     assert xy[..., 1].min() >= 0 and xy[..., 1].max() <= big.room[1]
+
+
+def test_play_state_and_time_scale_guard(app):
+    """The play state is one object (error keeps its message); a time scale ≤ 0 is refused."""
+    from ispace_viz.app.play_state import Phase
+
+    assert app.play.phase is Phase.PAUSED  # test mode starts paused
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError):
+            app.time_scale = bad
+    assert app.time_scale == 1.0
+    real_step = app.sim.step
+    app.sim.step = lambda n=1: (_ for _ in ()).throw(RuntimeError("injected"))
+    app.step_once()
+    assert app.play.phase is Phase.ERROR and app.play.error == "RuntimeError: injected"
+    assert "injected" in app.panels.status.content and app.panels.play_button.label == "Play"
+    app.sim.step = real_step
+    app.resume()  # Play on a failed run starts it over
+    assert app.play.phase is Phase.PLAYING and app.play.error == "" and app.sim.t == 0.0
