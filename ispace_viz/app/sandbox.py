@@ -1,19 +1,15 @@
 """The live sandbox: one :class:`~ispace_viz.core.sim.Simulation` driven in real time, shown in viser.
 
-:class:`SandboxApp` owns the simulation under an ``RLock`` (viser runs GUI callbacks in a thread
-pool), a loop thread that steps it at fixed dt in real time × the time scale, and the view, GUI
-and gizmos that map its state onto handles. Every parameter change goes through
-:meth:`SandboxApp.update_scene`: a new frozen Scene (``dataclasses.replace``), a new field, and the
-robot continues from where it is.
+:class:`SandboxApp` owns the simulation, a loop thread that steps it at fixed dt in real time ×
+the time scale, and the view, GUI and gizmos that map its state onto handles. Every parameter
+change goes through :meth:`SandboxApp.update_scene`: a new frozen Scene, a new field, and the
+robot continues from where it is. ``scene_listeners`` are called with the new Scene, outside
+the lock, after any change (the replay panel's contract: :class:`~ispace_viz.app.replay.LiveSandbox`).
 
-The lock guards ``sim``, ``play`` (the :class:`~ispace_viz.app.play_state.PlayState`),
-``clock``, ``loaded``, ``_version`` and ``_owes_push``: read or write them only while holding it;
-viser handles are written outside it (a push copies what it shows under the lock, then sends).
-
-Public API (used by the replay panel and the GUI panels): ``server``, ``lock``, ``sim``,
-``scene``, ``start()``, ``stop()``, ``pause()``, ``resume()``, ``playing``,
-``set_live_visible(bool)`` and ``scene_listeners`` (each called with the new Scene, outside the
-lock, after any change).
+The lock (an RLock: viser runs GUI callbacks in a thread pool) guards ``sim``, ``play``,
+``clock``, ``loaded``, ``time_scale``, ``show_scan``, ``_version`` and ``_owes_push``: read or
+write them only while holding it; viser handles are written outside it (a push copies what it
+shows under the lock, then sends).
 """
 
 from __future__ import annotations
@@ -109,7 +105,8 @@ class SandboxApp:
         value = float(value)
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"time scale must be a positive number (got {value!r})")
-        self._time_scale = value
+        with self.lock:
+            self._time_scale = value
 
     def start(self) -> None:
         """Start the real-time loop thread (idempotent)."""
@@ -162,7 +159,8 @@ class SandboxApp:
         """Show/hide one layer of the view ("arrows", "trail", "scan", …); a shown field layer is
         recomputed for the current scene."""
         if key == "scan":
-            self.show_scan = bool(visible)
+            with self.lock:
+                self.show_scan = bool(visible)
         self.view.set_layer_visible(key, visible)
         if visible and key in ("arrows", "streamlines", "equidistant", "saddles"):
             self.refresh_layers()
@@ -243,14 +241,18 @@ class SandboxApp:
                 new = change(self.sim.scene)
                 field = new.build_field()
             except (ValueError, ArithmeticError) as e:
-                self.panels.set_scene_message(f"⚠ change rejected ({source}): {e}")
-                return False
-            restarted = restart or self.sim.t == 0.0
-            self.sim.set_scene(new, field, restart=restarted)
-            self._version += 1
-            version = self._version
-            self.play.scene_changed(self._goal_blocked(), restarted)
-            playing = self.play.playing
+                rejected = f"⚠ change rejected ({source}): {e}"
+            else:
+                rejected = ""
+                restarted = restart or self.sim.t == 0.0
+                self.sim.set_scene(new, field, restart=restarted)
+                self._version += 1
+                version = self._version
+                self.play.scene_changed(self._goal_blocked(), restarted)
+                playing = self.play.playing
+        if rejected:
+            self.panels.set_scene_message(rejected)
+            return False
         self.view.update_field(new, field, version)
         self.view.request_slow(new, field, version)
         if source != "drag":  # a drag moves its own gizmo; anything else may move (or add) one
@@ -383,11 +385,12 @@ class SandboxApp:
             if full:
                 traj = sim.trajectory()
                 playing, error, speed_ratio = self.play.playing, self.play.error, self.clock.speed_ratio
+            show_scan = self.show_scan
         x, y, phi, scene = live.x, live.y, live.phi, live.scene
         if full:
             snap = take_snapshot(live, traj, playing, error, speed_ratio)
             inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
-        scan = meshes.scan_segments(x, y, phi, scene) if full and self.show_scan else None
+        scan = meshes.scan_segments(x, y, phi, scene) if full and show_scan else None
         with self.server.atomic():
             self.view.update_robot(x, y, phi, theta, inside)
             if full:
