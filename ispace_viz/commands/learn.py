@@ -173,7 +173,7 @@ def format_styles(cmp: dict, source: str) -> str:
         per.append([a, _f(p["test_angle_error_deg"], ".2f"), _f(v["test_angle_error_deg"], ".2f"),
                     f"{p['mean_deviation']:.3f}", f"{v['mean_deviation']:.3f}", gz(p), gz(v)])
     total = sum(m["timings"]["total_s"] for m in cmp["teachers"].values())
-    return "\n".join([*head, table(["learned from", *names], cross), "",
+    return "\n".join([*head, table(["learned from", *names], cross, justify=["left"] * (len(names) + 1)), "",
                       table(["", "test ° PBG", "VFB", "dev m PBG", "VFB", "goal/zone PBG", "VFB"], per),
                       "", f"timings  {total:.2f} s for {len(names)} teachers"])
 

@@ -10,15 +10,16 @@ from rich.console import Console
 from rich.table import Table
 
 
-def table(columns: Sequence[str], rows: Sequence[Sequence[str]], first_left: bool = True) -> str:
-    """A table with a header row; the first column left-aligned (labels), the others right-aligned.
+def table(columns: Sequence[str], rows: Sequence[Sequence[str]], justify: Sequence[str] | None = None) -> str:
+    """A table with a header row; the first column left-aligned (labels), the others right-aligned
+    unless ``justify`` gives each column's ("left", "right", "center").
 
     Returns:
         The table as lines of plain text (trailing spaces removed).
     """
     t = Table(box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, highlight=False)
     for k, name in enumerate(columns):
-        t.add_column(name, justify="left" if k == 0 and first_left else "right", no_wrap=True)
+        t.add_column(name, justify=justify[k] if justify else ("left" if k == 0 else "right"), no_wrap=True)
     for row in rows:
         t.add_row(*row)
     console = Console(file=io.StringIO(), width=400, color_system=None, force_terminal=False, highlight=False)
