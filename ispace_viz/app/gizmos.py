@@ -17,6 +17,7 @@ import viser
 
 from ispace_viz.app import meshes
 from ispace_viz.app.params import replace_zone
+from ispace_viz.app.target import Target
 from ispace_viz.core.geometry import SecurityEllipse
 from ispace_viz.core.world import Scene
 
@@ -74,13 +75,13 @@ class Gizmos:
     """The gizmos of the current scene (rebuilt when the zone count changes).
 
     Args:
-        server: the viser server the gizmos are added to.
+        target: where the gizmos are added (the server, or one client in per-client mode).
         apply: applies a scene change, returns whether it was valid (``SandboxApp.update_scene``
             with ``source="drag"``).
     """
 
-    def __init__(self, server: viser.ViserServer, apply: Callable[[Callable[[Scene], Scene]], bool]) -> None:
-        self.server = server
+    def __init__(self, target: Target, apply: Callable[[Callable[[Scene], Scene]], bool]) -> None:
+        self.target = target
         self.apply = apply
         self.handles: dict[str, viser.TransformControlsHandle] = {}
         self.visible = True
@@ -98,7 +99,7 @@ class Gizmos:
     def _add(self, key: str, position: tuple[float, float, float], yaw: float, rotate: bool) -> None:
         # x/y axes only: the arrows and the xy-plane handle translate on the floor, the ring turns
         # about z (a zone's angle, the start heading); only the yaw of the gizmo is used.
-        h = self.server.scene.add_transform_controls(
+        h = self.target.scene.add_transform_controls(
             f"/live/gizmos/{key}", scale=0.6, active_axes=(True, True, False), disable_rotations=not rotate,
             depth_test=False, position=position, wxyz=meshes.yaw_wxyz(yaw), visible=self.visible,
         )

@@ -68,16 +68,15 @@ class LearnPanel:
     """GUI folder driving ``learn_scene`` in a worker thread.
 
     Args:
-        server: the viser server.
+        gui: the GUI API to add the folder to (the server's, or one client's).
         get_scene: returns a snapshot of the live scene (called when Learn is pressed).
         on_result: called (in the worker thread) with the result and the wall time in seconds.
         defaults: initial parameter values.
     """
 
-    def __init__(self, server: viser.ViserServer, get_scene: Callable[[], Scene],
+    def __init__(self, gui: viser.GuiApi, get_scene: Callable[[], Scene],
                  on_result: Callable[[LearnResult, float], None], defaults: LearnConfig | None = None,
                  order: float | None = None) -> None:
-        self.server = server
         self._get_scene = get_scene
         self._on_result = on_result
         self.cancel_event = threading.Event()
@@ -89,7 +88,6 @@ class LearnPanel:
         self._last_push = 0.0
         self._start_lock = threading.Lock()
         cfg = defaults or LearnConfig()
-        gui = server.gui
         self.folder = gui.add_folder("Learn & replay", order=order)
         with self.folder:
             self.teacher = gui.add_dropdown("Teacher", TEACHERS, initial_value=cfg.teacher if cfg.teacher in TEACHERS

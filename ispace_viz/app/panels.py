@@ -21,6 +21,7 @@ import viser
 from ispace_viz.app import params as P
 from ispace_viz.app.layers import COLOR_MODES
 from ispace_viz.app.plots import Plots
+from ispace_viz.app.target import Target
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene
@@ -29,7 +30,7 @@ from ispace_viz.scene import LoadedScene
 class SandboxControls(Protocol):
     """What the panels use of the sandbox (``SandboxApp`` provides it)."""
 
-    server: viser.ViserServer
+    target: Target
     scenes_dir: Path
     test_mode: bool
     time_scale: float
@@ -85,7 +86,7 @@ class Panels:
     def __init__(self, app: SandboxControls, layer_visible: dict[str, bool]) -> None:
         self.app = app
         self._muted = threading.local()
-        gui = app.server.gui
+        gui = app.target.gui
         scene = app.scene
         self.sliders: dict[str, viser.GuiSliderHandle] = {}
 
@@ -174,7 +175,7 @@ class Panels:
         self.reset_file.on_click(lambda _: self.app.reset_to_file())
 
         with gui.add_folder("Plots", expand_by_default=not app.test_mode):
-            self.plots = Plots(app.server)
+            self.plots = Plots(gui)
 
     # ---- helpers -------------------------------------------------------------------------
     @contextmanager
@@ -194,7 +195,7 @@ class Panels:
         return cb
 
     def _param_sliders(self, table: tuple[P.Param, ...], scene: Scene) -> None:
-        gui = self.app.server.gui
+        gui = self.app.target.gui
         for p in table:
             h = gui.add_slider(p.label, p.lo, p.hi, p.step, p.clip(p.get(scene)), hint=p.hint)
             h.on_update(self._muted_cb(lambda _, p=p, h=h: self.app.update_scene(lambda s: p.put(s, h.value))))
@@ -228,8 +229,7 @@ class Panels:
 
     def _download(self, event: viser.GuiEvent) -> None:
         name, text = self.app.scene_toml()
-        target = event.client if event.client is not None else self.app.server
-        target.send_file_download(f"{name}.toml", text.encode("utf-8"))
+        self.app.target.send_file_download(f"{name}.toml", text.encode("utf-8"), event.client)
 
     def _set_q_mode(self) -> None:
         manual = self.q_mode.value == "manual"

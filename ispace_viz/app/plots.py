@@ -25,11 +25,11 @@ class Plots:
         ("clearance", "clearance d₁ (m)", "#2ca02c"),
     )
 
-    def __init__(self, server: viser.ViserServer) -> None:
+    def __init__(self, gui: viser.GuiApi) -> None:
         empty = (np.zeros(2), np.zeros(2))
         self.handles: dict[str, viser.GuiUplotHandle] = {}
         for key, label, color in self.SPECS:
-            self.handles[key] = server.gui.add_uplot(
+            self.handles[key] = gui.add_uplot(
                 empty,
                 ({"label": "t (s)"}, {"label": label, "stroke": color, "width": 1.5}),
                 scales={"x": {"time": False, "auto": True}},

@@ -33,6 +33,7 @@ from ispace_viz.app.replay_data import (
 )
 from ispace_viz.app.replay_io import load_replay, replay_dir
 from ispace_viz.app.replay_view import COLOR_NAMES, COLORS, ReplayView
+from ispace_viz.app.target import Target
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.metrics import point_to_path
 from ispace_viz.learn.storage import ReplayLoadError, save_result
@@ -44,7 +45,7 @@ PLAYBACK_HZ = 30.0
 class LiveSandbox(Protocol):
     """What the replay needs of the live sandbox (``SandboxApp`` provides it)."""
 
-    server: viser.ViserServer
+    target: Target
     lock: Any
     scene: Scene
     playing: bool
@@ -64,8 +65,8 @@ class ReplayController:
 
     def __init__(self, app: LiveSandbox, order: float | None = None) -> None:
         self.app = app
-        self.server = app.server
-        self.view = ReplayView(self.server)
+        self.target = app.target
+        self.view = ReplayView(self.target)
         self.result: Any = None
         self.runs: ReplayRuns | None = None
         self.fingerprint: dict | None = None
@@ -80,14 +81,14 @@ class ReplayController:
         self._player: threading.Thread | None = None
         loaded = getattr(app, "loaded", None)
         self._loaded = loaded
-        self.learn = LearnPanel(self.server, self._live_scene, self._on_learned,
+        self.learn = LearnPanel(self.target.gui, self._live_scene, self._on_learned,
                                 learn_defaults(getattr(loaded, "raw", None)), order=order)
         self._build_gui()
         app.scene_listeners.append(self.on_scene_changed)
 
     # -- GUI ---------------------------------------------------------------------------------
     def _build_gui(self) -> None:
-        gui = self.server.gui
+        gui = self.target.gui
         # Right below "Learn & replay": after a click on Learn its controls appear where the user is.
         self.folder = gui.add_folder("Replay", visible=False)
         with self.folder:
@@ -170,8 +171,7 @@ class ReplayController:
                 self._live_was_playing = bool(self.app.playing)
                 self.app.pause()
                 self.app.set_live_visible(False)
-                cam = self.server.initial_camera
-                self._saved_camera = (tuple(cam.position), tuple(cam.look_at))
+                self._saved_camera = self.target.camera_pose()
             self.view.set_visible(True)
             self.view.fit_cameras()
             self.showing = True
@@ -187,8 +187,7 @@ class ReplayController:
             self.app.set_live_visible(True)
             if self._saved_camera is not None:
                 pos, look = self._saved_camera
-                for cam in [self.server.initial_camera] + [c.camera for c in self.server.get_clients().values()]:
-                    cam.position, cam.look_at = pos, look
+                self.target.set_camera(pos, look)
             if self._live_was_playing:
                 self.app.resume()
             self.showing = False
@@ -278,8 +277,7 @@ class ReplayController:
                 if scene.room != self._live_room:
                     # The sandbox has just framed its new room: keep that for "Back to live", and
                     # frame the replay again.
-                    cam = self.server.initial_camera
-                    self._saved_camera = (tuple(cam.position), tuple(cam.look_at))
+                    self._saved_camera = self.target.camera_pose()
                     self.view.fit_cameras()
             self._live_room = scene.room
             if self.fingerprint is None:

@@ -19,6 +19,7 @@ import viser
 
 from ispace_viz.app import meshes
 from ispace_viz.app.replay_data import RUNS, ReplayRuns, pose_at, row_at
+from ispace_viz.app.target import Target
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
@@ -67,8 +68,8 @@ class ReplayView:
     Thread-safe: the playback thread and GUI callbacks both call :meth:`set_time`.
     """
 
-    def __init__(self, server: viser.ViserServer, root: str = "/replay") -> None:
-        self.server = server
+    def __init__(self, target: Target | viser.ViserServer, root: str = "/replay") -> None:
+        self.target = target if isinstance(target, Target) else Target(target)
         self.root = root
         self.runs: ReplayRuns | None = None
         self.overlay = False
@@ -125,10 +126,10 @@ class ReplayView:
 
     def show(self, runs: ReplayRuns) -> None:
         """Build the three rooms for these runs (replacing any previous replay), at t = 0."""
-        with self._lock, self.server.atomic():
+        with self._lock, self.target.atomic():
             self.clear()
             self.runs = runs
-            sc = self.server.scene
+            sc = self.target.scene
             self._root_frame = sc.add_frame(self.root, show_axes=False, visible=self.visible)
             teacher_xy = np.stack([runs.teacher.x, runs.teacher.y], -1)
             for i, (key, label) in enumerate(RUNS):
@@ -159,7 +160,7 @@ class ReplayView:
 
     def _add_room(self, name: str, scene: Scene) -> viser.FrameHandle:
         """Floor, low walls, security zones (outline + physical body) and goal of one room."""
-        sc = self.server.scene
+        sc = self.target.scene
         frame = sc.add_frame(name, show_axes=False)
         floor, walls = meshes.floor_mesh(scene.room), meshes.wall_mesh(scene.room)
         sc.add_mesh_simple(f"{name}/floor", floor.vertices, floor.faces, color=(236, 236, 232), cast_shadow=False,
@@ -177,7 +178,7 @@ class ReplayView:
 
     def _add_robot(self, name: str, key: str, wheelbase_m: float) -> None:
         """The sandbox's tricycle in the run's colour; the front wheel turns by the recorded θ."""
-        sc = self.server.scene
+        sc = self.target.scene
         parts = meshes.robot_parts(wheelbase_m)
         self.robots[key] = sc.add_frame(name, show_axes=False)
         b, w, f = parts["body"], parts["rear_wheels"], parts["front_wheel"]
@@ -199,7 +200,7 @@ class ReplayView:
             if self.runs is None:
                 return
             self.t_s = float(t_s)
-            with self.server.atomic():
+            with self.target.atomic():
                 for key, _ in RUNS:
                     traj = self.runs.run(key)
                     x, y, phi = (float(v[0]) for v in pose_at(traj, self.t_s))
@@ -222,7 +223,7 @@ class ReplayView:
         with self._lock:
             self.overlay = bool(overlay)
             if self.runs is not None:
-                with self.server.atomic():
+                with self.target.atomic():
                     self._apply_overlay()
 
     def _apply_overlay(self) -> None:
@@ -249,11 +250,11 @@ class ReplayView:
                 return
             self.stale_label.text = message or ""
             self.stale_label.visible = bool(message)
-            with self.server.atomic():
+            with self.target.atomic():
                 for i, (key, _) in enumerate(RUNS):
                     name = f"{self.root}/room{i}/room/live_now"
                     if message and live is not None:
-                        self.live_outlines[key] = self.server.scene.add_line_segments(
+                        self.live_outlines[key] = self.target.scene.add_line_segments(
                             name, live_outline_segments(live), LIVE_NOW, thickness=2.0, thickness_units="screen")
                     elif key in self.live_outlines:
                         self.live_outlines.pop(key).remove()
@@ -263,8 +264,8 @@ class ReplayView:
         x, y, _ = self.poses[key]
         return np.asarray(self.frames[key].position)[:2] + np.array([x, y])
 
-    def fit_cameras(self, clients: list | None = None) -> None:
-        """Point every client's camera (and new clients') at the rooms shown."""
+    def fit_cameras(self) -> None:
+        """Point the target's camera(s) (and, shared, new clients') at the rooms shown."""
         if self.runs is None:
             return
         lo, hi = self.extent()
@@ -273,11 +274,4 @@ class ReplayView:
         # Aim a little right of the centre: the GUI panel covers the right of the viewport.
         c = c + np.array([0.17 * (hi[0] - lo[0]), 0.0, 0.0])
         eye = c + np.array([0.0, -0.3 * span, 0.62 * span])
-        cams = [self.server.initial_camera] + [cl.camera for cl in (clients or self.server.get_clients().values())]
-        for cam in cams:
-            cam.position = tuple(eye)
-            cam.look_at = tuple(c)
-            if hasattr(cam, "up_direction"):
-                cam.up_direction = (0.0, 0.0, 1.0)
-            elif hasattr(cam, "up"):
-                cam.up = (0.0, 0.0, 1.0)
+        self.target.set_camera(eye, c)

@@ -25,10 +25,12 @@ import numpy as np
 import viser
 
 from ispace_viz.app import meshes
+from ispace_viz.app.field_cache import SHARED, FieldCache
 from ispace_viz.app.gizmos import Gizmos
 from ispace_viz.app.panels import Panels
 from ispace_viz.app.play_state import Phase, PlayState, RealTimeClock
 from ispace_viz.app.status import LiveCopy, format_status, take_snapshot, zones_containing
+from ispace_viz.app.target import Target
 from ispace_viz.app.view import LiveView, frame_camera
 from ispace_viz.core.sim import Simulation
 from ispace_viz.core.world import Scene
@@ -47,15 +49,19 @@ class SandboxApp:
     """The sandbox on a running viser server.
 
     Args:
-        server: the viser server (the app adds its GUI and ``/live`` scene nodes to it).
+        target: where the app adds its GUI and ``/live`` scene nodes: a viser server (shared by
+            every tab) or a :class:`~ispace_viz.app.target.Target` (one client's own sandbox).
         loaded: the scene to start with.
         scenes_dir: folder whose ``*.toml`` files fill the scene dropdown.
         test_mode: start paused, no shadows (for tests, screenshots and software WebGL).
+        cache: fields and field layers shared with the other sessions of the process.
     """
 
-    def __init__(self, server: viser.ViserServer, loaded: LoadedScene, scenes_dir: Path,
-                 test_mode: bool = False) -> None:
-        self.server = server
+    def __init__(self, target: Target | viser.ViserServer, loaded: LoadedScene, scenes_dir: Path,
+                 test_mode: bool = False, cache: FieldCache = SHARED) -> None:
+        self.target = target if isinstance(target, Target) else Target(target)
+        self.server = self.target.server  # the server itself (port, stop); draw through self.target
+        self.cache = cache
         self.scenes_dir = Path(scenes_dir)
         self.test_mode = test_mode
         # Guards sim, play, clock, loaded, _version and _owes_push (see the module docstring).
@@ -70,13 +76,14 @@ class SandboxApp:
         self._owes_push = False  # the loop owes the browser one full push (the run ended or failed)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self.sim = Simulation(loaded.scene)
+        self.sim = Simulation(loaded.scene, cache.field(loaded.scene))
 
-        server.scene.set_up_direction("+z")
-        server.scene.configure_default_lights(cast_shadow=not test_mode)
-        frame_camera(self.server, loaded.scene)
-        self.view = LiveView(server)
-        self.gizmos = Gizmos(server, lambda change: self.update_scene(change, source="drag"))
+        scene_api = self.target.scene
+        scene_api.set_up_direction("+z")
+        scene_api.configure_default_lights(cast_shadow=not test_mode)
+        frame_camera(self.target, loaded.scene)
+        self.view = LiveView(self.target, cache)
+        self.gizmos = Gizmos(self.target, lambda change: self.update_scene(change, source="drag"))
         self.panels = Panels(self, layer_visible=dict(self.view.visible))
         self.view.build(loaded.scene, self.sim.field, self._version)
         self.gizmos.build(loaded.scene)
@@ -239,7 +246,7 @@ class SandboxApp:
         with self.lock:
             try:
                 new = change(self.sim.scene)
-                field = new.build_field()
+                field = self.cache.field(new)
             except (ValueError, ArithmeticError) as e:
                 rejected = f"⚠ change rejected ({source}): {e}"
             else:
@@ -275,13 +282,13 @@ class SandboxApp:
     def load(self, loaded: LoadedScene) -> None:
         """Replace the scene (a file, an upload): the robot starts over, the view is rebuilt."""
         with self.lock:
-            field = loaded.scene.build_field()
+            field = self.cache.field(loaded.scene)
             self.sim.set_scene(loaded.scene, field, restart=True)
             self.loaded = loaded
             self._version += 1
             version = self._version
             self.play.loaded(self._goal_blocked())
-        frame_camera(self.server, loaded.scene)
+        frame_camera(self.target, loaded.scene)
         self.view.build(loaded.scene, field, version)
         self.gizmos.build(loaded.scene)
         self.panels.sync_from_scene(loaded.scene)
@@ -391,7 +398,7 @@ class SandboxApp:
             snap = take_snapshot(live, traj, playing, error, speed_ratio)
             inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
         scan = meshes.scan_segments(x, y, phi, scene) if full and show_scan else None
-        with self.server.atomic():
+        with self.target.atomic():
             self.view.update_robot(x, y, phi, theta, inside)
             if full:
                 self.view.update_trail(traj.x, traj.y)

@@ -16,6 +16,8 @@ import numpy as np
 import viser
 
 from ispace_viz.app import layers, meshes
+from ispace_viz.app.field_cache import SHARED, FieldCache
+from ispace_viz.app.target import Target
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.world import Scene
 
@@ -40,11 +42,17 @@ class ZoneNodes:
 
 
 class LiveView:
-    """Scene handles of the sandbox. Call :meth:`build` for each new scene."""
+    """Scene handles of the sandbox. Call :meth:`build` for each new scene.
 
-    def __init__(self, server: viser.ViserServer) -> None:
-        self.server = server
-        self.root = server.scene.add_frame("/live", show_axes=False)
+    Args:
+        target: where the nodes go (the server, or one client in per-client mode).
+        cache: where computed field layers are shared with the other sessions.
+    """
+
+    def __init__(self, target: Target, cache: FieldCache = SHARED) -> None:
+        self.target = target
+        self.cache = cache
+        self.root = target.scene.add_frame("/live", show_axes=False)
         self.visible = {name: name not in ("scan",) for name in LAYERS}
         self.arrow_density = 30
         self.color_mode = "magnitude"
@@ -62,7 +70,7 @@ class LiveView:
     # ---- building -------------------------------------------------------------------------
     def build(self, scene: Scene, field: NavigationField, version: int) -> None:
         """(Re)create every node for a scene (new room size, new zone count, new robot)."""
-        sc = self.server.scene
+        sc = self.target.scene
         W, D = scene.room
         floor = meshes.floor_mesh(scene.room)
         sc.add_mesh_simple("/live/room/floor", floor.vertices, floor.faces, color=(236, 236, 230),
@@ -98,7 +106,7 @@ class LiveView:
             for h in (z.outline, z.body, z.saddle, z.label):
                 h.remove()
         self.zones = []
-        sc = self.server.scene
+        sc = self.target.scene
         for k, zone in enumerate(scene.obstacles):
             color = tuple(int(c) for c in layers.ZONE_PALETTE[k % len(layers.ZONE_PALETTE)])
             outline = sc.add_line_segments(f"/live/zones/{k}/outline", meshes.ellipse_outline_segments(zone), color,
@@ -113,7 +121,7 @@ class LiveView:
         self._shown_zones = tuple(scene.obstacles)
 
     def _build_robot(self, scene: Scene) -> None:
-        sc = self.server.scene
+        sc = self.target.scene
         parts = meshes.robot_parts(scene.robot.wheelbase)
         self.robot = sc.add_frame("/live/robot", show_axes=False, position=(*scene.robot.start, 0.0),
                                   wxyz=meshes.yaw_wxyz(scene.robot.heading))
@@ -148,17 +156,17 @@ class LiveView:
         Returns:
             True if this version was sent (False: a newer one already was).
         """
-        pts, cols = (layers.compute_arrow_segments(field, scene.room, self.arrow_density, self.color_mode)
+        pts, cols = (self.cache.arrows(scene, field, self.arrow_density, self.color_mode)
                      if self.visible["arrows"] else (None, None))
         saddles = field.saddles()
         with self._send_lock:
             if version < self._sent_version:
                 return False
             self._sent_version = version
-            with self.server.atomic():
+            with self.target.atomic():
                 if pts is not None:
                     if self.arrows is None or self.arrows.points.shape != pts.shape:
-                        self.arrows = self.server.scene.add_line_segments(
+                        self.arrows = self.target.scene.add_line_segments(
                             "/live/field/arrows", pts, cols, thickness=1.5, thickness_units="screen")
                     else:
                         self.arrows.points = pts
@@ -232,16 +240,16 @@ class LiveView:
         self._slow.stop()
 
     def _send_slow(self, scene: Scene, field: NavigationField, version: int) -> None:
-        sc = self.server.scene
+        sc = self.target.scene
         if self.visible["streamlines"]:
-            seg, reached = layers.compute_streamline_segments(field, scene.room)
+            seg, reached = self.cache.streamlines(scene, field)
             if self._slow.outdated(version):
                 return
             self.last_reached = reached
             self.streamlines = sc.add_line_segments("/live/field/streamlines", _nonempty(seg), STREAM_COLOR,
                                                     thickness=1.2, thickness_units="screen")
         if self.visible["equidistant"]:
-            line, band = layers.equidistant_line_segments(field, scene.room)
+            line, band = self.cache.equidistant(scene, field)
             if self._slow.outdated(version):
                 return
             self.eq_line = sc.add_line_segments("/live/field/equidistant", _nonempty(line), EQ_LINE_COLOR,
@@ -307,15 +315,9 @@ class _SlowWorker:
                     self.cv.notify_all()
 
 
-def frame_camera(server: viser.ViserServer, scene: Scene) -> None:
+def frame_camera(target: Target, scene: Scene) -> None:
     """Look at the room from the front, above, at an angle (also for clients already open)."""
     W, D = scene.room
     look = np.array([W / 2 + 0.15 * W, D / 2 + 0.05 * D, 0.0])  # the GUI panel covers the right side
     pos = look + np.array([0.0, -0.9 * D - 0.1 * W, 0.65 * max(W, D) + 1.0])
-    cam = server.initial_camera
-    cam.position = tuple(pos)
-    cam.look_at = tuple(look)
-    cam.up = (0.0, 0.0, 1.0)
-    for client in server.get_clients().values():
-        client.camera.position = tuple(pos)
-        client.camera.look_at = tuple(look)
+    target.set_camera(pos, look)
