@@ -6,6 +6,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+#: Default ``serve --max-clients`` (per-client sessions): a class of 24 (BENCHMARKS.md has the load).
+DEFAULT_MAX_CLIENTS = 24
 #: The scene the sandbox opens without a scene argument (in the scenes folder).
 DEFAULT_SCENE = "two_ellipses_passage.toml"
 

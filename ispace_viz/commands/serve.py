@@ -1,7 +1,9 @@
 """``ispace-viz serve`` (also plain ``ispace-viz``): the live sandbox in the browser.
 
-Prints the URL and serves until Ctrl-C; then the simulation thread stops first, the server
+Prints the URL and serves until Ctrl-C; then the simulation thread(s) stop first, the server
 second. A busy port: viser moves on to the next free one, and this says which was taken.
+``--sessions shared`` (default): every tab shows the one sandbox. ``--sessions per-client``
+(a class): every browser gets its own sandbox, up to ``--max-clients``.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-from ispace_viz.app.scenes_dir import DEFAULT_SCENE
+from ispace_viz.app.scenes_dir import DEFAULT_MAX_CLIENTS, DEFAULT_SCENE
 
 HELP = "open the live sandbox in the browser (the default command)"
 
@@ -26,6 +28,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--replay", metavar="DIR", default=None,
                    help="open a saved replay folder (Save replay in the GUI, or ispace-viz learn --out DIR); "
                         "without SCENE the sandbox opens the replay's own scene.toml")
+    p.add_argument("--sessions", choices=("shared", "per-client"), default="shared",
+                   help="shared (default): every browser tab shows the one sandbox; per-client: every browser "
+                        "that connects gets its own sandbox (scene, simulation, GUI, view) — for a class")
+    p.add_argument("--max-clients", type=_positive, default=DEFAULT_MAX_CLIENTS, metavar="N",
+                   help=f"per-client: sandboxes at most (default {DEFAULT_MAX_CLIENTS}); the next browser is told "
+                        "the sandbox is full")
 
 
 def _port(text: str) -> int:
@@ -37,6 +45,17 @@ def _port(text: str) -> int:
     if not 0 <= port <= 65535:
         raise argparse.ArgumentTypeError(f"{port} is outside 0–65535")
     return port
+
+
+def _positive(text: str) -> int:
+    """argparse type: a whole number ≥ 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1 (got {n})")
+    return n
 
 
 def main(args: argparse.Namespace) -> int:
@@ -53,6 +72,8 @@ def main(args: argparse.Namespace) -> int:
             print(f"error: {e}", file=sys.stderr)
             return 2
     scene = args.scene if args.scene is not None or result is None else Path(args.replay) / "scene.toml"
+    if args.sessions == "per-client":
+        return _serve_classroom(args, scene, result)
     app = build_app(scene, args.host, args.port)
     server = app.server
     for w in app.loaded.warnings:
@@ -79,6 +100,43 @@ def main(args: argparse.Namespace) -> int:
     finally:
         app.replay.stop()
         app.stop()
+        server.stop()
+        print("stopped", flush=True)
+    return 0
+
+
+def _serve_classroom(args: argparse.Namespace, scene: str | Path | None, result) -> int:
+    """``--sessions per-client``: one sandbox per browser, each started when it connects."""
+    from ispace_viz.app.factory import build_classroom
+
+    def on_session(app) -> None:
+        if result is not None:
+            app.replay.install(result, f"loaded from {args.replay}")
+
+    def notify(line: str) -> None:
+        print(line, flush=True)
+
+    classroom = build_classroom(scene, args.host, args.port, max_clients=args.max_clients, paused=args.paused,
+                                on_session=on_session, notify=notify)
+    server = classroom.server
+    for w in classroom.loaded.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    actual = server.get_port()
+    if args.port and actual != args.port:
+        print(f"port {args.port} is taken; serving on port {actual} instead", file=sys.stderr)
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"warning: --host {args.host}: the sandboxes are reachable from the network (anyone who can reach "
+              f"port {actual} can use one; files are read and saved on this machine)", file=sys.stderr)
+    shown = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
+    print(f"ispace-viz sandbox: http://{shown}:{actual}  (per-client: one sandbox per browser, at most "
+          f"{args.max_clients}; scene '{classroom.loaded.scene.name}', Ctrl-C stops)", flush=True)
+    try:
+        while True:
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        classroom.stop()
         server.stop()
         print("stopped", flush=True)
     return 0
