@@ -56,5 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+ALL_ROWS += __import__("benchmarks.rows_load").rows_load.ROWS  # classroom load (issue 15), registered last
+
 if __name__ == "__main__":
     sys.exit(main())
