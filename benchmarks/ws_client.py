@@ -138,6 +138,15 @@ class RawClient:
         with self.lock:
             return [c["props"].get("_markdown", "") for c in self.gui.values() if c["type"] == "GuiMarkdownMessage"]
 
+    @property
+    def client_id(self) -> int | None:
+        """This connection's viser client id (the owner stamped on its own scene nodes), once known."""
+        with self.lock:
+            for n in self.nodes.values():
+                if n.get("owner"):
+                    return int(n["owner"])
+        return None
+
     def node(self, name: str) -> dict | None:
         with self.lock:
             n = self.nodes.get(name)

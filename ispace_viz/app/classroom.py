@@ -153,6 +153,8 @@ class Classroom:
             if app is not None:
                 _stop(app)
             app = None
+        if app is not None:
+            app.start()  # before it is published: a disconnect from now on finds it started
         with self._changed:
             self._building.discard(cid)
             keep = app is not None and cid not in self._gone and not self._closed
@@ -166,7 +168,6 @@ class Classroom:
             if app is not None:  # the browser left while its sandbox was being built
                 _stop(app)
             return
-        app.start()
         self.notify(f"session {cid} started ({n} of {self.max_clients})")
 
     def _disconnect(self, client: viser.ClientHandle) -> None:
@@ -181,6 +182,7 @@ class Classroom:
                 self._changed.notify_all()
                 return
         _stop(app)
+        del app  # nothing of the session outlives this call (the tests check with weak references)
         with self._changed:
             self.ended += 1
             n = len(self._sessions)
