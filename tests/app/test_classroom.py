@@ -7,7 +7,11 @@ server sent it (GUI components, scene nodes, pose updates) — see benchmarks/ws
 from __future__ import annotations
 
 import gc
+import os
 import re
+import signal
+import subprocess
+import sys
 import threading
 import time
 import tracemalloc
@@ -198,3 +202,34 @@ def test_the_client_over_the_limit_is_told_the_sandbox_is_full(closing):
     assert room.wait_for(lambda r: r.count == 23)
     connect(room, closing)
     assert room.wait_for(lambda r: r.count == 24)
+
+
+def test_serve_per_client_gives_each_browser_a_sandbox_and_stops_on_ctrl_c():
+    env = dict(os.environ, PYTHONPATH=str(ROOT), PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "serve", "--sessions", "per-client", "--port", "0",
+                             "--max-clients", "1"], cwd=str(ROOT), env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    clients: list[RawClient] = []
+    try:
+        line = ""
+        end = time.time() + 60
+        while time.time() < end and "ispace-viz sandbox:" not in line:
+            line = proc.stdout.readline()
+        assert "per-client: one sandbox per browser, at most 1" in line, line
+        port = int(line.split("http://127.0.0.1:")[1].split()[0])
+        clients = [RawClient(port), RawClient(port)]
+        assert clients[0].wait_for(lambda c: sim_t(c) is not None and (sim_t(c) or 0) > 0.2, 30), "no robot driving"
+        assert clients[1].wait_for(lambda c: full_message(1) in c.markdowns(), 30)
+        for c in clients:
+            c.close()
+        time.sleep(0.5)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        for c in clients:
+            c.close()
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert "session 0 started (1 of 1)" in out and "browser 1 turned away" in out and "stopped" in out
+    assert "Traceback" not in err
