@@ -211,6 +211,8 @@ class RawClient:
                 self.poses.append((now, tuple(m["position"])))
         elif kind == "SetOrientationMessage":
             self.nodes.setdefault(m["name"], {"type": "?", "props": {}})["wxyz"] = tuple(m["wxyz"])
+        elif kind == "SetSceneNodeVisibilityMessage":
+            self.nodes.setdefault(m["name"], {"type": "?", "props": {}})["visible"] = bool(m["visible"])
         elif kind == "SceneNodeUpdateMessage":
             n = self.nodes.get(m["name"])
             if n is not None:

@@ -233,3 +233,27 @@ def test_serve_per_client_gives_each_browser_a_sandbox_and_stops_on_ctrl_c():
     assert proc.returncode == 0, err
     assert "session 0 started (1 of 1)" in out and "browser 1 turned away" in out and "stopped" in out
     assert "Traceback" not in err
+
+
+def test_learn_and_replay_stay_in_their_own_sandbox(closing):
+    from tests.app.replay_fixtures import learned
+
+    result = learned()
+    room = make_classroom()
+    closing.append(room)
+    a, b = connect(room, closing), connect(room, closing)
+    app_a = room.session(a.client_id)
+    b_poses = len(b.poses)
+    app_a.replay.install(result, "learned in a test")  # what a finished Learn does in A's sandbox
+    assert a.wait_for(lambda c: any(n.startswith("/replay/room2") for n in c.nodes), 10)
+    assert a.wait_for(lambda c: (c.node("/live") or {}).get("visible") is False, 10)
+    assert app_a.replay.showing and not app_a.playing
+    time.sleep(0.3)
+    assert not [n for n in b.nodes if n.startswith("/replay")], "B got A's replay rooms"
+    assert (b.node("/live") or {}).get("visible") is not False
+    app_b = room.session(b.client_id)
+    assert app_b.playing and app_b.replay.runs is None
+    assert b.wait_for(lambda c: len(c.poses) > b_poses + 10, 5), "B's robot stopped"
+    a.click("Back to live sandbox")
+    assert a.wait_for(lambda c: (c.node("/live") or {}).get("visible") is True, 10)
+    assert app_a.playing
