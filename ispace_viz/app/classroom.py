@@ -144,6 +144,8 @@ class Classroom:
                              cache=self.cache)
             if self.replay:
                 app.replay = attach_replay(app)
+                # Saved replays are files on the server: each browser starts with its own folder.
+                app.replay.path_text.value = f"replays/session-{cid}"
             if self.paused:
                 app.pause()
             if self.on_session is not None:
