@@ -10,7 +10,7 @@ inside the window) and then, for ``window`` seconds:
 * **pose pushes per second** per client (robot position messages received);
 * **server RSS** (VmRSS, sampled; VmHWM peak) and its CPU use (share of one core);
 * **slider → redraw latency**: one client (the probe) moves its first zone's γ slider to a new
-  value every 0.6 s while the others play; the time from sending the slider value until that
+  value every window / (moves + 1) s (0.9 s) while the others play; the time from sending the slider value until that
   client receives its new arrows (a new value each time, so no field-cache hit). The other
   clients must receive no arrow update at all (nothing one student does reaches another).
 
