@@ -32,6 +32,7 @@ from ispace_viz.app.replay import attach_replay
 from ispace_viz.app.sandbox import SandboxApp
 from ispace_viz.app.scenes_dir import DEFAULT_MAX_CLIENTS
 from ispace_viz.app.target import Target
+from ispace_viz.app.view import frame_camera
 from ispace_viz.scene import LoadedScene
 
 log = logging.getLogger(__name__)
@@ -89,6 +90,8 @@ class Classroom:
         # The last pose push of a session may race its browser's disconnect; viser then warns
         # once per closed connection. That write is expected here (the session stops right after).
         warnings.filterwarnings("ignore", message=r"Queued a \w+ on a closed connection")
+        # The camera a page opens with (each session frames its own room again once it is built).
+        frame_camera(Target(server), loaded.scene)
         server.on_client_connect(self._connect)
         server.on_client_disconnect(self._disconnect)
 
