@@ -20,7 +20,7 @@ from typing import Any
 import viser
 
 from ispace_viz.core.world import Scene
-from ispace_viz.learn.pipeline import LearnCancelled, LearnConfig, LearnResult, learn_scene
+from ispace_viz.learn.pipeline import Cancelled, LearnConfig, LearnResult, learn_scene
 
 log = logging.getLogger(__name__)
 
@@ -188,7 +188,7 @@ class LearnPanel:
                                if isinstance(v, (int, float)) and not k.startswith("total"))
             self.status.content = f"Learned in {wall:.2f} s" + (f" ({phases})" if phases else "") + "."
             self._on_result(result, wall)
-        except LearnCancelled:
+        except Cancelled:
             self.status.content = f"Learn cancelled after {time.perf_counter() - t0:.1f} s; nothing changed."
         except Exception as e:  # shown, logged, and the panel stays usable
             log.exception("learn failed")

@@ -13,6 +13,7 @@ import numpy as np
 
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.geometry import inside
+from ispace_viz.core.rules import zone_clearance
 from ispace_viz.core.sim import Simulation, Trajectory, reaching
 from ispace_viz.core.world import Scene
 
@@ -98,7 +99,8 @@ def warnings_of(s: Snapshot) -> list[str]:
     if s.goal_inside:
         out.append(f"goal is inside zone {', '.join(map(str, s.goal_inside))}: the field has no valid goal there "
                    "(move the goal or the zone); the loop is paused")
-    if math.isfinite(s.clearance) and s.clearance < 0 and s.clearance < 1e8:
+    clearance = zone_clearance(s.clearance)
+    if clearance is not None and clearance < 0:
         out.append(f"robot is inside zone {s.k1} (clearance {s.clearance:.2f} m): outside the model, "
                    "it is pushed out along the outward normal")
     if s.start_inside:
@@ -136,7 +138,7 @@ def format_status(s: Snapshot) -> str:
             zones += f" blended with k₂ = {s.k2} (λ = {s.lam:.2f})"
         elif s.k2 >= 0:
             zones += f" (next: {s.k2})"
-    clearance = "no zones" if not math.isfinite(s.clearance) or s.clearance >= 1e8 else f"{s.clearance:.3f} m"
+    clearance = "no zones" if zone_clearance(s.clearance) is None else f"{s.clearance:.3f} m"
     rt = "not yet" if s.reaching_time is None else f"{s.reaching_time:.3f} s"
     lines = [
         state_line(s),

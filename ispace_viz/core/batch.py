@@ -1,9 +1,8 @@
-"""Batch rollouts: many robots in one scene at once, the same maths as the single-robot run.
+"""Batch rollouts: many robots in one scene at once (the engine of ``ispace-viz sweep``).
 
-Every step evaluates :func:`ispace_viz.core.sim.control_step` and
-:func:`ispace_viz.core.robot.tricycle_step` on the arrays of the robots still running, then ends
-each robot by the same rules and in the same order as :class:`ispace_viz.core.sim.Simulation`
-(goal within tolerance, then leaving the room, then the duration). The state arrays are kept
+:func:`rollout` is an :class:`~ispace_viz.core.engine.Episode` of N robots under the sliding-mode
+law: the same run rules, time grid and maths as the single-robot run (one robot runs on the scalar
+twins, exactly as :class:`~ispace_viz.core.sim.Simulation`). The engine keeps the state arrays
 compact (only running robots), so a robot that stopped costs nothing.
 """
 
@@ -15,16 +14,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ispace_viz.core.engine import Episode
 from ispace_viz.core.field import NavigationField
-from ispace_viz.core.robot import tricycle_step
-from ispace_viz.core.sim import control_step
+from ispace_viz.core.rules import END_REASONS, GOAL, max_steps_of
+from ispace_viz.core.sim import SlidingController
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
 
-#: Per-robot end codes (index into this tuple), the names match ``Trajectory.end_reason``.
-END_REASONS = ("running", "goal", "timeout", "left_room")
-GOAL, TIMEOUT, LEFT_ROOM = 1, 2, 3
+__all__ = ["BatchResult", "END_REASONS", "StartGrid", "max_steps_of", "rollout", "start_grid"]
 
 
 @dataclass
@@ -67,11 +65,6 @@ class BatchResult:
         return int(self.starts.shape[0])
 
 
-def max_steps_of(scene: Scene) -> int:
-    """The step budget of one run, as in :func:`ispace_viz.core.sim.run`."""
-    return int(np.ceil(scene.sim.duration / scene.sim.dt)) + 1
-
-
 def rollout(
     scene: Scene,
     starts: Array,
@@ -96,75 +89,14 @@ def rollout(
     """
     t_wall = time.perf_counter()
     field = field if field is not None else scene.build_field()
-    st = np.array(starts, dtype=float).reshape(-1, 3)
-    n = st.shape[0]
-    dt, duration = scene.sim.dt, scene.sim.duration
-    L = scene.robot.wheelbase
-    gx, gy = scene.goal
-    tol = scene.goal_tolerance
-    W, D = scene.room
-    max_steps = max_steps_of(scene)
-
-    final = st.copy()
-    end_code = np.zeros(n, dtype=np.int8)
-    end_time = np.zeros(n)
-    steps = np.zeros(n, dtype=np.int64)
-    min_c = np.full(n, np.inf)
-    paths = np.empty((max_steps + 1, n, 3)) if record_paths else None
-    if paths is not None:
-        paths[0] = st
-
-    ids = np.arange(n)
-    x, y, phi = st[:, 0].copy(), st[:, 1].copy(), st[:, 2].copy()
-    beta = np.zeros(n)
-    mc = min_c.copy()
-    t = 0.0
-    robot_steps = 0
-    done_steps = 0
-    for k in range(1, max_steps + 1):
-        if ids.size == 0:
-            break
-        done_steps = k
-        res = control_step(scene, field, x, y, phi, beta)
-        np.minimum(mc, res.sample.d1, out=mc)
-        beta = res.beta
-        x, y, phi = tricycle_step(x, y, phi, res.v, res.theta, L, dt)
-        t = k * dt  # not a running sum: no accumulated round-off
-        robot_steps += ids.size
-        if paths is not None:
-            paths[k] = paths[k - 1]
-            paths[k, ids] = np.stack([x, y, phi], -1)
-        goal = np.hypot(x - gx, y - gy) <= tol
-        left = ~goal & ~((x >= 0.0) & (x <= W) & (y >= 0.0) & (y <= D))
-        timeout = ~goal & ~left & (t >= duration - 1e-9)
-        end = goal | left | timeout
-        if end.any():
-            e = ids[end]
-            end_code[e] = np.where(goal[end], GOAL, np.where(left[end], LEFT_ROOM, TIMEOUT))
-            end_time[e] = t
-            steps[e] = k
-            final[e, 0], final[e, 1], final[e, 2] = x[end], y[end], phi[end]
-            min_c[e] = mc[end]
-            keep = ~end
-            ids, x, y, phi, beta, mc = ids[keep], x[keep], y[keep], phi[keep], beta[keep], mc[keep]
-        if progress is not None and k % progress_every == 0:
-            progress(max(k / max_steps, 1.0 - ids.size / max(n, 1)), int(ids.size))
-    if ids.size:  # only if max_steps ran out before the duration (never with run()'s budget)
-        final[ids, 0], final[ids, 1], final[ids, 2] = x, y, phi
-        min_c[ids] = mc
-        steps[ids] = done_steps
-        end_time[ids] = t
-    if paths is not None:
-        paths = paths[: done_steps + 1]
-    # The single run also records the final state's clearance (its trajectory's last row).
-    if n:
-        np.minimum(min_c, field.evaluate(final[:, :2]).d1, out=min_c)
-    if progress is not None:
-        progress(1.0, 0)
+    ep = Episode(scene, SlidingController(scene, field), starts, "paths" if record_paths else "outcome",
+                 progress=progress, progress_every=progress_every).run()
+    code = ep.end_code.copy()
+    min_c = ep.min_clearance()
     return BatchResult(
-        starts=st, reached=end_code == GOAL, end_code=end_code, time=end_time, steps=steps,
-        min_clearance=min_c, entered_zone=min_c < 0, final=final, robot_steps=int(robot_steps),
-        seconds=time.perf_counter() - t_wall, paths=paths,
+        starts=ep.starts, reached=code == GOAL, end_code=code, time=ep.end_time.copy(), steps=ep.steps.copy(),
+        min_clearance=min_c, entered_zone=min_c < 0, final=ep.pose(), robot_steps=int(ep.robot_steps),
+        seconds=time.perf_counter() - t_wall, paths=ep.paths(),
     )
 
 

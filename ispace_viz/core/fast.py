@@ -1,14 +1,26 @@
-"""Scalar fast path of one robot's step: the same maths as the vectorized kernel, on Python floats.
+"""Scalar twins of the one-robot step: the same maths as the vectorized kernel, on Python floats.
 
 For the one live robot, numpy's per-call overhead (~1 µs a call, dozens of calls a step) dominates
-the arithmetic. This module evaluates the very same formulas as :meth:`NavigationField.evaluate`,
-:func:`ispace_viz.core.sim.control_step` and :func:`ispace_viz.core.robot.tricycle_step` with
-``math``/``cmath`` scalars. The vectorized kernel stays the source of truth: the constants below
-are read from a built :class:`NavigationField` and :class:`Scene`, and a test checks this path
-against ``control_step`` on random poses of every shipped scene (tests/core/test_fast.py).
+the arithmetic (numpy at N = 1: ~3–4k steps/s; this path: ~55k). The vectorized functions stay the
+source of truth; each function here mirrors exactly one of them, formula for formula, and is
+tested against it one to one (tests/core/test_fast.py):
 
-Anything outside the generic case (a division by zero at an ellipse centre, a math domain error)
-raises :class:`FastPathUnavailable`, and the caller falls back to the vectorized kernel.
+==================================  ===============================================
+scalar twin (this module)           vectorized source of truth
+==================================  ===============================================
+:func:`wrap_scalar`                 :func:`ispace_viz.core.robot.wrap`
+:func:`closest_local_scalar`        ``ispace_viz.core.eberly._closest_local``
+:meth:`ScalarField.signed_distance` :func:`ispace_viz.core.geometry.signed_distances` (one zone)
+:meth:`ScalarField.zone_derivatives` ``ispace_viz.core.field._zone_derivatives``
+:meth:`ScalarField.evaluate`        :meth:`ispace_viz.core.field.NavigationField.evaluate`
+:meth:`ScalarController.control_step` :func:`ispace_viz.core.sim.control_step` (eq 12–17)
+:func:`tricycle_step_scalar`        :func:`ispace_viz.core.robot.tricycle_step`
+:func:`end_code_scalar`             :func:`ispace_viz.core.rules.end_code`
+==================================  ===============================================
+
+The constants are read from a built :class:`NavigationField` and :class:`Scene`. Anything outside
+the generic case (a division by zero at an ellipse centre, a triple junction of zones) raises
+:class:`FastPathUnavailable`, and the caller computes that step with the vectorized kernel.
 """
 
 from __future__ import annotations
@@ -21,6 +33,7 @@ from typing import NamedTuple
 from ispace_viz.core.eberly import NEWTON_STOP
 from ispace_viz.core.field import GOAL_GUARD_M, NavigationField
 from ispace_viz.core.robot import STRAIGHT_EPS
+from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules
 from ispace_viz.core.world import Scene
 
 _PI = math.pi
@@ -55,7 +68,7 @@ class ScalarSample(NamedTuple):
 
 
 class ScalarStep(NamedTuple):
-    """Controls of one step (the scalar twin of ``StepResult``)."""
+    """Controls of one step (the scalar twin of :class:`ispace_viz.core.engine.Controls`, λ in the sample)."""
 
     theta: float
     v: float
@@ -129,7 +142,7 @@ class ScalarField:
         )
         return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields)
 
-    def distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
+    def signed_distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
         """Signed distance to zone k and the world outward normal (twin of geometry.signed_distances)."""
         cx, cy, a, b, co, si = self.zones[k]
         dx, dy = px - cx, py - cy
@@ -148,7 +161,7 @@ class ScalarField:
         ny = (-ny if ly < 0 else ny) / norm
         return d, co * nx - si * ny, si * nx + co * ny
 
-    def zone(self, k: int, z: complex) -> tuple[complex, complex]:
+    def zone_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
         """F and F' of zone k's own field at z (twin of field._zone_derivatives)."""
         center, rot, c, zg, q = self.fields[k]
         w = rot * (z - center)
@@ -184,7 +197,7 @@ class ScalarField:
         k1 = k2 = -1
         n1 = n2 = (0.0, 0.0)
         for k in range(K):
-            d, nx, ny = self.distance(k, px, py)
+            d, nx, ny = self.signed_distance(k, px, py)
             if d < d1:
                 d3 = d2
                 d2, k2, n2 = d1, k1, n1
@@ -194,7 +207,7 @@ class ScalarField:
                 d2, k2, n2 = d, k, (nx, ny)
             elif d < d3:
                 d3 = d
-        F1, dF1 = self.zone(k1, z)
+        F1, dF1 = self.zone_derivatives(k1, z)
         rx, ry = F1.real, -F1.imag
         j00, j01, j10, j11 = dF1.real, -dF1.imag, -dF1.imag, -dF1.real
         lam = 0.0
@@ -208,7 +221,7 @@ class ScalarField:
                 uc = min(max(uu, -1.0), 1.0)
                 lam = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
                 dlam = 0.75 * (1.0 - uc * uc) if abs(uu) < 1.0 else 0.0
-                F2, dF2 = self.zone(k2, z)
+                F2, dF2 = self.zone_derivatives(k2, z)
                 r2x, r2y = F2.real, -F2.imag
                 gs = dlam / delta
                 gx, gy = gs * (n1[0] - n2[0]), gs * (n1[1] - n2[1])
@@ -251,8 +264,12 @@ class ScalarController:
                                 float(scene.goal[0]), float(scene.goal[1]), c.law == "paper",
                                 float(c.amplitude), float(c.epsilon), float(c.refold_margin))
 
-    def step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
-        """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose."""
+    def control_step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
+        """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose.
+
+        Twin of :func:`ispace_viz.core.sim.control_step` (fold, sliding_surface,
+        path_curvature_term, steering_angle and speed_profile written inline, in their order).
+        """
         s = sf.evaluate(x, y)
         rx, ry = s.rho_x, s.rho_y
         phi_rho = math.atan2(ry, rx)
@@ -286,13 +303,24 @@ class ScalarController:
             vmag = max(self.speed * frac, min(self.min_speed, self.speed))
         return ScalarStep(theta, beta * vmag, sigma, beta, phi_rho, S, s)
 
-    def move(self, x: float, y: float, phi: float, v: float, theta: float, dt: float) -> tuple[float, float, float]:
-        """Exact constant-(v, θ) arc over dt (twin of robot.tricycle_step, SPEC §1)."""
-        u = v * math.cos(theta)
-        omega = v * math.sin(theta) / self.wheelbase
-        dphi = omega * dt
-        phi1 = phi + dphi
-        if abs(dphi) < STRAIGHT_EPS:
-            return x + u * dt * math.cos(phi), y + u * dt * math.sin(phi), phi1
-        r = u / omega
-        return x + r * (math.sin(phi1) - math.sin(phi)), y - r * (math.cos(phi1) - math.cos(phi)), phi1
+
+def tricycle_step_scalar(x: float, y: float, phi: float, v: float, theta: float, wheelbase: float,
+                         dt: float) -> tuple[float, float, float]:
+    """Exact constant-(v, θ) arc over dt (twin of :func:`ispace_viz.core.robot.tricycle_step`, SPEC §1)."""
+    u = v * math.cos(theta)
+    omega = v * math.sin(theta) / wheelbase
+    dphi = omega * dt
+    phi1 = phi + dphi
+    if abs(dphi) < STRAIGHT_EPS:
+        return x + u * dt * math.cos(phi), y + u * dt * math.sin(phi), phi1
+    r = u / omega
+    return x + r * (math.sin(phi1) - math.sin(phi)), y - r * (math.cos(phi1) - math.cos(phi)), phi1
+
+
+def end_code_scalar(rules: EpisodeRules, x: float, y: float, t: float) -> int:
+    """End code of one robot after a step to (x, y) at time t (twin of :func:`ispace_viz.core.rules.end_code`)."""
+    if math.hypot(x - rules.goal_x, y - rules.goal_y) <= rules.tolerance:
+        return GOAL
+    if not (0.0 <= x <= rules.width and 0.0 <= y <= rules.depth):
+        return LEFT_ROOM
+    return TIMEOUT if t >= rules.t_end else RUNNING

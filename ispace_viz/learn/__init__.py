@@ -6,7 +6,7 @@ them in closed loop with the same tricycle and steering law. Pure numpy; no vise
 """
 
 from ispace_viz.learn.pipeline import (  # noqa: E402  (the public entry points)
-    LearnCancelled,
+    Cancelled,
     LearnConfig,
     LearnResult,
     ReplayLoadError,
@@ -14,5 +14,5 @@ from ispace_viz.learn.pipeline import (  # noqa: E402  (the public entry points)
 )
 from ispace_viz.learn.scan import range_scan, scan_angles  # noqa: E402
 
-__all__ = ["LearnCancelled", "LearnConfig", "LearnResult", "ReplayLoadError", "learn_scene", "range_scan",
+__all__ = ["Cancelled", "LearnConfig", "LearnResult", "ReplayLoadError", "learn_scene", "range_scan",
            "scan_angles"]

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.sim import Trajectory, heading_total_variation
+from ispace_viz.core.metrics import run_metrics
+from ispace_viz.core.record import Trajectory
 from ispace_viz.learn.models import GuidingModel
 from ispace_viz.learn.tracing import TraceSamples
 
@@ -77,23 +78,17 @@ def path_deviation(replay: Trajectory, teacher: Trajectory) -> tuple[float, floa
     return float(d.mean()), float(d.max())
 
 
+#: The keys of :func:`ispace_viz.core.metrics.run_metrics` a replay's summary reports.
+REPLAY_RUN_KEYS = ("reached_goal", "time_to_goal", "end_reason", "entered_zone", "min_clearance", "heading_tv",
+                   "path_length", "beta_flips")
+
+
 def replay_metrics(replay: Trajectory, teacher: Trajectory) -> dict:
-    """The replay-vs-teacher part of a model's summary (strict-JSON-safe)."""
+    """The replay-vs-teacher part of a model's summary (strict-JSON-safe): the deviation from the
+    teacher's path and the replay's own :func:`~ispace_viz.core.metrics.run_metrics`."""
     mean_dev, max_dev = path_deviation(replay, teacher)
-    reached = replay.end_reason == "goal"
-    cmin = float(np.min(replay.clearance)) if len(replay) else 0.0
-    return {
-        "mean_deviation": mean_dev,
-        "max_deviation": max_dev,
-        "reached_goal": bool(reached),
-        "time_to_goal": float(replay.t[-1]) if reached else None,
-        "end_reason": replay.end_reason,
-        "entered_zone": bool(np.any(replay.clearance < 0)),
-        "min_clearance": cmin if cmin < 1e8 else None,
-        "heading_tv": heading_total_variation(replay.phi),
-        "path_length": float(np.sum(np.hypot(np.diff(replay.x), np.diff(replay.y)))),
-        "beta_flips": int(np.count_nonzero(np.diff(replay.beta) != 0)),
-    }
+    run = run_metrics(replay)
+    return {"mean_deviation": mean_dev, "max_deviation": max_dev, **{k: run[k] for k in REPLAY_RUN_KEYS}}
 
 
 def heldout_metrics(replays: list[Trajectory], teachers: list[Trajectory]) -> dict:

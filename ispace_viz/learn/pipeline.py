@@ -17,24 +17,20 @@ from pathlib import Path
 
 import numpy as np
 
+from ispace_viz.core.engine import Cancelled, run_episodes
 from ispace_viz.core.sim import Trajectory, summarize
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.metrics import fit_metrics, heldout_metrics, replay_metrics
 from ispace_viz.learn.models import PBG, VFB, GuidingModel, make_model
 from ispace_viz.learn.replay import replay
-from ispace_viz.learn.rollout import Cancelled, rollout
 from ispace_viz.learn.storage import ReplayLoadError, load_result, save_result
 from ispace_viz.learn.teachers import TEACHERS, teacher_controller
 from ispace_viz.learn.tracing import TraceSamples, split_starts, start_poses, subset, trace
 
-__all__ = ["LearnConfig", "LearnResult", "LearnCancelled", "ReplayLoadError", "learn_scene", "SCENE_KEYS"]
+__all__ = ["LearnConfig", "LearnResult", "Cancelled", "ReplayLoadError", "learn_scene", "SCENE_KEYS"]
 
 Array = np.ndarray
 Progress = Callable[[float, str], None]
-
-
-class LearnCancelled(Exception):
-    """``learn_scene`` stopped because its cancel event was set."""
 
 
 @dataclass(frozen=True)
@@ -176,11 +172,11 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
         scene: the scene (its start is start 0 of the teacher runs and of the replays).
         cfg: the settings.
         progress: called as progress(fraction 0..1, message) during the run.
-        cancel: when set, the run stops with :class:`LearnCancelled` (checked every 100 steps).
+        cancel: when set, the run stops with :class:`~ispace_viz.core.engine.Cancelled` (checked every 50 steps).
 
     Raises:
         ValueError: an invalid config ("key: message").
-        LearnCancelled: the cancel event was set.
+        Cancelled: the cancel event was set.
     """
     cfg.validate()
     report = progress or (lambda f, m: None)
@@ -192,45 +188,42 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
 
     def check() -> None:
         if cancel is not None and cancel.is_set():
-            raise LearnCancelled("learning cancelled")
+            raise Cancelled("learning cancelled")
 
-    try:
+    t0 = time.perf_counter()
+    starts = start_poses(scene, cfg.starts, cfg.seed, cfg.start_spread)
+    report(0.0, f"teacher '{cfg.teacher}': {len(starts)} runs")
+    runs = run_episodes(scene, teacher_controller(scene, cfg.teacher, cfg.fd_step, field), starts, cancel,
+                        phase(f"teacher '{cfg.teacher}': {len(starts)} runs", 0.0, 0.4))
+    timings["teacher_s"] = time.perf_counter() - t0
+    check()
+
+    t0 = time.perf_counter()
+    report(0.4, "tracing and scanning")
+    samples = trace(runs, scene, cfg.Z, cfg.r_max, cfg.fov_rad, cfg.trace_interval, cfg.noise, cfg.seed)
+    train_idx, test_idx = split_starts(len(starts), cfg.holdout)
+    train, test = subset(samples, train_idx), subset(samples, test_idx)
+    timings["trace_s"] = time.perf_counter() - t0
+    if len(train) < 3:
+        raise ValueError("starts: the teacher runs gave fewer than 3 traced samples; nothing to learn")
+    check()
+
+    t0 = time.perf_counter()
+    report(0.45, f"fitting PBG and VFB on {len(train)} samples")
+    models = {k: make_model(k, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(train, cfg.ridge) for k in ("pbg", "vfb")}
+    timings["fit_s"] = time.perf_counter() - t0
+    check()
+
+    # Replays from the scene's start and, in the same vectorized rollout, the held-out starts.
+    replays: dict[str, list[Trajectory]] = {}
+    replay_starts = np.concatenate([starts[:1], starts[test_idx]])
+    lo = 0.5
+    for k in ("pbg", "vfb"):
         t0 = time.perf_counter()
-        starts = start_poses(scene, cfg.starts, cfg.seed, cfg.start_spread)
-        report(0.0, f"teacher '{cfg.teacher}': {len(starts)} runs")
-        runs = rollout(scene, teacher_controller(scene, cfg.teacher, cfg.fd_step, field), starts, cancel,
-                       phase(f"teacher '{cfg.teacher}': {len(starts)} runs", 0.0, 0.4))
-        timings["teacher_s"] = time.perf_counter() - t0
-        check()
-
-        t0 = time.perf_counter()
-        report(0.4, "tracing and scanning")
-        samples = trace(runs, scene, cfg.Z, cfg.r_max, cfg.fov_rad, cfg.trace_interval, cfg.noise, cfg.seed)
-        train_idx, test_idx = split_starts(len(starts), cfg.holdout)
-        train, test = subset(samples, train_idx), subset(samples, test_idx)
-        timings["trace_s"] = time.perf_counter() - t0
-        if len(train) < 3:
-            raise ValueError("starts: the teacher runs gave fewer than 3 traced samples; nothing to learn")
-        check()
-
-        t0 = time.perf_counter()
-        report(0.45, f"fitting PBG and VFB on {len(train)} samples")
-        models = {k: make_model(k, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(train, cfg.ridge) for k in ("pbg", "vfb")}
-        timings["fit_s"] = time.perf_counter() - t0
-        check()
-
-        # Replays from the scene's start and, in the same vectorized rollout, the held-out starts.
-        replays: dict[str, list[Trajectory]] = {}
-        replay_starts = np.concatenate([starts[:1], starts[test_idx]])
-        lo = 0.5
-        for k in ("pbg", "vfb"):
-            t0 = time.perf_counter()
-            replays[k] = replay(models[k], scene, replay_starts, fd_step_m=cfg.replay_fd_step, safety=cfg.safety,
-                                cancel=cancel, progress=phase(f"replaying {k.upper()}", lo, lo + 0.22))
-            timings[f"replay_{k}_s"] = time.perf_counter() - t0
-            lo += 0.22
-    except Cancelled:
-        raise LearnCancelled("learning cancelled") from None
+        replays[k] = replay(models[k], scene, replay_starts, fd_step_m=cfg.replay_fd_step, safety=cfg.safety,
+                            cancel=cancel, progress=phase(f"replaying {k.upper()}", lo, lo + 0.22))
+        timings[f"replay_{k}_s"] = time.perf_counter() - t0
+        lo += 0.22
 
     t0 = time.perf_counter()
     report(0.95, "metrics")

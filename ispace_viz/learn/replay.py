@@ -15,11 +15,12 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ispace_viz.core.engine import run_episodes
 from ispace_viz.core.geometry import EllipseArrays, signed_distances
-from ispace_viz.core.sim import Trajectory
+from ispace_viz.core.record import Trajectory
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.models import GuidingModel
-from ispace_viz.learn.rollout import DirectionField, rollout, steer_to
+from ispace_viz.learn.rollout import DirectionField, steer_to
 
 Array = np.ndarray
 
@@ -67,7 +68,7 @@ def replay(model: GuidingModel, scene: Scene, starts: Array | None = None, fd_st
         starts: start poses [x, y, heading]; None = the scene's own.
         fd_step_m: central-difference step for S, m (0, the default: S = 0; see LearnConfig.replay_fd_step).
         safety: enable the optional safety layer (off for fair comparisons).
-        cancel: set to abort (raises :class:`ispace_viz.learn.rollout.Cancelled`).
+        cancel: set to abort (raises :class:`ispace_viz.core.engine.Cancelled`).
         progress: called with the fraction of the scene's duration simulated so far.
     """
     if starts is None:
@@ -76,4 +77,4 @@ def replay(model: GuidingModel, scene: Scene, starts: Array | None = None, fd_st
     field = model_field(model, scene)
     if safety:
         field = safety_layer(scene, field)
-    return rollout(scene, steer_to(scene, field, fd_step_m), starts, cancel, progress)
+    return run_episodes(scene, steer_to(scene, field, fd_step_m), starts, cancel, progress)

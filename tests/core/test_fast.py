@@ -7,7 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, wrap_scalar
+from ispace_viz.core.fast import (
+    FastPathUnavailable,
+    ScalarController,
+    ScalarField,
+    end_code_scalar,
+    tricycle_step_scalar,
+    wrap_scalar,
+)
 from ispace_viz.core.robot import tricycle_step, wrap
 from ispace_viz.core.sim import Simulation, control_step
 from ispace_viz.scene import load_scene
@@ -54,7 +61,7 @@ def test_scalar_step_equals_control_step(path):
         got, keep = [], []
         for args in zip(x, y, phi, beta, strict=True):
             try:
-                got.append(ctl.step(sf, *map(float, args)))
+                got.append(ctl.control_step(sf, *map(float, args)))
                 keep.append(True)
             except FastPathUnavailable:  # a triple junction: Simulation falls back to control_step
                 keep.append(False)
@@ -90,9 +97,7 @@ def test_scalar_kinematics_and_wrap_equal_vectorized():
     v = rng.uniform(-0.6, 0.6, 500)
     theta = np.concatenate([rng.uniform(-np.pi / 2, np.pi / 2, 450), np.zeros(50)])
     ref = tricycle_step(x, y, phi, v, theta, 0.5, 0.01)
-    ctl = ScalarController.of(load_scene(SCENES[0]).scene)
-    ctl = ctl.__class__(**{**ctl.__dict__, "wheelbase": 0.5})
-    got = np.array([ctl.move(*a, 0.01) for a in zip(x, y, phi, v, theta, strict=True)])
+    got = np.array([tricycle_step_scalar(*a, 0.5, 0.01) for a in zip(x, y, phi, v, theta, strict=True)])
     _close(got, np.stack(ref, -1), "tricycle arc")
     angles = np.concatenate([rng.uniform(-20, 20, 500), [np.pi, -np.pi, 3 * np.pi, 0.0]])
     _close([wrap_scalar(a) for a in angles], wrap(angles), "wrap")
@@ -126,7 +131,7 @@ def test_exact_zone_centre_falls_back_to_the_kernel():
     field = scene.build_field()
     sf, ctl = ScalarField.of(field), ScalarController.of(scene)
     with pytest.raises(FastPathUnavailable):
-        ctl.step(sf, cx, cy, 0.3, 0.0)
+        ctl.control_step(sf, cx, cy, 0.3, 0.0)
     sim = Simulation(scene, field)
     assert sim.step(1) == 1
     ref = control_step(scene, field, np.array([cx]), np.array([cy]), np.array([0.3]), np.zeros(1))
@@ -137,3 +142,62 @@ def test_exact_zone_centre_falls_back_to_the_kernel():
     assert sim.last.sample.d1[0] == pytest.approx(-scene.obstacles[0].a)
     traj = sim.trajectory()
     assert traj.clearance[0] == pytest.approx(-scene.obstacles[0].a)
+
+
+def test_end_code_scalar_equals_end_code():
+    """The run rules' twins: goal before left_room before timeout, on the boundaries too."""
+    from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules, end_code
+
+    scene = load_scene(SCENES[0]).scene
+    rules = EpisodeRules.of(scene)
+    rng = np.random.default_rng(5)
+    W, D = scene.room
+    gx, gy = scene.goal
+    tol = scene.goal_tolerance
+    x = np.concatenate([rng.uniform(-0.5, W + 0.5, 400), [0.0, W, gx + tol, gx, -1e-12, W + 1e-12]])
+    y = np.concatenate([rng.uniform(-0.5, D + 0.5, 400), [0.0, D, gy, gy + tol * 0.999, 1.0, 1.0]])
+    ang = rng.uniform(0, 2 * np.pi, 60)
+    x = np.concatenate([x, gx + 0.8 * tol * np.cos(ang)])
+    y = np.concatenate([y, gy + 0.8 * tol * np.sin(ang)])
+    for t in (0.5, rules.t_end - 1e-12, rules.t_end, scene.sim.duration):
+        ref = end_code(rules, x, y, t)
+        got = [end_code_scalar(rules, float(a), float(b), t) for a, b in zip(x, y, strict=True)]
+        assert got == ref.tolist()
+        assert {GOAL, LEFT_ROOM} <= set(got)
+        assert (TIMEOUT in got) == (t >= rules.t_end) and (RUNNING in got) == (t < rules.t_end)
+
+
+@pytest.mark.parametrize("name", ["cluttered_room", "circle_equivalent_point"])
+def test_zone_twins_equal_their_vectorized_functions(name):
+    """ScalarField.signed_distance / zone_derivatives / evaluate, one to one against the kernel."""
+    from ispace_viz.core.field import _zone_derivatives
+    from ispace_viz.core.geometry import signed_distances
+    from tests.conftest import scene_path
+
+    scene = load_scene(scene_path(name)).scene
+    field = scene.build_field()
+    sf = ScalarField.of(field)
+    x, y, _, _ = _poses(scene, 200, seed=9)
+    pts = np.stack([x, y], -1)
+    d, n = signed_distances(pts, field.arrays)
+    F, dF, _, _ = _zone_derivatives((x + 1j * y)[:, None], field.zones)
+    for k in range(len(field.ellipses)):
+        got = np.array([sf.signed_distance(k, float(a), float(b)) for a, b in pts])
+        _close(got[:, 0], d[:, k], "signed distance")
+        _close(got[:, 1:], n[:, k], "normal")
+        inside = d[:, k] < 0  # the zone's own field is not used inside it
+        fz = np.array([sf.zone_derivatives(k, complex(a, b)) for a, b in pts[~inside]])
+        _close(fz[:, 0].real, F[~inside, k].real, "F")
+        _close(fz[:, 1].imag, dF[~inside, k].imag, "F'")
+    ref = field.evaluate(pts)
+    got, keep = [], []
+    for a, b in pts:
+        try:
+            got.append(sf.evaluate(float(a), float(b)))
+            keep.append(True)
+        except FastPathUnavailable:
+            keep.append(False)
+    keep = np.array(keep)
+    _close([(g.rho_x, g.rho_y) for g in got], ref.rho[keep], "rho")
+    _close([g.d1 for g in got], ref.d1[keep], "d1")
+    assert [g.k1 for g in got] == list(ref.k1[keep])

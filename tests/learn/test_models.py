@@ -7,8 +7,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from ispace_viz.core.engine import run_episodes
 from ispace_viz.learn.models import PBG, VFB, goal_bearing, make_model
-from ispace_viz.learn.rollout import rollout, sliding_controller
+from ispace_viz.learn.rollout import sliding_controller
 from ispace_viz.learn.tracing import start_poses, trace
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
@@ -21,7 +22,7 @@ def scene():
 
 @pytest.fixture(scope="module")
 def samples(scene):
-    runs = rollout(scene, sliding_controller(scene), start_poses(scene, 3, seed=1))
+    runs = run_episodes(scene, sliding_controller(scene), start_poses(scene, 3, seed=1))
     return trace(runs, scene, Z=16, r_max=3.0, fov_rad=2 * np.pi, interval_s=0.1, noise_m=0.0, seed=1)
 
 

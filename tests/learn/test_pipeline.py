@@ -8,10 +8,10 @@ import threading
 import numpy as np
 import pytest
 
+from ispace_viz.core.engine import Cancelled, run_episodes
 from ispace_viz.core.sim import Trajectory, run
 from ispace_viz.jsonout import dumps
 from ispace_viz.learn.pipeline import (
-    LearnCancelled,
     LearnConfig,
     LearnResult,
     ReplayLoadError,
@@ -19,7 +19,7 @@ from ispace_viz.learn.pipeline import (
     learn_scene,
 )
 from ispace_viz.learn.replay import replay
-from ispace_viz.learn.rollout import rollout, sliding_controller
+from ispace_viz.learn.rollout import sliding_controller
 from ispace_viz.learn.tracing import trace
 from ispace_viz.scene import SceneError, load_scene
 from tests.conftest import scene_path
@@ -64,7 +64,7 @@ def test_sliding_teacher_is_the_core_controller():
     """The batched teacher rollout reproduces ispace_viz.core.sim.run step for step."""
     scene = load_scene(scene_path("paper_fig9")).scene
     r = scene.robot
-    ours = rollout(scene, sliding_controller(scene), np.array([[r.start[0], r.start[1], r.heading]] * 2))[0]
+    ours = run_episodes(scene, sliding_controller(scene), np.array([[r.start[0], r.start[1], r.heading]] * 2))[0]
     core = run(scene)
     assert ours.end_reason == core.end_reason == "goal" and len(ours) == len(core)
     for k in Trajectory.ARRAYS:
@@ -129,7 +129,7 @@ def test_cancel_and_progress(fig9):
     scene = load_scene(scene_path("paper_fig9")).scene
     ev = threading.Event()
     ev.set()
-    with pytest.raises(LearnCancelled):
+    with pytest.raises(Cancelled):
         learn_scene(scene, LearnConfig(starts=2), cancel=ev)
     # Cancel from another thread while the teacher runs: the run stops early.
     ev = threading.Event()
@@ -140,7 +140,7 @@ def test_cancel_and_progress(fig9):
         if frac > 0.1:
             ev.set()
 
-    with pytest.raises(LearnCancelled):
+    with pytest.raises(Cancelled):
         learn_scene(scene, LearnConfig(starts=2), progress=progress, cancel=ev)
     assert max(seen) < 0.45  # stopped inside the teacher phase
     fracs = [f for f, _ in PROGRESS[("paper_fig9", "sliding")]]  # the uncancelled fig9 run

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ispace_viz.core.engine import run_episodes
 from ispace_viz.core.geometry import EllipseArrays, signed_distances
-from ispace_viz.learn.rollout import rollout, sliding_controller
+from ispace_viz.learn.rollout import sliding_controller
 from ispace_viz.learn.tracing import split_starts, start_poses, subset, trace
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
@@ -25,7 +26,7 @@ def test_start_poses_and_split():
 
 def test_traced_targets_are_the_observed_motion():
     scene = load_scene(scene_path("two_ellipses_passage")).scene
-    runs = rollout(scene, sliding_controller(scene), start_poses(scene, 2, seed=0))
+    runs = run_episodes(scene, sliding_controller(scene), start_poses(scene, 2, seed=0))
     clean = trace(runs, scene, 16, 3.0, 2 * np.pi, 0.1, 0.0, seed=0)
     assert np.allclose(np.hypot(*clean.targets.T), 1.0)
     assert np.array_equal(clean.targets, clean.true_targets)

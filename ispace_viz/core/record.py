@@ -1,0 +1,119 @@
+"""The per-step record of a run (:class:`Trajectory`) and the growable column stores the engine fills."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+Array = np.ndarray
+
+
+@dataclass
+class Trajectory:
+    """Per-step record of a run. Row k is the state at t[k] and the controls applied from it.
+
+    The last row is the final state (its controls are what the law would apply there). Columns:
+    t, x, y, phi, theta, v, sigma, beta, phi_rho (the tracked direction), S, clearance (signed
+    distance to the closest zone, :data:`ispace_viz.core.rules.NO_ZONE_CLEARANCE` without zones),
+    zone1, zone2 (closest zones, −1 if none), lam (blend weight of zone2).
+    """
+
+    t: Array
+    x: Array
+    y: Array
+    phi: Array
+    theta: Array
+    v: Array
+    sigma: Array
+    beta: Array
+    phi_rho: Array
+    S: Array
+    clearance: Array
+    zone1: Array
+    zone2: Array
+    lam: Array
+    end_reason: str = "running"
+
+    ARRAYS = ("t", "x", "y", "phi", "theta", "v", "sigma", "beta", "phi_rho", "S", "clearance", "zone1", "zone2", "lam")
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    def as_dict(self) -> dict[str, Array]:
+        return {k: getattr(self, k) for k in self.ARRAYS}
+
+    @staticmethod
+    def from_dict(d: dict[str, Array], end_reason: str) -> Trajectory:
+        return Trajectory(**{k: np.asarray(d[k]) for k in Trajectory.ARRAYS}, end_reason=end_reason)
+
+    def save(self, path: str) -> None:
+        """Write ``.npz`` (arrays + end_reason) or ``.csv`` (one row per step, header line)."""
+        cols = self.as_dict()
+        if str(path).endswith(".csv"):
+            data = np.stack([cols[k].astype(float) for k in self.ARRAYS], -1)
+            np.savetxt(path, data, delimiter=",", header=",".join(self.ARRAYS), comments="", fmt="%.10g")
+        else:
+            np.savez(path, end_reason=np.array(self.end_reason), **cols)
+
+    @staticmethod
+    def load(path: str) -> Trajectory:
+        with np.load(path, allow_pickle=False) as z:
+            return Trajectory.from_dict({k: z[k] for k in Trajectory.ARRAYS}, str(z["end_reason"]))
+
+
+def _dtype(key: str) -> type:
+    return int if key.startswith("zone") else float
+
+
+class RowRecorder:
+    """One robot's record, one row per step (amortised O(1) appends; the scalar engine path)."""
+
+    def __init__(self, capacity: int = 1024) -> None:
+        self.n = 0
+        self.cols = {k: np.zeros(capacity, dtype=_dtype(k)) for k in Trajectory.ARRAYS}
+        self._order = [self.cols[k] for k in Trajectory.ARRAYS]
+        self._t = self.cols["t"]
+
+    def append_row(self, row: tuple) -> None:
+        """Append one value per column, in the order of ``Trajectory.ARRAYS``."""
+        n = self.n
+        if n == len(self._t):
+            for k, arr in self.cols.items():
+                self.cols[k] = np.concatenate([arr, np.zeros_like(arr)])
+            self._order = [self.cols[k] for k in Trajectory.ARRAYS]
+            self._t = self.cols["t"]
+        for arr, v in zip(self._order, row, strict=True):
+            arr[n] = v
+        self.n = n + 1
+
+    def view(self) -> dict[str, Array]:
+        return {k: a[: self.n] for k, a in self.cols.items()}
+
+
+class ColumnRecorder:
+    """N robots' records as (T, N) columns; robot i's rows are 0 .. length[i] − 1 (the vector path)."""
+
+    def __init__(self, n: int, capacity: int = 256) -> None:
+        self.cols = {k: np.zeros((capacity, n), dtype=_dtype(k)) for k in Trajectory.ARRAYS}
+        self.length = np.zeros(n, dtype=np.int64)
+
+    def reserve(self, rows: int) -> None:
+        cap = next(iter(self.cols.values())).shape[0]
+        if rows > cap:
+            new = max(rows, 2 * cap)
+            for k, arr in self.cols.items():
+                grown = np.zeros((new, arr.shape[1]), dtype=arr.dtype)
+                grown[:cap] = arr
+                self.cols[k] = grown
+
+    def put(self, ids: Array, values: dict[str, Array | float]) -> None:
+        """Write one row for robots ``ids`` (at their own next row) and advance their lengths."""
+        rows = self.length[ids]
+        self.reserve(int(rows.max()) + 1 if rows.size else 0)
+        for k, v in values.items():
+            self.cols[k][rows, ids] = v
+        self.length[ids] = rows + 1
+
+    def column(self, key: str, i: int) -> Array:
+        return self.cols[key][: self.length[i], i].copy()
