@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ispace_viz.core.control import LAWS, ControllerParams
+from ispace_viz.core.control import LAWS, ControllerParams, overshoot_epsilon
 from ispace_viz.core.field import build_field
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, inside
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig
@@ -231,11 +231,10 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
         if fld.clamped:
             warnings.append(f"{source}: field.boundary_layer: {fcfg.boundary_layer:g} m clamped to "
                             f"{fld.boundary_layer:.3g} m (95% of the smallest gap between zones)")
-    if ctrl.law == "saturated":
-        need = ctrl.amplitude * robot.speed / robot.wheelbase * sim.dt
-        if ctrl.epsilon < need:
-            warnings.append(f"{source}: controller.epsilon: {ctrl.epsilon:g} rad < θ₀|v|dt/L = {need:.3g}; "
-                            "the discrete loop may overshoot (SPEC §5)")
+    need = overshoot_epsilon(ctrl, robot.speed, robot.wheelbase, sim.dt)
+    if ctrl.epsilon < need:
+        warnings.append(f"{source}: controller.epsilon: {ctrl.epsilon:g} rad < θ₀|v|dt/L = {need:.3g}; "
+                        "the discrete loop may overshoot (SPEC §5)")
 
     scene = Scene(name=name, room=(W, D), robot=robot, goal=goal, goal_tolerance=tol, obstacles=tuple(obstacles),
                   field=fcfg, controller=ctrl, sim=sim, description=desc, source=source)

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ispace_viz.core.control import overshoot_epsilon
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.geometry import inside
 from ispace_viz.core.rules import zone_clearance
@@ -81,8 +82,7 @@ def take_snapshot(sim: Simulation, traj: Trajectory, playing: bool, error: str, 
         clamped=f.clamped, min_gap=f.min_gap, overlapping=f.overlapping,
         goal_inside=zones_containing(sc.goal, f), start_inside=zones_containing(sc.robot.start, f),
         speed_ratio=float(speed_ratio),
-        epsilon_needed=(sc.controller.amplitude * sc.robot.speed / sc.robot.wheelbase * sc.sim.dt
-                        if sc.controller.law == "saturated" else 0.0),
+        epsilon_needed=overshoot_epsilon(sc.controller, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt),
         epsilon=sc.controller.epsilon,
     )
 

@@ -122,3 +122,14 @@ def reaching_time_bound(sigma0: float, wheelbase: float, v_min: float, params: C
         return float(outside)
     inner = lv * (eps / th0) * (np.log(np.tan(th0 * top / (2 * eps))) - np.log(np.tan(th0 * sigma_reached / (2 * eps))))
     return float(outside + inner)
+
+
+def overshoot_epsilon(params: ControllerParams, speed: float, wheelbase: float, dt: float) -> float:
+    """The smallest ε of the saturated law whose discrete loop does not overshoot: θ₀|v|dt/L (SPEC §5).
+
+    Below it one step of dt can carry σ across the whole layer (the loop factor 1 − θ₀G dt/ε turns
+    negative) and the law chatters. 0 for the paper's ideal sign law, which has no layer.
+    """
+    if params.law != "saturated":
+        return 0.0
+    return params.amplitude * speed / wheelbase * dt

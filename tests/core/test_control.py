@@ -93,3 +93,11 @@ def test_reaching_bound_reduces_to_spec_formula_for_the_sign_law():
     sat = ControllerParams(law="saturated", amplitude=np.pi / 2, epsilon=0.05)
     b = reaching_time_bound(1.2, 0.5, 0.5, sat, np.deg2rad(1.0))
     assert b > (1.2 - 0.05) and b < 1.2 * 1.1
+
+
+def test_overshoot_epsilon_is_theta0_v_dt_over_L_for_the_saturated_law_only():
+    from ispace_viz.core.control import overshoot_epsilon
+
+    sat = ControllerParams(law="saturated", amplitude=1.2, epsilon=0.05)
+    assert overshoot_epsilon(sat, 0.5, 0.4, 0.01) == pytest.approx(1.2 * 0.5 * 0.01 / 0.4)
+    assert overshoot_epsilon(ControllerParams(law="paper"), 0.5, 0.4, 0.01) == 0.0
