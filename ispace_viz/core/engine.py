@@ -237,9 +237,11 @@ class Episode:
         st = None
         check = self.cancel is not None or self.progress is not None
         isfinite = math.isfinite
+        base = self.steps_taken
         try:
             while taken < n_steps and code == RUNNING:
                 if check:
+                    self.steps_taken = base + taken
                     self._tick()
                 st = control(t, x, y, phi, beta)
                 s = st.sample
@@ -250,9 +252,9 @@ class Episode:
                 k += 1
                 t = t0 + k * dt
                 taken += 1
-                self.steps_taken += 1
                 code = end_code_scalar(rules, x, y, t)
         finally:
+            self.steps_taken = base + taken
             if taken:
                 self._k = k
                 self.final[0] = (x, y, phi)
