@@ -13,9 +13,8 @@ A controller maps time t and the state arrays (x, y, φ, β) of N robots to thei
 (the sliding-mode law, :class:`ispace_viz.core.sim.SlidingController`; any direction field through
 :func:`ispace_viz.learn.rollout.steer_to`). Moving zones (walkers) belong in a controller: it is
 given t every step and reports the field sample (hence the clearance) it steered by. A controller
-may also carry a scalar twin, ``controller.scalar(t, x, y, phi, beta) -> ScalarStep``
-(:mod:`ispace_viz.core.fast`): an episode of one robot then runs on Python floats (~15× faster
-than numpy at N = 1), with the same rules, in :meth:`Episode._advance_scalar`.
+may carry a scalar twin, ``controller.scalar(t, x, y, phi, beta) -> ScalarStep`` (:mod:`.fast`):
+a one-robot episode then runs on Python floats (~15× numpy's speed at N = 1), same rules.
 """
 
 from __future__ import annotations
@@ -160,6 +159,8 @@ class Episode:
 
     def set_scene(self, scene: Scene, controller: Controller) -> None:
         """Continue from the current state with a new scene and controller (a new dt starts a new stretch)."""
+        if getattr(self, "scalar", False) and getattr(controller, "scalar", None) is None:
+            raise ValueError("a one-robot scalar episode needs a controller with a scalar twin")
         self.scene, self.controller = scene, controller
         self.rules = EpisodeRules.of(scene)
         if scene.sim.dt != self._dt:
@@ -182,6 +183,7 @@ class Episode:
         return out
 
     def betas(self) -> Array:
+        """(N,) current driving directions β."""
         if self.scalar:
             return self.final_beta.copy()
         out = self.final_beta.copy()
