@@ -1,11 +1,12 @@
 """Side-by-side speed of two checkouts: single-robot Simulation.step and 10,000-robot batch rollouts.
 
-usage: python scripts/ab_speed.py OLD_DIR NEW_DIR [--rounds 15] [--batch-rounds 3]
+usage: python scripts/ab_speed.py OLD_DIR NEW_DIR [--rounds 15] [--batch-rounds 3] [--clock wall|cpu]
 
 Two long-lived worker processes, one per checkout (PYTHONPATH=DIR), take turns: each round asks
 old then new (or new then old, alternating) for one short measurement, so both see the same load
 at nearly the same moment. Under a shared, noisy machine the *best* of many short runs is the
-robust statistic; the median is printed too. Rows (as in benchmarks/rows_core.py):
+robust statistic; the median is printed too. ``--clock cpu`` times with the process's CPU time
+(time.process_time), which other processes' load barely affects. Rows (as in benchmarks/rows_core.py):
 
 - ``step_3zone``: Simulation.step(1) on the 3-zone scene (row "one controller + kinematics step")
 - ``step_cluttered``: Simulation.step(1) on cluttered_room (6 zones)
@@ -33,19 +34,20 @@ scene = shipped("cluttered_room")
 scene = replace(scene, sim=replace(scene.sim, duration=5.0))
 field = scene.build_field()
 starts = start_grid(scene, 40, 8, field).starts[:10_000]
+clock = time.process_time if sys.argv[1] == "cpu" else time.perf_counter
 for line in sys.stdin:
     kind = line.strip()
     if kind == "batch":
-        t0 = time.perf_counter()
+        t0 = clock()
         res = rollout(scene, starts, field)
-        rate = res.robot_steps / (time.perf_counter() - t0)
+        rate = res.robot_steps / (clock() - t0)
     else:
         sim, n = sims[kind], 3000
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(n):
             if sim.step(1) == 0:
                 sim.reset()
-        rate = n / (time.perf_counter() - t0)
+        rate = n / (clock() - t0)
     print(json.dumps(rate), flush=True)
 """
 
@@ -56,11 +58,12 @@ def main() -> int:
     p.add_argument("new")
     p.add_argument("--rounds", type=int, default=15)
     p.add_argument("--batch-rounds", type=int, default=3)
+    p.add_argument("--clock", choices=("wall", "cpu"), default="wall")
     a = p.parse_args()
     workers = {}
     for name, path in (("old", a.old), ("new", a.new)):
         env = {**os.environ, "PYTHONPATH": path}
-        workers[name] = subprocess.Popen([sys.executable, "-c", WORKER], env=env, cwd=path, text=True,
+        workers[name] = subprocess.Popen([sys.executable, "-c", WORKER, a.clock], env=env, cwd=path, text=True,
                                          stdin=subprocess.PIPE, stdout=subprocess.PIPE)
     rates: dict[str, dict[str, list[float]]] = {"old": {}, "new": {}}
     plan = [(k, r) for k in ("step_3zone", "step_cluttered") for r in range(a.rounds)]
