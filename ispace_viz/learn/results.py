@@ -21,10 +21,6 @@ from ispace_viz.scene import SCHEMA, SceneError
 Array = np.ndarray
 
 
-class LearnCancelled(Exception):
-    """``learn_scene`` stopped because its cancel event was set."""
-
-
 @dataclass(frozen=True)
 class LearnConfig:
     """Settings of one learning run.
