@@ -104,7 +104,8 @@ class RawClient:
 
     def click(self, label: str) -> None:
         """A button press (a GuiUpdateMessage with value True, as viser's client sends)."""
-        self.send({"type": "GuiUpdateMessage", "uuid": self.uuid(label), "updates": {"value": True}})
+        uid = self.uuid(label, "GuiButtonMessage")
+        self.send({"type": "GuiUpdateMessage", "uuid": uid, "updates": {"value": True}})
 
     def close(self) -> None:
         self.closed = True
@@ -114,10 +115,11 @@ class RawClient:
             self._thread.join(timeout=5.0)
 
     # ---- what was received -------------------------------------------------------------------
-    def uuid(self, label: str) -> str:
+    def uuid(self, label: str, kind: str | None = None) -> str:
+        """The first GUI element with this label (and message type, e.g. "GuiButtonMessage")."""
         with self.lock:
             for uid, c in self.gui.items():
-                if c["props"].get("label") == label:
+                if c["props"].get("label") == label and (kind is None or c["type"] == kind):
                     return uid
         raise KeyError(f"no GUI element labelled {label!r}")
 
