@@ -25,7 +25,8 @@ from ispace_viz.app.classroom import full_message
 from ispace_viz.app.factory import build_classroom
 from tests.conftest import ROOT, scene_path
 
-SESSION_THREADS = ("ispace-viz-loop", "ispace-viz-layers", "ispace-learn", "ispace-replay")
+#: Every thread a session starts is named "ispace…" (loop, layers, learn, replay).
+SESSION_THREADS = ("ispace",)
 
 
 def make_classroom(max_clients: int = 24, playing: bool = True, **kwargs):
