@@ -21,10 +21,9 @@ import viser
 
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.pipeline import LearnCancelled, LearnConfig, LearnResult, learn_scene
+from ispace_viz.learn.teachers import TEACHERS
 
 log = logging.getLogger(__name__)
-
-TEACHERS: tuple[str, ...] = ("sliding", "far", "close", "keep-right")
 
 
 @dataclass(frozen=True)

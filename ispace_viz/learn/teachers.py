@@ -11,13 +11,20 @@ turned by +90° (anticlockwise round the zone) and wall distances / inward norma
 - ``close`` — *as close as possible*, wall following at a distance d*: where a zone blocks the
   goal, ride its contour at d* (tangent τ plus a proportional pull onto the offset curve), then
   leave for the goal once it no longer blocks.
-- ``keep-right`` — an *asymmetric potential*: a short-range push whose tangential part always
-  circulates anticlockwise (s_k = +1), so every zone is passed keeping it on the robot's left.
+- ``keep-right`` / ``keep-left`` — the traffic styles of §3.1: "keep close to the obstacles on
+  the right side while staying far from the objects on the left side" (keep-left: the mirror).
+  Each obstacle — a zone or a room wall — is weighed by the side of the goal direction it lies on,
+  c_k = e_g × (−n_k) (> 0: on the left). On the kept side it gets a short-range push whose
+  tangential part circulates so that the obstacle stays on that side (clockwise, −τ_k, for
+  keep-right; anticlockwise, +τ_k, for keep-left); on the other side a long-range ``far`` push.
+  The blend r_k = (1 ∓ tanh(3 c_k))/2 is smooth, so an obstacle dead ahead is turned round on the
+  kept side. :func:`traffic_push` is that rule, used for zones and walls alike.
 
-On a zone's own boundary its push alone gives y·n_k ≥ κ − 1 > 0 for ``far`` and ``keep-right``
-(κ = 1.6, 1.5; other zones' and the walls' terms are small there in the shipped scenes), and
-``close`` holds d* > 0 by its pull onto the offset curve: a test checks that no teacher run on
-paper_fig9 enters a zone.
+On a zone's own boundary its push alone gives y·n_k ≥ κ − 1 > 0 for ``far`` (κ = 1.6) and for
+``keep-right`` / ``keep-left`` (κ ≥ 2: 2.5 on the kept side, 2.0 on the other; the margin absorbs
+the other side's long-range push of a neighbouring zone, and the walls' terms are small there in
+the shipped scenes), and ``close`` holds d* > 0 by its pull onto the
+offset curve: a test checks that no teacher run on paper_fig9 enters a zone.
 """
 
 from __future__ import annotations
@@ -32,7 +39,12 @@ from ispace_viz.learn.rollout import Controller, sliding_controller, steer_to
 
 Array = np.ndarray
 
-TEACHERS = ("sliding", "far", "close", "keep-right")
+#: Every teacher, in the order the CLI, the GUI and the tables list them (the one list).
+TEACHERS = ("sliding", "far", "close", "keep-right", "keep-left")
+#: The guiding styles (every teacher but the sliding-mode controller).
+STYLES = TEACHERS[1:]
+#: Kept side of each traffic style: +1 keeps obstacles on the right, −1 on the left.
+TRAFFIC_HAND = {"keep-right": 1.0, "keep-left": -1.0}
 
 
 @dataclass(frozen=True)
@@ -44,11 +56,14 @@ class StyleParams:
     close_distance_m: float = 0.2
     close_range_m: float = 0.9
     close_pull: float = 4.0
-    right_gain: float = 1.5
-    right_range_m: float = 0.45
-    right_swirl: float = 1.5
+    near_gain: float = 2.5
+    near_range_m: float = 0.3
+    near_swirl: float = 1.5
+    other_gain: float = 2.0
+    other_range_m: float = 1.2
     wall_gain: float = 1.5
     wall_range_m: float = 0.3
+    wall_far_range_m: float = 0.6
 
 
 def _unit(v: Array) -> Array:
@@ -66,29 +81,60 @@ def _smoothstep(u: Array) -> Array:
     return u * u * (3.0 - 2.0 * u)
 
 
+def traffic_push(d: Array, n: Array, eg: Array, hand: float, near_gain: float, near_range_m: float, swirl: float,
+                 far_gain: float, far_range_m: float) -> Array:
+    """The traffic rule of §3.1 (keep-right: hand = +1, keep-left: −1) summed over obstacles, (N, 2).
+
+    Args:
+        d: distances to the obstacles (N, K), m (clipped at 0).
+        n: their outward normals at the robot (N, K, 2) (for a wall: its inward normal).
+        eg: unit goal directions (N, 2).
+        hand: the kept side: +1 right, −1 left.
+        near_gain, near_range_m, swirl: push on the kept side, κ e^{−d/ℓ} (n − hand·swirl·τ).
+        far_gain, far_range_m: push on the other side, κ e^{−d/ℓ} (n + s τ), s = tanh(3 τ·e_g).
+    """
+    tau = _perp(n)
+    dpos = np.maximum(d, 0.0)
+    # c > 0: the obstacle (at −n from the robot) lies on the left of the goal direction.
+    c = -(eg[:, None, 0] * n[..., 1] - eg[:, None, 1] * n[..., 0])
+    kept = 0.5 * (1.0 - hand * np.tanh(3.0 * c))
+    near = near_gain * np.exp(-dpos / near_range_m)
+    far = far_gain * np.exp(-dpos / far_range_m)
+    s = np.tanh(3.0 * np.einsum("nkc,nc->nk", tau, eg))
+    kept_side = (kept * near)[..., None] * (n - hand * swirl * tau)
+    other_side = ((1.0 - kept) * far)[..., None] * (n + s[..., None] * tau)
+    return (kept_side + other_side).sum(axis=1)
+
+
 class GuidingStyle:
     """A basic guiding style (paper Fig 3) as a direction field of a scene."""
 
     def __init__(self, name: str, scene: Scene, params: StyleParams | None = None) -> None:
-        if name not in TEACHERS or name == "sliding":
-            raise ValueError(f"unknown guiding style {name!r} (expected far, close or keep-right)")
+        if name not in STYLES:
+            raise ValueError(f"unknown guiding style {name!r} (expected one of {', '.join(STYLES)})")
         self.name = name
         self.scene = scene
         self.params = params or StyleParams()
         self._ells = EllipseArrays.of(scene.obstacles) if scene.obstacles else None
 
-    def _walls(self, p: Array, gain: float, range_m: float) -> Array:
+    def _walls(self, p: Array, eg: Array) -> Array:
+        """The room walls' push (N, 2): a short-range push, or the traffic rule for keep-right/left."""
+        sp = self.params
         W, D = self.scene.room
         d = np.stack([p[:, 0], W - p[:, 0], p[:, 1], D - p[:, 1]], -1)
         n = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
-        return (gain * np.exp(-np.maximum(d, 0.0) / range_m)) @ n
+        if self.name in TRAFFIC_HAND:
+            nn = np.broadcast_to(n, (p.shape[0], 4, 2))
+            return traffic_push(d, nn, eg, TRAFFIC_HAND[self.name], sp.wall_gain, sp.wall_range_m, sp.near_swirl,
+                                sp.wall_gain, sp.wall_far_range_m)
+        return (sp.wall_gain * np.exp(-np.maximum(d, 0.0) / sp.wall_range_m)) @ n
 
     def vectors(self, points: Array) -> Array:
         """Unit desired directions (N, 2) at world points (N, 2)."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         sp = self.params
         eg = _unit(np.asarray(self.scene.goal) - p)
-        y = eg + self._walls(p, sp.wall_gain, sp.wall_range_m)
+        y = eg + self._walls(p, eg)
         if self._ells is None:
             return _unit(y)
         d, n = signed_distances(p, self._ells)  # (N, K), (N, K, 2)
@@ -98,9 +144,9 @@ class GuidingStyle:
             s = np.tanh(3.0 * np.einsum("nkc,nc->nk", tau, eg))
             w = sp.far_gain * np.exp(-dpos / sp.far_range_m)
             y = y + np.einsum("nk,nkc->nc", w, n + s[..., None] * tau)
-        elif self.name == "keep-right":
-            w = sp.right_gain * np.exp(-dpos / sp.right_range_m)
-            y = y + np.einsum("nk,nkc->nc", w, n + sp.right_swirl * tau)
+        elif self.name in TRAFFIC_HAND:
+            y = y + traffic_push(d, n, eg, TRAFFIC_HAND[self.name], sp.near_gain, sp.near_range_m, sp.near_swirl,
+                                 sp.other_gain, sp.other_range_m)
         else:
             y = self._close(p, eg, y, d, n, tau)
         return _unit(y)
@@ -124,6 +170,28 @@ class GuidingStyle:
         """Desired headings (N,) rad in the world frame."""
         v = self.vectors(points)
         return np.arctan2(v[:, 1], v[:, 0])
+
+
+def passing_sides(xy: Array, scene: Scene, near_m: float = 0.8) -> tuple[int, int]:
+    """(steps with the nearest zone on the right, on the left) of a traced path (T, 2).
+
+    Only steps within near_m of a zone count. The motion direction is the path's own (central
+    difference of the positions, so a reversing robot is judged by where it goes); the side is the
+    sign of the cross product of that direction with the vector to the zone's nearest point.
+    """
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    if not scene.obstacles or len(xy) < 3:
+        return 0, 0
+    motion = xy[2:] - xy[:-2]
+    p = xy[1:-1]
+    d, n = signed_distances(p, EllipseArrays.of(scene.obstacles))
+    k = np.argmin(d, axis=1)
+    rows = np.arange(len(k))
+    to_zone = -n[rows, k]
+    cross = motion[:, 0] * to_zone[:, 1] - motion[:, 1] * to_zone[:, 0]
+    moving = np.hypot(motion[:, 0], motion[:, 1]) > 1e-9
+    near = (d[rows, k] < near_m) & moving
+    return int(np.count_nonzero(near & (cross < 0))), int(np.count_nonzero(near & (cross > 0)))
 
 
 def teacher_controller(scene: Scene, name: str, fd_step_m: float = 0.02, field=None) -> Controller:

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from ispace_viz.commands.learn import format_styles
+from ispace_viz.core.geometry import SecurityEllipse
 from ispace_viz.learn.metrics import path_deviation
 from ispace_viz.learn.pipeline import compare_styles
-from ispace_viz.learn.teachers import TEACHERS, GuidingStyle
+from ispace_viz.learn.rollout import rollout
+from ispace_viz.learn.teachers import STYLES, TEACHERS, GuidingStyle, passing_sides, teacher_controller
+from ispace_viz.learn.tracing import start_poses
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 from tests.learn.conftest import learned
@@ -27,7 +32,7 @@ def test_every_style_teaches_safely(styles):
 
 
 def test_styles_are_different_strategies(styles):
-    """Far keeps the most clearance, close the least; keep-right passes the zones on the other side."""
+    """Far keeps the most clearance, close the least; every pair of styles takes different paths."""
     clr = {n: r.metrics["teacher"]["min_clearance"] for n, r in styles.items()}
     assert clr["far"] > clr["sliding"] > clr["close"]
     assert clr["close"] == pytest.approx(GuidingStyle("close", styles["close"].scene).params.close_distance_m, abs=0.03)
@@ -56,8 +61,67 @@ def test_style_fields_are_unit_and_finite():
     scene = load_scene(scene_path("paper_fig9")).scene
     rng = np.random.default_rng(0)
     pts = np.column_stack([rng.uniform(0, 10, 500), rng.uniform(0, 8, 500)])
-    for name in ("far", "close", "keep-right"):
+    for name in STYLES:
         v = GuidingStyle(name, scene).vectors(pts)
         assert np.allclose(np.hypot(v[:, 0], v[:, 1]), 1.0)
     with pytest.raises(ValueError):
         GuidingStyle("sliding", scene)
+
+
+def _traced_sides(scene_name: str, style: str, starts: int = 6) -> tuple[int, int, list]:
+    scene = load_scene(scene_path(scene_name)).scene
+    runs = rollout(scene, teacher_controller(scene, style), start_poses(scene, starts, 0, 1.5))
+    right = left = 0
+    for r in runs:
+        R, L = passing_sides(np.column_stack([r.x, r.y]), scene)
+        right, left = right + R, left + L
+    return right, left, runs
+
+
+@pytest.mark.parametrize("scene_name", ["paper_fig9", "corridor", "cluttered_room", "two_ellipses_passage",
+                                        "symmetric_pair"])
+def test_traffic_styles_keep_their_side(scene_name):
+    """§3.1: keep-right has the nearby zone on its right in ≥ 80% of the steps within 0.8 m of a
+    zone (keep-left: on its left), measured from the traced paths of 6 starts; all reach the goal."""
+    for style, kept in (("keep-right", 0), ("keep-left", 1)):
+        right, left, runs = _traced_sides(scene_name, style)
+        assert right + left > 200, (style, right, left)  # the paths do pass near the zones
+        assert (right, left)[kept] >= 0.8 * (right + left), (scene_name, style, right, left)
+        assert all(r.end_reason == "goal" and r.clearance.min() > 0 for r in runs), style
+
+
+def test_traffic_styles_stay_close_on_the_kept_side():
+    """In the corridor (a zone on either side) keep-right rides nearer the right-hand zone, keep-left
+    nearer the left-hand one: close to the kept side, far from the other."""
+    scene = load_scene(scene_path("corridor")).scene
+    lower, upper = sorted(scene.obstacles, key=lambda o: o.center[1])  # moving +x, the lower one is on the right
+    mid = {}
+    for style in ("keep-right", "keep-left"):
+        r = rollout(scene, teacher_controller(scene, style), start_poses(scene, 1, 0, 1.5))[0]
+        inside = (r.x > lower.center[0] - 0.6 * lower.a) & (r.x < lower.center[0] + 0.6 * lower.a)
+        mid[style] = float(np.mean(r.y[inside]))
+    centre = 0.5 * (lower.center[1] + upper.center[1])
+    assert mid["keep-right"] < centre - 0.2 < centre + 0.2 < mid["keep-left"], mid
+
+
+def _mirrored(scene):
+    """The scene reflected across its horizontal mid-line y → D − y."""
+    D = scene.room[1]
+    obs = tuple(SecurityEllipse.make((o.center[0], D - o.center[1]), (o.a, o.b), -o.angle, (o.body_a, o.body_b))
+                for o in scene.obstacles)
+    r = scene.robot
+    robot = dataclasses.replace(r, start=(r.start[0], D - r.start[1]), heading=-r.heading)
+    return dataclasses.replace(scene, obstacles=obs, robot=robot, goal=(scene.goal[0], D - scene.goal[1]))
+
+
+def test_keep_left_is_the_mirror_of_keep_right():
+    """keep-left in the mirrored room drives the mirror image of keep-right's path."""
+    scene = load_scene(scene_path("paper_fig9")).scene
+    mir = _mirrored(scene)
+    one = lambda s: np.array([[s.robot.start[0], s.robot.start[1], s.robot.heading]])  # noqa: E731
+    a = rollout(scene, teacher_controller(scene, "keep-right"), one(scene))[0]
+    b = rollout(mir, teacher_controller(mir, "keep-left"), one(mir))[0]
+    n = min(len(a), len(b))
+    assert abs(len(a) - len(b)) <= 1
+    assert np.max(np.abs(a.x[:n] - b.x[:n])) < 1e-6
+    assert np.max(np.abs(a.y[:n] - (scene.room[1] - b.y[:n]))) < 1e-6
