@@ -37,6 +37,11 @@ def load_replay(directory: str | Path) -> LearnResult:
 def check_timeline(result: Any, where: Path | str) -> None:
     """Each run's times must strictly increase (the Timeline interpolates between rows)."""
     for key, _ in RUNS:
-        t = np.asarray(getattr(result, key).t)
+        run = getattr(result, key)
+        if run is None:  # learned with --models that leave PBG or VFB out
+            models = ", ".join(getattr(getattr(result, "config", None), "models", ()))
+            raise ReplayLoadError(f"{where}/{key}.npz: missing (the replay view shows PBG and VFB; this folder "
+                                  f"was learned with --models {models})")
+        t = np.asarray(run.t)
         if t.size > 1 and not np.all(np.diff(t) > 0):
             raise ReplayLoadError(f"{where}/{key}.npz: times do not increase")

@@ -1,4 +1,4 @@
-"""``ispace-viz learn``: teach, trace, fit PBG and VFB, replay both and compare (SPEC §6–7)."""
+"""``ispace-viz learn``: teach, trace, fit the models (PBG and VFB by default), replay and compare (SPEC §6–7)."""
 
 from __future__ import annotations
 
@@ -8,11 +8,12 @@ from dataclasses import replace
 from pathlib import Path
 
 from ispace_viz.jsonout import dumps
+from ispace_viz.learn.models import DEFAULT_MODELS, KINDS, LABELS, parse_models
 from ispace_viz.learn.pipeline import LearnConfig, config_from_scene, learn_scene, learn_styles
 from ispace_viz.learn.teachers import TEACHERS
 from ispace_viz.scene import SceneError, load_scene
 
-HELP = "learn a teacher's strategy with the PBG and VFB models, replay both and compare"
+HELP = "learn a teacher's strategy with the PBG and VFB models (or --models), replay them and compare"
 
 #: CLI option → LearnConfig field (None defaults: the scene's [learn] table, then LearnConfig's).
 OPTIONS = {"teacher": "teacher", "starts": "starts", "Z": "Z", "J": "J", "noise": "noise", "seed": "seed",
@@ -47,6 +48,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"scanned sector around the goal direction, deg (default {d.fov_deg:g})")
     p.add_argument("--replay-fd-step", dest="replay_fd_step", type=float, default=None, metavar="M",
                    help="central-difference step for S in the replays, m (default 0: S = 0)")
+    p.add_argument("--models", default=None, metavar="LIST",
+                   help=f"comma-separated models to fit, from {','.join(KINDS)} (default {','.join(DEFAULT_MODELS)}): "
+                        "pbg gives every scan line its own weights; pbg-shared is the paper's PBG, one potential "
+                        "function w(x) for every line (J+1 parameters); vfb a free 2-vector per line and fuzzy set")
     p.add_argument("--safety", action="store_true",
                    help="enable the optional safety layer in the replays (off by default)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="TABLE.KEY=VALUE",
@@ -88,6 +93,11 @@ def build_config(args: argparse.Namespace, raw: dict, source: str) -> LearnConfi
         del given["teacher"]
     if args.safety:
         given["safety"] = True
+    if getattr(args, "models", None) is not None:
+        try:
+            given["models"] = parse_models(args.models)
+        except ValueError as e:
+            raise SceneError("--models", "", str(e)) from None
     cfg = replace(cfg, **given)
     for key, msg in cfg.problems():
         raise SceneError("--" + key.replace("_", "-"), "", msg)
@@ -99,17 +109,18 @@ def _f(v, fmt: str) -> str:
 
 
 def format_table(m: dict, source: str) -> str:
-    """The teacher / PBG / VFB comparison table."""
+    """The teacher / model comparison table (one column per selected model)."""
     t, cfg = m["teacher"], m["config"]
+    kinds = [k for k in cfg.get("models", DEFAULT_MODELS) if k in m]
     rows = [f"scene    {m['scene']}  ({source})",
             f"teacher  {t['style']}: {t['starts']} runs ({t['train_starts']} train / {t['test_starts']} held out), "
             f"{t['runs_reached_goal']} reached the goal; {t['traced_samples']} traced samples "
             f"(Z={cfg['Z']}, J={cfg['J']}, R_max={cfg['r_max']:g} m, noise {cfg['noise']:g} m)",
             "",
-            f"{'':26}{'teacher':>10}{'PBG':>10}{'VFB':>10}"]
+            f"{'':26}{'teacher':>10}" + "".join(f"{LABELS[k]:>11}" for k in kinds)]
 
     def row(label: str, tv: str, key: str, fmt: str) -> None:
-        rows.append(f"{label:26}{tv:>10}" + "".join(f"{_f(m[k].get(key), fmt):>10}" for k in ("pbg", "vfb")))
+        rows.append(f"{label:26}{tv:>10}" + "".join(f"{_f(m[k].get(key), fmt):>11}" for k in kinds))
 
     row("train angle error °  med", "", "train_angle_error_deg", ".2f")
     row("                     p90", "", "train_angle_error_p90_deg", ".2f")
@@ -123,24 +134,25 @@ def format_table(m: dict, source: str) -> str:
     def goal(s: dict) -> str:
         return f"{s['time_to_goal']:.1f} s" if s["reached_goal"] else s["end_reason"]
 
-    rows.append(f"{'goal reached':26}{goal(t):>10}{goal(m['pbg']):>10}{goal(m['vfb']):>10}")
+    rows.append(f"{'goal reached':26}{goal(t):>10}" + "".join(f"{goal(m[k]):>11}" for k in kinds))
     yn = lambda s: "YES" if s["entered_zone"] else "no"  # noqa: E731
-    rows.append(f"{'zone entered':26}{yn(t):>10}{yn(m['pbg']):>10}{yn(m['vfb']):>10}")
+    rows.append(f"{'zone entered':26}{yn(t):>10}" + "".join(f"{yn(m[k]):>11}" for k in kinds))
     rows.append(f"{'min clearance m':26}{_f(t['min_clearance'], '.3f'):>10}"
-                + "".join(f"{_f(m[k]['min_clearance'], '.3f'):>10}" for k in ("pbg", "vfb")))
+                + "".join(f"{_f(m[k]['min_clearance'], '.3f'):>11}" for k in kinds))
     rows.append(f"{'heading TV rad':26}{t['heading_tv']:>10.2f}"
-                + "".join(f"{m[k]['heading_tv']:>10.2f}" for k in ("pbg", "vfb")))
-    n_ho = m["pbg"].get("heldout_starts", 0)
+                + "".join(f"{m[k]['heading_tv']:>11.2f}" for k in kinds))
+    n_ho = m[kinds[0]].get("heldout_starts", 0)
     if n_ho:
         row(f"held-out replays ({n_ho}) dev m", "0", "heldout_mean_deviation", ".3f")
-        cells = (f"{m[k]['heldout_reached_goal']:>6} / {m[k]['heldout_entered_zone']}" for k in ("pbg", "vfb"))
+        cells = (f"{m[k]['heldout_reached_goal']:>7} / {m[k]['heldout_entered_zone']}" for k in kinds)
         rows.append(f"{'  reached goal / entered':26}{'':>10}" + "".join(cells))
+    row("parameters", "", "n_params", "d")
     row("fit s", "", "fit_seconds", ".3f")
     row("replay s", "", "replay_seconds", ".2f")
     tm = m["timings"]
     rows.append("")
     rows.append("timings  " + ", ".join(f"{k[:-2].replace('_', ' ')} {v:.2f} s" for k, v in tm.items()))
-    if m["pbg"].get("safety_layer"):
+    if m[kinds[0]].get("safety_layer"):
         rows.append("note     the optional safety layer was ON in the replays")
     return "\n".join(rows)
 
@@ -174,7 +186,7 @@ def main(args: argparse.Namespace) -> int:
     else:
         print(format_table(result.metrics, loaded.scene.source))
         if args.out:
-            print(f"saved    {args.out}  (scene.toml, teacher/pbg/vfb.npz, models.npz, summary.json)")
+            print(f"saved    {args.out}  (scene.toml, teacher/{'/'.join(cfg.models)}.npz, models.npz, summary.json)")
     return 0
 
 
@@ -182,26 +194,30 @@ def format_styles(cmp: dict, source: str) -> str:
     """The strategy comparison of ``--teacher all``: who stays closest to whom."""
     names = list(cmp["teachers"])
     first = cmp["teachers"][names[0]]["teacher"]
+    kinds = list(cmp["cross_deviation"])
+    main = "vfb" if "vfb" in kinds else kinds[-1]
     rows = [f"scene    {cmp['scene']}  ({source})",
             f"teachers {', '.join(names)}: {first['starts']} runs each ({first['train_starts']} train / "
             f"{first['test_starts']} held out)", "",
-            "VFB replay: mean distance (m) to each teacher's path  (* = its own teacher)",
+            f"{LABELS[main]} replay: mean distance (m) to each teacher's path  (* = its own teacher)",
             f"{'learned from':14}" + "".join(f"{n:>12}" for n in names)]
     for a in names:
         cells = []
         for b in names:
-            v = cmp["cross_deviation"]["vfb"][a][b]
+            v = cmp["cross_deviation"][main][a][b]
             cells.append(f"{v:.3f}{'*' if a == b else ' '}")
         rows.append(f"{a:14}" + "".join(f"{c:>12}" for c in cells))
-    rows += ["", f"{'':14}{'test ° PBG':>11}{'VFB':>7}{'dev m PBG':>11}{'VFB':>7}{'goal/zone PBG':>15}{'VFB':>8}"]
+    head = ("".join(f"{'test ° ' + LABELS[k]:>18}" for k in kinds)
+            + "".join(f"{'dev m ' + LABELS[k]:>17}" for k in kinds))
+    rows += ["", f"{'':14}{head}" + "".join(f"{'goal/zone ' + LABELS[k]:>21}" for k in kinds)]
 
     def gz(x: dict) -> str:
         return f"{'yes' if x['reached_goal'] else 'no'}/{'YES' if x['entered_zone'] else 'no'}"
 
     for a in names:
-        p, v = cmp["teachers"][a]["pbg"], cmp["teachers"][a]["vfb"]
-        rows.append(f"{a:14}{_f(p['test_angle_error_deg'], '.2f'):>11}{_f(v['test_angle_error_deg'], '.2f'):>7}"
-                    f"{p['mean_deviation']:>11.3f}{v['mean_deviation']:>7.3f}{gz(p):>15}{gz(v):>8}")
+        ms = [cmp["teachers"][a][k] for k in kinds]
+        rows.append(f"{a:14}" + "".join(f"{_f(m['test_angle_error_deg'], '.2f'):>18}" for m in ms)
+                    + "".join(f"{m['mean_deviation']:>17.3f}" for m in ms) + "".join(f"{gz(m):>21}" for m in ms))
     total = sum(m["timings"]["total_s"] for m in cmp["teachers"].values())
     rows += ["", f"timings  {total:.2f} s for {len(names)} teachers"]
     return "\n".join(r.rstrip() for r in rows)

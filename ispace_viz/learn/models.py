@@ -1,17 +1,25 @@
-"""PBG (paper eq 1–2) and VFB (eq 3–6) neuro-fuzzy guiding models (SPEC §7).
+"""PBG (paper eq 1–2), in two forms, and VFB (eq 3–6) neuro-fuzzy guiding models (SPEC §7).
 
-Both work in the **goal-aligned frame**: the scan lines are taken at angles ψ_z from the goal
+All work in the **goal-aligned frame**: the scan lines are taken at angles ψ_z from the goal
 direction, so e_g = (1, 0) and e_z = (cos ψ_z, sin ψ_z). With μ_j the Ruspini memberships of the
 scan distance x_z:
 
-    PBG:  y = b_g e_g + Σ_z Σ_j μ_j(x_z) b_{z,j} (−e_z)      b_{z,j} scalar (a repulsion along −e_z)
-    VFB:  y = b_g e_g + Σ_z Σ_j μ_j(x_z) B_{z,j}              B_{z,j} a free 2-vector
+    PBG-shared (``pbg-shared``, the paper's PBG):
+          y = b_g e_g + Σ_z w(x_z) (−e_z),  w(x) = Σ_j μ_j(x) b_j   one potential for every line (J + 1)
+    PBG (``pbg``, per-line weights):
+          y = b_g e_g + Σ_z Σ_j μ_j(x_z) b_{z,j} (−e_z)            each line its own weights (1 + Z·J)
+    VFB:  y = b_g e_g + Σ_z Σ_j μ_j(x_z) B_{z,j}                   B_{z,j} a free 2-vector (1 + 2·Z·J)
 
-(VFB's weights depend on x_z, the distance of their own line; the printed x_i of eq 3 would collapse
-VFB into PBG.) Both are linear in their parameters, y = Φ(x) b, so :meth:`GuidingModel.fit` is ridge
-least squares against unit target directions. PBG is VFB with B_{z,j} constrained to −b_{z,j} e_z:
-:meth:`VFB.pbg_form_basis` is that constraint as a matrix, and fitting VFB through it reproduces
-PBG exactly.
+The difference between the two PBGs, plainly: in ``pbg-shared`` every scan line is repelled by the
+*same* potential function of its distance, as in the paper ("the same formula is used to compute
+all the repulsive forces"), so the obstacle term is a symmetric sum of −e_z vectors; ``pbg`` lets
+each line have its own signed weights, and with that freedom it can add −e_z vectors up to a
+wall-parallel one (SPEC §7 correction) — it is freer than the paper's PBG. (VFB's weights depend on
+x_z, the distance of their own line; the printed x_i of eq 3 would collapse VFB into PBG.) All are
+linear in their parameters, y = Φ(x) b, so :meth:`GuidingModel.fit` is ridge least squares against
+unit target directions. The forms nest: PBG-shared is PBG with b_{z,j} = b_j
+(:meth:`PBG.shared_form_basis`), PBG is VFB with B_{z,j} = −b_{z,j} e_z (:meth:`VFB.pbg_form_basis`);
+fitting the wider model through the constraint reproduces the narrower one exactly.
 """
 
 from __future__ import annotations
@@ -28,7 +36,12 @@ from ispace_viz.learn.scan import FULL_CIRCLE, range_scan, scan_angles
 
 Array = np.ndarray
 
-KINDS = ("pbg", "vfb")
+#: Every model kind, in the order tables and figures list them.
+KINDS = ("pbg", "pbg-shared", "vfb")
+#: What ``ispace-viz learn`` fits unless ``--models`` says otherwise.
+DEFAULT_MODELS = ("pbg", "vfb")
+#: Display names.
+LABELS = {"pbg": "PBG", "pbg-shared": "PBG-shared", "vfb": "VFB"}
 
 
 def goal_bearing(points: Array, goal: tuple[float, float]) -> Array:
@@ -198,7 +211,9 @@ class GuidingModel(ABC):
 
 @dataclass
 class PBG(GuidingModel):
-    """Potential based guiding (eq 1–2): each line pushes along −e_z by Σ_j μ_j(x_z) b_{z,j}.
+    """Potential based guiding (eq 1–2) with per-line weights: line z pushes along −e_z by
+    Σ_j μ_j(x_z) b_{z,j}, each line with its own signed weights — freer than the paper's PBG
+    (:class:`PBGShared`), enough to output wall-parallel vectors along a wall.
 
     Parameters b = [b_g, b_{0,0}, …, b_{Z−1,J−1}] (1 + Z·J).
     """
@@ -226,6 +241,48 @@ class PBG(GuidingModel):
     def obstacle_term(self, scans: Array) -> Array:
         """The plain sum of eq 2, Σ_z Σ_j μ_j(x_z) b_{z,j}(−e_z), (N, 2) (goal frame, no b_g)."""
         return self.features(scans)[:, :, 1:] @ self.params[1:]
+
+    def shared_form_basis(self) -> Array:
+        """T (P_pbg, P_shared) with b_pbg = T b_shared: b_{z,j} = b_j for every line z (PBG-shared)."""
+        T = np.zeros((self.n_params, 1 + self.J))
+        T[0, 0] = 1.0
+        T[1:, 1:] = np.tile(np.eye(self.J), (self.Z, 1))
+        return T
+
+
+@dataclass
+class PBGShared(GuidingModel):
+    """The paper's potential based guiding (eq 1–2): one potential w(x) = Σ_j μ_j(x) b_j for every
+    scan line, y = b_g e_g + Σ_z w(x_z)(−e_z) (SPEC §7 correction).
+
+    Parameters b = [b_g, b_0, …, b_{J−1}] (J + 1). Along a wall the lines that see it change
+    membership one after another and their −e_z sum turns with them: the direction fluctuates
+    (paper Fig 6), which per-line weights (:class:`PBG`) can fit away.
+    """
+
+    def __post_init__(self) -> None:
+        self.kind = "pbg-shared"
+
+    @property
+    def n_params(self) -> int:
+        return 1 + self.J
+
+    def features(self, scans: Array) -> Array:
+        mu = memberships(scans, self.cores)  # (N, Z, J)
+        n = mu.shape[0]
+        phi = np.empty((n, 2, self.n_params))
+        phi[:, 0, 0], phi[:, 1, 0] = 1.0, 0.0
+        phi[:, :, 1:] = -np.einsum("nzj,zc->ncj", mu, self.line_vectors)
+        return phi
+
+    def line_vectors_of_sets(self) -> Array:
+        return -np.tile(self.params[1:], self.Z)[:, None] * np.repeat(self.line_vectors, self.J, axis=0)
+
+    def potential(self, x: Array) -> Array:
+        """w(x) = Σ_j μ_j(x) b_j, the repulsion of a line that sees an obstacle at distance x (m)."""
+        if self.params is None:
+            raise RuntimeError("pbg-shared model is not fitted")
+        return memberships(np.asarray(x, dtype=float), self.cores) @ self.params[1:]
 
 
 @dataclass
@@ -266,10 +323,37 @@ class VFB(GuidingModel):
         return T
 
 
+MODEL_CLASSES: dict[str, type[GuidingModel]] = {"pbg": PBG, "pbg-shared": PBGShared, "vfb": VFB}
+
+
 def make_model(kind: str, Z: int, J: int, r_max: float, fov_rad: float = FULL_CIRCLE) -> GuidingModel:
-    """A fresh, unfitted model of kind "pbg" or "vfb"."""
-    if kind == "pbg":
-        return PBG(Z=Z, J=J, r_max=r_max, fov_rad=fov_rad)
-    if kind == "vfb":
-        return VFB(Z=Z, J=J, r_max=r_max, fov_rad=fov_rad)
-    raise ValueError(f"unknown model kind {kind!r} (expected one of {', '.join(KINDS)})")
+    """A fresh, unfitted model of a kind in :data:`KINDS`."""
+    if kind not in MODEL_CLASSES:
+        raise ValueError(f"unknown model kind {kind!r} (expected one of {', '.join(KINDS)})")
+    return MODEL_CLASSES[kind](Z=Z, J=J, r_max=r_max, fov_rad=fov_rad)
+
+
+def array_prefix(kind: str) -> str:
+    """The key prefix of a kind's arrays in a saved ``models.npz`` ("pbg-shared" → "pbg_shared")."""
+    return kind.replace("-", "_")
+
+
+def parse_models(text: str) -> tuple[str, ...]:
+    """"pbg,pbg-shared,vfb" → ("pbg", "pbg-shared", "vfb"); ValueError naming a bad or repeated kind."""
+    kinds = tuple(k.strip() for k in str(text).split(",") if k.strip())
+    problem = models_problem(kinds)
+    if problem:
+        raise ValueError(problem)
+    return kinds
+
+
+def models_problem(kinds) -> str | None:
+    """Why a selection of model kinds is invalid (None when it is valid)."""
+    if isinstance(kinds, str) or not isinstance(kinds, (tuple, list)) or not kinds:
+        return f"must be a non-empty list of {', '.join(KINDS)} (got {kinds!r})"
+    for k in kinds:
+        if k not in MODEL_CLASSES:
+            return f"unknown model {k!r} (expected some of {', '.join(KINDS)})"
+    if len(set(kinds)) != len(kinds):
+        return f"a model is listed twice ({', '.join(kinds)})"
+    return None

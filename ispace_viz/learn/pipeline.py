@@ -1,9 +1,10 @@
-"""Learning a scene end to end: teacher runs → tracing → PBG/VFB fits → replays → metrics.
+"""Learning a scene end to end: teacher runs → tracing → model fits → replays → metrics.
 
 :func:`learn_scene` is what ``ispace-viz learn`` and the replay GUI call; :class:`LearnResult`
-holds the three runs from the scene's start (teacher, PBG replay, VFB replay), the fitted models,
-the metrics (the ``--json`` object) and the wall time of each phase, and saves to / loads from a
-folder (``scene.toml``, ``teacher.npz``, ``pbg.npz``, ``vfb.npz``, ``models.npz``,
+holds the runs from the scene's start (the teacher's and one replay per selected model —
+``LearnConfig.models``, PBG and VFB by default, PBG-shared on request), the fitted models, the
+metrics (the ``--json`` object) and the wall time of each phase, and saves to / loads from a
+folder (``scene.toml``, ``teacher.npz``, ``<model>.npz`` per model, ``models.npz``,
 ``summary.json``).
 """
 
@@ -20,7 +21,7 @@ import numpy as np
 from ispace_viz.core.sim import Trajectory, summarize
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.metrics import fit_metrics, heldout_metrics, replay_metrics
-from ispace_viz.learn.models import PBG, VFB, GuidingModel, make_model
+from ispace_viz.learn.models import DEFAULT_MODELS, LABELS, GuidingModel, make_model, models_problem
 from ispace_viz.learn.replay import replay
 from ispace_viz.learn.rollout import Cancelled, rollout
 from ispace_viz.learn.storage import ReplayLoadError, load_result, save_result
@@ -43,7 +44,9 @@ class LearnConfig:
 
     Attributes:
         teacher: "sliding" (the harmonic-field sliding-mode controller) or a guiding style
-            ("far", "close", "keep-right").
+            (``ispace_viz.learn.teachers.STYLES``).
+        models: the model kinds to fit and replay (``ispace_viz.learn.models.KINDS``: "pbg" with
+            per-line weights, "pbg-shared" with one potential for every line, "vfb").
         starts: teacher runs: the scene's start plus starts−1 seeded others.
         Z: scanned lines (goal-aligned frame).
         J: fuzzy sets per line (Ruspini partition of [0, r_max]).
@@ -77,6 +80,7 @@ class LearnConfig:
     fd_step: float = 0.02
     replay_fd_step: float = 0.0
     safety: bool = False
+    models: tuple[str, ...] = DEFAULT_MODELS
 
     def problems(self) -> list[tuple[str, str]]:
         """(key, message) for every invalid value (empty when valid)."""
@@ -99,6 +103,9 @@ class LearnConfig:
             out.append(("holdout", f"must be in [0, 1) (got {self.holdout!r})"))
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool) or self.seed < 0:
             out.append(("seed", f"must be a non-negative integer (got {self.seed!r})"))
+        problem = models_problem(self.models)
+        if problem:
+            out.append(("models", problem))
         return out
 
     def validate(self) -> None:
@@ -120,19 +127,20 @@ SCENE_KEYS = ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed")
 class LearnResult:
     """Everything one :func:`learn_scene` produced (see the module docstring for the folder).
 
-    ``teacher_runs`` (all starts, in ``starts`` order), ``samples`` and ``heldout_replays`` (per
-    model, one per ``test_runs`` entry) are kept in memory only; a loaded result has them None.
+    ``replays`` and ``models`` are keyed by model kind, in ``config.models`` order; ``pbg`` /
+    ``vfb`` (and ``pbg_model`` / ``vfb_model``) are those of the default selection, None when not
+    selected. ``teacher_runs`` (all starts, in ``starts`` order), ``samples`` and
+    ``heldout_replays`` (per model, one per ``test_runs`` entry) are kept in memory only; a loaded
+    result has them None.
     """
 
     scene: Scene
     config: LearnConfig
     teacher: Trajectory
-    pbg: Trajectory
-    vfb: Trajectory
+    replays: dict[str, Trajectory]
     metrics: dict
     timings: dict
-    pbg_model: PBG
-    vfb_model: VFB
+    models: dict[str, GuidingModel]
     starts: Array
     train_runs: Array
     test_runs: Array
@@ -141,7 +149,23 @@ class LearnResult:
     heldout_replays: dict[str, list[Trajectory]] | None = None
 
     def model(self, kind: str) -> GuidingModel:
-        return {"pbg": self.pbg_model, "vfb": self.vfb_model}[kind]
+        return self.models[kind]
+
+    @property
+    def pbg(self) -> Trajectory | None:
+        return self.replays.get("pbg")
+
+    @property
+    def vfb(self) -> Trajectory | None:
+        return self.replays.get("vfb")
+
+    @property
+    def pbg_model(self) -> GuidingModel | None:
+        return self.models.get("pbg")
+
+    @property
+    def vfb_model(self) -> GuidingModel | None:
+        return self.models.get("vfb")
 
     def save(self, directory: str | Path) -> None:
         """Write the folder (see :mod:`ispace_viz.learn.storage`)."""
@@ -154,7 +178,9 @@ class LearnResult:
 
 
 def config_dict(cfg: LearnConfig) -> dict:
-    return asdict(cfg)
+    d = asdict(cfg)
+    d["models"] = list(cfg.models)
+    return d
 
 
 def config_from_dict(d: dict) -> LearnConfig:
@@ -163,6 +189,8 @@ def config_from_dict(d: dict) -> LearnConfig:
     extra = set(d) - names
     if extra:
         raise ValueError(f"unknown config keys {sorted(extra)}")
+    if "models" in d and isinstance(d["models"], list):
+        d = {**d, "models": tuple(d["models"])}
     cfg = LearnConfig(**d)
     cfg.validate()
     return cfg
@@ -170,7 +198,8 @@ def config_from_dict(d: dict) -> LearnConfig:
 
 def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progress | None = None,
                 cancel: threading.Event | None = None) -> LearnResult:
-    """Teach, trace, fit PBG and VFB, replay both from the scene's start and measure.
+    """Teach, trace, fit the selected models (PBG and VFB by default), replay each from the scene's
+    start and measure.
 
     Args:
         scene: the scene (its start is start 0 of the teacher runs and of the replays).
@@ -214,21 +243,21 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
         check()
 
         t0 = time.perf_counter()
-        report(0.45, f"fitting PBG and VFB on {len(train)} samples")
-        models = {k: make_model(k, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(train, cfg.ridge) for k in ("pbg", "vfb")}
+        report(0.45, f"fitting {' and '.join(LABELS[k] for k in cfg.models)} on {len(train)} samples")
+        models = {k: make_model(k, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(train, cfg.ridge) for k in cfg.models}
         timings["fit_s"] = time.perf_counter() - t0
         check()
 
         # Replays from the scene's start and, in the same vectorized rollout, the held-out starts.
         replays: dict[str, list[Trajectory]] = {}
         replay_starts = np.concatenate([starts[:1], starts[test_idx]])
-        lo = 0.5
-        for k in ("pbg", "vfb"):
+        lo, width = 0.5, 0.44 / len(cfg.models)
+        for k in cfg.models:
             t0 = time.perf_counter()
             replays[k] = replay(models[k], scene, replay_starts, fd_step_m=cfg.replay_fd_step, safety=cfg.safety,
-                                cancel=cancel, progress=phase(f"replaying {k.upper()}", lo, lo + 0.22))
-            timings[f"replay_{k}_s"] = time.perf_counter() - t0
-            lo += 0.22
+                                cancel=cancel, progress=phase(f"replaying {LABELS[k]}", lo, lo + width))
+            timings[f"replay_{k.replace('-', '_')}_s"] = time.perf_counter() - t0
+            lo += width
     except Cancelled:
         raise LearnCancelled("learning cancelled") from None
 
@@ -241,11 +270,11 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
                 runs_entered_zone=sum(bool(np.any(r.clearance < 0)) for r in runs),
                 traced_samples=len(samples))
     out = {"scene": scene.name, "teacher": tsum}
-    for k in ("pbg", "vfb"):
+    for k in cfg.models:
         m = fit_metrics(models[k], train, test)
         m.update(replay_metrics(replays[k][0], teacher))
         m.update(heldout_metrics(replays[k][1:], [runs[i] for i in test_idx]))
-        m["replay_seconds"] = timings[f"replay_{k}_s"]
+        m["replay_seconds"] = timings[f"replay_{k.replace('-', '_')}_s"]
         m["safety_layer"] = cfg.safety
         out[k] = m
     timings["metrics_s"] = time.perf_counter() - t0
@@ -253,9 +282,9 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
     out["timings"] = dict(timings)
     out["config"] = config_dict(cfg)
     report(1.0, "done")
-    return LearnResult(scene=scene, config=cfg, teacher=teacher, pbg=replays["pbg"][0], vfb=replays["vfb"][0],
-                       metrics=out, timings=timings, pbg_model=models["pbg"], vfb_model=models["vfb"],
-                       starts=starts, train_runs=train_idx, test_runs=test_idx, teacher_runs=runs, samples=samples,
+    return LearnResult(scene=scene, config=cfg, teacher=teacher, replays={k: v[0] for k, v in replays.items()},
+                       metrics=out, timings=timings, models=models, starts=starts, train_runs=train_idx,
+                       test_runs=test_idx, teacher_runs=runs, samples=samples,
                        heldout_replays={k: v[1:] for k, v in replays.items()})
 
 
@@ -298,13 +327,14 @@ def compare_styles(results: dict[str, LearnResult]) -> dict:
     """One description, several strategies (paper Fig 3): how close each replay is to each teacher.
 
     Returns:
-        ``{"scene", "teachers": {name: metrics}, "cross_deviation": {"vfb"|"pbg": {learned from:
+        ``{"scene", "teachers": {name: metrics}, "cross_deviation": {model kind: {learned from:
         {teacher: mean distance of that replay to that teacher's path, m}}}}``.
     """
     from ispace_viz.learn.metrics import path_deviation
 
     names = list(results)
-    cross = {kind: {a: {b: path_deviation(getattr(results[a], kind), results[b].teacher)[0] for b in names}
-                    for a in names} for kind in ("vfb", "pbg")}
+    kinds = next(iter(results.values())).config.models if results else DEFAULT_MODELS
+    cross = {kind: {a: {b: path_deviation(results[a].replays[kind], results[b].teacher)[0] for b in names}
+                    for a in names} for kind in kinds}
     scene = next(iter(results.values())).scene.name if results else ""
     return {"scene": scene, "teachers": {n: r.metrics for n, r in results.items()}, "cross_deviation": cross}

@@ -65,3 +65,17 @@ def test_no_folder_and_an_empty_path(tmp_path):
         load_replay(tmp_path / "nope")
     with pytest.raises(ReplayLoadError, match="no folder given"):
         load_replay("   ")
+
+
+def test_a_folder_without_pbg_or_vfb_says_why(tmp_path):
+    """A folder learned with --models pbg-shared,vfb loads as a LearnResult, but the replay view
+    (Sliding mode / PBG / VFB) names what is missing instead of failing on it."""
+    from ispace_viz.learn.pipeline import LearnConfig, LearnResult, learn_scene
+    from ispace_viz.scene import load_scene
+    from tests.conftest import scene_path
+
+    scene = load_scene(scene_path("symmetric_pair")).scene
+    learn_scene(scene, LearnConfig(starts=1, models=("pbg-shared", "vfb"))).save(tmp_path / "shared")
+    assert list(LearnResult.load(tmp_path / "shared").models) == ["pbg-shared", "vfb"]
+    with pytest.raises(ReplayLoadError, match=r"pbg\.npz: missing \(the replay view shows PBG and VFB; .*pbg-shared, vfb"):
+        load_replay(tmp_path / "shared")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from ispace_viz.learn.pipeline import LearnResult
+from ispace_viz.learn.teachers import TEACHERS
 from tests.conftest import run_cli, scene_path
 
 
@@ -61,8 +62,29 @@ def test_learn_all_teachers_json(tmp_path):
                 "--out", str(tmp_path / "all"))
     assert p.returncode == 0, p.stderr
     cmp = json.loads(p.stdout)
-    assert set(cmp["teachers"]) == {"sliding", "far", "close", "keep-right"}
+    assert set(cmp["teachers"]) == set(TEACHERS) >= {"sliding", "far", "close", "keep-right", "keep-left"}
     assert set(cmp["cross_deviation"]["vfb"]["far"]) == set(cmp["teachers"])
     assert cmp["teachers"]["far"]["teacher"]["style"] == "far"
     assert LearnResult.load(tmp_path / "all" / "close").config.teacher == "close"
 
+
+
+def test_learn_models_option(tmp_path):
+    """--models fits and replays exactly the selected models; the folder loads back with them."""
+    out = tmp_path / "three"
+    p = run_cli("learn", str(scene_path("symmetric_pair")), "--starts", "2", "--models", "pbg,pbg-shared,vfb",
+                "--json", "--quiet", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    m = json.loads(p.stdout)
+    assert m["config"]["models"] == ["pbg", "pbg-shared", "vfb"]
+    assert m["pbg-shared"]["n_params"] == 1 + 5 and m["pbg"]["n_params"] == 1 + 16 * 5
+    back = LearnResult.load(out)
+    assert list(back.models) == ["pbg", "pbg-shared", "vfb"] and (out / "pbg-shared.npz").is_file()
+    p = run_cli("learn", str(scene_path("symmetric_pair")), "--starts", "1", "--models", "pbg-shared", "--quiet",
+                "--out", str(tmp_path / "one"))
+    assert p.returncode == 0, p.stderr
+    assert "PBG-shared" in p.stdout and " VFB" not in p.stdout
+    one = LearnResult.load(tmp_path / "one")
+    assert list(one.replays) == ["pbg-shared"] and one.vfb is None and not (tmp_path / "one" / "vfb.npz").exists()
+    p = run_cli("learn", str(scene_path("symmetric_pair")), "--models", "pbg,svm")
+    assert p.returncode == 2 and "--models: unknown model 'svm'" in p.stderr

@@ -1,4 +1,4 @@
-"""PBG and VFB: linear in their parameters, ridge fits, PBG as a constrained VFB (SPEC §7)."""
+"""PBG, PBG-shared and VFB: linear in their parameters, ridge fits, the forms nest (SPEC §7)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from ispace_viz.learn.models import PBG, VFB, goal_bearing, make_model
+from ispace_viz.learn.models import KINDS, PBG, VFB, PBGShared, goal_bearing, make_model, parse_models
 from ispace_viz.learn.rollout import rollout, sliding_controller
 from ispace_viz.learn.tracing import start_poses, trace
 from ispace_viz.scene import load_scene
@@ -32,7 +32,7 @@ def _scans(model, scene, n, seed):
     return model.scan(pts, scene)[0]
 
 
-@pytest.mark.parametrize("kind", ["pbg", "vfb"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_fit_recovers_known_parameters(scene, kind):
     """Targets made by a model of the same form: the fit gives back its parameters.
 
@@ -65,6 +65,37 @@ def test_vfb_constrained_to_pbg_form_fits_identically(scene, samples):
     assert np.allclose(vfb.direction(pts, scene), pbg.direction(pts, scene), atol=1e-9)
 
 
+def test_pbg_constrained_to_one_potential_is_pbg_shared(scene, samples):
+    """PBG-shared is PBG with the same weights b_j on every line: fitting PBG through that
+    constraint gives PBG-shared's parameters and directions."""
+    shared = PBGShared(Z=16, J=5, r_max=3.0).fit(samples, ridge=1e-3)
+    assert shared.n_params == 1 + 5
+    pbg = PBG(Z=16, J=5, r_max=3.0)
+    T = pbg.shared_form_basis()
+    assert np.allclose(pbg.features(samples.scans) @ T, shared.features(samples.scans), atol=1e-13)
+    # (λ → 0: ridge weighs ‖T c‖ ≠ ‖c‖; both give least-squares fits, whose outputs are unique.)
+    pbg.fit(samples, ridge=1e-10, basis=T)
+    exact = PBGShared(Z=16, J=5, r_max=3.0).fit(samples, ridge=1e-10)
+    pts = samples.points[::7]
+    assert np.max(np.abs(pbg.direction(pts, scene) - exact.direction(pts, scene))) < 1e-6
+    # Without the constraint PBG fits the same data strictly better (it is the freer model).
+    free = PBG(Z=16, J=5, r_max=3.0).fit(samples, ridge=1e-3)
+    err = {m.kind: np.mean(np.sum((m.output(samples.scans) - samples.targets) ** 2, axis=1)) for m in (shared, free)}
+    assert err["pbg"] < err["pbg-shared"]
+    # w(x) is the repulsion a line gets at distance x: b_j at the core c_j, linear in between.
+    assert np.allclose(shared.potential(shared.cores), shared.params[1:])
+    mid = 0.5 * (shared.cores[1] + shared.cores[2])
+    assert np.isclose(shared.potential(np.array([mid]))[0], 0.5 * (shared.params[2] + shared.params[3]))
+
+
+def test_parse_models():
+    assert parse_models("pbg,pbg-shared,vfb") == KINDS
+    assert parse_models(" vfb ") == ("vfb",)
+    for bad, msg in (("pbg,svm", "unknown model 'svm'"), ("vfb,vfb", "twice"), ("", "non-empty")):
+        with pytest.raises(ValueError, match=msg):
+            parse_models(bad)
+
+
 def test_vfb_fits_at_least_as_well_as_pbg(samples):
     """PBG's form is a subset of VFB's (T is an isometry), so VFB's ridge objective is ≤ PBG's."""
     lam = 1e-3
@@ -79,7 +110,7 @@ def test_vfb_fits_at_least_as_well_as_pbg(samples):
 
 
 def test_goal_term_alone_points_at_the_goal(scene):
-    for model in (PBG(), VFB()):
+    for model in (PBG(), PBGShared(), VFB()):
         model.params = np.zeros(model.n_params)
         model.params[0] = 1.0
         pts = np.array([[1.0, 1.0], [9.0, 7.0], [2.0, 6.5]])
@@ -101,6 +132,6 @@ def test_model_arrays_round_trip(samples):
 
 
 def test_fast_output_equals_features_times_params(scene, samples):
-    for kind in ("pbg", "vfb"):
+    for kind in KINDS:
         m = make_model(kind, 16, 5, 3.0).fit(samples)
         assert np.allclose(m.output(samples.scans), m.features(samples.scans) @ m.params, atol=1e-12)
