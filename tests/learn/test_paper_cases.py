@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ispace_viz.core.robot import wrap
-from ispace_viz.learn.models import PBG
+from ispace_viz.figures.fig6_long_wall import MORE, along_wall_numbers
+from ispace_viz.learn.models import KINDS, PBG
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 from tests.learn.conftest import learned
@@ -46,13 +47,9 @@ def test_symmetric_pair_is_learned():
 
 
 def test_long_wall_along_the_wall():
-    """Along the wall VFB's direction follows the teacher's more closely than PBG's.
-
-    The paper's further claim — PBG's heading fluctuates more than VFB's — did not hold here:
-    both replays' heading TV along the wall is about the same (VFB's slightly larger); see
-    docs/learn.md. This test asserts what does hold.
-    """
-    r = learned("long_wall")
+    """Along the wall VFB's direction follows the teacher's more closely than PBG's (per-line), and
+    its replay deviates less."""
+    r = learned("long_wall", models=KINDS)
     scene, t = r.scene, r.teacher
     wall = scene.obstacles[0]
     along = (t.x > wall.center[0] - wall.a) & (t.x < wall.center[0] + wall.a)
@@ -62,3 +59,20 @@ def test_long_wall_along_the_wall():
     assert r.metrics["vfb"]["mean_deviation"] < r.metrics["pbg"]["mean_deviation"]
     for k in ("pbg", "vfb"):
         assert r.metrics[k]["reached_goal"] and not r.metrics[k]["entered_zone"], k
+
+
+def test_long_wall_the_papers_pbg_fluctuates():
+    """Fig 6: the paper's PBG (one potential for every line) fluctuates along the wall more than VFB —
+    its learned direction's heading variation beside the wall is > MORE × VFB's and it strays further
+    from the teacher's direction. The shared potential is what does it: the same PBG with its own
+    weights per line (``pbg``) does not fluctuate more than VFB, so this test would fail for it."""
+    r = learned("long_wall", models=KINDS)
+    n, _ = along_wall_numbers(r, r.scene.obstacles[0])
+    tv = {k: n[k]["heading_variation_rad"] for k in KINDS}
+    err = {k: n[k]["max_error_to_teacher_deg"] for k in KINDS}
+    assert n["points"] > 500
+    assert tv["pbg-shared"] > MORE * tv["vfb"], tv
+    assert err["pbg-shared"] > 2 * err["vfb"], err
+    # Remove the shared constraint (per-line weights): the fluctuation is gone.
+    assert not tv["pbg"] > MORE * tv["vfb"], tv
+    assert err["pbg"] < 2 * err["vfb"], err
