@@ -125,3 +125,23 @@ def test_keep_left_is_the_mirror_of_keep_right():
     assert abs(len(a) - len(b)) <= 1
     assert np.max(np.abs(a.x[:n] - b.x[:n])) < 1e-6
     assert np.max(np.abs(a.y[:n] - (scene.room[1] - b.y[:n]))) < 1e-6
+
+
+def test_traffic_styles_treat_the_room_walls_by_side():
+    """Along a room wall, with nothing else in the room: keep-right rides closer to a wall on its
+    right than keep-left does (for keep-left it is on the far side), and the mirror for a wall on
+    its left."""
+    from ispace_viz.scene import loads_scene
+
+    base = ('name = "wall_run"\n[room]\nsize = [12.0, 6.0]\n[robot]\nstart = [0.8, {y}]\nheading_deg = 0.0\n'
+            '[goal]\nposition = [11.2, {y}]\n')
+    gap = {}
+    for wall, y in (("right", 0.6), ("left", 5.4)):  # heading +x: the bottom wall is on the right
+        scene = loads_scene(base.format(y=y), f"wall_{wall}.toml").scene
+        for style in ("keep-right", "keep-left"):
+            r = rollout(scene, teacher_controller(scene, style), np.array([[0.8, y, 0.0]]))[0]
+            assert r.end_reason == "goal", (wall, style)
+            mid = (r.x > 3) & (r.x < 9)
+            gap[wall, style] = float(np.mean(r.y[mid] if wall == "right" else 6.0 - r.y[mid]))
+    assert gap["right", "keep-right"] < gap["right", "keep-left"] - 0.2, gap
+    assert gap["left", "keep-left"] < gap["left", "keep-right"] - 0.2, gap
