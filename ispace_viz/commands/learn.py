@@ -207,17 +207,13 @@ def format_styles(cmp: dict, source: str) -> str:
             v = cmp["cross_deviation"][main][a][b]
             cells.append(f"{v:.3f}{'*' if a == b else ' '}")
         rows.append(f"{a:14}" + "".join(f"{c:>12}" for c in cells))
-    head = ("".join(f"{'test ° ' + LABELS[k]:>18}" for k in kinds)
-            + "".join(f"{'dev m ' + LABELS[k]:>17}" for k in kinds))
-    rows += ["", f"{'':14}{head}" + "".join(f"{'goal/zone ' + LABELS[k]:>21}" for k in kinds)]
-
-    def gz(x: dict) -> str:
-        return f"{'yes' if x['reached_goal'] else 'no'}/{'YES' if x['entered_zone'] else 'no'}"
-
+    groups = (("test °", lambda m: _f(m["test_angle_error_deg"], ".2f")),
+              ("dev m", lambda m: f"{m['mean_deviation']:.3f}"),
+              ("goal/zone", lambda m: f"{'yes' if m['reached_goal'] else 'no'}/{'YES' if m['entered_zone'] else 'no'}"))
+    cols = [(f"{g} {LABELS[k]}", k, cell) for g, cell in groups for k in kinds]
+    rows += ["", f"{'':14}" + "".join(f"{h:>{len(h) + 2}}" for h, _, _ in cols)]
     for a in names:
-        ms = [cmp["teachers"][a][k] for k in kinds]
-        rows.append(f"{a:14}" + "".join(f"{_f(m['test_angle_error_deg'], '.2f'):>18}" for m in ms)
-                    + "".join(f"{m['mean_deviation']:>17.3f}" for m in ms) + "".join(f"{gz(m):>21}" for m in ms))
+        rows.append(f"{a:14}" + "".join(f"{cell(cmp['teachers'][a][k]):>{len(h) + 2}}" for h, k, cell in cols))
     total = sum(m["timings"]["total_s"] for m in cmp["teachers"].values())
     rows += ["", f"timings  {total:.2f} s for {len(names)} teachers"]
     return "\n".join(r.rstrip() for r in rows)
