@@ -10,14 +10,14 @@ import pytest
 from ispace_viz.app.replay_data import RUNS
 from ispace_viz.app.replay_io import load_replay
 from ispace_viz.core.sim import Trajectory
-from ispace_viz.learn.pipeline import ReplayLoadError
+from ispace_viz.learn.storage import ReplayLoadError, save_result
 from tests.app.replay_fixtures import learned
 
 
 @pytest.fixture(scope="module")
 def saved(tmp_path_factory):
     d = tmp_path_factory.mktemp("replay") / "fig8"
-    learned().save(d)
+    save_result(learned(), d)
     return d
 
 
@@ -70,12 +70,13 @@ def test_no_folder_and_an_empty_path(tmp_path):
 def test_a_folder_without_pbg_or_vfb_says_why(tmp_path):
     """A folder learned with --models pbg-shared,vfb loads as a LearnResult, but the replay view
     (Sliding mode / PBG / VFB) names what is missing instead of failing on it."""
-    from ispace_viz.learn.pipeline import LearnConfig, LearnResult, learn_scene
+    from ispace_viz.learn.pipeline import LearnConfig, learn_scene
+    from ispace_viz.learn.storage import load_result, save_result
     from ispace_viz.scene import load_scene
     from tests.conftest import scene_path
 
     scene = load_scene(scene_path("symmetric_pair")).scene
-    learn_scene(scene, LearnConfig(starts=1, models=("pbg-shared", "vfb"))).save(tmp_path / "shared")
-    assert list(LearnResult.load(tmp_path / "shared").models) == ["pbg-shared", "vfb"]
+    save_result(learn_scene(scene, LearnConfig(starts=1, models=("pbg-shared", "vfb"))), tmp_path / "shared")
+    assert list(load_result(tmp_path / "shared").models) == ["pbg-shared", "vfb"]
     with pytest.raises(ReplayLoadError, match=r"pbg\.npz: missing \(the replay view shows PBG and VFB; .*pbg-shared, vfb"):
         load_replay(tmp_path / "shared")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from ispace_viz.learn.pipeline import LearnResult
+from ispace_viz.learn.storage import load_result
 from ispace_viz.learn.teachers import TEACHERS
 from tests.conftest import run_cli, scene_path
 
@@ -21,7 +21,7 @@ def test_learn_json_and_out(tmp_path):
                     "reached_goal", "entered_zone", "min_clearance", "heading_tv", "fit_seconds"):
             assert key in m[k]
     assert "[100%] done" in p.stderr  # the progress line
-    back = LearnResult.load(out)
+    back = load_result(out)
     assert back.metrics == m
 
 
@@ -65,7 +65,7 @@ def test_learn_all_teachers_json(tmp_path):
     assert set(cmp["teachers"]) == set(TEACHERS) >= {"sliding", "far", "close", "keep-right", "keep-left"}
     assert set(cmp["cross_deviation"]["vfb"]["far"]) == set(cmp["teachers"])
     assert cmp["teachers"]["far"]["teacher"]["style"] == "far"
-    assert LearnResult.load(tmp_path / "all" / "close").config.teacher == "close"
+    assert load_result(tmp_path / "all" / "close").config.teacher == "close"
 
 
 
@@ -78,13 +78,13 @@ def test_learn_models_option(tmp_path):
     m = json.loads(p.stdout)
     assert m["config"]["models"] == ["pbg", "pbg-shared", "vfb"]
     assert m["pbg-shared"]["n_params"] == 1 + 5 and m["pbg"]["n_params"] == 1 + 16 * 5
-    back = LearnResult.load(out)
+    back = load_result(out)
     assert list(back.models) == ["pbg", "pbg-shared", "vfb"] and (out / "pbg-shared.npz").is_file()
     p = run_cli("learn", str(scene_path("symmetric_pair")), "--starts", "1", "--models", "pbg-shared", "--quiet",
                 "--out", str(tmp_path / "one"))
     assert p.returncode == 0, p.stderr
     assert "PBG-shared" in p.stdout and " VFB" not in p.stdout
-    one = LearnResult.load(tmp_path / "one")
+    one = load_result(tmp_path / "one")
     assert list(one.replays) == ["pbg-shared"] and one.vfb is None and not (tmp_path / "one" / "vfb.npz").exists()
     p = run_cli("learn", str(scene_path("symmetric_pair")), "--models", "pbg,svm")
     assert p.returncode == 2 and "--models: unknown model 'svm'" in p.stderr
