@@ -37,7 +37,7 @@ def sides_table(starts: int = 8) -> None:
     """On which side the traffic styles pass the nearby zones (steps within 0.8 m of a zone)."""
     import numpy as np
 
-    from ispace_viz.learn.rollout import rollout
+    from ispace_viz.core.engine import run_episodes
     from ispace_viz.learn.teachers import passing_sides, teacher_controller
     from ispace_viz.learn.tracing import start_poses
 
@@ -48,7 +48,7 @@ def sides_table(starts: int = 8) -> None:
         scene, cfg = scene_and_cfg(name)
         cells, reached, entered = [], 0, 0
         for style, kept in (("keep-right", 0), ("keep-left", 1)):
-            runs = rollout(scene, teacher_controller(scene, style, cfg.fd_step),
+            runs = run_episodes(scene, teacher_controller(scene, style, cfg.fd_step),
                            start_poses(scene, starts, cfg.seed, cfg.start_spread))
             sides = np.array([passing_sides(np.column_stack([r.x, r.y]), scene) for r in runs]).sum(axis=0)
             cells.append(f"{100 * sides[kept] / max(sides.sum(), 1):.0f}% of {sides.sum()} steps")

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ispace_viz.core.engine import run_episodes
 from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene
-from ispace_viz.learn.rollout import rollout
 from ispace_viz.learn.teachers import passing_sides, teacher_controller
 from ispace_viz.learn.tracing import start_poses
 
@@ -35,7 +35,7 @@ def compute(scenes_dir: Path) -> Measured:
     numbers: dict = {"scene": SCENE, "starts": STARTS, "kept_share_required": KEPT_SHARE}
     data: dict = {"scene": scene}
     for style in STYLE_ORDER:
-        runs = rollout(scene, teacher_controller(scene, style, cfg.fd_step), starts)
+        runs = run_episodes(scene, teacher_controller(scene, style, cfg.fd_step), starts)
         right = left = 0
         for r in runs:
             R, L = passing_sides(np.column_stack([r.x, r.y]), scene)

@@ -17,6 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ispace_viz.core.engine import Cancelled, run_episodes
 from ispace_viz.core.sim import Trajectory, summarize
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.metrics import fit_metrics, heldout_metrics, path_deviation, replay_metrics
@@ -24,19 +25,17 @@ from ispace_viz.learn.models import DEFAULT_MODELS, LABELS, make_model
 from ispace_viz.learn.replay import replay
 from ispace_viz.learn.results import (
     SCENE_KEYS,
-    LearnCancelled,
     LearnConfig,
     LearnResult,
     config_dict,
     config_from_dict,
     config_from_scene,
 )
-from ispace_viz.learn.rollout import Cancelled, rollout
 from ispace_viz.learn.storage import ReplayLoadError
 from ispace_viz.learn.teachers import TEACHERS, teacher_controller
 from ispace_viz.learn.tracing import split_starts, start_poses, subset, trace
 
-__all__ = ["LearnConfig", "LearnResult", "LearnCancelled", "ReplayLoadError", "learn_scene", "learn_styles",
+__all__ = ["LearnConfig", "LearnResult", "Cancelled", "ReplayLoadError", "learn_scene", "learn_styles",
            "compare_styles", "config_dict", "config_from_dict", "config_from_scene", "SCENE_KEYS"]
 
 Array = np.ndarray
@@ -52,11 +51,11 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
         scene: the scene (its start is start 0 of the teacher runs and of the replays).
         cfg: the settings.
         progress: called as progress(fraction 0..1, message) during the run.
-        cancel: when set, the run stops with :class:`LearnCancelled` (checked every 100 steps).
+        cancel: when set, the run stops with :class:`~ispace_viz.core.engine.Cancelled` (checked every 50 steps).
 
     Raises:
         ValueError: an invalid config ("key: message").
-        LearnCancelled: the cancel event was set.
+        Cancelled: the cancel event was set.
     """
     cfg.validate()
     report = progress or (lambda f, m: None)
@@ -68,45 +67,42 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
 
     def check() -> None:
         if cancel is not None and cancel.is_set():
-            raise LearnCancelled("learning cancelled")
+            raise Cancelled("learning cancelled")
 
-    try:
+    t0 = time.perf_counter()
+    starts = start_poses(scene, cfg.starts, cfg.seed, cfg.start_spread)
+    report(0.0, f"teacher '{cfg.teacher}': {len(starts)} runs")
+    runs = run_episodes(scene, teacher_controller(scene, cfg.teacher, cfg.fd_step, field), starts, cancel,
+                        phase(f"teacher '{cfg.teacher}': {len(starts)} runs", 0.0, 0.4))
+    timings["teacher_s"] = time.perf_counter() - t0
+    check()
+
+    t0 = time.perf_counter()
+    report(0.4, "tracing and scanning")
+    samples = trace(runs, scene, cfg.Z, cfg.r_max, cfg.fov_rad, cfg.trace_interval, cfg.noise, cfg.seed)
+    train_idx, test_idx = split_starts(len(starts), cfg.holdout)
+    train, test = subset(samples, train_idx), subset(samples, test_idx)
+    timings["trace_s"] = time.perf_counter() - t0
+    if len(train) < 3:
+        raise ValueError("starts: the teacher runs gave fewer than 3 traced samples; nothing to learn")
+    check()
+
+    t0 = time.perf_counter()
+    report(0.45, f"fitting {' and '.join(LABELS[k] for k in cfg.models)} on {len(train)} samples")
+    models = {k: make_model(k, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(train, cfg.ridge) for k in cfg.models}
+    timings["fit_s"] = time.perf_counter() - t0
+    check()
+
+    # Replays from the scene's start and, in the same vectorized rollout, the held-out starts.
+    replays: dict[str, list[Trajectory]] = {}
+    replay_starts = np.concatenate([starts[:1], starts[test_idx]])
+    lo, width = 0.5, 0.44 / len(cfg.models)
+    for k in cfg.models:
         t0 = time.perf_counter()
-        starts = start_poses(scene, cfg.starts, cfg.seed, cfg.start_spread)
-        report(0.0, f"teacher '{cfg.teacher}': {len(starts)} runs")
-        runs = rollout(scene, teacher_controller(scene, cfg.teacher, cfg.fd_step, field), starts, cancel,
-                       phase(f"teacher '{cfg.teacher}': {len(starts)} runs", 0.0, 0.4))
-        timings["teacher_s"] = time.perf_counter() - t0
-        check()
-
-        t0 = time.perf_counter()
-        report(0.4, "tracing and scanning")
-        samples = trace(runs, scene, cfg.Z, cfg.r_max, cfg.fov_rad, cfg.trace_interval, cfg.noise, cfg.seed)
-        train_idx, test_idx = split_starts(len(starts), cfg.holdout)
-        train, test = subset(samples, train_idx), subset(samples, test_idx)
-        timings["trace_s"] = time.perf_counter() - t0
-        if len(train) < 3:
-            raise ValueError("starts: the teacher runs gave fewer than 3 traced samples; nothing to learn")
-        check()
-
-        t0 = time.perf_counter()
-        report(0.45, f"fitting {' and '.join(LABELS[k] for k in cfg.models)} on {len(train)} samples")
-        models = {k: make_model(k, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(train, cfg.ridge) for k in cfg.models}
-        timings["fit_s"] = time.perf_counter() - t0
-        check()
-
-        # Replays from the scene's start and, in the same vectorized rollout, the held-out starts.
-        replays: dict[str, list[Trajectory]] = {}
-        replay_starts = np.concatenate([starts[:1], starts[test_idx]])
-        lo, width = 0.5, 0.44 / len(cfg.models)
-        for k in cfg.models:
-            t0 = time.perf_counter()
-            replays[k] = replay(models[k], scene, replay_starts, fd_step_m=cfg.replay_fd_step, safety=cfg.safety,
-                                cancel=cancel, progress=phase(f"replaying {LABELS[k]}", lo, lo + width))
-            timings[f"replay_{k.replace('-', '_')}_s"] = time.perf_counter() - t0
-            lo += width
-    except Cancelled:
-        raise LearnCancelled("learning cancelled") from None
+        replays[k] = replay(models[k], scene, replay_starts, fd_step_m=cfg.replay_fd_step, safety=cfg.safety,
+                            cancel=cancel, progress=phase(f"replaying {LABELS[k]}", lo, lo + width))
+        timings[f"replay_{k.replace('-', '_')}_s"] = time.perf_counter() - t0
+        lo += width
 
     t0 = time.perf_counter()
     report(0.95, "metrics")
