@@ -16,11 +16,11 @@ import numpy as np
 from ispace_viz.core.engine import run_episodes
 from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene
-from ispace_viz.learn.teachers import passing_sides, teacher_controller
+from ispace_viz.learn.teachers import STYLES, passing_sides, teacher_controller
 from ispace_viz.learn.tracing import start_poses
 
 SCENE = "paper_fig9"
-STYLE_ORDER = ("far", "close", "keep-right", "keep-left")
+STYLE_ORDER = STYLES
 #: Starts per style (the scene's start + seeded others, as the learner draws them).
 STARTS = 6
 #: A traffic style "keeps its side" in at least this share of the near-zone steps.
@@ -53,7 +53,8 @@ def compute(scenes_dir: Path) -> Measured:
                 f"(the least of all four); nearby zone on the right in "
                 f"{100 * (kr['share_right'] or 0):.0f}% of keep-right's near-zone steps and on the left in "
                 f"{100 * (1 - (kl['share_right'] or 0)):.0f}% of keep-left's; "
-                f"{sum(numbers[s]['reached_goal'] for s in STYLE_ORDER)}/{4 * STARTS} runs reached the goal, "
+                f"{sum(numbers[s]['reached_goal'] for s in STYLE_ORDER)}/{len(STYLE_ORDER) * STARTS} runs reached "
+                f"the goal, "
                 f"{sum(numbers[s]['entered_zone'] for s in STYLE_ORDER)} entered a zone.")
     return Measured(numbers, measured, data)
 
@@ -74,9 +75,12 @@ def judge(n: dict) -> tuple[bool, str]:
 
 def draw(fig, m: Measured) -> None:
     d, n = m.data, m.numbers
-    axes = fig.subplots(2, 2, gridspec_kw={"left": 0.05, "right": 0.98, "bottom": 0.16, "top": 0.93,
-                                           "hspace": 0.25, "wspace": 0.08})
-    for ax, style in zip(axes.ravel(), STYLE_ORDER, strict=True):
+    cols = (len(STYLE_ORDER) + 1) // 2
+    axes = fig.subplots(2, cols, gridspec_kw={"left": 0.05, "right": 0.98, "bottom": 0.16, "top": 0.93,
+                                              "hspace": 0.25, "wspace": 0.08})
+    for ax in axes.ravel()[len(STYLE_ORDER):]:
+        ax.set_visible(False)
+    for ax, style in zip(axes.ravel(), STYLE_ORDER, strict=False):
         draw_scene(ax, d["scene"])
         for i, r in enumerate(d[style]):
             draw_path(ax, r.x, r.y, style, "" if i else style, lw=2.2 if i == 0 else 1.0, alpha=1.0 if i == 0 else 0.6)
