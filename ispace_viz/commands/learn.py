@@ -1,4 +1,4 @@
-"""``ispace-viz learn``: teach, trace, fit PBG and VFB, replay both and compare (SPEC §6–7)."""
+"""``ispace-viz learn``: teach, trace, fit the models (PBG and VFB by default), replay and compare (SPEC §6–7)."""
 
 from __future__ import annotations
 
@@ -10,12 +10,13 @@ from pathlib import Path
 from ispace_viz.commands.progress import ProgressReporter
 from ispace_viz.commands.tables import table
 from ispace_viz.jsonout import dumps
+from ispace_viz.learn.models import DEFAULT_MODELS, KINDS, LABELS, parse_models
 from ispace_viz.learn.pipeline import SCENE_KEYS, LearnConfig, config_from_scene, learn_scene, learn_styles
 from ispace_viz.learn.storage import save_result
 from ispace_viz.learn.teachers import TEACHERS
 from ispace_viz.scene import SceneError, load_scene
 
-HELP = "learn a teacher's strategy with the PBG and VFB models, replay both and compare"
+HELP = "learn a teacher's strategy with the PBG and VFB models (or --models), replay them and compare"
 
 #: CLI option → LearnConfig field (None defaults: the scene's [learn] table, then LearnConfig's).
 OPTIONS = {key: key for key in (*SCENE_KEYS, "fov_deg", "replay_fd_step")}
@@ -49,13 +50,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"scanned sector around the goal direction, deg (default {d.fov_deg:g})")
     p.add_argument("--replay-fd-step", dest="replay_fd_step", type=float, default=None, metavar="M",
                    help="central-difference step for S in the replays, m (default 0: S = 0)")
+    p.add_argument("--models", default=None, metavar="LIST",
+                   help=f"comma-separated models to fit, from {','.join(KINDS)} (default {','.join(DEFAULT_MODELS)}): "
+                        "pbg gives every scan line its own weights; pbg-shared is the paper's PBG, one potential "
+                        "function w(x) for every line (J+1 parameters); vfb a free 2-vector per line and fuzzy set")
     p.add_argument("--safety", action="store_true",
                    help="enable the optional safety layer in the replays (off by default)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="TABLE.KEY=VALUE",
                    help="override a scene value, VALUE parsed as TOML (repeatable)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.add_argument("--out", metavar="DIR",
-                   help="save the three runs and the fitted models to DIR (loadable for replay)")
+                   help="save the runs and the fitted models to DIR (loadable for replay)")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
 
 
@@ -67,6 +72,11 @@ def build_config(args: argparse.Namespace, raw: dict, source: str) -> LearnConfi
         del given["teacher"]
     if args.safety:
         given["safety"] = True
+    if getattr(args, "models", None) is not None:
+        try:
+            given["models"] = parse_models(args.models)
+        except ValueError as e:
+            raise SceneError("--models", "", str(e)) from None
     cfg = replace(cfg, **given)
     for key, msg in cfg.problems():
         raise SceneError("--" + key.replace("_", "-"), "", msg)
@@ -78,8 +88,9 @@ def _f(v, fmt: str) -> str:
 
 
 def format_table(m: dict, source: str) -> str:
-    """The teacher / PBG / VFB comparison table."""
+    """The teacher / model comparison table (one column per selected model)."""
     t, cfg = m["teacher"], m["config"]
+    kinds = [k for k in cfg.get("models", DEFAULT_MODELS) if k in m]
     head = [f"scene    {m['scene']}  ({source})",
             f"teacher  {t['style']}: {t['starts']} runs ({t['train_starts']} train / {t['test_starts']} held out), "
             f"{t['runs_reached_goal']} reached the goal; {t['traced_samples']} traced samples "
@@ -88,7 +99,7 @@ def format_table(m: dict, source: str) -> str:
     rows: list[list[str]] = []
 
     def row(label: str, tv: str, key: str, fmt: str) -> None:
-        rows.append([label, tv, *(_f(m[k].get(key), fmt) for k in ("pbg", "vfb"))])
+        rows.append([label, tv, *(_f(m[k].get(key), fmt) for k in kinds)])
 
     row("train angle error °  med", "", "train_angle_error_deg", ".2f")
     row("                     p90", "", "train_angle_error_p90_deg", ".2f")
@@ -102,22 +113,24 @@ def format_table(m: dict, source: str) -> str:
     def goal(s: dict) -> str:
         return f"{s['time_to_goal']:.1f} s" if s["reached_goal"] else s["end_reason"]
 
-    rows.append(["goal reached", goal(t), goal(m["pbg"]), goal(m["vfb"])])
+    runs = [t, *(m[k] for k in kinds)]
+    rows.append(["goal reached", *(goal(s) for s in runs)])
     yn = lambda s: "YES" if s["entered_zone"] else "no"  # noqa: E731
-    rows.append(["zone entered", yn(t), yn(m["pbg"]), yn(m["vfb"])])
-    rows.append(["min clearance m", *(_f(s["min_clearance"], ".3f") for s in (t, m["pbg"], m["vfb"]))])
-    rows.append(["heading TV rad", *(f"{s['heading_tv']:.2f}" for s in (t, m["pbg"], m["vfb"]))])
-    n_ho = m["pbg"].get("heldout_starts", 0)
+    rows.append(["zone entered", *(yn(s) for s in runs)])
+    rows.append(["min clearance m", *(_f(s["min_clearance"], ".3f") for s in runs)])
+    rows.append(["heading TV rad", *(f"{s['heading_tv']:.2f}" for s in runs)])
+    n_ho = m[kinds[0]].get("heldout_starts", 0)
     if n_ho:
         row(f"held-out replays ({n_ho}) dev m", "0", "heldout_mean_deviation", ".3f")
         rows.append(["  reached goal / entered", "",
-                     *(f"{m[k]['heldout_reached_goal']} / {m[k]['heldout_entered_zone']}" for k in ("pbg", "vfb"))])
+                     *(f"{m[k]['heldout_reached_goal']} / {m[k]['heldout_entered_zone']}" for k in kinds)])
+    row("parameters", "", "n_params", "d")
     row("fit s", "", "fit_seconds", ".3f")
     row("replay s", "", "replay_seconds", ".2f")
     tail = ["", "timings  " + ", ".join(f"{k[:-2].replace('_', ' ')} {v:.2f} s" for k, v in m["timings"].items())]
-    if m["pbg"].get("safety_layer"):
+    if m[kinds[0]].get("safety_layer"):
         tail.append("note     the optional safety layer was ON in the replays")
-    return "\n".join([*head, table(["", "teacher", "PBG", "VFB"], rows), *tail])
+    return "\n".join([*head, table(["", "teacher", *(LABELS[k] for k in kinds)], rows), *tail])
 
 
 def main(args: argparse.Namespace) -> int:
@@ -149,7 +162,7 @@ def main(args: argparse.Namespace) -> int:
     else:
         print(format_table(result.metrics, loaded.scene.source))
         if args.out:
-            print(f"saved    {args.out}  (scene.toml, teacher/pbg/vfb.npz, models.npz, summary.json)")
+            print(f"saved    {args.out}  (scene.toml, teacher/{'/'.join(cfg.models)}.npz, models.npz, summary.json)")
     return 0
 
 
@@ -157,11 +170,13 @@ def format_styles(cmp: dict, source: str) -> str:
     """The strategy comparison of ``--teacher all``: who stays closest to whom."""
     names = list(cmp["teachers"])
     first = cmp["teachers"][names[0]]["teacher"]
+    kinds = list(cmp["cross_deviation"])
+    main = "vfb" if "vfb" in kinds else kinds[-1]
     head = [f"scene    {cmp['scene']}  ({source})",
             f"teachers {', '.join(names)}: {first['starts']} runs each ({first['train_starts']} train / "
             f"{first['test_starts']} held out)", "",
-            "VFB replay: mean distance (m) to each teacher's path  (* = its own teacher)"]
-    cross = [[a, *(f"{cmp['cross_deviation']['vfb'][a][b]:.3f}{'*' if a == b else ' '}" for b in names)]
+            f"{LABELS[main]} replay: mean distance (m) to each teacher's path  (* = its own teacher)"]
+    cross = [[a, *(f"{cmp['cross_deviation'][main][a][b]:.3f}{'*' if a == b else ' '}" for b in names)]
              for a in names]
 
     def gz(x: dict) -> str:
@@ -169,13 +184,13 @@ def format_styles(cmp: dict, source: str) -> str:
 
     per = []
     for a in names:
-        p, v = cmp["teachers"][a]["pbg"], cmp["teachers"][a]["vfb"]
-        per.append([a, _f(p["test_angle_error_deg"], ".2f"), _f(v["test_angle_error_deg"], ".2f"),
-                    f"{p['mean_deviation']:.3f}", f"{v['mean_deviation']:.3f}", gz(p), gz(v)])
+        ms = [cmp["teachers"][a][k] for k in kinds]
+        per.append([a, *(_f(x["test_angle_error_deg"], ".2f") for x in ms), *(f"{x['mean_deviation']:.3f}" for x in ms),
+                    *(gz(x) for x in ms)])
+    cols = [f"{group} {LABELS[k]}" for group in ("test °", "dev m", "goal/zone") for k in kinds]
     total = sum(m["timings"]["total_s"] for m in cmp["teachers"].values())
     return "\n".join([*head, table(["learned from", *names], cross, justify=["left"] * (len(names) + 1)), "",
-                      table(["", "test ° PBG", "VFB", "dev m PBG", "VFB", "goal/zone PBG", "VFB"], per),
-                      "", f"timings  {total:.2f} s for {len(names)} teachers"])
+                      table(["", *cols], per), "", f"timings  {total:.2f} s for {len(names)} teachers"])
 
 
 def _main_all(args: argparse.Namespace, scene, cfg: LearnConfig, line: ProgressReporter) -> int:
