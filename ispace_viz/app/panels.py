@@ -18,6 +18,7 @@ import numpy as np
 import viser
 
 from ispace_viz.app import params as P
+from ispace_viz.app.gate import GuiGate
 from ispace_viz.app.layers import COLOR_MODES
 from ispace_viz.app.plots import Plots
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
@@ -57,6 +58,8 @@ class Panels:
         gui = app.server.gui
         scene = app.loaded.scene
         self.sliders: dict[str, viser.GuiSliderHandle] = {}
+        #: every value from the browser passes this gate (range, type, finiteness) first
+        self.gate = GuiGate(self.muted, lambda line: self.set_scene_message(line))
 
         with gui.add_folder("Scene"):
             files = scene_files(app.scenes_dir)
@@ -86,7 +89,7 @@ class Panels:
         self.play_button.on_click(lambda _: self.app.pause() if self.app.playing else self.app.resume())
         self.step_button.on_click(lambda _: self.app.step_once())
         self.reset_button.on_click(lambda _: self.app.reset())
-        self.time_scale.on_update(lambda _: setattr(self.app, "time_scale", float(self.time_scale.value)))
+        self.time_scale.on_update(self._muted_cb(lambda _: self._set_time_scale()))
 
         with gui.add_folder("Status"):
             self.status = gui.add_markdown("")
@@ -108,19 +111,19 @@ class Panels:
                                                hint="magnitude: log10 |ρ| (1/m); zone: closest zone, blended by λ")
         self.q_mode.on_update(self._muted_cb(lambda _: self._set_q_mode()))
         self.sliders["q"].disabled = scene.field.q is None
-        self.density.on_update(lambda _: self._set_density())
-        self.color_mode.on_update(lambda _: self._set_color_mode())
+        self.density.on_update(self._muted_cb(lambda _: self._set_density()))
+        self.color_mode.on_update(self._muted_cb(lambda _: self._set_color_mode()))
 
         with gui.add_folder("Obstacles"):
             self.zone_pick = gui.add_dropdown("Zone", self._zone_names(scene), hint="the zone the sliders edit")
             for zp in P.ZONE_PARAMS:
                 first = float(np.clip(zp.get(scene.obstacles[0]), zp.lo, zp.hi)) if scene.obstacles else zp.lo
                 h = gui.add_slider(zp.label, zp.lo, zp.hi, zp.step, first, hint=zp.hint, disabled=not scene.obstacles)
-                h.on_update(self._muted_cb(lambda _, zp=zp, h=h: self._set_zone_param(zp, h.value)))
+                h.on_update(self._muted_cb(lambda _, zp=zp, h=h: self._set_zone_param(zp, h)))
                 self.sliders[zp.key] = h
             self.add_zone = gui.add_button("Add zone", icon=viser.Icon.PLUS)
             self.remove_zone = gui.add_button("Remove zone", icon=viser.Icon.TRASH, disabled=not scene.obstacles)
-        self.zone_pick.on_update(self._muted_cb(lambda _: self._sync_zone_sliders(self.app.scene)))
+        self.zone_pick.on_update(self._muted_cb(lambda _: self._pick_zone()))
         self.add_zone.on_click(lambda _: self._add_zone())
         self.remove_zone.on_click(lambda _: self._remove_zone())
 
@@ -129,8 +132,7 @@ class Panels:
                                         hint="saturated: θ₀·sat(σ/ε); paper: the ideal θ₀·sign σ (chatters, stalls)")
             self._param_sliders(P.ROBOT_PARAMS, scene)
             self.show["scan"] = gui.add_checkbox("Show Z = 16 scan lines", False)
-        self.law.on_update(self._muted_cb(
-            lambda _: self.app.update_scene(lambda s: P._ctrl(s, law=str(self.law.value)))))
+        self.law.on_update(self._muted_cb(lambda _: self._set_law()))
 
         with gui.add_folder("View"):
             self.show["trail"] = gui.add_checkbox("Show trail", True)
@@ -138,8 +140,8 @@ class Panels:
                                                 hint="gizmos on the goal, the start pose and each zone centre")
             self.reset_file = gui.add_button("Reset parameters to the file", hint="undo every slider and drag")
         for key, h in self.show.items():
-            h.on_update(lambda _, key=key, h=h: self._toggle(key, h.value))
-        self.show_gizmos.on_update(lambda _: self.app.gizmos.set_visible(self.show_gizmos.value))
+            h.on_update(self._muted_cb(lambda _, key=key, h=h: self._toggle(key, h)))
+        self.show_gizmos.on_update(self._muted_cb(lambda _: self._toggle_gizmos()))
         self.reset_file.on_click(lambda _: self.app.load(self.app.loaded))
 
         with gui.add_folder("Plots", expand_by_default=not app.test_mode):
@@ -166,7 +168,7 @@ class Panels:
         gui = self.app.server.gui
         for p in table:
             h = gui.add_slider(p.label, p.lo, p.hi, p.step, p.clip(p.get(scene)), hint=p.hint)
-            h.on_update(self._muted_cb(lambda _, p=p, h=h: self.app.update_scene(lambda s: p.put(s, h.value))))
+            h.on_update(self._muted_cb(lambda _, p=p, h=h: self._set_param(p, h)))
             self.sliders[p.key] = h
 
     @staticmethod
@@ -181,7 +183,25 @@ class Panels:
         return bool(self.show_gizmos.value)
 
     # ---- callbacks -----------------------------------------------------------------------
+    def _set_param(self, p: P.Param, h: viser.GuiSliderHandle) -> None:
+        v = self.gate.number(h, p.label, p.lo, p.hi, lambda: p.clip(p.get(self.app.scene)))
+        if v is not None:
+            self.app.update_scene(lambda s: p.put(s, v))
+
+    def _set_time_scale(self) -> None:
+        lo, hi, _, _ = P.TIME_SCALE
+        v = self.gate.number(self.time_scale, "Time scale (×)", lo, hi, lambda: self.app.time_scale)
+        if v is not None:
+            self.app.time_scale = float(v)
+
+    def _set_law(self) -> None:
+        law = self.gate.choice(self.law, "Law", lambda: self.app.scene.controller.law)
+        if law is not None:
+            self.app.update_scene(lambda s: P._ctrl(s, law=law))
+
     def _select_scene(self) -> None:
+        if self.gate.choice(self.scene_dropdown, "Scene file", lambda: None) is None:
+            return
         path = scene_files(self.app.scenes_dir).get(str(self.scene_dropdown.value))
         if path is not None:
             self.app.load_path(path)
@@ -208,32 +228,58 @@ class Panels:
         target.send_file_download(f"{name}.toml", text.encode("utf-8"))
 
     def _set_q_mode(self) -> None:
+        if self.gate.choice(self.q_mode, "q mode",
+                            lambda: "auto" if self.app.scene.field.q is None else "manual") is None:
+            return
         manual = self.q_mode.value == "manual"
         self.sliders["q"].disabled = not manual
         q = float(self.sliders["q"].value) if manual else None
         self.app.update_scene(lambda s: P._field(s, q=q))
 
     def _set_density(self) -> None:
-        self.app.view.arrow_density = int(self.density.value)
+        lo, hi, _, _ = P.ARROW_DENSITY
+        n = self.gate.number(self.density, "Arrow density (per side)", lo, hi, lambda: self.app.view.arrow_density,
+                             integer=True)
+        if n is None:
+            return
+        self.app.view.arrow_density = int(n)
         self.app.refresh_layers()
 
     def _set_color_mode(self) -> None:
+        if self.gate.choice(self.color_mode, "Arrow colour", lambda: self.app.view.color_mode) is None:
+            return
         self.app.view.color_mode = str(self.color_mode.value)
         self.app.refresh_layers()
 
-    def _toggle(self, key: str, value: bool) -> None:
+    def _toggle_gizmos(self) -> None:
+        on = self.gate.flag(self.show_gizmos, "Show drag gizmos", lambda: self.app.gizmos.visible)
+        if on is not None:
+            self.app.gizmos.set_visible(on)
+
+    def _toggle(self, key: str, h: viser.GuiCheckboxHandle) -> None:
+        value = self.gate.flag(h, h.label, lambda: self.app.view.visible[key])
+        if value is None:
+            return
         if key == "scan":
             self.app.show_scan = bool(value)
         self.app.view.set_layer_visible(key, value)
         if value and key in ("arrows", "streamlines", "equidistant", "saddles"):
             self.app.refresh_layers()
 
-    def _set_zone_param(self, zp: P.ZoneParam, value: float) -> None:
+    def _set_zone_param(self, zp: P.ZoneParam, h: viser.GuiSliderHandle) -> None:
         k = self.selected_zone()
         if k is None:
             return
+        value = self.gate.number(h, zp.label, zp.lo, zp.hi,
+                                 lambda: float(np.clip(zp.get(self.app.scene.obstacles[k]), zp.lo, zp.hi)))
+        if value is None:
+            return
         if self.app.update_scene(lambda s: zp.put(s, k, value) if k < len(s.obstacles) else s):
             self._sync_zone_sliders(self.app.scene)  # a > b normalisation may have swapped the axes
+
+    def _pick_zone(self) -> None:
+        if self.gate.choice(self.zone_pick, "Zone", lambda: self.zone_pick.options[0]) is not None:
+            self._sync_zone_sliders(self.app.scene)
 
     def _add_zone(self) -> None:
         scene = self.app.scene
