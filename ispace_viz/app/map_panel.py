@@ -63,12 +63,12 @@ class MapPanel:
         with gui.add_folder("Map", expand_by_default=False):
             lo, hi, step, default = GRID
             self.grid = gui.add_slider("Grid (cells per side)", lo, hi, step, default,
-                                       hint="n×n start cells over the room (cells inside a zone or at the goal are skipped)")
+                                       hint="n×n start cells over the room (none in a zone or at the goal)")
             lo, hi, step, default = HEADINGS
             self.headings = gui.add_slider("Headings per cell", lo, hi, step, default,
                                            hint="start headings 0, 360/K, … degrees from every cell")
             self.run_button = gui.add_button("Map outcomes", icon=viser.Icon.MAP,
-                                             hint="run the live scene from every start (batch engine, in the background)")
+                                             hint="run the live scene from every start (batch engine, background)")
             self.cancel_button = gui.add_button("Cancel", icon=viser.Icon.X, visible=False, color="red")
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
             self.status = gui.add_markdown("No map yet: **Map outcomes** sweeps the live scene.")

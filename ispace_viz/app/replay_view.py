@@ -61,6 +61,61 @@ def _tint(rgb: tuple[int, int, int], amount: float) -> tuple[int, int, int]:
     return tuple(int(round(c + (255 - c) * amount)) for c in rgb)  # type: ignore[return-value]
 
 
+def room_gap(scene: Scene) -> float:
+    """Free space between two side-by-side rooms along x, m."""
+    return 0.12 * scene.room[0] + 0.6
+
+
+def add_room(server: viser.ViserServer, name: str, scene: Scene) -> viser.FrameHandle:
+    """Floor, low walls, security zones (outline + physical body) and goal of one room under ``name``."""
+    sc = server.scene
+    frame = sc.add_frame(name, show_axes=False)
+    floor, walls = meshes.floor_mesh(scene.room), meshes.wall_mesh(scene.room)
+    sc.add_mesh_simple(f"{name}/floor", floor.vertices, floor.faces, color=(236, 236, 232), cast_shadow=False,
+                       receive_shadow=False)
+    sc.add_mesh_simple(f"{name}/walls", walls.vertices, walls.faces, color=(150, 155, 170), cast_shadow=False)
+    for k, ell in enumerate(scene.obstacles):
+        sc.add_line_segments(f"{name}/zone{k}/outline", meshes.ellipse_outline_segments(ell, 0.015), ZONE,
+                             thickness=2.5, thickness_units="screen")
+        body = meshes.obstacle_mesh(ell)
+        sc.add_mesh_simple(f"{name}/zone{k}/body", body.vertices, body.faces, color=BODY, cast_shadow=False)
+    # Gold, not the live sandbox's green: green is the VFB run's colour here.
+    sc.add_cylinder(f"{name}/goal", radius=max(scene.goal_tolerance, 0.08), height=0.03, color=GOAL,
+                    position=(*scene.goal, 0.015), cast_shadow=False)
+    return frame
+
+
+def add_robot(server: viser.ViserServer, name: str, color: tuple[int, int, int],
+              wheelbase_m: float) -> tuple[viser.FrameHandle, viser.MeshHandle, viser.FrameHandle]:
+    """The sandbox's tricycle in one colour under ``name``: (robot frame, body mesh, front-wheel frame)."""
+    sc = server.scene
+    parts = meshes.robot_parts(wheelbase_m)
+    robot = sc.add_frame(name, show_axes=False)
+    b, w, f = parts["body"], parts["rear_wheels"], parts["front_wheel"]
+    body = sc.add_mesh_simple(f"{name}/body", b.vertices, b.faces, color=color, flat_shading=True, cast_shadow=False)
+    sc.add_mesh_simple(f"{name}/rear_wheels", w.vertices, w.faces, color=(30, 30, 30), cast_shadow=False)
+    front = sc.add_frame(f"{name}/front", show_axes=False, position=(wheelbase_m, 0.0, 0.0))
+    sc.add_mesh_simple(f"{name}/front/wheel", f.vertices, f.faces, color=(30, 30, 30), cast_shadow=False)
+    return robot, body, front
+
+
+def fit_cameras(server: viser.ViserServer, lo: Array, hi: Array, clients: list | None = None) -> None:
+    """Point every client's camera (and new clients') at the box lo..hi (world m) of rooms side by side."""
+    c = (lo + hi) / 2
+    span = float(max(hi[0] - lo[0], 2.0 * (hi[1] - lo[1])))
+    # Aim a little right of the centre: the GUI panel covers the right of the viewport.
+    c = c + np.array([0.17 * (hi[0] - lo[0]), 0.0, 0.0])
+    eye = c + np.array([0.0, -0.3 * span, 0.62 * span])
+    cams = [server.initial_camera] + [cl.camera for cl in (clients or server.get_clients().values())]
+    for cam in cams:
+        cam.position = tuple(eye)
+        cam.look_at = tuple(c)
+        if hasattr(cam, "up_direction"):
+            cam.up_direction = (0.0, 0.0, 1.0)
+        elif hasattr(cam, "up"):
+            cam.up = (0.0, 0.0, 1.0)
+
+
 class ReplayView:
     """Scene nodes of the replay under one root; :meth:`show`, :meth:`set_time`, :meth:`set_overlay`.
 
@@ -92,10 +147,7 @@ class ReplayView:
         self._lock = threading.RLock()
 
     # -- layout -------------------------------------------------------------------------------
-    @staticmethod
-    def room_gap(scene: Scene) -> float:
-        """Free space between two rooms along x, m."""
-        return 0.12 * scene.room[0] + 0.6
+    room_gap = staticmethod(room_gap)
 
     def room_offset(self, index: int) -> Array:
         """World position (x, y, z) of room `index`'s frame in side-by-side mode, m."""
@@ -158,34 +210,12 @@ class ReplayView:
             self.set_time(0.0)
 
     def _add_room(self, name: str, scene: Scene) -> viser.FrameHandle:
-        """Floor, low walls, security zones (outline + physical body) and goal of one room."""
-        sc = self.server.scene
-        frame = sc.add_frame(name, show_axes=False)
-        floor, walls = meshes.floor_mesh(scene.room), meshes.wall_mesh(scene.room)
-        sc.add_mesh_simple(f"{name}/floor", floor.vertices, floor.faces, color=(236, 236, 232), cast_shadow=False,
-                           receive_shadow=False)
-        sc.add_mesh_simple(f"{name}/walls", walls.vertices, walls.faces, color=(150, 155, 170), cast_shadow=False)
-        for k, ell in enumerate(scene.obstacles):
-            sc.add_line_segments(f"{name}/zone{k}/outline", meshes.ellipse_outline_segments(ell, 0.015), ZONE,
-                                 thickness=2.5, thickness_units="screen")
-            body = meshes.obstacle_mesh(ell)
-            sc.add_mesh_simple(f"{name}/zone{k}/body", body.vertices, body.faces, color=BODY, cast_shadow=False)
-        # Gold, not the live sandbox's green: green is the VFB run's colour here.
-        sc.add_cylinder(f"{name}/goal", radius=max(scene.goal_tolerance, 0.08), height=0.03, color=GOAL,
-                        position=(*scene.goal, 0.015), cast_shadow=False)
-        return frame
+        return add_room(self.server, name, scene)
 
     def _add_robot(self, name: str, key: str, wheelbase_m: float) -> None:
         """The sandbox's tricycle in the run's colour; the front wheel turns by the recorded θ."""
-        sc = self.server.scene
-        parts = meshes.robot_parts(wheelbase_m)
-        self.robots[key] = sc.add_frame(name, show_axes=False)
-        b, w, f = parts["body"], parts["rear_wheels"], parts["front_wheel"]
-        self.bodies[key] = sc.add_mesh_simple(f"{name}/body", b.vertices, b.faces, color=COLORS[key],
-                                              flat_shading=True, cast_shadow=False)
-        sc.add_mesh_simple(f"{name}/rear_wheels", w.vertices, w.faces, color=(30, 30, 30), cast_shadow=False)
-        self.front_wheels[key] = sc.add_frame(f"{name}/front", show_axes=False, position=(wheelbase_m, 0.0, 0.0))
-        sc.add_mesh_simple(f"{name}/front/wheel", f.vertices, f.faces, color=(30, 30, 30), cast_shadow=False)
+        self.robots[key], self.bodies[key], self.front_wheels[key] = add_robot(self.server, name, COLORS[key],
+                                                                               wheelbase_m)
 
     @staticmethod
     def _z(key: str) -> float:
@@ -268,16 +298,4 @@ class ReplayView:
         if self.runs is None:
             return
         lo, hi = self.extent()
-        c = (lo + hi) / 2
-        span = float(max(hi[0] - lo[0], 2.0 * (hi[1] - lo[1])))
-        # Aim a little right of the centre: the GUI panel covers the right of the viewport.
-        c = c + np.array([0.17 * (hi[0] - lo[0]), 0.0, 0.0])
-        eye = c + np.array([0.0, -0.3 * span, 0.62 * span])
-        cams = [self.server.initial_camera] + [cl.camera for cl in (clients or self.server.get_clients().values())]
-        for cam in cams:
-            cam.position = tuple(eye)
-            cam.look_at = tuple(c)
-            if hasattr(cam, "up_direction"):
-                cam.up_direction = (0.0, 0.0, 1.0)
-            elif hasattr(cam, "up"):
-                cam.up = (0.0, 0.0, 1.0)
+        fit_cameras(self.server, lo, hi, clients)
