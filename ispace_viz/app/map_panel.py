@@ -6,7 +6,7 @@ driving. The result is one coloured quad per free cell just above the floor (tim
 colour scale; timeout, entered and left-the-room in their own colours) and the status line
 "N starts: X% reached, Y% entered, Z% left the room". Clicking a cell moves the robot's start
 pose there (the robot starts over). Any scene change other than the start pose marks the map
-stale (dimmed, and the status says so) until it is mapped again.
+stale (dimmed, and the status says so) until it is mapped again. The Export folder downloads it.
 """
 
 from __future__ import annotations
@@ -74,12 +74,9 @@ class MapPanel:
             self.status = gui.add_markdown("No map yet: **Map outcomes** sweeps the live scene.")
             self.legend = gui.add_markdown("", visible=False)
             self.show = gui.add_checkbox("Show map", True, disabled=True)
-            self.download = gui.add_button("Download map (.npz)", icon=viser.Icon.DOWNLOAD, disabled=True,
-                                           hint="per-start outcomes and per-cell codes of the map (numpy .npz)")
         self.run_button.on_click(lambda _: self.start())
         self.cancel_button.on_click(lambda _: self.cancel())
         self.show.on_update(lambda _: self._on_show())
-        self.download.on_click(self._download)
         app.scene_listeners.append(self.on_scene_changed)
 
     # ---- running ---------------------------------------------------------------------------
@@ -188,7 +185,6 @@ class MapPanel:
             side="double", cast_shadow=False, receive_shadow=False, visible=bool(self.show.value))
         self._cells.on_click(self._on_click)
         self.show.disabled = False
-        self.download.disabled = False
 
     def _opacity(self) -> float:
         return 0.3 if self.stale else 0.85
@@ -250,13 +246,6 @@ class MapPanel:
                 if self._cells is not None:
                     self._cells.batched_opacities = np.full(len(self._cell_ij), self._opacity(), np.float32)
                 self._describe()
-
-    def _download(self, event: viser.GuiEvent) -> None:
-        m = self.map
-        if m is None:
-            return
-        target = event.client if event.client is not None else self.server
-        target.send_file_download(f"{m.scene.name}_map.npz", m.save_npz(), save_immediately=True)
 
     def stop(self) -> None:
         self.cancel()
