@@ -75,6 +75,9 @@ def build_app(scene_path: str | Path | None = None, host: str = "127.0.0.1", por
             from ispace_viz.app.replay import attach_replay
 
             app.replay = attach_replay(app)
+        from ispace_viz.app.lab import attach_lab
+
+        app.lab = attach_lab(app)
         return app
     except BaseException:
         server.stop()
@@ -118,6 +121,7 @@ def main(args: argparse.Namespace) -> int:
         pass
     finally:
         app.replay.stop()
+        app.lab.stop()
         app.stop()
         server.stop()
         print("stopped", flush=True)

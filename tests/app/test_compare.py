@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from ispace_viz.app.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, default_b, scenes_ab
-from ispace_viz.app.compare_panel import ComparePanel
 from ispace_viz.core.sim import run, switch_count
 from ispace_viz.scene import load_scene
 from tests.conftest import poll_until, scene_path
@@ -28,7 +27,7 @@ def _switches(line: str) -> int:
 
 
 def test_fig8_delta_0_vs_03_in_lockstep(app):
-    panel = ComparePanel(app, app.panels.gate)
+    panel = app.lab.compare
     app.start()
     app.resume()
     assert poll_until(lambda: app.sim.t > 0.1, 10)
@@ -68,7 +67,7 @@ def test_fig8_delta_0_vs_03_in_lockstep(app):
 
 
 def test_law_compare_and_a_refused_b_value(app):
-    panel = ComparePanel(app, app.panels.gate)
+    panel = app.lab.compare
     panel.pick.value = "Law"
     assert panel.b_law.visible and not panel.b_value.visible and panel.b_law.value == "paper"
     assert panel.compare()

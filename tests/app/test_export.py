@@ -7,7 +7,7 @@ import io
 import numpy as np
 import pytest
 
-from ispace_viz.app.export_panel import ExportPanel, picture_size, png_bytes, trajectory_csv
+from ispace_viz.app.export_panel import picture_size, png_bytes, trajectory_csv
 from ispace_viz.core.sim import Trajectory, run
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
@@ -38,7 +38,7 @@ def test_png_composites_transparency_on_white():
 def test_export_folder_on_the_live_sandbox(app):
     with app.lock:
         app.sim.step(200)
-    panel = ExportPanel(app.server, lambda: (app.scene.name, app.sim.trajectory()), lambda: None)
+    panel = app.lab.export
     class Ev:
         client = None
     panel._run_csv(Ev())

@@ -10,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ispace_viz.app.map_panel import MAP_Z, MapPanel
+from ispace_viz.app.map_panel import MAP_Z
 from ispace_viz.app.outcome_map import ENTERED, LEFT, REACHED, TIMED_OUT, fold_cells, map_outcomes, same_map_scene
 from ispace_viz.core.batch import rollout, start_grid
 from ispace_viz.scene import load_scene
@@ -65,7 +65,7 @@ def test_start_pose_does_not_make_a_map_stale():
 
 
 def test_map_folder_sweeps_while_the_robot_drives_and_a_click_moves_the_start(app):
-    panel = MapPanel(app, app.panels.gate)
+    panel = app.lab.map
     app.start()
     app.resume()
     panel.grid.value = 8
@@ -94,7 +94,7 @@ def test_map_folder_sweeps_while_the_robot_drives_and_a_click_moves_the_start(ap
 
 
 def test_cancel_stops_the_sweep_and_keeps_the_previous_map(app):
-    panel = MapPanel(app, app.panels.gate)
+    panel = app.lab.map
     panel.grid.value = 40
     panel.headings.value = 8
     assert panel.start()

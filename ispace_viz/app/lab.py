@@ -1,0 +1,39 @@
+"""The lab bench on a sandbox: the Map, Compare and Export folders, attached with one call.
+
+:func:`attach_lab` adds them to a running :class:`~ispace_viz.app.sandbox.SandboxApp` (after its
+own folders) and returns the :class:`Lab` that owns them; :meth:`Lab.stop` ends their threads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ispace_viz.app.compare_panel import ComparePanel
+from ispace_viz.app.export_panel import ExportPanel
+from ispace_viz.app.map_panel import MapPanel
+
+
+@dataclass
+class Lab:
+    """The three lab folders of one sandbox."""
+
+    map: MapPanel
+    compare: ComparePanel
+    export: ExportPanel
+
+    def stop(self) -> None:
+        self.compare.stop()
+        self.map.stop()
+
+
+def attach_lab(app: Any) -> Lab:
+    """Add Map, Compare and Export to a sandbox (``app.panels.gate`` guards their inputs)."""
+    gate = app.panels.gate
+
+    def live_run():
+        with app.lock:
+            return app.sim.scene.name, app.sim.trajectory()
+
+    outcome = MapPanel(app, gate)
+    return Lab(outcome, ComparePanel(app, gate), ExportPanel(app.server, live_run, lambda: outcome.map))
