@@ -33,6 +33,18 @@ HEADINGS = (1, 8, 1, 4)
 PROGRESS_HZ = 10.0
 
 
+def map_image(m: OutcomeMap, stale: bool = False, px_per_cell: int | None = None) -> np.ndarray:
+    """(n·p, n·p, 4) RGBA picture of the map: p pixels per cell, a transparent seam between cells,
+    transparent where a cell has no starts; a stale map is drawn at a third of its opacity."""
+    p = px_per_cell or max(4, min(32, 256 // m.n))
+    rgb = np.repeat(np.repeat(m.colors().transpose(1, 0, 2), p, 0), p, 1)  # [j, i] → row = y, column = x
+    alpha = np.repeat(np.repeat((m.cell.T > 0).astype(np.uint8) * (85 if stale else 255), p, 0), p, 1)
+    seam = (np.arange(m.n * p) % p) == 0
+    alpha[seam, :] = 0
+    alpha[:, seam] = 0
+    return np.dstack([rgb, alpha]).astype(np.uint8)
+
+
 class LiveScene(Protocol):
     """What the map needs of the sandbox (``SandboxApp`` provides it)."""
 
@@ -56,8 +68,7 @@ class MapPanel:
         self.error = ""
         self._cancel = threading.Event()
         self._worker: threading.Thread | None = None
-        self._cells: viser.BatchedMeshHandle | None = None
-        self._cell_ij = np.zeros((0, 2), np.int64)
+        self._cells: viser.ImageHandle | None = None
         self._lock = threading.RLock()
         gui = self.server.gui
         with gui.add_folder("Map", expand_by_default=False):
@@ -164,30 +175,20 @@ class MapPanel:
     def _paint(self) -> None:
         m = self.map
         assert m is not None
-        ii, jj = np.nonzero(m.cell > 0)
-        self._cell_ij = np.stack([ii, jj], -1)
-        cw, ch = m.cell_size
-        gap = 0.04 * min(cw, ch)  # a thin seam between cells, so the grid reads as cells
-        hx, hy = cw / 2 - gap, ch / 2 - gap
-        verts = np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]], np.float32)
-        faces = np.array([[0, 1, 2], [0, 2, 3]], np.uint32)
         if self._cells is not None:
             self._cells.remove()
             self._cells = None
-        if ii.size == 0:
-            return
-        pos = np.stack([m.xs[ii], m.ys[jj], np.full(ii.size, MAP_Z)], -1).astype(np.float32)
-        wxyz = np.tile(np.array([1.0, 0.0, 0.0, 0.0], np.float32), (ii.size, 1))
-        colors = m.colors()[ii, jj]
-        self._cells = self.server.scene.add_batched_meshes_simple(
-            "/live/map/cells", verts, faces, batched_wxyzs=wxyz, batched_positions=pos, batched_colors=colors,
-            batched_opacities=np.full(ii.size, self._opacity(), np.float32), lod="off", material="toon3",
-            side="double", cast_shadow=False, receive_shadow=False, visible=bool(self.show.value))
+        W, D = m.scene.room
+        # An unlit image lying on the floor shows the cell colours as they are (a lit mesh facing the
+        # key light washes them out). Pixel row r is y, column c is x (viser's image plane).
+        self._cells = self.server.scene.add_image(
+            "/live/map/cells", map_image(m, self.stale), W, D, format="png", position=(W / 2, D / 2, MAP_Z),
+            cast_shadow=False, receive_shadow=False, visible=self._wanted())
         self._cells.on_click(self._on_click)
         self.show.disabled = False
 
-    def _opacity(self) -> float:
-        return 0.3 if self.stale else 0.85
+    def _wanted(self) -> bool:
+        return bool(self.show.value) if isinstance(self.show.value, bool) else True
 
     def _describe(self, wall_s: float | None = None) -> None:
         m = self.map
@@ -208,9 +209,8 @@ class MapPanel:
         self.legend.visible = True
 
     def _on_show(self) -> None:
-        on = bool(self.show.value) if isinstance(self.show.value, bool) else True
         if self._cells is not None:
-            self._cells.visible = on
+            self._cells.visible = self._wanted()
 
     # ---- clicks and staleness --------------------------------------------------------------
     def _on_click(self, event: Any) -> None:
@@ -244,7 +244,7 @@ class MapPanel:
             if stale != self.stale:
                 self.stale = stale
                 if self._cells is not None:
-                    self._cells.batched_opacities = np.full(len(self._cell_ij), self._opacity(), np.float32)
+                    self._paint()
                 self._describe()
 
     def stop(self) -> None:

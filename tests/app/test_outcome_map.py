@@ -10,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ispace_viz.app.map_panel import MAP_Z
+from ispace_viz.app.map_panel import MAP_Z, map_image
 from ispace_viz.app.outcome_map import ENTERED, LEFT, REACHED, TIMED_OUT, fold_cells, map_outcomes, same_map_scene
 from ispace_viz.core.batch import rollout, start_grid
 from ispace_viz.scene import load_scene
@@ -77,7 +77,14 @@ def test_map_folder_sweeps_while_the_robot_drives_and_a_click_moves_the_start(ap
     m = panel.map
     assert m is not None and m.n == 8 and m.headings.size == 2
     assert "starts:" in panel.status.content and "% left the room" in panel.status.content
-    assert panel._cells is not None and len(panel._cells.batched_positions) == int(m.free.sum())
+    assert panel._cells is not None and panel._cells.render_width == app.scene.room[0]
+    img = map_image(m)
+    p = img.shape[0] // m.n
+    # pixel (row, col) of cell (i, j)'s centre is that cell's colour, opaque; no-start cells are transparent
+    for i, j in np.argwhere(m.free)[:5]:
+        assert tuple(img[j * p + p // 2, i * p + p // 2]) == (*m.colors()[i, j], 255)
+    for i, j in np.argwhere(~m.free)[:5]:
+        assert img[j * p + p // 2, i * p + p // 2, 3] == 0
     # a click ray onto a free cell moves the start there (the robot starts over)
     i, j = map(int, np.argwhere(m.free)[len(np.argwhere(m.free)) // 2])
     target = np.array([m.xs[i], m.ys[j], MAP_Z])
@@ -89,7 +96,7 @@ def test_map_folder_sweeps_while_the_robot_drives_and_a_click_moves_the_start(ap
     # a field change marks it stale (dimmed)
     app.panels.sliders["boundary_layer"].value = 0.1
     assert panel.stale and "Stale" in panel.status.content
-    assert np.allclose(panel._cells.batched_opacities, 0.3)
+    assert map_image(m, stale=True)[..., 3].max() < 255
     panel.stop()
 
 

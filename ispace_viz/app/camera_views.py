@@ -1,0 +1,39 @@
+"""Camera poses of the sandbox's view buttons (pure): the default framing and a view from above.
+
+Both aim a little right of the room's centre, because the GUI panel covers the right of the
+viewport. Positions and look-at points are world metres (z up).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: viser's default vertical field of view, rad (used when the browser has not reported its own).
+DEFAULT_FOV = math.radians(75.0)
+DEFAULT_ASPECT = 1.6
+
+
+def front_view(room: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """(position, look_at) of the default view: from the front, above, at an angle."""
+    W, D = room
+    look = np.array([W / 2 + 0.15 * W, D / 2 + 0.05 * D, 0.0])
+    pos = look + np.array([0.0, -0.9 * D - 0.1 * W, 0.65 * max(W, D) + 1.0])
+    return pos, look
+
+
+def top_view(room: tuple[float, float], fov: float = DEFAULT_FOV,
+             aspect: float = DEFAULT_ASPECT) -> tuple[np.ndarray, np.ndarray]:
+    """(position, look_at) straight above the room, high enough that the floor fills the free part
+    of the viewport (at most 80% of its height, 50% of its width). A 1% tilt towards −y keeps +z "up"
+    well defined for the orbit controls afterwards."""
+    W, D = room
+    fov = fov if math.isfinite(fov) and 0.1 < fov < 3.0 else DEFAULT_FOV
+    aspect = aspect if math.isfinite(aspect) and 0.2 < aspect < 5.0 else DEFAULT_ASPECT
+    half = math.tan(fov / 2)
+    height = max(D / 0.8, W / (0.5 * aspect)) / (2 * half)
+    visible_w = 2 * height * half * aspect
+    # the room's centre at 30% of the viewport's width (the GUI panel covers the right third)
+    look = np.array([W / 2 + 0.2 * visible_w, D / 2, 0.0])
+    return look + np.array([0.0, -0.01 * height, height]), look

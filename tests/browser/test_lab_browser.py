@@ -1,0 +1,234 @@
+"""The lab bench in a real headless Chromium: outcome map, A/B compare, export downloads, and
+hostile values typed into the number boxes while the robot drives."""
+
+from __future__ import annotations
+
+import io
+import logging
+import re
+import time
+
+import numpy as np
+import pytest
+
+from tests.app.conftest import make_app
+from tests.browser.test_sandbox_browser import _projector
+from tests.conftest import poll_until
+
+pytestmark = pytest.mark.browser
+
+
+def wait_for(pred, timeout=30.0):
+    return poll_until(pred, timeout, 0.05)
+
+
+def _open(browser_context, app):
+    page = browser_context.new_page()
+    page.goto(f"http://127.0.0.1:{app.server.get_port()}")
+    assert wait_for(lambda: len(app.server.get_clients()) >= 1), "the page never connected"
+    page.wait_for_selector("canvas", timeout=30000)
+    close = page.locator(".mantine-Notification-closeButton")
+    if close.count():
+        close.first.click()
+    return page
+
+
+def _close(page, app):
+    page.close()
+    app.lab.stop()
+    app.stop()
+    app.server.stop()
+
+
+def _expand(page, folder: str) -> None:
+    page.get_by_text(folder, exact=True).first.click()
+
+
+def _button(page, handle):
+    b = page.locator(f"[id='{handle._impl.uuid}']")
+    if not b.count():
+        b = page.get_by_role("button", name=handle.label)
+    return b.first
+
+
+def _number_box(page, handle):
+    """The number input beside a slider (viser: a Mantine NumberInput next to the slider root)."""
+    return page.locator(f"[id='{handle._impl.uuid}']").locator("xpath=..").locator("input.mantine-NumberInput-input")
+
+
+def _moving(app, timeout=15.0) -> bool:
+    """The robot's clock advances (a run that reached its goal meanwhile is started over)."""
+    with app.lock:
+        if app.sim.done:
+            app.resume()
+        t0 = app.sim.t
+    return wait_for(lambda: app.sim.t > t0 + 0.02, timeout)
+
+
+def test_map_outcomes_paints_cells_and_a_click_moves_the_start(browser_context):
+    app = make_app()
+    page = _open(browser_context, app)
+    try:
+        panel = app.lab.map
+        _expand(page, "Map")
+        panel.grid.value = 8
+        panel.headings.value = 2
+        _button(page, panel.run_button).click()
+        page.get_by_text(re.compile(r"\d+ starts: \d+% reached, \d+% entered, \d+% left the room")).first.wait_for(
+            timeout=120000)
+        m = panel.map
+        assert m is not None and m.n == 8
+        assert panel._cells is not None and panel._cells.visible
+
+        # the painted floor, seen from above: hiding the map changes a large part of the canvas
+        from PIL import Image
+
+        from ispace_viz.app.camera_views import top_view
+
+        cam = next(iter(app.server.get_clients().values())).camera
+        pos, look = top_view(app.scene.room, cam.fov, cam.aspect)
+        cam.position, cam.look_at = tuple(pos), tuple(look)
+
+        def canvas():
+            time.sleep(2.5)
+            png = page.locator("canvas").first.screenshot()
+            return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+
+        shown = canvas()
+        panel.show.value = False
+        hidden = canvas()
+        panel.show.value = True
+        changed = np.abs(shown - hidden).max(-1) > 40
+        assert changed.mean() > 0.1, f"the map changes only {changed.mean():.1%} of the canvas"
+        W = app.scene.room[0]
+
+        # click one free cell (away from the gizmos): the start pose moves to its centre
+        project = _projector(app, page)
+        free = np.argwhere(m.free)
+        gizmo_pts = [app.scene.goal, app.scene.robot.start, *[z.center for z in app.scene.obstacles]]
+        far = max(free, key=lambda ij: min(np.hypot(m.xs[ij[0]] - p[0], m.ys[ij[1]] - p[1]) for p in gizmo_pts)
+                  - 0.3 * abs(m.xs[ij[0]] - W / 2))
+        i, j = int(far[0]), int(far[1])
+        page.mouse.click(*project([m.xs[i], m.ys[j], 0.006]))
+        assert wait_for(lambda: app.scene.robot.start == pytest.approx((m.xs[i], m.ys[j])), 15), \
+            f"start not moved to cell {i, j}: {app.scene.robot.start}"
+    finally:
+        _close(page, app)
+
+
+def _switches(text: str) -> int:
+    return int(re.search(r"· (\d+) switches", text).group(1))
+
+
+def test_compare_delta_0_vs_03_shows_fig8a_vs_8b(browser_context):
+    app = make_app()
+    page = _open(browser_context, app)
+    try:
+        panel = app.lab.compare
+        assert app.scene.field.boundary_layer == pytest.approx(0.3)
+        _expand(page, "Compare")
+        assert panel.param.key == "boundary_layer" and float(panel.b_value.value) == 0.0
+        app.panels.time_scale.value = 10.0
+        _button(page, panel.compare_button).click()
+        line_a = page.get_by_text(re.compile(r"^A: δ = 0\.3 m — ")).first
+        line_b = page.get_by_text(re.compile(r"^B: δ = 0 m — ")).first
+        line_a.wait_for(timeout=20000)
+        line_b.wait_for(timeout=20000)
+        assert not app.view.root.visible and panel.showing
+        page.get_by_text(re.compile(r"^A: δ = 0\.3 m — reached the goal at 15\.68 s")).first.wait_for(timeout=60000)
+        time.sleep(0.5)
+        a, b = line_a.inner_text(), line_b.inner_text()
+        assert _switches(b) > 10 * max(_switches(a), 1), (a, b)
+        assert "min clearance" in a and "min clearance" in b
+        _button(page, panel.back_button).click()
+        assert wait_for(lambda: not panel.showing and app.view.root.visible, 15)
+    finally:
+        _close(page, app)
+
+
+def test_export_downloads_arrive(browser_context):
+    app = make_app()
+    page = _open(browser_context, app)
+    try:
+        with app.lock:
+            app.sim.step(300)
+        app.push(full=True)
+        ex = app.lab.export
+        _expand(page, "Export")
+        with page.expect_download(timeout=30000) as dl:
+            _button(page, ex.run_button).click()
+        text = open(dl.value.path()).read()
+        header, *rows = text.splitlines()
+        assert dl.value.suggested_filename == "two_ellipses_passage_run.csv"
+        assert header.startswith("t,x,y,phi,theta,v,sigma") and len(rows) >= 300
+
+        assert app.lab.map.start() and app.lab.map.wait(120)
+        with page.expect_download(timeout=30000) as dl:
+            _button(page, ex.map_button).click()
+        with np.load(dl.value.path()) as z:
+            assert z["starts"].shape[1] == 3 and z["cell"].shape == (12, 12)
+
+        with page.expect_download(timeout=90000) as dl:
+            _button(page, ex.picture_button).click()
+        from PIL import Image
+
+        img = np.asarray(Image.open(dl.value.path()).convert("RGB")).astype(int)
+        assert img.shape[0] > 200 and img.shape[1] > 200
+        assert img.std() > 10 and np.unique(img.reshape(-1, 3) // 16, axis=0).shape[0] > 20, "blank picture"
+    finally:
+        _close(page, app)
+
+
+#: (handle, the value typed, the value the server must use)
+HOSTILE = [
+    (lambda a: a.panels.sliders["a"], "0", None),
+    (lambda a: a.panels.sliders["b"], "0", 0.1),
+    (lambda a: a.panels.time_scale, "0", 0.1),
+    (lambda a: a.panels.sliders["dt"], "0", 0.001),
+    (lambda a: a.panels.density, "0", 10),
+    (lambda a: a.panels.sliders["wheelbase"], "0", 0.1),
+    (lambda a: a.panels.sliders["wheelbase"], "-5", 0.1),
+    (lambda a: a.panels.sliders["speed"], "1e9", 2.0),
+    (lambda a: a.panels.sliders["a"], "99999", 8.0),
+]
+
+
+def test_hostile_values_typed_while_playing_keep_the_robot_moving(browser_context, caplog, capfd):
+    app = make_app()
+    page = _open(browser_context, app)
+    try:
+        app.start()
+        app.resume()
+        assert _moving(app)
+        with caplog.at_level(logging.WARNING):
+            for find, typed, used in HOSTILE:
+                h = find(app)
+                box = _number_box(page, h)
+                box.scroll_into_view_if_needed()
+                box.fill(typed)
+                box.press("Enter")
+                if used is not None:
+                    assert wait_for(lambda h=h, used=used: float(h.value) == pytest.approx(used), 15), \
+                        f"{h.label} = {typed}: server holds {h.value}"
+                    assert wait_for(lambda box=box, used=used: _box_value(box) == pytest.approx(used), 15), \
+                        f"{h.label}: the box shows {box.input_value()!r}, not the used {used}"
+                else:  # a < b: the zone turns, a shows the old b and b is the used 0.1
+                    assert wait_for(lambda: min(z.b for z in app.scene.obstacles) == pytest.approx(0.1), 15)
+                assert _moving(app), f"{h.label} = {typed} stopped the robot"
+                assert app.playing
+        sc = app.scene
+        assert sc.sim.dt >= 0.001 and sc.robot.wheelbase >= 0.1 and min(z.b for z in sc.obstacles) >= 0.1
+        status = app.panels.status.content.lower()
+        assert "error" not in status and "nan" not in status and "running" in status
+        assert not [r for r in caplog.records if r.levelno >= logging.WARNING], [r.getMessage() for r in caplog.records]
+        err = capfd.readouterr().err
+        assert "Traceback" not in err, err[-2000:]
+    finally:
+        _close(page, app)
+
+
+def _box_value(box) -> float:
+    try:
+        return float(box.input_value())
+    except ValueError:
+        return float("nan")
