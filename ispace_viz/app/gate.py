@@ -81,6 +81,24 @@ def flag(label: str, raw: Any) -> Verdict:
     return Verdict(None, f"{label}: {str(raw)[:40]!r} is not on/off — ignored")
 
 
+#: Largest scene file an upload may carry, bytes (shipped scenes are 1–3 kB).
+MAX_UPLOAD_BYTES = 1024 * 1024
+
+
+def _size(n: int) -> str:
+    return f"{n / 2**20:.1f} MB" if n >= 10 * 2**20 else f"{int(-(-n // 1024))} kB"
+
+
+def upload_size(name: str, size_bytes: Any, limit: int = MAX_UPLOAD_BYTES) -> Verdict:
+    """An upload's declared or received size: refused (one line) above ``limit``."""
+    if isinstance(size_bytes, bool) or not isinstance(size_bytes, int) or size_bytes < 0:
+        return Verdict(None, f"{str(name)[:60]}: the upload has no valid size — ignored")
+    if size_bytes > limit:
+        return Verdict(None, f"{str(name)[:60]} is {_size(size_bytes)}; a scene file may be at most "
+                             f"{_size(limit)} — not loaded")
+    return Verdict(size_bytes)
+
+
 def admit(handle: Any, verdict: Verdict, current: Callable[[], Any],
           muted: Callable[[], AbstractContextManager[None]],
           report: Callable[[str], None]) -> Any:

@@ -1,4 +1,5 @@
-"""The lab bench on a sandbox: the Map, Compare and Export folders, attached with one call.
+"""The lab bench on a sandbox: the Map, Compare and Export folders (and the early refusal of
+oversized uploads), attached with one call.
 
 :func:`attach_lab` adds them to a running :class:`~ispace_viz.app.sandbox.SandboxApp` (after its
 own folders) and returns the :class:`Lab` that owns them; :meth:`Lab.stop` ends their threads.
@@ -12,6 +13,7 @@ from typing import Any
 from ispace_viz.app.compare_panel import ComparePanel
 from ispace_viz.app.export_panel import ExportPanel
 from ispace_viz.app.map_panel import MapPanel
+from ispace_viz.app.upload_watch import watch_uploads
 
 
 @dataclass
@@ -35,5 +37,6 @@ def attach_lab(app: Any) -> Lab:
         with app.lock:
             return app.sim.scene.name, app.sim.trajectory()
 
+    watch_uploads(app.server, app.panels.upload, app.panels.set_scene_message)
     outcome = MapPanel(app, gate)
     return Lab(outcome, ComparePanel(app, gate), ExportPanel(app.server, live_run, lambda: outcome.map))

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import viser
 
+from ispace_viz.app import gate
 from ispace_viz.app import params as P
 from ispace_viz.app.gate import GuiGate
 from ispace_viz.app.layers import COLOR_MODES
@@ -215,6 +216,10 @@ class Panels:
 
     def _uploaded(self) -> None:
         f = self.upload.value
+        size = gate.upload_size(f.name, len(f.content))
+        if size.refused:
+            self.set_scene_message(f"⚠ {size.note} — keeping '{self.app.scene.name}'")
+            return
         try:
             text = f.content.decode("utf-8")
         except UnicodeDecodeError:

@@ -117,3 +117,20 @@ def test_a_choice_not_offered_is_refused(app):
     app.panels.law.value = "bang-bang"
     assert app.panels.law.value == app.scene.controller.law == "saturated"
     assert "not one of the choices" in app.panels.scene_message.content
+
+
+def test_upload_size_limit():
+    assert gate.upload_size("room.toml", 3000).value == 3000
+    v = gate.upload_size("big.toml", 5 * 1024 * 1024)
+    assert v.refused and v.note == "big.toml is 5120 kB; a scene file may be at most 1024 kB — not loaded"
+    assert gate.upload_size("x.toml", -1).refused and gate.upload_size("x.toml", "12").refused
+
+
+def test_an_oversized_upload_is_refused_and_the_scene_kept(app):
+    import viser
+
+    name = app.scene.name
+    app.panels.upload._impl.value = viser.UploadedFile("big.toml", b"#" * (gate.MAX_UPLOAD_BYTES + 1))
+    app.panels._uploaded()
+    assert "big.toml is 1025 kB; a scene file may be at most 1024 kB — not loaded" in app.panels.scene_message.content
+    assert app.scene.name == name
