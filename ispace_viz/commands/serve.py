@@ -7,7 +7,9 @@ second. A busy port: viser moves on to the next free one, and this says which wa
 from __future__ import annotations
 
 import argparse
+import ipaddress
 import os
+import socket
 import sys
 import time
 from pathlib import Path
@@ -49,6 +51,55 @@ def _port(text: str) -> int:
     if not 0 <= port <= 65535:
         raise argparse.ArgumentTypeError(f"{port} is outside 0–65535")
     return port
+
+
+def _is_loopback(host: str) -> bool:
+    if host.lower() in ("localhost", "localhost.localdomain"):
+        return True
+    try:
+        return ipaddress.ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        try:  # a host name: what it resolves to
+            return ipaddress.ip_address(socket.gethostbyname(host)).is_loopback
+        except (OSError, ValueError):
+            return False
+
+
+def _lan_address() -> str | None:
+    """This machine's address on its default route (no packet is sent), or None."""
+    try:
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.connect(("192.0.2.1", 9))  # TEST-NET-1: only selects the outgoing interface
+            addr = s.getsockname()[0]
+    except OSError:
+        return None
+    return None if addr.startswith("127.") or addr == "0.0.0.0" else addr
+
+
+def serve_urls(host: str, port: int) -> tuple[list[str], str | None]:
+    """(URLs to print, network warning or None) for a bound host.
+
+    Loopback: one URL, no warning. Every interface (0.0.0.0, ::, ""): this machine's URL and,
+    if known, its network address; another host: that URL. Both warn that the sandbox is reachable
+    from the network (it has no login: whoever reaches the port drives it and uploads scenes).
+    """
+    def url(h: str) -> str:
+        return f"http://[{h}]:{port}" if ":" in h and not h.startswith("[") else f"http://{h}:{port}"
+
+    if _is_loopback(host):
+        return [url("127.0.0.1" if host.lower().startswith("localhost") else host)], None
+    if host in ("0.0.0.0", "", "::", "[::]"):
+        urls = [url("127.0.0.1")]
+        lan = _lan_address()
+        if lan is not None:
+            urls.append(url(lan))
+        where = "on every interface"
+    else:
+        urls = [url(host)]
+        where = f"at {host}"
+    flag = host if host else "''"
+    return urls, (f"the sandbox is reachable from the network {where} (--host {flag}): anyone who can "
+                  f"reach port {port} can drive it and upload scenes — there is no login")
 
 
 def build_app(scene_path: str | Path | None = None, host: str = "127.0.0.1", port: int = 0,
@@ -111,8 +162,10 @@ def main(args: argparse.Namespace) -> int:
     actual = server.get_port()
     if args.port and actual != args.port:
         print(f"port {args.port} is taken; serving on port {actual} instead", file=sys.stderr)
-    shown = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
-    print(f"ispace-viz sandbox: http://{shown}:{actual}  (scene '{app.scene.name}', Ctrl-C stops)", flush=True)
+    urls, warning = serve_urls(args.host, actual)
+    if warning is not None:
+        print(f"warning: {warning}", file=sys.stderr)
+    print(f"ispace-viz sandbox: {'  '.join(urls)}  (scene '{app.scene.name}', Ctrl-C stops)", flush=True)
     app.start()
     try:
         while True:
