@@ -19,6 +19,7 @@ from typing import Any
 
 import viser
 
+from ispace_viz.app import gate
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.pipeline import LearnCancelled, LearnConfig, LearnResult, learn_scene
 
@@ -124,13 +125,16 @@ class LearnPanel:
 
     def config(self) -> LearnConfig:
         """The learner configuration the GUI shows."""
-        vals: dict[str, Any] = {p.name: self.sliders[p.name].value for p in LEARN_PARAMS}
-        for name in ("starts", "Z", "J"):
-            vals[name] = int(round(vals[name]))
-        vals["r_max"] = float(vals["r_max"])
-        vals["noise"] = float(vals["noise"])
-        return dataclasses.replace(LearnConfig(), teacher=str(self.teacher.value), ridge=float(self.ridge.value),
-                                   seed=int(self.seed.value), **vals)
+        base = LearnConfig()
+        vals: dict[str, Any] = {}
+        for p in LEARN_PARAMS:  # through the input gate: a typed value is not held to the slider's range
+            v = gate.number(p.label, self.sliders[p.name].value, p.lo, p.hi, integer=p.name in ("starts", "Z", "J"))
+            vals[p.name] = v.value if not v.refused else getattr(base, p.name)
+        ridge = gate.number("Ridge λ", self.ridge.value, 0.0, 1e6).value
+        seed = gate.number("Seed", self.seed.value, 0, 2**31 - 1, integer=True).value
+        teacher = str(self.teacher.value) if self.teacher.value in TEACHERS else base.teacher
+        return dataclasses.replace(base, teacher=teacher, ridge=float(base.ridge if ridge is None else ridge),
+                                   seed=int(base.seed if seed is None else seed), **vals)
 
     def start(self) -> bool:
         """Start learning the live scene (False when a Learn is already running)."""

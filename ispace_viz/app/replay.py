@@ -20,6 +20,7 @@ from typing import Any, Protocol
 import numpy as np
 import viser
 
+from ispace_viz.app import gate
 from ispace_viz.app.learn_panel import LearnPanel, learn_defaults, learn_table
 from ispace_viz.app.replay_data import (
     RUNS,
@@ -205,7 +206,8 @@ class ReplayController:
     def _on_timeline(self) -> None:
         if self.runs is None:
             return
-        t = float(min(max(self.timeline.value, 0.0), self.runs.duration_s))
+        v = gate.number("Timeline", self.timeline.value, 0.0, self.runs.duration_s).value
+        t = float(v if v is not None else self.view.t_s)
         self.view.set_time(t)
         parts = []
         for key, label in RUNS:
@@ -248,7 +250,8 @@ class ReplayController:
         while self._play.is_set() and self.runs is not None:
             time.sleep(1.0 / PLAYBACK_HZ)
             now = time.perf_counter()
-            t = min(self.timeline.value + (now - last) * float(self.speed.value), self.runs.duration_s)
+            speed = gate.number("Speed (×)", self.speed.value, 0.1, 4.0).value or 1.0
+            t = min(float(self.view.t_s) + (now - last) * speed, self.runs.duration_s)
             last = now
             self.timeline.value = t
             if t >= self.runs.duration_s:

@@ -134,3 +134,15 @@ def test_an_oversized_upload_is_refused_and_the_scene_kept(app):
     app.panels._uploaded()
     assert "big.toml is 1025 kB; a scene file may be at most 1024 kB — not loaded" in app.panels.scene_message.content
     assert app.scene.name == name
+
+
+def test_learn_settings_pass_the_gate(app):
+    from ispace_viz.learn.pipeline import LearnConfig
+
+    lp = app.replay.learn
+    lp.sliders["starts"].value = 0
+    lp.sliders["Z"].value = 10**6
+    lp.sliders["r_max"].value = math.nan
+    lp.ridge.value = -1.0
+    cfg = lp.config()
+    assert cfg.starts == 1 and cfg.Z == 64 and cfg.r_max == LearnConfig().r_max and cfg.ridge == 0.0
