@@ -93,10 +93,10 @@ def run_line(tag: str, param: CompareParam, scene: Scene, sim: Simulation, traj:
     """``"A: δ = 0.3 m — reached the goal at 15.68 s · 4 switches · min clearance 0.493 m"``."""
     traj = traj if traj is not None else sim.trajectory()
     state = OUTCOME_TEXT.get(sim.end_reason, "running")
-    when = f"at {sim.t:.2f} s" if sim.done else f"t = {sim.t:.2f} s"
+    when = f" at {sim.t:.2f} s" if sim.done else f", t = {sim.t:.2f} s"
     switches = switch_count(traj.sigma, scene.controller)
     c = float(traj.clearance.min()) if len(traj) else math.inf
     clear = "no zones" if not math.isfinite(c) or c >= 1e8 else f"{c:.3f} m"
     entered = " (entered a zone)" if math.isfinite(c) and c < 0 else ""
-    return (f"{tag}: {param.show(param.get(scene))} — {state} {when} · {switches} switches · "
+    return (f"{tag}: {param.show(param.get(scene))} — {state}{when} · {switches} switches · "
             f"min clearance {clear}{entered}")
