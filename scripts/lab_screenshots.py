@@ -28,7 +28,7 @@ def main() -> int:
     args = ap.parse_args()
 
     from ispace_viz.app.camera_views import top_view
-    from ispace_viz.commands.serve import build_app
+    from ispace_viz.app.factory import build_app
 
     app = build_app(None, test_mode=True)
     try:

@@ -135,19 +135,33 @@ class GuiGate:
     """The gate bound to one GUI: its mute switch and where its one-line notes go.
 
     Each method reads ``handle.value``, writes back the value used (muted) and returns it, or
-    returns None when the value was refused (the control then shows ``current()`` again).
+    returns None when the value was refused (the control then shows ``current()`` again, or
+    without ``current`` the last value it admitted for that control — see :meth:`remember`).
     """
 
     def __init__(self, muted: Callable[[], AbstractContextManager[None]], report: Callable[[str], None]) -> None:
         self.muted = muted
         self.report = report
+        self._good: dict[int, Any] = {}  # id(handle) → the last value admitted (or its initial value)
 
-    def number(self, handle: Any, label: str, lo: float, hi: float, current: Callable[[], Any],
+    def remember(self, *handles: Any) -> None:
+        """Take the controls' present values as the ones to restore after a refusal (call at creation)."""
+        for h in handles:
+            self._good[id(h)] = h.value
+
+    def _admit(self, handle: Any, verdict: Verdict, current: Callable[[], Any] | None) -> Any:
+        fallback = current if current is not None else (lambda: self._good.get(id(handle)))
+        value = admit(handle, verdict, fallback, self.muted, self.report)
+        if value is not None:
+            self._good[id(handle)] = value
+        return value
+
+    def number(self, handle: Any, label: str, lo: float, hi: float, current: Callable[[], Any] | None = None,
                integer: bool = False) -> Any:
-        return admit(handle, number(label, handle.value, lo, hi, integer), current, self.muted, self.report)
+        return self._admit(handle, number(label, handle.value, lo, hi, integer), current)
 
-    def choice(self, handle: Any, label: str, current: Callable[[], Any]) -> Any:
-        return admit(handle, choice(label, handle.value, tuple(handle.options)), current, self.muted, self.report)
+    def choice(self, handle: Any, label: str, current: Callable[[], Any] | None = None) -> Any:
+        return self._admit(handle, choice(label, handle.value, tuple(handle.options)), current)
 
-    def flag(self, handle: Any, label: str, current: Callable[[], Any]) -> Any:
-        return admit(handle, flag(label, handle.value), current, self.muted, self.report)
+    def flag(self, handle: Any, label: str, current: Callable[[], Any] | None = None) -> Any:
+        return self._admit(handle, flag(label, handle.value), current)

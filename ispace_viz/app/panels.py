@@ -1,8 +1,9 @@
 """The sandbox's GUI folders, generated from the parameter tables of :mod:`ispace_viz.app.params`.
 
 Folders: Scene, Simulation, Status, Field, Obstacles, Robot & controller, View, Plots. Every
-control maps a GUI event onto one :class:`~ispace_viz.app.sandbox.SandboxApp` call; values are
-written back from the scene (``sync_from_scene``) with the callbacks muted in that thread.
+control maps a GUI event onto one call of the :class:`SandboxControls` it was given (the
+sandbox app provides them); values are written back from the scene (``sync_from_scene``) with
+the callbacks muted in that thread.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 import viser
@@ -26,8 +27,32 @@ from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_dist
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene
 
-if TYPE_CHECKING:
-    from ispace_viz.app.sandbox import SandboxApp
+
+class SandboxControls(Protocol):
+    """What the panels use of the sandbox (``SandboxApp`` provides it)."""
+
+    server: viser.ViserServer
+    scenes_dir: Path
+    test_mode: bool
+    time_scale: float
+
+    @property
+    def scene(self) -> Scene: ...
+    @property
+    def playing(self) -> bool: ...
+    def pause(self) -> None: ...
+    def resume(self) -> None: ...
+    def step_once(self) -> None: ...
+    def reset(self) -> None: ...
+    def update_scene(self, change: Callable[[Scene], Scene]) -> bool: ...
+    def load_path(self, path: str | Path) -> bool: ...
+    def load_text(self, text: str, source: str) -> bool: ...
+    def reload(self) -> None: ...
+    def reset_to_file(self) -> None: ...
+    def scene_toml(self) -> tuple[str, str]: ...
+    def set_gizmos_visible(self, visible: bool) -> None: ...
+    def set_layer_visible(self, key: str, visible: bool) -> None: ...
+    def set_arrow_style(self, density: int | None = None, color_mode: str | None = None) -> None: ...
 
 
 def scene_files(scenes_dir: Path) -> dict[str, Path]:
@@ -51,13 +76,19 @@ def free_spot(scene: Scene, axes: tuple[float, float]) -> tuple[float, float]:
 
 
 class Panels:
-    """All GUI folders of one sandbox."""
+    """All GUI folders of one sandbox.
 
-    def __init__(self, app: SandboxApp) -> None:
+    Args:
+        app: the sandbox controls the GUI events call.
+        layer_visible: initial visibility of the field layers ("arrows", "streamlines",
+            "equidistant", "saddles").
+    """
+
+    def __init__(self, app: SandboxControls, layer_visible: dict[str, bool]) -> None:
         self.app = app
         self._muted = threading.local()
         gui = app.server.gui
-        scene = app.loaded.scene
+        scene = app.scene
         self.sliders: dict[str, viser.GuiSliderHandle] = {}
         #: every value from the browser passes this gate (range, type, finiteness) first
         self.gate = GuiGate(self.muted, lambda line: self.set_scene_message(line))
@@ -74,7 +105,7 @@ class Panels:
                                            hint="the current scene with every slider and drag applied")
             self.scene_message = gui.add_markdown("")
         self.scene_dropdown.on_update(self._muted_cb(lambda _: self._select_scene()))
-        self.reload_button.on_click(lambda _: self._reload())
+        self.reload_button.on_click(lambda _: self.app.reload())
         self.upload.on_upload(lambda _: self._uploaded())
         self.download.on_click(self._download)
 
@@ -105,7 +136,7 @@ class Panels:
             for key, label in (("arrows", "Show arrows"), ("streamlines", "Show gradient lines"),
                                ("equidistant", "Show equidistant line σ_eq = 0 and band"),
                                ("saddles", "Show saddle points")):
-                self.show[key] = gui.add_checkbox(label, app.view.visible[key])
+                self.show[key] = gui.add_checkbox(label, layer_visible[key])
             lo, hi, step, default = P.ARROW_DENSITY
             self.density = gui.add_slider("Arrow density (per side)", lo, hi, step, default)
             self.color_mode = gui.add_dropdown("Arrow colour", COLOR_MODES, initial_value="magnitude",
@@ -143,10 +174,11 @@ class Panels:
         for key, h in self.show.items():
             h.on_update(self._muted_cb(lambda _, key=key, h=h: self._toggle(key, h)))
         self.show_gizmos.on_update(self._muted_cb(lambda _: self._toggle_gizmos()))
-        self.reset_file.on_click(lambda _: self.app.load(self.app.loaded))
+        self.reset_file.on_click(lambda _: self.app.reset_to_file())
 
         with gui.add_folder("Plots", expand_by_default=not app.test_mode):
             self.plots = Plots(app.server)
+        self.gate.remember(self.density, self.color_mode, self.show_gizmos, *self.show.values())
 
     # ---- helpers -------------------------------------------------------------------------
     @contextmanager
@@ -198,7 +230,7 @@ class Panels:
     def _set_law(self) -> None:
         law = self.gate.choice(self.law, "Law", lambda: self.app.scene.controller.law)
         if law is not None:
-            self.app.update_scene(lambda s: P._ctrl(s, law=law))
+            self.app.update_scene(lambda s: P.with_controller(s, law=law))
 
     def _select_scene(self) -> None:
         if self.gate.choice(self.scene_dropdown, "Scene file", lambda: None) is None:
@@ -206,13 +238,6 @@ class Panels:
         path = scene_files(self.app.scenes_dir).get(str(self.scene_dropdown.value))
         if path is not None:
             self.app.load_path(path)
-
-    def _reload(self) -> None:
-        src = self.app.loaded.scene.source
-        if Path(src).is_file():
-            self.app.load_path(src)
-        else:  # an upload: re-validate the text it came with
-            self.app.load(self.app.loaded)
 
     def _uploaded(self) -> None:
         f = self.upload.value
@@ -239,37 +264,28 @@ class Panels:
         manual = self.q_mode.value == "manual"
         self.sliders["q"].disabled = not manual
         q = float(self.sliders["q"].value) if manual else None
-        self.app.update_scene(lambda s: P._field(s, q=q))
+        self.app.update_scene(lambda s: P.with_field_config(s, q=q))
 
     def _set_density(self) -> None:
         lo, hi, _, _ = P.ARROW_DENSITY
-        n = self.gate.number(self.density, "Arrow density (per side)", lo, hi, lambda: self.app.view.arrow_density,
-                             integer=True)
-        if n is None:
-            return
-        self.app.view.arrow_density = int(n)
-        self.app.refresh_layers()
+        n = self.gate.number(self.density, "Arrow density (per side)", lo, hi, integer=True)
+        if n is not None:
+            self.app.set_arrow_style(density=int(n))
 
     def _set_color_mode(self) -> None:
-        if self.gate.choice(self.color_mode, "Arrow colour", lambda: self.app.view.color_mode) is None:
-            return
-        self.app.view.color_mode = str(self.color_mode.value)
-        self.app.refresh_layers()
+        mode = self.gate.choice(self.color_mode, "Arrow colour")
+        if mode is not None:
+            self.app.set_arrow_style(color_mode=str(mode))
 
     def _toggle_gizmos(self) -> None:
-        on = self.gate.flag(self.show_gizmos, "Show drag gizmos", lambda: self.app.gizmos.visible)
+        on = self.gate.flag(self.show_gizmos, "Show drag gizmos")
         if on is not None:
-            self.app.gizmos.set_visible(on)
+            self.app.set_gizmos_visible(on)
 
     def _toggle(self, key: str, h: viser.GuiCheckboxHandle) -> None:
-        value = self.gate.flag(h, h.label, lambda: self.app.view.visible[key])
-        if value is None:
-            return
-        if key == "scan":
-            self.app.show_scan = bool(value)
-        self.app.view.set_layer_visible(key, value)
-        if value and key in ("arrows", "streamlines", "equidistant", "saddles"):
-            self.app.refresh_layers()
+        value = self.gate.flag(h, h.label)
+        if value is not None:
+            self.app.set_layer_visible(key, bool(value))
 
     def _set_zone_param(self, zp: P.ZoneParam, h: viser.GuiSliderHandle) -> None:
         k = self.selected_zone()

@@ -16,6 +16,7 @@ import numpy as np
 import viser
 
 from ispace_viz.app import layers, meshes
+from ispace_viz.app.camera_views import front_view
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.world import Scene
 
@@ -305,3 +306,15 @@ class _SlowWorker:
                 with self.cv:
                     self.busy = False
                     self.cv.notify_all()
+
+
+def frame_camera(server: viser.ViserServer, scene: Scene) -> None:
+    """Look at the room from the front, above, at an angle (also for clients already open)."""
+    pos, look = front_view(scene.room)
+    cam = server.initial_camera
+    cam.position = tuple(pos)
+    cam.look_at = tuple(look)
+    cam.up = (0.0, 0.0, 1.0)
+    for client in server.get_clients().values():
+        client.camera.position = tuple(pos)
+        client.camera.look_at = tuple(look)
