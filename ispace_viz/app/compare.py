@@ -57,8 +57,8 @@ _BY_KEY = {p.key: p for p in (*P.FIELD_PARAMS, *P.ROBOT_PARAMS)}
 COMPARE_PARAMS: tuple[CompareParam, ...] = (
     _from(_BY_KEY["boundary_layer"], "δ", "m"),
     CompareParam("q", "q (every zone)", "q", "", lambda s: s.field.q if s.field.q is not None else math.nan,
-                 lambda s, v: P._field(s, q=float(v)), 0.01, 0.99, 0.01),
-    CompareParam("law", "Law", "law", "", lambda s: s.controller.law, lambda s, v: P._ctrl(s, law=str(v)),
+                 lambda s, v: P.with_field_config(s, q=float(v)), 0.01, 0.99, 0.01),
+    CompareParam("law", "Law", "law", "", lambda s: s.controller.law, lambda s, v: P.with_controller(s, law=str(v)),
                  choices=LAWS),
     _from(_BY_KEY["epsilon"], "ε", "rad"),
     _from(_BY_KEY["amplitude_deg"], "θ₀", "°"),
