@@ -7,6 +7,8 @@ viewport. Positions and look-at points are world metres (z up).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
 
@@ -37,3 +39,25 @@ def top_view(room: tuple[float, float], fov: float = DEFAULT_FOV,
     # the room's centre at 30% of the viewport's width (the GUI panel covers the right third)
     look = np.array([W / 2 + 0.2 * visible_w, D / 2, 0.0])
     return look + np.array([0.0, -0.01 * height, height]), look
+
+
+def camera_shape(cam: Any) -> tuple[float, float]:
+    """(vertical fov rad, aspect) a browser reported for its camera (defaults before it has)."""
+    try:
+        return float(cam.fov), float(cam.aspect)
+    except (AssertionError, AttributeError, TypeError, ValueError):
+        return DEFAULT_FOV, DEFAULT_ASPECT
+
+
+def look_from_above(cameras: Iterable[Any], room: tuple[float, float]) -> None:
+    """Put each camera (viser camera handles) straight above the room (:func:`top_view`)."""
+    for cam in cameras:
+        pos, look = top_view(room, *camera_shape(cam))
+        cam.position, cam.look_at = tuple(pos), tuple(look)  # position first: viser keeps look_at
+
+
+def look_from_front(cameras: Iterable[Any], room: tuple[float, float]) -> None:
+    """Put each camera back at the default view (:func:`front_view`)."""
+    pos, look = front_view(room)
+    for cam in cameras:
+        cam.position, cam.look_at = tuple(pos), tuple(look)

@@ -20,6 +20,7 @@ import viser
 
 from ispace_viz.app import gate
 from ispace_viz.app import params as P
+from ispace_viz.app.camera_views import look_from_above, look_from_front
 from ispace_viz.app.gate import GuiGate
 from ispace_viz.app.layers import COLOR_MODES
 from ispace_viz.app.plots import Plots
@@ -35,6 +36,7 @@ class SandboxControls(Protocol):
     scenes_dir: Path
     test_mode: bool
     time_scale: float
+    loop: bool
 
     @property
     def scene(self) -> Scene: ...
@@ -51,6 +53,7 @@ class SandboxControls(Protocol):
     def reset_to_file(self) -> None: ...
     def scene_toml(self) -> tuple[str, str]: ...
     def set_gizmos_visible(self, visible: bool) -> None: ...
+    def set_loop(self, on: bool) -> None: ...
     def set_layer_visible(self, key: str, visible: bool) -> None: ...
     def set_arrow_style(self, density: int | None = None, color_mode: str | None = None) -> None: ...
 
@@ -118,6 +121,8 @@ class Panels:
             self.time_scale = gui.add_slider("Time scale (×)", lo, hi, step, default,
                                              hint="simulated seconds per wall-clock second")
             self._param_sliders(P.SIM_PARAMS, scene)
+            self.loop = gui.add_checkbox("Loop", app.loop, hint="start a finished run over a moment after it ends")
+        self.loop.on_update(self._muted_cb(lambda _: self._toggle_loop()))
         self.play_button.on_click(lambda _: self.app.pause() if self.app.playing else self.app.resume())
         self.step_button.on_click(lambda _: self.app.step_once())
         self.reset_button.on_click(lambda _: self.app.reset())
@@ -170,7 +175,11 @@ class Panels:
             self.show["trail"] = gui.add_checkbox("Show trail", True)
             self.show_gizmos = gui.add_checkbox("Show drag gizmos", True,
                                                 hint="gizmos on the goal, the start pose and each zone centre")
+            self.top_view = gui.add_button("Top view", icon=viser.Icon.ARROW_DOWN, hint="look straight down")
+            self.reset_view = gui.add_button("Reset view", icon=viser.Icon.CAMERA, hint="back to the default view")
             self.reset_file = gui.add_button("Reset parameters to the file", hint="undo every slider and drag")
+        self.top_view.on_click(lambda e: look_from_above(self._cameras(e), self.app.scene.room))
+        self.reset_view.on_click(lambda e: look_from_front(self._cameras(e), self.app.scene.room))
         for key, h in self.show.items():
             h.on_update(self._muted_cb(lambda _, key=key, h=h: self._toggle(key, h)))
         self.show_gizmos.on_update(self._muted_cb(lambda _: self._toggle_gizmos()))
@@ -178,7 +187,7 @@ class Panels:
 
         with gui.add_folder("Plots", expand_by_default=not app.test_mode):
             self.plots = Plots(app.server)
-        self.gate.remember(self.density, self.color_mode, self.show_gizmos, *self.show.values())
+        self.gate.remember(self.density, self.color_mode, self.show_gizmos, self.loop, *self.show.values())
 
     # ---- helpers -------------------------------------------------------------------------
     @contextmanager
@@ -276,6 +285,17 @@ class Panels:
         mode = self.gate.choice(self.color_mode, "Arrow colour")
         if mode is not None:
             self.app.set_arrow_style(color_mode=str(mode))
+
+    def _cameras(self, event: viser.GuiEvent) -> list:
+        """The clicking browser's camera (every browser's when the click came from the server)."""
+        if event.client is not None:
+            return [event.client.camera]
+        return [c.camera for c in self.app.server.get_clients().values()]
+
+    def _toggle_loop(self) -> None:
+        on = self.gate.flag(self.loop, "Loop")
+        if on is not None:
+            self.app.set_loop(on)
 
     def _toggle_gizmos(self) -> None:
         on = self.gate.flag(self.show_gizmos, "Show drag gizmos")

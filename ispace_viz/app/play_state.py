@@ -34,6 +34,7 @@ class PlayState:
     phase: Phase = Phase.PAUSED
     self_paused: bool = False  # paused by the app, not the user: resumes by itself when unblocked
     error: str = ""
+    finished_at: float | None = None  # when the loop saw the run end (s, any monotonic clock)
 
     @property
     def playing(self) -> bool:
@@ -71,9 +72,14 @@ class PlayState:
         if self.needs_restart:
             self.phase = Phase.PAUSED
 
-    def finish(self) -> None:
-        """The run ended (goal, timeout, left the room): an ordinary pause, not a self-pause."""
-        self.phase, self.self_paused = Phase.FINISHED, False
+    def finish(self, now: float | None = None) -> None:
+        """The run ended (goal, timeout, left the room): an ordinary pause, not a self-pause.
+        ``now``: the time it ended (the live loop gives it, so Loop can restart it later)."""
+        self.phase, self.self_paused, self.finished_at = Phase.FINISHED, False, now
+
+    def loop_due(self, now: float, delay_s: float) -> bool:
+        """A run that ended in the live loop ``delay_s`` ago or more (Loop restarts it then)."""
+        return self.phase is Phase.FINISHED and self.finished_at is not None and now - self.finished_at >= delay_s
 
     def fail(self, message: str) -> None:
         """A step raised: stop and show ``message``; Reset clears it and plays again."""

@@ -25,6 +25,7 @@ import numpy as np
 import viser
 
 from ispace_viz.app import meshes
+from ispace_viz.app.errors import ErrorOnce
 from ispace_viz.app.gizmos import Gizmos
 from ispace_viz.app.panels import Panels
 from ispace_viz.app.play_state import Phase, PlayState, RealTimeClock
@@ -41,6 +42,8 @@ POSE_HZ = 30.0
 FULL_EVERY = 3
 #: Longest wall-clock gap the loop catches up on in one tick, s (after a stall it drops the rest).
 MAX_CATCH_UP_S = 0.1
+#: With Loop on, a finished run starts over this long after it ended, s (time to see how it ended).
+LOOP_DELAY_S = 1.5
 
 
 class SandboxApp:
@@ -50,11 +53,15 @@ class SandboxApp:
         server: the viser server (the app adds its GUI and ``/live`` scene nodes to it).
         loaded: the scene to start with.
         scenes_dir: folder whose ``*.toml`` files fill the scene dropdown.
-        test_mode: start paused, no shadows (for tests, screenshots and software WebGL).
+        test_mode: start paused, Loop off, no shadows (for tests, screenshots and software WebGL).
+        start_on_connect: the robot starts (from its start pose) when the first browser connects,
+            so the first look shows it driving; default: not ``test_mode``.
+        loop: restart a finished run :data:`LOOP_DELAY_S` after it ended; default: not ``test_mode``.
     """
 
     def __init__(self, server: viser.ViserServer, loaded: LoadedScene, scenes_dir: Path,
-                 test_mode: bool = False) -> None:
+                 test_mode: bool = False, start_on_connect: bool | None = None,
+                 loop: bool | None = None) -> None:
         self.server = server
         self.scenes_dir = Path(scenes_dir)
         self.test_mode = test_mode
@@ -64,7 +71,12 @@ class SandboxApp:
         self.loaded = loaded
         self._time_scale = 1.0
         self.show_scan = False
-        self.play = PlayState(Phase.PAUSED if test_mode else Phase.PLAYING)
+        self.start_on_connect = (not test_mode) if start_on_connect is None else bool(start_on_connect)
+        # Waiting for the first browser: paused until then (a run started at server start would
+        # have ended before anyone looked).
+        self.play = PlayState(Phase.PAUSED)
+        self.loop = (not test_mode) if loop is None else bool(loop)
+        self._errors = ErrorOnce(log, "simulation loop failed")
         self.clock = RealTimeClock(MAX_CATCH_UP_S)
         self._version = 0
         self._owes_push = False  # the loop owes the browser one full push (the run ended or failed)
@@ -82,6 +94,15 @@ class SandboxApp:
         self.gizmos.build(loaded.scene)
         self.panels.show_scene_message(loaded, "loaded")
         self.push(full=True)
+        server.on_client_connect(self._on_connect)
+
+    def _on_connect(self, client: viser.ClientHandle) -> None:
+        """The first browser starts the robot from its start pose (later ones just watch)."""
+        with self.lock:
+            first, self.start_on_connect = self.start_on_connect, False
+        if first:
+            self.reset()
+            self.resume()
 
     # ---- contract API ---------------------------------------------------------------------
     @property
@@ -126,6 +147,7 @@ class SandboxApp:
 
     def pause(self) -> None:
         with self.lock:
+            self.start_on_connect = False  # a pause (--paused, the replay view) is not undone by a browser
             self.play.pause()
         self.panels.show_playing(False)
         self.push(full=True)
@@ -164,6 +186,11 @@ class SandboxApp:
         self.view.set_layer_visible(key, visible)
         if visible and key in ("arrows", "streamlines", "equidistant", "saddles"):
             self.refresh_layers()
+
+    def set_loop(self, on: bool) -> None:
+        """Loop: a run that ends in the live loop starts over :data:`LOOP_DELAY_S` later."""
+        with self.lock:
+            self.loop = bool(on)
 
     def set_arrow_style(self, density: int | None = None, color_mode: str | None = None) -> None:
         """Arrows per side and/or their colouring; the field layers are recomputed."""
@@ -217,7 +244,7 @@ class SandboxApp:
         return bool(zones_containing(self.sim.scene.goal, self.sim.field))
 
     def _fail(self, e: BaseException) -> None:
-        log.exception("simulation loop failed")
+        self._errors.report(e)  # one traceback per distinct error, not one per tick
         with self.lock:
             self.play.fail(f"{type(e).__name__}: {e}")
             self._owes_push = True
@@ -242,6 +269,9 @@ class SandboxApp:
                 field = new.build_field()
             except (ValueError, ArithmeticError) as e:
                 rejected = f"⚠ change rejected ({source}): {e}"
+            except Exception as e:  # a bug, not bad input: logged once, and the current scene keeps running
+                self._errors.report(e)
+                rejected = f"⚠ change rejected ({source}): {type(e).__name__}: {e}"
             else:
                 rejected = ""
                 restarted = restart or self.sim.t == 0.0
@@ -345,18 +375,23 @@ class SandboxApp:
                 elif owes:
                     with self.lock:
                         self._owes_push = True  # not yet: the next push is full
-            except Exception as e:
-                self._fail(e)
+            except Exception as e:  # the loop never dies: it pauses in the error state and keeps serving
                 try:
+                    self._fail(e)
                     self.push(full=True)
-                except Exception:
-                    log.exception("could not show the loop error")
+                except Exception as e2:
+                    self._errors.report(e2)
             self._stop.wait(0.004 if playing else 0.02)
 
     def _tick(self, elapsed: float) -> None:
-        """Advance the run by the steps the clock owes (call under the lock)."""
+        """Advance the run by the steps the clock owes (call under the lock); with Loop on, a run
+        that ended here starts over :data:`LOOP_DELAY_S` later."""
         if not self.play.playing:
             self.clock.idle()
+            if self.loop and self.play.loop_due(time.perf_counter(), LOOP_DELAY_S):
+                self.sim.reset()
+                self.play.play(self._goal_blocked())
+                self._owes_push = True
             return
         if not self.sim.done:
             dt, scale = self.sim.scene.sim.dt, self._time_scale
@@ -366,8 +401,8 @@ class SandboxApp:
                 taken = self.sim.step(n)
                 self.clock.stepped(n, taken, dt, scale, time.perf_counter() - t0)
             self.clock.ticked(elapsed, scale)
-        if self.sim.done:  # a finished run is an ordinary pause: only Play starts it over
-            self.play.finish()
+        if self.sim.done:  # a finished run is an ordinary pause: Play (or Loop) starts it over
+            self.play.finish(time.perf_counter())
             self._owes_push = True
 
     def push(self, full: bool = False) -> None:
