@@ -182,6 +182,18 @@ class ComparePanel:
         if self._live_was_playing:
             self.app.resume()
 
+    def _yield_to_replay(self) -> None:
+        """The replay view opened over the compare: drop the two rooms; the live room stays as the
+        replay left it (hidden, paused), and "Back to live sandbox" brings it back."""
+        with self._lock:
+            if self._root is not None:
+                self._root.remove()
+                self._root = None
+            self._nodes = {}
+            self.showing = False
+            self._show_buttons(False)
+        self._stop.set()
+
     def _show_buttons(self, showing: bool) -> None:
         self.back_button.visible = self.restart_button.visible = showing
         self.compare_button.label = "Compare again" if showing else "Compare"
@@ -273,6 +285,10 @@ class ComparePanel:
         next_pose = next_lines = last
         ended_at: float | None = None
         while not self._stop.is_set():
+            replay = getattr(self.app, "replay", None)
+            if replay is not None and getattr(replay, "showing", False):
+                self._yield_to_replay()
+                return
             now = time.perf_counter()
             elapsed, last = now - last, now
             try:

@@ -80,3 +80,15 @@ def test_law_compare_and_a_refused_b_value(app):
     assert panel.sims["B"].scene.robot.wheelbase == pytest.approx(0.1)
     assert np.isfinite(panel.sims["B"].x).all()
     panel.back()
+
+
+def test_the_replay_view_replaces_the_compare(app):
+    from ispace_viz.learn.pipeline import LearnConfig, learn_scene
+
+    panel = app.lab.compare
+    assert panel.compare()
+    result = learn_scene(app.scene, LearnConfig(starts=2))
+    app.replay.install(result, "test")
+    assert poll_until(lambda: not panel.showing, 10) and panel._root is None
+    app.replay.back_to_live()
+    assert app.view.root.visible

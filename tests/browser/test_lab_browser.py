@@ -57,12 +57,49 @@ def _number_box(page, handle):
 
 
 def _moving(app, timeout=15.0) -> bool:
-    """The robot's clock advances (a run that reached its goal meanwhile is started over)."""
+    """The robot's clock advances (with Loop on, a run that reached its goal starts over)."""
     with app.lock:
-        if app.sim.done:
-            app.resume()
-        t0 = app.sim.t
-    return wait_for(lambda: app.sim.t > t0 + 0.02, timeout)
+        t0, n0 = app.sim.t, len(app.sim.trajectory())
+    return wait_for(lambda: app.sim.t > t0 + 0.02 or (app.playing and len(app.sim.trajectory()) != n0), timeout)
+
+
+def _t_on_page(page) -> float:
+    """The simulated time the page's Status folder shows ("t 3.42 s · σ …")."""
+    text = page.get_by_text(re.compile(r"t \d+\.\d+ s · σ")).first.inner_text()
+    return float(re.search(r"t (\d+\.\d+) s · σ", text).group(1))
+
+
+def test_first_look_the_robot_drives_when_the_page_opens(browser_context):
+    from ispace_viz.app.camera_views import front_view
+    from ispace_viz.app.factory import build_app
+    from tests.conftest import ROOT, scene_path
+
+    app = build_app(scene_path("two_ellipses_passage"), port=0, test_mode=True, scenes_dir=ROOT / "scenes",
+                    start_on_connect=True, loop=True)
+    app.start()
+    time.sleep(2.0)
+    assert app.sim.t == 0.0 and not app.playing, "the robot started before anyone looked"
+    page = _open(browser_context, app)
+    try:
+        page.get_by_text("running", exact=True).first.wait_for(timeout=20000)
+        t0 = _t_on_page(page)
+        assert wait_for(lambda: _t_on_page(page) > t0 + 0.3, 20), "the page's clock does not advance"
+        x0 = app.sim.x[0]
+        assert wait_for(lambda: abs(app.sim.x[0] - x0) > 0.05, 10), "the robot does not move"
+        assert app.panels.loop.value is True
+
+        # Top view: the page's camera looks straight down; Reset view: back to the default view
+        cam = next(iter(app.server.get_clients().values())).camera
+        _button(page, app.panels.top_view).click()
+        W, D = app.scene.room
+        assert wait_for(lambda: cam.position[2] > max(W, D) * 0.5
+                        and np.hypot(*(np.asarray(cam.position)[:2] - np.asarray(cam.look_at)[:2])) < 0.1, 15)
+        _button(page, app.panels.reset_view).click()
+        pos, look = front_view(app.scene.room)
+        assert wait_for(lambda: np.allclose(cam.position, pos, atol=1e-3) and np.allclose(cam.look_at, look, atol=1e-3),
+                        15)
+    finally:
+        _close(page, app)
 
 
 def test_map_outcomes_paints_cells_and_a_click_moves_the_start(browser_context):
@@ -194,7 +231,10 @@ HOSTILE = [
 
 
 def test_hostile_values_typed_while_playing_keep_the_robot_moving(browser_context, caplog, capfd):
-    app = make_app()
+    from ispace_viz.app.factory import build_app
+    from tests.conftest import ROOT, scene_path
+
+    app = build_app(scene_path("two_ellipses_passage"), port=0, test_mode=True, scenes_dir=ROOT / "scenes", loop=True)
     page = _open(browser_context, app)
     try:
         app.start()
