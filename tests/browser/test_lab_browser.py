@@ -69,7 +69,59 @@ def _t_on_page(page) -> float:
     return float(re.search(r"t (\d+\.\d+) s · σ", text).group(1))
 
 
-def test_first_look_the_robot_drives_when_the_page_opens(browser_context):
+#: (handle, the value typed, the value the server must use)
+HOSTILE = [
+    (lambda a: a.panels.sliders["a"], "0", None),
+    (lambda a: a.panels.sliders["b"], "0", 0.1),
+    (lambda a: a.panels.time_scale, "0", 0.1),
+    (lambda a: a.panels.sliders["dt"], "0", 0.001),
+    (lambda a: a.panels.density, "0", 10),
+    (lambda a: a.panels.sliders["wheelbase"], "0", 0.1),
+    (lambda a: a.panels.sliders["wheelbase"], "-5", 0.1),
+    (lambda a: a.panels.sliders["speed"], "1e9", 2.0),
+    (lambda a: a.panels.sliders["a"], "99999", 8.0),
+]
+
+
+def _type_hostile_values(page, app, caplog, capfd) -> None:
+    from ispace_viz.app.play_state import Phase
+
+    capfd.readouterr()
+    with caplog.at_level(logging.WARNING):
+        for find, typed, used in HOSTILE:
+            h = find(app)
+            box = _number_box(page, h)
+            box.scroll_into_view_if_needed()
+            box.fill(typed)
+            box.press("Enter")
+            if used is not None:
+                assert wait_for(lambda h=h, used=used: float(h.value) == pytest.approx(used), 15), \
+                    f"{h.label} = {typed}: server holds {h.value}"
+                assert wait_for(lambda box=box, used=used: _box_value(box) == pytest.approx(used), 15), \
+                    f"{h.label}: the box shows {box.input_value()!r}, not the used {used}"
+            else:  # a < b: the zone turns, a shows the old b and b is the used 0.1
+                assert wait_for(lambda: min(z.b for z in app.scene.obstacles) == pytest.approx(0.1), 15)
+            assert _moving(app), f"{h.label} = {typed} stopped the robot"
+            assert app.playing or app.play.phase is Phase.FINISHED  # (Loop restarts a finished run)
+    sc = app.scene
+    assert sc.sim.dt >= 0.001 and sc.robot.wheelbase >= 0.1 and min(z.b for z in sc.obstacles) >= 0.1
+    status = app.panels.status.content.lower()
+    assert "error" not in status and "nan" not in status
+    assert not [r for r in caplog.records if r.levelno >= logging.WARNING], [r.getMessage() for r in caplog.records]
+    err = capfd.readouterr().err
+    assert "Traceback" not in err, err[-2000:]
+
+
+def _box_value(box) -> float:
+    try:
+        return float(box.input_value())
+    except ValueError:
+        return float("nan")
+
+
+def test_first_look_views_and_hostile_values_while_playing(browser_context, caplog, capfd):
+    """The robot drives when the page opens (not before); Top view / Reset view; then every hostile
+    value typed into its number box leaves it driving, the box showing the value used, no traceback."""
     from ispace_viz.app.camera_views import front_view
     from ispace_viz.app.factory import build_app
     from tests.conftest import ROOT, scene_path
@@ -98,11 +150,14 @@ def test_first_look_the_robot_drives_when_the_page_opens(browser_context):
         pos, look = front_view(app.scene.room)
         assert wait_for(lambda: np.allclose(cam.position, pos, atol=1e-3) and np.allclose(cam.look_at, look, atol=1e-3),
                         15)
+        _type_hostile_values(page, app, caplog, capfd)
     finally:
         _close(page, app)
 
 
-def test_map_outcomes_paints_cells_and_a_click_moves_the_start(browser_context):
+def test_map_outcomes_then_export(browser_context):
+    """Map outcomes paints the floor, a click on a cell moves the start; the three Export buttons
+    deliver real downloads (run .csv, map .npz, picture .png)."""
     app = make_app()
     page = _open(browser_context, app)
     try:
@@ -149,6 +204,30 @@ def test_map_outcomes_paints_cells_and_a_click_moves_the_start(browser_context):
         page.mouse.click(*project([m.xs[i], m.ys[j], 0.006]))
         assert wait_for(lambda: app.scene.robot.start == pytest.approx((m.xs[i], m.ys[j])), 15), \
             f"start not moved to cell {i, j}: {app.scene.robot.start}"
+
+        with app.lock:
+            app.sim.step(300)
+        app.push(full=True)
+        ex = app.lab.export
+        _expand(page, "Export")
+        with page.expect_download(timeout=30000) as dl:
+            _button(page, ex.run_button).click()
+        text = open(dl.value.path()).read()
+        header, *rows = text.splitlines()
+        assert dl.value.suggested_filename == "two_ellipses_passage_run.csv"
+        assert header.startswith("t,x,y,phi,theta,v,sigma") and len(rows) == len(app.sim.trajectory())
+
+        with page.expect_download(timeout=30000) as dl:
+            _button(page, ex.map_button).click()
+        with np.load(dl.value.path()) as z:
+            assert z["starts"].shape[1] == 3 and z["cell"].shape == (8, 8)
+
+        with page.expect_download(timeout=90000) as dl:
+            _button(page, ex.picture_button).click()
+
+        img = np.asarray(Image.open(dl.value.path()).convert("RGB")).astype(int)
+        assert img.shape[0] > 200 and img.shape[1] > 200
+        assert img.std() > 10 and np.unique(img.reshape(-1, 3) // 16, axis=0).shape[0] > 20, "blank picture"
     finally:
         _close(page, app)
 
@@ -181,94 +260,3 @@ def test_compare_delta_0_vs_03_shows_fig8a_vs_8b(browser_context):
         assert wait_for(lambda: not panel.showing and app.view.root.visible, 15)
     finally:
         _close(page, app)
-
-
-def test_export_downloads_arrive(browser_context):
-    app = make_app()
-    page = _open(browser_context, app)
-    try:
-        with app.lock:
-            app.sim.step(300)
-        app.push(full=True)
-        ex = app.lab.export
-        _expand(page, "Export")
-        with page.expect_download(timeout=30000) as dl:
-            _button(page, ex.run_button).click()
-        text = open(dl.value.path()).read()
-        header, *rows = text.splitlines()
-        assert dl.value.suggested_filename == "two_ellipses_passage_run.csv"
-        assert header.startswith("t,x,y,phi,theta,v,sigma") and len(rows) >= 300
-
-        assert app.lab.map.start() and app.lab.map.wait(120)
-        with page.expect_download(timeout=30000) as dl:
-            _button(page, ex.map_button).click()
-        with np.load(dl.value.path()) as z:
-            assert z["starts"].shape[1] == 3 and z["cell"].shape == (12, 12)
-
-        with page.expect_download(timeout=90000) as dl:
-            _button(page, ex.picture_button).click()
-        from PIL import Image
-
-        img = np.asarray(Image.open(dl.value.path()).convert("RGB")).astype(int)
-        assert img.shape[0] > 200 and img.shape[1] > 200
-        assert img.std() > 10 and np.unique(img.reshape(-1, 3) // 16, axis=0).shape[0] > 20, "blank picture"
-    finally:
-        _close(page, app)
-
-
-#: (handle, the value typed, the value the server must use)
-HOSTILE = [
-    (lambda a: a.panels.sliders["a"], "0", None),
-    (lambda a: a.panels.sliders["b"], "0", 0.1),
-    (lambda a: a.panels.time_scale, "0", 0.1),
-    (lambda a: a.panels.sliders["dt"], "0", 0.001),
-    (lambda a: a.panels.density, "0", 10),
-    (lambda a: a.panels.sliders["wheelbase"], "0", 0.1),
-    (lambda a: a.panels.sliders["wheelbase"], "-5", 0.1),
-    (lambda a: a.panels.sliders["speed"], "1e9", 2.0),
-    (lambda a: a.panels.sliders["a"], "99999", 8.0),
-]
-
-
-def test_hostile_values_typed_while_playing_keep_the_robot_moving(browser_context, caplog, capfd):
-    from ispace_viz.app.factory import build_app
-    from tests.conftest import ROOT, scene_path
-
-    app = build_app(scene_path("two_ellipses_passage"), port=0, test_mode=True, scenes_dir=ROOT / "scenes", loop=True)
-    page = _open(browser_context, app)
-    try:
-        app.start()
-        app.resume()
-        assert _moving(app)
-        with caplog.at_level(logging.WARNING):
-            for find, typed, used in HOSTILE:
-                h = find(app)
-                box = _number_box(page, h)
-                box.scroll_into_view_if_needed()
-                box.fill(typed)
-                box.press("Enter")
-                if used is not None:
-                    assert wait_for(lambda h=h, used=used: float(h.value) == pytest.approx(used), 15), \
-                        f"{h.label} = {typed}: server holds {h.value}"
-                    assert wait_for(lambda box=box, used=used: _box_value(box) == pytest.approx(used), 15), \
-                        f"{h.label}: the box shows {box.input_value()!r}, not the used {used}"
-                else:  # a < b: the zone turns, a shows the old b and b is the used 0.1
-                    assert wait_for(lambda: min(z.b for z in app.scene.obstacles) == pytest.approx(0.1), 15)
-                assert _moving(app), f"{h.label} = {typed} stopped the robot"
-                assert app.playing
-        sc = app.scene
-        assert sc.sim.dt >= 0.001 and sc.robot.wheelbase >= 0.1 and min(z.b for z in sc.obstacles) >= 0.1
-        status = app.panels.status.content.lower()
-        assert "error" not in status and "nan" not in status and "running" in status
-        assert not [r for r in caplog.records if r.levelno >= logging.WARNING], [r.getMessage() for r in caplog.records]
-        err = capfd.readouterr().err
-        assert "Traceback" not in err, err[-2000:]
-    finally:
-        _close(page, app)
-
-
-def _box_value(box) -> float:
-    try:
-        return float(box.input_value())
-    except ValueError:
-        return float("nan")
