@@ -26,7 +26,9 @@ def connected_page(server, width: int = 1280, height: int = 800) -> Iterator[obj
         try:
             page = ctx.new_page()
             page.goto(url)
-            page.wait_for_selector("canvas", timeout=30000)
+            # the 3D view's canvas has a size (0×0 uPlot canvases in collapsed folders may come first)
+            page.wait_for_function("() => [...document.querySelectorAll('canvas')].some(c => c.width > 0)",
+                                   timeout=60000)
             deadline = time.time() + 60
             while time.time() < deadline and not server.get_clients():
                 time.sleep(0.2)

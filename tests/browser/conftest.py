@@ -43,3 +43,13 @@ def browser_context():
         finally:
             ctx.close()
     shutil.rmtree(tmp, ignore_errors=True)
+
+
+#: The 3D view's canvas has a size; uPlot canvases in a collapsed folder are 0×0 and may come first
+#: in the DOM, so waiting for the first "canvas" to be visible can time out under load.
+SIZED_CANVAS_JS = "() => [...document.querySelectorAll('canvas')].some(c => c.width > 0 && c.height > 0)"
+
+
+def wait_for_canvas(page, timeout_ms: float = 60000) -> None:
+    """Block until the page shows a canvas with a size (the 3D view)."""
+    page.wait_for_function(SIZED_CANVAS_JS, timeout=timeout_ms)

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from tests.app.conftest import make_app
+from tests.browser.conftest import wait_for_canvas
 from tests.browser.test_sandbox_browser import _projector
 from tests.conftest import poll_until
 
@@ -26,7 +27,7 @@ def _open(browser_context, app):
     page = browser_context.new_page()
     page.goto(f"http://127.0.0.1:{app.server.get_port()}")
     assert wait_for(lambda: len(app.server.get_clients()) >= 1), "the page never connected"
-    page.wait_for_selector("canvas", timeout=30000)
+    wait_for_canvas(page)
     close = page.locator(".mantine-Notification-closeButton")
     if close.count():
         close.first.click()

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from tests.app.conftest import make_app
+from tests.browser.conftest import wait_for_canvas
 from tests.conftest import poll_until
 
 pytestmark = pytest.mark.browser
@@ -51,7 +52,7 @@ def test_sandbox_in_chromium(browser_context):
     try:
         page.goto(f"http://127.0.0.1:{app.server.get_port()}")
         assert wait_for(lambda: len(app.server.get_clients()) == 1), "the page never connected"
-        page.wait_for_selector("canvas", timeout=20000)
+        wait_for_canvas(page)
         for folder in ("Scene", "Field", "Obstacles", "Simulation", "Robot & controller", "Status"):
             assert page.get_by_text(folder, exact=True).first.is_visible(), folder
         for label in ("δ boundary layer (m)", "a semi-axis (m)", "Time scale (×)"):
