@@ -13,8 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ispace_viz.core.control import overshoot_epsilon
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.geometry import inside
+from ispace_viz.core.rules import zone_clearance
 from ispace_viz.core.sim import Simulation, Trajectory, reaching
 from ispace_viz.core.world import Scene
 
@@ -102,8 +104,7 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
         clamped=f.clamped, min_gap=f.min_gap, overlapping=f.overlapping,
         goal_inside=zones_containing(sc.goal, f), start_inside=zones_containing(sc.robot.start, f),
         speed_ratio=float(speed_ratio),
-        epsilon_needed=(sc.controller.amplitude * sc.robot.speed / sc.robot.wheelbase * sc.sim.dt
-                        if sc.controller.law == "saturated" else 0.0),
+        epsilon_needed=overshoot_epsilon(sc.controller, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt),
         epsilon=sc.controller.epsilon,
     )
 
@@ -120,7 +121,8 @@ def warnings_of(s: Snapshot) -> list[str]:
     if s.goal_inside:
         out.append(f"goal is inside zone {', '.join(map(str, s.goal_inside))}: the field has no valid goal there "
                    "(move the goal or the zone); the loop is paused")
-    if math.isfinite(s.clearance) and s.clearance < 0 and s.clearance < 1e8:
+    clearance = zone_clearance(s.clearance)
+    if clearance is not None and clearance < 0:
         out.append(f"robot is inside zone {s.k1} (clearance {s.clearance:.2f} m): outside the model, "
                    "it is pushed out along the outward normal")
     if s.start_inside:
@@ -158,7 +160,7 @@ def format_status(s: Snapshot) -> str:
             zones += f" blended with k₂ = {s.k2} (λ = {s.lam:.2f})"
         elif s.k2 >= 0:
             zones += f" (next: {s.k2})"
-    clearance = "no zones" if not math.isfinite(s.clearance) or s.clearance >= 1e8 else f"{s.clearance:.3f} m"
+    clearance = "no zones" if zone_clearance(s.clearance) is None else f"{s.clearance:.3f} m"
     rt = "not yet" if s.reaching_time is None else f"{s.reaching_time:.3f} s"
     lines = [
         state_line(s),
