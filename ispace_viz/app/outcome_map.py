@@ -17,7 +17,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ispace_viz.core.batch import GOAL, LEFT_ROOM, TIMEOUT, BatchResult, rollout, start_grid
+from ispace_viz.core.batch import BatchResult, rollout, start_grid
+from ispace_viz.core.rules import END_REASONS, GOAL, LEFT_ROOM, TIMEOUT
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
@@ -122,7 +123,7 @@ class OutcomeMap:
         buf = io.BytesIO()
         np.savez(buf, scene=np.array(self.scene.name), xs=self.xs, ys=self.ys, headings=self.headings,
                  free=self.free, index=self.index, starts=r.starts, reached=r.reached, end_code=r.end_code,
-                 end_reasons=np.array(["running", "goal", "timeout", "left_room"]), time=r.time, steps=r.steps,
+                 end_reasons=np.array(END_REASONS), time=r.time, steps=r.steps,
                  min_clearance=r.min_clearance, entered_zone=r.entered_zone, final=r.final, cell=self.cell,
                  cell_outcomes=np.array(CELL_OUTCOMES), cell_time=self.cell_time)
         return buf.getvalue()
