@@ -259,13 +259,27 @@ def parse_override(spec: str) -> tuple[list[str | int], Any]:
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
     """Return a copy of the raw tables with each ``--set`` applied (creating tables as needed)."""
+    values = []
+    for spec in overrides:
+        _, value = parse_override(spec)
+        values.append((spec.partition("=")[0], value))
+    return apply_values(data, values)
+
+
+def apply_values(data: dict, values: list[tuple[str, Any]]) -> dict:
+    """Return a copy of the raw tables with each (``TABLE.KEY``, value) set, as ``--set`` does.
+
+    The key is a dotted path (``field.boundary_layer``, ``obstacle.0.axes``); the value is already
+    parsed (a TOML value). Problems are :class:`SceneError` lines with source ``--set``.
+    """
     import copy
 
     out = copy.deepcopy(data)
-    for spec in overrides:
-        path, value = parse_override(spec)
+    for key, value in values:
+        path: list[str | int] = [int(p) if p.isdigit() else p for p in key.strip().split(".") if p != ""]
+        if not path:
+            raise SceneError("--set", key, "empty key")
         node: Any = out
-        key = spec.partition("=")[0]
         for i, part in enumerate(path[:-1]):
             nxt = path[i + 1]
             if isinstance(part, int):
