@@ -15,6 +15,7 @@ from __future__ import annotations
 import difflib
 import glob
 import itertools
+import os
 import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -152,6 +153,12 @@ def _family(ck: _StudyChecker, t: dict) -> dict:
     return out
 
 
+def _display_path(path: str) -> str:
+    """The path relative to the working directory when it lies below it (shorter error lines)."""
+    rel = os.path.relpath(path)
+    return path if rel.startswith("..") else rel
+
+
 def _files(ck: _StudyChecker, t: dict, base: Path) -> tuple[str, ...]:
     pats = t.get("files")
     if not isinstance(pats, list) or not pats or not all(isinstance(p, str) and p for p in pats):
@@ -162,7 +169,7 @@ def _files(ck: _StudyChecker, t: dict, base: Path) -> tuple[str, ...]:
         hits = sorted(glob.glob(full, recursive=True))
         if not hits:
             raise ck.fail(f"scenes.files[{i}]", f"'{pat}' matches no file (relative to {base})")
-        found.extend(h for h in hits if h not in found)
+        found.extend(h for h in (_display_path(h) for h in hits) if h not in found)
     return tuple(found)
 
 

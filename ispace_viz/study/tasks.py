@@ -105,11 +105,12 @@ def _norm(key: str) -> str:
 def _remap(err: SceneError, study: Study, label: str, values: list[tuple[str, Any]]) -> SceneError:
     """A scene problem caused by a [set]/[vary] value, reported against the study file."""
     ekey = _norm(err.key)
-    for table, (key, value) in [("set", kv) for kv in study.fixed] + [("vary", kv) for kv in values]:
+    where = label.removeprefix(study.source + " ").strip("[]")
+    for table, (key, _) in [("set", kv) for kv in study.fixed] + [("vary", kv) for kv in values]:
         if ekey == key or ekey.startswith(key + ".") or key.startswith(ekey + ".") or (
                 err.source == "--set" and err.key == key):
-            return SceneError(study.source, f"{table}.{key}", f"{value!r}: {err.message} ({label})")
-    return SceneError(err.source, err.key, f"{err.message} ({label})" if err.source != label else err.message)
+            return SceneError(study.source, f"{table}.{key}", f"{err.message} (in {where})")
+    return SceneError(err.source, err.key, err.message if err.source == label else f"{err.message} (in {where})")
 
 
 def _base_scenes(study: Study, family_values: dict[str, Any]) -> list[tuple[str, dict]]:
