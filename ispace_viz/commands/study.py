@@ -13,9 +13,8 @@ import argparse
 import sys
 
 from ispace_viz.jsonout import dumps
-from ispace_viz.scene import SceneError
 from ispace_viz.study.output import ROW_KEYS, check_out, check_plot, plot_rows, write_rows
-from ispace_viz.study.runner import StudyResult, run_study
+from ispace_viz.study.runner import StudyResult, check_scheduler, run_study
 from ispace_viz.study.spec import load_study
 from ispace_viz.study.tasks import TaskResult, study_tasks
 
@@ -108,10 +107,7 @@ def print_table(res: StudyResult, study_path: str) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    if args.workers is not None and not 1 <= args.workers <= 1024:
-        raise SceneError("--workers", str(args.workers), "must be an integer in 1..1024")
-    if args.scheduler is not None and args.scheduler != "local" and "://" not in args.scheduler:
-        raise SceneError("--scheduler", args.scheduler, "must be 'local' or a scheduler address like tcp://host:8786")
+    check_scheduler(args.scheduler, args.workers)
     if args.out:
         check_out(args.out)
     if args.plot:

@@ -108,6 +108,16 @@ def aggregate(params: list[dict[str, Any]], results: list[TaskResult]) -> list[d
     return rows
 
 
+def check_scheduler(scheduler: str | None, workers: int | None) -> None:
+    """Raise a one-line error for a scheduler / worker count that cannot work."""
+    if workers is not None and not 1 <= workers <= 1024:
+        raise SceneError("--workers", str(workers), "must be an integer in 1..1024")
+    if scheduler is not None and scheduler != "local" and "://" not in scheduler:
+        raise SceneError("--scheduler", scheduler, "must be 'local' or a scheduler address like tcp://host:8786")
+    if scheduler == "local" and workers not in (None, 1):
+        raise SceneError("--workers", str(workers), "needs a Dask scheduler (not --scheduler local)")
+
+
 @contextmanager
 def dask_client(scheduler: str | None, workers: int | None) -> Iterator[tuple[Any, str, int]]:
     """(client, engine name, workers) of the embedded cluster (scheduler None) or of an existing
@@ -155,10 +165,9 @@ def run_study(study: Study, scheduler: str | None = None, workers: int | None = 
         if on_result is not None:
             on_result(len(results), total, r)
 
+    check_scheduler(scheduler, workers)
     t0 = time.perf_counter()
     if scheduler == "local":
-        if workers not in (None, 1):
-            raise SceneError("--workers", str(workers), "needs a Dask scheduler (not --scheduler local)")
         engine, n_workers = "in-process", 1
         for task in tasks:
             got(run_task(task))

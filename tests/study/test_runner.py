@@ -1,0 +1,74 @@
+"""Rows are aggregated in a fixed order, and a worker lost mid-study costs nothing but time."""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+
+from ispace_viz.study.runner import aggregate, run_study
+from ispace_viz.study.spec import loads_study
+from ispace_viz.study.tasks import run_task, study_tasks
+from tests.study.cluster import external_cluster
+
+TINY = """
+name = "tiny"
+[family]
+count = 3
+seed = 11
+room = [8.0, 6.0]
+zones = [1, 3]
+[sweep]
+grid = 4
+headings = 1
+[set]
+"sim.duration" = 8.0
+[vary]
+"field.boundary_layer" = [0.0, 0.3]
+"""
+
+
+def test_rows_do_not_depend_on_the_order_results_arrive():
+    built = study_tasks(loads_study(TINY, "tiny.toml"))
+    results = [run_task(t) for t in built.tasks]
+    rows = aggregate(built.params, results)
+    for seed in range(3):
+        shuffled = results[:]
+        random.Random(seed).shuffle(shuffled)
+        assert aggregate(built.params, shuffled) == rows
+    assert [r["params"] for r in rows] == [{"field.boundary_layer": 0.0}, {"field.boundary_layer": 0.3}]
+    for r in rows:
+        assert set(r) == {"params", "scenes", "starts", "reached_share", "entered_share", "left_room_share",
+                          "timeout_share", "time_to_goal_median", "min_clearance"}
+        assert r["scenes"] == 3 and r["starts"] == sum(x.starts for x in results if x.param_index == 0)
+        assert abs(r["reached_share"] + r["left_room_share"] + r["timeout_share"] - 1.0) < 1e-12
+
+
+def test_killing_a_worker_mid_study_still_gives_the_full_identical_rows():
+    study = loads_study(TINY, "tiny.toml")
+    local = run_study(study, "local")
+    with external_cluster(2) as cluster:
+        from distributed import Client
+
+        with Client(cluster.address) as watcher:
+            pids = watcher.run(os.getpid)  # worker address → process id
+            killed: dict = {}
+
+            def kill_a_busy_worker(done: int, total: int, _result) -> None:
+                if killed or done >= total:
+                    return
+                busy = {w: keys for w, keys in watcher.processing().items() if keys}
+                if busy:
+                    w = sorted(busy)[0]
+                    os.kill(pids[w], signal.SIGKILL)
+                    killed.update(worker=w, keys=list(busy[w]), done=done, total=total)
+
+            res = run_study(study, cluster.address, on_result=kill_a_busy_worker)
+            alive = set(watcher.nthreads())
+        dead = [p for p in cluster.workers if p.poll() is not None]
+        assert killed, "no worker was busy when the first results came in"
+        assert killed["done"] < killed["total"] and killed["keys"]  # it died holding unfinished tasks
+        assert len(dead) == 1 and dead[0].returncode == -signal.SIGKILL and killed["worker"] not in alive
+    assert res.tasks == local.tasks == 6
+    assert res.rows == local.rows  # every task re-run elsewhere: the full, identical result
+    assert res.robot_steps == local.robot_steps
