@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 from ispace_viz.jsonout import dumps
 from ispace_viz.study.output import ROW_KEYS, check_out, check_plot, plot_rows, write_rows
@@ -36,7 +37,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 class StudyProgress:
-    """A rich progress bar on stderr: tasks done, robot-steps/s, elapsed and remaining time."""
+    """Progress on stderr: a rich bar on a terminal (tasks, robot-steps/s, elapsed, remaining), one
+    plain line per 10% of the tasks otherwise (a log file, CI)."""
 
     def __init__(self, name: str, total: int) -> None:
         from rich.console import Console
@@ -49,13 +51,19 @@ class StudyProgress:
             TimeRemainingColumn,
         )
 
+        self.name, self.total = name, total
+        console = Console(stderr=True)
+        self.live = console.is_terminal
         self.progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                                  TextColumn("tasks  {task.fields[rate]}"), TimeElapsedColumn(),
-                                 TimeRemainingColumn(), console=Console(stderr=True))
+                                 TimeRemainingColumn(), console=console, disable=not self.live)
         self.task = self.progress.add_task(f"study {name}", total=total, rate="")
         self.robot_steps = 0
+        self.t0 = time.perf_counter()
+        self.last_decile = -1
 
     def __enter__(self) -> StudyProgress:
+        self.t0 = time.perf_counter()
         self.progress.start()
         return self
 
@@ -64,9 +72,13 @@ class StudyProgress:
 
     def __call__(self, done: int, total: int, result: TaskResult) -> None:
         self.robot_steps += result.robot_steps
-        elapsed = self.progress.tasks[0].elapsed or 0.0
-        rate = f"{self.robot_steps / elapsed / 1e6:.2f} M robot-steps/s" if elapsed > 0 else ""
+        elapsed = time.perf_counter() - self.t0
+        rate = f"{self.robot_steps / elapsed:,.0f} robot-steps/s" if elapsed > 0 else ""
         self.progress.update(self.task, completed=done, rate=rate)
+        decile = done * 10 // max(total, 1)
+        if not self.live and decile != self.last_decile:
+            self.last_decile = decile
+            print(f"study {self.name}: {done}/{total} tasks  {rate}  {elapsed:.1f} s", file=sys.stderr, flush=True)
 
 
 def _fmt(key: str, v: object) -> str:
@@ -103,7 +115,7 @@ def print_table(res: StudyResult, study_path: str) -> None:
     console.print(f"{res.tasks} tasks = {res.scenes} scenes × {len(res.rows)} parameter sets, start grid "
                   f"{res.study.grid}×{res.study.grid} × {res.study.headings} headings; {res.engine}, "
                   f"{res.workers} worker(s): {res.robot_steps:,} robot-steps in {res.seconds:.1f} s "
-                  f"({rate / 1e6:.2f} M robot-steps/s)", highlight=False, soft_wrap=True)
+                  f"({rate:,.0f} robot-steps/s)", highlight=False, soft_wrap=True)
 
 
 def main(args: argparse.Namespace) -> int:

@@ -1,0 +1,77 @@
+"""Row on studies: the same study in process and on the embedded Dask cluster (1 and 2 workers).
+
+The three runs do exactly the same tasks (built once) and give identical rows (checked); their
+wall-clock times are measured interleaved (in process, 1 worker, 2 workers, then the reverse
+order) so that a change of machine load hits all three alike. The cluster's times include
+starting it, as a user of ``ispace-viz study`` pays it. Wall time, not CPU time: the work runs in
+the worker processes.
+"""
+
+from __future__ import annotations
+
+import os
+
+from benchmarks.harness import Row, Stat, not_available
+from ispace_viz.study import loads_study, run_study, study_tasks
+
+NAME = "study throughput, embedded Dask cluster"
+GOAL = "2 workers faster than in process on a ~1 min study"
+
+
+def _study_text(quick: bool) -> str:
+    count, grid, headings, duration = (1, 3, 1, 4.0) if quick else (30, 10, 2, 45.0)
+    return f"""
+name = "bench_study"
+[family]
+count = {count}
+seed = 3
+room = [12.0, 9.0]
+zones = [2, 5]
+gap = 0.7
+[sweep]
+grid = {grid}
+headings = {headings}
+[set]
+"sim.duration" = {duration}
+"""
+
+
+def row_study(quick: bool) -> Row:
+    study = loads_study(_study_text(quick), "benchmarks/rows_study.py")
+    built = study_tasks(study)
+    row = Row(f"{NAME}: {len(built.tasks)} sweeps, 2 workers vs in process", "embedded LocalCluster, 2 workers",
+              "in process (--scheduler local)", GOAL)
+    configs = {"local": ("local", None), "1 worker": (None, 1), "2 workers": (None, 2)}
+    order = ["local", "1 worker", "2 workers"]
+    order = order + order[::-1] if not quick else order
+    times: dict[str, list[float]] = {k: [] for k in configs}
+    rows, steps = None, None
+    for name in order:
+        scheduler, workers = configs[name]
+        res = run_study(study, scheduler, workers, built=built)
+        if rows is None:
+            rows, steps = res.rows, res.robot_steps
+        elif res.rows != rows:
+            return not_available(row, f"{name}: rows differ from the first run")
+        times[name].append(res.seconds)
+    stats = {}
+    for k, v in times.items():
+        stats[k] = Stat.of(v)
+        stats[k].clock = "wall"
+    row.ours_stat, row.baseline_stat = stats["2 workers"], stats["local"]
+    row.met = bool(row.ratio > 1.0) if not quick else None
+    if quick:
+        row.goal = "- (quick: too small a study to decide)"
+    rate = {k: steps / s.median for k, s in stats.items()}
+    load = os.getloadavg()[0]
+    row.detail = (f"{steps:,} robot-steps; robot-steps/s: in process {rate['local']:,.0f}, 1 worker "
+                  f"{rate['1 worker']:,.0f}, 2 workers {rate['2 workers']:,.0f} (wall, incl. cluster start); "
+                  f"load {load:.1f} on {os.cpu_count()} cores")
+    row.extra = {"robot_steps": steps, "tasks": len(built.tasks), "robot_steps_per_s": rate,
+                 "seconds": {k: v for k, v in times.items()}, "one_worker_s": stats["1 worker"].median,
+                 "load_average_1min": load}
+    return row
+
+
+ROWS = [row_study]
+row_study.row_name, row_study.row_goal = NAME, GOAL
