@@ -19,7 +19,7 @@ GOAL = "2 workers faster than in process on a ~1 min study"
 
 
 def _study_text(quick: bool) -> str:
-    count, grid, headings, duration = (1, 3, 1, 4.0) if quick else (30, 10, 2, 45.0)
+    count, grid, headings, duration = (1, 3, 1, 4.0) if quick else (24, 10, 2, 45.0)
     return f"""
 name = "bench_study"
 [family]

@@ -11,9 +11,12 @@ import importlib.util
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ispace_viz.scene import SceneError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: The row's outcome columns, in the order of the table, the CSV and the figure.
 ROW_KEYS = ("scenes", "starts", "reached_share", "entered_share", "left_room_share", "timeout_share",
@@ -80,7 +83,7 @@ def _label(v: Any) -> str:
     return v if isinstance(v, str) else json.dumps(v)
 
 
-def plot_rows(path: str, title: str, rows: list[dict[str, Any]]) -> None:
+def plot_rows(path: str, title: str, rows: list[dict[str, Any]]) -> Figure:
     """Each outcome share against the varied parameters: one panel per share.
 
     The x axis is the first varied key with more than one value (numeric when all its values are
@@ -91,7 +94,7 @@ def plot_rows(path: str, title: str, rows: list[dict[str, Any]]) -> None:
     keys = list(rows[0]["params"]) if rows else []
     varied = [k for k in keys if len({_label(r["params"][k]) for r in rows}) > 1]
     xkey = varied[0] if varied else None
-    others = [k for k in keys if k != xkey]
+    others = [k for k in varied if k != xkey]  # keys with one value name no line
     xs_raw = [r["params"][xkey] for r in rows] if xkey else [0] * len(rows)
     numeric = xkey is not None and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in xs_raw)
     ticks: list[str] = []
@@ -121,3 +124,4 @@ def plot_rows(path: str, title: str, rows: list[dict[str, Any]]) -> None:
         axs[0, 0].legend(fontsize="small")
     fig.suptitle(title)
     fig.savefig(path, dpi=110)
+    return fig

@@ -112,7 +112,7 @@ def check_scheduler(scheduler: str | None, workers: int | None) -> None:
     """Raise a one-line error for a scheduler / worker count that cannot work."""
     if workers is not None and not 1 <= workers <= 1024:
         raise SceneError("--workers", str(workers), "must be an integer in 1..1024")
-    if scheduler is not None and scheduler != "local" and "://" not in scheduler:
+    if scheduler is not None and scheduler != "local" and ":" not in scheduler:
         raise SceneError("--scheduler", scheduler, "must be 'local' or a scheduler address like tcp://host:8786")
     if scheduler == "local" and workers not in (None, 1):
         raise SceneError("--workers", str(workers), "needs a Dask scheduler (not --scheduler local)")

@@ -106,7 +106,8 @@ def _remap(err: SceneError, study: Study, label: str, values: list[tuple[str, An
     """A scene problem caused by a [set]/[vary] value, reported against the study file."""
     ekey = _norm(err.key)
     where = label.removeprefix(study.source + " ").strip("[]")
-    for table, (key, _) in [("set", kv) for kv in study.fixed] + [("vary", kv) for kv in values]:
+    # [vary] is applied after [set], so a varied value is the one in force
+    for table, (key, _) in [("vary", kv) for kv in values] + [("set", kv) for kv in study.fixed]:
         if ekey == key or ekey.startswith(key + ".") or key.startswith(ekey + ".") or (
                 err.source == "--set" and err.key == key):
             return SceneError(study.source, f"{table}.{key}", f"{err.message} (in {where})")
@@ -132,7 +133,7 @@ def _base_scenes(study: Study, family_values: dict[str, Any]) -> list[tuple[str,
         try:
             scenes.append((f"{study.source} [family scene {i}]", family_scene(spec, i, study.name)))
         except FamilyInfeasible as e:
-            key = "vary.family" if family_values else "family"
+            key = f"vary.family.{next(iter(family_values))}" if family_values else "family"
             raise SceneError(study.source, key, str(e)) from None
     return scenes
 

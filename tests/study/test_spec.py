@@ -92,3 +92,14 @@ def test_set_and_vary_use_the_run_set_machinery_on_scene_files():
     assert [t.scene.name for t in built.tasks] == ["single_ellipse", "corridor"] * 2
     assert all(t.scene.sim.duration == 12.5 for t in built.tasks)
     assert [(t.scene.obstacles[0].a, t.scene.obstacles[0].b) for t in built.tasks] == [(1.0, 0.5)] * 2 + [(1.5, 0.4)] * 2
+
+
+@pytest.mark.parametrize("name", ["boundary_layer", "zone_counts"])
+def test_shipped_studies_build_valid_scenes_without_warnings(name):
+    from ispace_viz.study.spec import load_study
+
+    built = study_tasks(load_study(ROOT / "studies" / f"{name}.toml"))
+    assert len(built.tasks) == 80 and built.warnings == []
+    if name == "zone_counts":
+        for t in built.tasks:
+            assert len(t.scene.obstacles) == built.params[t.param_index]["family.zones"]
