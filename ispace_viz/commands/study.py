@@ -13,6 +13,8 @@ import argparse
 import sys
 import time
 
+from ispace_viz.commands.progress import ProgressReporter
+from ispace_viz.commands.tables import table
 from ispace_viz.jsonout import dumps
 from ispace_viz.study.output import ROW_KEYS, check_out, check_plot, plot_rows, write_rows
 from ispace_viz.study.runner import StudyResult, check_scheduler, run_study
@@ -36,51 +38,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
 
 
-class StudyProgress:
-    """Progress on stderr: a rich bar on a terminal (tasks, robot-steps/s, elapsed, remaining), one
-    plain line per 10% of the tasks otherwise (a log file, CI)."""
-
-    def __init__(self, name: str, total: int) -> None:
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
-
-        self.name, self.total = name, total
-        console = Console(stderr=True)
-        self.live = console.is_terminal
-        self.progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                                 TextColumn("tasks  {task.fields[rate]}"), TimeElapsedColumn(),
-                                 TimeRemainingColumn(), console=console, disable=not self.live)
-        self.task = self.progress.add_task(f"study {name}", total=total, rate="")
-        self.robot_steps = 0
-        self.t0 = time.perf_counter()
-        self.last_decile = -1
-
-    def __enter__(self) -> StudyProgress:
-        self.t0 = time.perf_counter()
-        self.progress.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.progress.stop()
-
-    def __call__(self, done: int, total: int, result: TaskResult) -> None:
-        self.robot_steps += result.robot_steps
-        elapsed = time.perf_counter() - self.t0
-        rate = f"{self.robot_steps / elapsed:,.0f} robot-steps/s" if elapsed > 0 else ""
-        self.progress.update(self.task, completed=done, rate=rate)
-        decile = done * 10 // max(total, 1)
-        if not self.live and decile != self.last_decile:
-            self.last_decile = decile
-            print(f"study {self.name}: {done}/{total} tasks  {rate}  {elapsed:.1f} s", file=sys.stderr, flush=True)
-
-
 def _fmt(key: str, v: object) -> str:
     if v is None:
         return "-"
@@ -93,29 +50,24 @@ def _fmt(key: str, v: object) -> str:
     return str(v)
 
 
-def print_table(res: StudyResult, study_path: str) -> None:
-    """The human-readable report: a header, one table row per parameter set, the throughput."""
-    from rich.console import Console
-    from rich.table import Table
+#: Column heads of the table, for the keys of a row.
+HEADS = {"scenes": "scenes", "starts": "starts", "reached_share": "reached", "entered_share": "entered",
+         "left_room_share": "left room", "timeout_share": "timeout", "time_to_goal_median": "t goal median s",
+         "min_clearance": "min clearance m"}
 
-    console = Console(width=None if sys.stdout.isatty() else 160)
+
+def report_text(res: StudyResult, study_path: str) -> str:
+    """The human-readable report: a header line, one table row per parameter set, the throughput."""
     keys = list(res.rows[0]["params"]) if res.rows else []
-    heads = {"scenes": "scenes", "starts": "starts", "reached_share": "reached", "entered_share": "entered",
-             "left_room_share": "left room", "timeout_share": "timeout", "time_to_goal_median": "t goal med s",
-             "min_clearance": "min clear m"}
-    table = Table(title=f"study {res.study.name}  ({study_path})")
-    for k in keys:
-        table.add_column(k)
-    for k in ROW_KEYS:
-        table.add_column(heads[k], justify="right")
-    for r in res.rows:
-        table.add_row(*[str(r["params"][k]) for k in keys], *[_fmt(k, r[k]) for k in ROW_KEYS])
-    console.print(table)
+    body = [[str(r["params"][k]) for k in keys] + [_fmt(k, r[k]) for k in ROW_KEYS] for r in res.rows]
     rate = res.robot_steps / res.seconds if res.seconds > 0 else 0.0
-    console.print(f"{res.tasks} tasks = {res.scenes} scenes × {len(res.rows)} parameter sets, start grid "
-                  f"{res.study.grid}×{res.study.grid} × {res.study.headings} headings; {res.engine}, "
-                  f"{res.workers} worker(s): {res.robot_steps:,} robot-steps in {res.seconds:.1f} s "
-                  f"({rate:,.0f} robot-steps/s)", highlight=False, soft_wrap=True)
+    return "\n".join([
+        f"study {res.study.name}  ({study_path})",
+        table([*keys, *(HEADS[k] for k in ROW_KEYS)], body, ["left"] * len(keys) + ["right"] * len(ROW_KEYS)),
+        f"{res.tasks} tasks = {res.scenes} scenes × {len(res.rows)} parameter sets, start grid "
+        f"{res.study.grid}×{res.study.grid} × {res.study.headings} headings; {res.engine}, {res.workers} worker(s): "
+        f"{res.robot_steps:,} robot-steps in {res.seconds:.1f} s ({rate:,.0f} robot-steps/s)",
+    ])
 
 
 def main(args: argparse.Namespace) -> int:
@@ -128,11 +80,17 @@ def main(args: argparse.Namespace) -> int:
     built = study_tasks(study)  # every scene validated before anything runs
     for text, n in built.warnings:
         print(f"warning: {text} (in {n} of {len(built.tasks)} tasks)", file=sys.stderr)
-    if args.quiet:
-        res = run_study(study, args.scheduler, args.workers, built=built)
-    else:
-        with StudyProgress(study.name, len(built.tasks)) as bar:
-            res = run_study(study, args.scheduler, args.workers, on_result=bar, built=built)
+    n_tasks = len(built.tasks)
+    with ProgressReporter("study", enabled=not args.quiet, every=0.1) as bar:
+        t0, steps = time.perf_counter(), [0]
+
+        def on_result(done: int, total: int, result: TaskResult) -> None:
+            steps[0] += result.robot_steps
+            rate = steps[0] / max(time.perf_counter() - t0, 1e-9)
+            bar(done / total, f"{done}/{total} tasks  {rate:,.0f} robot-steps/s")
+
+        bar(0.0, f"0/{n_tasks} tasks")  # the bar is up while the cluster starts
+        res = run_study(study, args.scheduler, args.workers, on_result=on_result, built=built)
     if args.out:
         write_rows(args.out, res.rows)
     if args.plot:
@@ -140,7 +98,7 @@ def main(args: argparse.Namespace) -> int:
     if args.json:
         print(dumps(res.as_json()))
         return 0
-    print_table(res, args.study)
+    print(report_text(res, args.study))
     for label, path in (("rows", args.out), ("figure", args.plot)):
         if path:
             print(f"saved {label}: {path}")

@@ -59,7 +59,7 @@ def test_same_rows_in_process_embedded_cluster_and_external_cluster(tmp_path):
     assert layer["reached_share"] > hard["reached_share"]  # the boundary layer ends the stalls (Fig 8)
     assert hard["timeout_share"] > layer["timeout_share"]
     assert (tmp_path / "study.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "study tiny_cli: 4/4 tasks" in local.stderr  # progress on stderr (plain lines: not a terminal)
+    assert "100.0%  4/4 tasks" in local.stderr  # progress on stderr (plain lines: not a terminal)
 
     # the embedded LocalCluster, human-readable table: the same rows (compared through the CSV)
     emb = run_cli("study", str(study), "--workers", "2", "--out", str(tmp_path / "emb.csv"))
