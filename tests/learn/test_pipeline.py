@@ -8,18 +8,18 @@ import threading
 import numpy as np
 import pytest
 
+from ispace_viz.core.engine import Cancelled, run_episodes
 from ispace_viz.core.sim import Trajectory, run
 from ispace_viz.jsonout import dumps
 from ispace_viz.learn.pipeline import (
-    LearnCancelled,
     LearnConfig,
-    LearnResult,
     ReplayLoadError,
     config_from_scene,
     learn_scene,
 )
 from ispace_viz.learn.replay import replay
-from ispace_viz.learn.rollout import rollout, sliding_controller
+from ispace_viz.learn.rollout import sliding_controller
+from ispace_viz.learn.storage import load_result, save_result
 from ispace_viz.learn.tracing import trace
 from ispace_viz.scene import SceneError, load_scene
 from tests.conftest import scene_path
@@ -64,7 +64,7 @@ def test_sliding_teacher_is_the_core_controller():
     """The batched teacher rollout reproduces ispace_viz.core.sim.run step for step."""
     scene = load_scene(scene_path("paper_fig9")).scene
     r = scene.robot
-    ours = rollout(scene, sliding_controller(scene), np.array([[r.start[0], r.start[1], r.heading]] * 2))[0]
+    ours = run_episodes(scene, sliding_controller(scene), np.array([[r.start[0], r.start[1], r.heading]] * 2))[0]
     core = run(scene)
     assert ours.end_reason == core.end_reason == "goal" and len(ours) == len(core)
     for k in Trajectory.ARRAYS:
@@ -72,8 +72,8 @@ def test_sliding_teacher_is_the_core_controller():
 
 
 def test_save_load_round_trip_and_replay_reproduces(fig9, tmp_path):
-    fig9.save(tmp_path / "run")
-    back = LearnResult.load(tmp_path / "run")
+    save_result(fig9, tmp_path / "run")
+    back = load_result(tmp_path / "run")
     assert back.metrics == json.loads(dumps(fig9.metrics))
     assert back.config == fig9.config and back.scene.name == fig9.scene.name
     for name in ("teacher", "pbg", "vfb"):
@@ -88,7 +88,7 @@ def test_save_load_round_trip_and_replay_reproduces(fig9, tmp_path):
 
 def _saved(fig9, tmp_path):
     d = tmp_path / "run"
-    fig9.save(d)
+    save_result(fig9, d)
     return d
 
 
@@ -102,7 +102,7 @@ def test_load_errors_name_folder_and_file(fig9, tmp_path, damage, file):
     d = _saved(fig9, tmp_path)
     damage(d)
     with pytest.raises(ReplayLoadError) as e:
-        LearnResult.load(d)
+        load_result(d)
     msg = str(e.value)
     assert msg.startswith(f"{d}/{file}: ") and "\n" not in msg
 
@@ -113,23 +113,23 @@ def test_load_detects_inconsistent_files(fig9, tmp_path):
     s["config"]["Z"] = 12
     (d / "summary.json").write_text(json.dumps(s))
     with pytest.raises(ReplayLoadError, match="models.npz: .*do not match"):
-        LearnResult.load(d)
+        load_result(d)
     d2 = tmp_path / "other"
-    fig9.save(d2)
+    save_result(fig9, d2)
     z = dict(np.load(d2 / "teacher.npz"))
     z["x"] = z["x"] + 1.0
     np.savez(d2 / "teacher.npz", **z)
     with pytest.raises(ReplayLoadError, match="teacher.npz: starts at"):
-        LearnResult.load(d2)
+        load_result(d2)
     with pytest.raises(ReplayLoadError, match="not a folder"):
-        LearnResult.load(tmp_path / "missing")
+        load_result(tmp_path / "missing")
 
 
 def test_cancel_and_progress(fig9):
     scene = load_scene(scene_path("paper_fig9")).scene
     ev = threading.Event()
     ev.set()
-    with pytest.raises(LearnCancelled):
+    with pytest.raises(Cancelled):
         learn_scene(scene, LearnConfig(starts=2), cancel=ev)
     # Cancel from another thread while the teacher runs: the run stops early.
     ev = threading.Event()
@@ -140,7 +140,7 @@ def test_cancel_and_progress(fig9):
         if frac > 0.1:
             ev.set()
 
-    with pytest.raises(LearnCancelled):
+    with pytest.raises(Cancelled):
         learn_scene(scene, LearnConfig(starts=2), progress=progress, cancel=ev)
     assert max(seen) < 0.45  # stopped inside the teacher phase
     fracs = [f for f, _ in PROGRESS[("paper_fig9", "sliding")]]  # the uncancelled fig9 run
