@@ -15,11 +15,14 @@ from typing import Any
 
 import numpy as np
 
-from ispace_viz.core.batch import GOAL, LEFT_ROOM, TIMEOUT, rollout, start_grid
+from ispace_viz.core.batch import END_REASONS, rollout, start_grid
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import SceneError, apply_values, load_scene, parse_scene
 from ispace_viz.study.family import FamilyInfeasible, FamilySpec, family_scene
 from ispace_viz.study.spec import Study, _StudyChecker, check_family_value
+
+#: The batch result's end codes this module counts (indices into ``END_REASONS``).
+TIMEOUT, LEFT_ROOM = END_REASONS.index("timeout"), END_REASONS.index("left_room")
 
 
 @dataclass(frozen=True)
@@ -88,7 +91,7 @@ def run_task(task: Task) -> TaskResult:
     n = len(res)
     return TaskResult(
         param_index=task.param_index, scene_index=task.scene_index, starts=n,
-        reached=int(np.count_nonzero(res.end_code == GOAL)), entered=int(np.count_nonzero(res.entered_zone)),
+        reached=int(np.count_nonzero(res.reached)), entered=int(np.count_nonzero(res.entered_zone)),
         left_room=int(np.count_nonzero(res.end_code == LEFT_ROOM)),
         timeout=int(np.count_nonzero(res.end_code == TIMEOUT)),
         goal_times=np.asarray(res.time[res.reached], dtype=float),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.batch import rollout, start_grid
+from ispace_viz.core.batch import END_REASONS, rollout, start_grid
 from ispace_viz.study.spec import loads_study
 from ispace_viz.study.tasks import run_task, study_tasks
 from tests.conftest import ROOT
@@ -22,6 +22,6 @@ def test_run_task_counts_the_batch_sweep_of_its_scene():
         assert r.starts == len(grid.starts) == len(ref) > 0
         assert r.reached == int(ref.reached.sum()) and r.entered == int(ref.entered_zone.sum())
         assert r.reached + r.left_room + r.timeout == r.starts  # every robot ends exactly one way
-        assert r.left_room == int((ref.end_code == 3).sum()) and r.timeout == int((ref.end_code == 2).sum())
+        assert r.left_room == int((ref.end_code == END_REASONS.index("left_room")).sum()) and r.timeout == int((ref.end_code == END_REASONS.index("timeout")).sum())
         assert np.array_equal(r.goal_times, ref.time[ref.reached])
         assert r.min_clearance == ref.min_clearance.min() and r.robot_steps == ref.robot_steps
