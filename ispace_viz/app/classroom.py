@@ -2,11 +2,11 @@
 
 :class:`Classroom` listens to viser's client connect / disconnect events. Each browser that
 connects (viser counts it after its first camera message) gets its own
-:class:`~ispace_viz.app.sandbox.SandboxApp` — own simulation, loop thread, GUI, 3D view and
-Learn & replay panel — built on that client's ``client.gui`` / ``client.scene`` (a
-:class:`~ispace_viz.app.target.Target` with the client), so nothing one student does reaches
-another. When the browser leaves, its session's loop and layer threads are stopped and joined
-and every reference to it is dropped (the client's handles go with its connection).
+:class:`~ispace_viz.app.sandbox.SandboxApp` — own simulation, loop thread, GUI, 3D view,
+Learn & replay panel and lab folders (Map, Compare, Export) — built on that client's
+``client.gui`` / ``client.scene`` (a :class:`~ispace_viz.app.target.Target` with the client),
+so nothing one student does reaches another. When the browser leaves, its session's threads
+are stopped and joined and every reference to it is dropped (its handles go with its connection).
 
 A browser over ``max_clients`` gets one line in its GUI panel saying the sandbox is full and
 nothing else; the others are unaffected.
@@ -28,6 +28,7 @@ from pathlib import Path
 import viser
 
 from ispace_viz.app.field_cache import SHARED, FieldCache
+from ispace_viz.app.lab import attach_lab
 from ispace_viz.app.replay import attach_replay
 from ispace_viz.app.sandbox import SandboxApp
 from ispace_viz.app.scenes_dir import DEFAULT_MAX_CLIENTS
@@ -149,6 +150,7 @@ class Classroom:
                 app.replay = attach_replay(app)
                 # Saved replays are files on the server: each browser starts with its own folder.
                 app.replay.path_text.value = f"replays/session-{cid}"
+            app.lab = attach_lab(app)
             if self.paused:
                 app.pause()
             if self.on_session is not None:
@@ -196,8 +198,9 @@ class Classroom:
 
 
 def _stop(app: SandboxApp) -> None:
-    """End a session's threads: replay playback and Learn, the loop, the layer worker (all joined)."""
-    replay = getattr(app, "replay", None)
-    if replay is not None:
-        replay.stop()
+    """End a session's threads: map and compare workers, replay playback and Learn, the loop, the
+    layer worker (all joined)."""
+    for part in (getattr(app, "lab", None), getattr(app, "replay", None)):
+        if part is not None:
+            part.stop()
     app.stop()

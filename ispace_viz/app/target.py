@@ -77,7 +77,9 @@ class Target:
             else:
                 cam.up = upv
 
-    def send_file_download(self, filename: str, content: bytes, event_client: viser.ClientHandle | None = None) -> None:
+    def send_file_download(self, filename: str, content: bytes, event_client: viser.ClientHandle | None = None,
+                           save_immediately: bool = False) -> None:
         """A download for the browser that asked (``event.client``), else for this target's browser(s)."""
         who = self.client or event_client
-        (who if who is not None else self.server).send_file_download(filename, content)
+        (who if who is not None else self.server).send_file_download(filename, content,
+                                                                     save_immediately=save_immediately)

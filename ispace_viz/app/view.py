@@ -16,6 +16,7 @@ import numpy as np
 import viser
 
 from ispace_viz.app import layers, meshes
+from ispace_viz.app.camera_views import front_view
 from ispace_viz.app.field_cache import SHARED, FieldCache
 from ispace_viz.app.target import Target
 from ispace_viz.core.field import NavigationField
@@ -317,7 +318,5 @@ class _SlowWorker:
 
 def frame_camera(target: Target, scene: Scene) -> None:
     """Look at the room from the front, above, at an angle (also for clients already open)."""
-    W, D = scene.room
-    look = np.array([W / 2 + 0.15 * W, D / 2 + 0.05 * D, 0.0])  # the GUI panel covers the right side
-    pos = look + np.array([0.0, -0.9 * D - 0.1 * W, 0.65 * max(W, D) + 1.0])
+    pos, look = front_view(scene.room)
     target.set_camera(pos, look)

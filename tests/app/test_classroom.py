@@ -25,7 +25,7 @@ from ispace_viz.app.classroom import full_message
 from ispace_viz.app.factory import build_classroom
 from tests.conftest import ROOT, scene_path
 
-#: Every thread a session starts is named "ispace…" (loop, layers, learn, replay).
+#: Every thread a session starts is named "ispace…" (loop, layers, learn, replay, map, compare).
 SESSION_THREADS = ("ispace",)
 
 
@@ -258,3 +258,21 @@ def test_learn_and_replay_stay_in_their_own_sandbox(closing):
     a.click("Back to live sandbox")
     assert a.wait_for(lambda c: (c.node("/live") or {}).get("visible") is True, 10)
     assert app_a.playing
+
+
+def test_the_lab_folders_stay_in_their_own_sandbox(closing):
+    room = make_classroom()
+    closing.append(room)
+    a, b = connect(room, closing), connect(room, closing)
+    app_a, app_b = room.session(a.client_id), room.session(b.client_id)
+    a.click("Compare")
+    assert a.wait_for(lambda c: any(n.startswith("/compare") for n in c.nodes), 10), "A's compare rooms"
+    assert a.wait_for(lambda c: any(t.startswith("A:") for t in c.markdowns()), 10)
+    assert app_a.lab.compare.showing and not app_b.lab.compare.showing
+    b_poses = len(b.poses)
+    time.sleep(0.3)
+    assert not [n for n in b.nodes if n.startswith("/compare")], "B got A's compare rooms"
+    assert not any(t.startswith("A:") for t in b.markdowns())
+    assert b.wait_for(lambda c: len(c.poses) > b_poses + 10, 5), "B's robot stopped"
+    a.click("Back to single room")
+    assert a.wait_for(lambda c: not any(n.startswith("/compare") for n in c.nodes), 10)
