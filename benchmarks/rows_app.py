@@ -37,12 +37,12 @@ def _limit(seconds_or_mb: float) -> Stat:
 
 def row_scan(quick: bool) -> Row:
     """One 200-beam scan among 5 obstacles: our range_scan vs IR-SIM's lidar2d."""
-    row = Row("200-beam range scan, 5 obstacles", "learn.scan.range_scan", "IR-SIM lidar2d, 200 beams",
-              "≥ 20× faster")
+    row = Row("200-beam range scan, 5 obstacles", "learn.scan.range_scan (one pose: scan_one)",
+              "IR-SIM lidar2d, 200 beams", "≥ 20× faster")
     reason = _missing("ispace_viz.learn.scan", "issue 4, branch learn")
     if reason:
         return not_available(row, reason)
-    from ispace_viz.learn.scan import range_scan
+    from ispace_viz.learn.scan import range_scan, range_scan_batched
 
     scene = five_obstacle_scene()
     pose = np.array([SCAN_POSE])
@@ -65,11 +65,18 @@ def row_scan(quick: bool) -> Row:
     many = pose + np.random.default_rng(0).normal(0.0, 0.05, (1000, 3))
     batched = measure(lambda: range_scan(many, scene, 200, 3.0, 2 * np.pi), repeats=3, number=1)
     per_pose = batched.median / len(many)
+    # The batched path for the same single pose (what one scan cost before scan_one), and agreement.
+    one_batched = measure(lambda: range_scan_batched(pose, scene, 200, 3.0, 2 * np.pi), repeats=reps,
+                          number=number // 2)
+    agree = float(np.abs(range_scan_batched(many, scene, 200, 3.0, 2 * np.pi)
+                         - np.array([range_scan(p[None], scene, 200, 3.0, 2 * np.pi)[0] for p in many])).max())
     row.met = bool(row.ratio >= 20)
     row.detail = (f"{int(hit.sum())} beams hit in both, median range difference {diff * 1e3:.1f} mm; "
-                  f"batched over 1,000 poses {per_pose * 1e6:.1f} µs per scan "
+                  f"one pose via the batched path {one_batched.median * 1e6:.1f} µs; scan_one = batched to "
+                  f"{agree:.0e} m on 1,000 poses; batched over 1,000 poses {per_pose * 1e6:.1f} µs per scan "
                   f"({row.baseline_stat.median / per_pose:.0f}× IR-SIM)")
-    row.extra = {"median_range_difference_m": diff, "beams_hit": int(hit.sum()), "batched_per_scan_s": per_pose}
+    row.extra = {"median_range_difference_m": diff, "beams_hit": int(hit.sum()), "batched_per_scan_s": per_pose,
+                 "one_pose_batched_s": one_batched.median, "single_vs_batched_max_abs_m": agree}
     return row
 
 

@@ -5,9 +5,17 @@ heading, or the goal direction for the learned models' goal-aligned frame). x_z 
 along line z to the nearest physical obstacle (the :meth:`SecurityEllipse.body` ellipse, not the
 security zone) or room wall, clipped to R_max. Ray–ellipse and ray–segment intersections are
 closed-form, vectorized over poses × rays × obstacles.
+
+One pose (the live robot's scan) takes :func:`scan_one`: the same closed forms with each
+obstacle's quadratic precomputed as coefficients (:class:`ScanCoefficients`), so that all rays ×
+obstacles and the room's walls are one pass of ~25 numpy calls (the batched path makes ~40 calls
+whose cost, not the arithmetic, is most of a 200-beam scan's time).
 """
 
 from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,6 +33,18 @@ def scan_angles(Z: int, fov_rad: float = FULL_CIRCLE) -> Array:
     A full circle gives ψ_z = 2πz/Z (z = 0..Z−1, line 0 straight ahead); a front sector of width
     fov_rad < 2π spreads the lines evenly from −fov/2 to +fov/2 (both ends included).
     """
+    return _scan_angles(int(Z), float(fov_rad)).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _scan_angles(Z: int, fov_rad: float) -> Array:
+    """:func:`scan_angles`, memoised read-only (every scan of a session uses the same lines)."""
+    psi = _angles(Z, fov_rad)
+    psi.setflags(write=False)
+    return psi
+
+
+def _angles(Z: int, fov_rad: float) -> Array:
     if Z < 1:
         raise ValueError(f"Z must be ≥ 1 (got {Z})")
     if fov_rad >= FULL_CIRCLE - 1e-12:
@@ -95,9 +115,23 @@ def range_scan(poses: Array, scene: Scene, Z: int = 16, r_max: float = 3.0, fov_
 
     Returns:
         (P, Z) distances in [0, r_max], m. A pose inside an obstacle body scans 0 on every line.
+        One pose inside the room goes through :func:`scan_one` (equal to the batched path to
+        ~1e-15 m, tested), many poses through :func:`range_scan_batched`.
     """
     poses = np.asarray(poses, dtype=float).reshape(-1, 3)
-    ang = poses[:, 2:3] + scan_angles(Z, fov_rad)[None, :]
+    if poses.shape[0] == 1:
+        x, y, h = (float(v) for v in poses[0])
+        W, D = scene.room
+        if 0.0 <= x <= W and 0.0 <= y <= D:
+            return scan_one(x, y, h, scene, Z, r_max, fov_rad)[None, :]
+    return range_scan_batched(poses, scene, Z, r_max, fov_rad)
+
+
+def range_scan_batched(poses: Array, scene: Scene, Z: int = 16, r_max: float = 3.0,
+                       fov_rad: float = FULL_CIRCLE) -> Array:
+    """:func:`range_scan` vectorized over P poses × Z rays × obstacles (the learner's path)."""
+    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    ang = poses[:, 2:3] + _scan_angles(int(Z), float(fov_rad))[None, :]
     dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
     origins = np.broadcast_to(poses[:, None, :2], dirs.shape)
     W, D = scene.room
@@ -110,3 +144,86 @@ def range_scan(poses: Array, scene: Scene, Z: int = 16, r_max: float = 3.0, fov_
         bodies = EllipseArrays.of(scene.obstacles, body=True)
         dist = np.minimum(dist, ray_ellipse_distance(origins, dirs, bodies).min(axis=-1))
     return np.minimum(dist, r_max)
+
+
+@dataclass(frozen=True)
+class ScanCoefficients:
+    """Each obstacle body's ray quadratic as coefficients, for :func:`scan_one` (K bodies).
+
+    In body k's frame scaled to the unit circle a ray p + t·u is O + t·U with U = M u and
+    O = M (p − o), M = diag(1/a, 1/b)·R(−γ); the first hit solves qa t² + 2 qb t + qc = 0 with
+    qa = |U|², qb = O·U = uᵀ(MᵀO), qc = |O|² − 1. Stacked over the bodies (rows 2k, 2k+1 are
+    body k's), O of all bodies is one product with the block-diagonal M.
+    """
+
+    m: Array  # (2K, 2): M of every body, stacked
+    block: Array  # (2K, 2K): block-diagonal M
+    centers: Array  # (2K,): [o_x, o_y] of every body
+    pair_sum: Array  # (K, 2K): sums each body's two rows
+    count: int
+
+
+@functools.lru_cache(maxsize=64)
+def scan_coefficients(obstacles: tuple) -> ScanCoefficients:
+    """The :class:`ScanCoefficients` of these zones' bodies (memoised: a scene's bodies rarely move)."""
+    bodies = EllipseArrays.of(obstacles, body=True)
+    K = len(bodies)
+    c, s, a, b = bodies.cos, bodies.sin, bodies.a, bodies.b
+    M = np.zeros((K, 2, 2))
+    M[:, 0, 0], M[:, 0, 1] = c / a, s / a
+    M[:, 1, 0], M[:, 1, 1] = -s / b, c / b
+    block = np.zeros((2 * K, 2 * K))
+    for k in range(K):
+        block[2 * k : 2 * k + 2, 2 * k : 2 * k + 2] = M[k]
+    centers = np.stack([bodies.cx, bodies.cy], -1).ravel()
+    pair_sum = np.repeat(np.eye(K), 2, axis=1)
+    arrays = (M.reshape(2 * K, 2), block, centers, pair_sum)
+    for v in arrays:
+        v.setflags(write=False)
+    return ScanCoefficients(*arrays, K)
+
+
+def scan_one(x: float, y: float, heading: float, scene: Scene, Z: int = 16, r_max: float = 3.0,
+             fov_rad: float = FULL_CIRCLE) -> Array:
+    """:func:`range_scan` of one pose inside the room, (Z,) distances: one pass over rays × (bodies + walls).
+
+    Every body's first hit is t = −(qb + √(qb² − qa qc))/qa (:class:`ScanCoefficients`), every
+    wall axis's (bound − p)/u; invalid roots (a miss, a body or wall behind) become +inf in the
+    same pass. The origin must be inside the room [0, W] × [0, D] (:func:`range_scan` checks).
+    """
+    psi = _scan_angles(int(Z), float(fov_rad))
+    ang = heading + psi
+    Zn = psi.shape[0]
+    u = np.empty((2, Zn))
+    np.cos(ang, out=u[0])
+    np.sin(ang, out=u[1])
+    W, D = scene.room
+    obstacles = scene.obstacles
+    K = len(obstacles)
+    t = np.empty((K + 2, Zn))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if K:
+            co = scan_coefficients(obstacles)
+            O = np.array((x, y) * K)
+            O -= co.centers
+            O = co.block @ O
+            qc = co.pair_sum @ (O * O)
+            qc -= 1.0
+            if not qc.min() > 0.0:  # inside (or on) a body: every line reads 0
+                return np.minimum(np.zeros(Zn), r_max)
+            qb = (O @ co.block).reshape(K, 2) @ u
+            U = co.m @ u
+            U *= U
+            qa = co.pair_sum @ U
+            disc = qb * qb
+            qa_qc = qa * qc[:, None]
+            disc -= qa_qc
+            np.sqrt(disc, out=disc)  # NaN where the line misses: dropped below
+            qb += disc
+            np.negative(qb, out=qb)
+            np.divide(qb, qa, out=t[:K])
+        # Walls: per axis (W − x)/u_x ahead, −x/u_x behind; u = ±0 gives ±inf or NaN, dropped below.
+        bound = np.where(u >= 0.0, np.array([[W - x], [D - y]]), np.array([[-x], [-y]]))
+        np.divide(bound, u, out=t[K:])
+        # The nearest valid root of every line, clipped to r_max (NaN and t < 0 are not valid).
+        return t.min(axis=0, where=t >= 0.0, initial=r_max)

@@ -6,7 +6,15 @@ import numpy as np
 import pytest
 
 from ispace_viz.core.geometry import EllipseArrays, inside
-from ispace_viz.learn.scan import range_scan, ray_room_distance, ray_segment_distance, room_walls, scan_angles
+from ispace_viz.learn.scan import (
+    range_scan,
+    range_scan_batched,
+    ray_room_distance,
+    ray_segment_distance,
+    room_walls,
+    scan_angles,
+    scan_one,
+)
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
@@ -87,3 +95,44 @@ def test_room_box_formula_equals_wall_segments():
     u = np.column_stack([np.cos(a), np.sin(a)])
     seg = ray_segment_distance(o, u, room_walls(room)).min(axis=-1)
     assert np.allclose(ray_room_distance(o, u, room), seg, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["cluttered_room", "corridor", "paper_fig9", "single_ellipse", "two_ellipses_passage"])
+def test_single_pose_scan_equals_batched(name):
+    """scan_one (the live robot's fused pass) reads what the batched scanner reads, to 1e-12 m."""
+    scene = load_scene(scene_path(name)).scene
+    W, D = scene.room
+    rng = np.random.default_rng(11)
+    n = 150
+    poses = np.column_stack([rng.uniform(0, W, n), rng.uniform(0, D, n), rng.uniform(-4, 4, n)])
+    # Edge cases: on each wall and corner, axis-parallel headings (u = ±0 components), a body centre.
+    poses[:8, 2] = [0.0, np.pi / 2, np.pi, -np.pi / 2, 0.0, -0.0, np.pi / 2, 2 * np.pi]
+    poses[:8, :2] = [[0.0, D / 2], [W / 2, 0.0], [W, D / 2], [W / 2, D], [0.0, 0.0], [W, D], [W, 0.0], [0.0, D]]
+    poses[8, :2] = scene.obstacles[0].center
+    for Z, fov in [(200, 2 * np.pi), (16, 2 * np.pi), (7, np.deg2rad(120)), (1, 1.0)]:
+        ref = range_scan_batched(poses, scene, Z, 3.0, fov)
+        got = np.array([scan_one(*p, scene, Z, 3.0, fov) for p in poses])
+        assert got.shape == ref.shape == (n, Z)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
+        assert np.all(got[8] == 0.0)  # inside a body
+        # range_scan of one pose inside the room is scan_one; outside it is the batched path.
+        np.testing.assert_array_equal(range_scan(poses[20:21], scene, Z, 3.0, fov)[0], got[20])
+    out = np.array([[-0.5, D / 2, 0.3]])
+    np.testing.assert_array_equal(range_scan(out, scene, 16), range_scan_batched(out, scene, 16))
+
+
+def test_scan_one_without_obstacles_sees_the_walls():
+    scene = load_scene(scene_path("single_ellipse")).scene
+    from dataclasses import replace
+
+    empty = replace(scene, obstacles=())
+    W, D = empty.room
+    d = scan_one(W / 4, D / 2, 0.0, empty, Z=4, r_max=100.0)
+    np.testing.assert_allclose(d, [3 * W / 4, D / 2, W / 4, D / 2], rtol=0, atol=1e-12)
+    # On the walls and corners, along the axes (u = ±0 components): the batched box formula's
+    # arithmetic, so bit-identical.
+    corners = [[0.0, D / 2], [W / 2, 0.0], [W, D / 2], [W / 2, D], [0.0, 0.0], [W, D], [W, 0.0], [0.0, D]]
+    for h in (0.0, -0.0, np.pi / 2, np.pi, -np.pi / 2, 0.7):
+        poses = np.array([[x, y, h] for x, y in corners])
+        got = np.array([scan_one(*p, empty, 12, 100.0) for p in poses])
+        np.testing.assert_array_equal(got, range_scan_batched(poses, empty, 12, 100.0))
