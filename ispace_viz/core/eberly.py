@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ispace_viz.core import kernels
+
 if TYPE_CHECKING:
     from ispace_viz.core.geometry import EllipseArrays
 
@@ -191,6 +193,14 @@ def two_closest(points: Array, ells: EllipseArrays) -> tuple[Array, Array, Array
         (d2 = +inf, k2 = −1 when K = 1), their indices (N,), and the world outward normals
         (N, 2) at their closest boundary points (n2 = 0 when K = 1).
     """
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    if kernels.use_for(p.shape[0]):  # the compiled twin (bit-identical, tested): large inputs only
+        return kernels.two_closest(p, ells.cx, ells.cy, ells.a, ells.b, ells.cos, ells.sin)
+    return two_closest_numpy(p, ells)
+
+
+def two_closest_numpy(points: Array, ells: EllipseArrays) -> tuple[Array, Array, Array, Array, Array, Array]:
+    """:func:`two_closest` in numpy (the reference of the compiled kernel)."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     n, K = p.shape[0], len(ells)
     dx = p[:, 0:1] - ells.cx

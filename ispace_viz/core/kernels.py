@@ -1,0 +1,93 @@
+"""Compiled twins of the hottest array kernels (numba), for large arrays on both cores.
+
+The numpy functions stay the reference: :func:`two_closest` here computes exactly what
+:func:`ispace_viz.core.eberly.two_closest` computes (the same Eberly iteration, element by element,
+the same pruning bound and tie rule), and a test checks them equal (tests/core/test_kernels.py).
+Each point is independent, so the result does not depend on how the points are split into
+chunks or threads.
+
+numba is optional and imported only on the first call with at least :data:`MIN_POINTS` points
+(so ``ispace-viz`` starts without it, and neither the live robot nor the sandbox's 50×50 arrows
+wait for it); once imported, the kernels serve every size;
+compiled code is cached on disk (numba ``cache=True``). Set ``ISPACE_VIZ_KERNELS=numpy`` to use
+the numpy path everywhere.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+
+import numpy as np
+
+Array = np.ndarray
+
+#: Below this many points the numpy path runs. The kernels win from a few hundred points (their
+#: call overhead is a few µs); the limit keeps interactive work (the sandbox's 50×50 = 2,500
+#: arrows, streamlines, the one robot) from importing numba at all. A fixed size rule keeps
+#: every result a function of its input alone.
+MIN_POINTS = 4096
+
+_lock = threading.Lock()
+_state: dict[str, object] = {}
+
+
+def enabled() -> bool:
+    """True if the compiled kernels can be used (numba importable, not disabled by the env)."""
+    if "ok" not in _state:
+        with _lock:
+            if "ok" not in _state:
+                _state["ok"] = _load()
+    return bool(_state["ok"])
+
+
+def _load() -> bool:
+    if os.environ.get("ISPACE_VIZ_KERNELS", "").lower() == "numpy":
+        return False
+    try:
+        from ispace_viz.core import _numba_kernels
+    except ImportError:  # numba not installed: numpy everywhere
+        return False
+    _state["mod"] = _numba_kernels
+    return True
+
+
+def use_for(points: int) -> bool:
+    """Whether work over this many points goes to the compiled kernels.
+
+    Large work does (importing numba on first use); once numba is loaded, everything does: the
+    kernels are bit-identical to the numpy code, so the choice changes speed, never results.
+    """
+    if "mod" in _state:
+        return points > 0
+    return points >= MIN_POINTS and enabled()
+
+
+def two_closest(p: Array, cx: Array, cy: Array, a: Array, b: Array, cos: Array, sin: Array
+                ) -> tuple[Array, Array, Array, Array, Array, Array]:
+    """The compiled :func:`ispace_viz.core.eberly.two_closest` (p (N, 2) float, C-contiguous)."""
+    if not enabled():
+        raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    mod = _state["mod"]
+    n = p.shape[0]
+    d1, d2 = np.empty(n), np.empty(n)
+    k1, k2 = np.empty(n, np.intp), np.empty(n, np.intp)
+    n1, n2 = np.empty((n, 2)), np.empty((n, 2))
+    mod.two_closest_kernel(np.ascontiguousarray(p, dtype=float), cx, cy, a, b, cos, sin, d1, d2, k1, k2, n1, n2)
+    return d1, d2, k1, k2, n1, n2
+
+
+def zone_derivatives(z: Array, center: Array, rot: Array, c: Array, zeta_goal: Array, q: Array
+                     ) -> tuple[Array, Array, Array, Array]:
+    """The compiled :func:`ispace_viz.core.field._zone_derivatives` (arguments broadcast together)."""
+    if not enabled():
+        raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    mod = _state["mod"]
+    args = np.broadcast_arrays(np.asarray(z, complex), np.asarray(center, complex), np.asarray(rot, complex),
+                               np.asarray(c, float), np.asarray(zeta_goal, complex), np.asarray(q, float))
+    shape = args[0].shape
+    flat = [np.ascontiguousarray(a).ravel() for a in args]
+    n = flat[0].size
+    out = [np.empty(n, complex) for _ in range(4)]
+    mod.zone_derivatives_kernel(*flat, *out)
+    return tuple(o.reshape(shape) for o in out)
