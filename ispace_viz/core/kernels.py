@@ -58,7 +58,7 @@ def use_for(points: int) -> bool:
     Large work does (importing numba on first use); once numba is loaded, everything does: the
     kernels are bit-identical to the numpy code, so the choice changes speed, never results.
     """
-    if "mod" in _state:
+    if _state.get("ok") and "mod" in _state:
         return points > 0
     return points >= MIN_POINTS and enabled()
 

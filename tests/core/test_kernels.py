@@ -11,7 +11,7 @@ from ispace_viz.core.fast import FastPathUnavailable, ScalarField
 from ispace_viz.core.field import _zone_derivatives_numpy
 from ispace_viz.core.geometry import EllipseArrays, inside
 from ispace_viz.scene import load_scene
-from tests.conftest import SCENES
+from tests.conftest import ROOT, SCENES
 
 pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed (numpy path only)")
 
@@ -113,6 +113,21 @@ def test_field_with_kernels_equals_numpy_field(name, monkeypatch):
     assert not inside(pts[~ref.inside], EllipseArrays.of(scene.obstacles)).any()
 
 
-def test_small_inputs_stay_on_numpy():
-    assert not kernels.use_for(kernels.MIN_POINTS - 1)
-    assert kernels.use_for(kernels.MIN_POINTS)
+def test_interactive_work_never_imports_numba():
+    """The sandbox's 50×50 arrows and the live robot's step run without importing numba (start-up)."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    code = (
+        "import sys; from ispace_viz.scene import load_scene; from ispace_viz.core.sim import Simulation\n"
+        "from ispace_viz.app.layers import compute_arrow_segments\n"
+        "sc = load_scene('scenes/cluttered_room.toml').scene; f = sc.build_field()\n"
+        "compute_arrow_segments(f, sc.room, 50); Simulation(sc).step(200)\n"
+        "print('numba' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT,
+                         env=env)
+    assert out.stdout.strip() == "False", out.stderr
+    assert kernels.MIN_POINTS > 2500
