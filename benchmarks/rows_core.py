@@ -10,6 +10,7 @@ from benchmarks import irsim_peer
 from benchmarks.harness import Row, Stat, measure, not_available
 from benchmarks.loop_baseline import loop_field, loop_zone_fields
 from benchmarks.scenes import shipped, three_zone_scene
+from ispace_viz.core import kernels, parallel
 from ispace_viz.core.batch import rollout, start_grid
 from ispace_viz.core.robot import tricycle_step
 from ispace_viz.core.sim import Simulation, control_step
@@ -27,29 +28,55 @@ def grid_points(room: tuple[float, float], n: int) -> np.ndarray:
 
 
 def row_field(quick: bool) -> Row:
-    """ρ + J of the blended field on an n×n grid of the 6-zone scene vs a per-point Python loop."""
+    """ρ + J of the blended field on an n×n grid of the 6-zone scene vs a per-point Python loop.
+
+    Wall clock for both (ours runs on every core); the detail gives ours on one thread and the
+    numpy path alone (no compiled kernels), measured in the same run.
+    """
     scene = shipped("cluttered_room")
     field = scene.build_field()
     K = len(field.ellipses)
     n = 60 if quick else 200
     pts = grid_points(scene.room, n)
-    row = Row(f"field ρ + J, {n}×{n} grid × {K} ellipses", "NavigationField.evaluate (vectorized)",
+    row = Row(f"field ρ + J, {n}×{n} grid × {K} ellipses",
+              f"NavigationField.evaluate ({kernels_label()}, {parallel.workers()} threads)",
               "per-point Python loop (benchmarks/loop_baseline.py)", "≥ 100× and ≥ 10 M point·ellipse/s")
-    row.ours_stat = measure(lambda: field.evaluate(pts), repeats=3 if quick else 9)
+    reps = 3 if quick else 9
+    row.ours_stat = measure(lambda: field.evaluate(pts), repeats=reps, clock="wall")
+    with parallel.threads(1):
+        one = measure(lambda: field.evaluate(pts), repeats=reps, clock="wall")
+        with kernels.numpy_only():
+            plain = measure(lambda: field.evaluate(pts), repeats=reps, clock="wall")
+            same = _same_sample(field.evaluate(pts), field.evaluate(pts))
+    with kernels.numpy_only(), parallel.threads(1):
+        ref = field.evaluate(pts)
+    identical = _same_sample(field.evaluate(pts), ref)
     m = 150 if quick else 4000
     sub = pts[np.random.default_rng(0).choice(len(pts), m, replace=False)]
     rho, jac = loop_field(field, sub, scene.field.q)
-    ref = field.evaluate(sub)
-    err = max(float(np.abs(rho - ref.rho).max()), float(np.abs(jac - ref.jac).max()))
-    if not err < 1e-8:
+    got = field.evaluate(sub)
+    err = max(float(np.abs(rho - got.rho).max()), float(np.abs(jac - got.jac).max()))
+    if not (err < 1e-8 and same):
         return not_available(row, f"loop baseline disagrees with evaluate by {err:.3g}")
-    loop = measure(lambda: loop_field(field, sub, scene.field.q), repeats=3 if quick else 5, warmup=0)
+    loop = measure(lambda: loop_field(field, sub, scene.field.q), repeats=3 if quick else 5, warmup=0, clock="wall")
     row.baseline_stat = _scaled(loop, len(pts) / m)
     rate = len(pts) * K / row.ours_stat.median
     row.met = bool(row.ratio >= 100 and rate >= 1e7)
-    row.detail = f"{rate / 1e6:.1f} M point·ellipse/s; loop timed on {m} points and scaled; agree to {err:.1e}"
-    row.extra = {"point_ellipse_per_s": rate, "points": len(pts), "ellipses": K, "max_abs_diff": err}
+    row.detail = (f"{rate / 1e6:.1f} M point·ellipse/s; wall clock; 1 thread {one.median * 1e3:.2f} ms "
+                  f"(threads {one.median / row.ours_stat.median:.2f}×), numpy path alone {plain.median * 1e3:.2f} ms; "
+                  f"{'bit-identical to' if identical else 'DIFFERS from'} the numpy path on 1 thread; "
+                  f"loop timed on {m} points and scaled; agree to {err:.1e}")
+    row.extra = {"point_ellipse_per_s": rate, "points": len(pts), "ellipses": K, "max_abs_diff": err,
+                 "one_thread_s": one.median, "numpy_path_s": plain.median, "bit_identical": identical}
     return row
+
+
+def kernels_label() -> str:
+    return "compiled kernels" if kernels.enabled() else "numpy"
+
+
+def _same_sample(a, b) -> bool:
+    return all(np.array_equal(getattr(a, f), getattr(b, f)) for f in a.__dataclass_fields__)
 
 
 def row_zone_fields(quick: bool) -> Row:

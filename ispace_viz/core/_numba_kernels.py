@@ -1,7 +1,10 @@
 """The numba code behind :mod:`ispace_viz.core.kernels` (imported only when it is used).
 
-Written element by element in exactly the floating-point operations of the numpy reference
-(no fastmath: no reassociation, no fused multiply-add), so the results are the reference's.
+Written element by element, without fastmath (no reassociation, no fused multiply-add):
+:func:`two_closest_kernel` performs exactly the floating-point operations of the numpy reference
+(bit-identical results); :func:`zone_derivatives_kernel` performs, on (real, imaginary) pairs, the
+operations of Python's ``complex`` and ``cmath`` (the scalar fast path, bit-identical), which
+numpy's complex loops do not (SIMD products, the C library's square root): ~1e-15 relative apart.
 """
 
 from __future__ import annotations
@@ -175,11 +178,13 @@ def two_closest_kernel(p, cx, cy, ea, eb, cos, sin, d1, d2, k1, k2, n1, n2):
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _cmul(ar, ai, br, bi):
+    """a·b as ``complex.__mul__`` computes it."""
     return ar * br - ai * bi, ar * bi + ai * br
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _crecip(vr, vi):
+    """1.0 / v as ``complex.__truediv__`` computes it (Smith's division)."""
     if abs(vr) >= abs(vi):
         ratio = vi / vr
         denom = vr + vi * ratio
@@ -191,6 +196,7 @@ def _crecip(vr, vi):
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _csqrt(xr, xi):
+    """``cmath.sqrt`` for finite x ≠ 0 (its main branch)."""
     ax = abs(xr) / 8.0
     s = 2.0 * math.sqrt(ax + math.hypot(ax, abs(xi) / 8.0))
     d = abs(xi) / (2.0 * s)
@@ -201,7 +207,7 @@ def _csqrt(xr, xi):
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def zone_derivatives_kernel(z, center, rot, c, zeta_goal, q, F, dF, zeta_out, u_out):
-    """field._zone_derivatives_numpy element by element: the same real operations in the same order."""
+    """field._zone_derivatives element by element, in Python's complex operations and their order."""
     for i in range(z.shape[0]):
         rr = rot[i].real
         ri = rot[i].imag

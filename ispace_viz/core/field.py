@@ -103,83 +103,26 @@ def _zone_derivatives(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Ar
     return _zone_derivatives_numpy(z, zp)
 
 
-def _cmul(ar: Array, ai: Array, br: Array, bi: Array) -> tuple[Array, Array]:
-    """(a·b) of complex numbers as real pairs, in Python's operation order (``complex.__mul__``)."""
-    return ar * br - ai * bi, ar * bi + ai * br
-
-
-def _crecip(vr: Array, vi: Array) -> tuple[Array, Array]:
-    """1/v as real pairs, in Python's operation order (``1.0 / v``: Smith's division)."""
-    big = np.abs(vr) >= np.abs(vi)
-    num = np.where(big, vi, vr)
-    den = np.where(big, vr, vi)
-    ratio = num / den
-    denom = den + num * ratio
-    inv_d = 1.0 / denom
-    rd = ratio / denom
-    return np.where(big, inv_d, rd), np.where(big, -rd, -inv_d)
-
-
-def _csqrt(xr: Array, xi: Array) -> tuple[Array, Array]:
-    """Principal √x as real pairs, in the operations of Python's ``cmath.sqrt`` (finite x ≠ 0)."""
-    ax = np.abs(xr) / 8.0
-    s = 2.0 * np.sqrt(ax + np.hypot(ax, np.abs(xi) / 8.0))
-    d = np.abs(xi) / (2.0 * s)
-    pos = xr >= 0.0
-    return np.where(pos, s, d), np.copysign(np.where(pos, d, s), xi)
-
-
 def _zone_derivatives_numpy(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Array]:
-    """:func:`_zone_derivatives` in numpy, in real arithmetic (the reference of the compiled twin).
+    """:func:`_zone_derivatives` in numpy complex arithmetic (the reference of the compiled twin).
 
-    SPEC §3's complex formulas on (real, imaginary) pairs: numpy's complex square root and
-    division are scalar loops several times slower than the real operations that replace them.
-    Every complex operation is the one Python's ``complex``/``cmath`` performs, in the same order,
-    so this equals the scalar fast path (``core/fast.py``) and the compiled twin
-    (:func:`ispace_viz.core._numba_kernels.zone_derivatives_kernel`) bit for bit.
+    numpy's complex operations (SIMD products, the C library's complex square root) are not the
+    operation-by-operation sequence of Python's ``complex``; the compiled twin follows Python's
+    (it equals the scalar fast path bit for bit), so the two agree to ~1e-15 relative.
     """
-    z = np.asarray(z)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        rr, ri, c = zp.rot.real, zp.rot.imag, zp.c
-        wr, wi = _cmul(rr, ri, z.real - zp.center.real, z.imag - zp.center.imag)
-        # s = √(w − c)·√(w + c); w ∓ c keeps Python's imaginary parts w_i − 0.0 and w_i + 0.0.
-        ar, ai = _csqrt(wr - c, wi - 0.0)
-        br, bi = _csqrt(wr + c, wi + 0.0)
-        sr, si = _cmul(ar, ai, br, bi)
-        zr = 0.5 * (wr + sr)
-        zi = 0.5 * (wi + si)
-        isr, isi = _crecip(sr, si)
-        # ζ_z = e^{−iγ} ζ / s;  ζ_zz = −e^{−2iγ} c² / (2 s³)
-        tr, ti = _cmul(rr, ri, zr, zi)
-        zzr, zzi = _cmul(tr, ti, isr, isi)
-        kr, ki = _cmul(rr, ri, rr, ri)
-        kr = -kr * c * c
-        ki = -ki * c * c
-        pr, pi = _cmul(0.5 * isr, 0.5 * isi, isr, isi)
-        pr, pi = _cmul(pr, pi, isr, isi)
-        z2r, z2i = _cmul(kr, ki, pr, pi)
-        # h = 1/(ζ − ζ_g) − q/ζ,  h' = q/ζ² − 1/(ζ − ζ_g)²
-        q = zp.q
-        ur = zr - zp.zeta_goal.real
-        ui = zi - zp.zeta_goal.imag
-        iur, iui = _crecip(ur, ui)
-        izr, izi = _crecip(zr, zi)
-        qzr, qzi = q * izr, q * izi
-        hr, hi = iur - qzr, iui - qzi
-        ar, ai = _cmul(qzr, qzi, izr, izi)
-        br, bi = _cmul(iur, iui, iur, iui)
-        dhr, dhi = ar - br, ai - bi
-        # F = −ζ_z h,  F' = −(ζ_zz h + ζ_z² h')
-        fr, fi = _cmul(-zzr, -zzi, hr, hi)
-        ar, ai = _cmul(z2r, z2i, hr, hi)
-        br, bi = _cmul(zzr, zzi, zzr, zzi)
-        br, bi = _cmul(br, bi, dhr, dhi)
-        shape = np.shape(hr)
-        F, dF, zeta, u = (np.empty(shape, complex) for _ in range(4))
-        F.real, F.imag = fr, fi
-        dF.real, dF.imag = -(ar + br), -(ai + bi)
-        zeta.real, zeta.imag = zr, zi
-        u.real, u.imag = ur, ui
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = zp.rot * (z - zp.center)
+        zeta, s = joukowski_zeta(w, zp.c)
+        inv_s = 1.0 / s
+        zeta_z = zp.rot * zeta * inv_s
+        zeta_zz = -(zp.rot * zp.rot) * zp.c * zp.c * (0.5 * inv_s * inv_s * inv_s)
+        u = zeta - zp.zeta_goal
+        inv_u = 1.0 / u
+        inv_zeta = 1.0 / zeta
+        h = inv_u - zp.q * inv_zeta
+        dh = zp.q * inv_zeta * inv_zeta - inv_u * inv_u
+        F = -zeta_z * h
+        dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
     return F, dF, zeta, u
 
 

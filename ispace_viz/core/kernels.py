@@ -1,10 +1,11 @@
 """Compiled twins of the hottest array kernels (numba), for large arrays on both cores.
 
-The numpy functions stay the reference: :func:`two_closest` here computes exactly what
-:func:`ispace_viz.core.eberly.two_closest` computes (the same Eberly iteration, element by element,
-the same pruning bound and tie rule), and a test checks them equal (tests/core/test_kernels.py).
-Each point is independent, so the result does not depend on how the points are split into
-chunks or threads.
+The numpy functions stay the reference (tests/core/test_kernels.py): :func:`two_closest` here is
+bit-identical to :func:`ispace_viz.core.eberly.two_closest` (the same Eberly iteration, element
+by element, the same pruning bound and tie rule); :func:`zone_derivatives` follows Python's
+complex arithmetic and equals the scalar fast path bit for bit and numpy's complex arithmetic
+to ~1e-15 relative. Each point is independent, so no result depends on how the points are split
+into chunks or threads.
 
 numba is optional and imported only on the first call with at least :data:`MIN_POINTS` points
 (so ``ispace-viz`` starts without it, and neither the live robot nor the sandbox's 50×50 arrows
@@ -15,8 +16,10 @@ the numpy path everywhere.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -55,8 +58,8 @@ def _load() -> bool:
 def use_for(points: int) -> bool:
     """Whether work over this many points goes to the compiled kernels.
 
-    Large work does (importing numba on first use); once numba is loaded, everything does: the
-    kernels are bit-identical to the numpy code, so the choice changes speed, never results.
+    Large work does (importing numba on first use); once numba is loaded, everything does, so
+    within a process the choice never depends on how work was split into arrays.
     """
     if _state.get("ok") and "mod" in _state:
         return points > 0
@@ -91,3 +94,15 @@ def zone_derivatives(z: Array, center: Array, rot: Array, c: Array, zeta_goal: A
     out = [np.empty(n, complex) for _ in range(4)]
     mod.zone_derivatives_kernel(*flat, *out)
     return tuple(o.reshape(shape) for o in out)
+
+
+@contextlib.contextmanager
+def numpy_only() -> Iterator[None]:
+    """Run the numpy reference everywhere inside the block (benchmarks and tests; not thread-safe)."""
+    enabled()
+    before = _state["ok"]
+    _state["ok"] = False
+    try:
+        yield
+    finally:
+        _state["ok"] = before

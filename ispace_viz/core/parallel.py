@@ -11,10 +11,11 @@ arrays; the numpy glue between them runs one thread at a time (measured in docs/
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from typing import TypeVar
 
@@ -23,10 +24,13 @@ T = TypeVar("T")
 _lock = threading.Lock()
 _pool: ThreadPoolExecutor | None = None
 _local = threading.local()
+_override: list[int] = []
 
 
 def workers() -> int:
-    """Threads used for chunked work: ``ISPACE_VIZ_THREADS`` or the machine's cores."""
+    """Threads used for chunked work: :func:`threads` override, ``ISPACE_VIZ_THREADS``, or the cores."""
+    if _override:
+        return _override[-1]
     env = os.environ.get("ISPACE_VIZ_THREADS", "")
     if env.strip():
         try:
@@ -34,6 +38,16 @@ def workers() -> int:
         except ValueError:
             pass
     return max(1, os.cpu_count() or 1)
+
+
+@contextlib.contextmanager
+def threads(n: int) -> Iterator[None]:
+    """Use n threads for chunked work inside the block (benchmarks and tests)."""
+    _override.append(max(1, int(n)))
+    try:
+        yield
+    finally:
+        _override.pop()
 
 
 def chunk_bounds(n: int, block: int) -> list[tuple[int, int]]:

@@ -41,10 +41,18 @@ def test_two_closest_kernel_is_bit_identical(path):
         np.testing.assert_array_equal(g, w, err_msg=name)
 
 
+def _close(got, want, what: str, tol: float = 1e-12) -> None:
+    """|got − want| ≤ tol·max(1, |want|) where want is finite (the fast-path tests' criterion)."""
+    ok = np.isfinite(want)
+    assert np.isfinite(got[ok]).all(), what
+    err = np.abs(got[ok] - want[ok]) / np.maximum(1.0, np.abs(want[ok]))
+    assert err.max() <= tol, (what, err.max())
+
+
 @pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
-def test_zone_derivatives_kernel_numpy_and_scalar_path_are_bit_identical(path):
-    """F, F', ζ, ζ − ζ_g of every zone at every point: the same real operations, the same bits,
-    in the compiled twin, the numpy reference and the robot's scalar fast path (cmath)."""
+def test_zone_derivatives_kernel_equals_scalar_path_bits_and_numpy(path):
+    """F, F', ζ, ζ − ζ_g of every zone at every point: bit for bit the robot's scalar fast path
+    (Python complex arithmetic), and numpy's complex arithmetic to 1e-12."""
     scene = load_scene(path).scene
     field = scene.build_field()
     pts = _points(scene, 3000)
@@ -52,8 +60,11 @@ def test_zone_derivatives_kernel_numpy_and_scalar_path_are_bit_identical(path):
     zp = field.zones
     got = kernels.zone_derivatives(z, zp.center, zp.rot, zp.c, zp.zeta_goal, zp.q)
     want = _zone_derivatives_numpy(z, zp)
+    # Away from the branch cut (the focal segment, inside the zone) both pick the same root.
+    w = zp.rot * (z - zp.center)
+    off_cut = ~((np.abs(w.imag) < 1e-9) & (np.abs(w.real) <= zp.c))
     for name, g, r in zip(("F", "dF", "zeta", "u"), got, want, strict=True):
-        np.testing.assert_array_equal(g, r, err_msg=name)
+        _close(g[off_cut], r[off_cut], name)
     sf = ScalarField.of(field)
     checked = 0
     for i in range(0, len(pts), 13):
@@ -62,54 +73,29 @@ def test_zone_derivatives_kernel_numpy_and_scalar_path_are_bit_identical(path):
                 F, dF = sf.zone(k, complex(z[i, 0]))
             except FastPathUnavailable:  # a focal point: the scalar path hands over to numpy
                 continue
-            assert F == want[0][i, k] and dF == want[1][i, k], (i, k)
+            assert F == got[0][i, k] and dF == got[1][i, k], (i, k)
             checked += 1
     assert checked > 0.9 * len(range(0, len(pts), 13)) * len(field.ellipses)
 
 
-@pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
-def test_real_arithmetic_zone_field_equals_numpys_complex_formulas(path):
-    """The real-arithmetic Joukowski maths is SPEC §3's complex formulas in numpy, to 1e-12."""
-    scene = load_scene(path).scene
-    zp = scene.build_field().zones
-    pts = _points(scene, 3000)
-    z = (pts[:, 0] + 1j * pts[:, 1])[:, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w = zp.rot * (z - zp.center)
-        s = np.sqrt(w - zp.c) * np.sqrt(w + zp.c)
-        zeta = 0.5 * (w + s)
-        inv_s = 1.0 / s
-        zeta_z = zp.rot * zeta * inv_s
-        zeta_zz = -(zp.rot * zp.rot) * zp.c * zp.c * (0.5 * inv_s**3)
-        u = zeta - zp.zeta_goal
-        h = 1.0 / u - zp.q / zeta
-        dh = zp.q / zeta**2 - 1.0 / u**2
-        F = -zeta_z * h
-        dF = -(zeta_zz * h + zeta_z**2 * dh)
-    got = _zone_derivatives_numpy(z, zp)
-    # Away from the branch cut (the focal segment) and ≥ 1 cm from the goal (where ζ − ζ_g
-    # cancels and both carry the same ~1e-16 error of ζ, amplified).
-    ok = ~((np.abs(w.imag) < 1e-9) & (np.abs(w.real) <= zp.c)) & (np.abs(z - complex(*scene.goal)) > 0.01)
-    for name, g, r in zip(("F", "dF", "zeta", "u"), got, (F, dF, zeta, u), strict=True):
-        good = ok & np.isfinite(r)
-        assert good.mean() > 0.9
-        rel = np.abs(g[good] - r[good]) / np.maximum(np.abs(r[good]), 1e-300)
-        assert rel.max() < 1e-12, (name, rel.max())
-
-
 @pytest.mark.parametrize("name", ["cluttered_room", "paper_fig9", "two_ellipses_passage", "single_ellipse"])
-def test_field_with_kernels_equals_numpy_field(name, monkeypatch):
-    """The blended field over a grid with and without the compiled kernels: bit-identical."""
+def test_field_with_kernels_equals_numpy_field(name):
+    """The blended field over a grid with and without the compiled kernels.
+
+    The switching data (distances, zones, normals, λ) is bit-identical; ρ and J agree to 1e-12.
+    """
     scene = load_scene(next(p for p in SCENES if p.stem == name)).scene
     field = scene.build_field()
     W, D = scene.room
     X, Y = np.meshgrid(np.linspace(0, W, 90), np.linspace(0, D, 90))
     pts = np.stack([X.ravel(), Y.ravel()], -1)
     fast = field.evaluate(pts)
-    monkeypatch.setitem(kernels._state, "ok", False)
-    ref = field.evaluate(pts)
-    for f in ref.__dataclass_fields__:
+    with kernels.numpy_only():
+        ref = field.evaluate(pts)
+    for f in ("d1", "d2", "k1", "k2", "lam", "inside", "normal1"):
         np.testing.assert_array_equal(getattr(fast, f), getattr(ref, f), err_msg=f)
+    _close(fast.rho, ref.rho, "rho")
+    _close(fast.jac, ref.jac, "jac")
     assert not inside(pts[~ref.inside], EllipseArrays.of(scene.obstacles)).any()
 
 
