@@ -136,3 +136,19 @@ def test_scan_one_without_obstacles_sees_the_walls():
         poses = np.array([[x, y, h] for x, y in corners])
         got = np.array([scan_one(*p, empty, 12, 100.0) for p in poses])
         np.testing.assert_array_equal(got, range_scan_batched(poses, empty, 12, 100.0))
+
+
+def test_batched_scan_in_blocks_on_threads_is_bit_identical(monkeypatch):
+    """Blocks of poses on 1, 2 or 3 threads: the same bits as one block (all poses in the room)."""
+    from ispace_viz.core import parallel
+    from ispace_viz.learn import scan
+
+    scene = load_scene(scene_path("cluttered_room")).scene
+    W, D = scene.room
+    rng = np.random.default_rng(4)
+    poses = np.column_stack([rng.uniform(0, W, 700), rng.uniform(0, D, 700), rng.uniform(-4, 4, 700)])
+    whole = scan._scan_block(poses, scene, 40, 3.0, 2 * np.pi)
+    monkeypatch.setattr(scan, "SCAN_BLOCK_RAYS", 40 * 64)  # 11 blocks
+    for n in (1, 2, 3):
+        with parallel.threads(n):
+            np.testing.assert_array_equal(range_scan_batched(poses, scene, 40, 3.0), whole)
