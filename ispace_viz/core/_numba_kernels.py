@@ -13,13 +13,11 @@ import math
 
 import numba
 
-from ispace_viz.core.eberly import NEWTON_STOP
-
-_ITERATIONS = 40  # eberly._closest_local's cap
+_ITERATIONS = 40  # eberly._closest_local's cap (its stopping rule NEWTON_STOP is passed in)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _closest_local(x0, y0, a, b):
+def _closest_local(x0, y0, a, b, newton_stop):
     """eberly._closest_local for one element (x0, y0 ≥ 0)."""
     ax = a * x0
     by = b * y0
@@ -53,7 +51,7 @@ def _closest_local(x0, y0, a, b):
         step /= ra
         t += step
         da = t + a2
-        if not (da * NEWTON_STOP < step):
+        if not (da * newton_stop < step):
             break
     tb = t + b2
     xc = a2 * x0
@@ -76,11 +74,11 @@ def _closest_local(x0, y0, a, b):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _signed_distance(lx, ly, a, b):
+def _signed_distance(lx, ly, a, b, newton_stop):
     """eberly._signed_distance_parts for one element: (d, nx, ny) in the ellipse frame."""
     x0 = abs(lx)
     y0 = abs(ly)
-    xc, yc = _closest_local(x0, y0, a, b)
+    xc, yc = _closest_local(x0, y0, a, b, newton_stop)
     qa = x0 / a
     qa *= qa
     qb = y0 / b
@@ -110,7 +108,7 @@ def _signed_distance(lx, ly, a, b):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def two_closest_kernel(p, cx, cy, ea, eb, cos, sin, d1, d2, k1, k2, n1, n2):
+def two_closest_kernel(p, cx, cy, ea, eb, cos, sin, newton_stop, d1, d2, k1, k2, n1, n2):
     """eberly.two_closest, point by point (outputs written in place)."""
     n = p.shape[0]
     K = cx.shape[0]
@@ -154,7 +152,7 @@ def two_closest_kernel(p, cx, cy, ea, eb, cos, sin, d1, d2, k1, k2, n1, n2):
             s = sin[k]
             lx = c * dx + s * dy
             ly = c * dy - s * dx
-            d, nx, ny = _signed_distance(lx, ly, ea[k], eb[k])
+            d, nx, ny = _signed_distance(lx, ly, ea[k], eb[k], newton_stop)
             if d < b1 or j1 < 0:
                 b2, j2, x2, y2 = b1, j1, x1, y1
                 b1, j1, x1, y1 = d, k, nx, ny

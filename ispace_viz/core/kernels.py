@@ -66,9 +66,9 @@ def use_for(points: int) -> bool:
     return points >= MIN_POINTS and enabled()
 
 
-def two_closest(p: Array, cx: Array, cy: Array, a: Array, b: Array, cos: Array, sin: Array
+def two_closest(p: Array, cx: Array, cy: Array, a: Array, b: Array, cos: Array, sin: Array, newton_stop: float
                 ) -> tuple[Array, Array, Array, Array, Array, Array]:
-    """The compiled :func:`ispace_viz.core.eberly.two_closest` (p (N, 2) float, C-contiguous)."""
+    """The compiled :func:`ispace_viz.core.eberly.two_closest` (newton_stop: ``eberly.NEWTON_STOP``)."""
     if not enabled():
         raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
     mod = _state["mod"]
@@ -76,7 +76,8 @@ def two_closest(p: Array, cx: Array, cy: Array, a: Array, b: Array, cos: Array, 
     d1, d2 = np.empty(n), np.empty(n)
     k1, k2 = np.empty(n, np.intp), np.empty(n, np.intp)
     n1, n2 = np.empty((n, 2)), np.empty((n, 2))
-    mod.two_closest_kernel(np.ascontiguousarray(p, dtype=float), cx, cy, a, b, cos, sin, d1, d2, k1, k2, n1, n2)
+    mod.two_closest_kernel(np.ascontiguousarray(p, dtype=float), cx, cy, a, b, cos, sin, float(newton_stop),
+                           d1, d2, k1, k2, n1, n2)
     return d1, d2, k1, k2, n1, n2
 
 

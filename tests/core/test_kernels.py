@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ispace_viz.core import kernels
-from ispace_viz.core.eberly import two_closest_numpy
+from ispace_viz.core.eberly import NEWTON_STOP, two_closest_numpy
 from ispace_viz.core.fast import FastPathUnavailable, ScalarField
 from ispace_viz.core.field import _zone_derivatives_numpy
 from ispace_viz.core.geometry import EllipseArrays, inside
@@ -35,7 +35,7 @@ def test_two_closest_kernel_is_bit_identical(path):
         pytest.skip("no zones")
     ells = EllipseArrays.of(scene.obstacles)
     pts = _points(scene)
-    got = kernels.two_closest(pts, ells.cx, ells.cy, ells.a, ells.b, ells.cos, ells.sin)
+    got = kernels.two_closest(pts, ells.cx, ells.cy, ells.a, ells.b, ells.cos, ells.sin, NEWTON_STOP)
     want = two_closest_numpy(pts, ells)
     for name, g, w in zip(("d1", "d2", "k1", "k2", "n1", "n2"), got, want, strict=True):
         np.testing.assert_array_equal(g, w, err_msg=name)
