@@ -14,7 +14,7 @@ from benchmarks.rows_live import ROWS as LIVE_ROWS
 from ispace_viz.jsonout import dumps
 
 ALL_ROWS = [CORE_ROWS[0], CORE_ROWS[4], CORE_ROWS[1], APP_ROWS[0], CORE_ROWS[3], APP_ROWS[1], APP_ROWS[2],
-            APP_ROWS[3], LIVE_ROWS[0], CORE_ROWS[2]]
+            APP_ROWS[3], LIVE_ROWS[0], LIVE_ROWS[1], CORE_ROWS[2]]
 # Walkers rows (issue 10: one step with 1 / 5 / 20 walkers) go here when the walkers code lands.
 
 

@@ -72,7 +72,8 @@ class Row:
     """One line of the table (the ``--json`` row object is :meth:`as_json`).
 
     ``ratio`` is baseline / ours (how many times less time or memory ours takes); for rows
-    whose baseline is a limit (``baseline`` starts with "limit"), it is the limit over ours.
+    whose baseline is a limit (``baseline`` starts with "limit"), it is the limit over ours; for
+    a rate (``higher_is_better``, e.g. steps/s) it is ours / baseline.
     """
 
     name: str
@@ -87,11 +88,14 @@ class Row:
     available: bool = True
     reason: str | None = None
     extra: dict = field(default_factory=dict)
+    higher_is_better: bool = False  # a rate (steps/s): ratio = ours / baseline
 
     @property
     def ratio(self) -> float | None:
         if self.ours_stat is None or self.baseline_stat is None or self.ours_stat.median <= 0:
             return None
+        if self.higher_is_better:
+            return self.ours_stat.median / self.baseline_stat.median
         return self.baseline_stat.median / self.ours_stat.median
 
     def as_json(self) -> dict:
@@ -182,6 +186,8 @@ def fmt_value(v: float | None, unit: str) -> str:
         return "-"
     if unit == "MB":
         return f"{v:.0f} MB"
+    if unit != "s":
+        return f"{v:,.0f} {unit}"
     if v >= 1:
         return f"{v:.2f} s"
     if v >= 1e-3:

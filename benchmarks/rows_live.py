@@ -80,6 +80,103 @@ def row_startup(quick: bool) -> Row:
     return row
 
 
-ROWS = [row_startup]
-for _fn, _name, _goal in [(row_startup, "ispace-viz start-up to the URL line", f"≤ {STARTUP_LIMIT_S:g} s")]:
+#: The live loop's target: time scale 10× at dt = 1 ms is 10,000 steps per wall-clock second.
+LIVE_SCALE, LIVE_DT_S = 10.0, 0.001
+LIVE_NEEDED = LIVE_SCALE / LIVE_DT_S
+
+# Runs in a subprocess: the real SandboxApp on a real viser server, its own loop thread pushing
+# pose/trail/status/plots/scan as in the browser, one websocket client connected (the parent).
+_LIVE_DRIVER = r"""
+import json, sys, time
+from dataclasses import replace
+from ispace_viz.app.factory import build_app
+app = build_app(sys.argv[1], port=0, test_mode=True, replay=False)
+def live(s):  # dt 1 ms; a slower robot and a long duration keep the run going through the window
+    return replace(s, robot=replace(s.robot, speed=0.1), sim=replace(s.sim, dt=%(dt)r, duration=1e4))
+assert app.update_scene(live, restart=True)
+app.time_scale = %(scale)r
+app.show_scan = True
+print("port", app.server.get_port(), flush=True)
+sys.stdin.readline()  # the parent's client is connected
+app.start()
+app.resume()
+time.sleep(1.0)  # warm-up: caches, the first full pushes
+def read():
+    with app.lock:
+        return app.sim.t, time.perf_counter(), time.process_time(), app.clock.speed_ratio, app.play.playing
+t0, w0, c0, _, _ = read()
+time.sleep(float(sys.argv[2]))
+t1, w1, c1, ratio, playing = read()
+app.stop()
+app.server.stop()
+print(json.dumps({"steps": (t1 - t0) / %(dt)r, "wall": w1 - w0, "cpu": c1 - c0, "speed_ratio": ratio,
+                  "playing": playing}), flush=True)
+"""
+
+
+def row_live_loop(quick: bool) -> Row:
+    """The sandbox's real-time loop at time scale 10×, dt 1 ms: steps/s it sustains vs 10,000 needed."""
+    row = Row(f"live loop headroom, time scale {LIVE_SCALE:g}×, dt {LIVE_DT_S * 1e3:g} ms",
+              "SandboxApp loop (steps + pushes + status + scan, 1 client)", f"{LIVE_NEEDED:,.0f} steps/s needed",
+              "sustains ≥ 10,000 steps/s", unit="steps/s", higher_is_better=True)
+    reason = _missing("ispace_viz.app.factory", "issue 9, branch structure")
+    if reason:
+        return not_available(row, reason)
+    import json
+    import threading
+
+    from benchmarks.rows_app import _connect_client
+
+    window = 2.0 if quick else 5.0
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    code = _LIVE_DRIVER % {"dt": LIVE_DT_S, "scale": LIVE_SCALE}
+    proc = subprocess.Popen([sys.executable, "-c", code, str(ROOT / "scenes" / "cluttered_room.toml"), str(window)],
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env, cwd=str(ROOT))
+    try:
+        line = ""
+        for line in proc.stdout:  # viser prints its banner first
+            if line.startswith("port"):
+                break
+        if not line.startswith("port"):
+            proc.kill()
+            return not_available(row, f"the sandbox did not start: {proc.stderr.read().strip()[-300:]}")
+        got: dict = {}
+        client = threading.Thread(target=lambda: got.update(msg=_connect_client(int(line.split()[1]), window + 3.0)),
+                                  daemon=True)
+        client.start()
+        time.sleep(0.5)
+        proc.stdin.write("go\n")
+        proc.stdin.flush()
+        out = ""
+        for out in proc.stdout:  # viser says "Server stopped" before the JSON line
+            if out.startswith("{"):
+                break
+        client.join(timeout=window + 10)
+        if not out.startswith("{"):
+            proc.kill()
+            return not_available(row, f"no measurement: {proc.stderr.read().strip()[-300:]}")
+        m = json.loads(out)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait(timeout=10)
+    achieved = m["steps"] / m["wall"]
+    busy = m["cpu"] / m["wall"]  # CPU seconds of the whole server process per wall second
+    sustained = achieved / min(1.0, max(busy, 1e-9))  # the loop is one Python thread (the GIL)
+    row.ours_stat = Stat(sustained, sustained, sustained, 1)
+    row.baseline_stat = Stat(LIVE_NEEDED, LIVE_NEEDED, LIVE_NEEDED, 1)
+    row.met = bool(achieved >= 0.97 * LIVE_NEEDED and m["playing"] and sustained >= LIVE_NEEDED)
+    row.detail = (f"achieved {achieved:,.0f} steps/s (speed ratio {m['speed_ratio']:.2f}) using {busy:.0%} of a core "
+                  f"for the whole server process → sustains ~{sustained:,.0f} steps/s; {window:g} s window; "
+                  f"client: {got.get('msg', 'none')}; ratio = sustainable / needed (headroom)")
+    row.extra = {"achieved_steps_per_s": achieved, "busy_fraction": busy, "sustainable_steps_per_s": sustained,
+                 "speed_ratio": m["speed_ratio"]}
+    return row
+
+
+ROWS = [row_startup, row_live_loop]
+for _fn, _name, _goal in [(row_startup, "ispace-viz start-up to the URL line", f"≤ {STARTUP_LIMIT_S:g} s"),
+                          (row_live_loop, "live loop headroom", "sustains ≥ 10,000 steps/s")]:
     _fn.row_name, _fn.row_goal = _name, _goal
