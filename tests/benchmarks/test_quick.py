@@ -13,6 +13,7 @@ from tests.conftest import ROOT
 ROW_PREFIXES = (
     "field ρ + J", "zone fields ρ + J", "one controller + kinematics step", "200-beam range scan", "batch rollouts",
     "slider change → 50×50 arrows", "fit PBG + VFB", "server memory", "single-robot step",
+    "ispace-viz start-up to the URL line", "live loop headroom",
 )
 
 
@@ -45,7 +46,8 @@ def test_quick_benchmarks_report_every_row():
         assert lo <= value <= hi
         if row["baseline_value"] is not None:
             assert math.isfinite(row["baseline_value"]) and row["ratio"] > 0
-            assert math.isclose(row["ratio"], row["baseline_value"] / value, rel_tol=1e-9)
+            want = value / row["baseline_value"] if row["unit"] == "steps/s" else row["baseline_value"] / value
+            assert math.isclose(row["ratio"], want, rel_tol=1e-9)
         assert row["met"] in (True, False) or row["goal"].startswith("-")
     # The rows that only need this branch's own code are always measured.
     core = [row for row in out["rows"] if row["name"].startswith(("field", "zone fields", "batch", "single-robot"))]
