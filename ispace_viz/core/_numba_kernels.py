@@ -108,6 +108,13 @@ def _signed_distance(lx, ly, a, b, newton_stop):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
+def signed_distance_kernel(lx, ly, a, b, newton_stop, d, nx, ny):
+    """eberly._signed_distance_parts over 1-D arrays of one length (outputs in place)."""
+    for i in range(lx.shape[0]):
+        d[i], nx[i], ny[i] = _signed_distance(lx[i], ly[i], a[i], b[i], newton_stop)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def two_closest_kernel(p, cx, cy, ea, eb, cos, sin, newton_stop, d1, d2, k1, k2, n1, n2):
     """eberly.two_closest, point by point (outputs written in place)."""
     n = p.shape[0]

@@ -144,7 +144,18 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
 
 
 def _signed_distance_parts(lx: Array, ly: Array, a: Array, b: Array) -> tuple[Array, Array, Array]:
-    """Signed distance and the local outward normal's (x, y) for local coordinates lx, ly."""
+    """Signed distance and the local outward normal's (x, y) for local coordinates lx, ly.
+
+    Large inputs go to the compiled twin (bit-identical, :mod:`ispace_viz.core.kernels`).
+    """
+    shape = np.broadcast_shapes(np.shape(lx), np.shape(ly), np.shape(a), np.shape(b))
+    if kernels.use_for(shape[0] if shape else 1):  # points: (N,) or (N, K) point × zone pairs
+        return kernels.signed_distance_parts(lx, ly, a, b, NEWTON_STOP)
+    return _signed_distance_parts_numpy(lx, ly, a, b)
+
+
+def _signed_distance_parts_numpy(lx: Array, ly: Array, a: Array, b: Array) -> tuple[Array, Array, Array]:
+    """:func:`_signed_distance_parts` in numpy (the reference of the compiled twin)."""
     x0, y0 = np.abs(lx), np.abs(ly)
     xc, yc = _closest_local(x0, y0, a, b)
     qa = x0 / a

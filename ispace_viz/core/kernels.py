@@ -81,6 +81,19 @@ def two_closest(p: Array, cx: Array, cy: Array, a: Array, b: Array, cos: Array, 
     return d1, d2, k1, k2, n1, n2
 
 
+def signed_distance_parts(lx: Array, ly: Array, a: Array, b: Array, newton_stop: float
+                          ) -> tuple[Array, Array, Array]:
+    """The compiled ``eberly._signed_distance_parts`` (arguments broadcast together): d, n_x, n_y."""
+    if not enabled():
+        raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    args = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (lx, ly, a, b)))
+    shape = args[0].shape
+    flat = [np.ascontiguousarray(v).ravel() for v in args]
+    out = [np.empty(flat[0].size) for _ in range(3)]
+    _state["mod"].signed_distance_kernel(*flat, float(newton_stop), *out)
+    return tuple(o.reshape(shape) for o in out)
+
+
 def zone_derivatives(z: Array, center: Array, rot: Array, c: Array, zeta_goal: Array, q: Array
                      ) -> tuple[Array, Array, Array, Array]:
     """The compiled :func:`ispace_viz.core.field._zone_derivatives` (arguments broadcast together)."""

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ispace_viz.core import kernels
-from ispace_viz.core.eberly import NEWTON_STOP, two_closest_numpy
+from ispace_viz.core.eberly import NEWTON_STOP, _signed_distance_parts_numpy, two_closest_numpy
 from ispace_viz.core.fast import FastPathUnavailable, ScalarField
 from ispace_viz.core.field import _zone_derivatives_numpy
 from ispace_viz.core.geometry import EllipseArrays, inside
@@ -38,6 +38,19 @@ def test_two_closest_kernel_is_bit_identical(path):
     got = kernels.two_closest(pts, ells.cx, ells.cy, ells.a, ells.b, ells.cos, ells.sin, NEWTON_STOP)
     want = two_closest_numpy(pts, ells)
     for name, g, w in zip(("d1", "d2", "k1", "k2", "n1", "n2"), got, want, strict=True):
+        np.testing.assert_array_equal(g, w, err_msg=name)
+
+
+@pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
+def test_signed_distance_kernel_is_bit_identical(path):
+    scene = load_scene(path).scene
+    ells = EllipseArrays.of(scene.obstacles)
+    pts = _points(scene, 2000)
+    dx, dy = pts[:, 0:1] - ells.cx, pts[:, 1:2] - ells.cy
+    lx, ly = ells.cos * dx + ells.sin * dy, ells.cos * dy - ells.sin * dx
+    got = kernels.signed_distance_parts(lx, ly, ells.a, ells.b, NEWTON_STOP)
+    want = _signed_distance_parts_numpy(lx, ly, ells.a, ells.b)
+    for name, g, w in zip(("d", "nx", "ny"), got, want, strict=True):
         np.testing.assert_array_equal(g, w, err_msg=name)
 
 
