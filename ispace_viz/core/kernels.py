@@ -100,10 +100,13 @@ def zone_derivatives(z: Array, center: Array, rot: Array, c: Array, zeta_goal: A
     if not enabled():
         raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
     mod = _state["mod"]
-    args = np.broadcast_arrays(np.asarray(z, complex), np.asarray(center, complex), np.asarray(rot, complex),
-                               np.asarray(c, float), np.asarray(zeta_goal, complex), np.asarray(q, float))
+    args = [np.asarray(z, complex), np.asarray(center, complex), np.asarray(rot, complex), np.asarray(c, float),
+            np.asarray(zeta_goal, complex), np.asarray(q, float)]
     shape = args[0].shape
-    flat = [np.ascontiguousarray(a).ravel() for a in args]
+    if any(v.shape != shape for v in args):  # e.g. (N, 1) points against (K,) zones
+        args = np.broadcast_arrays(*args)
+        shape = args[0].shape
+    flat = [np.ascontiguousarray(v).reshape(-1) for v in args]
     n = flat[0].size
     out = [np.empty(n, complex) for _ in range(4)]
     mod.zone_derivatives_kernel(*flat, *out)
