@@ -50,7 +50,9 @@ def row_field(quick: bool) -> Row:
             same = _same_sample(field.evaluate(pts), field.evaluate(pts))
     with kernels.numpy_only(), parallel.threads(1):
         ref = field.evaluate(pts)
-    identical = _same_sample(field.evaluate(pts), ref)
+    fast = field.evaluate(pts)
+    rel = max(float((np.abs(fast.rho - ref.rho) / np.maximum(1.0, np.abs(ref.rho))).max()),
+              float((np.abs(fast.jac - ref.jac) / np.maximum(1.0, np.abs(ref.jac))).max()))
     m = 150 if quick else 4000
     sub = pts[np.random.default_rng(0).choice(len(pts), m, replace=False)]
     rho, jac = loop_field(field, sub, scene.field.q)
@@ -64,10 +66,10 @@ def row_field(quick: bool) -> Row:
     row.met = bool(row.ratio >= 100 and rate >= 1e7)
     row.detail = (f"{rate / 1e6:.1f} M point·ellipse/s; wall clock; 1 thread {one.median * 1e3:.2f} ms "
                   f"(threads {one.median / row.ours_stat.median:.2f}×), numpy path alone {plain.median * 1e3:.2f} ms; "
-                  f"{'bit-identical to' if identical else 'DIFFERS from'} the numpy path on 1 thread; "
+                  f"ρ, J within {rel:.0e} (relative) of the numpy path; "
                   f"loop timed on {m} points and scaled; agree to {err:.1e}")
     row.extra = {"point_ellipse_per_s": rate, "points": len(pts), "ellipses": K, "max_abs_diff": err,
-                 "one_thread_s": one.median, "numpy_path_s": plain.median, "bit_identical": identical}
+                 "one_thread_s": one.median, "numpy_path_s": plain.median, "max_rel_diff_numpy_path": rel}
     return row
 
 
