@@ -184,7 +184,9 @@ def row_batch(quick: bool) -> Row:
     def batch() -> None:
         last["res"] = rollout(scene, starts, field)
 
-    row.ours_stat = measure(batch, repeats=1 if quick else 3, warmup=0 if not quick else 1)
+    row.ours_stat = measure(batch, repeats=1 if quick else 3, warmup=0 if not quick else 1, clock="wall")
+    with parallel.threads(1):
+        one = measure(batch, repeats=1, warmup=0, clock="wall")
     robot_steps = last["res"].robot_steps
     m = 3 if quick else 12
     sample = starts[np.linspace(0, n - 1, m).astype(int)]
@@ -196,13 +198,14 @@ def row_batch(quick: bool) -> Row:
             steps += sim.step(10**9)
         last["single_steps"] = steps
 
-    per = measure(singles, repeats=1 if quick else 3, warmup=0)
+    per = measure(singles, repeats=1 if quick else 3, warmup=0, clock="wall")
     row.baseline_stat = _scaled(per, robot_steps / last["single_steps"])
     rate = robot_steps / row.ours_stat.median
     row.met = bool(rate >= 1e6)
     row.detail = (f"{rate / 1e6:.2f} M robot-steps/s ({robot_steps:,} robot-steps, {duration:g} s simulated); "
-                  f"single loop timed on {m} starts and scaled")
-    row.extra = {"robot_steps": robot_steps, "robot_steps_per_s": rate, "robots": n}
+                  f"wall clock, {parallel.workers()} threads; 1 thread {one.median:.2f} s "
+                  f"(threads {one.median / row.ours_stat.median:.2f}×); single loop timed on {m} starts and scaled")
+    row.extra = {"robot_steps": robot_steps, "robot_steps_per_s": rate, "robots": n, "one_thread_s": one.median}
     return row
 
 

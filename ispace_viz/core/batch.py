@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ispace_viz.core.engine import Episode
+from ispace_viz.core import kernels, parallel
+from ispace_viz.core.engine import Controls, Episode
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.rules import END_REASONS, GOAL, max_steps_of
 from ispace_viz.core.sim import SlidingController
@@ -65,6 +66,36 @@ class BatchResult:
         return int(self.starts.shape[0])
 
 
+#: Robots per block of the batch's controller calls (each robot is independent; the blocks run on
+#: the thread pool of :mod:`ispace_viz.core.parallel` and depend only on the number of robots).
+ROBOT_BLOCK = 2500  # 10,000 robots: 4 blocks, 2 per core
+
+
+class BlockedController:
+    """A controller applied in fixed blocks of robots on the thread pool (same results, any threads)."""
+
+    def __init__(self, inner: SlidingController, block: int | None = None) -> None:
+        self.inner, self.block = inner, int(block if block is not None else ROBOT_BLOCK)
+
+    def __getattr__(self, name: str):  # the scalar twin and anything else the engine asks for
+        return getattr(self.inner, name)
+
+    def __call__(self, t, x: Array, y: Array, phi: Array, beta: Array) -> Controls:
+        bounds = parallel.chunk_bounds(x.shape[0], self.block)
+        if len(bounds) <= 1:
+            return self.inner(t, x, y, phi, beta)
+        per_robot = np.ndim(t) > 0
+        parts = parallel.map_chunks(
+            lambda i, j: self.inner(t[i:j] if per_robot else t, x[i:j], y[i:j], phi[i:j], beta[i:j]), bounds)
+        out = {f.name: np.concatenate([getattr(c, f.name) for c in parts]) for f in fields(Controls)
+               if f.name != "sample"}
+        samples = [c.sample for c in parts]
+        if all(s is not None for s in samples):
+            out["sample"] = type(samples[0])(**{f.name: np.concatenate([getattr(s, f.name) for s in samples])
+                                                for f in fields(samples[0])})
+        return Controls(**out)
+
+
 def rollout(
     scene: Scene,
     starts: Array,
@@ -89,7 +120,9 @@ def rollout(
     """
     t_wall = time.perf_counter()
     field = field if field is not None else scene.build_field()
-    ep = Episode(scene, SlidingController(scene, field), starts, "paths" if record_paths else "outcome",
+    kernels.use_for(len(starts))  # a large batch loads the compiled kernels once, before the blocks
+    ep = Episode(scene, BlockedController(SlidingController(scene, field)), starts,
+                 "paths" if record_paths else "outcome",
                  progress=progress, progress_every=progress_every).run()
     code = ep.end_code.copy()
     min_c = ep.min_clearance()

@@ -80,3 +80,22 @@ def test_end_codes_and_empty_batch():
     res = rollout(scene, np.zeros((0, 3)))
     assert len(res) == 0 and res.robot_steps == 0
     assert END_REASONS[0] == "running" and set(END_REASONS[1:]) == {"goal", "timeout", "left_room"}
+
+
+def test_batch_in_blocks_on_threads_is_bit_identical(monkeypatch):
+    """Robots in blocks on 1 or 2 threads end exactly where the unblocked batch ends them."""
+    from ispace_viz.core import batch, parallel
+
+    scene = load_scene(scene_path("cluttered_room")).scene
+    scene = replace(scene, sim=replace(scene.sim, duration=3.0))
+    field = scene.build_field()
+    starts = start_grid(scene, 12, 4, field).starts[:300]
+    monkeypatch.setattr(batch, "ROBOT_BLOCK", 10**9)
+    ref = rollout(scene, starts, field)
+    monkeypatch.setattr(batch, "ROBOT_BLOCK", 64)  # 5 blocks
+    for n in (1, 2):
+        with parallel.threads(n):
+            got = rollout(scene, starts, field)
+        for name in ("final", "end_code", "time", "steps", "min_clearance"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(ref, name), err_msg=name)
+        assert got.robot_steps == ref.robot_steps

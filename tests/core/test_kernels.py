@@ -83,7 +83,7 @@ def test_zone_derivatives_kernel_equals_scalar_path_bits_and_numpy(path):
     for i in range(0, len(pts), 13):
         for k in range(len(field.ellipses)):
             try:
-                F, dF = sf.zone(k, complex(z[i, 0]))
+                F, dF = sf.zone_derivatives(k, complex(z[i, 0]))
             except FastPathUnavailable:  # a focal point: the scalar path hands over to numpy
                 continue
             assert F == got[0][i, k] and dF == got[1][i, k], (i, k)
