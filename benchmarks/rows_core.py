@@ -66,8 +66,8 @@ def row_field(quick: bool) -> Row:
     row.met = bool(row.ratio >= 100 and rate >= 1e7)
     row.detail = (f"{rate / 1e6:.1f} M point·ellipse/s; wall clock; 1 thread {one.median * 1e3:.2f} ms "
                   f"(threads {one.median / row.ours_stat.median:.2f}×), numpy path alone {plain.median * 1e3:.2f} ms; "
-                  f"ρ, J within {rel:.0e} (relative) of the numpy path; CPU time: ours {row.ours_stat.other.median * 1e3:.2f} ms "
-                  f"(all threads), loop {row.baseline_stat.other.median:.2f} s; "
+                  f"ρ, J within {rel:.0e} (relative) of the numpy path; "
+                  f"CPU time: ours {row.ours_stat.other.median * 1e3:.2f} ms (all threads), loop {row.baseline_stat.other.median:.2f} s; "
                   f"loop timed on {m} points and scaled; agree to {err:.1e}")
     row.extra = {"point_ellipse_per_s": rate, "points": len(pts), "ellipses": K, "max_abs_diff": err,
                  "one_thread_s": one.median, "numpy_path_s": plain.median, "max_rel_diff_numpy_path": rel}
@@ -204,8 +204,8 @@ def row_batch(quick: bool) -> Row:
     rate = robot_steps / row.ours_stat.median
     row.met = bool(rate >= 1e6)
     row.detail = (f"{rate / 1e6:.2f} M robot-steps/s ({robot_steps:,} robot-steps, {duration:g} s simulated); "
-                  f"wall clock, {parallel.workers()} threads; CPU time {row.ours_stat.other.median:.2f} s (all threads), "
-                  f"single loop {row.baseline_stat.other.median:.1f} s; 1 thread {one.median:.2f} s "
+                  f"wall clock, {parallel.workers()} threads; "
+                  f"CPU time {row.ours_stat.other.median:.2f} s (all threads), single loop {row.baseline_stat.other.median:.1f} s; 1 thread {one.median:.2f} s "
                   f"(threads {one.median / row.ours_stat.median:.2f}×); single loop timed on {m} starts and scaled")
     row.extra = {"robot_steps": robot_steps, "robot_steps_per_s": rate, "robots": n, "one_thread_s": one.median}
     return row
