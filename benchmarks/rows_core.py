@@ -64,10 +64,11 @@ def row_field(quick: bool) -> Row:
     row.baseline_stat = _scaled(loop, len(pts) / m)
     rate = len(pts) * K / row.ours_stat.median
     row.met = bool(row.ratio >= 100 and rate >= 1e7)
+    cpu_ours, cpu_loop = row.ours_stat.other.median, row.baseline_stat.other.median
     row.detail = (f"{rate / 1e6:.1f} M point·ellipse/s; wall clock; 1 thread {one.median * 1e3:.2f} ms "
                   f"(threads {one.median / row.ours_stat.median:.2f}×), numpy path alone {plain.median * 1e3:.2f} ms; "
                   f"ρ, J within {rel:.0e} (relative) of the numpy path; "
-                  f"CPU time: ours {row.ours_stat.other.median * 1e3:.2f} ms (all threads), loop {row.baseline_stat.other.median:.2f} s; "
+                  f"CPU time: ours {cpu_ours * 1e3:.2f} ms (all threads), loop {cpu_loop:.2f} s; "
                   f"loop timed on {m} points and scaled; agree to {err:.1e}")
     row.extra = {"point_ellipse_per_s": rate, "points": len(pts), "ellipses": K, "max_abs_diff": err,
                  "one_thread_s": one.median, "numpy_path_s": plain.median, "max_rel_diff_numpy_path": rel}
@@ -203,9 +204,10 @@ def row_batch(quick: bool) -> Row:
     row.baseline_stat = _scaled(per, robot_steps / last["single_steps"])
     rate = robot_steps / row.ours_stat.median
     row.met = bool(rate >= 1e6)
+    cpu_ours, cpu_loop = row.ours_stat.other.median, row.baseline_stat.other.median
     row.detail = (f"{rate / 1e6:.2f} M robot-steps/s ({robot_steps:,} robot-steps, {duration:g} s simulated); "
                   f"wall clock, {parallel.workers()} threads; "
-                  f"CPU time {row.ours_stat.other.median:.2f} s (all threads), single loop {row.baseline_stat.other.median:.1f} s; 1 thread {one.median:.2f} s "
+                  f"CPU time {cpu_ours:.2f} s (all threads), single loop {cpu_loop:.1f} s; 1 thread {one.median:.2f} s "
                   f"(threads {one.median / row.ours_stat.median:.2f}×); single loop timed on {m} starts and scaled")
     row.extra = {"robot_steps": robot_steps, "robot_steps_per_s": rate, "robots": n, "one_thread_s": one.median}
     return row
