@@ -120,7 +120,8 @@ def rollout(
     """
     t_wall = time.perf_counter()
     field = field if field is not None else scene.build_field()
-    kernels.use_for(len(starts))  # a large batch loads the compiled kernels once, before the blocks
+    # A large batch loads the compiled kernels once, before its blocks (robots × steps of work).
+    kernels.use_for(len(starts) * max_steps_of(scene))
     ep = Episode(scene, BlockedController(SlidingController(scene, field)), starts,
                  "paths" if record_paths else "outcome",
                  progress=progress, progress_every=progress_every).run()

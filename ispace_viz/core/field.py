@@ -233,6 +233,8 @@ class NavigationField:
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         if p.shape[0] > EVAL_BLOCK:
+            kernels.use_for(p.shape[0])  # large work loads the compiled kernels for its blocks
+
             def block(i: int, j: int) -> FieldSample:
                 return self._evaluate(p[i:j], None if distances is None else tuple(x[i:j] for x in distances))
 

@@ -25,11 +25,11 @@ import numpy as np
 
 Array = np.ndarray
 
-#: Below this many points the numpy path runs. The kernels win from a few hundred points (their
-#: call overhead is a few µs); the limit keeps interactive work (the sandbox's 50×50 = 2,500
-#: arrows, streamlines, the one robot) from importing numba at all. A fixed size rule keeps
-#: every result a function of its input alone.
-MIN_POINTS = 4096
+#: Work on fewer points does not import numba. The kernels win from a few hundred points (their
+#: call overhead is a few µs), but importing numba costs ~0.5 s and ~100 MB: the limit keeps the
+#: sandbox's interactive work (50×50 arrows, the 121×121 equidistant-line grid, streamlines, the
+#: one robot) on numpy. Large work (a 200×200 grid, a batch, a sweep, learning) loads it.
+MIN_POINTS = 32_768
 
 _lock = threading.Lock()
 _state: dict[str, object] = {}

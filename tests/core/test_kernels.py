@@ -113,7 +113,8 @@ def test_field_with_kernels_equals_numpy_field(name):
 
 
 def test_interactive_work_never_imports_numba():
-    """The sandbox's 50×50 arrows and the live robot's step run without importing numba (start-up)."""
+    """The sandbox's layers (arrows, equidistant line, streamlines) and the live robot's step run
+    without importing numba (start-up time and memory)."""
     import os
     import subprocess
     import sys
@@ -121,12 +122,13 @@ def test_interactive_work_never_imports_numba():
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     code = (
         "import sys; from ispace_viz.scene import load_scene; from ispace_viz.core.sim import Simulation\n"
-        "from ispace_viz.app.layers import compute_arrow_segments\n"
+        "from ispace_viz.app import layers\n"
         "sc = load_scene('scenes/cluttered_room.toml').scene; f = sc.build_field()\n"
-        "compute_arrow_segments(f, sc.room, 50); Simulation(sc).step(200)\n"
+        "layers.compute_arrow_segments(f, sc.room, 50); layers.equidistant_line_segments(f, sc.room)\n"
+        "layers.compute_streamline_segments(f, sc.room); Simulation(sc).step(200)\n"
         "print('numba' in sys.modules)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT,
                          env=env)
     assert out.stdout.strip() == "False", out.stderr
-    assert kernels.MIN_POINTS > 2500
+    assert kernels.MIN_POINTS > 121 * 121
