@@ -31,6 +31,9 @@ def sandbox():
     app = make_app()  # build_app attaches the panel: app.replay
     ctrl = app.replay
     assert ctrl.learn.folder is not None and ctrl in [getattr(f, "__self__", None) for f in app.scene_listeners]
+    # At 0.1x real time the live run (goal at 15.7 s of sim time) cannot finish while the module
+    # learns, even on a loaded machine: the back-to-live test needs a run that is still going.
+    app.time_scale = 0.1
     app.start()
     app.resume()
     yield app, ctrl
