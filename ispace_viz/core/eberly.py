@@ -18,6 +18,8 @@ from typing import Protocol
 
 import numpy as np
 
+from ispace_viz.core import kernels
+
 Array = np.ndarray
 
 
@@ -142,7 +144,18 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
 
 
 def _signed_distance_parts(lx: Array, ly: Array, a: Array, b: Array) -> tuple[Array, Array, Array]:
-    """Signed distance and the local outward normal's (x, y) for local coordinates lx, ly."""
+    """Signed distance and the local outward normal's (x, y) for local coordinates lx, ly.
+
+    Large inputs go to the compiled twin (bit-identical, :mod:`ispace_viz.core.kernels`).
+    """
+    shape = np.broadcast_shapes(np.shape(lx), np.shape(ly), np.shape(a), np.shape(b))
+    if kernels.use_for(shape[0] if shape else 1):  # points: (N,) or (N, K) point × zone pairs
+        return kernels.signed_distance_parts(lx, ly, a, b, NEWTON_STOP)
+    return _signed_distance_parts_numpy(lx, ly, a, b)
+
+
+def _signed_distance_parts_numpy(lx: Array, ly: Array, a: Array, b: Array) -> tuple[Array, Array, Array]:
+    """:func:`_signed_distance_parts` in numpy (the reference of the compiled twin)."""
     x0, y0 = np.abs(lx), np.abs(ly)
     xc, yc = _closest_local(x0, y0, a, b)
     qa = x0 / a
@@ -204,6 +217,14 @@ def two_closest(points: Array, ells: EllipseColumns) -> tuple[Array, Array, Arra
         (d2 = +inf, k2 = −1 when K = 1), their indices (N,), and the world outward normals
         (N, 2) at their closest boundary points (n2 = 0 when K = 1).
     """
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    if kernels.use_for(p.shape[0]):  # the compiled twin (bit-identical, tested): large inputs only
+        return kernels.two_closest(p, ells.cx, ells.cy, ells.a, ells.b, ells.cos, ells.sin, NEWTON_STOP)
+    return two_closest_numpy(p, ells)
+
+
+def two_closest_numpy(points: Array, ells: EllipseColumns) -> tuple[Array, Array, Array, Array, Array, Array]:
+    """:func:`two_closest` in numpy (the reference of the compiled kernel)."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     n, K = p.shape[0], len(ells)
     dx = p[:, 0:1] - ells.cx
