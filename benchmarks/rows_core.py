@@ -10,6 +10,7 @@ from benchmarks import irsim_peer
 from benchmarks.harness import Row, Stat, measure, not_available
 from benchmarks.loop_baseline import loop_field, loop_zone_fields
 from benchmarks.scenes import shipped, three_zone_scene
+from ispace_viz.core import kernels, parallel
 from ispace_viz.core.batch import rollout, start_grid
 from ispace_viz.core.robot import tricycle_step
 from ispace_viz.core.sim import Simulation, control_step
@@ -27,29 +28,59 @@ def grid_points(room: tuple[float, float], n: int) -> np.ndarray:
 
 
 def row_field(quick: bool) -> Row:
-    """ρ + J of the blended field on an n×n grid of the 6-zone scene vs a per-point Python loop."""
+    """ρ + J of the blended field on an n×n grid of the 6-zone scene vs a per-point Python loop.
+
+    Wall clock for both (ours runs on every core); the detail gives ours on one thread and the
+    numpy path alone (no compiled kernels), measured in the same run.
+    """
     scene = shipped("cluttered_room")
     field = scene.build_field()
     K = len(field.ellipses)
     n = 60 if quick else 200
     pts = grid_points(scene.room, n)
-    row = Row(f"field ρ + J, {n}×{n} grid × {K} ellipses", "NavigationField.evaluate (vectorized)",
+    row = Row(f"field ρ + J, {n}×{n} grid × {K} ellipses",
+              f"NavigationField.evaluate ({kernels_label()}, {parallel.workers()} threads)",
               "per-point Python loop (benchmarks/loop_baseline.py)", "≥ 100× and ≥ 10 M point·ellipse/s")
-    row.ours_stat = measure(lambda: field.evaluate(pts), repeats=3 if quick else 9)
+    reps = 3 if quick else 9
+    row.ours_stat = measure(lambda: field.evaluate(pts), repeats=reps, clock="wall")
+    with parallel.threads(1):
+        one = measure(lambda: field.evaluate(pts), repeats=reps, clock="wall")
+        with kernels.numpy_only():
+            plain = measure(lambda: field.evaluate(pts), repeats=reps, clock="wall")
+            same = _same_sample(field.evaluate(pts), field.evaluate(pts))
+    with kernels.numpy_only(), parallel.threads(1):
+        ref = field.evaluate(pts)
+    fast = field.evaluate(pts)
+    rel = max(float((np.abs(fast.rho - ref.rho) / np.maximum(1.0, np.abs(ref.rho))).max()),
+              float((np.abs(fast.jac - ref.jac) / np.maximum(1.0, np.abs(ref.jac))).max()))
     m = 150 if quick else 4000
     sub = pts[np.random.default_rng(0).choice(len(pts), m, replace=False)]
     rho, jac = loop_field(field, sub, scene.field.q)
-    ref = field.evaluate(sub)
-    err = max(float(np.abs(rho - ref.rho).max()), float(np.abs(jac - ref.jac).max()))
-    if not err < 1e-8:
+    got = field.evaluate(sub)
+    err = max(float(np.abs(rho - got.rho).max()), float(np.abs(jac - got.jac).max()))
+    if not (err < 1e-8 and same):
         return not_available(row, f"loop baseline disagrees with evaluate by {err:.3g}")
-    loop = measure(lambda: loop_field(field, sub, scene.field.q), repeats=3 if quick else 5, warmup=0)
+    loop = measure(lambda: loop_field(field, sub, scene.field.q), repeats=3 if quick else 5, warmup=0, clock="wall")
     row.baseline_stat = _scaled(loop, len(pts) / m)
     rate = len(pts) * K / row.ours_stat.median
     row.met = bool(row.ratio >= 100 and rate >= 1e7)
-    row.detail = f"{rate / 1e6:.1f} M point·ellipse/s; loop timed on {m} points and scaled; agree to {err:.1e}"
-    row.extra = {"point_ellipse_per_s": rate, "points": len(pts), "ellipses": K, "max_abs_diff": err}
+    cpu_ours, cpu_loop = row.ours_stat.other.median, row.baseline_stat.other.median
+    row.detail = (f"{rate / 1e6:.1f} M point·ellipse/s; wall clock; 1 thread {one.median * 1e3:.2f} ms "
+                  f"(threads {one.median / row.ours_stat.median:.2f}×), numpy path alone {plain.median * 1e3:.2f} ms; "
+                  f"ρ, J within {rel:.0e} (relative) of the numpy path; "
+                  f"CPU time: ours {cpu_ours * 1e3:.2f} ms (all threads), loop {cpu_loop:.2f} s; "
+                  f"loop timed on {m} points and scaled; agree to {err:.1e}")
+    row.extra = {"point_ellipse_per_s": rate, "points": len(pts), "ellipses": K, "max_abs_diff": err,
+                 "one_thread_s": one.median, "numpy_path_s": plain.median, "max_rel_diff_numpy_path": rel}
     return row
+
+
+def kernels_label() -> str:
+    return "compiled kernels" if kernels.enabled() else "numpy"
+
+
+def _same_sample(a, b) -> bool:
+    return all(np.array_equal(getattr(a, f), getattr(b, f)) for f in a.__dataclass_fields__)
 
 
 def row_zone_fields(quick: bool) -> Row:
@@ -155,7 +186,9 @@ def row_batch(quick: bool) -> Row:
     def batch() -> None:
         last["res"] = rollout(scene, starts, field)
 
-    row.ours_stat = measure(batch, repeats=1 if quick else 3, warmup=0 if not quick else 1)
+    row.ours_stat = measure(batch, repeats=1 if quick else 3, warmup=0 if not quick else 1, clock="wall")
+    with parallel.threads(1):
+        one = measure(batch, repeats=1, warmup=0, clock="wall")
     robot_steps = last["res"].robot_steps
     m = 3 if quick else 12
     sample = starts[np.linspace(0, n - 1, m).astype(int)]
@@ -167,13 +200,16 @@ def row_batch(quick: bool) -> Row:
             steps += sim.step(10**9)
         last["single_steps"] = steps
 
-    per = measure(singles, repeats=1 if quick else 3, warmup=0)
+    per = measure(singles, repeats=1 if quick else 3, warmup=0, clock="wall")
     row.baseline_stat = _scaled(per, robot_steps / last["single_steps"])
     rate = robot_steps / row.ours_stat.median
     row.met = bool(rate >= 1e6)
+    cpu_ours, cpu_loop = row.ours_stat.other.median, row.baseline_stat.other.median
     row.detail = (f"{rate / 1e6:.2f} M robot-steps/s ({robot_steps:,} robot-steps, {duration:g} s simulated); "
-                  f"single loop timed on {m} starts and scaled")
-    row.extra = {"robot_steps": robot_steps, "robot_steps_per_s": rate, "robots": n}
+                  f"wall clock, {parallel.workers()} threads; "
+                  f"CPU time {cpu_ours:.2f} s (all threads), single loop {cpu_loop:.1f} s; 1 thread {one.median:.2f} s "
+                  f"(threads {one.median / row.ours_stat.median:.2f}×); single loop timed on {m} starts and scaled")
+    row.extra = {"robot_steps": robot_steps, "robot_steps_per_s": rate, "robots": n, "one_thread_s": one.median}
     return row
 
 

@@ -11,12 +11,14 @@ All evaluations are vectorized over arrays of points.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from dataclasses import fields as dataclass_fields
 from functools import lru_cache
 
 import numpy as np
 
+from ispace_viz.core import kernels, parallel
 from ispace_viz.core.geometry import (
     EllipseArrays,
     SecurityEllipse,
@@ -94,6 +96,19 @@ def _zone_derivatives(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Ar
     Only points inside a zone (its centre, its focal segment) or at the goal can divide by
     zero here; the callers replace those values (push-out normal, goal guard), so the
     floating-point warnings are silenced rather than printed into a live sandbox's log.
+    Large inputs go to the compiled twin (:func:`ispace_viz.core.kernels.zone_derivatives`).
+    """
+    if kernels.use_for(math.prod(np.broadcast_shapes(np.shape(z), np.shape(zp.q)))):
+        return kernels.zone_derivatives(z, zp.center, zp.rot, zp.c, zp.zeta_goal, zp.q)
+    return _zone_derivatives_numpy(z, zp)
+
+
+def _zone_derivatives_numpy(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Array]:
+    """:func:`_zone_derivatives` in numpy complex arithmetic (the reference of the compiled twin).
+
+    numpy's complex operations (SIMD products, the C library's complex square root) are not the
+    operation-by-operation sequence of Python's ``complex``; the compiled twin follows Python's
+    (it equals the scalar fast path bit for bit), so the two agree to ~1e-15 relative.
     """
     with np.errstate(divide="ignore", invalid="ignore"):
         w = zp.rot * (z - zp.center)
@@ -112,12 +127,15 @@ def _zone_derivatives(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Ar
 
 
 def rho_and_jacobian(F: Array, dF: Array) -> tuple[Array, Array]:
-    """(…,2) ρ and (…,2,2) J from F, F' (SPEC §3)."""
-    rho = np.stack([F.real, -F.imag], axis=-1)
-    jac = np.stack(
-        [np.stack([dF.real, -dF.imag], -1), np.stack([-dF.imag, -dF.real], -1)],
-        axis=-2,
-    )
+    """(…,2) ρ and (…,2,2) J from F, F' (SPEC §3), written in place (7× faster than stacking)."""
+    rho = np.empty(np.shape(F) + (2,))
+    rho[..., 0] = F.real
+    np.negative(F.imag, out=rho[..., 1])
+    jac = np.empty(np.shape(dF) + (2, 2))
+    jac[..., 0, 0] = dF.real
+    np.negative(dF.imag, out=jac[..., 0, 1])
+    jac[..., 1, 0] = jac[..., 0, 1]
+    np.negative(dF.real, out=jac[..., 1, 1])
     return rho, jac
 
 
@@ -208,14 +226,19 @@ class NavigationField:
             distances: optional ``signed_distances(points, self.arrays)`` computed earlier for the
                 same points and zones (a fixed display grid reuses it while only q or δ change).
 
-        Large inputs are evaluated in blocks of EVAL_BLOCK points so that the (N, K) work arrays
-        stay in the CPU cache (measured ~20% faster on a 200×200 grid; results are identical).
+        Large inputs are evaluated in near-equal blocks of at most EVAL_BLOCK points, which keeps
+        the (N, K) work arrays in the CPU cache (measured ~20% faster on a 200×200 grid) and runs
+        the blocks on both cores (:func:`ispace_viz.core.parallel.map_chunks`). The blocks depend
+        only on N, so the result does not depend on the number of threads.
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         if p.shape[0] > EVAL_BLOCK:
-            parts = [self._evaluate(p[i : i + EVAL_BLOCK],
-                                    None if distances is None else tuple(x[i : i + EVAL_BLOCK] for x in distances))
-                     for i in range(0, p.shape[0], EVAL_BLOCK)]
+            kernels.use_for(p.shape[0])  # large work loads the compiled kernels for its blocks
+
+            def block(i: int, j: int) -> FieldSample:
+                return self._evaluate(p[i:j], None if distances is None else tuple(x[i:j] for x in distances))
+
+            parts = parallel.map_chunks(block, parallel.chunk_bounds(p.shape[0], EVAL_BLOCK))
             return FieldSample(*(np.concatenate([getattr(s, f.name) for s in parts])
                                  for f in dataclass_fields(FieldSample)))
         return self._evaluate(p, distances)
