@@ -21,18 +21,22 @@ from ispace_viz.core.control import LAWS, ControllerParams
 from ispace_viz.core.field import build_field
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, inside
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig
+from ispace_viz.scene_walkers import check_walkers, parse_space, parse_walkers
 
 #: Allowed keys of each table (a contract: other tools write these files).
 SCHEMA: dict[str, tuple[str, ...]] = {
-    "": ("name", "description", "room", "robot", "goal", "obstacle", "field", "controller", "sim", "learn"),
+    "": ("name", "description", "room", "robot", "goal", "obstacle", "field", "controller", "sim", "learn", "walker",
+         "space"),
     "room": ("size",),
-    "robot": ("start", "heading_deg", "wheelbase", "speed", "slowdown_radius", "min_speed"),
+    "robot": ("start", "heading_deg", "wheelbase", "speed", "slowdown_radius", "min_speed", "radius"),
     "goal": ("position", "tolerance"),
     "obstacle": ("center", "axes", "angle_deg", "body_axes"),
     "field": ("q", "boundary_layer"),
     "controller": ("law", "amplitude_deg", "epsilon"),
     "sim": ("dt", "duration"),
     "learn": ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed"),
+    "walker": ("start", "goal", "speed", "habit", "axes", "radius"),
+    "space": ("predict", "horizon"),
 }
 #: Smallest length the numerics are meant for (axes, sizes, wheelbase), m.
 MIN_LENGTH_M = 1e-3
@@ -41,7 +45,7 @@ MIN_DT_S = 1e-5
 MAX_STEPS = 10_000_000
 
 REQUIRED = {"": ("room", "robot", "goal"), "room": ("size",), "robot": ("start",), "goal": ("position",),
-            "obstacle": ("center", "axes")}
+            "obstacle": ("center", "axes"), "walker": ("start", "goal")}
 
 
 class SceneError(ValueError):
@@ -149,6 +153,7 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
         speed=ck.number(rt, "speed", "robot", 0.5, positive=True),
         slowdown_radius=ck.number(rt, "slowdown_radius", "robot", 0.5, nonneg=True),
         min_speed=ck.number(rt, "min_speed", "robot", 0.05, positive=True),
+        radius=ck.number(rt, "radius", "robot", 0.3, positive=True),
     )
 
     gt = ck.table(data, "goal")
@@ -204,6 +209,8 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     if robot.min_speed > robot.speed:
         raise ck.fail("robot.min_speed", f"must not exceed robot.speed ({robot.min_speed:g} > {robot.speed:g} m/s)")
     ck.table(data, "learn")  # checked for unknown keys; the learner validates its values
+    walkers = parse_walkers(ck, data, MIN_LENGTH_M)
+    space = parse_space(ck, data)
 
     warnings: list[str] = []
     for key, pt in (("robot.start", start), ("goal.position", goal)):
@@ -231,6 +238,7 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
         if fld.clamped:
             warnings.append(f"{source}: field.boundary_layer: {fcfg.boundary_layer:g} m clamped to "
                             f"{fld.boundary_layer:.3g} m (95% of the smallest gap between zones)")
+    check_walkers(ck, walkers, obstacles, robot, (W, D))
     if ctrl.law == "saturated":
         need = ctrl.amplitude * robot.speed / robot.wheelbase * sim.dt
         if ctrl.epsilon < need:
@@ -238,7 +246,8 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
                             "the discrete loop may overshoot (SPEC §5)")
 
     scene = Scene(name=name, room=(W, D), robot=robot, goal=goal, goal_tolerance=tol, obstacles=tuple(obstacles),
-                  field=fcfg, controller=ctrl, sim=sim, description=desc, source=source)
+                  field=fcfg, controller=ctrl, sim=sim, description=desc, source=source, walkers=walkers,
+                  space=space)
     return LoadedScene(scene, tuple(warnings), data)
 
 
@@ -325,7 +334,8 @@ def scene_to_toml(scene: Scene) -> str:
     lines += ["", "[room]", f"size = {pair(scene.room)}", "", "[robot]", f"start = {pair(r.start)}",
               f"heading_deg = {num(math.degrees(r.heading))}", f"wheelbase = {num(r.wheelbase)}",
               f"speed = {num(r.speed)}", f"slowdown_radius = {num(r.slowdown_radius)}",
-              f"min_speed = {num(r.min_speed)}", "", "[goal]", f"position = {pair(scene.goal)}",
+              f"min_speed = {num(r.min_speed)}", f"radius = {num(r.radius)}", "", "[goal]",
+              f"position = {pair(scene.goal)}",
               f"tolerance = {num(scene.goal_tolerance)}"]
     for e in scene.obstacles:
         lines += ["", "[[obstacle]]", f"center = {pair(e.center)}", f"axes = {pair((e.a, e.b))}",
@@ -336,6 +346,11 @@ def scene_to_toml(scene: Scene) -> str:
               "[controller]", f'law = "{c.law}"', f"amplitude_deg = {num(math.degrees(c.amplitude))}",
               f"epsilon = {num(c.epsilon)}", "", "[sim]", f"dt = {num(scene.sim.dt)}",
               f"duration = {num(scene.sim.duration)}", ""]
+    for w in scene.walkers:
+        lines += ["[[walker]]", f"start = {pair(w.start)}", f"goal = {pair(w.goal)}", f"speed = {num(w.speed)}",
+                  f'habit = "{w.habit}"', f"axes = {pair(w.axes)}", f"radius = {num(w.radius)}", ""]
+    if scene.walkers:
+        lines += ["[space]", f'predict = "{scene.space.predict}"', f"horizon = {num(scene.space.horizon)}", ""]
     return "\n".join(lines)
 
 

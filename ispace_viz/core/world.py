@@ -26,6 +26,7 @@ class RobotConfig:
     speed: float = 0.5
     slowdown_radius: float = 0.5
     min_speed: float = 0.05
+    radius: float = 0.3
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,41 @@ class FieldConfig:
 class SimConfig:
     dt: float = 0.01
     duration: float = 60.0
+
+
+#: Walker habits: the paper's basic guiding styles (Fig 3), ``learn.teachers.STYLES``.
+HABITS = ("far", "close", "keep-right", "keep-left")
+#: How the Intelligent Space presents a walker to the robot's field (SPEC §10).
+PREDICT_MODES = ("none", "default", "habit")
+
+
+@dataclass(frozen=True)
+class WalkerConfig:
+    """A person walking from start to goal by a habit (paper §2, Fig 3–4).
+
+    Attributes:
+        start, goal: (x, y), m.
+        speed: walking speed, m/s.
+        habit: one of :data:`HABITS`.
+        axes: personal-space security ellipse (a along the walking direction, b across), m.
+        radius: body disc, m (collisions are body-disc overlaps).
+    """
+
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    speed: float = 0.6
+    habit: str = "keep-left"
+    axes: tuple[float, float] = (0.6, 0.4)
+    radius: float = 0.25
+
+
+@dataclass(frozen=True)
+class SpaceConfig:
+    """The Intelligent Space's view of the walkers: ``predict`` one of :data:`PREDICT_MODES`,
+    ``horizon`` the prediction horizon T, s."""
+
+    predict: str = "none"
+    horizon: float = 3.0
 
 
 @dataclass(frozen=True)
@@ -57,6 +93,8 @@ class Scene:
     sim: SimConfig = dc_field(default_factory=SimConfig)
     description: str = ""
     source: str = ""
+    walkers: tuple[WalkerConfig, ...] = ()
+    space: SpaceConfig = dc_field(default_factory=SpaceConfig)
 
     def build_field(self) -> NavigationField:
         return build_field(self.obstacles, self.goal, self.field.q, self.field.boundary_layer)
