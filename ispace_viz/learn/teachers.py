@@ -129,15 +129,36 @@ class GuidingStyle:
                                 sp.wall_gain, sp.wall_far_range_m)
         return (sp.wall_gain * np.exp(-np.maximum(d, 0.0) / sp.wall_range_m)) @ n
 
-    def vectors(self, points: Array) -> Array:
-        """Unit desired directions (N, 2) at world points (N, 2)."""
+    def vectors(self, points: Array, goals: Array | None = None, agents: tuple[Array, Array] | None = None,
+                agent_params: StyleParams | None = None) -> Array:
+        """Unit desired directions (N, 2) at world points (N, 2).
+
+        Args:
+            points: (N, 2) world points.
+            goals: optional (N, 2) goal of each point (walkers have their own); default the scene's.
+            agents: optional moving agents seen from each point (other walkers, the robot):
+                distances to their zones (N, M), m, and outward normals (N, M, 2). Each style
+                treats them as zones, except that the traffic styles pass an *oncoming agent* on
+                the side opposite the one they keep obstacles on (§3.1: keep-right keeps walls on
+                its right and oncoming people on its left).
+            agent_params: constants for the agents' terms (default: the style's own).
+        """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         sp = self.params
-        eg = _unit(np.asarray(self.scene.goal) - p)
+        eg = _unit((np.asarray(self.scene.goal) if goals is None else np.asarray(goals, dtype=float)) - p)
         y = eg + self._walls(p, eg)
-        if self._ells is None:
+        if agents is not None and agents[0].shape[1] == 0:
+            agents = None
+        if self._ells is None and agents is None:
             return _unit(y)
-        d, n = signed_distances(p, self._ells)  # (N, K), (N, K, 2)
+        d, n = signed_distances(p, self._ells) if self._ells is not None else (np.zeros((len(p), 0)),
+                                                                               np.zeros((len(p), 0, 2)))
+        if agents is not None and self.name in TRAFFIC_HAND:
+            ap = agent_params or sp
+            y = y + traffic_push(agents[0], agents[1], eg, -TRAFFIC_HAND[self.name], ap.near_gain, ap.near_range_m,
+                                 ap.near_swirl, ap.other_gain, ap.other_range_m)
+        elif agents is not None:
+            d, n = np.concatenate([d, agents[0]], axis=1), np.concatenate([n, agents[1]], axis=1)
         tau = _perp(n)
         dpos = np.maximum(d, 0.0)
         if self.name == "far":
@@ -147,7 +168,7 @@ class GuidingStyle:
         elif self.name in TRAFFIC_HAND:
             y = y + traffic_push(d, n, eg, TRAFFIC_HAND[self.name], sp.near_gain, sp.near_range_m, sp.near_swirl,
                                  sp.other_gain, sp.other_range_m)
-        else:
+        elif d.shape[1]:
             y = self._close(p, eg, y, d, n, tau)
         return _unit(y)
 

@@ -1,0 +1,185 @@
+"""Walkers with habits (paper §2, Fig 3–4): people walking to their goals by a guiding style.
+
+A walker follows the direction field of its habit — one of the paper's basic guiding styles
+(:class:`~ispace_viz.learn.teachers.GuidingStyle`: far, close, keep-right, keep-left) with its own
+goal — reacting to the room's walls, the static zones and the *moving agents* around it (the other
+walkers and the robot, as discs of their bodies plus :data:`AGENT_MARGIN_M`). It moves as the
+robot does: the same tricycle kinematics (SPEC §1, wheelbase :data:`WALKER_WHEELBASE_M`) and the
+same steering law θ = θ₀ sat(σ/ε) on the heading error (S = 0), walking forwards only (β = +1;
+at |θ| = π/2 it turns on the spot), slowing near its goal and standing there once arrived.
+
+Many independent *worlds* (trials, observation runs) can share one :class:`Crowd`: a walker sees
+only the agents of its own world, so all of them advance in one vectorized step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ispace_viz.core.control import ControllerParams, sliding_surface, speed_profile, steering_angle
+from ispace_viz.core.robot import tricycle_step
+from ispace_viz.core.walkers import walker_zone
+from ispace_viz.core.world import Scene, WalkerConfig
+from ispace_viz.learn.teachers import GuidingStyle, StyleParams
+
+Array = np.ndarray
+
+#: A walker's "wheelbase": with |θ| ≤ π/2 it turns at up to v/L (2 rad/s at 0.6 m/s), m.
+WALKER_WHEELBASE_M = 0.3
+#: Comfort gap a walker keeps from another agent's body beyond body contact, m.
+AGENT_MARGIN_M = 0.15
+#: A walker counts as arrived within this distance of its goal, m.
+WALKER_GOAL_TOLERANCE_M = 0.2
+#: Slow-down radius before the goal, m, and the slowest walking speed as a share of the walker's.
+WALKER_SLOWDOWN_M = 0.5
+WALKER_MIN_SPEED_SHARE = 0.1
+#: Agents are moving toward each other, so people react to them over a longer range than to a
+#: wall: the traffic styles' constants for the agents' terms (ranges in m).
+AGENT_PARAMS = StyleParams(near_range_m=0.8, other_range_m=1.5)
+#: Distance given to agents a walker cannot see (itself, other worlds), m: their terms vanish.
+_UNSEEN_M = 1e6
+
+
+@dataclass
+class Others:
+    """Agents a crowd reacts to besides its own walkers (the robot, a scripted passer-by).
+
+    Attributes:
+        pos: (E, 2) positions, m.
+        radius: (E,) body radii, m.
+        world: (E,) world index of each.
+    """
+
+    pos: Array
+    radius: Array
+    world: Array
+
+    @staticmethod
+    def none() -> Others:
+        return Others(np.zeros((0, 2)), np.zeros(0), np.zeros(0, int))
+
+
+def agent_view(points: Array, own_radius: Array, own_world: Array, own_index: Array, pos: Array, radius: Array,
+               world: Array) -> tuple[Array, Array]:
+    """Distances (N, M) from points to the agents' comfort discs and their outward normals (N, M, 2).
+
+    The disc of agent m around point n has radius r_m + r_n + :data:`AGENT_MARGIN_M` (distance 0 =
+    the comfort gap is used up). Agent ``own_index[n]`` (the walker itself; −1 for none) and agents
+    of other worlds get :data:`_UNSEEN_M`.
+    """
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    dx = p[:, None, 0] - pos[None, :, 0]
+    dy = p[:, None, 1] - pos[None, :, 1]
+    r = np.hypot(dx, dy)
+    safe = np.where(r > 1e-12, r, 1.0)
+    n = np.stack([np.where(r > 1e-12, dx / safe, 1.0), np.where(r > 1e-12, dy / safe, 0.0)], -1)
+    d = r - radius[None, :] - np.asarray(own_radius)[:, None] - AGENT_MARGIN_M
+    unseen = (world[None, :] != np.asarray(own_world)[:, None]) | (np.arange(len(pos))[None, :] ==
+                                                                   np.asarray(own_index)[:, None])
+    return np.where(unseen, _UNSEEN_M, d), n
+
+
+def habit_styles(scene: Scene, habits: set[str] | tuple[str, ...]) -> dict[str, GuidingStyle]:
+    """One direction field per habit on the scene's static map (goals are passed per point)."""
+    return {h: GuidingStyle(h, scene) for h in sorted(set(habits))}
+
+
+def habit_vectors(styles: dict[str, GuidingStyle], habits: list[str] | tuple[str, ...], points: Array, goals: Array,
+                  agents: tuple[Array, Array]) -> Array:
+    """Unit desired directions (N, 2) of walkers with the given habits at points, seeing agents."""
+    out = np.zeros((len(habits), 2))
+    h = np.asarray(habits)
+    for name, style in styles.items():
+        idx = np.flatnonzero(h == name)
+        if idx.size:
+            out[idx] = style.vectors(points[idx], goals[idx], (agents[0][idx], agents[1][idx]), AGENT_PARAMS)
+    return out
+
+
+class Crowd:
+    """The walkers of one or many worlds: their state and their vectorized step.
+
+    Args:
+        scene: the room and the static zones (the walkers' goals are their own).
+        walkers: the walkers (default: the scene's).
+        world: (W,) world index per walker (default: all in world 0).
+    """
+
+    def __init__(self, scene: Scene, walkers: tuple[WalkerConfig, ...] | None = None, world: Array | None = None):
+        self.scene = scene
+        self.configs = tuple(scene.walkers if walkers is None else walkers)
+        n = len(self.configs)
+        self.n = n
+        self.goal = np.array([w.goal for w in self.configs], dtype=float).reshape(n, 2)
+        self.speed = np.array([w.speed for w in self.configs], dtype=float)
+        self.radius = np.array([w.radius for w in self.configs], dtype=float)
+        self.axes = np.array([w.axes for w in self.configs], dtype=float).reshape(n, 2)
+        self.habits = [w.habit for w in self.configs]
+        self.world = np.zeros(n, int) if world is None else np.asarray(world, dtype=int)
+        self.styles = habit_styles(scene, self.habits)
+        self.reset()
+
+    def reset(self) -> None:
+        start = np.array([w.start for w in self.configs], dtype=float).reshape(self.n, 2)
+        self.x, self.y = start[:, 0].copy(), start[:, 1].copy()
+        to_goal = self.goal - start
+        self.phi = np.arctan2(to_goal[:, 1], to_goal[:, 0])
+        self.v = np.zeros(self.n)
+        self.arrived = np.zeros(self.n, bool)
+        self.t = 0.0
+
+    @property
+    def pos(self) -> Array:
+        """(W, 2) current positions, m."""
+        return np.column_stack([self.x, self.y])
+
+    @property
+    def velocity(self) -> Array:
+        """(W, 2) current velocities (of the last step), m/s."""
+        return np.column_stack([self.v * np.cos(self.phi), self.v * np.sin(self.phi)])
+
+    def agents(self, others: Others) -> tuple[Array, Array, Array]:
+        """Everyone the walkers may see: positions (M, 2), radii (M,), worlds (M,) — walkers first."""
+        return (np.concatenate([self.pos, others.pos]), np.concatenate([self.radius, others.radius]),
+                np.concatenate([self.world, others.world]))
+
+    def desired(self, others: Others) -> Array:
+        """Desired headings (W,) by each walker's habit, rad."""
+        pos, rad, world = self.agents(others)
+        p = self.pos
+        view = agent_view(p, self.radius, self.world, np.arange(self.n), pos, rad, world)
+        v = habit_vectors(self.styles, self.habits, p, self.goal, view)
+        return np.arctan2(v[:, 1], v[:, 0])
+
+    def step(self, dt: float, others: Others | None = None) -> None:
+        """Advance every walker by dt (arrived walkers stand still)."""
+        if self.n == 0:
+            self.t += dt
+            return
+        others = others or Others.none()
+        phi_d = self.desired(others)
+        # Forwards only: β held at +1 with an always-hold margin, so σ is the wrapped heading error.
+        sigma, _, _ = sliding_surface(phi_d, self.phi, np.ones(self.n), np.pi)
+        params = walker_controller(self.scene.controller, float(self.speed.max()), dt)
+        theta = steering_angle(sigma, np.zeros(self.n), WALKER_WHEELBASE_M, params)
+        dist = np.hypot(self.goal[:, 0] - self.x, self.goal[:, 1] - self.y)
+        v = self.speed * speed_profile(dist, 1.0, WALKER_SLOWDOWN_M, WALKER_MIN_SPEED_SHARE)
+        v = np.where(self.arrived, 0.0, v)
+        self.x, self.y, self.phi = tricycle_step(self.x, self.y, self.phi, v, theta, WALKER_WHEELBASE_M, dt)
+        self.v = v * np.cos(theta)
+        self.arrived |= np.hypot(self.goal[:, 0] - self.x, self.goal[:, 1] - self.y) <= WALKER_GOAL_TOLERANCE_M
+        self.t += dt
+
+    def zones(self, idx: Array | None = None) -> list:
+        """Current personal-space ellipses (a along the heading) of the walkers idx (default all)."""
+        idx = np.arange(self.n) if idx is None else np.asarray(idx, dtype=int)
+        return [walker_zone((float(self.x[i]), float(self.y[i])), float(self.phi[i]), tuple(self.axes[i]),
+                            float(self.radius[i])) for i in idx]
+
+
+def walker_controller(params: ControllerParams, speed: float, dt: float) -> ControllerParams:
+    """The scene's steering law for walkers, ε widened to ≥ 1.5 θ₀ v dt / L (SPEC §5: a monotone loop)."""
+    need = 1.5 * params.amplitude * speed * dt / WALKER_WHEELBASE_M
+    return replace(params, law="saturated", epsilon=max(params.epsilon, need))
