@@ -19,6 +19,7 @@ COMMANDS: dict[str, str] = {
     "check": "ispace_viz.commands.check",
     "learn": "ispace_viz.commands.learn",
     "sweep": "ispace_viz.commands.sweep",
+    "encounter": "ispace_viz.commands.encounter",
 }
 
 

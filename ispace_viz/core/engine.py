@@ -170,6 +170,11 @@ class Episode:
     def running(self) -> int:
         return int(np.count_nonzero(self.end_code == RUNNING))
 
+    @property
+    def running_ids(self) -> Array:
+        """Indices of the running robots: the rows a vector controller is called with, in order."""
+        return np.flatnonzero(self.end_code == RUNNING) if self.scalar else self._ids
+
     def end_reason(self, i: int = 0) -> str:
         return END_REASONS[int(self.end_code[i])]
 

@@ -23,6 +23,7 @@ import numpy as np
 
 from ispace_viz.core.walkers import path_zone, ray_disc_distance
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.fuzzy import memberships
 from ispace_viz.learn.models import VFB, rotate
 from ispace_viz.learn.scan import range_scan, scan_angles
 from ispace_viz.learn.walkers import (
@@ -152,6 +153,32 @@ class HabitModel:
     __call__ = vectors
 
 
+class HabitBank:
+    """Many walkers' habit models as one predictor: walker i (its ``own_index`` among the agents,
+    walkers first) uses model i. One scan and one membership evaluation for all of them."""
+
+    def __init__(self, models: list[HabitModel]) -> None:
+        if not models:
+            raise ValueError("no habit models")
+        m0 = models[0]
+        if any((m.Z, m.vfb.J, m.vfb.r_max) != (m0.Z, m0.vfb.J, m0.vfb.r_max) for m in models):
+            raise ValueError("habit models of one bank must share Z, J and r_max")
+        self.models = list(models)
+        self.scene, self.Z, self.r_max, self.cores = m0.scene, m0.Z, m0.vfb.r_max, m0.vfb.cores
+        self.M = np.stack([m.vfb.line_vectors_of_sets() for m in models])  # (K, 2Z·J, 2)
+        self.bg = np.array([m.vfb.params[0] for m in models])
+
+    def __call__(self, points: Array, goals: Array, agents: AgentsAt) -> Array:
+        scans, frame = two_channel_scan(points, goals, self.scene, agents, self.Z, self.r_max)
+        k = np.asarray(agents.own_index)
+        mu = memberships(scans, self.cores).reshape(len(scans), -1)
+        y = np.einsum("nj,njc->nc", mu, self.M[k])
+        y[:, 0] += self.bg[k]
+        y = rotate(y, frame)
+        n = np.hypot(y[:, 0], y[:, 1])
+        return y / np.where(n > 1e-12, n, 1.0)[:, None]
+
+
 def predict_paths(predictors: list[Predictor] | Predictor, pos: Array, goals: Array, speed: Array, radius: Array,
                   world: Array, arrived: Array, others_pos: Array, others_vel: Array, others_radius: Array,
                   others_world: Array, horizon_s: float, dt: float = PREDICT_DT_S) -> Array:
@@ -195,5 +222,5 @@ def predicted_zones(paths: Array, axes: Array, radius: Array, heading: Array) ->
     return [path_zone(paths[i], tuple(axes[i]), float(radius[i]), float(heading[i])) for i in range(len(paths))]
 
 
-__all__ = ["AgentsAt", "HabitModel", "PREDICT_DT_S", "Predictor", "predict_paths",
+__all__ = ["AgentsAt", "HabitBank", "HabitModel", "PREDICT_DT_S", "Predictor", "predict_paths",
            "predicted_zones", "style_predictor", "traffic_rule_predictor", "two_channel_scan"]

@@ -35,9 +35,10 @@ WALKER_GOAL_TOLERANCE_M = 0.2
 #: Slow-down radius before the goal, m, and the slowest walking speed as a share of the walker's.
 WALKER_SLOWDOWN_M = 0.5
 WALKER_MIN_SPEED_SHARE = 0.1
-#: Agents are moving toward each other, so people react to them over a longer range than to a
-#: wall: the traffic styles' constants for the agents' terms (ranges in m).
-AGENT_PARAMS = StyleParams(near_range_m=0.8, other_range_m=1.5)
+#: The styles' constants for the agents' terms; None: the style's own (one set of constants for
+#: zones, walls and agents). Measured on fig4_two_walkers (one seed), longer agent ranges
+#: (near 0.8 m, other 1.5 m) made the walker sidestep earlier and passed at 0.9–1.1 m instead of 0.4–0.8 m.
+AGENT_PARAMS: StyleParams | None = None
 #: Distance given to agents a walker cannot see (itself, other worlds), m: their terms vanish.
 _UNSEEN_M = 1e6
 

@@ -1,0 +1,226 @@
+"""The Intelligent Space with walkers: the robot's field rebuilt from the walkers' current zones.
+
+:class:`WalkerController` is an engine controller (:mod:`ispace_viz.core.engine`: moving zones
+belong in a controller, which is given t every step). At each step it first advances the walkers
+to t (:class:`~ispace_viz.learn.walkers.Crowd`, reacting to the robot where it is), then presents
+each walker to the robot's field by the scene's ``[space] predict`` mode (SPEC §10):
+
+- ``none`` — the walker's current personal-space ellipse;
+- ``default`` — one ellipse covering its path predicted under the traffic rule (keeps right);
+- ``habit`` — one ellipse covering its path predicted by the model learned from its traced motion.
+
+Predictions are made at the space's tracking rate (every
+:data:`~ispace_viz.learn.prediction.PREDICT_DT_S`), with the robot extrapolated at its tracked
+velocity; between two predictions the predicted zone moves with the walker. The field is rebuilt
+from the static zones and these zones every step, analytically, and the robot runs the core's
+sliding-mode law on it (:func:`ispace_viz.core.sim.control_step`). The controller also keeps the
+walkers' record and the body-to-body distances (collisions are body-disc overlaps).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ispace_viz.core.engine import Controls, Episode
+from ispace_viz.core.field import NavigationField, build_field
+from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.record import Trajectory
+from ispace_viz.core.sim import control_step
+from ispace_viz.core.world import PREDICT_MODES, Scene
+from ispace_viz.learn.prediction import (
+    PREDICT_DT_S,
+    HabitBank,
+    HabitModel,
+    predict_paths,
+    predicted_zones,
+    traffic_rule_predictor,
+)
+from ispace_viz.learn.walkers import Crowd, Others
+
+Array = np.ndarray
+
+
+@dataclass
+class WalkerRecord:
+    """What happened to the walkers during a run (one row per engine step).
+
+    Attributes:
+        t: times, s.
+        pos: (W, 2) walker positions per row, m (walkers of every world).
+        heading: (W,) walking directions per row, rad.
+        robot: (K, 2) robot positions per row (one robot per world), m.
+        gap: (W,) body-to-body distance of each walker to its world's robot per row, m (< 0: overlap).
+        zones: the zones presented to the robots at the latest step (all worlds).
+        paths: (W, P, 2) the latest predicted paths (None for ``none``).
+    """
+
+    t: list = field(default_factory=list)
+    pos: list = field(default_factory=list)
+    heading: list = field(default_factory=list)
+    robot: list = field(default_factory=list)
+    gap: list = field(default_factory=list)
+    zones: tuple[SecurityEllipse, ...] = ()
+    paths: Array | None = None
+
+    def arrays(self) -> dict[str, Array]:
+        n = len(self.t)
+        return {"t": np.array(self.t), "pos": np.array(self.pos).reshape(n, -1, 2),
+                "heading": np.array(self.heading).reshape(n, -1), "robot": np.array(self.robot).reshape(n, -1, 2),
+                "gap": np.array(self.gap).reshape(n, -1)}
+
+
+class WalkerController:
+    """Engine controller of K robots, robot k among the walkers of world k (see the module docstring).
+
+    Args:
+        scene: the scene (room, static zones, robot, goal, ``[space]``); its walkers are world 0's
+            unless ``walkers`` is given.
+        mode: one of :data:`~ispace_viz.core.world.PREDICT_MODES` (default: the scene's).
+        horizon: prediction horizon T, s (default: the scene's).
+        models: one learned :class:`HabitModel` per walker (needed for ``habit``).
+        walkers, world: all worlds' walkers and each one's world index (default: the scene's, world 0).
+        worlds: K, the number of robots.
+    """
+
+    def __init__(self, scene: Scene, mode: str | None = None, horizon: float | None = None,
+                 models: list[HabitModel] | None = None, walkers: tuple | None = None, world: Array | None = None,
+                 worlds: int = 1) -> None:
+        self.scene = scene
+        self.mode = scene.space.predict if mode is None else mode
+        if self.mode not in PREDICT_MODES:
+            raise ValueError(f"predict mode must be one of {', '.join(PREDICT_MODES)} (got {self.mode!r})")
+        self.horizon = scene.space.horizon if horizon is None else float(horizon)
+        self.static_scene = replace(scene, walkers=())
+        self.crowd = Crowd(self.static_scene, scene.walkers if walkers is None else walkers, world)
+        if self.mode == "habit" and (models is None or len(models) != self.crowd.n):
+            raise ValueError("predict = 'habit' needs one learned habit model per walker (run the observation phase)")
+        self.predictor = (HabitBank(list(models)) if self.mode == "habit" else
+                          traffic_rule_predictor(self.static_scene) if self.mode == "default" else None)
+        self.K = int(worlds)
+        self.episode: Episode | None = None
+        self.record = WalkerRecord()
+        self._pred_t = -np.inf
+        self._pred_origin = self.crowd.pos.copy()
+        self._pred_zones: list[SecurityEllipse] = []
+        r = scene.robot
+        self._robot = np.tile(np.array(r.start, dtype=float), (self.K, 1))
+        self._robot_vel = np.zeros((self.K, 2))
+        self._robot_t = 0.0
+        self.fields = [self._build(k, self.zones()) for k in range(self.K)]
+
+    @property
+    def field(self) -> NavigationField:
+        """World 0's current field (the one robot of a plain run)."""
+        return self.fields[0]
+
+    def __call__(self, t: float | Array, x: Array, y: Array, phi: Array, beta: Array) -> Controls:
+        ids = np.arange(self.K) if self.episode is None or np.ndim(t) else self.episode.running_ids
+        if np.ndim(t) == 0:  # a step (the engine's final-state rows pass an array of times: no advance)
+            self._advance(float(t), ids, x, y)
+        parts = [control_step(self.scene, self.fields[k], x[i:i + 1], y[i:i + 1], phi[i:i + 1], beta[i:i + 1])
+                 for i, k in enumerate(ids)]
+        if len(parts) == 1:
+            return parts[0]
+        cat = {f: np.concatenate([getattr(p, f) for p in parts]) for f in ("theta", "v", "sigma", "beta", "phi_rho",
+                                                                          "S", "lam")}
+        return Controls(**cat)
+
+    def _advance(self, t: float, ids: Array, x: Array, y: Array) -> None:
+        new = self._robot.copy()
+        new[ids, 0], new[ids, 1] = x, y
+        if t > self._robot_t:
+            self._robot_vel = (new - self._robot) / (t - self._robot_t)
+        self._robot, self._robot_t = new, t
+        rr = np.full(self.K, self.scene.robot.radius)
+        robots = Others(self._robot, rr, np.arange(self.K))
+        while self.crowd.t < t - 1e-9:
+            self.crowd.step(self.scene.sim.dt, robots)
+        c = self.crowd
+        gap = np.hypot(*(c.pos - self._robot[c.world]).T) - c.radius - rr[c.world]
+        r = self.record
+        r.t.append(t)
+        r.pos.append(c.pos.copy())
+        r.heading.append(c.phi.copy())
+        r.robot.append(self._robot.copy())
+        r.gap.append(gap)
+        zones = self.zones()
+        for k in ids:
+            self.fields[k] = self._build(k, zones)
+
+    def zones(self) -> list[SecurityEllipse]:
+        """Every walker as the robots' fields see it now (crowd order)."""
+        c = self.crowd
+        if self.predictor is None or self.horizon <= 0 or c.n == 0:
+            return c.zones()
+        if c.t - self._pred_t >= PREDICT_DT_S - 1e-9:
+            paths = predict_paths(self.predictor, c.pos, c.goal, c.speed, c.radius, c.world, c.arrived, self._robot,
+                                  self._robot_vel, np.full(self.K, self.scene.robot.radius), np.arange(self.K),
+                                  self.horizon)
+            self._pred_zones = predicted_zones(paths, c.axes, c.radius, c.phi)
+            self._pred_origin = c.pos.copy()
+            self._pred_t = c.t
+            self.record.paths = paths
+        shift = c.pos - self._pred_origin
+        return [SecurityEllipse((z.center[0] + shift[i, 0], z.center[1] + shift[i, 1]), z.a, z.b, z.angle, z.body_a,
+                                z.body_b) for i, z in enumerate(self._pred_zones)]
+
+    def _build(self, k: int, zones: list[SecurityEllipse]) -> NavigationField:
+        mine = tuple(z for z, w in zip(zones, self.crowd.world, strict=True) if w == k)
+        if k == 0:
+            self.record.zones = mine
+        f = self.scene.field
+        return build_field(tuple(self.scene.obstacles) + mine, self.scene.goal, f.q, f.boundary_layer)
+
+
+@dataclass
+class WalkerRun:
+    """One run of a robot among walkers: its trajectory (None unless recorded), the walkers' record
+    and the outcome."""
+
+    trajectory: Trajectory | None
+    walkers: dict[str, Array]
+    mode: str
+    reached_goal: bool
+    time_to_goal: float | None
+    collision: bool
+    min_distance: float
+    walker_min_distance: Array
+    walker_reached: Array
+
+    def summary(self) -> dict:
+        """The ``walkers`` and ``collision`` keys ``run --json`` adds on a walker scene."""
+        return {"predict": self.mode, "collision": bool(self.collision), "min_distance": float(self.min_distance),
+                "walkers": [{"reached_goal": bool(r), "min_distance": float(d)}
+                            for r, d in zip(self.walker_reached, self.walker_min_distance, strict=True)]}
+
+
+def run_worlds(scene: Scene, ctrl: WalkerController, starts: Array, record: str = "outcome") -> list[WalkerRun]:
+    """Run K robots from starts (K, 3), robot k among world k's walkers, on the engine (one episode)."""
+    ep = Episode(scene, ctrl, starts, record)
+    ctrl.episode = ep
+    ep.run()
+    trajs = ep.trajectories() if record == "trajectory" else [None] * ctrl.K
+    w = ctrl.record.arrays()
+    gaps = w["gap"]
+    out = []
+    for k in range(ctrl.K):
+        mine = np.flatnonzero(ctrl.crowd.world == k)
+        g = gaps[:, mine] if gaps.size else np.full((1, mine.size), np.inf)
+        mins = g.min(axis=0) if g.size else np.full(mine.size, np.inf)
+        reached = ep.end_reason(k) == "goal"
+        sub = {"t": w["t"], "pos": w["pos"][:, mine], "heading": w["heading"][:, mine], "robot": w["robot"][:, k],
+               "gap": g}
+        out.append(WalkerRun(trajs[k], sub, ctrl.mode, reached, float(ep.end_time[k]) if reached else None,
+                             bool(np.any(g < 0)), float(mins.min()) if mins.size else float("inf"), mins,
+                             ctrl.crowd.arrived[mine].copy()))
+    return out
+
+
+def run_with_walkers(scene: Scene, mode: str | None = None, horizon: float | None = None,
+                     models: list[HabitModel] | None = None, record: str = "trajectory") -> WalkerRun:
+    """Run the scene's robot among its walkers on the engine (one robot)."""
+    ctrl = WalkerController(scene, mode, horizon, models)
+    r = scene.robot
+    return run_worlds(scene, ctrl, np.array([[r.start[0], r.start[1], r.heading]]), record)[0]
