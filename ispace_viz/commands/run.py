@@ -43,9 +43,16 @@ def main(args: argparse.Namespace) -> int:
     scene = loaded.scene
     field = scene.build_field()
     t0 = time.perf_counter()
-    traj = run(scene, field)
+    extra: dict = {}
+    if scene.walkers:  # the robot among walkers: the field is rebuilt from their zones every step
+        from ispace_viz.learn.space import run_scene_walkers
+
+        traj, extra = run_scene_walkers(scene)
+    else:
+        traj = run(scene, field)
     wall = time.perf_counter() - t0
     summary = summarize(traj, scene, field)
+    summary.update(extra)
     summary["wall_seconds"] = wall
     summary["steps_per_second"] = summary["steps"] / wall if wall > 0 else None
     if args.out:
@@ -66,6 +73,11 @@ def main(args: argparse.Namespace) -> int:
     print(f"switching      {s['switch_count']} sign changes of sat/sign(σ), heading TV {s['heading_tv']:.2f} rad")
     print(f"reaching       {rt}  (bound {s['reaching_time_bound']:.3f} s)")
     print(f"q              {', '.join(f'{q:.4f}' for q in s['q']) or '-'}   δ used {s['boundary_layer_used']:.3g} m")
+    if extra:
+        w = ", ".join(f"{'reached' if x['reached_goal'] else 'not reached'} / {x['min_distance']:.2f} m"
+                      for x in extra["walkers"])
+        print(f"walkers        predict {extra['predict']}: {'COLLISION' if extra['collision'] else 'no collision'}, "
+              f"min body distance {extra['min_distance']:.2f} m; each: {w}")
     print(f"speed          {s['steps_per_second']:.0f} steps/s")
     if args.out:
         print(f"saved          {args.out}")

@@ -224,3 +224,22 @@ def run_with_walkers(scene: Scene, mode: str | None = None, horizon: float | Non
     ctrl = WalkerController(scene, mode, horizon, models)
     r = scene.robot
     return run_worlds(scene, ctrl, np.array([[r.start[0], r.start[1], r.heading]]), record)[0]
+
+
+def run_scene_walkers(scene: Scene, seed: int = 0) -> tuple[Trajectory, dict]:
+    """``ispace-viz run`` on a walker scene: observe the walkers if ``predict = "habit"``, run, and
+    return the robot's trajectory and the keys the summary adds (``walkers``, ``collision``, …)."""
+    models = None
+    guesses = None
+    if scene.space.predict == "habit":
+        from ispace_viz.learn.habits import observe
+
+        obs = observe(scene, seed=seed)
+        models, guesses = [o.model for o in obs], [o.guess for o in obs]
+    r = run_with_walkers(scene, models=models)
+    extra = r.summary()
+    extra["horizon"] = float(scene.space.horizon)
+    if guesses is not None:
+        for w, g in zip(extra["walkers"], guesses, strict=True):
+            w["habit_guess"] = g
+    return r.trajectory, extra

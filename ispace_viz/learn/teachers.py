@@ -82,7 +82,7 @@ def _smoothstep(u: Array) -> Array:
 
 
 def traffic_push(d: Array, n: Array, eg: Array, hand: float, near_gain: float, near_range_m: float, swirl: float,
-                 far_gain: float, far_range_m: float) -> Array:
+                 far_gain: float, far_range_m: float, kept: Array | None = None) -> Array:
     """The traffic rule of §3.1 (keep-right: hand = +1, keep-left: −1) summed over obstacles, (N, 2).
 
     Args:
@@ -92,12 +92,15 @@ def traffic_push(d: Array, n: Array, eg: Array, hand: float, near_gain: float, n
         hand: the kept side: +1 right, −1 left.
         near_gain, near_range_m, swirl: push on the kept side, κ e^{−d/ℓ} (n − hand·swirl·τ).
         far_gain, far_range_m: push on the other side, κ e^{−d/ℓ} (n + s τ), s = tanh(3 τ·e_g).
+        kept: optional share (N, K) of each obstacle's kept-side term, overriding the side blend
+            (1: passed on the kept side wherever it is — an oncoming walker, by habit).
     """
     tau = _perp(n)
     dpos = np.maximum(d, 0.0)
     # c > 0: the obstacle (at −n from the robot) lies on the left of the goal direction.
     c = -(eg[:, None, 0] * n[..., 1] - eg[:, None, 1] * n[..., 0])
-    kept = 0.5 * (1.0 - hand * np.tanh(3.0 * c))
+    if kept is None:
+        kept = 0.5 * (1.0 - hand * np.tanh(3.0 * c))
     near = near_gain * np.exp(-dpos / near_range_m)
     far = far_gain * np.exp(-dpos / far_range_m)
     s = np.tanh(3.0 * np.einsum("nkc,nc->nk", tau, eg))
@@ -138,9 +141,10 @@ class GuidingStyle:
             goals: optional (N, 2) goal of each point (walkers have their own); default the scene's.
             agents: optional moving agents seen from each point (other walkers, the robot):
                 distances to their zones (N, M), m, and outward normals (N, M, 2). Each style
-                treats them as zones, except that the traffic styles pass an *oncoming agent* on
-                the side opposite the one they keep obstacles on (§3.1: keep-right keeps walls on
-                its right and oncoming people on its left).
+                treats them as zones, except that the traffic styles pass a moving agent on the
+                side opposite the one they keep obstacles on (§3.1: keep-right keeps walls on its
+                right and oncoming people on its left), and by habit: on that side wherever the
+                agent is (no side blend).
             agent_params: constants for the agents' terms (default: the style's own).
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -156,7 +160,7 @@ class GuidingStyle:
         if agents is not None and self.name in TRAFFIC_HAND:
             ap = agent_params or sp
             y = y + traffic_push(agents[0], agents[1], eg, -TRAFFIC_HAND[self.name], ap.near_gain, ap.near_range_m,
-                                 ap.near_swirl, ap.other_gain, ap.other_range_m)
+                                 ap.near_swirl, ap.other_gain, ap.other_range_m, kept=np.ones(agents[0].shape))
         elif agents is not None:
             d, n = np.concatenate([d, agents[0]], axis=1), np.concatenate([n, agents[1]], axis=1)
         tau = _perp(n)
