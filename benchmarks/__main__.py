@@ -10,10 +10,11 @@ import time
 from benchmarks.harness import markdown_from_json, report, run_row, table
 from benchmarks.rows_app import ROWS as APP_ROWS
 from benchmarks.rows_core import ROWS as CORE_ROWS
+from benchmarks.rows_walkers import ROWS as WALKER_ROWS
 from ispace_viz.jsonout import dumps
 
 ALL_ROWS = [CORE_ROWS[0], CORE_ROWS[4], CORE_ROWS[1], APP_ROWS[0], CORE_ROWS[3], APP_ROWS[1], APP_ROWS[2],
-            APP_ROWS[3], CORE_ROWS[2]]
+            APP_ROWS[3], CORE_ROWS[2], *WALKER_ROWS]
 
 
 def main(argv: list[str] | None = None) -> int:
