@@ -50,8 +50,8 @@ def _row(n: int):
             state["t"] += dt
             ctrl(state["t"], state["x"], state["y"], state["phi"], state["beta"])
 
-        steps = 10 if quick else 50
-        row.ours_stat = measure(lambda: [step() for _ in range(steps)], repeats=3 if quick else 7, warmup=0)
+        steps = 4 if quick else 50
+        row.ours_stat = measure(lambda: [step() for _ in range(steps)], repeats=2 if quick else 7, warmup=0)
         row.ours_stat = Stat(row.ours_stat.median / steps, row.ours_stat.lo / steps, row.ours_stat.hi / steps,
                              row.ours_stat.n, None, row.ours_stat.clock)
         row.baseline_stat = Stat(dt, dt, dt, 1)

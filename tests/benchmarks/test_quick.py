@@ -13,6 +13,7 @@ from tests.conftest import ROOT
 ROW_PREFIXES = (
     "field ρ + J", "zone fields ρ + J", "one controller + kinematics step", "200-beam range scan", "batch rollouts",
     "slider change → 50×50 arrows", "fit PBG + VFB", "server memory", "single-robot step",
+    "robot step among 1 walker", "robot step among 5 walkers", "robot step among 20 walkers",
 )
 
 
