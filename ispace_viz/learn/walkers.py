@@ -163,7 +163,7 @@ class Crowd:
         phi_d = self.desired(others)
         # Forwards only: β held at +1 with an always-hold margin, so σ is the wrapped heading error.
         sigma, _, _ = sliding_surface(phi_d, self.phi, np.ones(self.n), np.pi)
-        params = walker_controller(self.scene.controller, float(self.speed.max()), dt)
+        params = walker_controller(self.scene.controller, self.speed, dt)
         theta = steering_angle(sigma, np.zeros(self.n), WALKER_WHEELBASE_M, params)
         dist = np.hypot(self.goal[:, 0] - self.x, self.goal[:, 1] - self.y)
         v = self.speed * speed_profile(dist, 1.0, WALKER_SLOWDOWN_M, WALKER_MIN_SPEED_SHARE)
@@ -180,7 +180,9 @@ class Crowd:
                             float(self.radius[i])) for i in idx]
 
 
-def walker_controller(params: ControllerParams, speed: float, dt: float) -> ControllerParams:
-    """The scene's steering law for walkers, ε widened to ≥ 1.5 θ₀ v dt / L (SPEC §5: a monotone loop)."""
-    need = 1.5 * params.amplitude * speed * dt / WALKER_WHEELBASE_M
-    return replace(params, law="saturated", epsilon=max(params.epsilon, need))
+def walker_controller(params: ControllerParams, speed: Array, dt: float) -> ControllerParams:
+    """The scene's steering law for walkers, ε widened per walker to ≥ 1.5 θ₀ v dt / L (SPEC §5: a
+    monotone loop); ``epsilon`` is then an array over the walkers (each its own, so worlds sharing
+    a crowd stay independent)."""
+    need = 1.5 * params.amplitude * np.asarray(speed, dtype=float) * dt / WALKER_WHEELBASE_M
+    return replace(params, law="saturated", epsilon=np.maximum(params.epsilon, need))
