@@ -34,6 +34,7 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "field": ("q", "boundary_layer"),
     "controller": ("law", "amplitude_deg", "epsilon"),
     "sim": ("dt", "duration"),
+    # LearnConfig fields a scene may set: the one list (learn.results.SCENE_KEYS, the learn CLI's options)
     "learn": ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed"),
     "walker": ("start", "goal", "speed", "habit", "axes", "radius"),
     "space": ("predict", "horizon"),
