@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from ispace_viz.commands.learn import format_styles
+from ispace_viz.core.engine import run_episodes
 from ispace_viz.core.geometry import SecurityEllipse
 from ispace_viz.learn.metrics import path_deviation
 from ispace_viz.learn.pipeline import compare_styles
-from ispace_viz.learn.rollout import rollout
 from ispace_viz.learn.teachers import STYLES, TEACHERS, GuidingStyle, passing_sides, teacher_controller
 from ispace_viz.learn.tracing import start_poses
 from ispace_viz.scene import load_scene
@@ -70,7 +70,7 @@ def test_style_fields_are_unit_and_finite():
 
 def _traced_sides(scene_name: str, style: str, starts: int = 6) -> tuple[int, int, list]:
     scene = load_scene(scene_path(scene_name)).scene
-    runs = rollout(scene, teacher_controller(scene, style), start_poses(scene, starts, 0, 1.5))
+    runs = run_episodes(scene, teacher_controller(scene, style), start_poses(scene, starts, 0, 1.5))
     right = left = 0
     for r in runs:
         R, L = passing_sides(np.column_stack([r.x, r.y]), scene)
@@ -97,7 +97,7 @@ def test_traffic_styles_stay_close_on_the_kept_side():
     lower, upper = sorted(scene.obstacles, key=lambda o: o.center[1])  # moving +x, the lower one is on the right
     mid = {}
     for style in ("keep-right", "keep-left"):
-        r = rollout(scene, teacher_controller(scene, style), start_poses(scene, 1, 0, 1.5))[0]
+        r = run_episodes(scene, teacher_controller(scene, style), start_poses(scene, 1, 0, 1.5))[0]
         inside = (r.x > lower.center[0] - 0.6 * lower.a) & (r.x < lower.center[0] + 0.6 * lower.a)
         mid[style] = float(np.mean(r.y[inside]))
     centre = 0.5 * (lower.center[1] + upper.center[1])
@@ -119,8 +119,8 @@ def test_keep_left_is_the_mirror_of_keep_right():
     scene = load_scene(scene_path("paper_fig9")).scene
     mir = _mirrored(scene)
     one = lambda s: np.array([[s.robot.start[0], s.robot.start[1], s.robot.heading]])  # noqa: E731
-    a = rollout(scene, teacher_controller(scene, "keep-right"), one(scene))[0]
-    b = rollout(mir, teacher_controller(mir, "keep-left"), one(mir))[0]
+    a = run_episodes(scene, teacher_controller(scene, "keep-right"), one(scene))[0]
+    b = run_episodes(mir, teacher_controller(mir, "keep-left"), one(mir))[0]
     n = min(len(a), len(b))
     assert abs(len(a) - len(b)) <= 1
     assert np.max(np.abs(a.x[:n] - b.x[:n])) < 1e-6
