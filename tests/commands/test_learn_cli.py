@@ -61,7 +61,7 @@ def test_learn_all_teachers_json(tmp_path):
                 "--out", str(tmp_path / "all"))
     assert p.returncode == 0, p.stderr
     cmp = json.loads(p.stdout)
-    assert set(cmp["teachers"]) == {"sliding", "far", "close", "keep-right"}
+    assert set(cmp["teachers"]) == {"sliding", "far", "close", "keep-right", "keep-left"}
     assert set(cmp["cross_deviation"]["vfb"]["far"]) == set(cmp["teachers"])
     assert cmp["teachers"]["far"]["teacher"]["style"] == "far"
     assert load_result(tmp_path / "all" / "close").config.teacher == "close"

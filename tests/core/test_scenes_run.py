@@ -17,7 +17,7 @@ def test_scene_reaches_goal_without_entering(path):
     traj = run(scene)
     s = summarize(traj, scene)
     assert s["reached_goal"], f"{path.name}: ended by {s['end_reason']}"
-    assert not s["entered_zone"] and s["min_clearance"] > 0
+    assert not s["entered_zone"] and (s["min_clearance"] is None or s["min_clearance"] > 0)  # None: no zones
     assert not s["left_room"]
     for k, v in traj.as_dict().items():
         assert np.all(np.isfinite(v)), k
