@@ -24,6 +24,7 @@ COMMANDS: dict[str, str] = {
     "learn": "ispace_viz.commands.learn",
     "sweep": "ispace_viz.commands.sweep",
     "encounter": "ispace_viz.commands.encounter",
+    "figures": "ispace_viz.commands.figures",
 }
 
 

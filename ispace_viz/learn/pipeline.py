@@ -1,8 +1,9 @@
-"""Learning a scene end to end: teacher runs → tracing → PBG/VFB fits → replays → metrics.
+"""Learning a scene end to end: teacher runs → tracing → model fits → replays → metrics.
 
 :func:`learn_scene` is what ``ispace-viz learn`` and the replay GUI call; the
-:class:`~ispace_viz.learn.results.LearnResult` it returns holds the three runs from the scene's
-start (teacher, PBG replay, VFB replay), the fitted models, the metrics (the ``--json`` object)
+:class:`~ispace_viz.learn.results.LearnResult` it returns holds the runs from the scene's start
+(the teacher's and one replay per selected model — ``LearnConfig.models``, PBG and VFB by
+default, PBG-shared on request), the fitted models, the metrics (the ``--json`` object)
 and the wall time of each phase; :mod:`ispace_viz.learn.storage` saves it to a folder and loads
 it back. The settings and result types live in :mod:`ispace_viz.learn.results` (re-exported here).
 """
@@ -20,7 +21,7 @@ from ispace_viz.core.engine import Cancelled, run_episodes
 from ispace_viz.core.sim import Trajectory, summarize
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.metrics import fit_metrics, heldout_metrics, path_deviation, replay_metrics
-from ispace_viz.learn.models import make_model
+from ispace_viz.learn.models import DEFAULT_MODELS, LABELS, make_model
 from ispace_viz.learn.replay import replay
 from ispace_viz.learn.results import (
     SCENE_KEYS,
@@ -43,7 +44,8 @@ Progress = Callable[[float, str], None]
 
 def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progress | None = None,
                 cancel: threading.Event | None = None) -> LearnResult:
-    """Teach, trace, fit PBG and VFB, replay both from the scene's start and measure.
+    """Teach, trace, fit the selected models (PBG and VFB by default), replay each from the scene's
+    start and measure.
 
     Args:
         scene: the scene (its start is start 0 of the teacher runs and of the replays).
@@ -86,21 +88,21 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
     check()
 
     t0 = time.perf_counter()
-    report(0.45, f"fitting PBG and VFB on {len(train)} samples")
-    models = {k: make_model(k, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(train, cfg.ridge) for k in ("pbg", "vfb")}
+    report(0.45, f"fitting {' and '.join(LABELS[k] for k in cfg.models)} on {len(train)} samples")
+    models = {k: make_model(k, cfg.Z, cfg.J, cfg.r_max, cfg.fov_rad).fit(train, cfg.ridge) for k in cfg.models}
     timings["fit_s"] = time.perf_counter() - t0
     check()
 
     # Replays from the scene's start and, in the same vectorized rollout, the held-out starts.
     replays: dict[str, list[Trajectory]] = {}
     replay_starts = np.concatenate([starts[:1], starts[test_idx]])
-    lo = 0.5
-    for k in ("pbg", "vfb"):
+    lo, width = 0.5, 0.44 / len(cfg.models)
+    for k in cfg.models:
         t0 = time.perf_counter()
         replays[k] = replay(models[k], scene, replay_starts, fd_step_m=cfg.replay_fd_step, safety=cfg.safety,
-                            cancel=cancel, progress=phase(f"replaying {k.upper()}", lo, lo + 0.22))
-        timings[f"replay_{k}_s"] = time.perf_counter() - t0
-        lo += 0.22
+                            cancel=cancel, progress=phase(f"replaying {LABELS[k]}", lo, lo + width))
+        timings[f"replay_{k.replace('-', '_')}_s"] = time.perf_counter() - t0
+        lo += width
 
     t0 = time.perf_counter()
     report(0.95, "metrics")
@@ -111,11 +113,11 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
                 runs_entered_zone=sum(bool(np.any(r.clearance < 0)) for r in runs),
                 traced_samples=len(samples))
     out = {"scene": scene.name, "teacher": tsum}
-    for k in ("pbg", "vfb"):
+    for k in cfg.models:
         m = fit_metrics(models[k], train, test)
         m.update(replay_metrics(replays[k][0], teacher))
         m.update(heldout_metrics(replays[k][1:], [runs[i] for i in test_idx]))
-        m["replay_seconds"] = timings[f"replay_{k}_s"]
+        m["replay_seconds"] = timings[f"replay_{k.replace('-', '_')}_s"]
         m["safety_layer"] = cfg.safety
         out[k] = m
     timings["metrics_s"] = time.perf_counter() - t0
@@ -123,9 +125,9 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
     out["timings"] = dict(timings)
     out["config"] = config_dict(cfg)
     report(1.0, "done")
-    return LearnResult(scene=scene, config=cfg, teacher=teacher, pbg=replays["pbg"][0], vfb=replays["vfb"][0],
-                       metrics=out, timings=timings, pbg_model=models["pbg"], vfb_model=models["vfb"],
-                       starts=starts, train_runs=train_idx, test_runs=test_idx, teacher_runs=runs, samples=samples,
+    return LearnResult(scene=scene, config=cfg, teacher=teacher, replays={k: v[0] for k, v in replays.items()},
+                       metrics=out, timings=timings, models=models, starts=starts, train_runs=train_idx,
+                       test_runs=test_idx, teacher_runs=runs, samples=samples,
                        heldout_replays={k: v[1:] for k, v in replays.items()})
 
 
@@ -147,11 +149,12 @@ def compare_styles(results: dict[str, LearnResult]) -> dict:
     """One description, several strategies (paper Fig 3): how close each replay is to each teacher.
 
     Returns:
-        ``{"scene", "teachers": {name: metrics}, "cross_deviation": {"vfb"|"pbg": {learned from:
+        ``{"scene", "teachers": {name: metrics}, "cross_deviation": {model kind: {learned from:
         {teacher: mean distance of that replay to that teacher's path, m}}}}``.
     """
     names = list(results)
-    cross = {kind: {a: {b: path_deviation(getattr(results[a], kind), results[b].teacher)[0] for b in names}
-                    for a in names} for kind in ("vfb", "pbg")}
+    kinds = next(iter(results.values())).config.models if results else DEFAULT_MODELS
+    cross = {kind: {a: {b: path_deviation(results[a].replays[kind], results[b].teacher)[0] for b in names}
+                    for a in names} for kind in kinds}
     scene = next(iter(results.values())).scene.name if results else ""
     return {"scene": scene, "teachers": {n: r.metrics for n, r in results.items()}, "cross_deviation": cross}
