@@ -17,6 +17,7 @@ import importlib
 #: Figure name → module (under ispace_viz.figures), in the paper's order.
 FIGURE_MODULES: dict[str, str] = {
     "fig3_styles": "fig3_styles",
+    "fig4_encounter": "fig4_encounter",
     "fig5_scan": "fig5_scan",
     "fig6_long_wall": "fig6_long_wall",
     "fig8_boundary_layer": "fig8_boundary_layer",
