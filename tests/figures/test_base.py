@@ -62,6 +62,7 @@ def test_holds_follows_from_the_numbers(by_name, name):
 #: Per figure: a change of its numbers that contradicts the claim (the verdict must flip to false).
 BREAK = {
     "fig3_styles": lambda n: n["keep-right"].update(share_right=0.5),
+    "fig4_encounter": lambda n: n["habit"].update(collision_rate=0.5),
     "fig5_scan": lambda n: n.update(max_hit_residual_m=0.05),
     "fig6_long_wall": lambda n: n["pbg-shared"].update(heading_variation_rad=n["vfb"]["heading_variation_rad"]),
     "fig8_boundary_layer": lambda n: n["hard"].update(zone_switches=2),
