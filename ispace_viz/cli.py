@@ -24,6 +24,7 @@ COMMANDS: dict[str, str] = {
     "learn": "ispace_viz.commands.learn",
     "sweep": "ispace_viz.commands.sweep",
     "encounter": "ispace_viz.commands.encounter",
+    "study": "ispace_viz.commands.study",
     "figures": "ispace_viz.commands.figures",
 }
 
