@@ -408,8 +408,9 @@ class SandboxApp:
     def push(self, full: bool = False) -> None:
         """Send the robot pose (and with ``full`` the trail, status, plots, scan) in one batch.
 
-        Under the lock it copies only the pose, the last controls and (``full``) the record;
-        the status, the scan and every viser write are computed from that copy outside it.
+        Under the lock it copies only the pose and the last controls, and (``full``) takes the
+        record's O(1) snapshot (``Simulation.live_record``); the record's copy, the status, the scan
+        and every viser write are computed from those outside it.
         """
         with self.lock:
             sim = self.sim
@@ -418,11 +419,12 @@ class SandboxApp:
             theta = float(last.theta[0]) if last is not None else 0.0
             inside = bool(last is not None and last.sample.d1[0] < 0)
             if full:
-                traj = sim.trajectory()
+                record = sim.live_record()  # O(1): views of the written rows; copied below, outside
                 playing, error, speed_ratio = self.play.playing, self.play.error, self.clock.speed_ratio
             show_scan = self.show_scan
         x, y, phi, scene = live.x, live.y, live.phi, live.scene
         if full:
+            traj = record.trajectory()
             snap = take_snapshot(live, traj, playing, error, speed_ratio)
             inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
         scan = meshes.scan_segments(x, y, phi, scene) if full and show_scan else None

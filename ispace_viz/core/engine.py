@@ -30,7 +30,7 @@ import numpy as np
 from ispace_viz.core.fast import ScalarStep, end_code_scalar, tricycle_step_scalar
 from ispace_viz.core.field import FieldSample
 from ispace_viz.core.geometry import EllipseArrays, signed_distances
-from ispace_viz.core.record import ColumnRecorder, RowRecorder, Trajectory
+from ispace_viz.core.record import ColumnRecorder, LiveRecord, RowRecorder, Trajectory, final_row
 from ispace_viz.core.robot import tricycle_step
 from ispace_viz.core.rules import END_REASONS, NO_ZONE_CLEARANCE, RUNNING, EpisodeRules, end_code, recorded_clearance
 from ispace_viz.core.world import Scene
@@ -335,19 +335,27 @@ class Episode:
             return controls_of(self.controller.scalar(self.t, *map(float, pose[0]), float(beta[0])))
         return self.controller(self.end_time.copy(), pose[:, 0], pose[:, 1], pose[:, 2], beta)
 
+    def live_record(self) -> LiveRecord:
+        """The one robot's record as an O(1) snapshot (scalar path): views of the rows written so far,
+        which are never written again, and what the final row needs; build it with ``.trajectory()``
+        after letting go of whatever lock guards this episode."""
+        if not self.scalar:
+            raise ValueError("live_record is the one-robot (scalar) episode's record")
+        ctl = self.controller
+        return LiveRecord(self._rec.view(), self.t, tuple(map(float, self.final[0])), float(self.betas()[0]),
+                          lambda t, x, y, phi, beta: controls_of(ctl.scalar(t, x, y, phi, beta)),
+                          self.end_reason(0))
+
     def trajectories(self) -> list[Trajectory]:
         """One Trajectory per robot: its steps plus the final state's row (record="trajectory" or scalar)."""
         pose, fin = self.pose(), self.final_controls()
         if self.scalar:
-            cols = dict(self._rec.view())
-            row = _row(self.t, pose[0], fin, 0)
-            return [Trajectory.from_dict({k: np.append(cols[k], row[k]) for k in Trajectory.ARRAYS},
-                                         self.end_reason(0))]
+            return [self.live_record().trajectory()]
         if self._cols is None:
             raise ValueError("trajectories need record='trajectory'")
         out = []
         for i in range(self.n):
-            row = _row(float(self.end_time[i]), pose[i], fin, i)
+            row = final_row(float(self.end_time[i]), pose[i], fin, i)
             d = {k: np.append(self._cols.column(k, i), row[k]) for k in Trajectory.ARRAYS}
             if self._deferred:
                 d["clearance"], d["zone1"], d["zone2"] = zone_data(np.column_stack([d["x"], d["y"]]), self._ells)
@@ -379,18 +387,6 @@ class Episode:
         mc[self._ids] = self._mc
         d1 = fin.sample.d1 if fin.sample is not None else zone_data(self.pose()[:, :2], self._ells)[0]
         return np.minimum(mc, d1)
-
-
-def _row(t: float, pose: Array, c: Controls, i: int) -> dict[str, float]:
-    """The final-state row of robot i (its controls taken from c's i-th entry)."""
-    row = dict(t=t, x=pose[0], y=pose[1], phi=pose[2], theta=c.theta[i], v=c.v[i], sigma=c.sigma[i],
-               beta=c.beta[i], phi_rho=c.phi_rho[i], S=c.S[i], lam=c.lam[i], clearance=NO_ZONE_CLEARANCE,
-               zone1=-1, zone2=-1)
-    if c.sample is not None:
-        d1 = float(c.sample.d1[i])
-        row.update(clearance=d1 if math.isfinite(d1) else NO_ZONE_CLEARANCE, zone1=c.sample.k1[i],
-                   zone2=c.sample.k2[i])
-    return row
 
 
 def run_episodes(scene: Scene, controller: Controller, starts: Array, cancel: threading.Event | None = None,

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+
+from ispace_viz.core.rules import NO_ZONE_CLEARANCE
 
 Array = np.ndarray
 
@@ -117,3 +122,35 @@ class ColumnRecorder:
 
     def column(self, key: str, i: int) -> Array:
         return self.cols[key][: self.length[i], i].copy()
+
+
+def final_row(t: float, pose, c: Any, i: int) -> dict[str, float]:
+    """The final-state row of robot i (its controls taken from the i-th entry of the engine's Controls c)."""
+    row = dict(t=t, x=pose[0], y=pose[1], phi=pose[2], theta=c.theta[i], v=c.v[i], sigma=c.sigma[i],
+               beta=c.beta[i], phi_rho=c.phi_rho[i], S=c.S[i], lam=c.lam[i], clearance=NO_ZONE_CLEARANCE,
+               zone1=-1, zone2=-1)
+    if c.sample is not None:
+        d1 = float(c.sample.d1[i])
+        row.update(clearance=d1 if math.isfinite(d1) else NO_ZONE_CLEARANCE, zone1=c.sample.k1[i],
+                   zone2=c.sample.k2[i])
+    return row
+
+
+@dataclass(frozen=True)
+class LiveRecord:
+    """A one-robot record taken in O(1) (``Episode.live_record``): the recorded rows as views (rows
+    below the recorder's count are never written again, a grown recorder copies into new arrays),
+    the current state, and the law that gives the final row's controls (a pure function of the
+    state). Taking it is all a lock has to cover; :meth:`trajectory` copies outside it."""
+
+    columns: dict[str, np.ndarray]
+    t: float
+    pose: tuple[float, float, float]
+    beta: float
+    law: Callable[[float, float, float, float, float], Any]
+    end_reason: str
+
+    def trajectory(self) -> Trajectory:
+        row = final_row(self.t, self.pose, self.law(self.t, *self.pose, self.beta), 0)
+        return Trajectory.from_dict({k: np.append(self.columns[k], row[k]) for k in Trajectory.ARRAYS},
+                                    self.end_reason)

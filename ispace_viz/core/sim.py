@@ -18,7 +18,7 @@ from ispace_viz.core.engine import Controls, Episode
 from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, ScalarSample, ScalarStep
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.metrics import heading_total_variation, reaching, run_metrics, summarize, switch_count
-from ispace_viz.core.record import Trajectory
+from ispace_viz.core.record import LiveRecord, Trajectory
 from ispace_viz.core.rules import max_steps_of
 from ispace_viz.core.world import Scene
 
@@ -161,6 +161,10 @@ class Simulation:
     def trajectory(self) -> Trajectory:
         """The record so far, with the current state as its last row."""
         return self.episode.trajectories()[0]
+
+    def live_record(self) -> LiveRecord:
+        """The record as an O(1) snapshot (take it under the caller's lock, ``.trajectory()`` after)."""
+        return self.episode.live_record()
 
 
 def run(scene: Scene, field: NavigationField | None = None) -> Trajectory:

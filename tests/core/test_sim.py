@@ -137,3 +137,21 @@ def test_round_off_is_neither_switching_nor_clock_drift():
     steps = len(traj) - 1
     assert s["time_to_goal"] == steps * sc.sim.dt
     assert np.array_equal(traj.t, np.arange(len(traj)) * sc.sim.dt)
+
+
+def test_live_record_is_a_snapshot_that_later_steps_do_not_change():
+    """The sandbox takes ``live_record`` under its lock and builds the record outside it: the
+    snapshot must equal ``trajectory()`` at that moment and stay so while the run goes on (through
+    the recorder growing its arrays)."""
+    from ispace_viz.scene import load_scene
+    from tests.conftest import scene_path
+
+    sim = Simulation(load_scene(scene_path("two_ellipses_passage")).scene)
+    sim.step(700)
+    snap, now = sim.live_record(), sim.trajectory()
+    sim.step(1500)  # past the recorder's first capacity (1024 rows): its arrays are replaced
+    later = snap.trajectory()
+    assert len(later) == len(now) == 701 and snap.end_reason == now.end_reason
+    for k in Trajectory.ARRAYS:
+        np.testing.assert_array_equal(getattr(later, k), getattr(now, k))
+    assert len(sim.trajectory()) > len(now)
