@@ -82,7 +82,7 @@ def _smoothstep(u: Array) -> Array:
 
 
 def traffic_push(d: Array, n: Array, eg: Array, hand: float, near_gain: float, near_range_m: float, swirl: float,
-                 far_gain: float, far_range_m: float) -> Array:
+                 far_gain: float, far_range_m: float, kept: Array | None = None) -> Array:
     """The traffic rule of §3.1 (keep-right: hand = +1, keep-left: −1) summed over obstacles, (N, 2).
 
     Args:
@@ -92,12 +92,15 @@ def traffic_push(d: Array, n: Array, eg: Array, hand: float, near_gain: float, n
         hand: the kept side: +1 right, −1 left.
         near_gain, near_range_m, swirl: push on the kept side, κ e^{−d/ℓ} (n − hand·swirl·τ).
         far_gain, far_range_m: push on the other side, κ e^{−d/ℓ} (n + s τ), s = tanh(3 τ·e_g).
+        kept: optional share (N, K) of each obstacle's kept-side term, overriding the side blend
+            (1: passed on the kept side wherever it is — an oncoming walker, by habit).
     """
     tau = _perp(n)
     dpos = np.maximum(d, 0.0)
     # c > 0: the obstacle (at −n from the robot) lies on the left of the goal direction.
     c = -(eg[:, None, 0] * n[..., 1] - eg[:, None, 1] * n[..., 0])
-    kept = 0.5 * (1.0 - hand * np.tanh(3.0 * c))
+    if kept is None:
+        kept = 0.5 * (1.0 - hand * np.tanh(3.0 * c))
     near = near_gain * np.exp(-dpos / near_range_m)
     far = far_gain * np.exp(-dpos / far_range_m)
     s = np.tanh(3.0 * np.einsum("nkc,nc->nk", tau, eg))
@@ -129,15 +132,37 @@ class GuidingStyle:
                                 sp.wall_gain, sp.wall_far_range_m)
         return (sp.wall_gain * np.exp(-np.maximum(d, 0.0) / sp.wall_range_m)) @ n
 
-    def vectors(self, points: Array) -> Array:
-        """Unit desired directions (N, 2) at world points (N, 2)."""
+    def vectors(self, points: Array, goals: Array | None = None, agents: tuple[Array, Array] | None = None,
+                agent_params: StyleParams | None = None) -> Array:
+        """Unit desired directions (N, 2) at world points (N, 2).
+
+        Args:
+            points: (N, 2) world points.
+            goals: optional (N, 2) goal of each point (walkers have their own); default the scene's.
+            agents: optional moving agents seen from each point (other walkers, the robot):
+                distances to their zones (N, M), m, and outward normals (N, M, 2). Each style
+                treats them as zones, except that the traffic styles pass a moving agent on the
+                side opposite the one they keep obstacles on (§3.1: keep-right keeps walls on its
+                right and oncoming people on its left), and by habit: on that side wherever the
+                agent is (no side blend).
+            agent_params: constants for the agents' terms (default: the style's own).
+        """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         sp = self.params
-        eg = _unit(np.asarray(self.scene.goal) - p)
+        eg = _unit((np.asarray(self.scene.goal) if goals is None else np.asarray(goals, dtype=float)) - p)
         y = eg + self._walls(p, eg)
-        if self._ells is None:
+        if agents is not None and agents[0].shape[1] == 0:
+            agents = None
+        if self._ells is None and agents is None:
             return _unit(y)
-        d, n = signed_distances(p, self._ells)  # (N, K), (N, K, 2)
+        d, n = signed_distances(p, self._ells) if self._ells is not None else (np.zeros((len(p), 0)),
+                                                                               np.zeros((len(p), 0, 2)))
+        if agents is not None and self.name in TRAFFIC_HAND:
+            ap = agent_params or sp
+            y = y + traffic_push(agents[0], agents[1], eg, -TRAFFIC_HAND[self.name], ap.near_gain, ap.near_range_m,
+                                 ap.near_swirl, ap.other_gain, ap.other_range_m, kept=np.ones(agents[0].shape))
+        elif agents is not None:
+            d, n = np.concatenate([d, agents[0]], axis=1), np.concatenate([n, agents[1]], axis=1)
         tau = _perp(n)
         dpos = np.maximum(d, 0.0)
         if self.name == "far":
@@ -147,7 +172,7 @@ class GuidingStyle:
         elif self.name in TRAFFIC_HAND:
             y = y + traffic_push(d, n, eg, TRAFFIC_HAND[self.name], sp.near_gain, sp.near_range_m, sp.near_swirl,
                                  sp.other_gain, sp.other_range_m)
-        else:
+        elif d.shape[1]:
             y = self._close(p, eg, y, d, n, tau)
         return _unit(y)
 
