@@ -22,6 +22,7 @@ import viser
 from ispace_viz.app import layers, meshes
 from ispace_viz.app.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, CompareParam, default_b, run_line, scenes_ab
 from ispace_viz.app.replay_view import add_robot, add_room, fit_cameras, polyline_segments, room_gap
+from ispace_viz.app.target import Target
 from ispace_viz.app.view import BAND_COLOR, EQ_LINE_COLOR
 from ispace_viz.core.sim import Simulation
 from ispace_viz.core.world import Scene
@@ -40,7 +41,7 @@ TRAIL_POINTS = 600
 class LiveSandbox(Protocol):
     """What the compare needs of the sandbox (``SandboxApp`` provides it)."""
 
-    server: viser.ViserServer
+    target: Target
     lock: Any
     scene: Scene
     playing: bool
@@ -56,7 +57,7 @@ class ComparePanel:
 
     def __init__(self, app: LiveSandbox, gate: Any = None) -> None:
         self.app = app
-        self.server = app.server
+        self.target = app.target
         self.gate = gate
         self.showing = False
         self.sims: dict[str, Simulation] = {}
@@ -69,7 +70,7 @@ class ComparePanel:
         self._thread: threading.Thread | None = None
         self._live_was_playing = False
         self._saved_camera: tuple | None = None
-        gui = self.server.gui
+        gui = self.target.gui
         scene = app.scene
         with gui.add_folder("Compare", expand_by_default=False):
             self.pick = gui.add_dropdown("Parameter", tuple(PARAMS_BY_LABEL), initial_value=self.param.label,
@@ -142,8 +143,7 @@ class ComparePanel:
                 self._live_was_playing = bool(self.app.playing)
                 self.app.pause()
                 self.app.set_live_visible(False)
-                cam = self.server.initial_camera
-                self._saved_camera = (tuple(cam.position), tuple(cam.look_at))
+                self._saved_camera = self.target.camera_pose()
             self.sims = sims
             self.error = ""
             self._build()
@@ -175,8 +175,7 @@ class ComparePanel:
             self.app.set_live_visible(True)
             if self._saved_camera is not None:
                 pos, look = self._saved_camera
-                for cam in [self.server.initial_camera] + [c.camera for c in self.server.get_clients().values()]:
-                    cam.position, cam.look_at = pos, look
+                self.target.set_camera(pos, look)
             self.showing = False
             self._show_buttons(False)
         if self._live_was_playing:
@@ -214,8 +213,8 @@ class ComparePanel:
         return np.array([i * (sc.room[0] + room_gap(sc)), 0.0, 0.0])
 
     def _build(self) -> None:
-        sc = self.server.scene
-        with self.server.atomic():
+        sc = self.target.scene
+        with self.target.atomic():
             if self._root is not None:
                 self._root.remove()
             self._root = sc.add_frame("/compare", show_axes=False)
@@ -224,7 +223,7 @@ class ComparePanel:
                 s = sim.scene
                 base = f"/compare/room{i}"
                 sc.add_frame(base, show_axes=False, position=self.offset(i))
-                add_room(self.server, f"{base}/room", s)
+                add_room(self.target, f"{base}/room", s)
                 W, D = s.room
                 sc.add_label(f"{base}/label", f"{tag}: {self.param.show(self.param.get(s))}",
                              position=(W / 2, D + 0.25, 0.05), anchor="bottom-center", font_screen_scale=1.4)
@@ -234,13 +233,13 @@ class ComparePanel:
                                          thickness_units="screen")
                 if band.shape[0]:
                     sc.add_line_segments(f"{base}/band", band, BAND_COLOR, thickness=1.2, thickness_units="screen")
-                robot, body, front = add_robot(self.server, f"{base}/robot", COLORS[tag], s.robot.wheelbase)
+                robot, body, front = add_robot(self.target, f"{base}/robot", COLORS[tag], s.robot.wheelbase)
                 trail = sc.add_line_segments(f"{base}/trail", polyline_segments(np.array([s.robot.start]), 0.04),
                                              COLORS[tag], thickness=3.0, thickness_units="screen")
                 self._nodes[tag] = (robot, front, trail)
         lo = np.zeros(3)
         W, D = self.sims["A"].scene.room
-        fit_cameras(self.server, lo, self.offset(1) + np.array([W, D, 0.0]))
+        fit_cameras(self.target, lo, self.offset(1) + np.array([W, D, 0.0]))
         self._push(full=True)
 
     def _push(self, full: bool) -> None:
@@ -259,7 +258,7 @@ class ComparePanel:
                     xy = np.stack([traj.x[::stride], traj.y[::stride]], -1)
                     trails[tag] = (np.vstack([xy, [[traj.x[-1], traj.y[-1]]]]), traj)
             nodes = dict(self._nodes)
-        with self.server.atomic():
+        with self.target.atomic():
             for tag, (x, y, phi, theta) in poses.items():
                 robot, front, trail = nodes[tag]
                 robot.position = (x, y, 0.0)

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import viser
 
+from ispace_viz.app.target import Target
 from ispace_viz.core.sim import Trajectory
 
 log = logging.getLogger(__name__)
@@ -63,17 +64,17 @@ class ExportPanel:
     """The Export folder.
 
     Args:
-        server: the viser server.
+        target: where the folder goes (the server, or one client in per-client mode).
         live_run: returns (scene name, the live Trajectory) — called when Download run is clicked.
         outcome_map: returns the last OutcomeMap or None.
     """
 
-    def __init__(self, server: viser.ViserServer, live_run: Callable[[], tuple[str, Trajectory]],
+    def __init__(self, target: Target, live_run: Callable[[], tuple[str, Trajectory]],
                  outcome_map: Callable[[], Any]) -> None:
-        self.server = server
+        self.target = target
         self.live_run = live_run
         self.outcome_map = outcome_map
-        gui = server.gui
+        gui = target.gui
         with gui.add_folder("Export", expand_by_default=False):
             self.run_button = gui.add_button("Download run (.csv)", icon=viser.Icon.FILE_SPREADSHEET,
                                              hint="the live run since the last reset: the columns of run --out")
@@ -87,8 +88,7 @@ class ExportPanel:
         self.picture_button.on_click(self._picture)
 
     def _send(self, event: viser.GuiEvent, filename: str, content: bytes) -> None:
-        target = event.client if event.client is not None else self.server
-        target.send_file_download(filename, content, save_immediately=True)
+        self.target.send_file_download(filename, content, event.client, save_immediately=True)
         self.message.content = f"sent {filename} ({len(content) / 1024:.1f} kB)"
 
     def _run_csv(self, event: viser.GuiEvent) -> None:

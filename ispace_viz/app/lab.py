@@ -37,6 +37,6 @@ def attach_lab(app: Any) -> Lab:
         with app.lock:
             return app.sim.scene.name, app.sim.trajectory()
 
-    watch_uploads(app.server, app.panels.upload, app.panels.set_scene_message)
+    watch_uploads(app.target, app.panels.upload, app.panels.set_scene_message)
     outcome = MapPanel(app, gate)
-    return Lab(outcome, ComparePanel(app, gate), ExportPanel(app.server, live_run, lambda: outcome.map))
+    return Lab(outcome, ComparePanel(app, gate), ExportPanel(app.target, live_run, lambda: outcome.map))

@@ -21,6 +21,7 @@ import numpy as np
 import viser
 
 from ispace_viz.app.outcome_map import MapCancelled, OutcomeMap, map_outcomes, same_map_scene
+from ispace_viz.app.target import Target
 from ispace_viz.core.world import Scene
 
 log = logging.getLogger(__name__)
@@ -48,7 +49,7 @@ def map_image(m: OutcomeMap, stale: bool = False, px_per_cell: int | None = None
 class LiveScene(Protocol):
     """What the map needs of the sandbox (``SandboxApp`` provides it)."""
 
-    server: viser.ViserServer
+    target: Target
     lock: Any
     scene: Scene
     scene_listeners: list
@@ -61,7 +62,7 @@ class MapPanel:
 
     def __init__(self, app: LiveScene, gate: Any = None) -> None:
         self.app = app
-        self.server = app.server
+        self.target = app.target
         self.gate = gate
         self.map: OutcomeMap | None = None
         self.stale = False
@@ -70,7 +71,7 @@ class MapPanel:
         self._worker: threading.Thread | None = None
         self._cells: viser.ImageHandle | None = None
         self._lock = threading.RLock()
-        gui = self.server.gui
+        gui = self.target.gui
         with gui.add_folder("Map", expand_by_default=False):
             lo, hi, step, default = GRID
             self.grid = gui.add_slider("Grid (cells per side)", lo, hi, step, default,
@@ -181,7 +182,7 @@ class MapPanel:
         W, D = m.scene.room
         # An unlit image lying on the floor shows the cell colours as they are (a lit mesh facing the
         # key light washes them out). Pixel row r is y, column c is x (viser's image plane).
-        self._cells = self.server.scene.add_image(
+        self._cells = self.target.scene.add_image(
             "/live/map/cells", map_image(m, self.stale), W, D, format="png", position=(W / 2, D / 2, MAP_Z),
             cast_shadow=False, receive_shadow=False, visible=self._wanted())
         self._cells.on_click(self._on_click)

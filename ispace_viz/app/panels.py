@@ -24,6 +24,7 @@ from ispace_viz.app.camera_views import look_from_above, look_from_front
 from ispace_viz.app.gate import GuiGate
 from ispace_viz.app.layers import COLOR_MODES
 from ispace_viz.app.plots import Plots
+from ispace_viz.app.target import Target
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene
@@ -32,7 +33,7 @@ from ispace_viz.scene import LoadedScene
 class SandboxControls(Protocol):
     """What the panels use of the sandbox (``SandboxApp`` provides it)."""
 
-    server: viser.ViserServer
+    target: Target
     scenes_dir: Path
     test_mode: bool
     time_scale: float
@@ -90,7 +91,7 @@ class Panels:
     def __init__(self, app: SandboxControls, layer_visible: dict[str, bool]) -> None:
         self.app = app
         self._muted = threading.local()
-        gui = app.server.gui
+        gui = app.target.gui
         scene = app.scene
         self.sliders: dict[str, viser.GuiSliderHandle] = {}
         #: every value from the browser passes this gate (range, type, finiteness) first
@@ -186,7 +187,7 @@ class Panels:
         self.reset_file.on_click(lambda _: self.app.reset_to_file())
 
         with gui.add_folder("Plots", expand_by_default=not app.test_mode):
-            self.plots = Plots(app.server)
+            self.plots = Plots(gui)
         self.gate.remember(self.density, self.color_mode, self.show_gizmos, self.loop, *self.show.values())
 
     # ---- helpers -------------------------------------------------------------------------
@@ -207,7 +208,7 @@ class Panels:
         return cb
 
     def _param_sliders(self, table: tuple[P.Param, ...], scene: Scene) -> None:
-        gui = self.app.server.gui
+        gui = self.app.target.gui
         for p in table:
             h = gui.add_slider(p.label, p.lo, p.hi, p.step, p.clip(p.get(scene)), hint=p.hint)
             h.on_update(self._muted_cb(lambda _, p=p, h=h: self._set_param(p, h)))
@@ -263,8 +264,7 @@ class Panels:
 
     def _download(self, event: viser.GuiEvent) -> None:
         name, text = self.app.scene_toml()
-        target = event.client if event.client is not None else self.app.server
-        target.send_file_download(f"{name}.toml", text.encode("utf-8"))
+        self.app.target.send_file_download(f"{name}.toml", text.encode("utf-8"), event.client)
 
     def _set_q_mode(self) -> None:
         if self.gate.choice(self.q_mode, "q mode",
@@ -287,10 +287,11 @@ class Panels:
             self.app.set_arrow_style(color_mode=str(mode))
 
     def _cameras(self, event: viser.GuiEvent) -> list:
-        """The clicking browser's camera (every browser's when the click came from the server)."""
+        """The clicking browser's camera (every browser's of this target when the click came from
+        the server)."""
         if event.client is not None:
             return [event.client.camera]
-        return [c.camera for c in self.app.server.get_clients().values()]
+        return [c.camera for c in self.app.target.clients()]
 
     def _toggle_loop(self) -> None:
         on = self.gate.flag(self.loop, "Loop")

@@ -26,10 +26,12 @@ import viser
 
 from ispace_viz.app import meshes
 from ispace_viz.app.errors import ErrorOnce
+from ispace_viz.app.field_cache import SHARED, FieldCache
 from ispace_viz.app.gizmos import Gizmos
 from ispace_viz.app.panels import Panels
 from ispace_viz.app.play_state import Phase, PlayState, RealTimeClock
 from ispace_viz.app.status import LiveCopy, format_status, take_snapshot, zones_containing
+from ispace_viz.app.target import Target
 from ispace_viz.app.view import LiveView, frame_camera
 from ispace_viz.core.sim import Simulation
 from ispace_viz.core.world import Scene
@@ -50,19 +52,24 @@ class SandboxApp:
     """The sandbox on a running viser server.
 
     Args:
-        server: the viser server (the app adds its GUI and ``/live`` scene nodes to it).
+        target: where the app adds its GUI and ``/live`` scene nodes: a viser server (shared by
+            every tab) or a :class:`~ispace_viz.app.target.Target` (one client's own sandbox).
         loaded: the scene to start with.
         scenes_dir: folder whose ``*.toml`` files fill the scene dropdown.
         test_mode: start paused, Loop off, no shadows (for tests, screenshots and software WebGL).
         start_on_connect: the robot starts (from its start pose) when the first browser connects,
-            so the first look shows it driving; default: not ``test_mode``.
+            so the first look shows it driving; default: not ``test_mode``. (A per-client target's
+            session is built when its browser connects: it starts at once.)
         loop: restart a finished run :data:`LOOP_DELAY_S` after it ended; default: not ``test_mode``.
+        cache: fields and field layers shared with the other sessions of the process.
     """
 
-    def __init__(self, server: viser.ViserServer, loaded: LoadedScene, scenes_dir: Path,
+    def __init__(self, target: Target | viser.ViserServer, loaded: LoadedScene, scenes_dir: Path,
                  test_mode: bool = False, start_on_connect: bool | None = None,
-                 loop: bool | None = None) -> None:
-        self.server = server
+                 loop: bool | None = None, cache: FieldCache = SHARED) -> None:
+        self.target = target if isinstance(target, Target) else Target(target)
+        self.server = self.target.server  # the server itself (port, stop); draw through self.target
+        self.cache = cache
         self.scenes_dir = Path(scenes_dir)
         self.test_mode = test_mode
         # Guards sim, play, clock, loaded, _version and _owes_push (see the module docstring).
@@ -82,19 +89,23 @@ class SandboxApp:
         self._owes_push = False  # the loop owes the browser one full push (the run ended or failed)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self.sim = Simulation(loaded.scene)
+        self.sim = Simulation(loaded.scene, cache.field(loaded.scene))
 
-        server.scene.set_up_direction("+z")
-        server.scene.configure_default_lights(cast_shadow=not test_mode)
-        frame_camera(self.server, loaded.scene)
-        self.view = LiveView(server)
-        self.gizmos = Gizmos(server, lambda change: self.update_scene(change, source="drag"))
+        scene_api = self.target.scene
+        scene_api.set_up_direction("+z")
+        scene_api.configure_default_lights(cast_shadow=not test_mode)
+        frame_camera(self.target, loaded.scene)
+        self.view = LiveView(self.target, cache)
+        self.gizmos = Gizmos(self.target, lambda change: self.update_scene(change, source="drag"))
         self.panels = Panels(self, layer_visible=dict(self.view.visible))
         self.view.build(loaded.scene, self.sim.field, self._version)
         self.gizmos.build(loaded.scene)
         self.panels.show_scene_message(loaded, "loaded")
         self.push(full=True)
-        server.on_client_connect(self._on_connect)
+        if self.target.shared:
+            self.server.on_client_connect(self._on_connect)
+        else:  # this session exists because its browser has just connected
+            self._on_connect(self.target.client)
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
         """The first browser starts the robot from its start pose (later ones just watch)."""
@@ -266,7 +277,7 @@ class SandboxApp:
         with self.lock:
             try:
                 new = change(self.sim.scene)
-                field = new.build_field()
+                field = self.cache.field(new)
             except (ValueError, ArithmeticError) as e:
                 rejected = f"⚠ change rejected ({source}): {e}"
             except Exception as e:  # a bug, not bad input: logged once, and the current scene keeps running
@@ -305,13 +316,13 @@ class SandboxApp:
     def load(self, loaded: LoadedScene) -> None:
         """Replace the scene (a file, an upload): the robot starts over, the view is rebuilt."""
         with self.lock:
-            field = loaded.scene.build_field()
+            field = self.cache.field(loaded.scene)
             self.sim.set_scene(loaded.scene, field, restart=True)
             self.loaded = loaded
             self._version += 1
             version = self._version
             self.play.loaded(self._goal_blocked())
-        frame_camera(self.server, loaded.scene)
+        frame_camera(self.target, loaded.scene)
         self.view.build(loaded.scene, field, version)
         self.gizmos.build(loaded.scene)
         self.panels.sync_from_scene(loaded.scene)
@@ -428,7 +439,7 @@ class SandboxApp:
             snap = take_snapshot(live, traj, playing, error, speed_ratio)
             inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
         scan = meshes.scan_segments(x, y, phi, scene) if full and show_scan else None
-        with self.server.atomic():
+        with self.target.atomic():
             self.view.update_robot(x, y, phi, theta, inside)
             if full:
                 self.view.update_trail(traj.x, traj.y)

@@ -19,12 +19,17 @@ from ispace_viz.app.gate import upload_size
 log = logging.getLogger(__name__)
 
 
-def watch_uploads(server: Any, upload_handle: Any, report: Callable[[str], None]) -> bool:
-    """Report too-large uploads to ``upload_handle`` as soon as they start; False if unsupported."""
+def watch_uploads(target: Any, upload_handle: Any, report: Callable[[str], None]) -> bool:
+    """Report too-large uploads to ``upload_handle`` as soon as they start; False if unsupported.
+
+    ``target``: a :class:`~ispace_viz.app.target.Target`. A per-client session listens on its own
+    client's connection (the handler goes away with it), a shared one on the server.
+    """
     try:
         from viser._messages import FileTransferStartUpload
 
-        ws = server._websock_server
+        ws = (target.server._websock_server if target.client is None
+              else target.client._websock_connection)
         uuid = upload_handle._impl.uuid
     except (ImportError, AttributeError):
         log.info("viser has no upload-start hook here: oversized uploads are refused on arrival")
