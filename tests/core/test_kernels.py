@@ -62,7 +62,11 @@ def _close(got, want, what: str, tol: float = 1e-12) -> None:
     assert err.max() <= tol, (what, err.max())
 
 
-@pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
+#: Scenes with security zones (a walkers-only scene has no static zone for the zone maths to check).
+ZONED = [p for p in SCENES if load_scene(p).scene.obstacles]
+
+
+@pytest.mark.parametrize("path", ZONED, ids=[p.stem for p in ZONED])
 def test_zone_derivatives_kernel_equals_scalar_path_bits_and_numpy(path):
     """F, F', ζ, ζ − ζ_g of every zone at every point: bit for bit the robot's scalar fast path
     (Python complex arithmetic), and numpy's complex arithmetic to 1e-12."""
