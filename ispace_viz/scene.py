@@ -20,17 +20,18 @@ import numpy as np
 from ispace_viz.core.control import LAWS, ControllerParams
 from ispace_viz.core.field import build_field
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, inside
-from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig
+from ispace_viz.core.walls import WALL_NAMES, ellipse_line_gaps, room_walls
+from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
 
 #: Allowed keys of each table (a contract: other tools write these files).
 SCHEMA: dict[str, tuple[str, ...]] = {
     "": ("name", "description", "room", "robot", "goal", "obstacle", "field", "controller", "sim", "learn"),
-    "room": ("size",),
+    "room": ("size", "walls", "wall_margin"),
     "robot": ("start", "heading_deg", "wheelbase", "speed", "slowdown_radius", "min_speed"),
     "goal": ("position", "tolerance"),
     "obstacle": ("center", "axes", "angle_deg", "body_axes"),
     "field": ("q", "boundary_layer"),
-    "controller": ("law", "amplitude_deg", "epsilon"),
+    "controller": ("law", "amplitude_deg", "epsilon", "guard", "barrier_rate"),
     "sim": ("dt", "duration"),
     "learn": ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed"),
 }
@@ -111,6 +112,12 @@ class _Checker:
             raise self.fail(f"{path}.{key}", f"must be ≥ 0 (got {v})")
         return float(v)
 
+    def boolean(self, t: dict, key: str, path: str, default: bool) -> bool:
+        v = t.get(key, default)
+        if not isinstance(v, bool):
+            raise self.fail(f"{path}.{key}", f"must be true or false (got {v!r})")
+        return v
+
     def pair(self, t: dict, key: str, path: str, *, positive: bool = False, default: Any = None) -> tuple[float, float]:
         v = t.get(key, default)
         ok = isinstance(v, list) and len(v) == 2 and all(_is_num(x) for x in v)
@@ -139,6 +146,10 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
 
     room_t = ck.table(data, "room")
     W, D = ck.pair(room_t, "size", "room", positive=True)
+    walls = WallConfig(enabled=ck.boolean(room_t, "walls", "room", WallConfig.enabled),
+                       margin=ck.number(room_t, "wall_margin", "room", WallConfig.margin, nonneg=True))
+    if walls.enabled and 2 * walls.margin >= min(W, D):
+        raise ck.fail("room.wall_margin", f"{walls.margin:g} m leaves no floor in a {W:g} × {D:g} m room")
 
     rt = ck.table(data, "robot")
     start = ck.pair(rt, "start", "robot")
@@ -192,7 +203,10 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     if amp > 90:
         raise ck.fail("controller.amplitude_deg", f"must be in (0, 90] (got {amp})")
     ctrl = ControllerParams(law=law, amplitude=math.radians(amp),
-                            epsilon=ck.number(ct, "epsilon", "controller", 0.05, positive=True))
+                            epsilon=ck.number(ct, "epsilon", "controller", 0.05, positive=True),
+                            guard=ck.boolean(ct, "guard", "controller", ControllerParams.guard),
+                            barrier_rate=ck.number(ct, "barrier_rate", "controller", ControllerParams.barrier_rate,
+                                                   positive=True))
 
     st = ck.table(data, "sim")
     sim = SimConfig(dt=ck.number(st, "dt", "sim", 0.01, positive=True, at_least=MIN_DT_S),
@@ -211,26 +225,44 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
             raise ck.fail(key, f"{list(pt)} is outside the room [0, {W:g}] × [0, {D:g}]")
     if math.hypot(start[0] - goal[0], start[1] - goal[1]) <= tol:
         raise ck.fail("goal.tolerance", f"{tol:g} m: the start is already within it of the goal")
+    if walls.enabled:
+        lines = room_walls((W, D), walls.margin, goal)
+        for key, pt in (("robot.start", start), ("goal.position", goal)):
+            d = lines.distances(np.array([pt]))[0]
+            if d.min() < 0:
+                w = int(d.argmin())
+                raise ck.fail(key, f"{list(pt)} is closer than room.wall_margin ({walls.margin:g} m) to the "
+                                   f"{WALL_NAMES[w]} wall")
     for i, e in enumerate(obstacles):
         ring = e.outline(256)
         in_room = (ring[:, 0] >= 0) & (ring[:, 0] <= W) & (ring[:, 1] >= 0) & (ring[:, 1] <= D)
         if not in_room.any() and not (0 <= e.center[0] <= W and 0 <= e.center[1] <= D):
             raise ck.fail(f"obstacle[{i}].center", f"{list(e.center)}: the security ellipse lies outside the room")
-        if not in_room.all():
+        if walls.enabled:
+            gaps = ellipse_line_gaps((e,), lines)[0]
+            if gaps.min() <= 0:
+                w = int(gaps.argmin())
+                raise ck.fail(f"obstacle[{i}].center", f"{list(e.center)}: the security ellipse reaches "
+                                                       f"{-gaps[w]:.3g} m past the {WALL_NAMES[w]} wall's margin line "
+                                                       f"(room.wall_margin = {walls.margin:g} m); move it, or set "
+                                                       "room.walls = false")
+        elif not in_room.all():
             warnings.append(f"{source}: obstacle[{i}]: the security ellipse crosses a room wall; "
-                            "the harmonic field knows no walls, so gradient lines may leave the room")
+                            "with room.walls = false the field knows no walls, so gradient lines may leave the room")
     if obstacles:
         ells = EllipseArrays.of(obstacles)
         for key, pt in (("robot.start", start), ("goal.position", goal)):
             hit = np.nonzero(inside(np.array([pt]), ells)[0])[0]
             if hit.size:
                 raise ck.fail(key, f"{list(pt)} is inside the security ellipse of obstacle[{int(hit[0])}]")
-        fld = build_field(obstacles, goal, q, fcfg.boundary_layer)
-        for i, j in fld.overlapping:
-            warnings.append(f"{source}: obstacle[{i}] and obstacle[{j}]: security ellipses overlap")
-        if fld.clamped:
-            warnings.append(f"{source}: field.boundary_layer: {fcfg.boundary_layer:g} m clamped to "
-                            f"{fld.boundary_layer:.3g} m (95% of the smallest gap between zones)")
+    fld = build_field(obstacles, goal, q, fcfg.boundary_layer, room=(W, D) if walls.enabled else None,
+                      wall_margin=walls.margin)
+    for i, j in fld.overlapping:
+        warnings.append(f"{source}: obstacle[{i}] and obstacle[{j}]: security ellipses overlap")
+    if fld.clamped:
+        what = "zones and wall lines" if walls.enabled else "zones"
+        warnings.append(f"{source}: field.boundary_layer: {fcfg.boundary_layer:g} m clamped to "
+                        f"{fld.boundary_layer:.3g} m (95% of the smallest gap between {what})")
     if ctrl.law == "saturated":
         need = ctrl.amplitude * robot.speed / robot.wheelbase * sim.dt
         if ctrl.epsilon < need:
@@ -238,7 +270,7 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
                             "the discrete loop may overshoot (SPEC §5)")
 
     scene = Scene(name=name, room=(W, D), robot=robot, goal=goal, goal_tolerance=tol, obstacles=tuple(obstacles),
-                  field=fcfg, controller=ctrl, sim=sim, description=desc, source=source)
+                  field=fcfg, controller=ctrl, sim=sim, description=desc, source=source, walls=walls)
     return LoadedScene(scene, tuple(warnings), data)
 
 
@@ -322,7 +354,8 @@ def scene_to_toml(scene: Scene) -> str:
     lines = [f"name = {_toml_str(scene.name)}"]
     if scene.description:
         lines.append(f"description = {_toml_str(scene.description)}")
-    lines += ["", "[room]", f"size = {pair(scene.room)}", "", "[robot]", f"start = {pair(r.start)}",
+    lines += ["", "[room]", f"size = {pair(scene.room)}", f"walls = {'true' if scene.walls.enabled else 'false'}",
+              f"wall_margin = {num(scene.walls.margin)}", "", "[robot]", f"start = {pair(r.start)}",
               f"heading_deg = {num(math.degrees(r.heading))}", f"wheelbase = {num(r.wheelbase)}",
               f"speed = {num(r.speed)}", f"slowdown_radius = {num(r.slowdown_radius)}",
               f"min_speed = {num(r.min_speed)}", "", "[goal]", f"position = {pair(scene.goal)}",
@@ -334,7 +367,8 @@ def scene_to_toml(scene: Scene) -> str:
     c = scene.controller
     lines += ["", "[field]", f"q = {q}", f"boundary_layer = {num(scene.field.boundary_layer)}", "",
               "[controller]", f'law = "{c.law}"', f"amplitude_deg = {num(math.degrees(c.amplitude))}",
-              f"epsilon = {num(c.epsilon)}", "", "[sim]", f"dt = {num(scene.sim.dt)}",
+              f"epsilon = {num(c.epsilon)}", f"guard = {'true' if c.guard else 'false'}",
+              f"barrier_rate = {num(c.barrier_rate)}", "", "[sim]", f"dt = {num(scene.sim.dt)}",
               f"duration = {num(scene.sim.duration)}", ""]
     return "\n".join(lines)
 

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.field import heading_gradient
+from ispace_viz.core.field import FieldSample, NavigationField, heading_gradient
+from ispace_viz.core.guard import barrier_steering, clamp_steering, saddle_escape
 from ispace_viz.core.robot import wrap
 
 Array = np.ndarray
@@ -31,12 +32,20 @@ class ControllerParams:
         epsilon: ε, rad, width of the saturation boundary layer on σ.
         refold_margin: β is held while |Δφ| ≤ π/2 + this margin (rad); only a larger error
             refolds (so a robot never flips direction back and forth at |Δ| = π/2).
+        guard: the no-entry / no-stall guards of SPEC §9 (:mod:`ispace_viz.core.guard`): θ kept
+            in [−π/2, π/2], the barrier condition ḋ ≥ −γ d on the active boundary, and the
+            saddle escape of the desired direction. False: the plain law of SPEC §5.
+        barrier_rate: γ of the barrier condition, 1/s.
+        escape_ratio: κ of the saddle escape (where |ρ|·|p − g| < κ), dimensionless.
     """
 
     law: str = "saturated"
     amplitude: float = np.pi / 2
     epsilon: float = 0.05
     refold_margin: float = 0.25
+    guard: bool = True
+    barrier_rate: float = 2.0
+    escape_ratio: float = 0.3
 
 
 def fold(delta: Array) -> tuple[Array, Array]:
@@ -88,6 +97,46 @@ def switching_term(sigma: Array, params: ControllerParams) -> Array:
 def steering_angle(sigma: Array, S: Array, wheelbase: float, params: ControllerParams) -> Array:
     """Eq 17 (corrected): θ = φ̃ + θ₀ · switching_term(σ)."""
     return equivalent_control(S, wheelbase) + params.amplitude * switching_term(sigma, params)
+
+
+@dataclass(frozen=True)
+class LawOutput:
+    """Controls of N robots from the field at their poses (all arrays (N,))."""
+
+    theta: Array
+    v: Array
+    sigma: Array
+    beta: Array
+    phi_rho: Array  # direction tracked: of ρ, or of ρ_des where the saddle escape acts
+    S: Array
+
+
+def sliding_mode_law(field: NavigationField, sample: FieldSample, points: Array, phi: Array, beta_prev: Array,
+                     wheelbase: float, vmag: Array, params: ControllerParams) -> LawOutput:
+    """Eq 12–17 with the guards of SPEC §9 (when ``params.guard``) for N robots.
+
+    Args:
+        field: the navigation field the sample came from.
+        sample: ``field.evaluate(points)``.
+        points: (N, 2) positions; phi: (N,) headings; beta_prev: (N,) previous β (0: none).
+        wheelbase: L, m; vmag: (N,) |v| from :func:`speed_profile`, m/s.
+        params: the law.
+    """
+    rho, jac = sample.rho, sample.jac
+    if params.guard:
+        curv = field.normal_turn_rate(sample.k1, sample.normal1, sample.d1)
+        zone = (sample.k1 >= 0) & (sample.k1 < len(field.ellipses))
+        rho, jac, _ = saddle_escape(rho, jac, points, field.goal, sample.normal1, curv, zone, params.escape_ratio)
+    phi_rho = np.arctan2(rho[:, 1], rho[:, 0])
+    sigma, _, beta = sliding_surface(phi_rho, phi, beta_prev, params.refold_margin)
+    S = path_curvature_term(rho, jac, phi)
+    theta = steering_angle(sigma, S, wheelbase, params)
+    v = beta * vmag
+    if params.guard:
+        theta = clamp_steering(theta)
+        if field.n_boundaries:
+            theta = barrier_steering(theta, sample.d1, sample.normal1, phi, v, params.barrier_rate)
+    return LawOutput(theta, v, sigma, beta, phi_rho, S)
 
 
 def speed_profile(dist_to_goal: Array, speed: float, slowdown_radius: float, min_speed: float) -> Array:

@@ -115,6 +115,7 @@ class ScalarField:
     delta: float
     zones: tuple[tuple[float, ...], ...]  # (cx, cy, a, b, cos, sin) per zone
     fields: tuple[tuple[complex, complex, float, complex, float], ...]  # (center, rot, c, ζ_g, q)
+    walls: bool = False  # TODO(walls): scalar twin of the wall boundaries
 
     @staticmethod
     def of(field: NavigationField) -> ScalarField:
@@ -127,7 +128,7 @@ class ScalarField:
             (complex(zp.center[k]), complex(zp.rot[k]), float(zp.c[k]), complex(zp.zeta_goal[k]), float(zp.q[k]))
             for k in range(len(zones))
         )
-        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields)
+        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, field.walls is not None)
 
     def distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
         """Signed distance to zone k and the world outward normal (twin of geometry.signed_distances)."""
@@ -171,6 +172,8 @@ class ScalarField:
 
     def evaluate(self, px: float, py: float) -> ScalarSample:
         """Blended ρ, J and switching data at one point (twin of NavigationField.evaluate)."""
+        if self.walls:
+            raise FastPathUnavailable("walls")
         z = complex(px, py)
         K = len(self.zones)
         if K == 0:
@@ -243,16 +246,19 @@ class ScalarController:
     amplitude: float
     epsilon: float
     refold_margin: float
+    guard: bool = False  # TODO(walls): scalar twin of the guards
 
     @staticmethod
     def of(scene: Scene) -> ScalarController:
         r, c = scene.robot, scene.controller
         return ScalarController(float(r.wheelbase), float(r.speed), float(r.slowdown_radius), float(r.min_speed),
                                 float(scene.goal[0]), float(scene.goal[1]), c.law == "paper",
-                                float(c.amplitude), float(c.epsilon), float(c.refold_margin))
+                                float(c.amplitude), float(c.epsilon), float(c.refold_margin), bool(c.guard))
 
     def step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
         """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose."""
+        if self.guard:
+            raise FastPathUnavailable("guard")
         s = sf.evaluate(x, y)
         rx, ry = s.rho_x, s.rho_y
         phi_rho = math.atan2(ry, rx)

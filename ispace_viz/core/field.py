@@ -22,9 +22,11 @@ from ispace_viz.core.geometry import (
     SecurityEllipse,
     ellipse_gap,
     signed_distance_local,
+    signed_distances,
     two_closest,
     two_closest_of,
 )
+from ispace_viz.core.walls import WALL_NAMES, RoomWalls, ellipse_line_gaps, room_walls, wall_field
 
 Array = np.ndarray
 
@@ -41,9 +43,9 @@ def joukowski_zeta(w: Array, c: Array) -> tuple[Array, Array]:
     return 0.5 * (w + s), s
 
 
-def equivalent_point_q(r0: float, zeta_goal: complex) -> float:
-    """Equivalent point placement in the ζ-plane: q = r₀ / (r₀ + |ζ_g|) (SPEC §2–3)."""
-    return float(r0 / (r0 + abs(zeta_goal)))
+def equivalent_point_q(r0: Array, zeta_goal: Array) -> Array:
+    """Equivalent point placement in the ζ-plane: q = r₀ / (r₀ + |ζ_g|) (SPEC §2–3), elementwise."""
+    return r0 / (r0 + np.abs(zeta_goal))
 
 
 @dataclass(frozen=True)
@@ -70,7 +72,7 @@ def zone_params(ellipses: tuple[SecurityEllipse, ...], goal: tuple[float, float]
     w_goal = rot * (complex(*goal) - center)
     zeta_goal, _ = joukowski_zeta(w_goal, c)
     if q is None:
-        qs = r0 / (r0 + np.abs(zeta_goal))
+        qs = equivalent_point_q(r0, zeta_goal)
     else:
         qs = np.full(len(ellipses), float(q))
     return ZoneParams(center, rot, c, r0, zeta_goal, qs)
@@ -186,8 +188,22 @@ class NavigationField:
     arrays: EllipseArrays
     boundary_layer: float  # δ actually used, m
     boundary_layer_requested: float
-    min_gap: float  # smallest gap between non-overlapping zones (inf if < 2 zones)
+    min_gap: float  # smallest gap between non-overlapping boundaries (zones, margin lines; inf if none)
     overlapping: tuple[tuple[int, int], ...]
+    walls: RoomWalls | None = None  # the room's margin lines as boundaries (SPEC §8); None: open plane
+    wall_overlaps: tuple[tuple[int, int], ...] = ()  # (zone, wall) pairs whose gap is ≤ 0
+
+    @property
+    def n_boundaries(self) -> int:
+        """Zones of the closest-zone switching: K ellipses, then the 4 walls (if any)."""
+        return len(self.ellipses) + (0 if self.walls is None else len(self.walls))
+
+    def boundary_name(self, k: int) -> str:
+        """``zone k`` for a security ellipse, ``left wall`` … for boundary K + i, ``none`` for −1."""
+        K = len(self.ellipses)
+        if k < 0:
+            return "none"
+        return f"zone {k}" if k < K else f"{WALL_NAMES[k - K]} wall"
 
     @property
     def q(self) -> tuple[float, ...]:
@@ -196,6 +212,39 @@ class NavigationField:
     @property
     def clamped(self) -> bool:
         return self.boundary_layer < self.boundary_layer_requested
+
+    def boundary_distances(self, points: Array) -> Array:
+        """(N, K + 4) signed distances to every boundary: the zones, then the wall lines (if any)."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        parts = []
+        if self.ellipses:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                parts.append(signed_distances(p, self.arrays)[0])
+        if self.walls is not None:
+            parts.append(self.walls.distances(p))
+        return np.concatenate(parts, axis=1) if parts else np.zeros((p.shape[0], 0))
+
+    def normal_turn_rate(self, k1: Array, n1: Array, d1: Array) -> Array:
+        """(N,) how fast the closest boundary's normal turns per metre of tangential motion, 1/m.
+
+        κ/(1 + κ d) for a security ellipse (κ its curvature at the foot point, λ³/(a²b²) with
+        λ = √(a² n_u² + b² n_v²) for the normal's components n_u, n_v along the axes), 0 for a
+        wall line and for points inside a zone.
+        """
+        out = np.zeros(np.shape(d1))
+        K = len(self.ellipses)
+        z = (k1 >= 0) & (k1 < K) & (d1 >= 0)
+        if np.any(z):
+            ea = self.arrays
+            k = k1[z]
+            nx, ny = n1[z, 0], n1[z, 1]
+            nu = ea.cos[k] * nx + ea.sin[k] * ny
+            nv = -ea.sin[k] * nx + ea.cos[k] * ny
+            a2, b2 = ea.a[k] ** 2, ea.b[k] ** 2
+            lam = np.sqrt(a2 * nu * nu + b2 * nv * nv)
+            kap = lam**3 / (a2 * b2)
+            out[z] = kap / (1.0 + kap * d1[z])
+        return out
 
     def saddles(self) -> list[tuple[float, float]]:
         return [zone_saddle(self.zones, k) for k in range(len(self.ellipses))]
@@ -225,28 +274,38 @@ class NavigationField:
         z = p[:, 0] + 1j * p[:, 1]
         goal = complex(*self.goal)
         K = len(self.ellipses)
-        if K == 0:
+        walls = self.walls
+        if K == 0 and walls is None:
             F, dF = _goal_only(z, goal)
             rho, jac = rho_and_jacobian(F, dF)
             inf = np.full(n, np.inf)
             return _guard_goal(
                 FieldSample(rho, jac, inf, inf, -np.ones(n, int), -np.ones(n, int), np.zeros(n),
                             np.zeros(n, bool), np.zeros((n, 2))), z, goal)
-        if distances is not None:
+        if K == 0:
+            inf = np.full(n, np.inf)
+            d1, d2, k1, k2, n1, n2 = inf, inf, -np.ones(n, int), -np.ones(n, int), np.zeros((n, 2)), np.zeros((n, 2))
+        elif distances is not None:
             d1, d2, k1, k2, n1, n2 = two_closest_of(*distances)
         else:
             d1, d2, k1, k2, n1, n2 = two_closest(p, self.arrays)
-        F1, dF1, _, _ = _zone_derivatives(z, self.zones.take(k1))
+        third = None
+        if walls is not None:
+            ke = (k1, k2)
+            d1, d2, k1, k2, n1, n2, third = _merge_walls(walls.distances(p), walls, K, d1, d2, k1, k2, n1, n2)
+            third = (*third, *ke)
+        F1, dF1 = self._boundary_derivatives(z, k1)
         rho, jac = rho_and_jacobian(F1, dF1)
         lam = np.zeros(n)
         delta = self.boundary_layer
-        if K >= 2 and delta > 0:
+        nb = self.n_boundaries
+        if nb >= 2 and delta > 0:
             u = d1 - d2
             u /= delta
             idx = np.flatnonzero(u > -1.0)
             if idx.size:
                 lam_b, dlam_b = smoothstep(u[idx])
-                F2, dF2, _, _ = _zone_derivatives(z[idx], self.zones.take(k2[idx]))
+                F2, dF2 = self._boundary_derivatives(z[idx], k2[idx])
                 rho2, jac2 = rho_and_jacobian(F2, dF2)
                 dlam_b /= delta
                 grad_lam = dlam_b[:, None] * (n1[idx] - n2[idx])
@@ -259,8 +318,8 @@ class NavigationField:
                 blend += drho[:, :, None] * grad_lam[:, None, :]
                 jac[idx] = blend
                 lam[idx] = lam_b
-                if K >= 3:
-                    self._third_zone(p, z, idx, d1, d2, k1, k2, n1, n2, rho, jac, lam)
+                if nb >= 3:
+                    self._third_zone(p, z, idx, d1, d2, k1, k2, n1, n2, rho, jac, lam, third)
         ins = d1 < 0
         if np.any(ins):
             rho[ins] = n1[ins]
@@ -268,26 +327,119 @@ class NavigationField:
             lam[ins] = 0.0
         return _guard_goal(FieldSample(rho, jac, d1, d2, k1, k2, lam, ins, n1), z, goal)
 
+    def _boundary_derivatives(self, z: Array, k: Array) -> tuple[Array, Array]:
+        """F, F' of boundary k's own field at z: zone k < K (SPEC §3) or wall k − K (SPEC §8)."""
+        K = len(self.ellipses)
+        if self.walls is None:
+            return _zone_derivatives(z, self.zones.take(k))[:2]
+        is_zone = k < K
+        if is_zone.all():
+            return _zone_derivatives(z, self.zones.take(k))[:2]
+        goal = complex(*self.goal)
+        if not is_zone.any():
+            return wall_field(z, goal, self.walls.image[k - K])
+        F = np.empty(z.shape, complex)
+        dF = np.empty(z.shape, complex)
+        F[is_zone], dF[is_zone] = _zone_derivatives(z[is_zone], self.zones.take(k[is_zone]))[:2]
+        w = ~is_zone
+        F[w], dF[w] = wall_field(z[w], goal, self.walls.image[k[w] - K])
+        return F, dF
+
     def _third_zone(self, p: Array, z: Array, idx: Array, d1: Array, d2: Array, k1: Array, k2: Array,
-                    n1: Array, n2: Array, rho: Array, jac: Array, lam: Array) -> None:
-        """Where a third zone is within δ of the second, blend all three (in place).
+                    n1: Array, n2: Array, rho: Array, jac: Array, lam: Array, third: tuple | None) -> None:
+        """Where a third boundary is within δ of the second, blend all three (in place).
 
         The two-closest blend alone switches its partner zone abruptly where d₂ = d₃ inside the
         boundary layer (a jump of ρ at triple junctions that stalls a robot there). The weights
         w_k = Π_{j≠k} s((d_j − d_k)/δ), normalised, are symmetric in the zones, hence continuous
         everywhere; they equal (1 − λ, λ) of SPEC §4 wherever the third zone is δ farther than
-        the second, so only these points change.
+        the second, so only these points change. A wall is a boundary like any zone here (a zone
+        near a corner meets two walls).
+
+        ``third``: with walls, (d3, k3, n3, k1e, k2e) per point — the third closest among the two
+        closest zones and the four walls, and those two zones (any farther zone is searched here).
         """
         delta = self.boundary_layer
+        m = idx.size
+        if third is None:
+            d3, k3, n3 = np.full(m, np.inf), np.full(m, -1), np.zeros((m, 2))
+            excl = (k1[idx], k2[idx])
+        else:
+            d3, k3, n3 = third[0][idx].copy(), third[1][idx].copy(), third[2][idx].copy()
+            excl = (third[3][idx], third[4][idx])
+        if len(self.ellipses) >= 3 or third is None:
+            self._third_ellipse(p, idx, d2, excl, delta, d3, k3, n3)
+        near = (k3 >= 0) & (d3 - d2[idx] < delta)
+        if near.any():
+            self._junction_blend(p[idx[near]], z, idx[near], rho, jac, lam, k2)
+
+    def _junction_blend(self, p: Array, z: Array, sel: Array, rho: Array, jac: Array, lam: Array, k2: Array) -> None:
+        """The symmetric blend over every boundary at junction points (in place).
+
+        w_k = Π_{j≠k} s((d_j − d_k)/δ), normalised: a factor differs from 1 only for boundaries
+        within δ of each other and w_k = 0 unless d_k < d₁ + δ, so at a point whose third
+        closest boundary is δ beyond the second this is the two-zone blend, and wherever three,
+        four (a zone near a corner next to another zone) or more meet it stays continuous.
+        """
+        delta = self.boundary_layer
+        K = len(self.ellipses)
+        ds, ns = [], []
+        if K:
+            d, nrm = signed_distances(p, self.arrays)
+            ds += [d[:, k] for k in range(K)]
+            ns += [nrm[:, k] for k in range(K)]
+        if self.walls is not None:
+            dw = self.walls.distances(p)
+            ds += [dw[:, i] for i in range(4)]
+            ns += [np.broadcast_to(self.walls.normal[i], p.shape) for i in range(4)]
+        nb, m = len(ds), sel.size
+        dmin = np.min(np.stack(ds, -1), axis=1)
+        w, grad = [], []
+        for k in range(nb):
+            wk = np.ones(m)
+            gk = np.zeros((m, 2))
+            live = ds[k] < dmin + delta
+            for j in range(nb):
+                if j == k:
+                    continue
+                sj, dsj = smoothstep((ds[j] - ds[k]) / delta)
+                gk = gk * sj[:, None] + (wk * dsj / delta)[:, None] * (ns[j] - ns[k])
+                wk = wk * sj
+            w.append(np.where(live, wk, 0.0))
+            grad.append(np.where(live[:, None], gk, 0.0))
+        W = np.sum(w, axis=0)
+        gW = np.sum(grad, axis=0)
+        r_new = np.zeros((m, 2))
+        j_new = np.zeros((m, 2, 2))
+        for k in range(nb):
+            on = np.flatnonzero(w[k] > 0)
+            if on.size == 0:
+                continue
+            wt = w[k][on] / W[on]
+            gwt = (grad[k][on] - wt[:, None] * gW[on]) / W[on, None]
+            rk, jk = rho_and_jacobian(*self._boundary_derivatives(z[sel[on]], np.full(on.size, k)))
+            r_new[on] += wt[:, None] * rk
+            j_new[on] += wt[:, None, None] * jk + rk[:, :, None] * gwt[:, None, :]
+        rho[sel] = r_new
+        jac[sel] = j_new
+        kk2 = k2[sel]
+        lam[sel] = np.stack(w, -1)[np.arange(m), kk2] / W
+
+    def _third_ellipse(self, p: Array, idx: Array, d2: Array, excl: tuple[Array, Array], delta: float,
+                       d3: Array, k3: Array, n3: Array) -> None:
+        """A security ellipse other than ``excl`` closer than d3 and within δ of d₂: into d3/k3/n3."""
         ea = self.arrays
+        K = len(self.ellipses)
         # Candidates by the bound d ≥ |p − o| − a (no Eberly iteration for zones that cannot be
         # within δ of the second): most band points have none.
         dx = p[idx, 0:1] - ea.cx
         dy = p[idx, 1:2] - ea.cy
         lower = np.hypot(dx, dy) - ea.a
         rows = np.arange(idx.size)
-        lower[rows, k1[idx]] = np.inf
-        lower[rows, k2[idx]] = np.inf
+        for kk in excl:
+            is_zone = (kk >= 0) & (kk < K)
+            lower[rows[is_zone], kk[is_zone]] = np.inf
+        lower[lower >= d3[:, None]] = np.inf
         bi, kk = np.nonzero(lower < (d2[idx] + delta)[:, None])
         if bi.size == 0:
             return
@@ -298,44 +450,10 @@ class NavigationField:
         order = np.lexsort((dk, bi))  # per point, its closest candidate first
         first = order[np.unique(bi[order], return_index=True)[1]]
         bi, kk, dk, nl, cx, sx = bi[first], kk[first], dk[first], nl[first], cx[first], sx[first]
-        near = dk - d2[idx[bi]] < delta
-        if not near.any():
-            return
-        sel = idx[bi[near]]
-        k3, d3 = kk[near], dk[near]
-        nl, cx, sx = nl[near], cx[near], sx[near]
-        n3 = np.stack([cx * nl[:, 0] - sx * nl[:, 1], sx * nl[:, 0] + cx * nl[:, 1]], -1)
-        ds = (d1[sel], d2[sel], d3)
-        ns = (n1[sel], n2[sel], n3)
-        fields = []
-        for kk in (k1[sel], k2[sel], k3):
-            F, dF, _, _ = _zone_derivatives(z[sel], self.zones.take(kk))
-            fields.append(rho_and_jacobian(F, dF))
-        w, grad = [], []
-        for k in range(3):
-            wk = np.ones(sel.size)
-            gk = np.zeros((sel.size, 2))
-            for j in range(3):
-                if j == k:
-                    continue
-                sj, dsj = smoothstep((ds[j] - ds[k]) / delta)
-                gk = gk * sj[:, None] + (wk * dsj / delta)[:, None] * (ns[j] - ns[k])
-                wk = wk * sj
-            w.append(wk)
-            grad.append(gk)
-        W = w[0] + w[1] + w[2]
-        gW = grad[0] + grad[1] + grad[2]
-        r_new = np.zeros((sel.size, 2))
-        j_new = np.zeros((sel.size, 2, 2))
-        for k in range(3):
-            wt = w[k] / W
-            gwt = (grad[k] - wt[:, None] * gW) / W[:, None]
-            rk, jk = fields[k]
-            r_new += wt[:, None] * rk
-            j_new += wt[:, None, None] * jk + rk[:, :, None] * gwt[:, None, :]
-        rho[sel] = r_new
-        jac[sel] = j_new
-        lam[sel] = w[1] / W
+        better = dk < d3[bi]
+        bi, kk, dk, nl, cx, sx = bi[better], kk[better], dk[better], nl[better], cx[better], sx[better]
+        d3[bi], k3[bi] = dk, kk
+        n3[bi] = np.stack([cx * nl[:, 0] - sx * nl[:, 1], sx * nl[:, 0] + cx * nl[:, 1]], -1)
 
     def single_zone(self, k: int, points: Array) -> tuple[Array, Array]:
         """ρ and J of zone k's own field alone (no switching), at (N, 2) points."""
@@ -348,6 +466,21 @@ class NavigationField:
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         _, _, W = zone_field(p[:, 0] + 1j * p[:, 1], self.zones.take(np.array([k])))
         return W.real
+
+
+def _merge_walls(wall_d: Array, walls: RoomWalls, K: int, d1: Array, d2: Array, k1: Array, k2: Array,
+                 n1: Array, n2: Array) -> tuple:
+    """The two closest boundaries among the two closest zones and the four walls (ties: zones first),
+    and the third closest of those six as (d3, k3, n3) for the triple-junction blend."""
+    n = wall_d.shape[0]
+    cand_d = np.concatenate([d1[:, None], d2[:, None], wall_d], axis=1)
+    order = np.argsort(cand_d, axis=1, kind="stable")[:, :3]
+    rows = np.arange(n)
+    cand_k = np.concatenate([k1[:, None], k2[:, None], np.broadcast_to(K + np.arange(4), (n, 4))], axis=1)
+    cand_n = np.concatenate([n1[:, None], n2[:, None], np.broadcast_to(walls.normal, (n, 4, 2))], axis=1)
+    a, b, c = order[:, 0], order[:, 1], order[:, 2]
+    return (cand_d[rows, a], cand_d[rows, b], cand_k[rows, a], cand_k[rows, b],
+            cand_n[rows, a], cand_n[rows, b], (cand_d[rows, c], cand_k[rows, c], cand_n[rows, c]))
 
 
 def _guard_goal(fs: FieldSample, z: Array, goal: complex) -> FieldSample:
@@ -369,9 +502,23 @@ def build_field(
     goal: tuple[float, float],
     q: float | None = None,
     boundary_layer: float = 0.0,
+    room: tuple[float, float] | None = None,
+    wall_margin: float = 0.0,
 ) -> NavigationField:
-    """Assemble the scene field; δ is clamped to 95% of the smallest gap between zones."""
+    """Assemble the scene field; δ is clamped to 95% of the smallest gap between boundaries.
+
+    Args:
+        ellipses, goal, q, boundary_layer: the zones, the goal, q (None: equivalent point
+            placement per zone) and the requested δ, m.
+        room: (W, D) to bound the field by the room's walls (SPEC §8); None: the open plane.
+        wall_margin: m, the walls' security distance (their boundary lines are this far inside).
+
+    The gaps that clamp δ are zone–zone, zone–wall line and between opposite wall lines; two
+    adjacent walls meet at a corner, where both fields flow into the room across the other's
+    line, so their blend needs no clamp (docs/maths.md).
+    """
     ellipses = tuple(ellipses)
+    goal = (float(goal[0]), float(goal[1]))
     zp = zone_params(ellipses, goal, q)
     min_gap = np.inf
     overlapping: list[tuple[int, int]] = []
@@ -382,10 +529,21 @@ def build_field(
                 overlapping.append((i, j))
             else:
                 min_gap = min(min_gap, g)
+    walls = None
+    wall_overlaps: list[tuple[int, int]] = []
+    if room is not None:
+        walls = room_walls(room, wall_margin, goal)
+        W, D = walls.room
+        min_gap = min(min_gap, W - 2 * walls.margin, D - 2 * walls.margin)
+        if ellipses:
+            gaps = ellipse_line_gaps(ellipses, walls)
+            wall_overlaps = [(int(k), int(w)) for k, w in zip(*np.nonzero(gaps <= 0), strict=True)]
+            if np.any(gaps > 0):
+                min_gap = min(min_gap, float(gaps[gaps > 0].min()))
     delta = max(0.0, float(boundary_layer))
     used = min(delta, 0.95 * min_gap) if np.isfinite(min_gap) else delta
-    return NavigationField(ellipses, (float(goal[0]), float(goal[1])), zp, EllipseArrays.of(ellipses),
-                           float(used), delta, float(min_gap), tuple(overlapping))
+    return NavigationField(ellipses, goal, zp, EllipseArrays.of(ellipses), float(max(used, 0.0)), delta,
+                           float(min_gap), tuple(overlapping), walls, tuple(wall_overlaps))
 
 
 def heading_gradient(rho: Array, jac: Array) -> Array:

@@ -14,11 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ispace_viz.core.control import (
-    path_curvature_term,
     reaching_time_bound,
-    sliding_surface,
+    sliding_mode_law,
     speed_profile,
-    steering_angle,
     switching_term,
 )
 from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, ScalarSample, ScalarStep
@@ -49,16 +47,12 @@ class StepResult:
 
 def control_step(scene: Scene, field: NavigationField, x: Array, y: Array, phi: Array, beta: Array) -> StepResult:
     """Field, sliding surface and steering for N robots at their current poses."""
-    sample = field.evaluate(np.stack([x, y], -1))
-    rho = sample.rho
-    phi_rho = np.arctan2(rho[:, 1], rho[:, 0])
-    sigma, _, beta = sliding_surface(phi_rho, phi, beta, scene.controller.refold_margin)
-    S = path_curvature_term(rho, sample.jac, phi)
-    L = scene.robot.wheelbase
-    theta = steering_angle(sigma, S, L, scene.controller)
+    points = np.stack([x, y], -1)
+    sample = field.evaluate(points)
     r = scene.robot
     vmag = speed_profile(scene.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
-    return StepResult(theta, beta * vmag, sigma, beta, phi_rho, S, sample)
+    law = sliding_mode_law(field, sample, points, phi, beta, r.wheelbase, vmag, scene.controller)
+    return StepResult(law.theta, law.v, law.sigma, law.beta, law.phi_rho, law.S, sample)
 
 
 @dataclass

@@ -37,6 +37,19 @@ class FieldConfig:
 
 
 @dataclass(frozen=True)
+class WallConfig:
+    """The room's walls as security boundaries of the field (SPEC §8).
+
+    Attributes:
+        enabled: False = the paper's open plane (the field knows no walls).
+        margin: m, security distance to the walls: the boundary lines are this far inside.
+    """
+
+    enabled: bool = True
+    margin: float = 0.25
+
+
+@dataclass(frozen=True)
 class SimConfig:
     dt: float = 0.01
     duration: float = 60.0
@@ -57,9 +70,12 @@ class Scene:
     sim: SimConfig = dc_field(default_factory=SimConfig)
     description: str = ""
     source: str = ""
+    walls: WallConfig = dc_field(default_factory=WallConfig)
 
     def build_field(self) -> NavigationField:
-        return build_field(self.obstacles, self.goal, self.field.q, self.field.boundary_layer)
+        w = self.walls
+        return build_field(self.obstacles, self.goal, self.field.q, self.field.boundary_layer,
+                           room=self.room if w.enabled else None, wall_margin=w.margin)
 
     def in_room(self, x: float, y: float) -> bool:
         return 0.0 <= x <= self.room[0] and 0.0 <= y <= self.room[1]

@@ -199,26 +199,31 @@ def test_q_auto_per_zone_and_manual_q():
     assert len(EllipseArrays.of(sc.obstacles)) == len(sc.obstacles)
 
 
-def triple_junction_scene():
+def triple_junction_scene(walls: bool = True):
     """paper_fig9 with its third zone moved so that three zones meet (a layout that stalled the
-    two-closest blend: its partner zone switched inside the boundary layer where d₂ = d₃)."""
+    two-closest blend: its partner zone switched inside the boundary layer where d₂ = d₃).
+    With walls, zone 2, zone 1 and the right and top walls also meet near (8.0, 6.0): four
+    boundaries within δ."""
     from dataclasses import replace
+
+    from ispace_viz.core.world import WallConfig
 
     sc = load_scene(scene_path("paper_fig9")).scene
     obs = list(sc.obstacles)
     obs[2] = SecurityEllipse.make((5.6, 6.7), (0.8, 0.5), 0.0)
-    return replace(sc, obstacles=tuple(obs))
+    return replace(sc, obstacles=tuple(obs), walls=WallConfig(enabled=walls))
 
 
-def test_three_zone_blend_is_continuous_with_exact_jacobian():
-    sc = triple_junction_scene()
+@pytest.mark.parametrize("walls", [True, False], ids=["walls", "open_plane"])
+def test_three_zone_blend_is_continuous_with_exact_jacobian(walls):
+    sc = triple_junction_scene(walls)
     f = sc.build_field()
     xs = np.linspace(0.5, 9.5, 500)
     ys = np.linspace(0.5, 7.5, 400)
     X, Y = np.meshgrid(xs, ys)
     pts = np.stack([X.ravel(), Y.ravel()], -1)
     s = f.evaluate(pts)
-    d_all, _ = signed_distances(pts, f.arrays)
+    d_all = f.boundary_distances(pts)
     d_sorted = np.sort(d_all, axis=1)
     triple = (d_sorted[:, 2] - d_sorted[:, 1] < f.boundary_layer) & (d_sorted[:, 1] - d_sorted[:, 0] < f.boundary_layer)
     assert triple.sum() > 20  # the grid crosses the junction region
@@ -244,10 +249,11 @@ def test_three_zone_blend_is_continuous_with_exact_jacobian():
     assert np.allclose(s.lam[two & ~s.inside], lam_two[two & ~s.inside], atol=1e-12)
 
 
-def test_robots_cross_a_triple_junction_without_stalling():
+@pytest.mark.parametrize("walls", [True, False], ids=["walls", "open_plane"])
+def test_robots_cross_a_triple_junction_without_stalling(walls):
     from ispace_viz.core.batch import rollout
 
-    sc = triple_junction_scene()
+    sc = triple_junction_scene(walls)
     f = sc.build_field()
     rng = np.random.default_rng(0)
     starts = []
