@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ispace_viz.core.field import FieldSample, NavigationField, heading_gradient
-from ispace_viz.core.guard import barrier_steering, clamp_steering, saddle_escape
+from ispace_viz.core.guard import barrier_steering, clamp_steering, escape_frame, saddle_escape
 from ispace_viz.core.robot import wrap
 
 Array = np.ndarray
@@ -124,9 +124,8 @@ def sliding_mode_law(field: NavigationField, sample: FieldSample, points: Array,
     """
     rho, jac = sample.rho, sample.jac
     if params.guard:
-        curv = field.normal_turn_rate(sample.k1, sample.normal1, sample.d1)
-        zone = (sample.k1 >= 0) & (sample.k1 < len(field.ellipses))
-        rho, jac, _ = saddle_escape(rho, jac, points, field.goal, sample.normal1, curv, zone, params.escape_ratio)
+        nb, tb, tau, ref = escape_frame(sample, field.saddle_points)
+        rho, jac, _ = saddle_escape(rho, jac, points, field.goal, nb, tb, tau, ref, params.escape_ratio)
     phi_rho = np.arctan2(rho[:, 1], rho[:, 0])
     sigma, _, beta = sliding_surface(phi_rho, phi, beta_prev, params.refold_margin)
     S = path_curvature_term(rho, jac, phi)

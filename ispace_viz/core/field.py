@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from dataclasses import fields as dataclass_fields
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -150,7 +150,9 @@ class FieldSample:
         k1, k2: (N,) indices of those zones (−1 if absent).
         lam: (N,) blend weight λ of zone k2 (0 outside the boundary layer).
         inside: (N,) point inside a security ellipse (ρ is then the outward normal of k1, J = 0).
-        normal1: (N, 2) outward normal of zone k1 at the closest boundary point.
+        normal1: (N, 2) outward normal of zone k1 at the closest boundary point (for a wall: its
+            normal into the room).
+        normal2: (N, 2) the same for k2 (zero where there is no k2), or None.
     """
 
     rho: Array
@@ -162,6 +164,7 @@ class FieldSample:
     lam: Array
     inside: Array
     normal1: Array
+    normal2: Array | None = None
 
     @property
     def clearance(self) -> Array:
@@ -224,27 +227,12 @@ class NavigationField:
             parts.append(self.walls.distances(p))
         return np.concatenate(parts, axis=1) if parts else np.zeros((p.shape[0], 0))
 
-    def normal_turn_rate(self, k1: Array, n1: Array, d1: Array) -> Array:
-        """(N,) how fast the closest boundary's normal turns per metre of tangential motion, 1/m.
-
-        κ/(1 + κ d) for a security ellipse (κ its curvature at the foot point, λ³/(a²b²) with
-        λ = √(a² n_u² + b² n_v²) for the normal's components n_u, n_v along the axes), 0 for a
-        wall line and for points inside a zone.
-        """
-        out = np.zeros(np.shape(d1))
-        K = len(self.ellipses)
-        z = (k1 >= 0) & (k1 < K) & (d1 >= 0)
-        if np.any(z):
-            ea = self.arrays
-            k = k1[z]
-            nx, ny = n1[z, 0], n1[z, 1]
-            nu = ea.cos[k] * nx + ea.sin[k] * ny
-            nv = -ea.sin[k] * nx + ea.cos[k] * ny
-            a2, b2 = ea.a[k] ** 2, ea.b[k] ** 2
-            lam = np.sqrt(a2 * nu * nu + b2 * nv * nv)
-            kap = lam**3 / (a2 * b2)
-            out[z] = kap / (1.0 + kap * d1[z])
-        return out
+    @cached_property
+    def saddle_points(self) -> Array:
+        """(K, 2) the zones' stagnation points (read-only; :meth:`saddles` as an array)."""
+        a = np.array(self.saddles(), dtype=float).reshape(-1, 2)
+        a.setflags(write=False)
+        return a
 
     def saddles(self) -> list[tuple[float, float]]:
         return [zone_saddle(self.zones, k) for k in range(len(self.ellipses))]
@@ -325,7 +313,7 @@ class NavigationField:
             rho[ins] = n1[ins]
             jac[ins] = 0.0
             lam[ins] = 0.0
-        return _guard_goal(FieldSample(rho, jac, d1, d2, k1, k2, lam, ins, n1), z, goal)
+        return _guard_goal(FieldSample(rho, jac, d1, d2, k1, k2, lam, ins, n1, n2), z, goal)
 
     def _boundary_derivatives(self, z: Array, k: Array) -> tuple[Array, Array]:
         """F, F' of boundary k's own field at z: zone k < K (SPEC §3) or wall k − K (SPEC §8)."""

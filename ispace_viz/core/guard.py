@@ -9,12 +9,11 @@ Three pieces, each optional through ``ControllerParams.guard`` (off = the plain 
   boundary, ḋ = v cos θ ⟨n, e_φ⟩ ≥ −γ d: where the law would approach faster, |θ| grows toward
   π/2 (less translation, more turning) until the condition holds.
 - :func:`saddle_escape` — the desired direction ρ_des = ρ + c·u near a stagnation point, with
-  u = (n + s t)/√2 at a zone (n the outward normal of the closest boundary, t its tangent on
-  the side s where ρ already turns, s = sign ρ·t, + on the axis) and u = n at a wall line;
-  c = μ(r)/|p − g| with r = |ρ|·|p − g| and μ = smoothstep(1 − 2r/κ) (1 at a stagnation
-  point, 0 for r ≥ κ). On every boundary ρ_des·n ≥ ρ·n ≥ 0 (no inflow is kept); near a zone
-  |ρ_des·t| ≥ c/√2 > 0 where μ > 0, so ρ_des has no zero there. The Jacobian is exact (the
-  normal turns with the boundary's curvature).
+  u = (n + τ s t)/√(1 + τ²): n the normal of the nearby boundary (into free space), t its
+  tangent on the side s of the robot's offset from the zone's saddle axis, τ = 1 at a zone
+  and 0 at a wall line; c = μ(r)/|p − g| with r = |ρ|·|p − g| and μ = smoothstep(1 − 2r/κ)
+  (1 at a stagnation point, 0 for r ≥ κ). On every boundary ρ_des·n ≥ ρ·n ≥ 0 (no inflow is
+  kept); near a zone |ρ_des·t| ≥ c/√2 > 0 where μ > 0, so ρ_des has no zero there.
 """
 
 from __future__ import annotations
@@ -64,24 +63,33 @@ def barrier_steering(theta: Array, d: Array, normal: Array, phi: Array, v: Array
 
 
 def saddle_escape(rho: Array, jac: Array, points: Array, goal: tuple[float, float], normal: Array,
-                  curvature: Array, sideways: Array, ratio: float) -> tuple[Array, Array, Array]:
+                  tangent: Array, sideways: Array, saddle: Array, ratio: float) -> tuple[Array, Array, Array]:
     """The desired direction field near stagnation points, and its Jacobian (SPEC §9).
 
     Args:
         rho: (N, 2) ρ of the navigation field; jac: (N, 2, 2) its Jacobian.
         points: (N, 2) positions, m.
         goal: the goal, m.
-        normal: (N, 2) outward normal of the closest boundary (``FieldSample.normal1``).
-        curvature: (N,) rate at which that normal turns per metre of tangential motion,
-            κ/(1 + κ d) for a zone, 0 for a wall (``NavigationField.normal_turn_rate``).
-        sideways: (N,) bool, escape along the boundary (a zone's saddle, whose stable manifold is
-            a ray from outside) or, where False, straight off it (a wall's stagnation point at the
-            goal's foot on ℓ, whose stable manifold is ℓ itself and whose unstable one already
-            points into the room: u = n, no side to choose).
+        normal: (N, 2) the boundary normal n̄ (unit or zero): the normals of the two closest
+            boundaries blended by the field's λ, so it is continuous across the switching line.
+        tangent: (N, 2) the tangent line t̄ (unit, either orientation): the blend of the two
+            boundaries' tangent lines (continuous also in a channel, where n̄ vanishes).
+        sideways: (N,) weight τ ∈ [0, 1] of the tangential part, blended the same way from 1 at
+            a zone (its saddle's stable manifold is a ray from outside: the robot must pick a
+            side) and 0 at a wall line (its stagnation point at the goal's foot has ℓ itself as
+            stable manifold and its unstable one already points into the room).
+        saddle: (N, 2) the stagnation point of the zone whose saddle is near (k₁, else k₂): the
+            side is s = sign((p − z*)·t̄), the robot's offset from the saddle's axis, + on it.
+            The escape pushes along s t̄, away from the axis, so the side never flips on the way
+            out. (A side taken from ρ alone, sign ρ·t̄, flips where ρ·t̄ = 0 — in a channel
+            between a zone and a wall that line attracts, and the robot chatters on it; a side
+            taken from the heading flips while the robot turns in place across the channel.)
         ratio: κ of the module docstring: where |ρ|·|p − g| < ratio the escape acts.
 
     Returns:
-        (rho_des (N, 2), jac_des (N, 2, 2), mu (N,)); equal to (rho, jac, 0) where μ = 0.
+        (rho_des (N, 2), jac_des (N, 2, 2), mu (N,)); equal to (rho, jac, 0) where μ = 0. In the
+        Jacobian the direction u is held locally constant (its turning with the boundary is left
+        to the switching term); c's gradient is exact.
     """
     diff = points - np.asarray(goal, float)
     rg = np.hypot(diff[:, 0], diff[:, 1])
@@ -93,23 +101,46 @@ def saddle_escape(rho: Array, jac: Array, points: Array, goal: tuple[float, floa
         return rho, jac, np.zeros(rho.shape[0])
     rho_out, jac_out = rho.copy(), jac.copy()
     mu_out = np.zeros(rho.shape[0])
-    rh, J, n, dp, g = rho[act], jac[act], normal[act], diff[act], rg[act]
-    m, kc = mag[act], curvature[act]
+    rh, J, n, t, dp, g = rho[act], jac[act], normal[act], tangent[act], diff[act], rg[act]
+    m, tau = mag[act], sideways[act]
     mu, dmu = smoothstep(1.0 - 2.0 * r[act] / ratio)
-    t = np.stack([-n[:, 1], n[:, 0]], -1)
-    side = sideways[act]
-    s = np.where(np.sum(rh * t, axis=1) >= 0, 1.0, -1.0)
-    a_n = np.where(side, _SQRT_HALF, 1.0)
-    a_t = np.where(side, _SQRT_HALF * s, 0.0)
-    u = a_n[:, None] * n + a_t[:, None] * t
+    along = np.sum((points[act] - saddle[act]) * t, axis=1)
+    s = np.where(along >= 0, 1.0, -1.0)
+    u = (n + (tau * s)[:, None] * t) / np.sqrt(1.0 + tau * tau)[:, None]
     inv = 1.0 / g
     c = mu * inv
     grad_mag = np.einsum("nij,ni->nj", J, rh) / np.where(m > 0, m, np.inf)[:, None]
     grad_r = g[:, None] * grad_mag + (m * inv)[:, None] * dp
     grad_c = (dmu * (-2.0 / ratio) * inv)[:, None] * grad_r - (mu * inv**3)[:, None] * dp
-    # ∇n = k t tᵀ and ∇t = −k n tᵀ (k = normal_turn_rate): ∇u = k (a_n t − a_t n) tᵀ
-    grad_u = kc[:, None, None] * (a_n[:, None] * t - a_t[:, None] * n)[:, :, None] * t[:, None, :]
     rho_out[act] = rh + c[:, None] * u
-    jac_out[act] = J + u[:, :, None] * grad_c[:, None, :] + c[:, None, None] * grad_u
+    jac_out[act] = J + u[:, :, None] * grad_c[:, None, :]
     mu_out[act] = mu
     return rho_out, jac_out, mu_out
+
+
+def escape_frame(sample, saddles: Array) -> tuple[Array, Array, Array, Array]:
+    """(n̄ (N, 2), t̄ (N, 2), τ (N,), z* (N, 2)) for :func:`saddle_escape` from a ``FieldSample``
+    and the (K, 2) saddles of the field's zones.
+
+    The two closest boundaries blended by λ: normals as vectors (normalised where nonzero),
+    tangent lines as axes (doubled angles: t̄² ∝ (1 − λ) t₁² + λ t₂² in complex numbers, so
+    opposite normals in a channel give the channel's direction), zone/wall weights 1/0.
+    """
+    lam = sample.lam
+    n1 = sample.normal1
+    n2 = sample.normal2 if sample.normal2 is not None else np.zeros_like(n1)
+    nb = (1.0 - lam)[:, None] * n1 + lam[:, None] * n2
+    norm = np.hypot(nb[:, 0], nb[:, 1])
+    nb = nb / np.where(norm > 1e-12, norm, 1.0)[:, None]
+    c1 = n1[:, 0] + 1j * n1[:, 1]
+    c2 = n2[:, 0] + 1j * n2[:, 1]
+    axis = np.sqrt(-((1.0 - lam) * c1 * c1 + lam * c2 * c2))  # ±t̄, up to length
+    alen = np.abs(axis)
+    axis = axis / np.where(alen > 1e-12, alen, 1.0)
+    tb = np.stack([axis.real, axis.imag], -1)
+    K = saddles.shape[0]
+    is1 = (sample.k1 >= 0) & (sample.k1 < K)
+    is2 = (sample.k2 >= 0) & (sample.k2 < K)
+    kz = np.where(is1, sample.k1, np.where(is2, sample.k2, 0))
+    ref = saddles[kz] if K else np.zeros_like(n1)
+    return nb, tb, (1.0 - lam) * is1 + lam * is2, ref

@@ -9,6 +9,7 @@ import pytest
 
 from ispace_viz.core.batch import END_REASONS, rollout, start_grid
 from ispace_viz.core.sim import run, summarize
+from ispace_viz.core.world import WallConfig
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
@@ -39,7 +40,8 @@ def test_batch_path_equals_single_path(name):
 
 def test_each_robot_ends_by_its_own_rule():
     scene = load_scene(scene_path("single_ellipse")).scene
-    scene = replace(scene, sim=replace(scene.sim, duration=4.0))
+    # the open plane (room.walls = false): with walls the field keeps every robot inside
+    scene = replace(scene, sim=replace(scene.sim, duration=4.0), walls=WallConfig(enabled=False))
     W, D = scene.room
     starts = np.array([
         [scene.goal[0] - 0.6, scene.goal[1], 0.0],  # 0.6 m before the goal, facing it: goal

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ispace_viz.core.field import build_field, streamlines
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distance, signed_distances, to_local
+from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distance, to_local
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
