@@ -70,8 +70,8 @@ def saddle_escape(rho: Array, jac: Array, points: Array, goal: tuple[float, floa
         rho: (N, 2) ρ of the navigation field; jac: (N, 2, 2) its Jacobian.
         points: (N, 2) positions, m.
         goal: the goal, m.
-        normal: (N, 2) the boundary normal n̄ (unit or zero): the normals of the two closest
-            boundaries blended by the field's λ, so it is continuous across the switching line.
+        normal: (N, 2) the boundary normal n̄ (|n̄| ≤ 1, unit on a boundary): the normals of the
+            two closest boundaries blended by the field's λ, continuous across the switching line.
         tangent: (N, 2) the tangent line t̄ (unit, either orientation): the blend of the two
             boundaries' tangent lines (continuous also in a channel, where n̄ vanishes).
         sideways: (N,) weight τ ∈ [0, 1] of the tangential part, blended the same way from 1 at
@@ -122,16 +122,15 @@ def escape_frame(sample, saddles: Array) -> tuple[Array, Array, Array, Array]:
     """(n̄ (N, 2), t̄ (N, 2), τ (N,), z* (N, 2)) for :func:`saddle_escape` from a ``FieldSample``
     and the (K, 2) saddles of the field's zones.
 
-    The two closest boundaries blended by λ: normals as vectors (normalised where nonzero),
+    The two closest boundaries blended by λ: normals as vectors (|n̄| ≤ 1, = 1 on a boundary),
     tangent lines as axes (doubled angles: t̄² ∝ (1 − λ) t₁² + λ t₂² in complex numbers, so
     opposite normals in a channel give the channel's direction), zone/wall weights 1/0.
     """
     lam = sample.lam
     n1 = sample.normal1
     n2 = sample.normal2 if sample.normal2 is not None else np.zeros_like(n1)
+    # not normalised: in a channel (opposite normals) n̄ → 0 continuously instead of flipping
     nb = (1.0 - lam)[:, None] * n1 + lam[:, None] * n2
-    norm = np.hypot(nb[:, 0], nb[:, 1])
-    nb = nb / np.where(norm > 1e-12, norm, 1.0)[:, None]
     c1 = n1[:, 0] + 1j * n1[:, 1]
     c2 = n2[:, 0] + 1j * n2[:, 1]
     axis = np.sqrt(-((1.0 - lam) * c1 * c1 + lam * c2 * c2))  # ±t̄, up to length
