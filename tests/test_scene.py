@@ -65,6 +65,11 @@ CASES = {
     "too_many_steps": ("duration = 60.0", "duration = 1e9", "sim.duration: 1e+09 s at dt 0.01 s is over 10,000,000 steps"),
     "dt_over_duration": ("duration = 60.0", "duration = 0.001", "sim.dt: must not exceed sim.duration"),
     "negative_delta": ("boundary_layer = 0.3", "boundary_layer = -1", "field.boundary_layer: must be ≥ 0"),
+    "start_in_wall_margin": ("start = [1.0, 1.0]", "start = [0.2, 1.0]", "robot.start: [0.2, 1.0] is closer than room.wall_margin (0.25 m) to the left wall"),
+    "goal_in_wall_margin": ("position = [9.0, 7.0]", "position = [9.0, 7.9]", "goal.position: [9.0, 7.9] is closer than room.wall_margin (0.25 m) to the top wall"),
+    "walls_not_bool": ("size = [10.0, 8.0]", "size = [10.0, 8.0]\nwalls = 1", "room.walls: must be true or false (got 1)"),
+    "negative_margin": ("size = [10.0, 8.0]", "size = [10.0, 8.0]\nwall_margin = -0.1", "room.wall_margin: must be ≥ 0"),
+    "guard_not_bool": ("epsilon = 0.05", "epsilon = 0.05\nguard = \"yes\"", "controller.guard: must be true or false"),
 }
 
 
@@ -140,11 +145,33 @@ def test_shipped_scenes_are_valid_and_round_trip(path):
         assert abs(a.angle - b.angle) < 1e-12
     assert again.scene.robot == loaded.scene.robot and again.scene.goal == loaded.scene.goal
     assert again.scene.field == loaded.scene.field and again.scene.sim == loaded.scene.sim
+    assert again.scene.walls == loaded.scene.walls and again.scene.controller == loaded.scene.controller
 
 
-def test_zone_crossing_a_wall_is_warned_about():
-    loaded = loads_scene(BASE.replace("center = [2.0, 6.0]", "center = [0.3, 6.0]"), "wall.toml")
+def test_zone_crossing_a_wall_is_an_error_with_walls_and_a_warning_without():
+    text = BASE.replace("center = [2.0, 6.0]", "center = [0.3, 6.0]")
+    with pytest.raises(SceneError) as exc:
+        loads_scene(text, "wall.toml")
+    msg = str(exc.value)
+    assert msg.startswith("wall.toml: obstacle[1].center: ") and "left wall's margin line" in msg and "\n" not in msg
+    open_plane = text.replace("size = [10.0, 8.0]", "size = [10.0, 8.0]\nwalls = false")
+    loaded = loads_scene(open_plane, "wall.toml")
     assert any("obstacle[1]: the security ellipse crosses a room wall" in w for w in loaded.warnings)
+
+
+def test_wall_margin_rules():
+    near = BASE.replace("center = [2.0, 6.0]", "center = [2.0, 7.05]")  # 0.45 m below the top wall
+    assert loads_scene(near, "m.toml").scene.walls.margin == 0.25
+    with pytest.raises(SceneError, match=r"obstacle\[1\].center: .*top wall's margin line \(room.wall_margin = 0.6 m\)"):
+        loads_scene(near.replace("size = [10.0, 8.0]", "size = [10.0, 8.0]\nwall_margin = 0.6"), "m.toml")
+    with pytest.raises(SceneError, match="room.wall_margin: 5 m leaves no floor"):
+        loads_scene(BASE.replace("size = [10.0, 8.0]", "size = [10.0, 8.0]\nwall_margin = 5.0"), "m.toml")
+    # the default margin keeps every start and goal ≥ 0.5 m from the walls valid
+    for pos in ("[0.5, 0.5]", "[9.5, 7.5]"):
+        assert loads_scene(BASE.replace("start = [1.0, 1.0]", f"start = {pos}"), "m.toml")
+    off = BASE.replace("size = [10.0, 8.0]", "size = [10.0, 8.0]\nwalls = false")
+    assert not loads_scene(off, "m.toml").scene.walls.enabled
+    assert not loads_scene(off, "m.toml").scene.build_field().walls
 
 
 def test_check_validates_the_learn_table_values(tmp_path):

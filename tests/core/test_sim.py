@@ -10,33 +10,51 @@ import pytest
 
 from ispace_viz.core.geometry import SecurityEllipse
 from ispace_viz.core.sim import Simulation, Trajectory, run, summarize
-from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig
+from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
 
-def passage(**field):
+def passage(walls: bool = True, guard: bool = True, **field):
     sc = load_scene(scene_path("two_ellipses_passage")).scene
-    return replace(sc, field=replace(sc.field, **field))
+    return replace(sc, field=replace(sc.field, **field), walls=WallConfig(enabled=walls),
+                   controller=replace(sc.controller, guard=guard))
 
 
-def test_boundary_layer_removes_chattering_in_the_passage():
-    """Paper Fig 8: δ = 0 zigzags (or stalls) on the equidistant line, δ > 0 slides along it."""
-    hard_sc = replace(passage(boundary_layer=0.0), sim=SimConfig(dt=0.01, duration=20.0))
+WALLS_GUARD = pytest.mark.parametrize("walls,guard", [(True, True), (True, False), (False, True), (False, False)],
+                                      ids=["walls-guard", "walls-plain", "open-guard", "open-plain"])
+
+
+@WALLS_GUARD
+def test_boundary_layer_removes_chattering_in_the_passage(walls, guard):
+    """Paper Fig 8: δ = 0 zigzags (or stalls) on the equidistant line, δ > 0 slides along it.
+
+    With the plain law the robot chatters across the line (a sign flip nearly every step); with
+    the guard's θ clamp it stalls on the line turning in place (θ = ±π/2) with few sign changes
+    — a stall either way, and the boundary layer removes it either way."""
+    hard_sc = replace(passage(walls, guard, boundary_layer=0.0), sim=SimConfig(dt=0.01, duration=20.0))
     hard = summarize(run(hard_sc), hard_sc)
     for delta in (0.1, 0.3, 0.6):
-        sc = passage(boundary_layer=delta)
+        sc = passage(walls, guard, boundary_layer=delta)
         soft = summarize(run(sc), sc)
         assert soft["reached_goal"] and not soft["entered_zone"]
-        assert hard["switch_count"] > 20 * max(soft["switch_count"], 1)
+        if not guard:
+            assert hard["switch_count"] > 20 * max(soft["switch_count"], 1)
         assert hard["heading_tv"] > 5 * soft["heading_tv"]
         assert soft["heading_tv"] < 2.0  # about the net turn of the path
+        assert hard["path_length"] < 0.5 * soft["path_length"]  # the hard switch stalls on the line
     assert not hard["reached_goal"]
 
 
-def test_paper_ideal_law_stalls_where_saturated_law_arrives():
-    """SPEC §5: θ = φ̃ + (π/2) sign σ averages to zero speed; the saturated law drives on."""
-    base = load_scene(scene_path("two_ellipses_passage")).scene
+@pytest.mark.parametrize("walls", [True, False], ids=["walls", "open_plane"])
+@pytest.mark.parametrize("guard", [False, True], ids=["plain", "guard"])
+def test_paper_ideal_law_stalls_where_saturated_law_arrives(walls, guard):
+    """SPEC §5: θ = φ̃ + (π/2) sign σ averages to zero speed; the saturated law drives on.
+
+    The guard's clamp (SPEC §9) turns one of the two structures into turning in place and leaves
+    the other a translation of |v| sin|φ̃|, so the clamped ideal law creeps (≈ ½|v| sin|φ̃| on
+    average) instead of standing still: still a stall next to the saturated law."""
+    base = passage(walls, guard)
     ten = SimConfig(dt=0.01, duration=10.0)
     ideal = replace(base, controller=replace(base.controller, law="paper"), sim=ten)
     sat = replace(base, sim=ten)
@@ -45,14 +63,16 @@ def test_paper_ideal_law_stalls_where_saturated_law_arrives():
     moved_ideal = np.hypot(t_ideal.x[-1] - start[0], t_ideal.y[-1] - start[1])
     moved_sat = np.hypot(t_sat.x[-1] - start[0], t_sat.y[-1] - start[1])
     assert moved_sat > 4.0
-    assert moved_ideal < 0.1 * moved_sat
+    assert moved_ideal < (0.2 if guard else 0.1) * moved_sat
     s = summarize(t_ideal, ideal)
     assert s["switch_count"] > 100  # the sign flips nearly every step
 
 
+@pytest.mark.parametrize("walls", [True, False], ids=["walls", "open_plane"])
 @pytest.mark.parametrize("heading_deg", [0, 60, 120, 170, -100, -160, 215])
-def test_reaching_time_within_bound_without_direction_flips(heading_deg):
+def test_reaching_time_within_bound_without_direction_flips(heading_deg, walls):
     base = load_scene(scene_path("single_ellipse")).scene
+    base = replace(base, walls=WallConfig(enabled=walls))
     sc = replace(base.with_start(*base.robot.start, np.deg2rad(heading_deg)), sim=SimConfig(dt=0.01, duration=4.0))
     traj = run(sc)
     s = summarize(traj, sc)
@@ -99,14 +119,24 @@ def test_speed_slows_near_the_goal_and_stops_inside_the_tolerance():
     assert d[-1] <= sc.goal_tolerance and np.all(d[:-1] > sc.goal_tolerance)
 
 
-def test_leaving_the_room_ends_the_run():
-    """The field knows no walls: a zone close to the bottom wall sends the path under it, out of the room."""
+@pytest.mark.parametrize("walls", [False, True], ids=["open_plane", "walls"])
+def test_leaving_the_room_ends_the_run(walls):
+    """A zone 0.3 m from the bottom wall (0.05 m from its margin line), start and goal below it.
+
+    The open plane (room.walls = false) knows no walls: the path dips under the zone and out of
+    the room, which ends the run. With the walls in the field it squeezes through the 5 cm
+    between the zone and the margin line and arrives, entering neither."""
     sc = Scene("wall", (10.0, 8.0), RobotConfig(start=(1.0, 0.4), heading=0.0), (9.0, 0.5), 0.15,
-               (SecurityEllipse.make((5.0, 1.2), (2.0, 0.9)),), FieldConfig(None, 0.3), sim=SimConfig(0.01, 30.0))
+               (SecurityEllipse.make((5.0, 1.2), (2.0, 0.9)),), FieldConfig(None, 0.3), sim=SimConfig(0.01, 30.0),
+               walls=WallConfig(enabled=walls))
     traj = run(sc)
     s = summarize(traj, sc)
-    assert traj.end_reason == "left_room" and s["left_room"] and not s["reached_goal"]
-    assert traj.y[-1] < 0 and np.all(traj.y[:-1] >= 0)
+    if not walls:
+        assert traj.end_reason == "left_room" and s["left_room"] and not s["reached_goal"]
+        assert traj.y[-1] < 0 and np.all(traj.y[:-1] >= 0)
+    else:
+        assert s["reached_goal"] and not s["left_room"] and not s["entered_zone"]
+        assert np.all(traj.y >= sc.walls.margin)  # never past the bottom wall's margin line
 
 
 @pytest.mark.parametrize("suffix", [".npz", ".csv"])
