@@ -77,9 +77,6 @@ class Scene:
         return build_field(self.obstacles, self.goal, self.field.q, self.field.boundary_layer,
                            room=self.room if w.enabled else None, wall_margin=w.margin)
 
-    def in_room(self, x: float, y: float) -> bool:
-        return 0.0 <= x <= self.room[0] and 0.0 <= y <= self.room[1]
-
     def with_start(self, x: float, y: float, heading: float) -> Scene:
         return replace(self, robot=replace(self.robot, start=(float(x), float(y)), heading=float(heading)))
 
