@@ -69,7 +69,8 @@ def main() -> None:
         share = res.reached.mean()
         worst = min(worst, share)
         print(f"{sc.name:24s} K={len(sc.obstacles)} starts {n:4d}  reached {100 * share:6.2f}%  "
-              f"entered {res.entered_zone.sum():3d}  left {left.sum():3d}  min clearance {res.min_clearance.min():+.4f}",
+              f"entered {res.entered_zone.sum():3d}  left {left.sum():3d}  "
+              f"min clearance {res.min_clearance.min():+.4f}",
               flush=True)
         bad = np.flatnonzero(~res.reached | res.entered_zone)
         for i in bad[: a.show]:

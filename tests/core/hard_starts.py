@@ -119,10 +119,13 @@ def grazing_starts(field: NavigationField, per_zone: int = 6, clearance: float =
     return np.array(out).reshape(-1, 3)
 
 
-def hard_starts(scene: Scene, field: NavigationField, grid: int, headings: int) -> np.ndarray:
-    """Grid starts plus the hard ones, keeping only valid starts (outside zones and margins)."""
-    parts = [start_grid(scene, grid, headings, field).starts, saddle_axis_starts(field),
-             wall_facing_starts(scene), grazing_starts(field)]
+def hard_starts(scene: Scene, field: NavigationField, grid: int, headings: int, small: bool = False) -> np.ndarray:
+    """Grid starts (none for grid = 0) plus the hard ones, keeping only valid starts (outside zones
+    and margins). ``small``: fewer hard starts (CI)."""
+    parts = [start_grid(scene, grid, headings, field).starts if grid else np.zeros((0, 3)),
+             saddle_axis_starts(field, (0.05, 0.8) if small else (0.05, 0.3, 0.8, 1.6)),
+             wall_facing_starts(scene, 1 if small else 3, (0.03,) if small else (0.03, 0.2)),
+             grazing_starts(field, 4 if small else 6)]
     starts = np.concatenate([p for p in parts if p.size], axis=0)
     W, D = scene.room
     ok = (starts[:, 0] > 0) & (starts[:, 0] < W) & (starts[:, 1] > 0) & (starts[:, 1] < D)
@@ -130,3 +133,65 @@ def hard_starts(scene: Scene, field: NavigationField, grid: int, headings: int) 
     ok = field.evaluate(starts[:, :2]).d1 > 0
     ok &= np.hypot(starts[:, 0] - scene.goal[0], starts[:, 1] - scene.goal[1]) > scene.goal_tolerance
     return starts[ok]
+
+
+def stagnation_points(field, room, step: float):
+    """Zeros of ρ on the free floor: (points (M, 2), kind list) with kind zone k / wall i / spurious."""
+    W, D = room
+    xs = np.arange(step / 2, W, step)
+    ys = np.arange(step / 2, D, step)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    pts = np.stack([X.ravel(), Y.ravel()], -1)
+    s = field.evaluate(pts)
+    g = np.array(field.goal)
+    r = np.hypot(*s.rho.T) * np.hypot(*(pts - g).T)
+    free = (s.d1 > -step) & (np.hypot(*(pts - g).T) > 3 * step)
+    R = np.where(free, r, np.inf).reshape(X.shape)
+    pad = np.pad(R, 1, constant_values=np.inf)
+    nb = np.min([pad[1 + dx: 1 + dx + R.shape[0], 1 + dy: 1 + dy + R.shape[1]]
+                 for dx in (-1, 0, 1) for dy in (-1, 0, 1) if (dx, dy) != (0, 0)], axis=0)
+    cand = pts[((R <= nb) & (R < 0.2)).ravel()]
+    found = []
+    for p in cand:
+        q = p.copy()
+        for _ in range(40):
+            sm = field.evaluate(q[None])
+            rho, J = sm.rho[0], sm.jac[0]
+            if np.hypot(*rho) < 1e-12:
+                break
+            try:
+                dq = np.linalg.solve(J, -rho)
+            except np.linalg.LinAlgError:
+                break
+            n = np.hypot(*dq)
+            q = q + (dq if n < step else dq * step / n)
+            if field.evaluate(q[None]).d1[0] < 0:
+                break
+        sm = field.evaluate(q[None])
+        if np.hypot(*sm.rho[0]) * np.hypot(*(q - g)) < 1e-8 and sm.d1[0] > -1e-6:
+            if not any(np.hypot(*(q - f)) < 1e-5 for f in found):
+                found.append(q)
+    K = len(field.ellipses)
+    sad = field.saddle_points
+    known = [("zone", k, sad[k]) for k in range(K)]
+    if field.walls is not None:
+        dg = field.walls.distances(g[None])[0]
+        known += [("wall", i, g - dg[i] * field.walls.normal[i]) for i in range(4)]
+    for _, _, q in known:  # the analytic ones: are they zeros of the blended field too?
+        q = np.asarray(q, float)
+        sm = field.evaluate(q[None])
+        q = q + 1e-9 * sm.normal1[0]  # a hair outside: round-off may put a boundary point inside
+        sm = field.evaluate(q[None])
+        if np.hypot(*sm.rho[0]) * np.hypot(*(q - g)) < 1e-6 and not any(np.hypot(*(q - f)) < 1e-5 for f in found):
+            found.append(np.asarray(q, float))
+    kinds = []
+    for q in found:
+        sm = field.evaluate(q[None])
+        k = int(sm.k1[0])
+        if abs(sm.d1[0]) < 1e-6 and k < K and np.hypot(*(q - sad[k])) < 1e-4:
+            kinds.append(f"zone {k} saddle")
+        elif abs(sm.d1[0]) < 1e-6 and k >= K and sm.lam[0] == 0:
+            kinds.append(f"{field.boundary_name(k)} (goal's foot)")
+        else:
+            kinds.append(f"SPURIOUS (d1 = {sm.d1[0]:.4f}, λ = {sm.lam[0]:.2f})")
+    return np.array(found).reshape(-1, 2), kinds
