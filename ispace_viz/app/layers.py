@@ -134,8 +134,29 @@ def polylines_to_segments(paths: Array, lengths: Array, z: float = FIELD_Z_M) ->
     return seg
 
 
+def wall_margin_segments(field: NavigationField, z: float = FIELD_Z_M + 0.004, dash_m: float = 0.15) -> Array:
+    """The walls' margin lines ℓ (SPEC §8) as dashed (M, 2, 3) segments; empty for the open plane."""
+    if field.walls is None:
+        return np.zeros((0, 2, 3), np.float32)
+    out = []
+    for i in range(4):
+        a, b = (np.array(p, float) for p in field.walls.line(i))
+        length = float(np.hypot(*(b - a)))
+        n = max(int(length / dash_m), 1)
+        t = np.linspace(0.0, 1.0, n + 1)
+        starts, ends = t[:-1:2], np.minimum(t[:-1:2] + 1.0 / n, 1.0)
+        seg = np.full((starts.size, 2, 3), z, np.float32)
+        seg[:, 0, :2] = a + starts[:, None] * (b - a)
+        seg[:, 1, :2] = a + ends[:, None] * (b - a)
+        out.append(seg)
+    return np.concatenate(out, 0)
+
+
 def streamline_seeds(field: NavigationField, room: tuple[float, float], count: int, inset_m: float = 0.2) -> Array:
-    """Seed points spread evenly along the room's walls (inset), outside every zone (paper Fig 8)."""
+    """Seed points spread evenly along the room's walls (inset; inside the margin lines when the
+    field has walls), outside every zone (paper Fig 8)."""
+    if field.walls is not None:
+        inset_m += field.walls.margin
     W, D = float(room[0]), float(room[1])
     w, d = W - 2 * inset_m, D - 2 * inset_m
     per = 2 * (w + d)
@@ -163,7 +184,7 @@ def compute_streamline_segments(field: NavigationField, room: tuple[float, float
     max_steps = int(np.ceil(1.5 * (room[0] + room[1]) / step_m))
     paths, lengths, reached = streamlines(field, seeds, step_m=step_m, max_steps=max_steps,
                                           goal_radius_m=max(field_goal_radius(room), 1.5 * step_m))
-    # the harmonic field knows no walls: draw each line only up to where it first leaves the room
+    # the open plane's field knows no walls: draw each line only up to where it first leaves the room
     x, y = paths[..., 0], paths[..., 1]
     out = (x < 0) | (x > room[0]) | (y < 0) | (y > room[1])
     first_out = np.where(out.any(axis=1), out.argmax(axis=1), paths.shape[1])
@@ -221,6 +242,9 @@ def equidistant_line_segments(field: NavigationField, room: tuple[float, float],
                               z: float = FIELD_Z_M + 0.005) -> tuple[Array, Array]:
     """The switching line σ_eq = d₁ − d₂ = 0 and the edges of its boundary layer (SPEC §4).
 
+    With walls, their margin lines are boundaries too (SPEC §8): the lines between a zone and a
+    wall and the corners' diagonals are drawn as well.
+
     On a grid over the room: the line is the zero set of d_a − d_b in every cell whose corners
     disagree on the closest zone (a, b the two labels met there); the boundary-layer band is
     where d₂ − d₁ < δ (δ the width actually used), its edges the contour d₂ − d₁ = δ. Parts
@@ -230,11 +254,10 @@ def equidistant_line_segments(field: NavigationField, room: tuple[float, float],
         (line (M, 2, 3), band_edges (B, 2, 3)) float32; empty with fewer than two zones.
     """
     empty = np.zeros((0, 2, 3), np.float32)
-    if len(field.ellipses) < 2:
+    if field.n_boundaries < 2:
         return empty, empty
     nodes, cells, _, _ = _grid_cells(room, res)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        d, _ = signed_distances(nodes, field.arrays)
+    d = field.boundary_distances(nodes)  # zones, then the wall lines (SPEC §8)
     # The core's distance is 0/0 exactly at the centre of a circular zone: that node is inside.
     d = np.where(np.isnan(d), -1.0, d)
     part = np.argsort(d, axis=1)[:, :2]
@@ -243,15 +266,24 @@ def equidistant_line_segments(field: NavigationField, room: tuple[float, float],
     d2 = np.take_along_axis(d, part[:, 1:2], 1)[:, 0]
     outside = np.all(d1[cells] > 0, axis=1)
     lab = k1[cells]
-    mixed = outside & np.any(lab != lab[:, :1], axis=1)
-    a = lab[mixed].min(1)
-    b = lab[mixed].max(1)
+    lo, hi = lab.min(1), lab.max(1)
+    # a cell with two labels holds a piece of their line; one where a third boundary is about as
+    # close (a junction, a zone near a corner) is left out rather than drawn between a wrong pair
+    if d.shape[1] >= 3:
+        d3 = np.partition(d, 2, axis=1)[:, 2]
+        h = float(np.hypot(*(nodes[cells[0, 2]] - nodes[cells[0, 0]])))
+        clear3 = np.all((d3 - d2)[cells] > h, axis=1)
+    else:
+        clear3 = np.ones(cells.shape[0], bool)
+    mixed = outside & (lo != hi) & clear3 & np.all((lab == lo[:, None]) | (lab == hi[:, None]), axis=1)
+    a = lo[mixed]
+    b = hi[mixed]
     cm = cells[mixed]
     f_line = d[cm, a[:, None]] - d[cm, b[:, None]]
     line2 = cell_contour(nodes[cm], f_line)
     band2 = np.zeros((0, 2, 2))
     if field.boundary_layer > 0:
-        cb = cells[outside]
+        cb = cells[outside & clear3]  # where d₂ changes its zone the contour is left out, as above
         band2 = cell_contour(nodes[cb], (d2 - d1)[cb] - field.boundary_layer)
 
     def lift(s2: Array) -> Array:

@@ -16,6 +16,7 @@ import numpy as np
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.geometry import inside
 from ispace_viz.core.sim import Simulation, Trajectory, reaching
+from ispace_viz.core.walls import WALL_NAMES
 from ispace_viz.core.world import Scene
 
 
@@ -52,6 +53,9 @@ class Snapshot:
     speed_ratio: float
     epsilon_needed: float = 0.0  # θ₀|v|dt/L of the saturated law (0 for the paper's law)
     epsilon: float = 0.0
+    n_zones: int = -1  # K: boundaries k ≥ K are the walls' margin lines (−1: unknown, all zones)
+    wall_margin: float | None = None  # m, None when the field knows no walls (the open plane)
+    wall_overlaps: tuple[tuple[int, int], ...] = ()  # (zone, wall) reaching past a margin line
 
 
 def zones_containing(point: tuple[float, float], field: NavigationField) -> tuple[int, ...]:
@@ -105,7 +109,16 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
         epsilon_needed=(sc.controller.amplitude * sc.robot.speed / sc.robot.wheelbase * sc.sim.dt
                         if sc.controller.law == "saturated" else 0.0),
         epsilon=sc.controller.epsilon,
+        n_zones=len(f.ellipses), wall_margin=None if f.walls is None else f.walls.margin,
+        wall_overlaps=f.wall_overlaps,
     )
+
+
+def boundary_label(k: int, n_zones: int) -> str:
+    """``zone k`` or ``left wall`` … (boundaries K + i are the walls' margin lines, SPEC §8)."""
+    if n_zones < 0 or k < n_zones:
+        return f"zone {k}"
+    return f"{WALL_NAMES[(k - n_zones) % len(WALL_NAMES)]} wall"
 
 
 def _num(v: float | None, fmt: str, unit: str = "") -> str:
@@ -121,7 +134,9 @@ def warnings_of(s: Snapshot) -> list[str]:
         out.append(f"goal is inside zone {', '.join(map(str, s.goal_inside))}: the field has no valid goal there "
                    "(move the goal or the zone); the loop is paused")
     if math.isfinite(s.clearance) and s.clearance < 0 and s.clearance < 1e8:
-        out.append(f"robot is inside zone {s.k1} (clearance {s.clearance:.2f} m): outside the model, "
+        where = (f"inside zone {s.k1}" if s.n_zones < 0 or s.k1 < s.n_zones
+                 else f"past the {boundary_label(s.k1, s.n_zones)}'s margin line")
+        out.append(f"robot is {where} (clearance {s.clearance:.2f} m): outside the model, "
                    "it is pushed out along the outward normal")
     if s.start_inside:
         out.append(f"start pose is inside zone {', '.join(map(str, s.start_inside))}")
@@ -130,6 +145,8 @@ def warnings_of(s: Snapshot) -> list[str]:
                    "overshoot and chatter (SPEC §5) — raise ε or lower dt")
     for i, j in s.overlapping:
         out.append(f"zones {i} and {j} overlap: no-entry is not guaranteed between them")
+    for k, w in s.wall_overlaps:
+        out.append(f"zone {k} reaches past the {WALL_NAMES[w]} wall's margin line: no-entry is not guaranteed there")
     return out
 
 
@@ -153,11 +170,11 @@ def format_status(s: Snapshot) -> str:
     direction = "forward" if s.beta > 0 else ("backward" if s.beta < 0 else "–")
     zones = "none"
     if s.k1 >= 0:
-        zones = f"k₁ = {s.k1}"
+        zones = f"k₁ = {boundary_label(s.k1, s.n_zones)}"
         if s.k2 >= 0 and s.lam > 0.005:
-            zones += f" blended with k₂ = {s.k2} (λ = {s.lam:.2f})"
+            zones += f" blended with k₂ = {boundary_label(s.k2, s.n_zones)} (λ = {s.lam:.2f})"
         elif s.k2 >= 0:
-            zones += f" (next: {s.k2})"
+            zones += f" (next: {boundary_label(s.k2, s.n_zones)})"
     clearance = "no zones" if not math.isfinite(s.clearance) or s.clearance >= 1e8 else f"{s.clearance:.3f} m"
     rt = "not yet" if s.reaching_time is None else f"{s.reaching_time:.3f} s"
     lines = [
@@ -169,9 +186,12 @@ def format_status(s: Snapshot) -> str:
         f"active zone: {zones} · clearance **{clearance}**",
         f"reaching |σ| ≤ 1°: {rt} (bound {_num(s.reaching_bound, '.3f', ' s')}, SPEC §5)",
     ]
+    if s.wall_margin is not None:
+        lines.append(f"walls: margin lines {s.wall_margin:.2f} m inside the walls are boundaries of the field")
     if s.clamped:
+        between = "zones and wall lines" if s.wall_margin is not None else "zones"
         lines.append(f"δ clamped: {s.delta_requested:.2f} m requested, **{s.delta_used:.3f} m** used "
-                     f"(95% of the {s.min_gap:.3f} m gap between zones)")
+                     f"(95% of the {s.min_gap:.3f} m gap between {between})")
     if s.q and s.q_auto:
         lines.append("q (auto): " + ", ".join(f"zone {k} = {q:.3f}" for k, q in enumerate(s.q)))
     for w in warnings_of(s):

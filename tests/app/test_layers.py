@@ -74,12 +74,25 @@ def test_equidistant_line_is_equidistant_and_band_is_delta_wide(scene):
     assert line.shape[0] > 20 and band.shape[0] > 40
     for seg, target in ((line, 0.0), (band, field.boundary_layer)):
         p = seg[:, 0, :2].astype(float)
-        d, _ = signed_distances(p, field.arrays)
+        d = field.boundary_distances(p)  # the zones and the walls' margin lines
         d.sort(axis=1)
         assert np.all(d[:, 0] > 0)
         np.testing.assert_allclose(d[:, 1] - d[:, 0], target, atol=0.01)
-    one = dataclasses.replace(scene, obstacles=scene.obstacles[:1]).build_field()
-    assert layers.equidistant_line_segments(one, scene.room)[0].shape == (0, 2, 3)
+    one_zone = dataclasses.replace(scene, obstacles=scene.obstacles[:1])
+    # one zone and four walls still switch (zone–wall lines, the corners' diagonals) ...
+    assert layers.equidistant_line_segments(one_zone.build_field(), scene.room)[0].shape[0] > 20
+    # ... and in the open plane one zone has no switching line
+    open_plane = dataclasses.replace(one_zone, walls=dataclasses.replace(scene.walls, enabled=False))
+    assert layers.equidistant_line_segments(open_plane.build_field(), scene.room)[0].shape == (0, 2, 3)
+
+
+def test_wall_margin_lines_are_drawn_on_the_margin(scene):
+    seg = layers.wall_margin_segments(scene.build_field())
+    assert seg.shape[0] > 40 and seg.dtype == np.float32
+    d = scene.build_field().walls.distances(seg.reshape(-1, 3)[:, :2].astype(float))
+    assert np.allclose(d.min(axis=1), 0.0, atol=1e-5)  # every dash lies on a margin line
+    open_plane = dataclasses.replace(scene, walls=dataclasses.replace(scene.walls, enabled=False))
+    assert layers.wall_margin_segments(open_plane.build_field()).shape == (0, 2, 3)
 
 
 def test_cell_contour_saddle_and_simple_cases():

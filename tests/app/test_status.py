@@ -51,3 +51,25 @@ def test_coalescer_runs_only_the_newest_pending_job():
 
     c.submit(first)
     assert ran == [1, 4]
+
+
+def test_status_names_the_active_wall():
+    """With walls in the field (SPEC §8) the status says which wall is the active boundary."""
+    sc = load_scene(scene_path("two_ellipses_passage")).scene  # start 0.75 m from the left wall's line
+    sim = Simulation(sc)
+    sim.step(2)
+    snap = take_snapshot(sim, sim.trajectory(), True, "", 1.0)
+    text = format_status(snap)
+    assert snap.n_zones == 2 and snap.k1 == 2
+    assert "active zone: k₁ = left wall" in text and "walls: margin lines 0.25 m inside the walls" in text
+    blended = format_status(dataclasses.replace(snap, k1=0, k2=5, lam=0.3))
+    assert "k₁ = zone 0 blended with k₂ = top wall (λ = 0.30)" in blended
+    past = format_status(dataclasses.replace(snap, clearance=-0.05, k1=4))
+    assert "robot is past the bottom wall's margin line" in past
+    crossing = format_status(dataclasses.replace(snap, wall_overlaps=((1, 3),)))
+    assert "zone 1 reaches past the top wall's margin line" in crossing
+    open_plane = dataclasses.replace(sc, walls=dataclasses.replace(sc.walls, enabled=False))
+    sim = Simulation(open_plane)
+    sim.step(2)
+    text = format_status(take_snapshot(sim, sim.trajectory(), True, "", 1.0))
+    assert "wall" not in text
