@@ -1,14 +1,29 @@
-"""Scalar fast path of one robot's step: the same maths as the vectorized kernel, on Python floats.
+"""Scalar twins of the one-robot step: the same maths as the vectorized kernel, on Python floats.
 
 For the one live robot, numpy's per-call overhead (~1 µs a call, dozens of calls a step) dominates
-the arithmetic. This module evaluates the very same formulas as :meth:`NavigationField.evaluate`,
-:func:`ispace_viz.core.sim.control_step` and :func:`ispace_viz.core.robot.tricycle_step` with
-``math``/``cmath`` scalars. The vectorized kernel stays the source of truth: the constants below
-are read from a built :class:`NavigationField` and :class:`Scene`, and a test checks this path
-against ``control_step`` on random poses of every shipped scene (tests/core/test_fast.py).
+the arithmetic (numpy at N = 1: ~3–4k steps/s; this path: ~55k). The vectorized functions stay the
+source of truth; each function here mirrors exactly one of them, formula for formula, and is
+tested against it one to one (tests/core/test_fast.py):
 
-Anything outside the generic case (a division by zero at an ellipse centre, a math domain error)
-raises :class:`FastPathUnavailable`, and the caller falls back to the vectorized kernel.
+==================================  ===============================================
+scalar twin (this module)           vectorized source of truth
+==================================  ===============================================
+:func:`wrap_scalar`                 :func:`ispace_viz.core.robot.wrap`
+:func:`closest_local_scalar`        ``ispace_viz.core.eberly._closest_local``
+:meth:`ScalarField.signed_distance` :func:`ispace_viz.core.geometry.signed_distances` (one zone)
+:meth:`ScalarField.zone_derivatives` ``ispace_viz.core.field._zone_derivatives``
+:meth:`ScalarField.evaluate`        :meth:`ispace_viz.core.field.NavigationField.evaluate`
+:meth:`ScalarController.control_step` :func:`ispace_viz.core.sim.control_step` (eq 12–17)
+:func:`tricycle_step_scalar`        :func:`ispace_viz.core.robot.tricycle_step`
+:func:`end_code_scalar`             :func:`ispace_viz.core.rules.end_code`
+==================================  ===============================================
+
+Also: :meth:`ScalarField.boundary_derivatives` twins ``NavigationField._boundary_derivatives``
+(a zone's or a wall's field, SPEC §8), and :mod:`ispace_viz.core.fast_guard` holds the twins of
+the steering guards of :mod:`ispace_viz.core.guard` (SPEC §9). The constants are read from a
+built :class:`NavigationField` and :class:`Scene`. Anything outside
+the generic case (a division by zero at an ellipse centre, a triple junction of zones) raises
+:class:`FastPathUnavailable`, and the caller computes that step with the vectorized kernel.
 """
 
 from __future__ import annotations
@@ -19,8 +34,10 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from ispace_viz.core.eberly import NEWTON_STOP
+from ispace_viz.core.fast_guard import barrier_steering_scalar, saddle_escape_scalar
 from ispace_viz.core.field import GOAL_GUARD_M, NavigationField
 from ispace_viz.core.robot import STRAIGHT_EPS
+from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules
 from ispace_viz.core.world import Scene
 
 _PI = math.pi
@@ -52,10 +69,12 @@ class ScalarSample(NamedTuple):
     inside: bool
     n1x: float
     n1y: float
+    n2x: float = 0.0
+    n2y: float = 0.0
 
 
 class ScalarStep(NamedTuple):
-    """Controls of one step (the scalar twin of ``StepResult``)."""
+    """Controls of one step (the scalar twin of :class:`ispace_viz.core.engine.Controls`, λ in the sample)."""
 
     theta: float
     v: float
@@ -115,7 +134,8 @@ class ScalarField:
     delta: float
     zones: tuple[tuple[float, ...], ...]  # (cx, cy, a, b, cos, sin) per zone
     fields: tuple[tuple[complex, complex, float, complex, float], ...]  # (center, rot, c, ζ_g, q)
-    walls: bool = False  # TODO(walls): scalar twin of the wall boundaries
+    walls: tuple[tuple[float, float, float, complex], ...] = ()  # (n_x, n_y, c, g') per margin line
+    saddles: tuple[tuple[float, float], ...] = ()  # the zones' stagnation points (the saddle escape)
 
     @staticmethod
     def of(field: NavigationField) -> ScalarField:
@@ -128,9 +148,15 @@ class ScalarField:
             (complex(zp.center[k]), complex(zp.rot[k]), float(zp.c[k]), complex(zp.zeta_goal[k]), float(zp.q[k]))
             for k in range(len(zones))
         )
-        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, field.walls is not None)
+        walls = ()
+        if field.walls is not None:
+            w = field.walls
+            walls = tuple((float(w.normal[i, 0]), float(w.normal[i, 1]), float(w.offset[i]), complex(w.image[i]))
+                          for i in range(len(w)))
+        saddles = tuple((float(x), float(y)) for x, y in field.saddles())
+        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, walls, saddles)
 
-    def distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
+    def signed_distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
         """Signed distance to zone k and the world outward normal (twin of geometry.signed_distances)."""
         cx, cy, a, b, co, si = self.zones[k]
         dx, dy = px - cx, py - cy
@@ -149,7 +175,7 @@ class ScalarField:
         ny = (-ny if ly < 0 else ny) / norm
         return d, co * nx - si * ny, si * nx + co * ny
 
-    def zone(self, k: int, z: complex) -> tuple[complex, complex]:
+    def zone_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
         """F and F' of zone k's own field at z (twin of field._zone_derivatives)."""
         center, rot, c, zg, q = self.fields[k]
         w = rot * (z - center)
@@ -170,13 +196,24 @@ class ScalarField:
         dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
         return F, dF
 
+    def boundary_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
+        """F, F' of boundary k: zone k < K or wall k − K (twin of NavigationField._boundary_derivatives)."""
+        K = len(self.zones)
+        if k < K:
+            return self.zone_derivatives(k, z)
+        img = self.walls[k - K][3]
+        try:
+            u = 1.0 / (z - self.goal)
+            v = 1.0 / (z - img)
+        except ZeroDivisionError as e:
+            raise FastPathUnavailable("goal") from e
+        return -(u + v), u * u + v * v
+
     def evaluate(self, px: float, py: float) -> ScalarSample:
         """Blended ρ, J and switching data at one point (twin of NavigationField.evaluate)."""
-        if self.walls:
-            raise FastPathUnavailable("walls")
         z = complex(px, py)
         K = len(self.zones)
-        if K == 0:
+        if K == 0 and not self.walls:
             u = z - self.goal
             if abs(u) < GOAL_GUARD_M:
                 return ScalarSample(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
@@ -187,7 +224,7 @@ class ScalarField:
         k1 = k2 = -1
         n1 = n2 = (0.0, 0.0)
         for k in range(K):
-            d, nx, ny = self.distance(k, px, py)
+            d, nx, ny = self.signed_distance(k, px, py)
             if d < d1:
                 d3 = d2
                 d2, k2, n2 = d1, k1, n1
@@ -197,12 +234,23 @@ class ScalarField:
                 d2, k2, n2 = d, k, (nx, ny)
             elif d < d3:
                 d3 = d
-        F1, dF1 = self.zone(k1, z)
+        for i, (wx, wy, wc, _) in enumerate(self.walls):
+            d = wx * px + wy * py - wc
+            if d < d1:
+                d3 = d2
+                d2, k2, n2 = d1, k1, n1
+                d1, k1, n1 = d, K + i, (wx, wy)
+            elif d < d2:
+                d3 = d2
+                d2, k2, n2 = d, K + i, (wx, wy)
+            elif d < d3:
+                d3 = d
+        F1, dF1 = self.boundary_derivatives(k1, z)
         rx, ry = F1.real, -F1.imag
         j00, j01, j10, j11 = dF1.real, -dF1.imag, -dF1.imag, -dF1.real
         lam = 0.0
         delta = self.delta
-        if K >= 2 and delta > 0:
+        if K + len(self.walls) >= 2 and delta > 0:
             uu = (d1 - d2) / delta
             if uu > -1.0 and d3 - d2 < delta:
                 # a triple junction: the three-zone blend lives in the vectorized kernel only
@@ -211,7 +259,7 @@ class ScalarField:
                 uc = min(max(uu, -1.0), 1.0)
                 lam = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
                 dlam = 0.75 * (1.0 - uc * uc) if abs(uu) < 1.0 else 0.0
-                F2, dF2 = self.zone(k2, z)
+                F2, dF2 = self.boundary_derivatives(k2, z)
                 r2x, r2y = F2.real, -F2.imag
                 gs = dlam / delta
                 gx, gy = gs * (n1[0] - n2[0]), gs * (n1[1] - n2[1])
@@ -229,7 +277,7 @@ class ScalarField:
             lam = 0.0
         if abs(z - self.goal) < GOAL_GUARD_M:
             rx = ry = j00 = j01 = j10 = j11 = 0.0
-        return ScalarSample(rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1[0], n1[1])
+        return ScalarSample(rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1[0], n1[1], n2[0], n2[1])
 
 
 @dataclass(frozen=True)
@@ -246,21 +294,30 @@ class ScalarController:
     amplitude: float
     epsilon: float
     refold_margin: float
-    guard: bool = False  # TODO(walls): scalar twin of the guards
+    guard: bool = False
+    barrier_rate: float = 0.0
+    escape_ratio: float = 0.0
 
     @staticmethod
     def of(scene: Scene) -> ScalarController:
         r, c = scene.robot, scene.controller
         return ScalarController(float(r.wheelbase), float(r.speed), float(r.slowdown_radius), float(r.min_speed),
                                 float(scene.goal[0]), float(scene.goal[1]), c.law == "paper",
-                                float(c.amplitude), float(c.epsilon), float(c.refold_margin), bool(c.guard))
+                                float(c.amplitude), float(c.epsilon), float(c.refold_margin), bool(c.guard),
+                                float(c.barrier_rate), float(c.escape_ratio))
 
-    def step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
-        """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose."""
-        if self.guard:
-            raise FastPathUnavailable("guard")
+    def control_step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
+        """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose.
+
+        Twin of :func:`ispace_viz.core.sim.control_step` (fold, sliding_surface,
+        path_curvature_term, steering_angle and speed_profile written inline, in their order; the
+        guards of :func:`ispace_viz.core.control.sliding_mode_law` from :mod:`ispace_viz.core.fast_guard`).
+        """
         s = sf.evaluate(x, y)
         rx, ry = s.rho_x, s.rho_y
+        j00, j01, j10, j11 = s.j00, s.j01, s.j10, s.j11
+        if self.guard:
+            rx, ry, j00, j01, j10, j11 = saddle_escape_scalar(sf, s, x, y, self.escape_ratio)
         phi_rho = math.atan2(ry, rx)
         delta = wrap_scalar(phi_rho - phi)
         if abs(delta) <= _HALF_PI:
@@ -275,8 +332,8 @@ class ScalarController:
         sigma = beta * dphi
         r2 = rx * rx + ry * ry
         den = r2 if r2 > 0 else _INF
-        gx = (rx * s.j10 - ry * s.j00) / den
-        gy = (rx * s.j11 - ry * s.j01) / den
+        gx = (rx * j10 - ry * j00) / den
+        gy = (rx * j11 - ry * j01) / den
         S = gx * math.cos(phi) + gy * math.sin(phi)
         L = self.wheelbase
         if self.paper_law:
@@ -290,15 +347,31 @@ class ScalarController:
             dist = math.hypot(x - self.goal_x, y - self.goal_y)
             frac = min(max(dist / self.slowdown_radius, 0.0), 1.0)
             vmag = max(self.speed * frac, min(self.min_speed, self.speed))
-        return ScalarStep(theta, beta * vmag, sigma, beta, phi_rho, S, s)
+        v = beta * vmag
+        if self.guard:
+            theta = min(max(theta, -_HALF_PI), _HALF_PI)
+            if s.k1 >= 0:
+                theta = barrier_steering_scalar(theta, s.d1, s.n1x, s.n1y, phi, v, self.barrier_rate)
+        return ScalarStep(theta, v, sigma, beta, phi_rho, S, s)
 
-    def move(self, x: float, y: float, phi: float, v: float, theta: float, dt: float) -> tuple[float, float, float]:
-        """Exact constant-(v, θ) arc over dt (twin of robot.tricycle_step, SPEC §1)."""
-        u = v * math.cos(theta)
-        omega = v * math.sin(theta) / self.wheelbase
-        dphi = omega * dt
-        phi1 = phi + dphi
-        if abs(dphi) < STRAIGHT_EPS:
-            return x + u * dt * math.cos(phi), y + u * dt * math.sin(phi), phi1
-        r = u / omega
-        return x + r * (math.sin(phi1) - math.sin(phi)), y - r * (math.cos(phi1) - math.cos(phi)), phi1
+
+def tricycle_step_scalar(x: float, y: float, phi: float, v: float, theta: float, wheelbase: float,
+                         dt: float) -> tuple[float, float, float]:
+    """Exact constant-(v, θ) arc over dt (twin of :func:`ispace_viz.core.robot.tricycle_step`, SPEC §1)."""
+    u = v * math.cos(theta)
+    omega = v * math.sin(theta) / wheelbase
+    dphi = omega * dt
+    phi1 = phi + dphi
+    if abs(dphi) < STRAIGHT_EPS:
+        return x + u * dt * math.cos(phi), y + u * dt * math.sin(phi), phi1
+    r = u / omega
+    return x + r * (math.sin(phi1) - math.sin(phi)), y - r * (math.cos(phi1) - math.cos(phi)), phi1
+
+
+def end_code_scalar(rules: EpisodeRules, x: float, y: float, t: float) -> int:
+    """End code of one robot after a step to (x, y) at time t (twin of :func:`ispace_viz.core.rules.end_code`)."""
+    if math.hypot(x - rules.goal_x, y - rules.goal_y) <= rules.tolerance:
+        return GOAL
+    if not (0.0 <= x <= rules.width and 0.0 <= y <= rules.depth):
+        return LEFT_ROOM
+    return TIMEOUT if t >= rules.t_end else RUNNING

@@ -7,7 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, wrap_scalar
+from ispace_viz.core.fast import (
+    FastPathUnavailable,
+    ScalarController,
+    ScalarField,
+    end_code_scalar,
+    tricycle_step_scalar,
+    wrap_scalar,
+)
 from ispace_viz.core.robot import tricycle_step, wrap
 from ispace_viz.core.sim import Simulation, control_step
 from ispace_viz.scene import load_scene
@@ -27,6 +34,17 @@ def _poses(scene, n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray
             p = c + s * (pts - c)
             x += list(p[:, 0])
             y += list(p[:, 1])
+    # around every zone's saddle and along the walls' margin lines (the guards' regions, SPEC §9)
+    for sx, sy in scene.build_field().saddles():
+        for r in (0.4, 0.08):
+            x += list(sx + rng.uniform(-r, r, 30))
+            y += list(sy + rng.uniform(-r, r, 30))
+    m = scene.walls.margin
+    for _ in range(2):
+        x += list(rng.uniform(m - 0.05, m + 0.4, 20)) + list(W - rng.uniform(m - 0.05, m + 0.4, 20))
+        y += list(rng.uniform(0, D, 40))
+        x += list(rng.uniform(0, W, 40))
+        y += list(rng.uniform(m - 0.05, m + 0.4, 20)) + list(D - rng.uniform(m - 0.05, m + 0.4, 20))
     x, y = np.array(x), np.array(y)
     phi = rng.uniform(-np.pi, np.pi, x.size)
     beta = rng.choice([-1.0, 0.0, 1.0], x.size)
@@ -41,12 +59,18 @@ def _close(a, b, what: str, tol: float = 1e-12) -> None:
     assert np.all(err <= tol), f"{what}: worst relative error {err.max():.3g} at {np.argmax(err)}"
 
 
+@pytest.mark.parametrize("walls,guard", [(True, True), (True, False), (False, True), (False, False)],
+                         ids=["walls-guard", "walls-plain", "open-guard", "open-plain"])
 @pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
-def test_scalar_step_equals_control_step(path):
-    scene = load_scene(path).scene
-    for law in ("saturated", "paper"):
-        from dataclasses import replace
+def test_scalar_step_equals_control_step(path, walls, guard):
+    from dataclasses import replace
 
+    from ispace_viz.core.guard import escape_frame, saddle_escape
+    from ispace_viz.core.world import WallConfig
+
+    scene = load_scene(path).scene
+    scene = replace(scene, walls=WallConfig(enabled=walls), controller=replace(scene.controller, guard=guard))
+    for law in ("saturated", "paper"):
         sc = replace(scene, controller=replace(scene.controller, law=law))
         field = sc.build_field()
         x, y, phi, beta = _poses(sc, 400, seed=len(path.stem))
@@ -54,7 +78,7 @@ def test_scalar_step_equals_control_step(path):
         got, keep = [], []
         for args in zip(x, y, phi, beta, strict=True):
             try:
-                got.append(ctl.step(sf, *map(float, args)))
+                got.append(ctl.control_step(sf, *map(float, args)))
                 keep.append(True)
             except FastPathUnavailable:  # a triple junction: Simulation falls back to control_step
                 keep.append(False)
@@ -74,6 +98,7 @@ def test_scalar_step_equals_control_step(path):
         _close([g.sample.d1 for g in got], s.d1, "d1")
         _close([g.sample.d2 for g in got], s.d2, "d2")
         _close([(g.sample.n1x, g.sample.n1y) for g in got], s.normal1, "normal1")
+        _close([(g.sample.n2x, g.sample.n2y) for g in got], s.normal2, "normal2")
         assert [g.sample.k1 for g in got] == list(s.k1)
         assert [g.sample.k2 for g in got] == list(s.k2)
         assert [g.sample.inside for g in got] == list(s.inside)
@@ -82,6 +107,11 @@ def test_scalar_step_equals_control_step(path):
         if len(sc.obstacles) >= 2 and field.boundary_layer > 0:
             assert any(0 < g.sample.lam < 1 for g in got)
         assert {g.beta for g in got} == {-1.0, 1.0}
+        if guard:  # the poses exercise the saddle escape and the barrier too
+            pts = np.stack([x[keep], y[keep]], -1)
+            _, _, mu = saddle_escape(s.rho, s.jac, pts, field.goal, *escape_frame(s, field.saddle_points), 0.3)
+            assert np.count_nonzero(mu > 0) >= 3
+            assert np.count_nonzero(np.abs(ref.theta) == np.pi / 2) >= 5
 
 
 def test_scalar_kinematics_and_wrap_equal_vectorized():
@@ -90,9 +120,7 @@ def test_scalar_kinematics_and_wrap_equal_vectorized():
     v = rng.uniform(-0.6, 0.6, 500)
     theta = np.concatenate([rng.uniform(-np.pi / 2, np.pi / 2, 450), np.zeros(50)])
     ref = tricycle_step(x, y, phi, v, theta, 0.5, 0.01)
-    ctl = ScalarController.of(load_scene(SCENES[0]).scene)
-    ctl = ctl.__class__(**{**ctl.__dict__, "wheelbase": 0.5})
-    got = np.array([ctl.move(*a, 0.01) for a in zip(x, y, phi, v, theta, strict=True)])
+    got = np.array([tricycle_step_scalar(*a, 0.5, 0.01) for a in zip(x, y, phi, v, theta, strict=True)])
     _close(got, np.stack(ref, -1), "tricycle arc")
     angles = np.concatenate([rng.uniform(-20, 20, 500), [np.pi, -np.pi, 3 * np.pi, 0.0]])
     _close([wrap_scalar(a) for a in angles], wrap(angles), "wrap")
@@ -126,7 +154,7 @@ def test_exact_zone_centre_falls_back_to_the_kernel():
     field = scene.build_field()
     sf, ctl = ScalarField.of(field), ScalarController.of(scene)
     with pytest.raises(FastPathUnavailable):
-        ctl.step(sf, cx, cy, 0.3, 0.0)
+        ctl.control_step(sf, cx, cy, 0.3, 0.0)
     sim = Simulation(scene, field)
     assert sim.step(1) == 1
     ref = control_step(scene, field, np.array([cx]), np.array([cy]), np.array([0.3]), np.zeros(1))
@@ -137,3 +165,62 @@ def test_exact_zone_centre_falls_back_to_the_kernel():
     assert sim.last.sample.d1[0] == pytest.approx(-scene.obstacles[0].a)
     traj = sim.trajectory()
     assert traj.clearance[0] == pytest.approx(-scene.obstacles[0].a)
+
+
+def test_end_code_scalar_equals_end_code():
+    """The run rules' twins: goal before left_room before timeout, on the boundaries too."""
+    from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules, end_code
+
+    scene = load_scene(SCENES[0]).scene
+    rules = EpisodeRules.of(scene)
+    rng = np.random.default_rng(5)
+    W, D = scene.room
+    gx, gy = scene.goal
+    tol = scene.goal_tolerance
+    x = np.concatenate([rng.uniform(-0.5, W + 0.5, 400), [0.0, W, gx + tol, gx, -1e-12, W + 1e-12]])
+    y = np.concatenate([rng.uniform(-0.5, D + 0.5, 400), [0.0, D, gy, gy + tol * 0.999, 1.0, 1.0]])
+    ang = rng.uniform(0, 2 * np.pi, 60)
+    x = np.concatenate([x, gx + 0.8 * tol * np.cos(ang)])
+    y = np.concatenate([y, gy + 0.8 * tol * np.sin(ang)])
+    for t in (0.5, rules.t_end - 1e-12, rules.t_end, scene.sim.duration):
+        ref = end_code(rules, x, y, t)
+        got = [end_code_scalar(rules, float(a), float(b), t) for a, b in zip(x, y, strict=True)]
+        assert got == ref.tolist()
+        assert {GOAL, LEFT_ROOM} <= set(got)
+        assert (TIMEOUT in got) == (t >= rules.t_end) and (RUNNING in got) == (t < rules.t_end)
+
+
+@pytest.mark.parametrize("name", ["cluttered_room", "circle_equivalent_point"])
+def test_zone_twins_equal_their_vectorized_functions(name):
+    """ScalarField.signed_distance / zone_derivatives / evaluate, one to one against the kernel."""
+    from ispace_viz.core.field import _zone_derivatives
+    from ispace_viz.core.geometry import signed_distances
+    from tests.conftest import scene_path
+
+    scene = load_scene(scene_path(name)).scene
+    field = scene.build_field()
+    sf = ScalarField.of(field)
+    x, y, _, _ = _poses(scene, 200, seed=9)
+    pts = np.stack([x, y], -1)
+    d, n = signed_distances(pts, field.arrays)
+    F, dF, _, _ = _zone_derivatives((x + 1j * y)[:, None], field.zones)
+    for k in range(len(field.ellipses)):
+        got = np.array([sf.signed_distance(k, float(a), float(b)) for a, b in pts])
+        _close(got[:, 0], d[:, k], "signed distance")
+        _close(got[:, 1:], n[:, k], "normal")
+        inside = d[:, k] < 0  # the zone's own field is not used inside it
+        fz = np.array([sf.zone_derivatives(k, complex(a, b)) for a, b in pts[~inside]])
+        _close(fz[:, 0].real, F[~inside, k].real, "F")
+        _close(fz[:, 1].imag, dF[~inside, k].imag, "F'")
+    ref = field.evaluate(pts)
+    got, keep = [], []
+    for a, b in pts:
+        try:
+            got.append(sf.evaluate(float(a), float(b)))
+            keep.append(True)
+        except FastPathUnavailable:
+            keep.append(False)
+    keep = np.array(keep)
+    _close([(g.rho_x, g.rho_y) for g in got], ref.rho[keep], "rho")
+    _close([g.d1 for g in got], ref.d1[keep], "d1")
+    assert [g.k1 for g in got] == list(ref.k1[keep])
