@@ -22,7 +22,7 @@ Also: :meth:`ScalarField.boundary_derivatives` twins ``NavigationField._boundary
 (a zone's or a wall's field, SPEC §8), and :mod:`ispace_viz.core.fast_guard` holds the twins of
 the steering guards of :mod:`ispace_viz.core.guard` (SPEC §9). The constants are read from a
 built :class:`NavigationField` and :class:`Scene`. Anything outside
-the generic case (a division by zero at an ellipse centre, a triple junction of zones) raises
+the generic case (a division by zero at an ellipse centre or a focal point) raises
 :class:`FastPathUnavailable`, and the caller computes that step with the vectorized kernel.
 """
 
@@ -209,6 +209,47 @@ class ScalarField:
             raise FastPathUnavailable("goal") from e
         return -(u + v), u * u + v * v
 
+    def _junction(self, z: complex, every: list, k2: int) -> tuple[float, ...]:
+        """The symmetric blend over every boundary (twin of NavigationField._junction_blend)."""
+        delta = self.delta
+        nb = len(every)
+        dmin = min(e[0] for e in every)
+        w, grad = [], []
+        for k in range(nb):
+            dk, nkx, nky = every[k]
+            wk, gx, gy = 1.0, 0.0, 0.0
+            for j in range(nb):
+                if j == k:
+                    continue
+                dj, njx, njy = every[j]
+                u = (dj - dk) / delta
+                uc = min(max(u, -1.0), 1.0)
+                sj = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
+                dsj = 0.75 * (1.0 - uc * uc) if abs(u) < 1.0 else 0.0
+                f = wk * dsj / delta
+                gx, gy = gx * sj + f * (njx - nkx), gy * sj + f * (njy - nky)
+                wk = wk * sj
+            live = dk < dmin + delta
+            w.append(wk if live else 0.0)
+            grad.append((gx, gy) if live else (0.0, 0.0))
+        W = sum(w)
+        gWx, gWy = sum(g[0] for g in grad), sum(g[1] for g in grad)
+        rx = ry = j00 = j01 = j10 = j11 = 0.0
+        for k in range(nb):
+            if not w[k] > 0:
+                continue
+            wt = w[k] / W
+            gwx, gwy = (grad[k][0] - wt * gWx) / W, (grad[k][1] - wt * gWy) / W
+            F, dF = self.boundary_derivatives(k, z)
+            rkx, rky = F.real, -F.imag
+            j00 += wt * dF.real + rkx * gwx
+            j01 += wt * -dF.imag + rkx * gwy
+            j10 += wt * -dF.imag + rky * gwx
+            j11 += wt * -dF.real + rky * gwy
+            rx += wt * rkx
+            ry += wt * rky
+        return rx, ry, j00, j01, j10, j11, w[k2] / W
+
     def evaluate(self, px: float, py: float) -> ScalarSample:
         """Blended ρ, J and switching data at one point (twin of NavigationField.evaluate)."""
         z = complex(px, py)
@@ -223,8 +264,10 @@ class ScalarField:
         d1 = d2 = d3 = _INF
         k1 = k2 = -1
         n1 = n2 = (0.0, 0.0)
+        every = []  # (d, n_x, n_y) of every boundary, for a junction
         for k in range(K):
             d, nx, ny = self.signed_distance(k, px, py)
+            every.append((d, nx, ny))
             if d < d1:
                 d3 = d2
                 d2, k2, n2 = d1, k1, n1
@@ -236,6 +279,7 @@ class ScalarField:
                 d3 = d
         for i, (wx, wy, wc, _) in enumerate(self.walls):
             d = wx * px + wy * py - wc
+            every.append((d, wx, wy))
             if d < d1:
                 d3 = d2
                 d2, k2, n2 = d1, k1, n1
@@ -253,9 +297,8 @@ class ScalarField:
         if K + len(self.walls) >= 2 and delta > 0:
             uu = (d1 - d2) / delta
             if uu > -1.0 and d3 - d2 < delta:
-                # a triple junction: the three-zone blend lives in the vectorized kernel only
-                raise FastPathUnavailable("third zone inside the boundary layer")
-            if uu > -1.0:
+                rx, ry, j00, j01, j10, j11, lam = self._junction(z, every, k2)
+            elif uu > -1.0:
                 uc = min(max(uu, -1.0), 1.0)
                 lam = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
                 dlam = 0.75 * (1.0 - uc * uc) if abs(uu) < 1.0 else 0.0

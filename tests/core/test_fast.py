@@ -80,10 +80,10 @@ def test_scalar_step_equals_control_step(path, walls, guard):
             try:
                 got.append(ctl.control_step(sf, *map(float, args)))
                 keep.append(True)
-            except FastPathUnavailable:  # a triple junction: Simulation falls back to control_step
+            except FastPathUnavailable:  # a zone centre or focal point: Simulation falls back to control_step
                 keep.append(False)
         keep = np.array(keep)
-        assert keep.mean() > 0.95
+        assert keep.mean() > 0.99
         ref = control_step(sc, field, x[keep], y[keep], phi[keep], beta[keep])
         s = ref.sample
         _close([g.sigma for g in got], ref.sigma, "sigma")
