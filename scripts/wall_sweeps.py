@@ -13,6 +13,8 @@ import argparse
 import json
 from pathlib import Path
 
+import numpy as np
+
 from ispace_viz.commands.sweep import summarize_sweep
 from ispace_viz.core.batch import rollout, start_grid
 from ispace_viz.scene import load_scene
@@ -42,11 +44,21 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|")
     pooled = [0, 0, 0, 0]
     for path in SCENES:
+        sc = load_scene(path, a.overrides).scene
+        field = sc.build_field()
         if a.baseline:
             base = json.loads(Path(a.baseline, f"sweep_{path.stem}.json").read_text())
             print(row(f"{path.stem} (before)", base))
-        sc = load_scene(path, a.overrides).scene
-        field = sc.build_field()
+            # the same numbers on the starts that stay valid with the walls' margin
+            with np.load(Path(a.baseline, f"sweep_{path.stem}.npz")) as z:
+                keep = field.evaluate(z["starts"][:, :2]).d1 > 0
+                n = int(keep.sum())
+                sub = {"starts": n, "reached_share": float(z["reached"][keep].mean()),
+                       "entered_share": float(z["entered_zone"][keep].mean()),
+                       "end_shares": {"left_room": float((z["end_code"][keep] == 3).mean()),
+                                      "timeout": float((z["end_code"][keep] == 2).mean())},
+                       "min_clearance": float(z["min_clearance"][keep].min())}
+            print(row(f"{path.stem} (before, same starts)", sub))
         grid = start_grid(sc, a.grid, a.headings, field)
         res = rollout(sc, grid.starts, field)
         s = summarize_sweep(sc, grid, res)
