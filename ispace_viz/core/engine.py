@@ -33,6 +33,7 @@ from ispace_viz.core.geometry import EllipseArrays, signed_distances
 from ispace_viz.core.record import ColumnRecorder, RowRecorder, Trajectory
 from ispace_viz.core.robot import tricycle_step
 from ispace_viz.core.rules import END_REASONS, NO_ZONE_CLEARANCE, RUNNING, EpisodeRules, end_code, recorded_clearance
+from ispace_viz.core.walls import RoomWalls, room_walls
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
@@ -92,12 +93,19 @@ def controls_of(st: ScalarStep) -> Controls:
                     np.array([st.phi_rho]), np.array([st.S]), np.array([s.lam]), sample)
 
 
-def zone_data(points: Array, ells: EllipseArrays | None) -> tuple[Array, Array, Array]:
-    """(clearance, zone1, zone2) of the record at (N, 2) points (sentinel / −1 without zones)."""
+def zone_data(points: Array, ells: EllipseArrays | None,
+              walls: RoomWalls | None = None) -> tuple[Array, Array, Array]:
+    """(clearance, zone1, zone2) of the record at (N, 2) points (sentinel / −1 without zones).
+
+    With walls their margin lines count as boundaries K..K+3, as in the field (SPEC §8).
+    """
     n = points.shape[0]
-    if ells is None:
+    if ells is None and walls is None:
         return np.full(n, NO_ZONE_CLEARANCE), -np.ones(n, int), -np.ones(n, int)
-    d, _ = signed_distances(points, ells)
+    parts = [] if ells is None else [signed_distances(points, ells)[0]]
+    if walls is not None:
+        parts.append(walls.distances(points))
+    d = np.concatenate(parts, axis=1)
     order = np.argsort(d, axis=1)
     k1 = order[:, 0]
     k2 = order[:, 1] if d.shape[1] > 1 else -np.ones(n, int)
@@ -166,6 +174,7 @@ class Episode:
         if scene.sim.dt != self._dt:
             self._t0, self._k, self._dt = self.t, 0, scene.sim.dt
         self._ells = EllipseArrays.of(scene.obstacles) if scene.obstacles else None
+        self._walls = room_walls(scene.room, scene.walls.margin, scene.goal) if scene.walls.enabled else None
 
     @property
     def running(self) -> int:
@@ -280,7 +289,7 @@ class Episode:
             if c.sample is not None:
                 d1 = c.sample.d1
             elif self._cols is None:
-                d1 = zone_data(np.stack([x, y], -1), self._ells)[0]
+                d1 = zone_data(np.stack([x, y], -1), self._ells, self._walls)[0]
             else:
                 self._deferred = True
             if self._cols is not None:
@@ -345,7 +354,8 @@ class Episode:
             row = _row(float(self.end_time[i]), pose[i], fin, i)
             d = {k: np.append(self._cols.column(k, i), row[k]) for k in Trajectory.ARRAYS}
             if self._deferred:
-                d["clearance"], d["zone1"], d["zone2"] = zone_data(np.column_stack([d["x"], d["y"]]), self._ells)
+                d["clearance"], d["zone1"], d["zone2"] = zone_data(np.column_stack([d["x"], d["y"]]), self._ells,
+                                                              self._walls)
             out.append(Trajectory.from_dict(d, self.end_reason(i)))
         return out
 
@@ -372,7 +382,7 @@ class Episode:
                              for tr in self.trajectories()])
         mc = self._min_c.copy()
         mc[self._ids] = self._mc
-        d1 = fin.sample.d1 if fin.sample is not None else zone_data(self.pose()[:, :2], self._ells)[0]
+        d1 = fin.sample.d1 if fin.sample is not None else zone_data(self.pose()[:, :2], self._ells, self._walls)[0]
         return np.minimum(mc, d1)
 
 

@@ -132,9 +132,14 @@ def test_no_zone_sentinel_is_encoded_and_decoded_in_one_place():
     assert zone_clearance(NO_ZONE_CLEARANCE) is None and zone_clearance(np.inf) is None
     assert zone_clearance(float("nan")) is None and zone_clearance(-0.25) == -0.25
     np.testing.assert_array_equal(recorded_clearance(np.array([0.5, np.inf])), [0.5, NO_ZONE_CLEARANCE])
-    open_room = replace(load_scene(scene_path("corridor")).scene, obstacles=())
+    empty = replace(load_scene(scene_path("corridor")).scene, obstacles=())
+    # the open plane (room.walls = false) without zones has no boundary at all: the sentinel
+    open_room = replace(empty, walls=replace(empty.walls, enabled=False))
     traj = run(open_room)
     assert np.all(traj.clearance == NO_ZONE_CLEARANCE) and np.all(traj.zone1 == -1)
+    # with walls the margin lines are the boundaries (indices 0..3 here): a finite clearance
+    walled = run(empty)
+    assert np.all(walled.clearance < 3.0) and np.all(walled.zone1 >= 0)
     assert summarize(traj, open_room)["min_clearance"] is None
     res = rollout(open_room, np.array([[*open_room.robot.start, open_room.robot.heading]] * 2))
     assert np.all(np.isinf(res.min_clearance)) and not res.entered_zone.any()
