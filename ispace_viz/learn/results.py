@@ -13,7 +13,7 @@ import numpy as np
 
 from ispace_viz.core.sim import Trajectory
 from ispace_viz.core.world import Scene
-from ispace_viz.learn.models import PBG, VFB, GuidingModel
+from ispace_viz.learn.models import DEFAULT_MODELS, GuidingModel, models_problem
 from ispace_viz.learn.teachers import TEACHERS
 from ispace_viz.learn.tracing import TraceSamples
 from ispace_viz.scene import SCHEMA, SceneError
@@ -27,7 +27,9 @@ class LearnConfig:
 
     Attributes:
         teacher: "sliding" (the harmonic-field sliding-mode controller) or a guiding style
-            ("far", "close", "keep-right").
+            (``ispace_viz.learn.teachers.STYLES``).
+        models: the model kinds to fit and replay (``ispace_viz.learn.models.KINDS``: "pbg" with
+            per-line weights, "pbg-shared" with one potential for every line, "vfb").
         starts: teacher runs: the scene's start plus starts−1 seeded others.
         Z: scanned lines (goal-aligned frame).
         J: fuzzy sets per line (Ruspini partition of [0, r_max]).
@@ -61,6 +63,7 @@ class LearnConfig:
     fd_step: float = 0.02
     replay_fd_step: float = 0.0
     safety: bool = False
+    models: tuple[str, ...] = DEFAULT_MODELS
 
     def problems(self) -> list[tuple[str, str]]:
         """(key, message) for every invalid value (empty when valid)."""
@@ -83,6 +86,9 @@ class LearnConfig:
             out.append(("holdout", f"must be in [0, 1) (got {self.holdout!r})"))
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool) or self.seed < 0:
             out.append(("seed", f"must be a non-negative integer (got {self.seed!r})"))
+        problem = models_problem(self.models)
+        if problem:
+            out.append(("models", problem))
         return out
 
     def validate(self) -> None:
@@ -104,19 +110,20 @@ SCENE_KEYS: tuple[str, ...] = SCHEMA["learn"]
 class LearnResult:
     """Everything one :func:`learn_scene` produced (see the module docstring for the folder).
 
-    ``teacher_runs`` (all starts, in ``starts`` order), ``samples`` and ``heldout_replays`` (per
-    model, one per ``test_runs`` entry) are kept in memory only; a loaded result has them None.
+    ``replays`` and ``models`` are keyed by model kind, in ``config.models`` order; ``pbg`` /
+    ``vfb`` (and ``pbg_model`` / ``vfb_model``) are those of the default selection, None when not
+    selected. ``teacher_runs`` (all starts, in ``starts`` order), ``samples`` and
+    ``heldout_replays`` (per model, one per ``test_runs`` entry) are kept in memory only; a loaded
+    result has them None.
     """
 
     scene: Scene
     config: LearnConfig
     teacher: Trajectory
-    pbg: Trajectory
-    vfb: Trajectory
+    replays: dict[str, Trajectory]
     metrics: dict
     timings: dict
-    pbg_model: PBG
-    vfb_model: VFB
+    models: dict[str, GuidingModel]
     starts: Array
     train_runs: Array
     test_runs: Array
@@ -125,11 +132,29 @@ class LearnResult:
     heldout_replays: dict[str, list[Trajectory]] | None = None
 
     def model(self, kind: str) -> GuidingModel:
-        return {"pbg": self.pbg_model, "vfb": self.vfb_model}[kind]
+        return self.models[kind]
+
+    @property
+    def pbg(self) -> Trajectory | None:
+        return self.replays.get("pbg")
+
+    @property
+    def vfb(self) -> Trajectory | None:
+        return self.replays.get("vfb")
+
+    @property
+    def pbg_model(self) -> GuidingModel | None:
+        return self.models.get("pbg")
+
+    @property
+    def vfb_model(self) -> GuidingModel | None:
+        return self.models.get("vfb")
 
 
 def config_dict(cfg: LearnConfig) -> dict:
-    return asdict(cfg)
+    d = asdict(cfg)
+    d["models"] = list(cfg.models)
+    return d
 
 
 def config_from_dict(d: dict) -> LearnConfig:
@@ -138,6 +163,8 @@ def config_from_dict(d: dict) -> LearnConfig:
     extra = set(d) - names
     if extra:
         raise ValueError(f"unknown config keys {sorted(extra)}")
+    if "models" in d and isinstance(d["models"], list):
+        d = {**d, "models": tuple(d["models"])}
     cfg = LearnConfig(**d)
     cfg.validate()
     return cfg
