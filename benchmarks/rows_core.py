@@ -28,7 +28,11 @@ def grid_points(room: tuple[float, float], n: int) -> np.ndarray:
 
 def row_field(quick: bool) -> Row:
     """ρ + J of the blended field on an n×n grid of the 6-zone scene vs a per-point Python loop."""
+    from dataclasses import replace
+
+    # the loop baseline blends the zones only: compare on the open plane (room.walls = false)
     scene = shipped("cluttered_room")
+    scene = replace(scene, walls=replace(scene.walls, enabled=False))
     field = scene.build_field()
     K = len(field.ellipses)
     n = 60 if quick else 200
