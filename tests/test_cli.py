@@ -20,7 +20,8 @@ def strict_json(text):
 
 
 def test_run_json_is_one_strict_object_with_the_contract_keys():
-    res = run_cli("run", str(scene_path("two_ellipses_passage")), "--json")
+    # a start heading 30° off the field (with the walls the scene's own start is aligned with it, σ₀ = 0)
+    res = run_cli("run", str(scene_path("two_ellipses_passage")), "--json", "--set", "robot.heading_deg=30")
     assert res.returncode == 0, res.stderr
     lines = [ln for ln in res.stdout.splitlines() if ln.strip()]
     assert len(lines) == 1
@@ -33,7 +34,8 @@ def test_run_json_is_one_strict_object_with_the_contract_keys():
 
 def test_set_overrides_change_the_run():
     res = run_cli("run", str(scene_path("two_ellipses_passage")), "--json", "--set", "field.boundary_layer=0",
-                  "--set", "sim.duration=15", "--set", 'controller.law="saturated"', "--set", "obstacle.0.axes=[1.5,0.7]")
+                  "--set", "sim.duration=15", "--set", 'controller.law="saturated"', "--set", "obstacle.0.axes=[1.5,0.7]",
+                  "--set", "controller.guard=false")  # the plain law chatters on the hard switch (the guard stalls)
     assert res.returncode == 0, res.stderr
     d = strict_json(res.stdout)
     assert d["boundary_layer_used"] == 0.0 and d["reached_goal"] is False and d["switch_count"] > 100
