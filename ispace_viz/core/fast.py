@@ -18,8 +18,11 @@ scalar twin (this module)           vectorized source of truth
 :func:`end_code_scalar`             :func:`ispace_viz.core.rules.end_code`
 ==================================  ===============================================
 
-The constants are read from a built :class:`NavigationField` and :class:`Scene`. Anything outside
-the generic case (a division by zero at an ellipse centre, a triple junction of zones) raises
+Also: :meth:`ScalarField.boundary_derivatives` twins ``NavigationField._boundary_derivatives``
+(a zone's or a wall's field, SPEC §8), and :mod:`ispace_viz.core.fast_guard` holds the twins of
+the steering guards of :mod:`ispace_viz.core.guard` (SPEC §9). The constants are read from a
+built :class:`NavigationField` and :class:`Scene`. Anything outside
+the generic case (a division by zero at an ellipse centre or a focal point) raises
 :class:`FastPathUnavailable`, and the caller computes that step with the vectorized kernel.
 """
 
@@ -31,6 +34,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from ispace_viz.core.eberly import NEWTON_STOP
+from ispace_viz.core.fast_guard import barrier_steering_scalar, saddle_escape_scalar
 from ispace_viz.core.field import GOAL_GUARD_M, NavigationField
 from ispace_viz.core.robot import STRAIGHT_EPS
 from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules
@@ -65,6 +69,8 @@ class ScalarSample(NamedTuple):
     inside: bool
     n1x: float
     n1y: float
+    n2x: float = 0.0
+    n2y: float = 0.0
 
 
 class ScalarStep(NamedTuple):
@@ -128,6 +134,8 @@ class ScalarField:
     delta: float
     zones: tuple[tuple[float, ...], ...]  # (cx, cy, a, b, cos, sin) per zone
     fields: tuple[tuple[complex, complex, float, complex, float], ...]  # (center, rot, c, ζ_g, q)
+    walls: tuple[tuple[float, float, float, complex], ...] = ()  # (n_x, n_y, c, g') per margin line
+    saddles: tuple[tuple[float, float], ...] = ()  # the zones' stagnation points (the saddle escape)
 
     @staticmethod
     def of(field: NavigationField) -> ScalarField:
@@ -140,7 +148,13 @@ class ScalarField:
             (complex(zp.center[k]), complex(zp.rot[k]), float(zp.c[k]), complex(zp.zeta_goal[k]), float(zp.q[k]))
             for k in range(len(zones))
         )
-        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields)
+        walls = ()
+        if field.walls is not None:
+            w = field.walls
+            walls = tuple((float(w.normal[i, 0]), float(w.normal[i, 1]), float(w.offset[i]), complex(w.image[i]))
+                          for i in range(len(w)))
+        saddles = tuple((float(x), float(y)) for x, y in field.saddles())
+        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, walls, saddles)
 
     def signed_distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
         """Signed distance to zone k and the world outward normal (twin of geometry.signed_distances)."""
@@ -182,11 +196,65 @@ class ScalarField:
         dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
         return F, dF
 
+    def boundary_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
+        """F, F' of boundary k: zone k < K or wall k − K (twin of NavigationField._boundary_derivatives)."""
+        K = len(self.zones)
+        if k < K:
+            return self.zone_derivatives(k, z)
+        img = self.walls[k - K][3]
+        try:
+            u = 1.0 / (z - self.goal)
+            v = 1.0 / (z - img)
+        except ZeroDivisionError as e:
+            raise FastPathUnavailable("goal") from e
+        return -(u + v), u * u + v * v
+
+    def _junction(self, z: complex, every: list, k2: int) -> tuple[float, ...]:
+        """The symmetric blend over every boundary (twin of NavigationField._junction_blend)."""
+        delta = self.delta
+        nb = len(every)
+        dmin = min(e[0] for e in every)
+        w, grad = [], []
+        for k in range(nb):
+            dk, nkx, nky = every[k]
+            wk, gx, gy = 1.0, 0.0, 0.0
+            for j in range(nb):
+                if j == k:
+                    continue
+                dj, njx, njy = every[j]
+                u = (dj - dk) / delta
+                uc = min(max(u, -1.0), 1.0)
+                sj = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
+                dsj = 0.75 * (1.0 - uc * uc) if abs(u) < 1.0 else 0.0
+                f = wk * dsj / delta
+                gx, gy = gx * sj + f * (njx - nkx), gy * sj + f * (njy - nky)
+                wk = wk * sj
+            live = dk < dmin + delta
+            w.append(wk if live else 0.0)
+            grad.append((gx, gy) if live else (0.0, 0.0))
+        W = sum(w)
+        gWx, gWy = sum(g[0] for g in grad), sum(g[1] for g in grad)
+        rx = ry = j00 = j01 = j10 = j11 = 0.0
+        for k in range(nb):
+            if not w[k] > 0:
+                continue
+            wt = w[k] / W
+            gwx, gwy = (grad[k][0] - wt * gWx) / W, (grad[k][1] - wt * gWy) / W
+            F, dF = self.boundary_derivatives(k, z)
+            rkx, rky = F.real, -F.imag
+            j00 += wt * dF.real + rkx * gwx
+            j01 += wt * -dF.imag + rkx * gwy
+            j10 += wt * -dF.imag + rky * gwx
+            j11 += wt * -dF.real + rky * gwy
+            rx += wt * rkx
+            ry += wt * rky
+        return rx, ry, j00, j01, j10, j11, w[k2] / W
+
     def evaluate(self, px: float, py: float) -> ScalarSample:
         """Blended ρ, J and switching data at one point (twin of NavigationField.evaluate)."""
         z = complex(px, py)
         K = len(self.zones)
-        if K == 0:
+        if K == 0 and not self.walls:
             u = z - self.goal
             if abs(u) < GOAL_GUARD_M:
                 return ScalarSample(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
@@ -196,8 +264,10 @@ class ScalarField:
         d1 = d2 = d3 = _INF
         k1 = k2 = -1
         n1 = n2 = (0.0, 0.0)
+        every = []  # (d, n_x, n_y) of every boundary, for a junction
         for k in range(K):
             d, nx, ny = self.signed_distance(k, px, py)
+            every.append((d, nx, ny))
             if d < d1:
                 d3 = d2
                 d2, k2, n2 = d1, k1, n1
@@ -207,21 +277,32 @@ class ScalarField:
                 d2, k2, n2 = d, k, (nx, ny)
             elif d < d3:
                 d3 = d
-        F1, dF1 = self.zone_derivatives(k1, z)
+        for i, (wx, wy, wc, _) in enumerate(self.walls):
+            d = wx * px + wy * py - wc
+            every.append((d, wx, wy))
+            if d < d1:
+                d3 = d2
+                d2, k2, n2 = d1, k1, n1
+                d1, k1, n1 = d, K + i, (wx, wy)
+            elif d < d2:
+                d3 = d2
+                d2, k2, n2 = d, K + i, (wx, wy)
+            elif d < d3:
+                d3 = d
+        F1, dF1 = self.boundary_derivatives(k1, z)
         rx, ry = F1.real, -F1.imag
         j00, j01, j10, j11 = dF1.real, -dF1.imag, -dF1.imag, -dF1.real
         lam = 0.0
         delta = self.delta
-        if K >= 2 and delta > 0:
+        if K + len(self.walls) >= 2 and delta > 0:
             uu = (d1 - d2) / delta
             if uu > -1.0 and d3 - d2 < delta:
-                # a triple junction: the three-zone blend lives in the vectorized kernel only
-                raise FastPathUnavailable("third zone inside the boundary layer")
-            if uu > -1.0:
+                rx, ry, j00, j01, j10, j11, lam = self._junction(z, every, k2)
+            elif uu > -1.0:
                 uc = min(max(uu, -1.0), 1.0)
                 lam = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
                 dlam = 0.75 * (1.0 - uc * uc) if abs(uu) < 1.0 else 0.0
-                F2, dF2 = self.zone_derivatives(k2, z)
+                F2, dF2 = self.boundary_derivatives(k2, z)
                 r2x, r2y = F2.real, -F2.imag
                 gs = dlam / delta
                 gx, gy = gs * (n1[0] - n2[0]), gs * (n1[1] - n2[1])
@@ -239,7 +320,7 @@ class ScalarField:
             lam = 0.0
         if abs(z - self.goal) < GOAL_GUARD_M:
             rx = ry = j00 = j01 = j10 = j11 = 0.0
-        return ScalarSample(rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1[0], n1[1])
+        return ScalarSample(rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1[0], n1[1], n2[0], n2[1])
 
 
 @dataclass(frozen=True)
@@ -256,22 +337,30 @@ class ScalarController:
     amplitude: float
     epsilon: float
     refold_margin: float
+    guard: bool = False
+    barrier_rate: float = 0.0
+    escape_ratio: float = 0.0
 
     @staticmethod
     def of(scene: Scene) -> ScalarController:
         r, c = scene.robot, scene.controller
         return ScalarController(float(r.wheelbase), float(r.speed), float(r.slowdown_radius), float(r.min_speed),
                                 float(scene.goal[0]), float(scene.goal[1]), c.law == "paper",
-                                float(c.amplitude), float(c.epsilon), float(c.refold_margin))
+                                float(c.amplitude), float(c.epsilon), float(c.refold_margin), bool(c.guard),
+                                float(c.barrier_rate), float(c.escape_ratio))
 
     def control_step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
         """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose.
 
         Twin of :func:`ispace_viz.core.sim.control_step` (fold, sliding_surface,
-        path_curvature_term, steering_angle and speed_profile written inline, in their order).
+        path_curvature_term, steering_angle and speed_profile written inline, in their order; the
+        guards of :func:`ispace_viz.core.control.sliding_mode_law` from :mod:`ispace_viz.core.fast_guard`).
         """
         s = sf.evaluate(x, y)
         rx, ry = s.rho_x, s.rho_y
+        j00, j01, j10, j11 = s.j00, s.j01, s.j10, s.j11
+        if self.guard:
+            rx, ry, j00, j01, j10, j11 = saddle_escape_scalar(sf, s, x, y, self.escape_ratio)
         phi_rho = math.atan2(ry, rx)
         delta = wrap_scalar(phi_rho - phi)
         if abs(delta) <= _HALF_PI:
@@ -286,8 +375,8 @@ class ScalarController:
         sigma = beta * dphi
         r2 = rx * rx + ry * ry
         den = r2 if r2 > 0 else _INF
-        gx = (rx * s.j10 - ry * s.j00) / den
-        gy = (rx * s.j11 - ry * s.j01) / den
+        gx = (rx * j10 - ry * j00) / den
+        gy = (rx * j11 - ry * j01) / den
         S = gx * math.cos(phi) + gy * math.sin(phi)
         L = self.wheelbase
         if self.paper_law:
@@ -301,7 +390,12 @@ class ScalarController:
             dist = math.hypot(x - self.goal_x, y - self.goal_y)
             frac = min(max(dist / self.slowdown_radius, 0.0), 1.0)
             vmag = max(self.speed * frac, min(self.min_speed, self.speed))
-        return ScalarStep(theta, beta * vmag, sigma, beta, phi_rho, S, s)
+        v = beta * vmag
+        if self.guard:
+            theta = min(max(theta, -_HALF_PI), _HALF_PI)
+            if s.k1 >= 0:
+                theta = barrier_steering_scalar(theta, s.d1, s.n1x, s.n1y, phi, v, self.barrier_rate)
+        return ScalarStep(theta, v, sigma, beta, phi_rho, S, s)
 
 
 def tricycle_step_scalar(x: float, y: float, phi: float, v: float, theta: float, wheelbase: float,

@@ -13,7 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ispace_viz.core.control import path_curvature_term, sliding_surface, speed_profile, steering_angle
+from ispace_viz.core.control import sliding_mode_law, speed_profile
 from ispace_viz.core.engine import Controls, Episode
 from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, ScalarSample, ScalarStep
 from ispace_viz.core.field import NavigationField
@@ -30,16 +30,12 @@ def control_step(scene: Scene, field: NavigationField, x: Array, y: Array, phi: 
 
     Scalar twin: :meth:`ispace_viz.core.fast.ScalarController.control_step`.
     """
-    sample = field.evaluate(np.stack([x, y], -1))
-    rho = sample.rho
-    phi_rho = np.arctan2(rho[:, 1], rho[:, 0])
-    sigma, _, beta = sliding_surface(phi_rho, phi, beta, scene.controller.refold_margin)
-    S = path_curvature_term(rho, sample.jac, phi)
-    L = scene.robot.wheelbase
-    theta = steering_angle(sigma, S, L, scene.controller)
+    points = np.stack([x, y], -1)
+    sample = field.evaluate(points)
     r = scene.robot
     vmag = speed_profile(scene.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
-    return Controls(theta, beta * vmag, sigma, beta, phi_rho, S, sample.lam, sample)
+    law = sliding_mode_law(field, sample, points, phi, beta, r.wheelbase, vmag, scene.controller)
+    return Controls(law.theta, law.v, law.sigma, law.beta, law.phi_rho, law.S, sample.lam, sample)
 
 
 def _scalar_step(res: Controls) -> ScalarStep:

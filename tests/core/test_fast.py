@@ -34,6 +34,17 @@ def _poses(scene, n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray
             p = c + s * (pts - c)
             x += list(p[:, 0])
             y += list(p[:, 1])
+    # around every zone's saddle and along the walls' margin lines (the guards' regions, SPEC §9)
+    for sx, sy in scene.build_field().saddles():
+        for r in (0.4, 0.08):
+            x += list(sx + rng.uniform(-r, r, 30))
+            y += list(sy + rng.uniform(-r, r, 30))
+    m = scene.walls.margin
+    for _ in range(2):
+        x += list(rng.uniform(m - 0.05, m + 0.4, 20)) + list(W - rng.uniform(m - 0.05, m + 0.4, 20))
+        y += list(rng.uniform(0, D, 40))
+        x += list(rng.uniform(0, W, 40))
+        y += list(rng.uniform(m - 0.05, m + 0.4, 20)) + list(D - rng.uniform(m - 0.05, m + 0.4, 20))
     x, y = np.array(x), np.array(y)
     phi = rng.uniform(-np.pi, np.pi, x.size)
     beta = rng.choice([-1.0, 0.0, 1.0], x.size)
@@ -48,12 +59,18 @@ def _close(a, b, what: str, tol: float = 1e-12) -> None:
     assert np.all(err <= tol), f"{what}: worst relative error {err.max():.3g} at {np.argmax(err)}"
 
 
+@pytest.mark.parametrize("walls,guard", [(True, True), (True, False), (False, True), (False, False)],
+                         ids=["walls-guard", "walls-plain", "open-guard", "open-plain"])
 @pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
-def test_scalar_step_equals_control_step(path):
-    scene = load_scene(path).scene
-    for law in ("saturated", "paper"):
-        from dataclasses import replace
+def test_scalar_step_equals_control_step(path, walls, guard):
+    from dataclasses import replace
 
+    from ispace_viz.core.guard import escape_frame, saddle_escape
+    from ispace_viz.core.world import WallConfig
+
+    scene = load_scene(path).scene
+    scene = replace(scene, walls=WallConfig(enabled=walls), controller=replace(scene.controller, guard=guard))
+    for law in ("saturated", "paper"):
         sc = replace(scene, controller=replace(scene.controller, law=law))
         field = sc.build_field()
         x, y, phi, beta = _poses(sc, 400, seed=len(path.stem))
@@ -63,10 +80,10 @@ def test_scalar_step_equals_control_step(path):
             try:
                 got.append(ctl.control_step(sf, *map(float, args)))
                 keep.append(True)
-            except FastPathUnavailable:  # a triple junction: Simulation falls back to control_step
+            except FastPathUnavailable:  # a zone centre or focal point: Simulation falls back to control_step
                 keep.append(False)
         keep = np.array(keep)
-        assert keep.mean() > 0.95
+        assert keep.mean() > 0.99
         ref = control_step(sc, field, x[keep], y[keep], phi[keep], beta[keep])
         s = ref.sample
         _close([g.sigma for g in got], ref.sigma, "sigma")
@@ -81,6 +98,7 @@ def test_scalar_step_equals_control_step(path):
         _close([g.sample.d1 for g in got], s.d1, "d1")
         _close([g.sample.d2 for g in got], s.d2, "d2")
         _close([(g.sample.n1x, g.sample.n1y) for g in got], s.normal1, "normal1")
+        _close([(g.sample.n2x, g.sample.n2y) for g in got], s.normal2, "normal2")
         assert [g.sample.k1 for g in got] == list(s.k1)
         assert [g.sample.k2 for g in got] == list(s.k2)
         assert [g.sample.inside for g in got] == list(s.inside)
@@ -89,6 +107,11 @@ def test_scalar_step_equals_control_step(path):
         if len(sc.obstacles) >= 2 and field.boundary_layer > 0:
             assert any(0 < g.sample.lam < 1 for g in got)
         assert {g.beta for g in got} == {-1.0, 1.0}
+        if guard:  # the poses exercise the saddle escape and the barrier too
+            pts = np.stack([x[keep], y[keep]], -1)
+            _, _, mu = saddle_escape(s.rho, s.jac, pts, field.goal, *escape_frame(s, field.saddle_points), 0.3)
+            assert np.count_nonzero(mu > 0) >= 3
+            assert np.count_nonzero(np.abs(ref.theta) == np.pi / 2) >= 5
 
 
 def test_scalar_kinematics_and_wrap_equal_vectorized():

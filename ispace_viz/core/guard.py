@@ -1,0 +1,145 @@
+"""No entry, no stall: the guards of the steering law (SPEC §9), vectorized over robots.
+
+Three pieces, each optional through ``ControllerParams.guard`` (off = the plain law of SPEC §5):
+
+- :func:`clamp_steering` — a steered front wheel stays within ±π/2 (at ±π/2 the tricycle turns
+  in place). Without it θ = φ̃ + θ₀ sat(σ/ε) reaches ±π and cos θ < 0 drives the robot against
+  its chosen direction β.
+- :func:`barrier_steering` — a control-barrier condition on the signed distance d of the active
+  boundary, ḋ = v cos θ ⟨n, e_φ⟩ ≥ −γ d: where the law would approach faster, |θ| grows toward
+  π/2 (less translation, more turning) until the condition holds.
+- :func:`saddle_escape` — the desired direction ρ_des = ρ + c·u near a stagnation point, with
+  u = (n + τ s t)/√(1 + τ²): n the normal of the nearby boundary (into free space), t its
+  tangent on the side s of the robot's offset from the zone's saddle axis, τ = 1 at a zone
+  and 0 at a wall line; c = μ(r)/|p − g| with r = |ρ|·|p − g| and μ = smoothstep(1 − 2r/κ)
+  (1 at a stagnation point, 0 for r ≥ κ). On every boundary ρ_des·n ≥ ρ·n ≥ 0 (no inflow is
+  kept); near a zone |ρ_des·t| ≥ c/√2 > 0 where μ > 0, so ρ_des has no zero there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ispace_viz.core.field import smoothstep
+
+Array = np.ndarray
+
+_HALF_PI = 0.5 * np.pi
+_SQRT_HALF = np.sqrt(0.5)
+
+
+def clamp_steering(theta: Array) -> Array:
+    """θ clipped to the wheel's range [−π/2, π/2] (SPEC §9)."""
+    return np.clip(theta, -_HALF_PI, _HALF_PI)
+
+
+def barrier_steering(theta: Array, d: Array, normal: Array, phi: Array, v: Array, rate: float) -> Array:
+    """Enforce ḋ = v cos θ ⟨n, e_φ⟩ ≥ −γ d by turning θ toward ±π/2 (SPEC §9).
+
+    Args:
+        theta: (N,) steering in [−π/2, π/2].
+        d: (N,) signed distance to the active boundary, m (≤ 0: already at or past it).
+        normal: (N, 2) ∇d (outward normal of a zone, inward normal of a wall line).
+        phi: (N,) heading, rad.
+        v: (N,) signed speed, m/s.
+        rate: γ, 1/s.
+
+    Returns:
+        θ with the smallest change of |θ| that satisfies the condition, keeping the law's turning
+        side (at θ = 0 the side that turns the motion away from the boundary).
+    """
+    ex, ey = np.cos(phi), np.sin(phi)
+    approach = -v * (normal[:, 0] * ex + normal[:, 1] * ey)  # −ḋ at cos θ = 1
+    allowed = rate * np.maximum(d, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cmax = np.where(approach > 0, allowed / np.where(approach > 0, approach, 1.0), np.inf)
+    need = np.cos(theta) > cmax
+    if not np.any(need):
+        return theta
+    away = np.where(normal[:, 1] * ex - normal[:, 0] * ey >= 0, 1.0, -1.0)  # sign ⟨n, rot90 e_φ⟩
+    side = np.where(theta != 0, np.sign(theta), away)
+    turned = side * np.arccos(np.clip(cmax, 0.0, 1.0))
+    return np.where(need, turned, theta)
+
+
+def saddle_escape(rho: Array, jac: Array, points: Array, goal: tuple[float, float], normal: Array,
+                  tangent: Array, sideways: Array, saddle: Array, ratio: float) -> tuple[Array, Array, Array]:
+    """The desired direction field near stagnation points, and its Jacobian (SPEC §9).
+
+    Args:
+        rho: (N, 2) ρ of the navigation field; jac: (N, 2, 2) its Jacobian.
+        points: (N, 2) positions, m.
+        goal: the goal, m.
+        normal: (N, 2) the boundary normal n̄ (|n̄| ≤ 1, unit on a boundary): the normals of the
+            two closest boundaries blended by the field's λ, continuous across the switching line.
+        tangent: (N, 2) the tangent line t̄ (unit, either orientation): the blend of the two
+            boundaries' tangent lines (continuous also in a channel, where n̄ vanishes).
+        sideways: (N,) weight τ ∈ [0, 1] of the tangential part, blended the same way from 1 at
+            a zone (its saddle's stable manifold is a ray from outside: the robot must pick a
+            side) and 0 at a wall line (its stagnation point at the goal's foot has ℓ itself as
+            stable manifold and its unstable one already points into the room).
+        saddle: (N, 2) the stagnation point of the zone whose saddle is near (k₁, else k₂): the
+            side is s = sign((p − z*)·t̄), the robot's offset from the saddle's axis, + on it.
+            The escape pushes along s t̄, away from the axis, so the side never flips on the way
+            out. (A side taken from ρ alone, sign ρ·t̄, flips where ρ·t̄ = 0 — in a channel
+            between a zone and a wall that line attracts, and the robot chatters on it; a side
+            taken from the heading flips while the robot turns in place across the channel.)
+        ratio: κ of the module docstring: where |ρ|·|p − g| < ratio the escape acts.
+
+    Returns:
+        (rho_des (N, 2), jac_des (N, 2, 2), mu (N,)); equal to (rho, jac, 0) where μ = 0. In the
+        Jacobian the direction u is held locally constant (its turning with the boundary is left
+        to the switching term); c's gradient is exact.
+    """
+    diff = points - np.asarray(goal, float)
+    rg = np.hypot(diff[:, 0], diff[:, 1])
+    mag = np.hypot(rho[:, 0], rho[:, 1])
+    r = mag * rg
+    mu_all, _ = smoothstep(1.0 - 2.0 * r / ratio)
+    act = np.flatnonzero((mu_all > 0) & (rg > 0))
+    if act.size == 0:
+        return rho, jac, np.zeros(rho.shape[0])
+    rho_out, jac_out = rho.copy(), jac.copy()
+    mu_out = np.zeros(rho.shape[0])
+    rh, J, n, t, dp, g = rho[act], jac[act], normal[act], tangent[act], diff[act], rg[act]
+    m, tau = mag[act], sideways[act]
+    mu, dmu = smoothstep(1.0 - 2.0 * r[act] / ratio)
+    along = np.sum((points[act] - saddle[act]) * t, axis=1)
+    s = np.where(along >= 0, 1.0, -1.0)
+    u = (n + (tau * s)[:, None] * t) / np.sqrt(1.0 + tau * tau)[:, None]
+    inv = 1.0 / g
+    c = mu * inv
+    grad_mag = np.einsum("nij,ni->nj", J, rh) / np.where(m > 0, m, np.inf)[:, None]
+    grad_r = g[:, None] * grad_mag + (m * inv)[:, None] * dp
+    grad_c = (dmu * (-2.0 / ratio) * inv)[:, None] * grad_r - (mu * inv**3)[:, None] * dp
+    rho_out[act] = rh + c[:, None] * u
+    jac_out[act] = J + u[:, :, None] * grad_c[:, None, :]
+    mu_out[act] = mu
+    return rho_out, jac_out, mu_out
+
+
+def escape_frame(sample, saddles: Array) -> tuple[Array, Array, Array, Array]:
+    """(n̄ (N, 2), t̄ (N, 2), τ (N,), z* (N, 2)) for :func:`saddle_escape` from a ``FieldSample``
+    and the (K, 2) saddles of the field's zones.
+
+    The two closest boundaries blended by λ: normals as vectors (|n̄| ≤ 1, = 1 on a boundary),
+    tangent lines as axes (doubled angles: t̄² ∝ (1 − λ) t₁² + λ t₂² in complex numbers, so
+    opposite normals in a channel give the channel's direction), zone/wall weights 1/0.
+    """
+    lam = sample.lam
+    n1 = sample.normal1
+    n2 = sample.normal2 if sample.normal2 is not None else np.zeros_like(n1)
+    # not normalised: in a channel (opposite normals) n̄ → 0 continuously instead of flipping
+    nb = (1.0 - lam)[:, None] * n1 + lam[:, None] * n2
+    c1 = n1[:, 0] + 1j * n1[:, 1]
+    c2 = n2[:, 0] + 1j * n2[:, 1]
+    axis = np.sqrt(-((1.0 - lam) * c1 * c1 + lam * c2 * c2))  # ±t̄, up to length
+    alen = np.abs(axis)
+    axis = axis / np.where(alen > 1e-12, alen, 1.0)
+    tb = np.stack([axis.real, axis.imag], -1)
+    K = saddles.shape[0]
+    is1 = (sample.k1 >= 0) & (sample.k1 < K)
+    is2 = (sample.k2 >= 0) & (sample.k2 < K)
+    kz = np.where(is1, sample.k1, np.where(is2, sample.k2, 0))
+    ref = saddles[kz] if K else np.zeros_like(n1)
+    return nb, tb, (1.0 - lam) * is1 + lam * is2, ref
