@@ -61,6 +61,14 @@ class LoadedScene:
     raw: dict
 
 
+def distinct_digits(a: float, b: float, least: int = 3) -> tuple[str, str]:
+    """a and b printed with the fewest significant digits (≥ least, ≤ 12) at which they differ."""
+    for n in range(least, 13):
+        sa, sb = f"{a:.{n}g}", f"{b:.{n}g}"
+        if sa != sb:
+            return sa, sb
+    return sa, sb
+
 def _suggest(key: str, allowed: tuple[str, ...]) -> list[str]:
     """Closest allowed key: by edit similarity, else one key a prefix of the other."""
     hint = difflib.get_close_matches(key, allowed, n=1)
@@ -262,8 +270,9 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
         warnings.append(f"{source}: obstacle[{i}] and obstacle[{j}]: security ellipses overlap")
     if fld.clamped:
         what = "zones and wall lines" if walls.enabled else "zones"
-        warnings.append(f"{source}: field.boundary_layer: {fcfg.boundary_layer:g} m clamped to "
-                        f"{fld.boundary_layer:.3g} m (95% of the smallest gap between {what})")
+        asked, got = distinct_digits(fcfg.boundary_layer, fld.boundary_layer)
+        warnings.append(f"{source}: field.boundary_layer: {asked} m clamped to "
+                        f"{got} m (95% of the smallest gap between {what})")
     need = overshoot_epsilon(ctrl, robot.speed, robot.wheelbase, sim.dt)
     if ctrl.epsilon < need:
         warnings.append(f"{source}: controller.epsilon: {ctrl.epsilon:g} rad < θ₀|v|dt/L = {need:.3g}; "

@@ -3,7 +3,9 @@
 Each scene draws from its own generator, ``SeedSequence(seed, spawn_key=(i,))`` (the i-th child
 that ``SeedSequence(seed).spawn`` would give), so scene 17 is the same whether it is made alone,
 in a list of 200 or on another machine. Only valid scenes come out: every security ellipse lies
-inside the room at least ``gap`` m from each wall and from every other ellipse, and the start and
+inside the room at least ``gap`` m from each wall's margin line (the scene default
+``[room] wall_margin`` inside the wall, where the field's wall boundary lies, so the boundary layer
+is not clamped for walls) and from every other ellipse, and the start and
 the goal are at least ``gap`` m outside every ellipse (and not within the goal tolerance of each
 other). The result is the raw TOML tables of a scene file, so that ``[set]`` and ``[vary]`` apply
 to it with the same machinery as ``ispace-viz run --set`` and the scene loader validates it.
@@ -17,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, ellipse_gap, signed_distances
+from ispace_viz.core.world import WallConfig
 
 #: Draws per zone (and per start/goal point) before the whole scene is drawn again.
 DRAWS_PER_ITEM = 200
@@ -42,8 +45,8 @@ class FamilySpec:
         room: (width, depth) of every room, m.
         zones: (min, max) security zones per scene, inclusive.
         axes: (min, max) range of each semi-axis of a security ellipse, m.
-        gap: smallest distance between two ellipses, an ellipse and a wall, and start/goal and an
-            ellipse, m.
+        gap: smallest distance between two ellipses, an ellipse and a wall's margin line (the
+            default ``[room] wall_margin`` inside the wall), and start/goal and an ellipse, m.
     """
 
     count: int
@@ -67,14 +70,15 @@ def _half_extent(a: float, b: float, angle: float) -> tuple[float, float]:
 
 def _draw_zone(rng: np.random.Generator, spec: FamilySpec, placed: list[SecurityEllipse]) -> SecurityEllipse | None:
     W, D = spec.room
+    edge = WallConfig.margin + spec.gap  # from the wall: its margin line, then the gap
     for _ in range(DRAWS_PER_ITEM):
         a, b = sorted((float(v) for v in rng.uniform(spec.axes[0], spec.axes[1], 2)), reverse=True)
         angle = float(rng.uniform(0.0, math.pi))
         hx, hy = _half_extent(a, b, angle)
-        if 2 * (hx + spec.gap) > W or 2 * (hy + spec.gap) > D:
+        if 2 * (hx + edge) > W or 2 * (hy + edge) > D:
             continue
-        cx = float(rng.uniform(spec.gap + hx, W - spec.gap - hx))
-        cy = float(rng.uniform(spec.gap + hy, D - spec.gap - hy))
+        cx = float(rng.uniform(edge + hx, W - edge - hx))
+        cy = float(rng.uniform(edge + hy, D - edge - hy))
         e = SecurityEllipse.make((cx, cy), (a, b), angle)
         if all(ellipse_gap(e, o) >= spec.gap and ellipse_gap(o, e) >= spec.gap for o in placed):
             return e

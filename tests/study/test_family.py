@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from ispace_viz.core.geometry import EllipseArrays, ellipse_gap, signed_distances
+from ispace_viz.core.world import WallConfig
 from ispace_viz.scene import parse_scene
 from ispace_viz.study.family import FamilyInfeasible, FamilySpec, family_scene, scene_rng
 
@@ -37,7 +38,8 @@ def test_every_family_scene_is_valid(spec):
         assert spec.zones[0] <= k <= spec.zones[1]
         for e in sc.obstacles:
             assert spec.axes[0] - 1e-12 <= e.b <= e.a <= spec.axes[1] + 1e-12
-            assert _bbox_margin(e, W, D) >= spec.gap - 1e-6  # inside the room, gap to every wall
+            # inside the room, the gap from every wall's margin line (where the field's wall boundary lies)
+            assert _bbox_margin(e, W, D) >= WallConfig.margin + spec.gap - 1e-6
         for e1, e2 in itertools.combinations(sc.obstacles, 2):
             assert ellipse_gap(e1, e2) >= spec.gap - 1e-6 and ellipse_gap(e2, e1) >= spec.gap - 1e-6
         pts = np.array([sc.robot.start, sc.goal])
