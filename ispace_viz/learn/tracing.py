@@ -21,6 +21,10 @@ from ispace_viz.learn.scan import range_scan
 
 Array = np.ndarray
 
+#: A traced sample whose displacement is below this share of its run's median displacement is a
+#: turn (nearly) in place and carries no motion direction (translation < 10% of the cruise: |θ| > 84°).
+TURN_IN_PLACE_SHARE = 0.1
+
 
 @dataclass
 class TraceSamples:
@@ -109,6 +113,9 @@ def trace_run(traj: Trajectory, dt: float, interval_s: float, noise_m: float, rn
     Positions are sampled every interval_s, perturbed by N(0, noise_m²) per axis; the direction at
     sample k is that of p_{k+1} − p_{k−1}. Samples whose observed displacement is below the
     noise's own spread (or ~0 when noise-free) are dropped: the space cannot see a direction there.
+    So are samples where the robot covers less than TURN_IN_PLACE_SHARE of the run's median
+    displacement: it is turning (nearly) in place (|θ| near π/2, SPEC §9), and the direction of
+    its creep is its heading sweeping round, not where its strategy guides it.
     """
     k = max(1, int(round(interval_s / dt)))
     clean = np.column_stack([traj.x[::k], traj.y[::k]])
@@ -118,7 +125,8 @@ def trace_run(traj: Trajectory, dt: float, interval_s: float, noise_m: float, rn
     delta = p[2:] - p[:-2]
     true = clean[2:] - clean[:-2]
     disp = np.hypot(delta[:, 0], delta[:, 1])
-    keep = (disp > max(1e-9, 2.5 * np.sqrt(2) * noise_m)) & (np.hypot(true[:, 0], true[:, 1]) > 1e-9)
+    floor = max(1e-9, 2.5 * np.sqrt(2) * noise_m, TURN_IN_PLACE_SHARE * float(np.median(disp)))
+    keep = (disp > floor) & (np.hypot(true[:, 0], true[:, 1]) > 1e-9)
     return p[1:-1][keep], np.arctan2(delta[keep, 1], delta[keep, 0]), np.arctan2(true[keep, 1], true[keep, 0])
 
 
