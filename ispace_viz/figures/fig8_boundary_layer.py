@@ -104,10 +104,12 @@ def draw(fig, m: Measured) -> None:
         color = COLORS["delta0"] if key == "hard" else COLORS["delta"]
         ax.step(tr.t, tr.zone1 + (0.06 if key == "smoothed" else 0.0), where="post", color=color, lw=1.0,
                 label=f"{label}: {n[key]['zone_switches']} switches")
-    ax.set_yticks(range(len(obs)))
-    ax.set_ylabel("closest zone k₁")
+    field = d["scene"].build_field()  # with walls on, k₁ can be a wall line (index K + i)
+    ks = sorted({int(k) for key in ("hard", "smoothed") for k in d[key].zone1 if k >= 0})
+    ax.set_yticks(ks, [field.boundary_name(k) for k in ks])
+    ax.set_ylabel("k₁")
     ax.set_xlabel("t (s)")
-    ax.set_title("(c) which zone's field drives the robot")
+    ax.set_title("(c) which boundary's field drives the robot (k₁)")
     ax.legend(fontsize=9)
     ax = axes[1, 1]
     for key, label in (("hard", "δ = 0"), ("smoothed", f"δ = {n['smoothed']['delta_m']:.2f} m")):
