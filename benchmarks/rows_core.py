@@ -33,7 +33,11 @@ def row_field(quick: bool) -> Row:
     Wall clock for both (ours runs on every core); the detail gives ours on one thread and the
     numpy path alone (no compiled kernels), measured in the same run.
     """
+    from dataclasses import replace
+
+    # the loop baseline blends the zones only: compare on the open plane (room.walls = false)
     scene = shipped("cluttered_room")
+    scene = replace(scene, walls=replace(scene.walls, enabled=False))
     field = scene.build_field()
     K = len(field.ellipses)
     n = 60 if quick else 200
