@@ -52,9 +52,10 @@ def test_fig8_delta_0_vs_03_in_lockstep(app):
         panel.sims["B"].step(10**6)
     panel._lines()
     line_a, line_b = panel.line_a.content, panel.line_b.content
-    assert line_a.startswith("A: δ = 0.3 m — reached the goal at 15.68 s")
-    assert line_b.startswith("B: δ = 0 m — timeout")
     ref_a, ref_b = (run(panel.sims[t].scene) for t in "AB")
+    assert ref_a.end_reason == "goal" and ref_b.end_reason == "timeout"  # Fig 8b vs 8a, headless
+    assert line_a.startswith(f"A: δ = 0.3 m — reached the goal at {ref_a.t[-1]:.2f} s")
+    assert line_b.startswith("B: δ = 0 m — timeout")
     assert _switches(line_a) == switch_count(ref_a.sigma, panel.sims["A"].scene.controller)
     assert _switches(line_b) == switch_count(ref_b.sigma, panel.sims["B"].scene.controller)
     assert _switches(line_b) > 10 * _switches(line_a)  # the chattering of Fig 8a

@@ -11,6 +11,7 @@ import time
 import numpy as np
 import pytest
 
+from ispace_viz.core.sim import run
 from tests.app.conftest import make_app
 from tests.browser.conftest import wait_for_canvas
 from tests.browser.test_sandbox_browser import _projector
@@ -252,7 +253,9 @@ def test_compare_delta_0_vs_03_shows_fig8a_vs_8b(browser_context):
         line_a.wait_for(timeout=20000)
         line_b.wait_for(timeout=20000)
         assert not app.view.root.visible and panel.showing
-        page.get_by_text(re.compile(r"^A: δ = 0\.3 m — reached the goal at 15\.68 s")).first.wait_for(timeout=60000)
+        t_goal = run(app.scene).t[-1]  # A is the live scene: its headless run gives the time the line must show
+        page.get_by_text(re.compile(rf"^A: δ = 0\.3 m — reached the goal at {t_goal:.2f} s")).first.wait_for(
+            timeout=60000)
         time.sleep(0.5)
         a, b = line_a.inner_text(), line_b.inner_text()
         assert _switches(b) > 10 * max(_switches(a), 1), (a, b)

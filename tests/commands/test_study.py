@@ -10,7 +10,7 @@ import pytest
 
 from ispace_viz.scene import SceneError
 from ispace_viz.study.output import check_out, write_rows
-from tests.conftest import run_cli
+from tests.conftest import ROOT, run_cli
 from tests.study.cluster import external_cluster
 
 STUDY = """
@@ -25,6 +25,21 @@ grid = 4
 headings = 1
 [set]
 "sim.duration" = 12.0
+[vary]
+"field.boundary_layer" = [0.0, 0.3]
+"""
+#: The three-scheduler study: two shipped scenes whose passages stall at δ = 0 (Fig 8), so the rows
+#: carry the boundary-layer claim as well as the scheduler equality (a random two-room family is too
+#: small a sample for the claim: with walls it gave equal shares).
+STUDY_SCENES = f"""
+name = "tiny_cli"
+[scenes]
+files = ["{ROOT / 'scenes' / 'two_ellipses_passage.toml'}", "{ROOT / 'scenes' / 'cluttered_room.toml'}"]
+[sweep]
+grid = 4
+headings = 1
+[set]
+"sim.duration" = 25.0
 [vary]
 "field.boundary_layer" = [0.0, 0.3]
 """
@@ -46,7 +61,7 @@ def _csv(path) -> list[dict]:
 
 def test_same_rows_in_process_embedded_cluster_and_external_cluster(tmp_path):
     study = tmp_path / "tiny.toml"
-    study.write_text(STUDY, encoding="utf-8")
+    study.write_text(STUDY_SCENES, encoding="utf-8")
     local = run_cli("study", str(study), "--scheduler", "local", "--json", "--out", str(tmp_path / "local.csv"),
                     "--plot", str(tmp_path / "study.png"))
     assert local.returncode == 0, local.stderr
