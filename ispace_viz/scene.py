@@ -349,17 +349,20 @@ def apply_values(data: dict, values: list[tuple[str, Any]]) -> dict:
     return out
 
 
-def load_scene(path: str | Path, overrides: list[str] | None = None) -> LoadedScene:
-    """Read, override and validate a scene file."""
-    p = Path(path)
+def read_source(path: str | Path) -> str:
+    """The text of a scene or study file; a missing or unreadable file is one SceneError line."""
     source = str(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        return Path(path).read_text(encoding="utf-8")
     except FileNotFoundError:
         raise SceneError(source, "", "no such file") from None
     except (OSError, UnicodeDecodeError) as e:
         raise SceneError(source, "", f"cannot read ({e.__class__.__name__}: {e})") from None
-    return loads_scene(text, source, overrides, default_name=p.stem)
+
+
+def load_scene(path: str | Path, overrides: list[str] | None = None) -> LoadedScene:
+    """Read, override and validate a scene file."""
+    return loads_scene(read_source(path), str(path), overrides, default_name=Path(path).stem)
 
 
 def loads_scene(text: str, source: str, overrides: list[str] | None = None, default_name: str = "scene") -> LoadedScene:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from ispace_viz.scene import SceneError, _is_num
+from ispace_viz.scene import SceneError, _is_num, read_source
 
 #: Allowed keys of each table of a study file.
 STUDY_SCHEMA: dict[str, tuple[str, ...]] = {
@@ -216,14 +216,7 @@ def load_study(path: str | Path) -> Study:
     """Read and validate a study file (scene files and scene values are checked when the scenes
     are built, :func:`ispace_viz.study.scenes.study_tasks`)."""
     p = Path(path)
-    source = str(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SceneError(source, "", "no such file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise SceneError(source, "", f"cannot read ({e.__class__.__name__}: {e})") from None
-    return loads_study(text, source, base=p.parent, default_name=p.stem)
+    return loads_study(read_source(p), str(path), base=p.parent, default_name=p.stem)
 
 
 def loads_study(text: str, source: str, base: Path | None = None, default_name: str = "study") -> Study:

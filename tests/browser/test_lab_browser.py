@@ -253,12 +253,15 @@ def test_compare_delta_0_vs_03_shows_fig8a_vs_8b(browser_context):
         line_a.wait_for(timeout=20000)
         line_b.wait_for(timeout=20000)
         assert not app.view.root.visible and panel.showing
-        t_goal = run(app.scene).t[-1]  # A is the live scene: its headless run gives the time the line must show
+        t_goal = run(panel.sims["A"].scene).t[-1]  # A's headless run gives the time its line must show
         page.get_by_text(re.compile(rf"^A: δ = 0\.3 m — reached the goal at {t_goal:.2f} s")).first.wait_for(
             timeout=60000)
         time.sleep(0.5)
         a, b = line_a.inner_text(), line_b.inner_text()
-        assert _switches(b) > 10 * max(_switches(a), 1), (a, b)
+        # Fig 8b vs 8a: the boundary layer gets through; the hard switch is still held on the line (with
+        # the steering guard it turns in place there: 18 switches by A's 15.5 s, 84 by the timeout,
+        # against A's 8 — the unit test checks the full counts against headless runs)
+        assert "reached the goal" not in b and _switches(b) > _switches(a), (a, b)
         assert "min clearance" in a and "min clearance" in b
         _button(page, panel.back_button).click()
         assert wait_for(lambda: not panel.showing and app.view.root.visible, 15)

@@ -98,16 +98,22 @@ def test_scalar_step_equals_control_step(path, walls, guard):
         _close([g.sample.d1 for g in got], s.d1, "d1")
         _close([g.sample.d2 for g in got], s.d2, "d2")
         _close([(g.sample.n1x, g.sample.n1y) for g in got], s.normal1, "normal1")
-        _close([(g.sample.n2x, g.sample.n2y) for g in got], s.normal2, "normal2")
+        if s.normal2 is None:  # no boundary at all (a walkers-only scene on the open plane): no second one
+            assert all(g.sample.k2 == -1 for g in got)
+        else:
+            _close([(g.sample.n2x, g.sample.n2y) for g in got], s.normal2, "normal2")
         assert [g.sample.k1 for g in got] == list(s.k1)
         assert [g.sample.k2 for g in got] == list(s.k2)
         assert [g.sample.inside for g in got] == list(s.inside)
         # The poses exercise every branch: blend band, inside a zone, both directions.
-        assert any(g.sample.inside for g in got) == bool(sc.obstacles)
+        if sc.obstacles:
+            assert any(g.sample.inside for g in got)
+        elif not walls:
+            assert not any(g.sample.inside for g in got)
         if len(sc.obstacles) >= 2 and field.boundary_layer > 0:
             assert any(0 < g.sample.lam < 1 for g in got)
         assert {g.beta for g in got} == {-1.0, 1.0}
-        if guard:  # the poses exercise the saddle escape and the barrier too
+        if guard and (sc.obstacles or walls):  # the poses exercise the saddle escape and the barrier too
             pts = np.stack([x[keep], y[keep]], -1)
             _, _, mu = saddle_escape(s.rho, s.jac, pts, field.goal, *escape_frame(s, field.saddle_points), 0.3)
             assert np.count_nonzero(mu > 0) >= 3
