@@ -159,6 +159,16 @@ def row_learn_fit(quick: bool) -> Row:
     return row
 
 
+def stop_process(proc: subprocess.Popen, grace_s: float = 10.0) -> None:
+    """Terminate a server subprocess the benchmarks started; kill it if it outlives ``grace_s``."""
+    proc.terminate()
+    try:
+        proc.wait(timeout=grace_s)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=5)
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -204,12 +214,7 @@ def row_memory(quick: bool) -> Row:
         row.extra = {"peak_mb": peak}
         return row
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=5)
+        stop_process(proc)
 
 
 def _url_line(proc: subprocess.Popen, timeout_s: float) -> str | None:

@@ -12,7 +12,7 @@ import sys
 import time
 
 from benchmarks.harness import Row, Stat, not_available
-from benchmarks.rows_app import _free_port, _missing
+from benchmarks.rows_app import _free_port, _missing, stop_process
 from benchmarks.scenes import ROOT
 
 #: Start-up limit, s: the wait for a local tool's page (a notebook, a viser example) that does not
@@ -36,12 +36,7 @@ def _seconds_to_url(cmd: list[str], timeout_s: float = 120.0) -> float | None:
                 break
         return None
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=5)
+        stop_process(proc)
 
 
 _FLOOR = (

@@ -28,7 +28,7 @@ import sys
 import time
 
 from benchmarks.harness import Row, Stat, not_available
-from benchmarks.rows_app import _free_port, _rss_mb, _url_line
+from benchmarks.rows_app import _free_port, _rss_mb, _url_line, stop_process
 from benchmarks.scenes import ROOT
 
 STATUS_T = re.compile(r"t \*\*([0-9.]+) s\*\*")
@@ -133,12 +133,7 @@ def row_load(quick: bool) -> Row:
                 return not_available(row, f"serve did not print its URL: {proc.stderr.read().strip()[:200]}")
             results.append(measure_sessions(port, proc.pid, n, window, moves))
         finally:
-            proc.terminate()
-            try:
-                proc.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(timeout=5)
+            stop_process(proc, grace_s=15.0)
     last = results[-1]
     row.ours_stat = Stat(last["rss_mb"], last["rss_mb"], last["peak_mb"], 1)
     row.baseline_stat = Stat(LIMIT_MB, LIMIT_MB, LIMIT_MB, 1)

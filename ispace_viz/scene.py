@@ -93,6 +93,13 @@ class _Checker:
     def fail(self, key: str, msg: str) -> SceneError:
         return SceneError(self.source, key, msg)
 
+    def tables(self, data: dict, kind: str) -> list[dict]:
+        """The ``[[kind]]`` array of tables (empty if absent); anything else is one error naming ``kind``."""
+        raw = data.get(kind, [])
+        if not isinstance(raw, list) or not all(isinstance(t, dict) for t in raw):
+            raise self.fail(kind, f"must be an array of tables ([[{kind}]])")
+        return raw
+
     def keys(self, table: dict, kind: str, path: str) -> None:
         allowed = SCHEMA[kind]
         for k in table:
@@ -180,9 +187,7 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     goal = ck.pair(gt, "position", "goal")
     tol = ck.number(gt, "tolerance", "goal", 0.15, positive=True)
 
-    obs_raw = data.get("obstacle", [])
-    if not isinstance(obs_raw, list) or not all(isinstance(o, dict) for o in obs_raw):
-        raise ck.fail("obstacle", "must be an array of tables ([[obstacle]])")
+    obs_raw = ck.tables(data, "obstacle")
     obstacles = []
     for i, o in enumerate(obs_raw):
         p = f"obstacle[{i}]"

@@ -36,9 +36,7 @@ def _choice(ck: Checker, value: Any, allowed: tuple[str, ...], key: str) -> str:
 
 def parse_walkers(ck: Checker, data: dict, min_length: float = 1e-3) -> tuple[WalkerConfig, ...]:
     """The ``[[walker]]`` tables (values only; placement is checked by :func:`check_walkers`)."""
-    raw = data.get("walker", [])
-    if not isinstance(raw, list) or not all(isinstance(w, dict) for w in raw):
-        raise ck.fail("walker", "must be an array of tables ([[walker]])")
+    raw = ck.tables(data, "walker")
     out = []
     for i, w in enumerate(raw):
         p = f"walker[{i}]"
