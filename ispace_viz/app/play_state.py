@@ -82,8 +82,11 @@ class PlayState:
         return self.phase is Phase.FINISHED and self.finished_at is not None and now - self.finished_at >= delay_s
 
     def fail(self, message: str) -> None:
-        """A step raised: stop and show ``message``; Reset clears it and plays again."""
-        self.phase, self.self_paused, self.error = Phase.ERROR, True, message
+        """A step (or a push) raised: stop and show ``message``; Reset clears it, and plays again
+        only if the run was playing (or paused by the app) when it failed — a failure while the
+        user paused or the run finished does not start the robot."""
+        resume = self.phase is Phase.PLAYING or self.self_paused
+        self.phase, self.self_paused, self.error = Phase.ERROR, resume, message
 
     def scene_changed(self, blocked: bool, restarted: bool) -> None:
         """A parameter changed: pause while the goal is blocked, resume a self-pause once it is not.

@@ -439,7 +439,7 @@ class SandboxApp:
             snap = take_snapshot(live, traj, playing, error, speed_ratio)
             inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
         scan = meshes.scan_segments(x, y, phi, scene) if full and show_scan else None
-        with self.target.atomic():
+        with self.view.nodes, self.target.atomic():  # nodes first: a scene load may be rebuilding them
             self.view.update_robot(x, y, phi, theta, inside)
             if full:
                 self.view.update_trail(traj.x, traj.y)

@@ -59,6 +59,10 @@ class LiveView:
         self.color_mode = "magnitude"
         self.zones: list[ZoneNodes] = []
         self._shown_zones: tuple = ()  # the zones the outline/body nodes currently show
+        # The node handles (robot, zones, layers) are replaced by build() on one thread while the loop
+        # updates them on another: ``nodes`` guards every replacement and every write. Lock order:
+        # nodes → _send_lock → the target's atomic() batch (so callers take ``nodes`` first).
+        self.nodes = threading.RLock()
         self._send_lock = threading.Lock()
         self._sent_version = -1
         self._slow = _SlowWorker(self)
@@ -71,39 +75,40 @@ class LiveView:
     # ---- building -------------------------------------------------------------------------
     def build(self, scene: Scene, field: NavigationField, version: int) -> None:
         """(Re)create every node for a scene (new room size, new zone count, new robot)."""
-        sc = self.target.scene
-        W, D = scene.room
-        floor = meshes.floor_mesh(scene.room)
-        sc.add_mesh_simple("/live/room/floor", floor.vertices, floor.faces, color=(236, 236, 230),
-                           receive_shadow=0.3, cast_shadow=False)
-        walls = meshes.wall_mesh(scene.room)
-        sc.add_mesh_simple("/live/room/walls", walls.vertices, walls.faces, color=(150, 155, 170))
-        sc.add_grid("/live/room/grid", W, D, position=(W / 2, D / 2, 0.001), cell_size=0.5, section_size=1.0,
-                    cell_color=(215, 215, 210), section_color=(180, 180, 175), shadow_opacity=0.0)
-        # the walls' security margin (SPEC §8): dashed lines ℓ, boundaries of the field like the zones
-        sc.add_line_segments("/live/room/wall_margin", _nonempty(layers.wall_margin_segments(field)),
-                             (200, 90, 60), thickness=2.0, thickness_units="screen")
-        self.goal = sc.add_cylinder("/live/goal", radius=max(scene.goal_tolerance, 0.08), height=0.03,
-                                    color=(40, 180, 70), position=(*scene.goal, 0.015), cast_shadow=False)
-        sc.add_icosphere("/live/goal/flag", radius=0.07, color=(40, 180, 70), position=(0.0, 0.0, 0.25))
-        self._build_zones(scene, field)
-        self._build_robot(scene)
-        self.trail = sc.add_line_segments("/live/trail", np.zeros((1, 2, 3)), TRAIL_COLOR, thickness=2.5,
-                                          thickness_units="screen", visible=self.visible["trail"])
-        self.scan = sc.add_line_segments("/live/scan", np.zeros((1, 2, 3)), (250, 170, 40),
-                                         thickness=1.0, thickness_units="screen", visible=self.visible["scan"])
-        self.start = sc.add_line_segments("/live/start", self._start_marker(scene), (120, 120, 120),
-                                          thickness=2.0, thickness_units="screen")
-        with self._send_lock:
-            self._sent_version = -1
-        self.arrows = None
-        self.update_field(scene, field, version)
-        for name in ("streamlines", "eq_line", "band"):
-            old = getattr(self, name)
-            if old is not None:
-                old.remove()
-                setattr(self, name, None)
-        self.request_slow(scene, field, version)
+        with self.nodes:
+            sc = self.target.scene
+            W, D = scene.room
+            floor = meshes.floor_mesh(scene.room)
+            sc.add_mesh_simple("/live/room/floor", floor.vertices, floor.faces, color=(236, 236, 230),
+                               receive_shadow=0.3, cast_shadow=False)
+            walls = meshes.wall_mesh(scene.room)
+            sc.add_mesh_simple("/live/room/walls", walls.vertices, walls.faces, color=(150, 155, 170))
+            sc.add_grid("/live/room/grid", W, D, position=(W / 2, D / 2, 0.001), cell_size=0.5, section_size=1.0,
+                        cell_color=(215, 215, 210), section_color=(180, 180, 175), shadow_opacity=0.0)
+            # the walls' security margin (SPEC §8): dashed lines ℓ, boundaries of the field like the zones
+            sc.add_line_segments("/live/room/wall_margin", _nonempty(layers.wall_margin_segments(field)),
+                                 (200, 90, 60), thickness=2.0, thickness_units="screen")
+            self.goal = sc.add_cylinder("/live/goal", radius=max(scene.goal_tolerance, 0.08), height=0.03,
+                                        color=(40, 180, 70), position=(*scene.goal, 0.015), cast_shadow=False)
+            sc.add_icosphere("/live/goal/flag", radius=0.07, color=(40, 180, 70), position=(0.0, 0.0, 0.25))
+            self._build_zones(scene, field)
+            self._build_robot(scene)
+            self.trail = sc.add_line_segments("/live/trail", np.zeros((1, 2, 3)), TRAIL_COLOR, thickness=2.5,
+                                              thickness_units="screen", visible=self.visible["trail"])
+            self.scan = sc.add_line_segments("/live/scan", np.zeros((1, 2, 3)), (250, 170, 40),
+                                             thickness=1.0, thickness_units="screen", visible=self.visible["scan"])
+            self.start = sc.add_line_segments("/live/start", self._start_marker(scene), (120, 120, 120),
+                                              thickness=2.0, thickness_units="screen")
+            with self._send_lock:
+                self._sent_version = -1
+            self.arrows = None
+            self.update_field(scene, field, version)
+            for name in ("streamlines", "eq_line", "band"):
+                old = getattr(self, name)
+                if old is not None:
+                    old.remove()
+                    setattr(self, name, None)
+            self.request_slow(scene, field, version)
 
     def _build_zones(self, scene: Scene, field: NavigationField) -> None:
         for z in self.zones:
@@ -163,7 +168,7 @@ class LiveView:
         pts, cols = (self.cache.arrows(scene, field, self.arrow_density, self.color_mode)
                      if self.visible["arrows"] else (None, None))
         saddles = field.saddles()
-        with self._send_lock:
+        with self.nodes, self._send_lock:
             if version < self._sent_version:
                 return False
             self._sent_version = version
@@ -197,7 +202,8 @@ class LiveView:
         return True
 
     def update_robot(self, x: float, y: float, phi: float, theta: float, inside_zone: bool) -> None:
-        """Pose of the tricycle (θ turns the front wheel); red while inside a security ellipse."""
+        """Pose of the tricycle (θ turns the front wheel); red while inside a security ellipse.
+        Call it (and :meth:`update_trail`, :meth:`update_scan`) holding :attr:`nodes`."""
         self.robot.position = (x, y, 0.0)
         self.robot.wxyz = meshes.yaw_wxyz(phi)
         self.front.wxyz = meshes.yaw_wxyz(theta if np.isfinite(theta) else 0.0)
@@ -222,6 +228,10 @@ class LiveView:
             self.scan.points = seg
 
     def set_layer_visible(self, name: str, visible: bool) -> None:
+        with self.nodes:
+            self._set_layer_visible(name, visible)
+
+    def _set_layer_visible(self, name: str, visible: bool) -> None:
         self.visible[name] = bool(visible)
         handles = {"arrows": [self.arrows], "streamlines": [self.streamlines], "equidistant": [self.eq_line, self.band],
                    "saddles": [z.saddle for z in self.zones], "trail": [self.trail], "scan": [self.scan]}[name]
@@ -250,16 +260,18 @@ class LiveView:
             if self._slow.outdated(version):
                 return
             self.last_reached = reached
-            self.streamlines = sc.add_line_segments("/live/field/streamlines", _nonempty(seg), STREAM_COLOR,
-                                                    thickness=1.2, thickness_units="screen")
+            with self.nodes:
+                self.streamlines = sc.add_line_segments("/live/field/streamlines", _nonempty(seg), STREAM_COLOR,
+                                                        thickness=1.2, thickness_units="screen")
         if self.visible["equidistant"]:
             line, band = self.cache.equidistant(scene, field)
             if self._slow.outdated(version):
                 return
-            self.eq_line = sc.add_line_segments("/live/field/equidistant", _nonempty(line), EQ_LINE_COLOR,
-                                                thickness=3.0, thickness_units="screen")
-            self.band = sc.add_line_segments("/live/field/boundary_layer", _nonempty(band), BAND_COLOR,
-                                             thickness=1.5, thickness_units="screen")
+            with self.nodes:
+                self.eq_line = sc.add_line_segments("/live/field/equidistant", _nonempty(line), EQ_LINE_COLOR,
+                                                    thickness=3.0, thickness_units="screen")
+                self.band = sc.add_line_segments("/live/field/boundary_layer", _nonempty(band), BAND_COLOR,
+                                                 thickness=1.5, thickness_units="screen")
 
 
 def _nonempty(seg: np.ndarray) -> np.ndarray:

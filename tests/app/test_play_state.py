@@ -45,6 +45,16 @@ def test_an_error_pauses_with_its_message_until_reset_plays_again():
     assert s.playing and s.error == ""
 
 
+def test_an_error_while_finished_or_paused_does_not_start_the_robot_on_reset():
+    """CI finding: a push failing after the goal (a scene load racing the loop) made Reset play."""
+    for phase in (Phase.FINISHED, Phase.PAUSED):
+        s = PlayState(phase)
+        s.fail("RuntimeError: removed handle")
+        assert s.phase is Phase.ERROR and s.error
+        s.restart(blocked=False)
+        assert s.phase is Phase.PAUSED and not s.playing and s.error == ""
+
+
 def test_step_on_a_finished_run_rewinds_without_playing():
     s = PlayState(Phase.FINISHED)
     s.rewound()

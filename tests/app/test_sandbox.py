@@ -332,3 +332,28 @@ def test_play_state_and_time_scale_guard(app):
     app.sim.step = real_step
     app.resume()  # Play on a failed run starts it over
     assert app.play.phase is Phase.PLAYING and app.play.error == "" and app.sim.t == 0.0
+
+
+def test_scene_loads_and_wheelbase_rebuilds_while_playing_never_fail_the_loop():
+    """CI finding: the loop's pose push wrote to robot nodes a scene load had just replaced
+    ("Cannot assign to 'wxyz' on a removed FrameHandle"); every replacement and every write of the
+    view's nodes now holds one lock."""
+
+    from ispace_viz.app.factory import build_app
+
+    app = build_app(port=0, test_mode=True)
+    try:
+        app.start()
+        app.time_scale = 5.0
+        app.resume()
+        for k in range(24):
+            app.panels.scene_dropdown.value = "corridor" if k % 2 else "cluttered_room"
+            app.panels.sliders["wheelbase"].value = 0.4 + 0.05 * (k % 4)  # rebuilds the robot's nodes
+            app.resume()
+            time.sleep(0.05)
+        time.sleep(0.3)
+        assert app._errors.counts == {}, app._errors.summary()
+        assert app.play.error == "" and app.playing and app.sim.t > 0
+    finally:
+        app.stop()
+        app.server.stop()
