@@ -14,15 +14,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from dataclasses import fields as dataclass_fields
-from functools import cached_property, lru_cache
+from functools import cached_property
 
 import numpy as np
 
 from ispace_viz.core import kernels, parallel
+from ispace_viz.core.gaps import zone_gaps
 from ispace_viz.core.geometry import (
     EllipseArrays,
     SecurityEllipse,
-    ellipse_gap,
     signed_distance_local,
     signed_distances,
     two_closest,
@@ -502,12 +502,6 @@ def _guard_goal(fs: FieldSample, z: Array, goal: complex) -> FieldSample:
     return fs
 
 
-@lru_cache(maxsize=4096)
-def _pair_gap(e1: SecurityEllipse, e2: SecurityEllipse) -> float:
-    """Gap between two zones (both directions), memoised: a slider or a drag keeps most pairs."""
-    return float(min(ellipse_gap(e1, e2), ellipse_gap(e2, e1)))
-
-
 def build_field(
     ellipses: tuple[SecurityEllipse, ...] | list[SecurityEllipse],
     goal: tuple[float, float],
@@ -531,15 +525,7 @@ def build_field(
     ellipses = tuple(ellipses)
     goal = (float(goal[0]), float(goal[1]))
     zp = zone_params(ellipses, goal, q)
-    min_gap = np.inf
-    overlapping: list[tuple[int, int]] = []
-    for i in range(len(ellipses)):
-        for j in range(i + 1, len(ellipses)):
-            g = _pair_gap(ellipses[i], ellipses[j])
-            if g <= 0:
-                overlapping.append((i, j))
-            else:
-                min_gap = min(min_gap, g)
+    min_gap, overlapping = zone_gaps(ellipses)  # sampled zone–zone gaps (core/gaps.py)
     walls = None
     wall_overlaps: list[tuple[int, int]] = []
     if room is not None:
@@ -554,7 +540,7 @@ def build_field(
     delta = max(0.0, float(boundary_layer))
     used = min(delta, 0.95 * min_gap) if np.isfinite(min_gap) else delta
     return NavigationField(ellipses, goal, zp, EllipseArrays.of(ellipses), float(max(used, 0.0)), delta,
-                           float(min_gap), tuple(overlapping), walls, tuple(wall_overlaps))
+                           float(min_gap), overlapping, walls, tuple(wall_overlaps))
 
 
 def heading_gradient(rho: Array, jac: Array) -> Array:

@@ -36,3 +36,36 @@ def test_walker_zone_moves_with_the_walker():
     z = ctrl.record.zones[0]
     assert z.center == pytest.approx(tuple(r.walkers["pos"][-1, 0]))
     assert abs(np.cos(z.angle - r.walkers["heading"][-1, 0])) == pytest.approx(1.0)
+
+
+def test_delta_along_a_crowded_walker_run_is_the_all_pairs_clamp():
+    """The robot's field is rebuilt every step from the walkers' predicted zones; its δ, min_gap and
+    overlap list at every step are those of sampling every pair of zones (core.gaps reference)."""
+    from ispace_viz.core.gaps import pair_gap, zone_gaps_all_pairs
+    from ispace_viz.core.robot import tricycle_step
+    from ispace_viz.core.world import HABITS, WalkerConfig
+
+    base = load_scene(scene_path("fig4_two_walkers")).scene
+    W, D = base.room
+    rng = np.random.default_rng(4)
+    walkers = tuple(WalkerConfig((2.5 + 7.0 * (i + 0.5) / 8, float(rng.uniform(0.6, D - 0.6))),
+                                 (0.8, 1.8) if i % 2 == 0 else (W - 0.8, 1.8), 0.6, HABITS[i % len(HABITS)],
+                                 radius=0.2, axes=(0.45, 0.3)) for i in range(8))
+    scene = replace(base, walkers=walkers, space=replace(base.space, predict="default"))
+    ctrl = WalkerController(scene)
+    r, dt = scene.robot, scene.sim.dt
+    x, y, phi, beta = np.array([r.start[0]]), np.array([r.start[1]]), np.array([r.heading]), np.zeros(1)
+    clamped = overlaps = 0
+    for step in range(1, 61):
+        c = ctrl(step * dt, x, y, phi, beta)
+        f = ctrl.field
+        if step % 4 == 0:
+            pair_gap.cache_clear()
+            gap, over = zone_gaps_all_pairs(f.ellipses)
+            assert (f.min_gap, f.overlapping) == (gap, over)
+            assert f.boundary_layer == min(scene.field.boundary_layer, 0.95 * gap)
+            clamped += f.clamped
+            overlaps += len(over) > 0
+        beta = c.beta
+        x, y, phi = tricycle_step(x, y, phi, c.v, c.theta, r.wheelbase, dt)
+    assert clamped > 0 and overlaps > 0
