@@ -244,7 +244,7 @@ class Episode:
             return 0
         rules, dt, L = self.rules, self.rules.dt, self.scene.robot.wheelbase
         control, append = self.controller.scalar, self._rec.append_row
-        x, y, phi = (float(v) for v in self.final[0])
+        x, y, phi = self.final[0].tolist()
         beta = float(self.final_beta[0])
         t0, k = self._t0, self._k
         t = t0 + k * dt

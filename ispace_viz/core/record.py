@@ -72,27 +72,49 @@ def _dtype(key: str) -> type:
 
 
 class RowRecorder:
-    """One robot's record, one row per step (amortised O(1) appends; the scalar engine path)."""
+    """One robot's record, one row per step (amortised O(1) appends; the scalar engine path).
+
+    Rows wait as tuples and move into the columns in blocks of :attr:`BLOCK` (one numpy item
+    assignment per value, 14 a step, cost more than the step's own arithmetic); :meth:`view`
+    moves the waiting rows first, so it always shows every row appended.
+    """
+
+    BLOCK = 256
 
     def __init__(self, capacity: int = 1024) -> None:
-        self.n = 0
+        self.n = 0  # rows in the columns
         self.cols = {k: np.zeros(capacity, dtype=_dtype(k)) for k in Trajectory.ARRAYS}
         self._order = [self.cols[k] for k in Trajectory.ARRAYS]
-        self._t = self.cols["t"]
+        self._pending: list[tuple] = []
 
     def append_row(self, row: tuple) -> None:
         """Append one value per column, in the order of ``Trajectory.ARRAYS``."""
-        n = self.n
-        if n == len(self._t):
+        pending = self._pending
+        pending.append(row)
+        if len(pending) >= self.BLOCK:
+            self._flush()
+
+    def _flush(self) -> None:
+        pending = self._pending
+        if not pending:
+            return
+        n, m = self.n, len(pending)
+        block = np.array(pending, dtype=float).reshape(m, len(self._order))
+        cap = len(self._order[0])
+        if n + m > cap:
+            new = max(n + m, 2 * cap)
             for k, arr in self.cols.items():
-                self.cols[k] = np.concatenate([arr, np.zeros_like(arr)])
+                grown = np.zeros(new, dtype=arr.dtype)
+                grown[:n] = arr[:n]
+                self.cols[k] = grown
             self._order = [self.cols[k] for k in Trajectory.ARRAYS]
-            self._t = self.cols["t"]
-        for arr, v in zip(self._order, row, strict=True):
-            arr[n] = v
-        self.n = n + 1
+        for j, arr in enumerate(self._order):
+            arr[n:n + m] = block[:, j]
+        self.n = n + m
+        pending.clear()
 
     def view(self) -> dict[str, Array]:
+        self._flush()
         return {k: a[: self.n] for k, a in self.cols.items()}
 
 

@@ -230,3 +230,45 @@ def test_zone_twins_equal_their_vectorized_functions(name):
     _close([(g.rho_x, g.rho_y) for g in got], ref.rho[keep], "rho")
     _close([g.d1 for g in got], ref.d1[keep], "d1")
     assert [g.k1 for g in got] == list(ref.k1[keep])
+
+
+@pytest.mark.parametrize("name", ["cluttered_room", "two_ellipses_passage", "paper_fig9"])
+def test_scalar_field_at_junctions_and_walls_equals_the_kernel(name, monkeypatch):
+    """Points where three or more boundaries (zones and walls) lie within δ of each other (the
+    junction blend) and along the walls, with a wide δ: the scalar field equals the vectorized one,
+    although Eberly's iteration runs only for the zones the distance bounds cannot rule out."""
+    from dataclasses import replace
+
+    import ispace_viz.core.fast as fast
+    from ispace_viz.core.world import WallConfig
+    from tests.conftest import scene_path
+
+    scene = load_scene(scene_path(name)).scene
+    scene = replace(scene, walls=WallConfig(enabled=True), field=replace(scene.field, boundary_layer=1.0))
+    field = scene.build_field()
+    delta, K = field.boundary_layer, len(field.ellipses)
+    W, D = scene.room
+    X, Y = np.meshgrid(np.linspace(0.01, W - 0.01, 160), np.linspace(0.01, D - 0.01, 160))
+    grid = np.stack([X.ravel(), Y.ravel()], -1)
+    d = np.sort(field.boundary_distances(grid), axis=1)
+    junction = (d[:, 1] - d[:, 0] < delta) & (d[:, 2] - d[:, 1] < delta)
+    rng = np.random.default_rng(1)
+    near_wall = np.flatnonzero(np.min(field.walls.distances(grid), axis=1) < 0.4)
+    pts = np.concatenate([grid[rng.permutation(np.flatnonzero(junction))[:500]], grid[rng.choice(near_wall, 300)],
+                          grid[rng.choice(len(grid), 300)]])
+    calls = []
+    distance = fast._zone_distance
+    monkeypatch.setattr(fast, "_zone_distance", lambda *a: calls.append(1) or distance(*a))
+    sf = ScalarField.of(field)
+    got = [sf.evaluate(float(a), float(b)) for a, b in pts]
+    ref = field.evaluate(pts)
+    _close([(g.rho_x, g.rho_y) for g in got], ref.rho, "rho")
+    _close([((g.j00, g.j01), (g.j10, g.j11)) for g in got], ref.jac, "J")
+    _close([g.lam for g in got], ref.lam, "lambda")
+    _close([g.d1 for g in got], ref.d1, "d1")
+    _close([g.d2 for g in got], ref.d2, "d2")
+    _close([(g.n1x, g.n1y) for g in got], ref.normal1, "normal1")
+    _close([(g.n2x, g.n2y) for g in got], ref.normal2, "normal2")
+    assert [g.k1 for g in got] == list(ref.k1) and [g.k2 for g in got] == list(ref.k2)
+    assert junction.sum() >= 100 and np.count_nonzero((ref.lam > 0) & (ref.lam < 1)) >= 300
+    assert len(calls) < 0.8 * K * len(pts)  # the bounds skipped zones (the result is the same)
