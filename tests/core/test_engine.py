@@ -155,3 +155,27 @@ def test_one_metrics_function_behind_every_summary():
     r = replay_metrics(b, a)
     assert all(r[k] == m[k] for k in REPLAY_RUN_KEYS)
     assert m["path_length"] == pytest.approx(float(np.sum(np.hypot(np.diff(b.x), np.diff(b.y)))), abs=1e-12)
+
+
+def test_row_recorder_keeps_every_row_across_blocks_growth_and_views():
+    """The one robot's record: rows wait in blocks and the columns grow, but a view taken at any
+    time shows exactly the rows appended so far, and earlier views are never written again."""
+    from ispace_viz.core.record import RowRecorder
+
+    rec = RowRecorder(capacity=100)
+    rng = np.random.default_rng(0)
+    rows = []
+    views = []
+    for i in range(3 * RowRecorder.BLOCK + 37):
+        row = tuple(rng.normal(size=11)) + (int(rng.integers(-1, 6)), int(rng.integers(-1, 6)), float(rng.uniform()))
+        rec.append_row(row)
+        rows.append(row)
+        if i % 97 == 0:
+            views.append((len(rows), {k: v.copy() for k, v in rec.view().items()}, rec.view()))
+    final = rec.view()
+    want = {k: np.array([r[j] for r in rows]) for j, k in enumerate(Trajectory.ARRAYS)}
+    for k in Trajectory.ARRAYS:
+        assert np.array_equal(final[k], want[k]) and final[k].dtype == (int if k.startswith("zone") else float)
+    for n, copied, live in views:
+        for k in Trajectory.ARRAYS:
+            assert np.array_equal(copied[k], want[k][:n]) and np.array_equal(live[k], want[k][:n])
