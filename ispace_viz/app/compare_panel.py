@@ -243,24 +243,31 @@ class ComparePanel:
         self._push(full=True)
 
     def _push(self, full: bool) -> None:
+        """Poses (and with ``full`` trails and run lines) of both rooms. Under the lock only O(1)
+        record snapshots are taken; the copies are made outside it. The node writes hold the lock
+        too (rooms are rebuilt under it: a removed handle is never written)."""
+        records = {}
         with self._lock:
             if not self._nodes:
                 return
             poses = {}
-            trails = {}
             for tag, sim in self.sims.items():
                 last = sim.last
                 theta = float(last.theta[0]) if last is not None else 0.0
                 poses[tag] = (float(sim.x[0]), float(sim.y[0]), float(sim.phi[0]), theta)
                 if full:
-                    traj = sim.trajectory()
-                    stride = max(1, int(np.ceil(len(traj) / TRAIL_POINTS)))
-                    xy = np.stack([traj.x[::stride], traj.y[::stride]], -1)
-                    trails[tag] = (np.vstack([xy, [[traj.x[-1], traj.y[-1]]]]), traj)
-            nodes = dict(self._nodes)
-        with self.target.atomic():
+                    records[tag] = sim.live_record()
+        trails = {}
+        for tag, record in records.items():
+            traj = record.trajectory()
+            stride = max(1, int(np.ceil(len(traj) / TRAIL_POINTS)))
+            xy = np.stack([traj.x[::stride], traj.y[::stride]], -1)
+            trails[tag] = (np.vstack([xy, [[traj.x[-1], traj.y[-1]]]]), traj)
+        with self._lock, self.target.atomic():
             for tag, (x, y, phi, theta) in poses.items():
-                robot, front, trail = nodes[tag]
+                if tag not in self._nodes:
+                    continue
+                robot, front, trail = self._nodes[tag]
                 robot.position = (x, y, 0.0)
                 robot.wxyz = meshes.yaw_wxyz(phi)
                 front.wxyz = meshes.yaw_wxyz(theta if np.isfinite(theta) else 0.0)
