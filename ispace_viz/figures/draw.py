@@ -48,6 +48,16 @@ def draw_path(ax, x, y, key: str, label: str, lw: float = 2.2, **kw) -> None:
             **kw)
 
 
+def label_panel(ax, xlabel: str, ylabel: str, title: str, legend_size: float | None = 9) -> None:
+    """Axis labels, the panel title, the light grid and (``legend_size``) the legend of a plot panel."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, color="#e5e5e5")
+    if legend_size is not None:
+        ax.legend(fontsize=legend_size)
+
+
 def fmt(v, spec: str = ".2f") -> str:
     """A number for a caption ("-" for None)."""
     return "-" if v is None else format(v, spec)

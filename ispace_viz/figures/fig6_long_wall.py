@@ -18,7 +18,7 @@ from ispace_viz.core.geometry import SecurityEllipse
 from ispace_viz.core.robot import wrap
 from ispace_viz.core.sim import Trajectory, heading_total_variation
 from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
-from ispace_viz.figures.draw import COLORS, draw_path, draw_scene, fmt
+from ispace_viz.figures.draw import COLORS, draw_path, draw_scene, fmt, label_panel
 from ispace_viz.learn.models import KINDS, LABELS
 
 SCENE = "long_wall"
@@ -114,11 +114,7 @@ def draw(fig, m: Measured) -> None:
         ax2.plot(pts[:, 0], np.degrees(d[kind]), color=COLORS[kind], lw=1.6,
                  label=f"{LABELS[kind]} ({n['n_params']} params): variation {n['heading_variation_rad']:.2f} rad, "
                        f"max error {n['max_error_to_teacher_deg']:.1f}°")
-    ax2.set_xlabel("x along the wall (m)")
-    ax2.set_ylabel("direction (°)")
-    ax2.set_title("(b) the learned direction along the wall")
-    ax2.grid(True, color="#e5e5e5")
-    ax2.legend(fontsize=9)
+    label_panel(ax2, "x along the wall (m)", "direction (°)", "(b) the learned direction along the wall")
 
 
 FIGURE = FigureSpec(

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
-from ispace_viz.figures.draw import COLORS, draw_path, draw_scene, fmt
+from ispace_viz.figures.draw import COLORS, draw_path, draw_scene, fmt, label_panel
 
 SCENE = "paper_fig9"
 KEYS = ("mean_deviation", "max_deviation", "test_angle_error_deg", "reached_goal", "entered_zone",
@@ -72,11 +72,8 @@ def draw(fig, m: Measured) -> None:
         nk = m.numbers[k]
         ax2.plot(t, dev, color=COLORS[k], lw=1.8,
                  label=f"{label}: mean {nk['mean_deviation']:.3f} m, max {nk['max_deviation']:.3f} m")
-    ax2.set_xlabel("t (s)")
-    ax2.set_ylabel("distance to the teacher's path (m)")
-    ax2.set_title("(b) deviation of each replay from the teacher")
-    ax2.grid(True, color="#e5e5e5")
-    ax2.legend(fontsize=10)
+    label_panel(ax2, "t (s)", "distance to the teacher's path (m)", "(b) deviation of each replay from the teacher",
+                legend_size=10)
 
 
 FIGURE = FigureSpec(
