@@ -12,22 +12,9 @@ from ispace_viz.scene import SceneError
 from ispace_viz.study.output import check_out, write_rows
 from tests.conftest import ROOT, run_cli
 from tests.study.cluster import external_cluster
+from tests.study.tiny import tiny_study
 
-STUDY = """
-name = "tiny_cli"
-[family]
-count = 2
-seed = 5
-room = [8.0, 6.0]
-zones = [1, 3]
-[sweep]
-grid = 4
-headings = 1
-[set]
-"sim.duration" = 12.0
-[vary]
-"field.boundary_layer" = [0.0, 0.3]
-"""
+STUDY = tiny_study("tiny_cli", count=2, seed=5, duration_s=12.0)
 #: The three-scheduler study: two shipped scenes whose passages stall at δ = 0 (Fig 8), so the rows
 #: carry the boundary-layer claim as well as the scheduler equality (a random two-room family is too
 #: small a sample for the claim: with walls it gave equal shares).

@@ -10,22 +10,9 @@ from ispace_viz.study.runner import aggregate, run_study
 from ispace_viz.study.spec import loads_study
 from ispace_viz.study.tasks import run_task, study_tasks
 from tests.study.cluster import external_cluster
+from tests.study.tiny import tiny_study
 
-TINY = """
-name = "tiny"
-[family]
-count = 3
-seed = 11
-room = [8.0, 6.0]
-zones = [1, 3]
-[sweep]
-grid = 4
-headings = 1
-[set]
-"sim.duration" = 8.0
-[vary]
-"field.boundary_layer" = [0.0, 0.3]
-"""
+TINY = tiny_study("tiny", count=3, seed=11, duration_s=8.0)
 
 
 def test_rows_do_not_depend_on_the_order_results_arrive():
