@@ -137,24 +137,39 @@ def main(args: argparse.Namespace) -> int:
         if app.replay.stale:
             print(f"warning: the replay does not match the live scene ({', '.join(app.replay.stale_parts)} "
                   "differ); it is shown marked stale", file=sys.stderr)
+    urls = _announce_port(args, server, "")
+    print(f"ispace-viz sandbox: {'  '.join(urls)}  (scene '{app.scene.name}', Ctrl-C stops)", flush=True)
+    app.start()
+
+    def stop() -> None:
+        app.replay.stop()
+        app.lab.stop()
+        app.stop()
+        server.stop()
+
+    return _serve_until_interrupted(stop)
+
+
+def _announce_port(args: argparse.Namespace, server, warning_suffix: str) -> list[str]:
+    """Say when the asked port was taken and warn when the host exposes the sandbox; the URLs."""
     actual = server.get_port()
     if args.port and actual != args.port:
         print(f"port {args.port} is taken; serving on port {actual} instead", file=sys.stderr)
     urls, warning = serve_urls(args.host, actual)
     if warning is not None:
-        print(f"warning: {warning}", file=sys.stderr)
-    print(f"ispace-viz sandbox: {'  '.join(urls)}  (scene '{app.scene.name}', Ctrl-C stops)", flush=True)
-    app.start()
+        print(f"warning: {warning}{warning_suffix}", file=sys.stderr)
+    return urls
+
+
+def _serve_until_interrupted(stop) -> int:
+    """Serve until Ctrl-C, then ``stop()`` everything and say so."""
     try:
         while True:
             time.sleep(0.5)
     except KeyboardInterrupt:
         pass
     finally:
-        app.replay.stop()
-        app.lab.stop()
-        app.stop()
-        server.stop()
+        stop()
         print("stopped", flush=True)
     return 0
 
@@ -175,22 +190,13 @@ def _serve_classroom(args: argparse.Namespace, scene: str | Path | None, result)
     server = classroom.server
     for w in classroom.loaded.warnings:
         print(f"warning: {w}", file=sys.stderr)
-    actual = server.get_port()
-    if args.port and actual != args.port:
-        print(f"port {args.port} is taken; serving on port {actual} instead", file=sys.stderr)
-    urls, warning = serve_urls(args.host, actual)
-    if warning is not None:
-        print(f"warning: {warning} (per-client: each browser gets a sandbox; replay folders are saved on this "
-              "machine)", file=sys.stderr)
+    urls = _announce_port(args, server, " (per-client: each browser gets a sandbox; replay folders are saved on "
+                                        "this machine)")
     print(f"ispace-viz sandbox: {'  '.join(urls)}  (per-client: one sandbox per browser, at most "
           f"{args.max_clients}; scene '{classroom.loaded.scene.name}', Ctrl-C stops)", flush=True)
-    try:
-        while True:
-            time.sleep(0.5)
-    except KeyboardInterrupt:
-        pass
-    finally:
+
+    def stop() -> None:
         classroom.stop()
         server.stop()
-        print("stopped", flush=True)
-    return 0
+
+    return _serve_until_interrupted(stop)
