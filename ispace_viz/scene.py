@@ -11,6 +11,7 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -86,6 +87,18 @@ def _is_num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
+def name_and_description(fail: Callable[[str, str], SceneError], data: dict, default_name: str) -> tuple[str, str]:
+    """A scene's or study's top-level ``name`` (non-empty; ``default_name`` if absent) and
+    ``description`` (a string; empty if absent); ``fail(key, message)`` makes the error."""
+    name = data.get("name", default_name)
+    if not isinstance(name, str) or not name:
+        raise fail("name", "must be a non-empty string")
+    desc = data.get("description", "")
+    if not isinstance(desc, str):
+        raise fail("description", "must be a string")
+    return name, desc
+
+
 class _Checker:
     def __init__(self, source: str) -> None:
         self.source = source
@@ -157,12 +170,7 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     if not isinstance(data, dict):
         raise ck.fail("", "not a TOML document")
     ck.keys(data, "", "")
-    name = data.get("name", default_name)
-    if not isinstance(name, str) or not name:
-        raise ck.fail("name", "must be a non-empty string")
-    desc = data.get("description", "")
-    if not isinstance(desc, str):
-        raise ck.fail("description", "must be a string")
+    name, desc = name_and_description(ck.fail, data, default_name)
 
     room_t = ck.table(data, "room")
     W, D = ck.pair(room_t, "size", "room", positive=True)

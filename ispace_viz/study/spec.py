@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from ispace_viz.scene import SceneError, _is_num, read_source
+from ispace_viz.scene import SceneError, _is_num, name_and_description, read_source
 
 #: Allowed keys of each table of a study file.
 STUDY_SCHEMA: dict[str, tuple[str, ...]] = {
@@ -177,12 +177,7 @@ def parse_study(data: dict, source: str, base: Path, default_name: str = "study"
     """Validate a study's raw TOML tables (scene values are checked later, scene by scene)."""
     ck = _StudyChecker(source)
     ck.keys(data, "")
-    name = data.get("name", default_name)
-    if not isinstance(name, str) or not name:
-        raise ck.fail("name", "must be a non-empty string")
-    desc = data.get("description", "")
-    if not isinstance(desc, str):
-        raise ck.fail("description", "must be a string")
+    name, desc = name_and_description(ck.fail, data, default_name)
     fam_t, files_t = ck.table(data, "family"), ck.table(data, "scenes")
     if fam_t is not None and files_t is not None:
         raise ck.fail("scenes", "give either [family] or [scenes], not both")
