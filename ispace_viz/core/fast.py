@@ -18,7 +18,8 @@ scalar twin (this module)           vectorized source of truth
 :func:`end_code_scalar`             :func:`ispace_viz.core.rules.end_code`
 ==================================  ===============================================
 
-Also: :meth:`ScalarField.boundary_derivatives` twins ``NavigationField._boundary_derivatives``
+The field's twins live in :mod:`ispace_viz.core.fast_field` (re-exported here). Also:
+:meth:`ScalarField.boundary_derivatives` twins ``NavigationField._boundary_derivatives``
 (a zone's or a wall's field, SPEC §8), and :mod:`ispace_viz.core.fast_guard` holds the twins of
 the steering guards of :mod:`ispace_viz.core.guard` (SPEC §9). The constants are read from a
 built :class:`NavigationField` and :class:`Scene`. Anything outside
@@ -28,14 +29,18 @@ the generic case (a division by zero at an ellipse centre or a focal point) rais
 
 from __future__ import annotations
 
-import cmath
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from ispace_viz.core.eberly import NEWTON_STOP
+from ispace_viz.core.fast_field import (  # noqa: F401 - re-exported: the field's scalar twins
+    PRUNE_MARGIN_M,
+    FastPathUnavailable,
+    ScalarField,
+    ScalarSample,
+    closest_local_scalar,
+)
 from ispace_viz.core.fast_guard import barrier_steering_scalar, saddle_escape_scalar
-from ispace_viz.core.field import GOAL_GUARD_M, NavigationField
 from ispace_viz.core.robot import STRAIGHT_EPS
 from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules
 from ispace_viz.core.world import Scene
@@ -44,35 +49,6 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
 _INF = math.inf
-#: Rounding allowance of the distance bounds that skip zones and boundaries (m; see evaluate).
-PRUNE_MARGIN_M = 1e-9
-#: Same iteration cap as eberly._closest_local (whose NEWTON_STOP is used too).
-_NEWTON_ITERATIONS = 40
-
-
-class FastPathUnavailable(ArithmeticError):
-    """The scalar path met a non-generic case; use the vectorized kernel for this step."""
-
-
-class ScalarSample(NamedTuple):
-    """The blended field at one point (the scalar twin of ``FieldSample`` for N = 1)."""
-
-    rho_x: float
-    rho_y: float
-    j00: float
-    j01: float
-    j10: float
-    j11: float
-    d1: float
-    d2: float
-    k1: int
-    k2: int
-    lam: float
-    inside: bool
-    n1x: float
-    n1y: float
-    n2x: float = 0.0
-    n2y: float = 0.0
 
 
 class ScalarStep(NamedTuple):
@@ -86,7 +62,6 @@ class ScalarStep(NamedTuple):
     S: float
     sample: ScalarSample
 
-
 def wrap_scalar(angle: float) -> float:
     """Map an angle to (−π, π] exactly like :func:`ispace_viz.core.robot.wrap`."""
     a = (angle + _PI) % _TWO_PI - _PI
@@ -95,295 +70,6 @@ def wrap_scalar(angle: float) -> float:
 
 def _sign(v: float) -> float:
     return 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
-
-
-def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[float, float]:
-    """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of eberly._closest_local)."""
-    ax, by = a * x0, b * y0
-    a2, b2 = a * a, b * b
-    # (conditionals written as the builtins max/min decide, which cost more than the arithmetic here)
-    t = by - b2
-    t_hi = math.sqrt(ax * ax + by * by) - a2
-    if t_hi > t:
-        t = t_hi
-    if 1e-300 > by:  # as in eberly._closest_local
-        by = 1e-300
-    try:
-        for _ in range(_NEWTON_ITERATIONS):
-            da = t + a2
-            db = t + b2
-            if by > db:
-                db = by
-            ra = ax / da
-            rb = by / db
-            ra *= ra
-            rb *= rb
-            s1 = ra + rb
-            # Newton on H(t) = (f + 1)^(−1/2) − 1, as in eberly._closest_local.
-            step = (s1 * (math.sqrt(s1) - 1.0)) / (ra / da + rb / db) if s1 > 1.0 else 0.0
-            t = t + step
-            if not step > NEWTON_STOP * (t + a2):
-                break
-        xc = a2 * x0 / (t + a2)
-        if a < xc:
-            xc = a
-    except ZeroDivisionError as e:
-        raise FastPathUnavailable("ellipse centre") from e
-    if (t + b2) > 1e-7 * b2:
-        yc = b2 * y0 / (t + b2)
-        if b < yc:
-            yc = b
-    else:
-        r = xc / a
-        yc = b * math.sqrt(max(0.0, 1.0 - r * r))
-    return xc, yc
-
-
-@dataclass(frozen=True)
-class ScalarField:
-    """Per-zone constants of a :class:`NavigationField` as Python scalars (rebuilt per field)."""
-
-    goal: complex
-    delta: float
-    zones: tuple[tuple[float, ...], ...]  # (cx, cy, a, b, cos, sin) per zone
-    fields: tuple[tuple[complex, complex, float, complex, float], ...]  # (center, rot, c, ζ_g, q)
-    walls: tuple[tuple[float, float, float, complex], ...] = ()  # (n_x, n_y, c, g') per margin line
-    saddles: tuple[tuple[float, float], ...] = ()  # the zones' stagnation points (the saddle escape)
-
-    @staticmethod
-    def of(field: NavigationField) -> ScalarField:
-        e, zp = field.arrays, field.zones
-        zones = tuple(
-            (float(e.cx[k]), float(e.cy[k]), float(e.a[k]), float(e.b[k]), float(e.cos[k]), float(e.sin[k]))
-            for k in range(len(e))
-        )
-        fields = tuple(
-            (complex(zp.center[k]), complex(zp.rot[k]), float(zp.c[k]), complex(zp.zeta_goal[k]), float(zp.q[k]))
-            for k in range(len(zones))
-        )
-        walls = ()
-        if field.walls is not None:
-            w = field.walls
-            walls = tuple((float(w.normal[i, 0]), float(w.normal[i, 1]), float(w.offset[i]), complex(w.image[i]))
-                          for i in range(len(w)))
-        saddles = tuple((float(x), float(y)) for x, y in field.saddles())
-        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, walls, saddles)
-
-    def signed_distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
-        """Signed distance to zone k and the world outward normal (twin of geometry.signed_distances)."""
-        zone = self.zones[k]
-        return _zone_distance(zone, px - zone[0], py - zone[1])
-
-    def zone_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
-        """F and F' of zone k's own field at z (twin of field._zone_derivatives)."""
-        center, rot, c, zg, q = self.fields[k]
-        w = rot * (z - center)
-        s = cmath.sqrt(w - c) * cmath.sqrt(w + c)
-        zeta = 0.5 * (w + s)
-        try:
-            inv_s = 1.0 / s
-            zeta_z = rot * zeta * inv_s
-            zeta_zz = -(rot * rot) * c * c * (0.5 * inv_s * inv_s * inv_s)
-            u = zeta - zg
-            inv_u = 1.0 / u
-            inv_zeta = 1.0 / zeta
-            h = inv_u - q * inv_zeta
-            dh = q * inv_zeta * inv_zeta - inv_u * inv_u
-        except ZeroDivisionError as e:
-            raise FastPathUnavailable("focal point or goal image") from e
-        F = -zeta_z * h
-        dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
-        return F, dF
-
-    def boundary_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
-        """F, F' of boundary k: zone k < K or wall k − K (twin of NavigationField._boundary_derivatives)."""
-        K = len(self.zones)
-        if k < K:
-            return self.zone_derivatives(k, z)
-        img = self.walls[k - K][3]
-        try:
-            u = 1.0 / (z - self.goal)
-            v = 1.0 / (z - img)
-        except ZeroDivisionError as e:
-            raise FastPathUnavailable("goal") from e
-        return -(u + v), u * u + v * v
-
-    def _junction(self, z: complex, every: list, k2: int) -> tuple[float, ...]:
-        """The symmetric blend over every boundary (twin of NavigationField._junction_blend).
-
-        ``every``: (d, n_x, n_y, index) of the boundaries whose distance is known, in index order
-        (at least all within 2δ of the closest, see :meth:`evaluate`). Only the *live* boundaries
-        (d < d_min + δ) get a weight, and a factor s((d_j − d_k)/δ) of a live weight differs from
-        1 (its s' from 0) only if d_j < d_min + 2δ: the others multiply by exactly 1 and add
-        exactly 0, so they are left out (the same floating-point result, far fewer operations).
-        """
-        delta = self.delta
-        dmin = _INF
-        for e in every:
-            if e[0] < dmin:
-                dmin = e[0]
-        reach = dmin + 2.0 * delta + PRUNE_MARGIN_M
-        near = [e for e in every if e[0] < reach]
-        cut = dmin + delta
-        w, grad, live = [], [], []
-        for dk, nkx, nky, k in near:
-            if not dk < cut:
-                continue
-            wk, gx, gy = 1.0, 0.0, 0.0
-            for dj, njx, njy, j in near:
-                if j == k:
-                    continue
-                u = (dj - dk) / delta
-                uc = -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
-                sj = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
-                dsj = 0.75 * (1.0 - uc * uc) if abs(u) < 1.0 else 0.0
-                f = wk * dsj / delta
-                gx, gy = gx * sj + f * (njx - nkx), gy * sj + f * (njy - nky)
-                wk = wk * sj
-            w.append(wk)
-            grad.append((gx, gy))
-            live.append(k)
-        W = sum(w)
-        gWx, gWy = sum(g[0] for g in grad), sum(g[1] for g in grad)
-        rx = ry = j00 = j01 = j10 = j11 = 0.0
-        lam = 0.0
-        for wk, (g0, g1), k in zip(w, grad, live, strict=True):
-            if not wk > 0:
-                continue
-            wt = wk / W
-            gwx, gwy = (g0 - wt * gWx) / W, (g1 - wt * gWy) / W
-            F, dF = self.boundary_derivatives(k, z)
-            rkx, rky = F.real, -F.imag
-            j00 += wt * dF.real + rkx * gwx
-            j01 += wt * -dF.imag + rkx * gwy
-            j10 += wt * -dF.imag + rky * gwx
-            j11 += wt * -dF.real + rky * gwy
-            rx += wt * rkx
-            ry += wt * rky
-            if k == k2:
-                lam = wk / W
-        return rx, ry, j00, j01, j10, j11, lam
-
-    def evaluate(self, px: float, py: float) -> ScalarSample:
-        """Blended ρ, J and switching data at one point (twin of NavigationField.evaluate).
-
-        Eberly's iteration runs only for the zones that can matter: with r = |p − o|, every zone
-        has r − a ≤ d ≤ r − b, and the walls' distances are exact, so U₁ ≤ U₂, the two smallest
-        of the walls' distances and the zones' r − b, bound d₁ and d₂ from above. A zone with
-        r − a > max(U₂, U₁ + 2δ) can be neither of the two closest nor within δ of the second
-        (the junction test) nor within 2δ of the closest (the junction's weights): it is skipped,
-        and the sample is the same, bit for bit.
-        """
-        z = complex(px, py)
-        zones, walls = self.zones, self.walls
-        K = len(zones)
-        if K == 0 and not walls:
-            u = z - self.goal
-            if abs(u) < GOAL_GUARD_M:
-                return ScalarSample(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
-            F, dF = -1.0 / u, 1.0 / (u * u)
-            return ScalarSample(F.real, -F.imag, dF.real, -dF.imag, -dF.imag, -dF.real,
-                                _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
-        delta = self.delta
-        blend = delta > 0 and K + len(walls) >= 2
-        # (d, n_x, n_y, index) of the walls (their normals are the gradients of their distances)
-        wall_e = [(wx * px + wy * py - wc, wx, wy, K + i) for i, (wx, wy, wc, _) in enumerate(walls)]
-        every = []  # (d, n_x, n_y, index) of every boundary computed, in index order
-        if K > 1 or (K and walls):
-            u1 = u2 = _INF
-            for d, _, _, _ in wall_e:
-                if d < u1:
-                    u1, u2 = d, u1
-                elif d < u2:
-                    u2 = d
-            rel = []
-            for zone in zones:
-                dx, dy = px - zone[0], py - zone[1]
-                r = math.sqrt(dx * dx + dy * dy)
-                rel.append((dx, dy, r))
-                d = r - zone[3]
-                if d < u1:
-                    u1, u2 = d, u1
-                elif d < u2:
-                    u2 = d
-            reach = u1 + 2.0 * delta if blend else u2
-            if u2 > reach:
-                reach = u2
-            reach += PRUNE_MARGIN_M
-            for k in range(K):
-                zone = zones[k]
-                dx, dy, r = rel[k]
-                if r - zone[2] <= reach:
-                    every.append((*_zone_distance(zone, dx, dy), k))
-        elif K:
-            zone = zones[0]
-            every.append((*_zone_distance(zone, px - zone[0], py - zone[1]), 0))
-        every += wall_e
-        d1 = d2 = d3 = _INF
-        k1 = k2 = -1
-        n1x = n1y = n2x = n2y = 0.0
-        for d, nx, ny, k in every:
-            if d < d1:
-                d3 = d2
-                d2, k2, n2x, n2y = d1, k1, n1x, n1y
-                d1, k1, n1x, n1y = d, k, nx, ny
-            elif d < d2:
-                d3 = d2
-                d2, k2, n2x, n2y = d, k, nx, ny
-            elif d < d3:
-                d3 = d
-        F1, dF1 = self.boundary_derivatives(k1, z)
-        rx, ry = F1.real, -F1.imag
-        j00, j01, j10, j11 = dF1.real, -dF1.imag, -dF1.imag, -dF1.real
-        lam = 0.0
-        if blend:
-            uu = (d1 - d2) / delta
-            if uu > -1.0 and d3 - d2 < delta:
-                rx, ry, j00, j01, j10, j11, lam = self._junction(z, every, k2)
-            elif uu > -1.0:
-                uc = 1.0 if uu > 1.0 else uu
-                lam = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
-                dlam = 0.75 * (1.0 - uc * uc) if abs(uu) < 1.0 else 0.0
-                F2, dF2 = self.boundary_derivatives(k2, z)
-                r2x, r2y = F2.real, -F2.imag
-                gs = dlam / delta
-                gx, gy = gs * (n1x - n2x), gs * (n1y - n2y)
-                om = 1.0 - lam
-                drx, dry = r2x - rx, r2y - ry
-                j00 = om * j00 + lam * dF2.real + drx * gx
-                j01 = om * j01 + lam * -dF2.imag + drx * gy
-                j10 = om * j10 + lam * -dF2.imag + dry * gx
-                j11 = om * j11 + lam * -dF2.real + dry * gy
-                rx, ry = om * rx + lam * r2x, om * ry + lam * r2y
-        ins = d1 < 0
-        if ins:
-            rx, ry = n1x, n1y
-            j00 = j01 = j10 = j11 = 0.0
-            lam = 0.0
-        if abs(z - self.goal) < GOAL_GUARD_M:
-            rx = ry = j00 = j01 = j10 = j11 = 0.0
-        return ScalarSample(rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1x, n1y, n2x, n2y)
-
-
-def _zone_distance(zone: tuple[float, ...], dx: float, dy: float) -> tuple[float, float, float]:
-    """Signed distance and world outward normal of the point at (dx, dy) from a zone's centre
-    (``zone`` = (cx, cy, a, b, cos γ, sin γ); :meth:`ScalarField.signed_distance`)."""
-    _, _, a, b, co, si = zone
-    lx = co * dx + si * dy
-    ly = -si * dx + co * dy
-    x0, y0 = abs(lx), abs(ly)
-    xc, yc = closest_local_scalar(x0, y0, a, b)
-    qa, qb = x0 / a, y0 / b
-    dist = math.hypot(x0 - xc, y0 - yc)
-    d = -dist if qa * qa + qb * qb < 1.0 else dist
-    nx, ny = xc / (a * a), yc / (b * b)
-    norm = math.hypot(nx, ny)
-    if not norm > 0:
-        norm = 1.0
-    nx = (-nx if lx < 0 else nx) / norm
-    ny = (-ny if ly < 0 else ny) / norm
-    return d, co * nx - si * ny, si * nx + co * ny
-
 
 @dataclass(frozen=True)
 class ScalarController:

@@ -239,7 +239,7 @@ def test_scalar_field_at_junctions_and_walls_equals_the_kernel(name, monkeypatch
     although Eberly's iteration runs only for the zones the distance bounds cannot rule out."""
     from dataclasses import replace
 
-    import ispace_viz.core.fast as fast
+    import ispace_viz.core.fast_field as fast_field
     from ispace_viz.core.world import WallConfig
     from tests.conftest import scene_path
 
@@ -257,8 +257,8 @@ def test_scalar_field_at_junctions_and_walls_equals_the_kernel(name, monkeypatch
     pts = np.concatenate([grid[rng.permutation(np.flatnonzero(junction))[:500]], grid[rng.choice(near_wall, 300)],
                           grid[rng.choice(len(grid), 300)]])
     calls = []
-    distance = fast._zone_distance
-    monkeypatch.setattr(fast, "_zone_distance", lambda *a: calls.append(1) or distance(*a))
+    distance = fast_field._zone_distance
+    monkeypatch.setattr(fast_field, "_zone_distance", lambda *a: calls.append(1) or distance(*a))
     sf = ScalarField.of(field)
     got = [sf.evaluate(float(a), float(b)) for a, b in pts]
     ref = field.evaluate(pts)
