@@ -7,6 +7,9 @@
   hidden and the live loop paused, and "Back to live sandbox" undoes exactly that;
 * the "Replay" folder: the Timeline slider (s), Play / Pause / speed, overlay mode, the metrics
   table, a uPlot of each model's distance to the teacher path, save / load of replay folders;
+* an encounter replay (:mod:`ispace_viz.app.encounter_panel`: "Replay encounter" on a walker
+  scene, or a loaded encounter folder) plays predict none / default / habit in the same view,
+  each lane with its walkers (:class:`~ispace_viz.app.encounter_data.EncounterRuns`);
 * a scene listener compares the live scene with the one the runs were learned on and marks the
   replay stale (GUI banner, a label in every room, a Re-learn button) when they differ.
 """
@@ -21,22 +24,23 @@ import numpy as np
 import viser
 
 from ispace_viz.app import gate
+from ispace_viz.app.encounter_data import EncounterRuns
+from ispace_viz.app.encounter_panel import EncounterPanel
 from ispace_viz.app.learn_panel import LearnPanel, learn_defaults, learn_table
 from ispace_viz.app.replay_data import (
     RUNS,
     ReplayRuns,
     changed_parts,
     config_note,
-    deviation_curve,
     metrics_markdown,
-    row_at,
     scene_fingerprint,
 )
 from ispace_viz.app.replay_io import load_replay, replay_dir
 from ispace_viz.app.replay_view import COLOR_NAMES, COLORS, ReplayView
 from ispace_viz.app.target import Target
 from ispace_viz.core.world import Scene
-from ispace_viz.learn.metrics import point_to_path
+from ispace_viz.learn.encounter_replay import EncounterReplay
+from ispace_viz.learn.encounter_storage import save_encounter
 from ispace_viz.learn.storage import ReplayLoadError, save_result
 
 #: Playback frame rate of the timeline (Hz).
@@ -69,14 +73,13 @@ class ReplayController:
         self.target = app.target
         self.view = ReplayView(self.target)
         self.result: Any = None
-        self.runs: ReplayRuns | None = None
+        self.runs: ReplayRuns | EncounterRuns | None = None
         self.fingerprint: dict | None = None
         self.stale_parts: list[str] = []
         self.showing = False
         self._live_was_playing = False
         self._saved_camera: tuple | None = None
         self._live_room = app.scene.room
-        self._row_deviation: dict[str, np.ndarray] = {}
         self._lock = threading.RLock()
         self._play = threading.Event()
         self._player: threading.Thread | None = None
@@ -85,6 +88,9 @@ class ReplayController:
         self.learn = LearnPanel(self.target.gui, self._live_scene, self._on_learned,
                                 learn_defaults(getattr(loaded, "raw", None)), order=order)
         self._build_gui()
+        self.encounter = EncounterPanel(self.target.gui, self.learn.folder, self._live_scene,
+                                        lambda rep, wall: self.install(rep, f"recorded in the GUI in {wall:.2f} s"))
+        self.encounter.scene_changed(app.scene)
         app.scene_listeners.append(self.on_scene_changed)
 
     # -- GUI ---------------------------------------------------------------------------------
@@ -137,26 +143,31 @@ class ReplayController:
         self.install(result, f"learned in the GUI in {wall_s:.2f} s")
 
     def install(self, result: Any, source: str) -> None:
-        """Show a learn result (learned or loaded) in the replay view and switch to it."""
-        runs = ReplayRuns.of(result, source)
-        t, curves = deviation_curve(runs)
-        dt = float(np.median(np.diff(runs.teacher.t))) if len(runs.teacher) > 1 else 0.01
+        """Show a learn result or a recorded encounter (made here or loaded) in the replay view and
+        switch to it."""
+        encounter = isinstance(result, EncounterReplay)
+        runs = EncounterRuns.of(result, source) if encounter else ReplayRuns.of(result, source)
+        title, t, curves = runs.curves()
+        first = runs.run(runs.lanes[0][0])
+        dt = float(np.median(np.diff(first.t))) if len(first) > 1 else 0.01
         with self._lock:
             self.pause()
             self.result, self.runs = result, runs
-            teacher_xy = np.stack([runs.teacher.x, runs.teacher.y], -1)
-            # Each recorded row's distance to the teacher's path (what mean/max_deviation average).
-            self._row_deviation = {k: point_to_path(np.stack([runs.run(k).x, runs.run(k).y], -1), teacher_xy)
-                                   for k in ("pbg", "vfb")}
             self.fingerprint = scene_fingerprint(runs.scene)
             self.view.show(runs)
             self.timeline.max = runs.duration_s
             self.timeline.step = dt
             self.timeline.value = 0.0
-            note = config_note(getattr(result, "config", None), runs.metrics)
-            self.metrics_md.content = (f"**{runs.scene.name}** — {source}\n\n"
-                                       + metrics_markdown(runs.metrics, note))
-            self.plot.data = (t, curves["pbg"], curves["vfb"])
+            table = (runs.metrics_markdown() if encounter else
+                     metrics_markdown(runs.metrics, config_note(getattr(result, "config", None), runs.metrics)))
+            self.metrics_md.content = f"**{runs.scene.name}** — {source}\n\n" + table
+            self.legend.content = " · ".join(f"**{COLOR_NAMES[k]}** {lab}" for k, lab in runs.lanes)
+            series = ({"label": "t (s)"}, *({"label": f"{label} (m)", "stroke": _hex(COLORS[k]), "width": 2}
+                                            for k, label in runs.lanes if k in curves))
+            with self.target.atomic():
+                self.plot.title = title
+                self.plot.series = series
+                self.plot.data = (t, *(curves[k] for k, _ in runs.lanes if k in curves))
             self.folder.visible = True
             self._on_timeline()
         self.on_scene_changed(self._live_scene())
@@ -209,12 +220,11 @@ class ReplayController:
         t = float(v if v is not None else self.view.t_s)
         self.view.set_time(t)
         parts = []
-        for key, label in RUNS:
+        for key, label in self.runs.lanes:
             traj = self.runs.run(key)
             state = "running" if t < traj.t[-1] else f"ended at {traj.t[-1]:.2f} s ({traj.end_reason})"
-            if key in self._row_deviation:  # at the last recorded row at or before t
-                state += f", {self._row_deviation[key][row_at(traj, t)]:.3f} m from the teacher's path"
-            parts.append(f"{label}: {state}")
+            note = self.runs.lane_note(key, t)  # at the last recorded row at or before t
+            parts.append(f"{label}: {state}" + (f", {note}" if note else ""))
         self.readout.content = f"t = {t:.2f} s of {self.runs.duration_s:.2f} s\n\n" + "  \n".join(parts)
 
     def set_time(self, t_s: float) -> None:
@@ -269,6 +279,7 @@ class ReplayController:
 
         A newly loaded scene file with a ``[learn]`` table also sets the panel's learner settings.
         """
+        self.encounter.scene_changed(scene)
         loaded = getattr(self.app, "loaded", None)
         if loaded is not self._loaded:
             self._loaded = loaded
@@ -285,17 +296,24 @@ class ReplayController:
             self._live_room = scene.room
             if self.fingerprint is None:
                 return
-            self.stale_parts = changed_parts(self.fingerprint, scene_fingerprint(scene))
+            self.stale_parts = changed_parts(self.fingerprint, scene_fingerprint(scene),
+                                             parts=self.runs.fingerprint_parts)
             if self.stale_parts:
                 what = ", ".join(self.stale_parts)
                 self.stale_md.content = (f"**⚠ Stale replay:** the live scene's {what} changed since these runs "
-                                         "were learned. The rooms show the scene they were learned on (the "
-                                         "live scene's zones and goal in magenta); Re-learn to learn the "
-                                         "live scene.")
+                                         "were recorded. The rooms show the scene they were recorded in (the "
+                                         "live scene's zones and goal in magenta); "
+                                         + ("Replay encounter again for the live scene." if self._is_encounter
+                                            else "Re-learn to learn the live scene."))
                 self.view.set_stale(f"STALE — live scene's {what} changed", scene)
             else:
                 self.view.set_stale(None)
-            self.stale_md.visible = self.relearn_button.visible = bool(self.stale_parts)
+            self.stale_md.visible = bool(self.stale_parts)
+            self.relearn_button.visible = bool(self.stale_parts) and not self._is_encounter
+
+    @property
+    def _is_encounter(self) -> bool:
+        return isinstance(self.result, EncounterReplay)
 
     @property
     def stale(self) -> bool:
@@ -309,7 +327,7 @@ class ReplayController:
             return False
         d = replay_dir(directory)
         try:
-            save_result(self.result, d)
+            (save_encounter if self._is_encounter else save_result)(self.result, d)
         except (OSError, ValueError) as e:
             self.io_md.content = f"**Could not save** to `{d}`: {e}"
             return False
@@ -332,7 +350,9 @@ class ReplayController:
         """Stop playback and any running Learn (before the server stops)."""
         self.pause()
         self.learn.cancel()
+        self.encounter.cancel()
         self.learn.wait(timeout=5.0)
+        self.encounter.wait(timeout=5.0)
 
 
 def attach_replay(app: LiveSandbox, order: float | None = None) -> ReplayController:

@@ -14,6 +14,7 @@ No viser here: the replay view and its tests compute on the same functions.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -59,9 +60,36 @@ class ReplayRuns:
     vfb: Trajectory
     metrics: dict
     source: str = ""
+    fingerprint_parts: tuple[str, ...] = FINGERPRINT_PARTS
+    #: The lanes the view lays side by side, (key, label) in display order.
+    lanes: tuple[tuple[str, str], ...] = RUNS
 
     def run(self, key: str) -> Trajectory:
         return getattr(self, key)
+
+    def walkers_at(self, key: str, t_s: float) -> None:
+        """A learn replay has no walkers."""
+        return None
+
+    def overlapping(self, key: str, row: int) -> bool:
+        return False
+
+    @functools.cached_property
+    def row_deviation(self) -> dict[str, Array]:
+        """Each recorded row's distance to the teacher's path (what mean/max_deviation average)."""
+        teacher_xy = np.stack([self.teacher.x, self.teacher.y], -1)
+        return {k: point_to_path(np.stack([self.run(k).x, self.run(k).y], -1), teacher_xy) for k in ("pbg", "vfb")}
+
+    def lane_note(self, key: str, t_s: float) -> str:
+        """At the last recorded row at or before t: a model's distance to the teacher's path."""
+        if key not in self.row_deviation:
+            return ""
+        return f"{self.row_deviation[key][row_at(self.run(key), t_s)]:.3f} m from the teacher's path"
+
+    def curves(self, n_samples: int = 400) -> tuple[str, Array, dict[str, Array]]:
+        """(title, t, {model: distance to the teacher path}) — :func:`deviation_curve`."""
+        t, c = deviation_curve(self, n_samples)
+        return "Distance to the teacher path (m)", t, c
 
     @property
     def duration_s(self) -> float:
@@ -142,8 +170,8 @@ def _flat(obj: Any) -> tuple:
 
 
 def scene_fingerprint(scene: Scene) -> dict[str, tuple]:
-    """The scene parts of :data:`FINGERPRINT_PARTS`, each as a flat tuple (compare with
-    :func:`changed_parts`)."""
+    """The scene parts of :data:`FINGERPRINT_PARTS` (and the walkers and ``[space]``, which an
+    encounter replay depends on), each as a flat tuple (compare with :func:`changed_parts`)."""
     r = scene.robot
     return {
         "room": _flat(scene.room),
@@ -153,13 +181,17 @@ def scene_fingerprint(scene: Scene) -> dict[str, tuple]:
         "robot": _flat((r.wheelbase, r.speed, r.slowdown_radius, r.min_speed)),
         "field": _flat(scene.field),
         "controller": _flat(scene.controller),
+        "walkers": _flat(scene.walkers),
+        "space": _flat(scene.space),
     }
 
 
-def changed_parts(a: dict[str, tuple], b: dict[str, tuple], tol: float = FINGERPRINT_TOL) -> list[str]:
-    """Names of the fingerprint parts that differ between a and b (numbers within tol agree)."""
+def changed_parts(a: dict[str, tuple], b: dict[str, tuple], tol: float = FINGERPRINT_TOL,
+                  parts: tuple[str, ...] = FINGERPRINT_PARTS) -> list[str]:
+    """Names of the fingerprint parts (of ``parts``) that differ between a and b (numbers within
+    tol agree)."""
     out = []
-    for part in FINGERPRINT_PARTS:
+    for part in parts:
         x, y = a.get(part, ()), b.get(part, ())
         same = len(x) == len(y) and all(
             (p == q) if isinstance(p, str) or isinstance(q, str) else math.isclose(p, q, rel_tol=0, abs_tol=tol)

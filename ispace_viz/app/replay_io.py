@@ -4,7 +4,8 @@ A replay folder is the ``learn.storage.save_result`` format of the learner (``sc
 ``teacher.npz``, ``pbg.npz``, ``vfb.npz``, ``models.npz``, ``summary.json``). ``learn.storage.load_result``
 checks each file (present, readable, finite, consistent with the scene and the config, runs
 starting at the scene's start); :func:`load_replay` adds what the shared Timeline relies on —
-every run's times strictly increase. Every problem is one :class:`ReplayLoadError` line naming
+every run's times strictly increase. An encounter folder (``kind = "encounter"`` in its summary)
+loads with ``learn.encounter_storage.load_encounter``. Every problem is one :class:`ReplayLoadError` line naming
 the folder and the file.
 """
 
@@ -16,6 +17,8 @@ from typing import Any
 import numpy as np
 
 from ispace_viz.app.replay_data import RUNS
+from ispace_viz.learn.encounter_replay import EncounterReplay
+from ispace_viz.learn.encounter_storage import KIND, folder_kind, load_encounter
 from ispace_viz.learn.results import LearnResult
 from ispace_viz.learn.storage import ReplayLoadError, load_result
 
@@ -25,11 +28,15 @@ def replay_dir(directory: str | Path) -> Path:
     return Path(str(directory).strip()).expanduser()
 
 
-def load_replay(directory: str | Path) -> LearnResult:
-    """Load a replay folder; raises :class:`ReplayLoadError` (one line) on any problem."""
+def load_replay(directory: str | Path) -> LearnResult | EncounterReplay:
+    """Load a replay folder — a learn result, or an encounter (``summary.json`` ``kind =
+    "encounter"``, :mod:`ispace_viz.learn.encounter_storage`); raises :class:`ReplayLoadError`
+    (one line) on any problem."""
     if not str(directory).strip():
         raise ReplayLoadError("replay folder: no folder given")
     d = replay_dir(directory)
+    if folder_kind(d) == KIND:
+        return load_encounter(d)
     result = load_result(d)
     check_timeline(result, d)
     return result

@@ -1,10 +1,13 @@
-"""The three-room replay view: Sliding mode / PBG / VFB side by side in the one 3D scene.
+"""The three-room replay view: Sliding mode / PBG / VFB (or an encounter's predict none / default /
+habit) side by side in the one 3D scene.
 
-viser has a single viewport, so "side by side" is three copies of the room laid out along x,
+viser has a single viewport, so "side by side" is one copy of the room per lane laid out along x,
 each under its own frame node (``/replay/room0`` …), each with its floor, walls, security zones,
-goal, robot and trail. The teacher's path is ghosted (grey) into the PBG and VFB rooms. In
-overlay mode the PBG and VFB frames move onto the teacher's room and their furniture hides, so
-the three paths share one room in their own colours.
+goal, robot and trail — and, for an encounter (:class:`~ispace_viz.app.encounter_data.EncounterRuns`),
+the lane's own walkers (:class:`~ispace_viz.app.walker_nodes.WalkerNodes`: body, heading, security
+ellipse, the zone the robot's field was given) moving on the same timeline. The teacher's path is
+ghosted (grey) into the PBG and VFB rooms. In overlay mode every lane's frame moves onto the first
+room and the other rooms' furniture hides, so the paths share one room in their own colours.
 
 Coordinates inside a room frame are the scene's own (floor = [0, W] × [0, D], z up), so a robot
 node's ``position`` is exactly the recorded (x, y) of its run.
@@ -18,15 +21,18 @@ import numpy as np
 import viser
 
 from ispace_viz.app import meshes
-from ispace_viz.app.replay_data import RUNS, ReplayRuns, pose_at, row_at
+from ispace_viz.app.replay_data import ReplayRuns, pose_at, row_at
 from ispace_viz.app.target import Target
+from ispace_viz.app.walker_nodes import WalkerNodes
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
 
 #: Colour of each run's robot, trail and path (RGB); the legend uses the same names.
-COLORS: dict[str, tuple[int, int, int]] = {"teacher": (37, 99, 235), "pbg": (234, 88, 12), "vfb": (22, 163, 74)}
-COLOR_NAMES: dict[str, str] = {"teacher": "blue", "pbg": "orange", "vfb": "green"}
+COLORS: dict[str, tuple[int, int, int]] = {"teacher": (37, 99, 235), "pbg": (234, 88, 12), "vfb": (22, 163, 74),
+                                           "none": (71, 85, 105), "default": (124, 58, 237), "habit": (13, 148, 136)}
+COLOR_NAMES: dict[str, str] = {"teacher": "blue", "pbg": "orange", "vfb": "green", "none": "slate",
+                               "default": "violet", "habit": "teal"}
 GHOST = (150, 150, 160)
 ZONE = (220, 60, 60)
 BODY = (120, 110, 105)
@@ -120,7 +126,7 @@ class ReplayView:
     def __init__(self, target: Target | viser.ViserServer, root: str = "/replay") -> None:
         self.target = target if isinstance(target, Target) else Target(target)
         self.root = root
-        self.runs: ReplayRuns | None = None
+        self.runs: ReplayRuns | None = None  # or an EncounterRuns: the same lane interface
         self.overlay = False
         self.visible = False
         self.t_s = 0.0
@@ -133,6 +139,8 @@ class ReplayView:
         self.paths: dict[str, viser.LineSegmentsHandle] = {}
         self.ghosts: dict[str, viser.LineSegmentsHandle] = {}
         self.labels: dict[str, viser.LabelHandle] = {}
+        #: Each lane's walkers (encounter replays only).
+        self.walkers: dict[str, WalkerNodes] = {}
         self.stale_label: viser.LabelHandle | None = None
         self.live_outlines: dict[str, viser.LineSegmentsHandle] = {}
         #: The pose (x m, y m, heading rad) each robot was last put at, in its room's frame.
@@ -154,7 +162,7 @@ class ReplayView:
         """(min corner, max corner) of what is shown, world metres (for the camera)."""
         assert self.runs is not None
         W, D = self.runs.scene.room
-        n = 1 if self.overlay else len(RUNS)
+        n = 1 if self.overlay else len(self.runs.lanes)
         return np.array([0.0, 0.0, 0.0]), self.room_offset(n - 1) + np.array([W, D, 0.0])
 
     # -- building -----------------------------------------------------------------------------
@@ -165,7 +173,7 @@ class ReplayView:
             self._root_frame = None
             for d in (self.frames, self.furniture, self.robots, self.bodies, self.front_wheels, self.trails,
                       self.paths, self.ghosts, self.live_outlines,
-                      self.labels, self.poses, self._trail_keep):
+                      self.labels, self.poses, self._trail_keep, self.walkers):
                 d.clear()
             self.runs = None
             self.stale_label = None
@@ -177,8 +185,9 @@ class ReplayView:
             self.runs = runs
             sc = self.target.scene
             self._root_frame = sc.add_frame(self.root, show_axes=False, visible=self.visible)
-            teacher_xy = np.stack([runs.teacher.x, runs.teacher.y], -1)
-            for i, (key, label) in enumerate(RUNS):
+            first = runs.lanes[0][0]
+            ref_xy = np.stack([runs.run(first).x, runs.run(first).y], -1)
+            for i, (key, label) in enumerate(runs.lanes):
                 traj = runs.run(key)
                 base = f"{self.root}/room{i}"
                 self.frames[key] = sc.add_frame(base, show_axes=False, position=self.room_offset(i))
@@ -186,9 +195,9 @@ class ReplayView:
                 W, D = runs.scene.room
                 self.labels[key] = sc.add_label(f"{base}/room/label", label, position=(W / 2, D + 0.25, 0.05),
                                                 anchor="bottom-center", font_screen_scale=1.4)
-                if key != "teacher":
+                if first == "teacher" and key != first:
                     self.ghosts[key] = sc.add_line_segments(f"{base}/room/teacher_ghost",
-                                                            polyline_segments(teacher_xy, 0.025), GHOST,
+                                                            polyline_segments(ref_xy, 0.025), GHOST,
                                                             thickness=2.0, thickness_units="screen")
                 xy = np.stack([traj.x, traj.y], -1)
                 self.paths[key] = sc.add_line_segments(f"{base}/path", polyline_segments(xy, 0.03),
@@ -199,6 +208,9 @@ class ReplayView:
                 self._add_robot(f"{base}/robot", key, runs.scene.robot.wheelbase)
                 stride = max(1, int(np.ceil(len(traj) / TRAIL_POINTS)))
                 self._trail_keep[key] = np.arange(0, len(traj), stride)
+                if runs.scene.walkers and runs.walkers_at(key, 0.0) is not None:
+                    self.walkers[key] = WalkerNodes(self.target, f"{base}/walkers")
+                    self.walkers[key].build(runs.scene.walkers)
             self.stale_label = sc.add_label(f"{self.root}/stale", "", anchor="top-center", visible=False,
                                             font_screen_scale=1.3)
             self._apply_overlay()
@@ -212,20 +224,20 @@ class ReplayView:
         self.robots[key], self.bodies[key], self.front_wheels[key] = add_robot(self.target, name, COLORS[key],
                                                                                wheelbase_m)
 
-    @staticmethod
-    def _z(key: str) -> float:
+    def _z(self, key: str) -> float:
         """Trail height per run, m (distinct, so overlaid trails do not z-fight)."""
-        return 0.04 + 0.006 * [k for k, _ in RUNS].index(key)
+        return 0.04 + 0.006 * [k for k, _ in self.runs.lanes].index(key)
 
     # -- updates ------------------------------------------------------------------------------
     def set_time(self, t_s: float) -> None:
-        """Put every robot at its recorded pose at t_s and draw its trail up to there."""
+        """Put every robot (and every lane's walkers) at its recorded pose at t_s and draw its trail
+        up to there."""
         with self._lock:
             if self.runs is None:
                 return
             self.t_s = float(t_s)
             with self.target.atomic():
-                for key, _ in RUNS:
+                for key, _ in self.runs.lanes:
                     traj = self.runs.run(key)
                     x, y, phi = (float(v[0]) for v in pose_at(traj, self.t_s))
                     self.poses[key] = (x, y, phi)
@@ -235,15 +247,17 @@ class ReplayView:
                     k = row_at(traj, self.t_s)
                     theta = float(traj.theta[k])
                     self.front_wheels[key].wxyz = meshes.yaw_wxyz(theta if np.isfinite(theta) else 0.0)
-                    inside = bool(traj.clearance[k] < 0)
+                    inside = bool(traj.clearance[k] < 0) or self.runs.overlapping(key, k)
                     self.bodies[key].color = INSIDE_ZONE if inside else COLORS[key]
                     keep = self._trail_keep[key]
                     idx = keep[keep <= k]
                     xy = np.vstack([np.stack([traj.x[idx], traj.y[idx]], -1), [[x, y]]])
                     self.trails[key].points = polyline_segments(xy, self._z(key))
+                    if key in self.walkers:
+                        self.walkers[key].update(*self.runs.walkers_at(key, self.t_s))
 
     def set_overlay(self, overlay: bool) -> None:
-        """Overlay mode: the three runs in the teacher's room, distinct colours, no ghost."""
+        """Overlay mode: every lane in the first room, distinct colours, no ghost."""
         with self._lock:
             self.overlay = bool(overlay)
             if self.runs is not None:
@@ -251,12 +265,13 @@ class ReplayView:
                     self._apply_overlay()
 
     def _apply_overlay(self) -> None:
-        for i, (key, _) in enumerate(RUNS):
+        lanes = self.runs.lanes
+        for i, (key, _) in enumerate(lanes):
             self.frames[key].position = self.room_offset(0 if self.overlay else i)
-            if key != "teacher":
+            if i > 0:
                 self.furniture[key].visible = not self.overlay
-        legend = " · ".join(f"{COLOR_NAMES[k]}: {lab}" for k, lab in RUNS)
-        self.labels["teacher"].text = f"Overlay — {legend}" if self.overlay else RUNS[0][1]
+        legend = " · ".join(f"{COLOR_NAMES[k]}: {lab}" for k, lab in lanes)
+        self.labels[lanes[0][0]].text = f"Overlay — {legend}" if self.overlay else lanes[0][1]
         lo, hi = self.extent()
         self.stale_label.position = ((lo[0] + hi[0]) / 2, -0.3, 0.05)
 
@@ -275,7 +290,7 @@ class ReplayView:
             self.stale_label.text = message or ""
             self.stale_label.visible = bool(message)
             with self.target.atomic():
-                for i, (key, _) in enumerate(RUNS):
+                for i, (key, _) in enumerate(self.runs.lanes):
                     name = f"{self.root}/room{i}/room/live_now"
                     if message and live is not None:
                         self.live_outlines[key] = self.target.scene.add_line_segments(

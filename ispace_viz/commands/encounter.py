@@ -3,6 +3,11 @@
 Prints one table (rich) with each mode's collision rate, robot success, body-to-body distance and
 time to goal, and the learned-habit accuracy; ``--json`` prints exactly one strict JSON object
 ``{"scene", "trials", "none", "default", "habit", "habit_accuracy", …}``.
+
+``--replay-out DIR`` records one encounter for the sandbox's replay view instead (the scene's own
+starts, or ``--trial K`` of the N randomised variants): predict none / default / habit with the
+robot's and every walker's trajectory, written as a replay folder (``serve --replay DIR`` or
+"Load replay" in the GUI opens it); it prints one line per mode (``--json``: one object).
 """
 
 from __future__ import annotations
@@ -25,6 +30,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--horizon", type=float, default=None, metavar="T", help="prediction horizon, s (default: [space])")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="TABLE.KEY=VALUE",
                    help="override a scene value, VALUE parsed as TOML (repeatable)")
+    p.add_argument("--replay-out", metavar="DIR", default=None,
+                   help="record one encounter (none / default / habit, robot and walkers) as a replay folder "
+                        "for `serve --replay DIR` instead of the trial statistics")
+    p.add_argument("--trial", type=int, default=None, metavar="K",
+                   help="with --replay-out: record trial K (0 … N−1) of the randomised variants "
+                        "(default: the scene's own starts)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
 
@@ -48,6 +59,10 @@ def main(args: argparse.Namespace) -> int:
     scene = loaded.scene
     if not scene.walkers:
         raise SceneError(scene.source, "walker", "the scene has no [[walker]] table: nothing to encounter")
+    if args.trial is not None and args.replay_out is None:
+        raise SceneError("error", "--trial", "only with --replay-out (the statistics run every trial)")
+    if args.replay_out is not None:
+        return _replay_out(args, scene, cfg)
     if args.quiet:
         out = run_encounter(scene, cfg)[0]
     else:
@@ -78,4 +93,37 @@ def main(args: argparse.Namespace) -> int:
     con.print(t)
     con.print(f"learned habit = true habit in {100 * out['habit_accuracy']:.0f}% of the walkers "
               f"(guesses: {out['habit_guesses']})")
+    return 0
+
+
+def _replay_out(args: argparse.Namespace, scene, cfg) -> int:
+    """``--replay-out DIR``: record one encounter and write the replay folder."""
+    from ispace_viz.app.replay_io import replay_dir
+    from ispace_viz.learn.encounter_replay import record_encounter
+    from ispace_viz.learn.encounter_storage import save_encounter
+
+    if not str(args.replay_out).strip():
+        raise SceneError("error", "--replay-out", "no folder given")
+    if args.trial is not None and not 0 <= args.trial < cfg.trials:
+        raise SceneError("error", "--trial",
+                         f"must be in 0 … {cfg.trials - 1} (--trials {cfg.trials}; got {args.trial})")
+    out = replay_dir(args.replay_out)
+    if out.exists() and not out.is_dir():
+        raise SceneError("--replay-out", str(out), "exists and is not a folder")
+    rep = record_encounter(scene, args.trial, cfg)
+    try:
+        save_encounter(rep, out)
+    except OSError as e:
+        raise SceneError("--replay-out", str(out), f"cannot write ({e.strerror or e})") from None
+    if args.json:
+        print(dumps({"scene": scene.name, "replay_out": str(out), **rep.info, "lanes": rep.metrics}))
+        return 0
+    which = "the scene's own starts" if args.trial is None else f"trial {args.trial} of {cfg.trials} (seed {cfg.seed})"
+    print(f"{scene.name}: encounter of {which}, recorded to {out}")
+    for mode, lane in rep.lanes.items():
+        s = lane.summary
+        ttg = "–" if s["time_to_goal"] is None else f"{s['time_to_goal']:.1f} s"
+        print(f"  {mode:8s} collision {'yes' if s['collision'] else 'no ':3s}  min body distance "
+              f"{s['min_distance']:.2f} m  robot at goal {ttg}  ({len(lane.t)} rows)")
+    print(f"open it: ispace-viz serve --replay {out}")
     return 0

@@ -19,6 +19,7 @@ walkers' record and the body-to-body distances (collisions are body-disc overlap
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -54,6 +55,8 @@ class WalkerRecord:
         gap: (W,) body-to-body distance of each walker to its world's robot per row, m (< 0: overlap).
         zones: the zones presented to the robots at the latest step (all worlds).
         paths: (W, P, 2) the latest predicted paths (None for ``none``).
+        zone_rows: (W, 5) per row, each walker's zone as its robot's field saw it (centre x, y, a,
+            b, angle; m, rad) — kept only when the controller is built with ``keep_zones``.
     """
 
     t: list = field(default_factory=list)
@@ -63,12 +66,21 @@ class WalkerRecord:
     gap: list = field(default_factory=list)
     zones: tuple[SecurityEllipse, ...] = ()
     paths: Array | None = None
+    zone_rows: list = field(default_factory=list)
 
     def arrays(self) -> dict[str, Array]:
         n = len(self.t)
-        return {"t": np.array(self.t), "pos": np.array(self.pos).reshape(n, -1, 2),
-                "heading": np.array(self.heading).reshape(n, -1), "robot": np.array(self.robot).reshape(n, -1, 2),
-                "gap": np.array(self.gap).reshape(n, -1)}
+        out = {"t": np.array(self.t), "pos": np.array(self.pos).reshape(n, -1, 2),
+               "heading": np.array(self.heading).reshape(n, -1), "robot": np.array(self.robot).reshape(n, -1, 2),
+               "gap": np.array(self.gap).reshape(n, -1)}
+        if self.zone_rows:
+            out["zone"] = np.array(self.zone_rows).reshape(n, -1, 5)
+        return out
+
+
+def zone_row(zones: list[SecurityEllipse]) -> Array:
+    """Zones as rows (K, 5): centre x, y, a, b, angle (m, rad)."""
+    return np.array([[z.center[0], z.center[1], z.a, z.b, z.angle] for z in zones], dtype=float).reshape(-1, 5)
 
 
 class WalkerController:
@@ -82,12 +94,15 @@ class WalkerController:
         models: one learned :class:`HabitModel` per walker (needed for ``habit``).
         walkers, world: all worlds' walkers and each one's world index (default: the scene's, world 0).
         worlds: K, the number of robots.
+        keep_zones: also record every walker's zone at every step (``WalkerRecord.zone_rows``; the
+            encounter replay draws them).
     """
 
     def __init__(self, scene: Scene, mode: str | None = None, horizon: float | None = None,
                  models: list[HabitModel] | None = None, walkers: tuple | None = None, world: Array | None = None,
-                 worlds: int = 1) -> None:
+                 worlds: int = 1, keep_zones: bool = False) -> None:
         self.scene = scene
+        self.keep_zones = bool(keep_zones)
         self.mode = scene.space.predict if mode is None else mode
         if self.mode not in PREDICT_MODES:
             raise ValueError(f"predict mode must be one of {', '.join(PREDICT_MODES)} (got {self.mode!r})")
@@ -146,8 +161,15 @@ class WalkerController:
         r.robot.append(self._robot.copy())
         r.gap.append(gap)
         zones = self.zones()
+        if self.keep_zones:
+            r.zone_rows.append(zone_row(zones))
         for k in ids:
             self.fields[k] = self._build(k, zones)
+
+    def advance_to(self, t: float, x: Array, y: Array) -> None:
+        """Advance the walkers to t with the K robots at (x, y) (K,) and record that row (the
+        engine's final-state row does not advance them; a replay that shows the final row does)."""
+        self._advance(float(t), np.arange(self.K), np.asarray(x, dtype=float), np.asarray(y, dtype=float))
 
     def zones(self) -> list[SecurityEllipse]:
         """Every walker as the robots' fields see it now (crowd order)."""
@@ -196,9 +218,11 @@ class WalkerRun:
                             for r, d in zip(self.walker_reached, self.walker_min_distance, strict=True)]}
 
 
-def run_worlds(scene: Scene, ctrl: WalkerController, starts: Array, record: str = "outcome") -> list[WalkerRun]:
-    """Run K robots from starts (K, 3), robot k among world k's walkers, on the engine (one episode)."""
-    ep = Episode(scene, ctrl, starts, record)
+def run_worlds(scene: Scene, ctrl: WalkerController, starts: Array, record: str = "outcome",
+               cancel: threading.Event | None = None) -> list[WalkerRun]:
+    """Run K robots from starts (K, 3), robot k among world k's walkers, on the engine (one episode;
+    a set ``cancel`` raises :class:`~ispace_viz.core.engine.Cancelled`)."""
+    ep = Episode(scene, ctrl, starts, record, cancel=cancel)
     ctrl.episode = ep
     ep.run()
     trajs = ep.trajectories() if record == "trajectory" else [None] * ctrl.K

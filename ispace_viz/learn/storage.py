@@ -59,7 +59,8 @@ def _fail(d: Path, name: str, msg: str) -> ReplayLoadError:
     return ReplayLoadError(f"{d}/{name}: {msg}")
 
 
-def _trajectory(d: Path, name: str) -> Trajectory:
+def load_trajectory(d: Path, name: str) -> Trajectory:
+    """A trajectory file of a folder, checked (present, readable, columns of equal length, finite)."""
     try:
         tr = Trajectory.load(str(d / name))
     except FileNotFoundError:
@@ -125,7 +126,7 @@ def load_result(directory: str | Path) -> LearnResult:
                         f"summary.json (Z={cfg.Z}, J={cfg.J}, r_max={cfg.r_max:g})")
     if starts.ndim != 2 or starts.shape[1] != 3 or len(starts) != cfg.starts:
         raise _fail(d, "models.npz", f"starts has shape {starts.shape}, expected ({cfg.starts}, 3)")
-    trajs = {name: _trajectory(d, f"{name}.npz") for name in ("teacher", *cfg.models)}
+    trajs = {name: load_trajectory(d, f"{name}.npz") for name in ("teacher", *cfg.models)}
     r = scene.robot
     for name, tr in trajs.items():
         if not (np.isclose(tr.x[0], r.start[0]) and np.isclose(tr.y[0], r.start[1])):

@@ -99,8 +99,8 @@ def test_timeline_puts_each_robot_at_its_recorded_pose(learned):
     assert "t = " in ctrl.readout.content
     # the status lines give each model's distance at its current row: the learner's mean of them
     for key in ("pbg", "vfb"):
-        assert np.isclose(ctrl._row_deviation[key].mean(), ctrl.result.metrics[key]["mean_deviation"])
-    assert f"{ctrl._row_deviation['vfb'][-1]:.3f} m from the teacher's path" in ctrl.readout.content
+        assert np.isclose(ctrl.runs.row_deviation[key].mean(), ctrl.result.metrics[key]["mean_deviation"])
+    assert f"{ctrl.runs.row_deviation['vfb'][-1]:.3f} m from the teacher's path" in ctrl.readout.content
 
 
 def test_play_advances_the_timeline_and_pause_stops_it(learned):
