@@ -10,12 +10,13 @@ the Timeline, the metrics table and the uPlot curves (body distance to the neare
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
 from ispace_viz.app.replay_data import FINGERPRINT_PARTS, row_at
-from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
 from ispace_viz.core.record import Trajectory
 from ispace_viz.core.robot import wrap
 from ispace_viz.core.world import Scene
@@ -98,10 +99,26 @@ class EncounterRuns:
         zones = None if key == "none" else zones_of(lane.zone[i])
         return pos, np.asarray(h0, dtype=float), zones
 
+    @functools.cached_property
+    def _static_clearance(self) -> dict[str, Array]:
+        """Per lane and row, the robot's signed distance to the nearest static security ellipse
+        (+inf without obstacles). The record's own clearance column is not used: for walker runs
+        the engine measures it against the scene's zones, not the walkers' moving ones."""
+        out = {}
+        for key, _ in self.lanes:
+            tr = self.run(key)
+            if self.scene.obstacles:
+                d, _ = signed_distances(np.stack([tr.x, tr.y], -1), EllipseArrays.of(self.scene.obstacles))
+                out[key] = d.min(axis=1)
+            else:
+                out[key] = np.full(len(tr), np.inf)
+        return out
+
     def overlapping(self, key: str, row: int) -> bool:
-        """The robot's body overlaps a walker's at this row (drawn red, as a zone entry is)."""
+        """At this row the robot is inside a static security ellipse or its body overlaps a
+        walker's (drawn red, as a zone entry is in the live view)."""
         g = self.lane(key).gap
-        return bool(g.size and g[row].min() < 0)
+        return bool(self._static_clearance[key][row] < 0 or (g.size and g[row].min() < 0))
 
     def lane_note(self, key: str, t_s: float) -> str:
         g = self.lane(key).gap

@@ -72,7 +72,8 @@ class ReplayRuns:
         return None
 
     def overlapping(self, key: str, row: int) -> bool:
-        return False
+        """At this row the run is inside a security ellipse (its recorded clearance < 0)."""
+        return bool(self.run(key).clearance[row] < 0)
 
     @functools.cached_property
     def row_deviation(self) -> dict[str, Array]:

@@ -247,7 +247,7 @@ class ReplayView:
                     k = row_at(traj, self.t_s)
                     theta = float(traj.theta[k])
                     self.front_wheels[key].wxyz = meshes.yaw_wxyz(theta if np.isfinite(theta) else 0.0)
-                    inside = bool(traj.clearance[k] < 0) or self.runs.overlapping(key, k)
+                    inside = self.runs.overlapping(key, k)
                     self.bodies[key].color = INSIDE_ZONE if inside else COLORS[key]
                     keep = self._trail_keep[key]
                     idx = keep[keep <= k]

@@ -1,0 +1,48 @@
+"""``ispace-viz encounter SCENE --replay-out DIR [--trial K]``: the folder the replay view loads."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from ispace_viz.app.replay_io import load_replay
+from ispace_viz.learn.encounter import EncounterConfig, make_trials
+from ispace_viz.learn.encounter_replay import EncounterReplay
+from ispace_viz.scene import load_scene
+from tests.conftest import run_cli, scene_path
+
+SCENE = str(scene_path("fig4_two_walkers"))
+
+
+def test_replay_out_of_a_trial_writes_a_loadable_folder(tmp_path):
+    out = tmp_path / "enc"
+    r = run_cli("encounter", SCENE, "--replay-out", f"  {out}  ", "--trial", "1", "--trials", "5", "--seed", "3",
+                "--json")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads(r.stdout)
+    assert summary["trial"] == 1 and summary["seed"] == 3 and summary["replay_out"] == str(out)
+    assert set(summary["lanes"]) == {"scene", "none", "default", "habit"}
+    rep = load_replay(out)
+    assert isinstance(rep, EncounterReplay) and list(rep.lanes) == ["none", "default", "habit"]
+    # the recorded situation is trial 1 of `encounter --trials 5 --seed 3`
+    trials = make_trials(load_scene(SCENE).scene, EncounterConfig(trials=5, seed=3))
+    assert np.allclose(rep.scene.robot.start, trials.starts[1, :2])
+    assert np.allclose(rep.lanes["habit"].pos[0, 0], trials.walkers[1].start)
+    for mode, lane in rep.lanes.items():
+        assert summary["lanes"][mode]["collision"] == lane.summary["collision"]
+
+
+def test_replay_out_bad_input_is_one_line_exit_2(tmp_path):
+    r = run_cli("encounter", SCENE, "--replay-out", str(tmp_path / "x"), "--trial", "5", "--trials", "5")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--trial" in r.stderr
+    r = run_cli("encounter", SCENE, "--trial", "0")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--replay-out" in r.stderr
+    f = tmp_path / "file"
+    f.write_text("keep me")
+    r = run_cli("encounter", SCENE, "--replay-out", str(f))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "not a folder" in r.stderr
+    assert f.read_text() == "keep me"
+    r = run_cli("encounter", SCENE, "--replay-out", "   ")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--replay-out" in r.stderr
+    assert not (tmp_path / "x").exists()
