@@ -50,7 +50,7 @@ def test_each_lane_is_the_headless_run_of_its_mode(scene, recorded):
 
 def test_walkers_are_recorded_at_every_row_from_their_starts(scene, recorded):
     starts = np.array([w.start for w in scene.walkers])
-    for mode, lane in recorded.lanes.items():
+    for lane in recorded.lanes.values():
         T, W = len(lane.trajectory), len(scene.walkers)
         assert np.array_equal(lane.t, lane.trajectory.t)
         assert lane.pos.shape == (T, W, 2) and lane.heading.shape == (T, W) and lane.zone.shape == (T, W, 5)
