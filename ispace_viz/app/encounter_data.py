@@ -99,6 +99,10 @@ class EncounterRuns:
         zones = None if key == "none" else zones_of(lane.zone[i])
         return pos, np.asarray(h0, dtype=float), zones
 
+    def walker_guesses(self, key: str) -> list[str] | None:
+        """The space's habit guess per walker, shown on the walkers of the lane that used them."""
+        return self.replay.info.get("habit_guesses") if key == "habit" else None
+
     @functools.cached_property
     def _static_clearance(self) -> dict[str, Array]:
         """Per lane and row, the robot's signed distance to the nearest static security ellipse

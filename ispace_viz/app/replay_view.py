@@ -254,7 +254,8 @@ class ReplayView:
                     xy = np.vstack([np.stack([traj.x[idx], traj.y[idx]], -1), [[x, y]]])
                     self.trails[key].points = polyline_segments(xy, self._z(key))
                     if key in self.walkers:
-                        self.walkers[key].update(*self.runs.walkers_at(key, self.t_s))
+                        self.walkers[key].update(*self.runs.walkers_at(key, self.t_s),
+                                                 guesses=self.runs.walker_guesses(key))
 
     def set_overlay(self, overlay: bool) -> None:
         """Overlay mode: every lane in the first room, distinct colours, no ghost."""

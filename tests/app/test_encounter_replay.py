@@ -106,6 +106,9 @@ def test_the_timeline_puts_every_lanes_walkers_at_their_recorded_position(record
         if key != "none":
             assert node.shown_zone == zones_of(lane.zone[k])[0]
     assert "nearest walker" in ctrl.readout.content
+    # the habit lane's walker says what the space guessed (the guess its prediction used)
+    assert ctrl.view.walkers["habit"]._nodes[0].label.text.endswith("(space's guess: keep-left)")
+    assert ctrl.view.walkers["none"]._nodes[0].label.text == "walker 0 · keep-left"
 
 
 def test_the_walkers_differ_between_lanes(recorded):

@@ -46,3 +46,40 @@ def test_replay_out_bad_input_is_one_line_exit_2(tmp_path):
     r = run_cli("encounter", SCENE, "--replay-out", "   ")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--replay-out" in r.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_serve_replay_opens_an_encounter_folder_and_refuses_a_damaged_one(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from ispace_viz.learn.encounter_replay import record_encounter
+    from ispace_viz.learn.encounter_storage import save_encounter
+    from tests.conftest import ROOT
+
+    d = tmp_path / "enc"
+    save_encounter(record_encounter(load_scene(SCENE).scene, modes=("none", "default")), d)
+    env = dict(os.environ, PYTHONPATH=str(ROOT), PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "serve", "--replay", str(d), "--port", "0"],
+                            cwd=str(ROOT), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        lines = []
+        while len(lines) < 40 and not any(line.startswith("ispace-viz sandbox:") for line in lines):
+            line = proc.stdout.readline()
+            if not line:
+                break
+            lines.append(line)
+        assert f"replay: {d} (scene 'fig4_two_walkers')" in "".join(lines), "".join(lines)
+        time.sleep(0.5)  # as test_replay_serve: the server's Ctrl-C handler is in place after its line
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0 and "Traceback" not in err, err
+    (d / "walkers.npz").write_bytes(b"PK\x03\x04 broken")
+    r = run_cli("serve", "--replay", str(d), "--port", "0", timeout=60)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and lines[0].startswith(f"error: {d}/walkers.npz: corrupt"), r.stderr
