@@ -1,17 +1,14 @@
 """Harmonic navigation fields of elliptical security zones (SPEC §2–4, paper eq 8–10, Fig 8).
 
-One zone: the conformal (Joukowski) map sends the outside of the ellipse onto the outside of the
-circle |ζ| = r₀; there a unit sink at the goal's image ζ_g and a source of strength q at ζ = 0
-give the complex potential W = log(ζ − ζ_g) − q log ζ. Equivalent point placement
-q = r₀/(r₀ + |ζ_g|) puts the only stagnation point on the boundary, so no gradient line enters.
-
-Several zones: closest-zone switching on σ_eq = d₁ − d₂ with a boundary-layer blend of width δ.
+One zone's field (the Joukowski map, equivalent point placement) is :mod:`ispace_viz.core.zones`;
+the closest-zone switching on σ_eq = d₁ − d₂ with its boundary-layer and junction blends is
+:mod:`ispace_viz.core.junction`. Here: the scene's field (:class:`NavigationField`, built by
+:func:`build_field`, with the room's walls as boundaries, SPEC §8) and its gradient lines.
 All evaluations are vectorized over arrays of points.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from dataclasses import fields as dataclass_fields
 from functools import cached_property, lru_cache
@@ -23,12 +20,29 @@ from ispace_viz.core.geometry import (
     EllipseArrays,
     SecurityEllipse,
     ellipse_gap,
-    signed_distance_local,
     signed_distances,
     two_closest,
     two_closest_of,
 )
-from ispace_viz.core.walls import WALL_NAMES, RoomWalls, ellipse_line_gaps, room_walls, wall_field
+from ispace_viz.core.junction import blend_closest, boundary_derivatives, merge_walls, smoothstep
+from ispace_viz.core.walls import WALL_NAMES, RoomWalls, ellipse_line_gaps, room_walls
+from ispace_viz.core.zones import (
+    ZoneParams,
+    _zone_derivatives,
+    _zone_derivatives_numpy,
+    equivalent_point_q,
+    joukowski_zeta,
+    rho_and_jacobian,
+    zone_field,
+    zone_params,
+    zone_saddle,
+)
+
+__all__ = [  # the zone maths and the blend's smoothstep, re-exported where callers found them
+    "EVAL_BLOCK", "GOAL_GUARD_M", "FieldSample", "NavigationField", "ZoneParams", "_zone_derivatives",
+    "_zone_derivatives_numpy", "build_field", "equivalent_point_q", "heading_gradient", "joukowski_zeta",
+    "rho_and_jacobian", "smoothstep", "streamlines", "zone_field", "zone_params", "zone_saddle",
+]
 
 Array = np.ndarray
 
@@ -37,124 +51,6 @@ EVAL_BLOCK = 8192
 
 #: Points closer than this to the goal get ρ = 0, J = 0 (ρ is singular there; never evaluated).
 GOAL_GUARD_M = 1e-9
-
-
-def joukowski_zeta(w: Array, c: Array) -> tuple[Array, Array]:
-    """Outside-branch inverse of w = ζ + c²/(4ζ): returns (ζ, s), s = √(w−c)·√(w+c) (SPEC §3)."""
-    s = np.sqrt(w - c) * np.sqrt(w + c)
-    return 0.5 * (w + s), s
-
-
-def equivalent_point_q(r0: Array, zeta_goal: Array) -> Array:
-    """Equivalent point placement in the ζ-plane: q = r₀ / (r₀ + |ζ_g|) (SPEC §2–3), elementwise."""
-    return r0 / (r0 + np.abs(zeta_goal))
-
-
-@dataclass(frozen=True)
-class ZoneParams:
-    """Per-zone constants of the field, as arrays over the K zones (struct of arrays)."""
-
-    center: Array  # complex, o
-    rot: Array  # complex, e^{−iγ}
-    c: Array  # focal half-distance
-    r0: Array
-    zeta_goal: Array  # complex, ζ(g)
-    q: Array
-
-    def take(self, k: Array) -> ZoneParams:
-        return ZoneParams(*(getattr(self, f)[k] for f in ("center", "rot", "c", "r0", "zeta_goal", "q")))
-
-
-def zone_params(ellipses: tuple[SecurityEllipse, ...], goal: tuple[float, float], q: float | None) -> ZoneParams:
-    """Constants of each zone's field; q=None means equivalent point placement per zone."""
-    center = np.array([complex(*e.center) for e in ellipses], dtype=complex)
-    rot = np.exp(-1j * np.array([e.angle for e in ellipses], dtype=float))
-    c = np.array([e.focal_c for e in ellipses], dtype=float)
-    r0 = np.array([e.r0 for e in ellipses], dtype=float)
-    w_goal = rot * (complex(*goal) - center)
-    zeta_goal, _ = joukowski_zeta(w_goal, c)
-    if q is None:
-        qs = equivalent_point_q(r0, zeta_goal)
-    else:
-        qs = np.full(len(ellipses), float(q))
-    return ZoneParams(center, rot, c, r0, zeta_goal, qs)
-
-
-def zone_field(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array]:
-    """ρ = −∇Ψ and F, F' of one zone's field at complex points z (zp broadcast against z).
-
-    Returns:
-        (F, dF, W): F = −dW/dz so ρ_x + iρ_y = conj(F); dF = F'; W the complex potential
-        (Re W = Ψ). J = [[Re F', −Im F'], [−Im F', −Re F']].
-    """
-    F, dF, zeta, u = _zone_derivatives(z, zp)
-    W = np.log(u) - zp.q * np.log(zeta)
-    return F, dF, W
-
-
-def _zone_derivatives(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Array]:
-    """F, F' (and ζ, ζ − ζ_g) of a zone's field: the part of :func:`zone_field` ρ and J need.
-
-    Only points inside a zone (its centre, its focal segment) or at the goal can divide by
-    zero here; the callers replace those values (push-out normal, goal guard), so the
-    floating-point warnings are silenced rather than printed into a live sandbox's log.
-    Large inputs go to the compiled twin (:func:`ispace_viz.core.kernels.zone_derivatives`).
-    """
-    if kernels.use_for(math.prod(np.broadcast_shapes(np.shape(z), np.shape(zp.q)))):
-        return kernels.zone_derivatives(z, zp.center, zp.rot, zp.c, zp.zeta_goal, zp.q)
-    return _zone_derivatives_numpy(z, zp)
-
-
-def _zone_derivatives_numpy(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Array]:
-    """:func:`_zone_derivatives` in numpy complex arithmetic (the reference of the compiled twin).
-
-    numpy's complex operations (SIMD products, the C library's complex square root) are not the
-    operation-by-operation sequence of Python's ``complex``; the compiled twin follows Python's
-    (it equals the scalar fast path bit for bit), so the two agree to ~1e-15 relative.
-    """
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w = zp.rot * (z - zp.center)
-        zeta, s = joukowski_zeta(w, zp.c)
-        inv_s = 1.0 / s
-        zeta_z = zp.rot * zeta * inv_s
-        zeta_zz = -(zp.rot * zp.rot) * zp.c * zp.c * (0.5 * inv_s * inv_s * inv_s)
-        u = zeta - zp.zeta_goal
-        inv_u = 1.0 / u
-        inv_zeta = 1.0 / zeta
-        h = inv_u - zp.q * inv_zeta
-        dh = zp.q * inv_zeta * inv_zeta - inv_u * inv_u
-        F = -zeta_z * h
-        dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
-    return F, dF, zeta, u
-
-
-def rho_and_jacobian(F: Array, dF: Array) -> tuple[Array, Array]:
-    """(…,2) ρ and (…,2,2) J from F, F' (SPEC §3), written in place (7× faster than stacking)."""
-    rho = np.empty(np.shape(F) + (2,))
-    rho[..., 0] = F.real
-    np.negative(F.imag, out=rho[..., 1])
-    jac = np.empty(np.shape(dF) + (2, 2))
-    jac[..., 0, 0] = dF.real
-    np.negative(dF.imag, out=jac[..., 0, 1])
-    jac[..., 1, 0] = jac[..., 0, 1]
-    np.negative(dF.real, out=jac[..., 1, 1])
-    return rho, jac
-
-
-def zone_saddle(zp: ZoneParams, k: int) -> tuple[float, float]:
-    """Stagnation point of zone k's field: ζ* = −q ζ_g/(1 − q), mapped back to the floor."""
-    zeta_star = -zp.q[k] * zp.zeta_goal[k] / (1.0 - zp.q[k])
-    w = zeta_star + zp.c[k] ** 2 / (4.0 * zeta_star)
-    z = zp.center[k] + w / zp.rot[k]
-    return float(z.real), float(z.imag)
-
-
-def smoothstep(u: Array) -> tuple[Array, Array]:
-    """s(u) = ½ + (3u − u³)/4 on |u| ≤ 1 (0 below, 1 above) and s'(u) (SPEC §4)."""
-    uc = np.clip(u, -1.0, 1.0)
-    s = 0.5 + (3.0 * uc - uc**3) / 4.0
-    ds = np.where(np.abs(u) < 1.0, 0.75 * (1.0 - uc * uc), 0.0)
-    return s, ds
 
 
 @dataclass(frozen=True)
@@ -303,34 +199,9 @@ class NavigationField:
         third = None
         if walls is not None:
             ke = (k1, k2)
-            d1, d2, k1, k2, n1, n2, third = _merge_walls(walls.distances(p), walls, K, d1, d2, k1, k2, n1, n2)
+            d1, d2, k1, k2, n1, n2, third = merge_walls(walls.distances(p), walls, K, d1, d2, k1, k2, n1, n2)
             third = (*third, *ke)
-        F1, dF1 = self._boundary_derivatives(z, k1)
-        rho, jac = rho_and_jacobian(F1, dF1)
-        lam = np.zeros(n)
-        delta = self.boundary_layer
-        nb = self.n_boundaries
-        if nb >= 2 and delta > 0:
-            u = d1 - d2
-            u /= delta
-            idx = np.flatnonzero(u > -1.0)
-            if idx.size:
-                lam_b, dlam_b = smoothstep(u[idx])
-                F2, dF2 = self._boundary_derivatives(z[idx], k2[idx])
-                rho2, jac2 = rho_and_jacobian(F2, dF2)
-                dlam_b /= delta
-                grad_lam = dlam_b[:, None] * (n1[idx] - n2[idx])
-                r1 = rho[idx]
-                lb = lam_b[:, None]
-                om = 1.0 - lb
-                drho = rho2 - r1
-                rho[idx] = om * r1 + lb * rho2
-                blend = om[..., None] * jac[idx] + lb[..., None] * jac2
-                blend += drho[:, :, None] * grad_lam[:, None, :]
-                jac[idx] = blend
-                lam[idx] = lam_b
-                if nb >= 3:
-                    self._third_zone(p, z, idx, d1, d2, k1, k2, n1, n2, rho, jac, lam, third)
+        rho, jac, lam = blend_closest(self, p, z, d1, d2, k1, k2, n1, n2, third)
         ins = d1 < 0
         if np.any(ins):
             rho[ins] = n1[ins]
@@ -339,132 +210,8 @@ class NavigationField:
         return _guard_goal(FieldSample(rho, jac, d1, d2, k1, k2, lam, ins, n1, n2), z, goal)
 
     def _boundary_derivatives(self, z: Array, k: Array) -> tuple[Array, Array]:
-        """F, F' of boundary k's own field at z: zone k < K (SPEC §3) or wall k − K (SPEC §8)."""
-        K = len(self.ellipses)
-        if self.walls is None:
-            return _zone_derivatives(z, self.zones.take(k))[:2]
-        is_zone = k < K
-        if is_zone.all():
-            return _zone_derivatives(z, self.zones.take(k))[:2]
-        goal = complex(*self.goal)
-        if not is_zone.any():
-            return wall_field(z, goal, self.walls.image[k - K])
-        F = np.empty(z.shape, complex)
-        dF = np.empty(z.shape, complex)
-        F[is_zone], dF[is_zone] = _zone_derivatives(z[is_zone], self.zones.take(k[is_zone]))[:2]
-        w = ~is_zone
-        F[w], dF[w] = wall_field(z[w], goal, self.walls.image[k[w] - K])
-        return F, dF
-
-    def _third_zone(self, p: Array, z: Array, idx: Array, d1: Array, d2: Array, k1: Array, k2: Array,
-                    n1: Array, n2: Array, rho: Array, jac: Array, lam: Array, third: tuple | None) -> None:
-        """Where a third boundary is within δ of the second, blend all three (in place).
-
-        The two-closest blend alone switches its partner zone abruptly where d₂ = d₃ inside the
-        boundary layer (a jump of ρ at triple junctions that stalls a robot there). The weights
-        w_k = Π_{j≠k} s((d_j − d_k)/δ), normalised, are symmetric in the zones, hence continuous
-        everywhere; they equal (1 − λ, λ) of SPEC §4 wherever the third zone is δ farther than
-        the second, so only these points change. A wall is a boundary like any zone here (a zone
-        near a corner meets two walls).
-
-        ``third``: with walls, (d3, k3, n3, k1e, k2e) per point — the third closest among the two
-        closest zones and the four walls, and those two zones (any farther zone is searched here).
-        """
-        delta = self.boundary_layer
-        m = idx.size
-        if third is None:
-            d3, k3, n3 = np.full(m, np.inf), np.full(m, -1), np.zeros((m, 2))
-            excl = (k1[idx], k2[idx])
-        else:
-            d3, k3, n3 = third[0][idx].copy(), third[1][idx].copy(), third[2][idx].copy()
-            excl = (third[3][idx], third[4][idx])
-        if len(self.ellipses) >= 3 or third is None:
-            self._third_ellipse(p, idx, d2, excl, delta, d3, k3, n3)
-        near = (k3 >= 0) & (d3 - d2[idx] < delta)
-        if near.any():
-            self._junction_blend(p[idx[near]], z, idx[near], rho, jac, lam, k2)
-
-    def _junction_blend(self, p: Array, z: Array, sel: Array, rho: Array, jac: Array, lam: Array, k2: Array) -> None:
-        """The symmetric blend over every boundary at junction points (in place).
-
-        w_k = Π_{j≠k} s((d_j − d_k)/δ), normalised: a factor differs from 1 only for boundaries
-        within δ of each other and w_k = 0 unless d_k < d₁ + δ, so at a point whose third
-        closest boundary is δ beyond the second this is the two-zone blend, and wherever three,
-        four (a zone near a corner next to another zone) or more meet it stays continuous.
-        """
-        delta = self.boundary_layer
-        K = len(self.ellipses)
-        ds, ns = [], []
-        if K:
-            d, nrm = signed_distances(p, self.arrays)
-            ds += [d[:, k] for k in range(K)]
-            ns += [nrm[:, k] for k in range(K)]
-        if self.walls is not None:
-            dw = self.walls.distances(p)
-            ds += [dw[:, i] for i in range(4)]
-            ns += [np.broadcast_to(self.walls.normal[i], p.shape) for i in range(4)]
-        nb, m = len(ds), sel.size
-        dmin = np.min(np.stack(ds, -1), axis=1)
-        w, grad = [], []
-        for k in range(nb):
-            wk = np.ones(m)
-            gk = np.zeros((m, 2))
-            live = ds[k] < dmin + delta
-            for j in range(nb):
-                if j == k:
-                    continue
-                sj, dsj = smoothstep((ds[j] - ds[k]) / delta)
-                gk = gk * sj[:, None] + (wk * dsj / delta)[:, None] * (ns[j] - ns[k])
-                wk = wk * sj
-            w.append(np.where(live, wk, 0.0))
-            grad.append(np.where(live[:, None], gk, 0.0))
-        W = np.sum(w, axis=0)
-        gW = np.sum(grad, axis=0)
-        r_new = np.zeros((m, 2))
-        j_new = np.zeros((m, 2, 2))
-        for k in range(nb):
-            on = np.flatnonzero(w[k] > 0)
-            if on.size == 0:
-                continue
-            wt = w[k][on] / W[on]
-            gwt = (grad[k][on] - wt[:, None] * gW[on]) / W[on, None]
-            rk, jk = rho_and_jacobian(*self._boundary_derivatives(z[sel[on]], np.full(on.size, k)))
-            r_new[on] += wt[:, None] * rk
-            j_new[on] += wt[:, None, None] * jk + rk[:, :, None] * gwt[:, None, :]
-        rho[sel] = r_new
-        jac[sel] = j_new
-        kk2 = k2[sel]
-        lam[sel] = np.stack(w, -1)[np.arange(m), kk2] / W
-
-    def _third_ellipse(self, p: Array, idx: Array, d2: Array, excl: tuple[Array, Array], delta: float,
-                       d3: Array, k3: Array, n3: Array) -> None:
-        """A security ellipse other than ``excl`` closer than d3 and within δ of d₂: into d3/k3/n3."""
-        ea = self.arrays
-        K = len(self.ellipses)
-        # Candidates by the bound d ≥ |p − o| − a (no Eberly iteration for zones that cannot be
-        # within δ of the second): most band points have none.
-        dx = p[idx, 0:1] - ea.cx
-        dy = p[idx, 1:2] - ea.cy
-        lower = np.hypot(dx, dy) - ea.a
-        rows = np.arange(idx.size)
-        for kk in excl:
-            is_zone = (kk >= 0) & (kk < K)
-            lower[rows[is_zone], kk[is_zone]] = np.inf
-        lower[lower >= d3[:, None]] = np.inf
-        bi, kk = np.nonzero(lower < (d2[idx] + delta)[:, None])
-        if bi.size == 0:
-            return
-        cx, sx = ea.cos[kk], ea.sin[kk]
-        lx = cx * dx[bi, kk] + sx * dy[bi, kk]
-        ly = -sx * dx[bi, kk] + cx * dy[bi, kk]
-        dk, nl = signed_distance_local(np.stack([lx, ly], -1), ea.a[kk], ea.b[kk])
-        order = np.lexsort((dk, bi))  # per point, its closest candidate first
-        first = order[np.unique(bi[order], return_index=True)[1]]
-        bi, kk, dk, nl, cx, sx = bi[first], kk[first], dk[first], nl[first], cx[first], sx[first]
-        better = dk < d3[bi]
-        bi, kk, dk, nl, cx, sx = bi[better], kk[better], dk[better], nl[better], cx[better], sx[better]
-        d3[bi], k3[bi] = dk, kk
-        n3[bi] = np.stack([cx * nl[:, 0] - sx * nl[:, 1], sx * nl[:, 0] + cx * nl[:, 1]], -1)
+        """F, F' of boundary k's own field at z (:func:`ispace_viz.core.junction.boundary_derivatives`)."""
+        return boundary_derivatives(self, z, k)
 
     def single_zone(self, k: int, points: Array) -> tuple[Array, Array]:
         """ρ and J of zone k's own field alone (no switching), at (N, 2) points."""
@@ -477,21 +224,6 @@ class NavigationField:
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         _, _, W = zone_field(p[:, 0] + 1j * p[:, 1], self.zones.take(np.array([k])))
         return W.real
-
-
-def _merge_walls(wall_d: Array, walls: RoomWalls, K: int, d1: Array, d2: Array, k1: Array, k2: Array,
-                 n1: Array, n2: Array) -> tuple:
-    """The two closest boundaries among the two closest zones and the four walls (ties: zones first),
-    and the third closest of those six as (d3, k3, n3) for the triple-junction blend."""
-    n = wall_d.shape[0]
-    cand_d = np.concatenate([d1[:, None], d2[:, None], wall_d], axis=1)
-    order = np.argsort(cand_d, axis=1, kind="stable")[:, :3]
-    rows = np.arange(n)
-    cand_k = np.concatenate([k1[:, None], k2[:, None], np.broadcast_to(K + np.arange(4), (n, 4))], axis=1)
-    cand_n = np.concatenate([n1[:, None], n2[:, None], np.broadcast_to(walls.normal, (n, 4, 2))], axis=1)
-    a, b, c = order[:, 0], order[:, 1], order[:, 2]
-    return (cand_d[rows, a], cand_d[rows, b], cand_k[rows, a], cand_k[rows, b],
-            cand_n[rows, a], cand_n[rows, b], (cand_d[rows, c], cand_k[rows, c], cand_n[rows, c]))
 
 
 def _guard_goal(fs: FieldSample, z: Array, goal: complex) -> FieldSample:

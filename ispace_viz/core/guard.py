@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.field import smoothstep
+from ispace_viz.core.junction import smoothstep
 
 Array = np.ndarray
 
