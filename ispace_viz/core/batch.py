@@ -68,7 +68,7 @@ class BatchResult:
 
 #: Robots per block of the batch's controller calls (each robot is independent; the blocks run on
 #: the thread pool of :mod:`ispace_viz.core.parallel` and depend only on the number of robots).
-ROBOT_BLOCK = 2500  # 10,000 robots: 4 blocks, 2 per core
+ROBOT_BLOCK = 5000  # 10,000 robots: 2 blocks, 1 per core
 
 
 class BlockedController:

@@ -14,6 +14,8 @@ from typing import Protocol
 
 import numpy as np
 
+from ispace_viz.core import kernels
+from ispace_viz.core.eberly import NEWTON_STOP
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distance_local, signed_distances
 from ispace_viz.core.walls import RoomWalls, wall_field
 from ispace_viz.core.zones import ZoneParams, _zone_derivatives, rho_and_jacobian
@@ -36,9 +38,12 @@ class BlendBoundaries(Protocol):
 
 
 def smoothstep(u: Array) -> tuple[Array, Array]:
-    """s(u) = ½ + (3u − u³)/4 on |u| ≤ 1 (0 below, 1 above) and s'(u) (SPEC §4)."""
+    """s(u) = ½ + (3u − u³)/4 on |u| ≤ 1 (0 below, 1 above) and s'(u) (SPEC §4).
+
+    u³ is u·u·u (as the compiled kernels compute it; numpy's power loop rounds differently).
+    """
     uc = np.clip(u, -1.0, 1.0)
-    s = 0.5 + (3.0 * uc - uc**3) / 4.0
+    s = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
     ds = np.where(np.abs(u) < 1.0, 0.75 * (1.0 - uc * uc), 0.0)
     return s, ds
 
@@ -50,6 +55,20 @@ def blend_closest(f: BlendBoundaries, p: Array, z: Array, d1: Array, d2: Array, 
     ρ = (1 − λ) ρ₁ + λ ρ₂, J = (1 − λ) J₁ + λ J₂ + (ρ₂ − ρ₁) ∇λᵀ with λ = s((d₁ − d₂)/δ); then
     the junction points (:func:`third_zone`). ``third`` as :func:`third_zone` takes it.
     """
+    delta = f.boundary_layer
+    nb = f.n_boundaries
+    if kernels.use_for(p.shape[0]):
+        rho, jac, lam, band = kernels.pair_blend(z, d1, d2, k1, k2, n1, n2, delta, nb >= 2 and delta > 0, f.zones,
+                                                 complex(*f.goal), None if f.walls is None else f.walls.image)
+        if nb >= 3 and band.any():
+            third_zone(f, p, z, np.flatnonzero(band), d1, d2, k1, k2, n1, n2, rho, jac, lam, third)
+        return rho, jac, lam
+    return _blend_closest_numpy(f, p, z, d1, d2, k1, k2, n1, n2, third)
+
+
+def _blend_closest_numpy(f: BlendBoundaries, p: Array, z: Array, d1: Array, d2: Array, k1: Array, k2: Array,
+                         n1: Array, n2: Array, third: tuple | None) -> tuple[Array, Array, Array]:
+    """:func:`blend_closest` in numpy (the reference of the compiled ``pair_blend``)."""
     n = p.shape[0]
     F1, dF1 = boundary_derivatives(f, z, k1)
     rho, jac = rho_and_jacobian(F1, dF1)
@@ -136,25 +155,71 @@ def junction_blend(f: BlendBoundaries, p: Array, z: Array, sel: Array, rho: Arra
     within δ of each other and w_k = 0 unless d_k < d₁ + δ, so at a point whose third
     closest boundary is δ beyond the second this is the two-zone blend, and wherever three,
     four (a zone near a corner next to another zone) or more meet it stays continuous.
+
+    The weights come from :func:`junction_weights`; the fields of only the (point, boundary)
+    pairs with w_k > 0 are evaluated, in one call, and summed per point in boundary order.
     """
-    delta = f.boundary_layer
     K = len(f.ellipses)
-    ds, ns = [], []
+    m = sel.size
+    D = np.empty((m, f.n_boundaries))
+    N = np.empty((m, f.n_boundaries, 2))
     if K:
-        d, nrm = signed_distances(p, f.arrays)
-        ds += [d[:, k] for k in range(K)]
-        ns += [nrm[:, k] for k in range(K)]
+        D[:, :K], N[:, :K] = signed_distances(p, f.arrays)
     if f.walls is not None:
-        dw = f.walls.distances(p)
-        ds += [dw[:, i] for i in range(4)]
-        ns += [np.broadcast_to(f.walls.normal[i], p.shape) for i in range(4)]
-    nb, m = len(ds), sel.size
-    dmin = np.min(np.stack(ds, -1), axis=1)
+        D[:, K:] = f.walls.distances(p)
+        N[:, K:] = f.walls.normal
+    on, WT, GX, GY, lam_j = junction_weights(D, N[..., 0], N[..., 1], f.boundary_layer, k2[sel])
+    lam[sel] = lam_j
+    if kernels.use_for(D.size):
+        rho[sel], jac[sel] = kernels.junction_field(z[sel], on, WT, GX, GY, f.zones, complex(*f.goal),
+                                                    None if f.walls is None else f.walls.image)
+        return
+    pi, kk = np.nonzero(on)  # row-major: per point, its boundaries in index order
+    rk, jk = rho_and_jacobian(*boundary_derivatives(f, z[sel[pi]], kk))
+    wt = WT[pi, kk]
+    gwt = np.stack([GX[pi, kk], GY[pi, kk]], -1)
+    r_new = np.zeros((m, 2))
+    j_new = np.zeros((m, 2, 2))
+    np.add.at(r_new, pi, wt[:, None] * rk)
+    np.add.at(j_new, pi, wt[:, None, None] * jk + rk[:, :, None] * gwt[:, None, :])
+    rho[sel] = r_new
+    jac[sel] = j_new
+
+
+def junction_weights(D: Array, NX: Array, NY: Array, delta: float, k2: Array
+                     ) -> tuple[Array, Array, Array, Array, Array]:
+    """Normalised junction weights over nb boundaries at m points, and their gradients.
+
+    Args:
+        D, NX, NY: (m, nb) signed distances to every boundary and the boundaries' unit normals.
+        delta: the boundary layer δ, m.
+        k2: (m,) the second closest boundary (λ is its weight).
+
+    Returns:
+        (on, wt, gx, gy, lam): on (m, nb) w_k > 0; wt = w_k / Σw, (gx, gy) = ∇(w_k / Σw) (zero
+        where not on); lam (m,) = w_{k₂} / Σw. Large inputs go to the compiled twin.
+    """
+    if kernels.use_for(D.size):
+        return kernels.junction_weights(D, NX, NY, delta, k2)
+    return _junction_weights_numpy(D, NX, NY, delta, k2)
+
+
+def _junction_weights_numpy(D: Array, NX: Array, NY: Array, delta: float, k2: Array
+                            ) -> tuple[Array, Array, Array, Array, Array]:
+    """:func:`junction_weights` in numpy, boundary by boundary (the reference of the compiled twin)."""
+    m, nb = D.shape
+    ds = [D[:, k] for k in range(nb)]
+    ns = [np.stack([NX[:, k], NY[:, k]], -1) for k in range(nb)]
+    dmin = np.min(D, axis=1)
     w, grad = [], []
     for k in range(nb):
+        live = ds[k] < dmin + delta
+        if not live.any():  # w_k = 0 at every point (the product below would be zeroed)
+            w.append(np.zeros(m))
+            grad.append(np.zeros((m, 2)))
+            continue
         wk = np.ones(m)
         gk = np.zeros((m, 2))
-        live = ds[k] < dmin + delta
         for j in range(nb):
             if j == k:
                 continue
@@ -163,28 +228,30 @@ def junction_blend(f: BlendBoundaries, p: Array, z: Array, sel: Array, rho: Arra
             wk = wk * sj
         w.append(np.where(live, wk, 0.0))
         grad.append(np.where(live[:, None], gk, 0.0))
+    Wk = np.stack(w, -1)
     W = np.sum(w, axis=0)
     gW = np.sum(grad, axis=0)
-    r_new = np.zeros((m, 2))
-    j_new = np.zeros((m, 2, 2))
-    for k in range(nb):
-        on = np.flatnonzero(w[k] > 0)
-        if on.size == 0:
-            continue
-        wt = w[k][on] / W[on]
-        gwt = (grad[k][on] - wt[:, None] * gW[on]) / W[on, None]
-        rk, jk = rho_and_jacobian(*boundary_derivatives(f, z[sel[on]], np.full(on.size, k)))
-        r_new[on] += wt[:, None] * rk
-        j_new[on] += wt[:, None, None] * jk + rk[:, :, None] * gwt[:, None, :]
-    rho[sel] = r_new
-    jac[sel] = j_new
-    kk2 = k2[sel]
-    lam[sel] = np.stack(w, -1)[np.arange(m), kk2] / W
+    on = Wk > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        wt = Wk / W[:, None]
+        G = (np.stack(grad, 1) - wt[..., None] * gW[:, None, :]) / W[:, None, None]
+    wt = np.where(on, wt, 0.0)
+    G = np.where(on[..., None], G, 0.0)
+    return on, wt, G[..., 0], G[..., 1], Wk[np.arange(m), k2] / W
 
 
 def third_ellipse(f: BlendBoundaries, p: Array, idx: Array, d2: Array, excl: tuple[Array, Array], delta: float,
                    d3: Array, k3: Array, n3: Array) -> None:
     """A security ellipse other than ``excl`` closer than d3 and within δ of d₂: into d3/k3/n3."""
+    if kernels.use_for(idx.size * len(f.ellipses)):
+        kernels.third_ellipse(p[idx], d2[idx], excl[0], excl[1], delta, f.arrays, NEWTON_STOP, d3, k3, n3)
+        return
+    _third_ellipse_numpy(f, p, idx, d2, excl, delta, d3, k3, n3)
+
+
+def _third_ellipse_numpy(f: BlendBoundaries, p: Array, idx: Array, d2: Array, excl: tuple[Array, Array],
+                         delta: float, d3: Array, k3: Array, n3: Array) -> None:
+    """:func:`third_ellipse` in numpy (the reference of the compiled twin)."""
     ea = f.arrays
     K = len(f.ellipses)
     # Candidates by the bound d ≥ |p − o| − a (no Eberly iteration for zones that cannot be
@@ -217,6 +284,15 @@ def merge_walls(wall_d: Array, walls: RoomWalls, K: int, d1: Array, d2: Array, k
                  n1: Array, n2: Array) -> tuple:
     """The two closest boundaries among the two closest zones and the four walls (ties: zones first),
     and the third closest of those six as (d3, k3, n3) for the triple-junction blend."""
+    if kernels.use_for(wall_d.shape[0]):
+        d, k, nn = kernels.merge_walls(wall_d, K, walls.normal, d1, d2, k1, k2, n1, n2)
+        return d[:, 0], d[:, 1], k[:, 0], k[:, 1], nn[:, 0], nn[:, 1], (d[:, 2], k[:, 2], nn[:, 2])
+    return _merge_walls_numpy(wall_d, walls, K, d1, d2, k1, k2, n1, n2)
+
+
+def _merge_walls_numpy(wall_d: Array, walls: RoomWalls, K: int, d1: Array, d2: Array, k1: Array, k2: Array,
+                       n1: Array, n2: Array) -> tuple:
+    """:func:`merge_walls` in numpy (the reference of the compiled twin)."""
     n = wall_d.shape[0]
     cand_d = np.concatenate([d1[:, None], d2[:, None], wall_d], axis=1)
     order = np.argsort(cand_d, axis=1, kind="stable")[:, :3]

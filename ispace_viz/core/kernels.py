@@ -17,11 +17,14 @@ the numpy path everywhere.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import numpy as np
+
+from ispace_viz.core import parallel
 
 Array = np.ndarray
 
@@ -30,6 +33,9 @@ Array = np.ndarray
 #: sandbox's interactive work (50×50 arrows, the 121×121 equidistant-line grid, streamlines, the
 #: one robot) on numpy. Large work (a 200×200 grid, a batch, a sweep, learning) loads it.
 MIN_POINTS = 32_768
+
+#: A kernel call on at least this many points is split over the cores (:func:`_launch`).
+SPLIT_POINTS = 2048
 
 _lock = threading.Lock()
 _state: dict[str, object] = {}
@@ -66,6 +72,17 @@ def use_for(points: int) -> bool:
     return points >= MIN_POINTS and enabled()
 
 
+def _launch(n: int, call: Callable[[slice], object]) -> None:
+    """Run ``call(rows)`` over [0, n): in one piece, or in one piece per thread on the pool of
+    :mod:`ispace_viz.core.parallel` for large n (the kernels are ``nogil`` and compute every point
+    on its own, so the split changes no result; inside a pool thread it runs serially)."""
+    w = parallel.workers()
+    if n < SPLIT_POINTS or w <= 1:
+        call(slice(0, n))
+        return
+    parallel.map_chunks(lambda i, j: call(slice(i, j)), parallel.chunk_bounds(n, math.ceil(n / w)))
+
+
 def two_closest(p: Array, cx: Array, cy: Array, a: Array, b: Array, cos: Array, sin: Array, newton_stop: float
                 ) -> tuple[Array, Array, Array, Array, Array, Array]:
     """The compiled :func:`ispace_viz.core.eberly.two_closest` (newton_stop: ``eberly.NEWTON_STOP``)."""
@@ -76,8 +93,9 @@ def two_closest(p: Array, cx: Array, cy: Array, a: Array, b: Array, cos: Array, 
     d1, d2 = np.empty(n), np.empty(n)
     k1, k2 = np.empty(n, np.intp), np.empty(n, np.intp)
     n1, n2 = np.empty((n, 2)), np.empty((n, 2))
-    mod.two_closest_kernel(np.ascontiguousarray(p, dtype=float), cx, cy, a, b, cos, sin, float(newton_stop),
-                           d1, d2, k1, k2, n1, n2)
+    p = np.ascontiguousarray(p, dtype=float)
+    _launch(n, lambda s: mod.two_closest_kernel(p[s], cx, cy, a, b, cos, sin, float(newton_stop),
+                                                d1[s], d2[s], k1[s], k2[s], n1[s], n2[s]))
     return d1, d2, k1, k2, n1, n2
 
 
@@ -90,7 +108,9 @@ def signed_distance_parts(lx: Array, ly: Array, a: Array, b: Array, newton_stop:
     shape = args[0].shape
     flat = [np.ascontiguousarray(v).ravel() for v in args]
     out = [np.empty(flat[0].size) for _ in range(3)]
-    _state["mod"].signed_distance_kernel(*flat, float(newton_stop), *out)
+    mod = _state["mod"]
+    _launch(flat[0].size, lambda s: mod.signed_distance_kernel(*(v[s] for v in flat), float(newton_stop),
+                                                               *(o[s] for o in out)))
     return tuple(o.reshape(shape) for o in out)
 
 
@@ -109,7 +129,7 @@ def zone_derivatives(z: Array, center: Array, rot: Array, c: Array, zeta_goal: A
     flat = [np.ascontiguousarray(v).reshape(-1) for v in args]
     n = flat[0].size
     out = [np.empty(n, complex) for _ in range(4)]
-    mod.zone_derivatives_kernel(*flat, *out)
+    _launch(n, lambda s: mod.zone_derivatives_kernel(*(v[s] for v in flat), *(o[s] for o in out)))
     return tuple(o.reshape(shape) for o in out)
 
 
@@ -123,3 +143,81 @@ def numpy_only() -> Iterator[None]:
         yield
     finally:
         _state["ok"] = before
+
+
+def junction_weights(D: Array, NX: Array, NY: Array, delta: float, k2: Array
+                     ) -> tuple[Array, Array, Array, Array, Array]:
+    """The compiled ``junction._junction_weights_numpy``: (on, wt, gwt_x, gwt_y, λ) of (m, nb) boundaries."""
+    if not enabled():
+        raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    m, nb = D.shape
+    on = np.empty((m, nb), bool)
+    WT, GX, GY = np.empty((m, nb)), np.empty((m, nb)), np.empty((m, nb))
+    lam = np.empty(m)
+    _state["mod"].junction_weights_kernel(np.ascontiguousarray(D, dtype=float), np.ascontiguousarray(NX, dtype=float),
+                                          np.ascontiguousarray(NY, dtype=float), float(delta),
+                                          np.ascontiguousarray(k2, dtype=np.intp), on, WT, GX, GY, lam)
+    return on, WT, GX, GY, lam
+
+
+def _boundary_args(zones, goal: complex, image: Array | None) -> tuple:
+    """The boundary constants the blend kernels read: the zones' (K,) arrays, the goal, the wall images."""
+    img = np.zeros(0, complex) if image is None else np.asarray(image, complex)
+    return (np.asarray(zones.center, complex), np.asarray(zones.rot, complex), np.asarray(zones.c, float),
+            np.asarray(zones.zeta_goal, complex), np.asarray(zones.q, float), complex(goal), img)
+
+
+def pair_blend(z: Array, d1: Array, d2: Array, k1: Array, k2: Array, n1: Array, n2: Array, delta: float,
+               blend: bool, zones, goal: complex, image: Array | None) -> tuple[Array, Array, Array, Array]:
+    """The compiled ``junction._blend_closest_numpy`` before its junction points: (ρ, J, λ, band)."""
+    if not enabled():
+        raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    n = z.shape[0]
+    rho, jac, lam, band = np.empty((n, 2)), np.empty((n, 2, 2)), np.empty(n), np.empty(n, bool)
+    c = np.ascontiguousarray
+    mod = _state["mod"]
+    pts = (c(z, complex), c(d1, float), c(d2, float), c(k1, np.intp), c(k2, np.intp), c(n1, float), c(n2, float))
+    consts = _boundary_args(zones, goal, image)
+    _launch(n, lambda s: mod.pair_blend_kernel(*(v[s] for v in pts), float(delta), bool(blend), *consts,
+                                               rho[s], jac[s], lam[s], band[s]))
+    return rho, jac, lam, band
+
+
+def junction_field(z: Array, on: Array, wt: Array, gx: Array, gy: Array, zones, goal: complex,
+                   image: Array | None) -> tuple[Array, Array]:
+    """The compiled sum of ``junction.junction_blend`` over the boundaries with w_k > 0: (ρ, J)."""
+    if not enabled():
+        raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    m = z.shape[0]
+    rho, jac = np.empty((m, 2)), np.empty((m, 2, 2))
+    c = np.ascontiguousarray
+    _state["mod"].junction_field_kernel(c(z, complex), c(on, bool), c(wt, float), c(gx, float), c(gy, float),
+                                        *_boundary_args(zones, goal, image), rho, jac)
+    return rho, jac
+
+
+def merge_walls(wall_d: Array, K: int, normal: Array, d1: Array, d2: Array, k1: Array, k2: Array, n1: Array,
+                n2: Array) -> tuple[Array, Array, Array]:
+    """The compiled ``junction._merge_walls_numpy``: (n, 3) distances, boundaries, (n, 3, 2) normals."""
+    if not enabled():
+        raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    n = wall_d.shape[0]
+    out_d, out_k, out_n = np.empty((n, 3)), np.empty((n, 3), np.intp), np.empty((n, 3, 2))
+    c = np.ascontiguousarray
+    mod = _state["mod"]
+    wd, nrm = c(wall_d, float), c(normal, float)
+    pts = (c(d1, float), c(d2, float), c(k1, np.intp), c(k2, np.intp), c(n1, float), c(n2, float))
+    _launch(n, lambda s: mod.merge_walls_kernel(wd[s], int(K), nrm, *(v[s] for v in pts),
+                                                out_d[s], out_k[s], out_n[s]))
+    return out_d, out_k, out_n
+
+
+def third_ellipse(p: Array, d2: Array, ex1: Array, ex2: Array, delta: float, ells, newton_stop: float,
+                  d3: Array, k3: Array, n3: Array) -> None:
+    """The compiled ``junction._third_ellipse_numpy`` on its m points (d3, k3, n3 updated in place)."""
+    if not enabled():
+        raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    c = np.ascontiguousarray
+    _state["mod"].third_ellipse_kernel(c(p, float), c(d2, float), c(ex1, np.intp), c(ex2, np.intp), float(delta),
+                                       ells.cx, ells.cy, ells.a, ells.b, ells.cos, ells.sin, float(newton_stop),
+                                       d3, k3, n3)
