@@ -66,13 +66,20 @@ class BatchResult:
         return int(self.starts.shape[0])
 
 
-#: Robots per block of the batch's controller calls (each robot is independent; the blocks run on
-#: the thread pool of :mod:`ispace_viz.core.parallel` and depend only on the number of robots).
-ROBOT_BLOCK = 5000  # 10,000 robots: 2 blocks, 1 per core
+#: Robots per block of the batch's controller calls (each robot is independent; the blocks depend
+#: only on the number of robots). Larger blocks mean fewer numpy calls per robot-step: 1 block of
+#: 10,000 robots took 0.78–0.82 s of CPU per million robot-steps, 2 blocks 0.83 s, 4 blocks 0.94 s.
+ROBOT_BLOCK = 16_384
 
 
 class BlockedController:
-    """A controller applied in fixed blocks of robots on the thread pool (same results, any threads)."""
+    """A controller applied in fixed blocks of robots, one block after the other (same results, any threads).
+
+    Both cores work inside each block: the compiled kernels split their points over the thread
+    pool (:func:`ispace_viz.core.kernels._launch`), while the numpy glue between them runs on this
+    thread. Running whole blocks on two threads instead made the glue of the two contend for the
+    GIL (a hand-off at nearly every numpy call): two threads took 1.5× the time of one.
+    """
 
     def __init__(self, inner: SlidingController, block: int | None = None) -> None:
         self.inner, self.block = inner, int(block if block is not None else ROBOT_BLOCK)
@@ -86,7 +93,8 @@ class BlockedController:
             return self.inner(t, x, y, phi, beta)
         per_robot = np.ndim(t) > 0
         parts = parallel.map_chunks(
-            lambda i, j: self.inner(t[i:j] if per_robot else t, x[i:j], y[i:j], phi[i:j], beta[i:j]), bounds)
+            lambda i, j: self.inner(t[i:j] if per_robot else t, x[i:j], y[i:j], phi[i:j], beta[i:j]), bounds,
+            threads=1)
         out = {f.name: np.concatenate([getattr(c, f.name) for c in parts]) for f in fields(Controls)
                if f.name != "sample"}
         samples = [c.sample for c in parts]

@@ -85,6 +85,9 @@ class FieldSample:
         return self.d1
 
 
+_SAMPLE_FIELDS = tuple(f.name for f in dataclass_fields(FieldSample))
+
+
 def _goal_only(z: Array, goal: complex) -> tuple[Array, Array]:
     u = z - goal
     F = -1.0 / u
@@ -168,12 +171,17 @@ class NavigationField:
         if p.shape[0] > EVAL_BLOCK:
             kernels.use_for(p.shape[0])  # large work loads the compiled kernels for its blocks
 
-            def block(i: int, j: int) -> FieldSample:
-                return self._evaluate(p[i:j], None if distances is None else tuple(x[i:j] for x in distances))
+            n = p.shape[0]
+            out = FieldSample(np.empty((n, 2)), np.empty((n, 2, 2)), np.empty(n), np.empty(n), np.empty(n, np.intp),
+                              np.empty(n, np.intp), np.empty(n), np.empty(n, bool), np.empty((n, 2)), np.empty((n, 2)))
 
-            parts = parallel.map_chunks(block, parallel.chunk_bounds(p.shape[0], EVAL_BLOCK))
-            return FieldSample(*(np.concatenate([getattr(s, f.name) for s in parts])
-                                 for f in dataclass_fields(FieldSample)))
+            def block(i: int, j: int) -> None:  # each block writes its rows (no concatenation afterwards)
+                s = self._evaluate(p[i:j], None if distances is None else tuple(x[i:j] for x in distances))
+                for name in _SAMPLE_FIELDS:
+                    getattr(out, name)[i:j] = getattr(s, name)
+
+            parallel.map_chunks(block, parallel.chunk_bounds(n, EVAL_BLOCK))
+            return out
         return self._evaluate(p, distances)
 
     def _evaluate(self, p: Array, distances: tuple[Array, Array] | None = None) -> FieldSample:
@@ -188,7 +196,7 @@ class NavigationField:
             inf = np.full(n, np.inf)
             return _guard_goal(
                 FieldSample(rho, jac, inf, inf, -np.ones(n, int), -np.ones(n, int), np.zeros(n),
-                            np.zeros(n, bool), np.zeros((n, 2))), z, goal)
+                            np.zeros(n, bool), np.zeros((n, 2)), np.zeros((n, 2))), z, goal)
         if K == 0:
             inf = np.full(n, np.inf)
             d1, d2, k1, k2, n1, n2 = inf, inf, -np.ones(n, int), -np.ones(n, int), np.zeros((n, 2)), np.zeros((n, 2))
