@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ispace_viz.core.field import FieldSample, NavigationField, heading_gradient
-from ispace_viz.core.guard import barrier_steering, clamp_steering, escape_frame, saddle_escape
+from ispace_viz.core.guard import barrier_steering, clamp_steering, escape_frame, saddle_escape_at
 from ispace_viz.core.robot import wrap
 
 Array = np.ndarray
@@ -124,8 +124,9 @@ def sliding_mode_law(field: NavigationField, sample: FieldSample, points: Array,
     """
     rho, jac = sample.rho, sample.jac
     if params.guard:
-        nb, tb, tau, ref = escape_frame(sample, field.saddle_points)
-        rho, jac, _ = saddle_escape(rho, jac, points, field.goal, nb, tb, tau, ref, params.escape_ratio)
+        rho, jac, _ = saddle_escape_at(rho, jac, points, field.goal,
+                                       lambda rows: escape_frame(sample, field.saddle_points, rows),
+                                       params.escape_ratio)
     phi_rho = np.arctan2(rho[:, 1], rho[:, 0])
     sigma, _, beta = sliding_surface(phi_rho, phi, beta_prev, params.refold_margin)
     S = path_curvature_term(rho, jac, phi)

@@ -18,6 +18,8 @@ Three pieces, each optional through ``ControllerParams.guard`` (off = the plain 
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ispace_viz.core.junction import smoothstep
@@ -91,6 +93,16 @@ def saddle_escape(rho: Array, jac: Array, points: Array, goal: tuple[float, floa
         Jacobian the direction u is held locally constant (its turning with the boundary is left
         to the switching term); c's gradient is exact.
     """
+    frame = (normal, tangent, sideways, saddle)
+    return saddle_escape_at(rho, jac, points, goal, lambda rows: tuple(a[rows] for a in frame), ratio)
+
+
+def saddle_escape_at(rho: Array, jac: Array, points: Array, goal: tuple[float, float],
+                     frame: Callable[[Array], tuple[Array, Array, Array, Array]], ratio: float
+                     ) -> tuple[Array, Array, Array]:
+    """:func:`saddle_escape` with its frame (n̄, t̄, τ, z*) asked for only at the rows where the escape
+    acts: ``frame(rows)`` (e.g. :func:`escape_frame` with ``rows``; most robots are far from any
+    stagnation point, so the batch skips the frame's complex arithmetic for them)."""
     diff = points - np.asarray(goal, float)
     rg = np.hypot(diff[:, 0], diff[:, 1])
     mag = np.hypot(rho[:, 0], rho[:, 1])
@@ -101,10 +113,11 @@ def saddle_escape(rho: Array, jac: Array, points: Array, goal: tuple[float, floa
         return rho, jac, np.zeros(rho.shape[0])
     rho_out, jac_out = rho.copy(), jac.copy()
     mu_out = np.zeros(rho.shape[0])
-    rh, J, n, t, dp, g = rho[act], jac[act], normal[act], tangent[act], diff[act], rg[act]
-    m, tau = mag[act], sideways[act]
+    n, t, tau, sd = frame(act)
+    rh, J, dp, g = rho[act], jac[act], diff[act], rg[act]
+    m = mag[act]
     mu, dmu = smoothstep(1.0 - 2.0 * r[act] / ratio)
-    along = np.sum((points[act] - saddle[act]) * t, axis=1)
+    along = np.sum((points[act] - sd) * t, axis=1)
     s = np.where(along >= 0, 1.0, -1.0)
     u = (n + (tau * s)[:, None] * t) / np.sqrt(1.0 + tau * tau)[:, None]
     inv = 1.0 / g
@@ -118,17 +131,19 @@ def saddle_escape(rho: Array, jac: Array, points: Array, goal: tuple[float, floa
     return rho_out, jac_out, mu_out
 
 
-def escape_frame(sample, saddles: Array) -> tuple[Array, Array, Array, Array]:
+def escape_frame(sample, saddles: Array, rows: Array | None = None) -> tuple[Array, Array, Array, Array]:
     """(n̄ (N, 2), t̄ (N, 2), τ (N,), z* (N, 2)) for :func:`saddle_escape` from a ``FieldSample``
-    and the (K, 2) saddles of the field's zones.
+    and the (K, 2) saddles of the field's zones (at the sample's ``rows`` only, when given).
 
     The two closest boundaries blended by λ: normals as vectors (|n̄| ≤ 1, = 1 on a boundary),
     tangent lines as axes (doubled angles: t̄² ∝ (1 − λ) t₁² + λ t₂² in complex numbers, so
     opposite normals in a channel give the channel's direction), zone/wall weights 1/0.
     """
-    lam = sample.lam
-    n1 = sample.normal1
-    n2 = sample.normal2 if sample.normal2 is not None else np.zeros_like(n1)
+    sel = slice(None) if rows is None else rows
+    lam = sample.lam[sel]
+    n1 = sample.normal1[sel]
+    n2 = sample.normal2[sel] if sample.normal2 is not None else np.zeros_like(n1)
+    k1, k2 = sample.k1[sel], sample.k2[sel]
     # not normalised: in a channel (opposite normals) n̄ → 0 continuously instead of flipping
     nb = (1.0 - lam)[:, None] * n1 + lam[:, None] * n2
     c1 = n1[:, 0] + 1j * n1[:, 1]
@@ -138,8 +153,8 @@ def escape_frame(sample, saddles: Array) -> tuple[Array, Array, Array, Array]:
     axis = axis / np.where(alen > 1e-12, alen, 1.0)
     tb = np.stack([axis.real, axis.imag], -1)
     K = saddles.shape[0]
-    is1 = (sample.k1 >= 0) & (sample.k1 < K)
-    is2 = (sample.k2 >= 0) & (sample.k2 < K)
-    kz = np.where(is1, sample.k1, np.where(is2, sample.k2, 0))
+    is1 = (k1 >= 0) & (k1 < K)
+    is2 = (k2 >= 0) & (k2 < K)
+    kz = np.where(is1, k1, np.where(is2, k2, 0))
     ref = saddles[kz] if K else np.zeros_like(n1)
     return nb, tb, (1.0 - lam) * is1 + lam * is2, ref
