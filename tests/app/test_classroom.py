@@ -27,6 +27,9 @@ from tests.conftest import ROOT, scene_path
 
 #: Every thread a session starts is named "ispace…" (loop, layers, learn, replay, map, compare).
 SESSION_THREADS = ("ispace",)
+#: ...except the process-wide pool of core.parallel, made once on first use and shared by every
+#: session and kernel call (a fixed number of threads; the active-thread count check bounds it).
+SHARED_POOL = "ispace-chunks"
 
 
 def make_classroom(max_clients: int = 24, playing: bool = True, **kwargs):
@@ -45,7 +48,8 @@ def sim_t(c: RawClient) -> float | None:
 
 
 def session_threads() -> list[str]:
-    return [t.name for t in threading.enumerate() if t.name.startswith(SESSION_THREADS)]
+    return [t.name for t in threading.enumerate()
+            if t.name.startswith(SESSION_THREADS) and not t.name.startswith(SHARED_POOL)]
 
 
 def rss_mb() -> float:
