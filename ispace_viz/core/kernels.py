@@ -4,8 +4,11 @@ The numpy functions stay the reference (tests/core/test_kernels.py): :func:`two_
 bit-identical to :func:`ispace_viz.core.eberly.two_closest` (the same Eberly iteration, element
 by element, the same pruning bound and tie rule); :func:`zone_derivatives` follows Python's
 complex arithmetic and equals the scalar fast path bit for bit and numpy's complex arithmetic
-to ~1e-15 relative. Each point is independent, so no result depends on how the points are split
-into chunks or threads.
+to ~1e-15 relative. The blends of :mod:`ispace_viz.core.junction` (:func:`merge_walls`,
+:func:`third_ellipse`, :func:`junction_weights` bit-identical; :func:`pair_blend`,
+:func:`junction_field` in Python's complex arithmetic, tests/core/test_junction.py) likewise.
+Each point is independent, so no result depends on how the points are split into chunks or
+threads: a call on at least :data:`SPLIT_POINTS` points runs in one piece per core.
 
 numba is optional and imported only on the first call with at least :data:`MIN_POINTS` points
 (so ``ispace-viz`` starts without it, and neither the live robot nor the sandbox's 50×50 arrows
@@ -54,10 +57,11 @@ def _load() -> bool:
     if os.environ.get("ISPACE_VIZ_KERNELS", "").lower() == "numpy":
         return False
     try:
-        from ispace_viz.core import _numba_kernels
+        from ispace_viz.core import _numba_junction, _numba_kernels
     except ImportError:  # numba not installed: numpy everywhere
         return False
     _state["mod"] = _numba_kernels
+    _state["blend"] = _numba_junction
     return True
 
 
@@ -154,7 +158,7 @@ def junction_weights(D: Array, NX: Array, NY: Array, delta: float, k2: Array
     on = np.empty((m, nb), bool)
     WT, GX, GY = np.empty((m, nb)), np.empty((m, nb)), np.empty((m, nb))
     lam = np.empty(m)
-    _state["mod"].junction_weights_kernel(np.ascontiguousarray(D, dtype=float), np.ascontiguousarray(NX, dtype=float),
+    _state["blend"].junction_weights_kernel(np.ascontiguousarray(D, dtype=float), np.ascontiguousarray(NX, dtype=float),
                                           np.ascontiguousarray(NY, dtype=float), float(delta),
                                           np.ascontiguousarray(k2, dtype=np.intp), on, WT, GX, GY, lam)
     return on, WT, GX, GY, lam
@@ -175,7 +179,7 @@ def pair_blend(z: Array, d1: Array, d2: Array, k1: Array, k2: Array, n1: Array, 
     n = z.shape[0]
     rho, jac, lam, band = np.empty((n, 2)), np.empty((n, 2, 2)), np.empty(n), np.empty(n, bool)
     c = np.ascontiguousarray
-    mod = _state["mod"]
+    mod = _state["blend"]
     pts = (c(z, complex), c(d1, float), c(d2, float), c(k1, np.intp), c(k2, np.intp), c(n1, float), c(n2, float))
     consts = _boundary_args(zones, goal, image)
     _launch(n, lambda s: mod.pair_blend_kernel(*(v[s] for v in pts), float(delta), bool(blend), *consts,
@@ -191,7 +195,7 @@ def junction_field(z: Array, on: Array, wt: Array, gx: Array, gy: Array, zones, 
     m = z.shape[0]
     rho, jac = np.empty((m, 2)), np.empty((m, 2, 2))
     c = np.ascontiguousarray
-    _state["mod"].junction_field_kernel(c(z, complex), c(on, bool), c(wt, float), c(gx, float), c(gy, float),
+    _state["blend"].junction_field_kernel(c(z, complex), c(on, bool), c(wt, float), c(gx, float), c(gy, float),
                                         *_boundary_args(zones, goal, image), rho, jac)
     return rho, jac
 
@@ -204,7 +208,7 @@ def merge_walls(wall_d: Array, K: int, normal: Array, d1: Array, d2: Array, k1: 
     n = wall_d.shape[0]
     out_d, out_k, out_n = np.empty((n, 3)), np.empty((n, 3), np.intp), np.empty((n, 3, 2))
     c = np.ascontiguousarray
-    mod = _state["mod"]
+    mod = _state["blend"]
     wd, nrm = c(wall_d, float), c(normal, float)
     pts = (c(d1, float), c(d2, float), c(k1, np.intp), c(k2, np.intp), c(n1, float), c(n2, float))
     _launch(n, lambda s: mod.merge_walls_kernel(wd[s], int(K), nrm, *(v[s] for v in pts),
@@ -218,6 +222,6 @@ def third_ellipse(p: Array, d2: Array, ex1: Array, ex2: Array, delta: float, ell
     if not enabled():
         raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
     c = np.ascontiguousarray
-    _state["mod"].third_ellipse_kernel(c(p, float), c(d2, float), c(ex1, np.intp), c(ex2, np.intp), float(delta),
+    _state["blend"].third_ellipse_kernel(c(p, float), c(d2, float), c(ex1, np.intp), c(ex2, np.intp), float(delta),
                                        ells.cx, ells.cy, ells.a, ells.b, ells.cos, ells.sin, float(newton_stop),
                                        d3, k3, n3)
