@@ -5,6 +5,7 @@ Written element by element, without fastmath (no reassociation, no fused multipl
 (bit-identical results); :func:`zone_derivatives_kernel` performs, on (real, imaginary) pairs, the
 operations of Python's ``complex`` and ``cmath`` (the scalar fast path, bit-identical), which
 numpy's complex loops do not (SIMD products, the C library's square root): ~1e-15 relative apart.
+The blends' kernels are in :mod:`ispace_viz.core._numba_junction`.
 """
 
 from __future__ import annotations
@@ -211,45 +212,51 @@ def _csqrt(xr, xi):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
+def _zone_element(xr, xi, cr, cim, rr, ri, ci, gr, gi, qi):
+    """field._zone_derivatives for one point and zone, in Python's complex operations and their order:
+    (F, F', ζ, ζ − ζ_g) as (real, imaginary) pairs."""
+    wr, wi = _cmul(rr, ri, xr - cr, xi - cim)
+    ar, ai = _csqrt(wr - ci, wi - 0.0)
+    br, bi = _csqrt(wr + ci, wi + 0.0)
+    sr, si = _cmul(ar, ai, br, bi)
+    zr = 0.5 * (wr + sr)
+    zi = 0.5 * (wi + si)
+    isr, isi = _crecip(sr, si)
+    tr, ti = _cmul(rr, ri, zr, zi)
+    zzr, zzi = _cmul(tr, ti, isr, isi)
+    kr, ki = _cmul(rr, ri, rr, ri)
+    kr = -kr * ci * ci
+    ki = -ki * ci * ci
+    pr, pi = _cmul(0.5 * isr, 0.5 * isi, isr, isi)
+    pr, pi = _cmul(pr, pi, isr, isi)
+    z2r, z2i = _cmul(kr, ki, pr, pi)
+    ur = zr - gr
+    ui = zi - gi
+    iur, iui = _crecip(ur, ui)
+    izr, izi = _crecip(zr, zi)
+    qzr = qi * izr
+    qzi = qi * izi
+    hr = iur - qzr
+    hi = iui - qzi
+    ar, ai = _cmul(qzr, qzi, izr, izi)
+    br, bi = _cmul(iur, iui, iur, iui)
+    dhr = ar - br
+    dhi = ai - bi
+    fr, fi = _cmul(-zzr, -zzi, hr, hi)
+    ar, ai = _cmul(z2r, z2i, hr, hi)
+    br, bi = _cmul(zzr, zzi, zzr, zzi)
+    br, bi = _cmul(br, bi, dhr, dhi)
+    return fr, fi, -(ar + br), -(ai + bi), zr, zi, ur, ui
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def zone_derivatives_kernel(z, center, rot, c, zeta_goal, q, F, dF, zeta_out, u_out):
     """field._zone_derivatives element by element, in Python's complex operations and their order."""
     for i in range(z.shape[0]):
-        rr = rot[i].real
-        ri = rot[i].imag
-        ci = c[i]
-        wr, wi = _cmul(rr, ri, z[i].real - center[i].real, z[i].imag - center[i].imag)
-        ar, ai = _csqrt(wr - ci, wi - 0.0)
-        br, bi = _csqrt(wr + ci, wi + 0.0)
-        sr, si = _cmul(ar, ai, br, bi)
-        zr = 0.5 * (wr + sr)
-        zi = 0.5 * (wi + si)
-        isr, isi = _crecip(sr, si)
-        tr, ti = _cmul(rr, ri, zr, zi)
-        zzr, zzi = _cmul(tr, ti, isr, isi)
-        kr, ki = _cmul(rr, ri, rr, ri)
-        kr = -kr * ci * ci
-        ki = -ki * ci * ci
-        pr, pi = _cmul(0.5 * isr, 0.5 * isi, isr, isi)
-        pr, pi = _cmul(pr, pi, isr, isi)
-        z2r, z2i = _cmul(kr, ki, pr, pi)
-        qi = q[i]
-        ur = zr - zeta_goal[i].real
-        ui = zi - zeta_goal[i].imag
-        iur, iui = _crecip(ur, ui)
-        izr, izi = _crecip(zr, zi)
-        qzr = qi * izr
-        qzi = qi * izi
-        hr = iur - qzr
-        hi = iui - qzi
-        ar, ai = _cmul(qzr, qzi, izr, izi)
-        br, bi = _cmul(iur, iui, iur, iui)
-        dhr = ar - br
-        dhi = ai - bi
-        fr, fi = _cmul(-zzr, -zzi, hr, hi)
-        ar, ai = _cmul(z2r, z2i, hr, hi)
-        br, bi = _cmul(zzr, zzi, zzr, zzi)
-        br, bi = _cmul(br, bi, dhr, dhi)
+        fr, fi, dfr, dfi, zr, zi, ur, ui = _zone_element(
+            z[i].real, z[i].imag, center[i].real, center[i].imag, rot[i].real, rot[i].imag, c[i],
+            zeta_goal[i].real, zeta_goal[i].imag, q[i])
         F[i] = complex(fr, fi)
-        dF[i] = complex(-(ar + br), -(ai + bi))
+        dF[i] = complex(dfr, dfi)
         zeta_out[i] = complex(zr, zi)
         u_out[i] = complex(ur, ui)

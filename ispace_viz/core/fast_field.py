@@ -159,7 +159,7 @@ class ScalarField:
         return -(u + v), u * u + v * v
 
     def _junction(self, z: complex, every: list, k2: int) -> tuple[float, ...]:
-        """The symmetric blend over every boundary (twin of NavigationField._junction_blend).
+        """The symmetric blend over every boundary (twin of core.junction.junction_blend).
 
         ``every``: (d, n_x, n_y, index) of the boundaries whose distance is known, in index order
         (at least all within 2δ of the closest, see :meth:`evaluate`). Only the *live* boundaries
