@@ -88,6 +88,16 @@ class FieldSample:
 _SAMPLE_FIELDS = tuple(f.name for f in dataclass_fields(FieldSample))
 
 
+def concat_samples(samples: list[FieldSample]) -> FieldSample:
+    """Samples of several fields at their own points, stacked in order (each field's boundary
+    indices kept as they are; an optional array missing in any sample is None)."""
+    cols = {}
+    for name in _SAMPLE_FIELDS:
+        parts = [getattr(s, name) for s in samples]
+        cols[name] = None if any(x is None for x in parts) else np.concatenate(parts)
+    return FieldSample(**cols)
+
+
 def _goal_only(z: Array, goal: complex) -> tuple[Array, Array]:
     u = z - goal
     F = -1.0 / u

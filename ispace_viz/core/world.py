@@ -110,10 +110,12 @@ class Scene:
     walkers: tuple[WalkerConfig, ...] = ()
     space: SpaceConfig = dc_field(default_factory=SpaceConfig)
 
-    def build_field(self) -> NavigationField:
+    def build_field(self, extra_zones: tuple[SecurityEllipse, ...] = ()) -> NavigationField:
+        """The scene's field (zones, goal, q, δ, walls); ``extra_zones`` are added after the
+        obstacles (the walkers' zones as the Intelligent Space presents them)."""
         w = self.walls
-        return build_field(self.obstacles, self.goal, self.field.q, self.field.boundary_layer,
-                           room=self.room if w.enabled else None, wall_margin=w.margin)
+        return build_field(tuple(self.obstacles) + tuple(extra_zones), self.goal, self.field.q,
+                           self.field.boundary_layer, room=self.room if w.enabled else None, wall_margin=w.margin)
 
     def with_start(self, x: float, y: float, heading: float) -> Scene:
         return replace(self, robot=replace(self.robot, start=(float(x), float(y)), heading=float(heading)))

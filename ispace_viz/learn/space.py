@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ispace_viz.core.engine import Controls, Episode
-from ispace_viz.core.field import NavigationField, build_field
+from ispace_viz.core.field import NavigationField, concat_samples
 from ispace_viz.core.geometry import SecurityEllipse
 from ispace_viz.core.record import Trajectory
 from ispace_viz.core.sim import control_step
@@ -140,7 +140,11 @@ class WalkerController:
             return parts[0]
         cat = {f: np.concatenate([getattr(p, f) for p in parts]) for f in ("theta", "v", "sigma", "beta", "phi_rho",
                                                                           "S", "lam")}
-        return Controls(**cat)
+        # the field each robot steered by (its world's walkers and the walls): the record's clearance
+        # is then the same whether a robot runs alone or among other worlds
+        samples = [p.sample for p in parts]
+        sample = concat_samples(samples) if all(s is not None for s in samples) else None
+        return Controls(**cat, sample=sample)
 
     def _advance(self, t: float, ids: Array, x: Array, y: Array) -> None:
         new = self._robot.copy()
@@ -192,8 +196,7 @@ class WalkerController:
         mine = tuple(z for z, w in zip(zones, self.crowd.world, strict=True) if w == k)
         if k == 0:
             self.record.zones = mine
-        f = self.scene.field
-        return build_field(tuple(self.scene.obstacles) + mine, self.scene.goal, f.q, f.boundary_layer)
+        return self.scene.build_field(mine)  # the room's walls bound the field among walkers too
 
 
 @dataclass

@@ -43,6 +43,7 @@ def test_delta_along_a_crowded_walker_run_is_the_all_pairs_clamp():
     overlap list at every step are those of sampling every pair of zones (core.gaps reference)."""
     from ispace_viz.core.gaps import pair_gap, zone_gaps_all_pairs
     from ispace_viz.core.robot import tricycle_step
+    from ispace_viz.core.walls import ellipse_line_gaps
     from ispace_viz.core.world import HABITS, WalkerConfig
 
     base = load_scene(scene_path("fig4_two_walkers")).scene
@@ -59,9 +60,13 @@ def test_delta_along_a_crowded_walker_run_is_the_all_pairs_clamp():
     for step in range(1, 61):
         c = ctrl(step * dt, x, y, phi, beta)
         f = ctrl.field
+        assert f.walls is not None and scene.walls.enabled
         if step % 4 == 0:
             pair_gap.cache_clear()
             gap, over = zone_gaps_all_pairs(f.ellipses)
+            if f.walls is not None:  # the room's margin lines bound the field among walkers too
+                lines = ellipse_line_gaps(f.ellipses, f.walls)
+                gap = min(gap, W - 2 * f.walls.margin, D - 2 * f.walls.margin, float(lines[lines > 0].min()))
             assert (f.min_gap, f.overlapping) == (gap, over)
             assert f.boundary_layer == min(scene.field.boundary_layer, 0.95 * gap)
             clamped += f.clamped
