@@ -56,7 +56,7 @@ def _grid_distances(ellipses: tuple[SecurityEllipse, ...], room: tuple[float, fl
 
 
 def compute_arrow_segments(field: NavigationField, room: tuple[float, float], n: int,
-                           color_mode: str = "magnitude") -> tuple[Array, Array]:
+                           color_mode: str = "magnitude", memo: bool = True) -> tuple[Array, Array]:
     """Arrows of the field direction ρ/|ρ| on an n×n grid, as line segments.
 
     Each arrow is 3 segments (shaft and two head strokes) of fixed length (0.75 cell), so
@@ -70,6 +70,8 @@ def compute_arrow_segments(field: NavigationField, room: tuple[float, float], n:
         n: arrows per side.
         color_mode: "magnitude" (log10 |ρ| over :data:`LOG_RHO_RANGE`) or "zone" (colour of the
             closest zone k₁, blended towards k₂ by λ inside the boundary layer).
+        memo: reuse the grid's distances to the same zones (False for moving zones, whose
+            every field is new: they would only crowd the memo).
 
     Returns:
         points (3n², 2, 3) float32 in m and colours (3n², 2, 3) uint8.
@@ -78,7 +80,7 @@ def compute_arrow_segments(field: NavigationField, room: tuple[float, float], n:
         raise ValueError(f"color_mode must be one of {COLOR_MODES}, got {color_mode!r}")
     room = (float(room[0]), float(room[1]))
     pts, cell = arrow_grid(room, n)
-    if field.ellipses:
+    if field.ellipses and memo:
         d, normals = _grid_distances(field.ellipses, room, int(n))
         s = field.evaluate(pts, distances=(d, normals))
     else:

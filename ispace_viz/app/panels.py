@@ -152,7 +152,7 @@ class Panels:
         self.density.on_update(self._muted_cb(lambda _: self._set_density()))
         self.color_mode.on_update(self._muted_cb(lambda _: self._set_color_mode()))
 
-        with gui.add_folder("Obstacles"):
+        with gui.add_folder("Obstacles") as self.obstacles_folder:  # the Walkers folder follows it
             self.zone_pick = gui.add_dropdown("Zone", self._zone_names(scene), hint="the zone the sliders edit")
             for zp in P.ZONE_PARAMS:
                 first = float(np.clip(zp.get(scene.obstacles[0]), zp.lo, zp.hi)) if scene.obstacles else zp.lo

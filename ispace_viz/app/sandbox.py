@@ -33,6 +33,8 @@ from ispace_viz.app.play_state import Phase, PlayState, RealTimeClock
 from ispace_viz.app.status import LiveCopy, format_status, take_snapshot, zones_containing
 from ispace_viz.app.target import Target
 from ispace_viz.app.view import LiveView, frame_camera
+from ispace_viz.app.walker_live import ARROWS_HZ, SLOW_HZ, LiveWalkers, status_lines
+from ispace_viz.app.walkers_panel import WalkersPanel
 from ispace_viz.core.sim import Simulation
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene, SceneError, load_scene, loads_scene, scene_to_toml
@@ -89,7 +91,9 @@ class SandboxApp:
         self._owes_push = False  # the loop owes the browser one full push (the run ended or failed)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self.sim = Simulation(loaded.scene, cache.field(loaded.scene))
+        self.walkers = LiveWalkers(self.target, lambda: self.update_scene(lambda s: s, source="walkers"))
+        self.walkers.current = lambda: self.scene
+        self.sim = Simulation(loaded.scene, cache.field(loaded.scene), self.walkers.make)
 
         scene_api = self.target.scene
         scene_api.set_up_direction("+z")
@@ -98,7 +102,10 @@ class SandboxApp:
         self.view = LiveView(self.target, cache)
         self.gizmos = Gizmos(self.target, lambda change: self.update_scene(change, source="drag"))
         self.panels = Panels(self, layer_visible=dict(self.view.visible))
-        self.view.build(loaded.scene, self.sim.field, self._version)
+        self.walkers_panel = WalkersPanel(self, self.walkers, self.panels.obstacles_folder)
+        self.view.build(loaded.scene, self.sim.live_field, self._version)
+        with self.view.nodes:
+            self.walkers.build(loaded.scene)
         self.gizmos.build(loaded.scene)
         self.panels.show_scene_message(loaded, "loaded")
         self.push(full=True)
@@ -151,6 +158,7 @@ class SandboxApp:
     def stop(self) -> None:
         """Stop the loop and the layer worker (the server keeps running; stop it afterwards)."""
         self._stop.set()
+        self.walkers.stop()
         if self._thread is not None:
             self._thread.join(timeout=5.0)
             self._thread = None
@@ -172,7 +180,7 @@ class SandboxApp:
         with self.lock:
             if self.sim.done or self.play.needs_restart:
                 self.sim.reset()
-            blocked = self._goal_blocked()
+            blocked = self._blocked()
             self.play.play(blocked)
             playing = self.play.playing
         self.panels.show_playing(playing)
@@ -231,7 +239,7 @@ class SandboxApp:
         """Start over from the start pose; clears an error. Resumes if the loop paused itself."""
         with self.lock:
             self.sim.reset()
-            self.play.restart(self._goal_blocked())
+            self.play.restart(self._blocked())
             playing = self.play.playing
         self.panels.show_playing(playing)
         self.push(full=True)
@@ -239,6 +247,8 @@ class SandboxApp:
     def step_once(self) -> None:
         """One fixed step of dt (the Step button)."""
         with self.lock:
+            if self.walkers.pending(self.sim):  # no step without the learned habits the scene asks for
+                return
             if self.sim.done:
                 self.sim.reset()
                 self.play.rewound()
@@ -251,8 +261,10 @@ class SandboxApp:
                     self.play.finish()
         self.push(full=True)
 
-    def _goal_blocked(self) -> bool:
-        return bool(zones_containing(self.sim.scene.goal, self.sim.field))
+    def _blocked(self) -> bool:
+        """The run cannot go on by itself: the goal is inside a zone, or a ``habit`` run waits for
+        the observation phase (:meth:`LiveWalkers.pending`)."""
+        return bool(zones_containing(self.sim.scene.goal, self.sim.field)) or self.walkers.pending(self.sim)
 
     def _fail(self, e: BaseException) -> None:
         self._errors.report(e)  # one traceback per distinct error, not one per tick
@@ -287,9 +299,10 @@ class SandboxApp:
                 rejected = ""
                 restarted = restart or self.sim.t == 0.0
                 self.sim.set_scene(new, field, restart=restarted)
+                field = self.sim.live_field  # among walkers: the field rebuilt from their zones
                 self._version += 1
                 version = self._version
-                self.play.scene_changed(self._goal_blocked(), restarted)
+                self.play.scene_changed(self._blocked(), restarted)
                 playing = self.play.playing
         if rejected:
             self.panels.set_scene_message(rejected)
@@ -305,25 +318,30 @@ class SandboxApp:
         self._notify(new)
         return True
 
-    def refresh_layers(self) -> None:
-        """Recompute the field layers of the current scene (after a density or visibility change)."""
+    def refresh_layers(self, slow: bool = True) -> None:
+        """Recompute the field layers of the current scene (after a density or visibility change;
+        among walkers, as they move: the arrows, and with ``slow`` the gradient lines and σ_eq)."""
         with self.lock:
             self._version += 1
-            version, scene, field = self._version, self.sim.scene, self.sim.field
+            version, scene, field = self._version, self.sim.scene, self.sim.live_field
         self.view.update_field(scene, field, version)
-        self.view.request_slow(scene, field, version)
+        if slow:
+            self.view.request_slow(scene, field, version)
 
     def load(self, loaded: LoadedScene) -> None:
         """Replace the scene (a file, an upload): the robot starts over, the view is rebuilt."""
         with self.lock:
             field = self.cache.field(loaded.scene)
             self.sim.set_scene(loaded.scene, field, restart=True)
+            field = self.sim.live_field
             self.loaded = loaded
             self._version += 1
             version = self._version
-            self.play.loaded(self._goal_blocked())
+            self.play.loaded(self._blocked())
         frame_camera(self.target, loaded.scene)
         self.view.build(loaded.scene, field, version)
+        with self.view.nodes:
+            self.walkers.build(loaded.scene)
         self.gizmos.build(loaded.scene)
         self.panels.sync_from_scene(loaded.scene)
         self.panels.show_scene_message(loaded, "loaded")
@@ -368,7 +386,7 @@ class SandboxApp:
     def _run(self) -> None:
         last = time.perf_counter()
         pushes = 0
-        next_push = last
+        next_push = next_arrows = next_slow = last
         while not self._stop.is_set():
             playing = False
             now = time.perf_counter()
@@ -386,6 +404,11 @@ class SandboxApp:
                 elif owes:
                     with self.lock:
                         self._owes_push = True  # not yet: the next push is full
+                if playing and now >= next_arrows and self.walkers.nodes.walkers:  # the field moves with them
+                    slow = now >= next_slow
+                    self.refresh_layers(slow=slow)
+                    next_arrows = now + 1.0 / ARROWS_HZ
+                    next_slow = now + 1.0 / SLOW_HZ if slow else next_slow
             except Exception as e:  # the loop never dies: it pauses in the error state and keeps serving
                 try:
                     self._fail(e)
@@ -401,7 +424,7 @@ class SandboxApp:
             self.clock.idle()
             if self.loop and self.play.loop_due(time.perf_counter(), LOOP_DELAY_S):
                 self.sim.reset()
-                self.play.play(self._goal_blocked())
+                self.play.play(self._blocked())
                 self._owes_push = True
             return
         if not self.sim.done:
@@ -433,6 +456,7 @@ class SandboxApp:
                 record = sim.live_record()  # O(1): views of the written rows; copied below, outside
                 playing, error, speed_ratio = self.play.playing, self.play.error, self.clock.speed_ratio
             show_scan = self.show_scan
+            walkers = self.walkers.copy(sim)
         x, y, phi, scene = live.x, live.y, live.phi, live.scene
         if full:
             traj = record.trajectory()
@@ -441,10 +465,11 @@ class SandboxApp:
         scan = meshes.scan_segments(x, y, phi, scene) if full and show_scan else None
         with self.view.nodes, self.target.atomic():  # nodes first: a scene load may be rebuilding them
             self.view.update_robot(x, y, phi, theta, inside)
+            self.walkers.draw(walkers)
             if full:
                 self.view.update_trail(traj.x, traj.y)
                 self.view.update_scan(scan)
-                self.panels.set_status(format_status(snap))
+                self.panels.set_status("  \n".join([format_status(snap), *status_lines(walkers)]))
                 self.panels.show_field_info(snap.q, snap.q_auto, snap.delta_used, snap.clamped)
                 self.panels.plots.update(traj, float(np.hypot(*scene.room)))
                 self.panels.show_playing(snap.playing)

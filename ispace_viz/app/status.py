@@ -58,6 +58,7 @@ class Snapshot:
     n_zones: int = -1  # K: boundaries k ≥ K are the walls' margin lines (−1: unknown, all zones)
     wall_margin: float | None = None  # m, None when the field knows no walls (the open plane)
     wall_overlaps: tuple[tuple[int, int], ...] = ()  # (zone, wall) reaching past a margin line
+    n_walkers: int = 0  # the last n_walkers of the K zones are walkers' (moving) zones
 
 
 def zones_containing(point: tuple[float, float], field: NavigationField) -> tuple[int, ...]:
@@ -70,7 +71,11 @@ def zones_containing(point: tuple[float, float], field: NavigationField) -> tupl
 
 @dataclass(frozen=True)
 class LiveCopy:
-    """The simulation's current state, copied under the app's lock (scene and field are frozen)."""
+    """The simulation's current state, copied under the app's lock (scene and fields are frozen).
+
+    ``field`` is the one the robot steers by (among walkers: rebuilt from their zones), ``static``
+    the scene's own (where the goal and start are checked: a walker passing over the goal is not a
+    configuration error)."""
 
     scene: Scene
     field: NavigationField
@@ -79,11 +84,12 @@ class LiveCopy:
     y: float
     phi: float
     end_reason: str
+    static: NavigationField | None = None
 
     @staticmethod
     def of(sim: Simulation) -> LiveCopy:
-        return LiveCopy(sim.scene, sim.field, float(sim.t), float(sim.x[0]), float(sim.y[0]), float(sim.phi[0]),
-                        sim.end_reason)
+        return LiveCopy(sim.scene, sim.live_field, float(sim.t), float(sim.x[0]), float(sim.y[0]),
+                        float(sim.phi[0]), sim.end_reason, sim.field)
 
 
 def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, error: str,
@@ -92,6 +98,7 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
     live = sim if isinstance(sim, LiveCopy) else LiveCopy.of(sim)
     sc: Scene = live.scene
     f = live.field
+    static = live.static if live.static is not None else f
     t_r, bound = reaching(traj, sc) if len(traj) else (None, float("nan"))
 
     def last(a: np.ndarray) -> float:
@@ -106,19 +113,22 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
         end_reason=live.end_reason, playing=playing, error=error, reaching_time=t_r, reaching_bound=float(bound),
         q=f.q, q_auto=sc.field.q is None, delta_used=f.boundary_layer, delta_requested=f.boundary_layer_requested,
         clamped=f.clamped, min_gap=f.min_gap, overlapping=f.overlapping,
-        goal_inside=zones_containing(sc.goal, f), start_inside=zones_containing(sc.robot.start, f),
+        goal_inside=zones_containing(sc.goal, static), start_inside=zones_containing(sc.robot.start, static),
         speed_ratio=float(speed_ratio),
         epsilon_needed=overshoot_epsilon(sc.controller, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt),
         epsilon=sc.controller.epsilon,
         n_zones=len(f.ellipses), wall_margin=None if f.walls is None else f.walls.margin,
-        wall_overlaps=f.wall_overlaps,
+        wall_overlaps=f.wall_overlaps, n_walkers=len(f.ellipses) - len(static.ellipses),
     )
 
 
-def boundary_label(k: int, n_zones: int) -> str:
-    """``zone k`` or ``left wall`` … (boundaries K + i are the walls' margin lines, SPEC §8)."""
-    if n_zones < 0 or k < n_zones:
+def boundary_label(k: int, n_zones: int, n_walkers: int = 0) -> str:
+    """``zone k``, ``walker j`` (the last n_walkers zones) or ``left wall`` … (boundaries K + i are
+    the walls' margin lines, SPEC §8)."""
+    if n_zones < 0 or k < n_zones - n_walkers:
         return f"zone {k}"
+    if k < n_zones:
+        return f"walker {k - (n_zones - n_walkers)}"
     return f"{WALL_NAMES[(k - n_zones) % len(WALL_NAMES)]} wall"
 
 
@@ -136,8 +146,10 @@ def warnings_of(s: Snapshot) -> list[str]:
                    "(move the goal or the zone); the loop is paused")
     clearance = zone_clearance(s.clearance)
     if clearance is not None and clearance < 0:
-        where = (f"inside zone {s.k1}" if s.n_zones < 0 or s.k1 < s.n_zones
-                 else f"past the {boundary_label(s.k1, s.n_zones)}'s margin line")
+        where = (f"inside {boundary_label(s.k1, s.n_zones, s.n_walkers)}'s ellipse" if s.n_walkers and
+                 0 <= s.k1 < s.n_zones and s.k1 >= s.n_zones - s.n_walkers
+                 else f"inside zone {s.k1}" if s.n_zones < 0 or s.k1 < s.n_zones
+                 else f"past the {boundary_label(s.k1, s.n_zones, s.n_walkers)}'s margin line")
         out.append(f"robot is {where} (clearance {s.clearance:.2f} m): outside the model, "
                    "it is pushed out along the outward normal")
     if s.start_inside:
@@ -172,11 +184,11 @@ def format_status(s: Snapshot) -> str:
     direction = "forward" if s.beta > 0 else ("backward" if s.beta < 0 else "–")
     zones = "none"
     if s.k1 >= 0:
-        zones = f"k₁ = {boundary_label(s.k1, s.n_zones)}"
+        zones = f"k₁ = {boundary_label(s.k1, s.n_zones, s.n_walkers)}"
         if s.k2 >= 0 and s.lam > 0.005:
-            zones += f" blended with k₂ = {boundary_label(s.k2, s.n_zones)} (λ = {s.lam:.2f})"
+            zones += f" blended with k₂ = {boundary_label(s.k2, s.n_zones, s.n_walkers)} (λ = {s.lam:.2f})"
         elif s.k2 >= 0:
-            zones += f" (next: {boundary_label(s.k2, s.n_zones)})"
+            zones += f" (next: {boundary_label(s.k2, s.n_zones, s.n_walkers)})"
     clearance = "no zones" if zone_clearance(s.clearance) is None else f"{s.clearance:.3f} m"
     rt = "not yet" if s.reaching_time is None else f"{s.reaching_time:.3f} s"
     lines = [
@@ -195,7 +207,8 @@ def format_status(s: Snapshot) -> str:
         lines.append(f"δ clamped: {s.delta_requested:.2f} m requested, **{s.delta_used:.3f} m** used "
                      f"(95% of the {s.min_gap:.3f} m gap between {between})")
     if s.q and s.q_auto:
-        lines.append("q (auto): " + ", ".join(f"zone {k} = {q:.3f}" for k, q in enumerate(s.q)))
+        lines.append("q (auto): " + ", ".join(f"{boundary_label(k, s.n_zones, s.n_walkers)} = {q:.3f}"
+                                              for k, q in enumerate(s.q)))
     for w in warnings_of(s):
         lines.append(f"⚠ {w}")
     return "  \n".join(lines)

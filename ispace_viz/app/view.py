@@ -165,8 +165,7 @@ class LiveView:
         Returns:
             True if this version was sent (False: a newer one already was).
         """
-        pts, cols = (self.cache.arrows(scene, field, self.arrow_density, self.color_mode)
-                     if self.visible["arrows"] else (None, None))
+        pts, cols = self._arrows(scene, field) if self.visible["arrows"] else (None, None)
         saddles = field.saddles()
         with self.nodes, self._send_lock:
             if version < self._sent_version:
@@ -200,6 +199,13 @@ class LiveView:
                 if abs(self._robot_wheelbase - scene.robot.wheelbase) > 1e-9:
                     self._build_robot(scene)
         return True
+
+    def _arrows(self, scene: Scene, field: NavigationField) -> tuple[np.ndarray, np.ndarray]:
+        """The arrows of a field: shared through the cache; among walkers (a field rebuilt from
+        moving zones, never seen twice) computed directly."""
+        if scene.walkers:
+            return layers.compute_arrow_segments(field, scene.room, self.arrow_density, self.color_mode, memo=False)
+        return self.cache.arrows(scene, field, self.arrow_density, self.color_mode)
 
     def update_robot(self, x: float, y: float, phi: float, theta: float, inside_zone: bool) -> None:
         """Pose of the tricycle (θ turns the front wheel); red while inside a security ellipse.
@@ -256,7 +262,8 @@ class LiveView:
     def _send_slow(self, scene: Scene, field: NavigationField, version: int) -> None:
         sc = self.target.scene
         if self.visible["streamlines"]:
-            seg, reached = self.cache.streamlines(scene, field)
+            seg, reached = (layers.compute_streamline_segments(field, scene.room) if scene.walkers
+                            else self.cache.streamlines(scene, field))
             if self._slow.outdated(version):
                 return
             self.last_reached = reached
@@ -264,7 +271,8 @@ class LiveView:
                 self.streamlines = sc.add_line_segments("/live/field/streamlines", _nonempty(seg), STREAM_COLOR,
                                                         thickness=1.2, thickness_units="screen")
         if self.visible["equidistant"]:
-            line, band = self.cache.equidistant(scene, field)
+            line, band = (layers.equidistant_line_segments(field, scene.room) if scene.walkers
+                          else self.cache.equidistant(scene, field))
             if self._slow.outdated(version):
                 return
             with self.nodes:

@@ -159,6 +159,7 @@ class Episode:
                 self._paths = np.empty((self.rules.max_steps + 1, n, 3))
                 self._paths[0] = self.starts
             self._deferred = False  # clearance left to the end (controller without a field sample)
+            self._last_vec: Controls | None = None  # a one-robot vector episode's latest step (live runs)
 
     # ---- state ------------------------------------------------------------------------------
     @property
@@ -206,9 +207,11 @@ class Episode:
 
     @property
     def last(self) -> Controls | None:
-        """Controls of the latest step of a one-robot scalar episode (None before the first)."""
+        """Controls of the latest step of a one-robot episode (None before the first)."""
+        if self.n != 1:
+            raise AttributeError("last is kept for one-robot episodes only")
         if not self.scalar:
-            raise AttributeError("last is kept for one-robot scalar episodes only")
+            return self._last_vec
         if self._last is None:
             return None
         if not isinstance(self._last, Controls):
@@ -305,6 +308,8 @@ class Episode:
                 self._cols.put(ids, vals)
             if d1 is not None:
                 np.minimum(self._mc, d1, out=self._mc)
+            if self.n == 1:
+                self._last_vec = c
             beta = c.beta
             x, y, phi = tricycle_step(x, y, phi, c.v, c.theta, L, dt)
             self._k += 1
@@ -345,15 +350,30 @@ class Episode:
         return self.controller(self.end_time.copy(), pose[:, 0], pose[:, 1], pose[:, 2], beta)
 
     def live_record(self) -> LiveRecord:
-        """The one robot's record as an O(1) snapshot (scalar path): views of the rows written so far,
-        which are never written again, and what the final row needs; build it with ``.trajectory()``
-        after letting go of whatever lock guards this episode."""
-        if not self.scalar:
-            raise ValueError("live_record is the one-robot (scalar) episode's record")
+        """The one robot's record as an O(1) snapshot: views of the rows written so far, which are
+        never written again, and what the final row needs; build it with ``.trajectory()`` after
+        letting go of whatever lock guards this episode.
+
+        On the scalar path the final row is the scalar twin's; on the vector path (a one-robot
+        episode recording its trajectory, e.g. among walkers) it is the controller called with an
+        array of times, as :meth:`final_controls` does (a controller with moving zones does not
+        advance them for such a call).
+        """
         ctl = self.controller
-        return LiveRecord(self._rec.view(), self.t, tuple(map(float, self.final[0])), float(self.betas()[0]),
-                          lambda t, x, y, phi, beta: controls_of(ctl.scalar(t, x, y, phi, beta)),
-                          self.end_reason(0))
+        pose, beta = tuple(map(float, self.pose()[0])), float(self.betas()[0])
+        if self.scalar:
+            return LiveRecord(self._rec.view(), self.t, pose, beta,
+                              lambda t, x, y, phi, b: controls_of(ctl.scalar(t, x, y, phi, b)), self.end_reason(0))
+        if self.n != 1 or self._cols is None:
+            raise ValueError("live_record is a one-robot episode's record (record='trajectory' on the vector path)")
+        n = int(self._cols.length[0])
+        cols = {k: a[:n, 0] for k, a in self._cols.cols.items()}
+        if self._deferred:
+            cols["clearance"], cols["zone1"], cols["zone2"] = zone_data(np.column_stack([cols["x"], cols["y"]]),
+                                                                      self._ells, self._walls)
+        return LiveRecord(cols, self.t, pose, beta,
+                          lambda t, x, y, phi, b: ctl(np.array([t]), np.array([x]), np.array([y]), np.array([phi]),
+                                                      np.array([b])), self.end_reason(0))
 
     def trajectories(self) -> list[Trajectory]:
         """One Trajectory per robot: its steps plus the final state's row (record="trajectory" or scalar)."""

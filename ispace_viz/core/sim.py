@@ -9,12 +9,13 @@ run rules, time grid and record are the engine's.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import cached_property
 
 import numpy as np
 
 from ispace_viz.core.control import sliding_mode_law, speed_profile
-from ispace_viz.core.engine import Controls, Episode
+from ispace_viz.core.engine import Controller, Controls, Episode
 from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, ScalarSample, ScalarStep
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.metrics import heading_total_variation, reaching, run_metrics, summarize, switch_count
@@ -23,6 +24,16 @@ from ispace_viz.core.rules import max_steps_of
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
+
+#: How a live run gets its controller: (scene, static field, the controller it continues from or
+#: None at a reset) -> controller. The default is the sliding-mode law on the scene's field; a
+#: scene with walkers gets one that moves them (``learn.space``), continuing their state mid-run.
+ControllerMaker = Callable[[Scene, NavigationField, "Controller | None"], Controller]
+
+
+def sliding_maker(scene: Scene, field: NavigationField, previous: Controller | None) -> Controller:
+    """The default :data:`ControllerMaker`: :class:`SlidingController` (it has no state to continue)."""
+    return SlidingController(scene, field)
 
 
 def control_step(scene: Scene, field: NavigationField, x: Array, y: Array, phi: Array, beta: Array) -> Controls:
@@ -80,18 +91,31 @@ class Simulation:
     """A live single-robot run: owns scene, field and state, steps at fixed dt.
 
     A parameter change calls :meth:`set_scene`; the robot continues from where it is unless
-    ``restart`` is set. Steps run on the engine's scalar path (the sliding law's scalar twin).
+    ``restart`` is set. Steps run on the engine's scalar path (the sliding law's scalar twin), or
+    on its vector path for a controller without one (walkers: ``controllers`` gives it).
     """
 
-    def __init__(self, scene: Scene, field: NavigationField | None = None) -> None:
+    def __init__(self, scene: Scene, field: NavigationField | None = None,
+                 controllers: ControllerMaker = sliding_maker) -> None:
         self._scene = scene
         self._field = field if field is not None else scene.build_field()
+        self.controllers = controllers
         self.reset()
 
     def reset(self) -> None:
         r = self._scene.robot
-        self.episode = Episode(self._scene, SlidingController(self._scene, self._field),
+        self.episode = Episode(self._scene, self.controllers(self._scene, self._field, None),
                                np.array([[r.start[0], r.start[1], r.heading]]))
+
+    @property
+    def controller(self) -> Controller:
+        return self.episode.controller
+
+    @property
+    def live_field(self) -> NavigationField:
+        """The field the robot steers by now: the controller's (rebuilt from moving zones among
+        walkers), else the scene's."""
+        return getattr(self.episode.controller, "field", self._field)
 
     @property
     def scene(self) -> Scene:
@@ -115,7 +139,7 @@ class Simulation:
         if restart:
             self.reset()
         else:
-            self.episode.set_scene(scene, SlidingController(scene, self._field))
+            self.episode.set_scene(scene, self.controllers(scene, self._field, self.episode.controller))
 
     @property
     def t(self) -> float:
@@ -171,6 +195,7 @@ def run(scene: Scene, field: NavigationField | None = None) -> Trajectory:
 
 
 __all__ = [
-    "Simulation", "SlidingController", "Trajectory", "Controls", "control_step", "run", "summarize", "run_metrics",
+    "ControllerMaker", "Simulation", "sliding_maker",
+    "SlidingController", "Trajectory", "Controls", "control_step", "run", "summarize", "run_metrics",
     "switch_count", "heading_total_variation", "reaching",
 ]

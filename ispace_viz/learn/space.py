@@ -115,6 +115,29 @@ class WalkerController:
         """World 0's current field (the one robot of a plain run)."""
         return self.fields[0]
 
+    def continued(self, scene: Scene, mode: str | None = None, horizon: float | None = None,
+                  models: list[HabitModel] | None = None) -> WalkerController:
+        """A controller for a changed scene (a walker's habit or speed, the predict mode, the robot,
+        the static zones) that carries on from this one: the walkers where they are now, the
+        robot's tracking and the record so far; the zones are predicted afresh at once (unless the
+        walkers, the mode and the horizon are unchanged: then on the same tracking clock). A changed
+        number of walkers or robots starts them over (a new controller)."""
+        new = WalkerController(scene, mode, horizon, models, worlds=self.K)
+        if new.crowd.n != self.crowd.n:
+            return new
+        a, b = self.crowd, new.crowd
+        b.x, b.y, b.phi, b.v, b.arrived, b.t = a.x.copy(), a.y.copy(), a.phi.copy(), a.v.copy(), a.arrived.copy(), a.t
+        new.record = self.record
+        new._robot, new._robot_vel, new._robot_t = self._robot.copy(), self._robot_vel.copy(), self._robot_t
+        new.episode = self.episode
+        if (new.mode, new.horizon, b.configs) == (self.mode, self.horizon, a.configs):  # same predictions
+            new._pred_t, new._pred_origin, new._pred_zones = self._pred_t, self._pred_origin, self._pred_zones
+        else:
+            new._pred_t = -np.inf
+        zones = new.zones()
+        new.fields = [new._build(k, zones) for k in range(new.K)]
+        return new
+
     def __call__(self, t: float | Array, x: Array, y: Array, phi: Array, beta: Array) -> Controls:
         ids = np.arange(self.K) if self.episode is None or np.ndim(t) else self.episode.running_ids
         if np.ndim(t) == 0:  # a step (the engine's final-state rows pass an array of times: no advance)
