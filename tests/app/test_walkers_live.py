@@ -1,0 +1,187 @@
+"""The live sandbox among walkers (issue 10, paper Fig 4) on a real viser server: the same engine as
+``ispace-viz run``, walkers drawn and moving, the Walkers folder, the observation phase."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ispace_viz.app.walker_live import MEMO
+from ispace_viz.app.walkers_panel import HORIZON, SPEED
+from ispace_viz.learn.space import WalkerController, run_scene_walkers
+from ispace_viz.scene import load_scene
+from tests.app.conftest import make_app
+from tests.conftest import poll_until, scene_path
+
+FIG4 = "fig4_two_walkers"
+
+
+def wait_for(pred, timeout=30.0):
+    return poll_until(pred, timeout, 0.05)
+
+
+def _click(button) -> None:
+    button.value = True  # runs the on_click callbacks (event.client is None)
+
+
+@pytest.fixture
+def fig4():
+    a = make_app(FIG4)
+    yield a
+    a.lab.stop()
+    a.stop()
+    a.server.stop()
+
+
+def _ready(app) -> bool:
+    """The observation phase the scene's predict = habit needs is done (the run no longer holds)."""
+    with app.lock:
+        return not app.walkers.pending(app.sim) and not app.walkers.observing
+
+
+def _node_xy(app, i=0) -> np.ndarray:
+    return np.array(app.walkers.nodes._nodes[i].frame.position[:2], float)
+
+
+def test_live_fig4_played_to_the_end_is_the_headless_run(fig4):
+    app = fig4
+    assert wait_for(lambda: _ready(app)), "the observation phase never finished"
+    assert isinstance(app.sim.controller, WalkerController) and app.sim.controller.mode == "habit"
+    start = np.array(app.scene.walkers[0].start)
+    assert np.allclose(_node_xy(app), start)
+    arrows0 = app.view.arrows.points.copy()
+    app.panels.time_scale.value = 10.0
+    app.start()
+    app.resume()
+    assert wait_for(lambda: app.sim.t > 4.0, 60)
+    app.push(full=True)
+    # the field's arrows follow the walker's moving zone while playing (refreshed at ARROWS_HZ)
+    assert wait_for(lambda: np.abs(app.view.arrows.points - arrows0).max() > 1e-3, 10)
+    moved = _node_xy(app)
+    assert np.hypot(*(moved - start)) > 1.0, "the walker's node did not move while playing"
+    with app.lock:
+        crowd = app.sim.controller.crowd.pos[0].copy()
+    assert np.hypot(*(crowd - start)) > 1.0
+    assert wait_for(lambda: app.sim.done, 120), "the live run never ended"
+    live = app.sim.trajectory()
+    with app.lock:
+        walkers = app.sim.controller.record.arrays()
+
+    traj, extra = run_scene_walkers(load_scene(scene_path(FIG4)).scene)
+    assert live.end_reason == traj.end_reason == "goal"
+    assert len(live) == len(traj)
+    for k in ("t", "x", "y", "phi", "theta", "v"):
+        np.testing.assert_allclose(getattr(live, k), getattr(traj, k), atol=1e-9, err_msg=k)
+    # the walkers walked the same way: the closest approach equals the headless summary's
+    assert float(walkers["gap"].min()) == pytest.approx(extra["min_distance"], abs=1e-9)
+    app.push(full=True)
+    status = app.panels.status.content
+    assert "min body distance so far" in status and f"{extra['min_distance']:.2f} m" in status
+    assert ("COLLISION" in status) == extra["collision"]
+    assert "nan" not in status.lower()
+
+    app.reset()  # walkers back at their starts, in the simulation and on screen
+    with app.lock:
+        assert np.allclose(app.sim.controller.crowd.pos[0], start)
+    assert np.allclose(_node_xy(app), start)
+
+
+def test_walkers_folder_changes_the_scene_and_the_field(fig4):
+    app = fig4
+    panel = app.walkers_panel
+    assert panel.folder.visible and tuple(panel.pick.options) == ("walker 0",)
+    assert panel.habit.value == "keep-left"
+    assert wait_for(lambda: _ready(app))
+
+    panel.predict.value = "none"
+    assert app.scene.space.predict == "none" and app.sim.controller.mode == "none"
+    zone = app.sim.live_field.ellipses[-1]
+    assert zone.a == pytest.approx(app.scene.walkers[0].axes[0])  # the walker's own ellipse
+    arrows_none = app.view.arrows.points.copy()
+    assert not app.walkers.nodes._nodes[0].predicted.visible
+
+    panel.predict.value = "default"  # the traffic rule's predicted path: a longer zone, another field
+    assert app.sim.controller.mode == "default"
+    zone = app.sim.live_field.ellipses[-1]
+    assert zone.a > app.scene.walkers[0].axes[0] + 0.5
+    assert np.abs(app.view.arrows.points - arrows_none).max() > 1e-3
+    app.push()
+    assert app.walkers.nodes._nodes[0].predicted.visible
+
+    panel.habit.value = "keep-right"
+    assert app.scene.walkers[0].habit == "keep-right"
+    assert app.sim.controller.crowd.habits == ["keep-right"]
+    app.push()
+    assert app.walkers.nodes._nodes[0].habit == "keep-right"
+    panel.speed.value = 0.9
+    assert app.scene.walkers[0].speed == pytest.approx(0.9)
+    assert app.sim.controller.crowd.speed[0] == pytest.approx(0.9)
+
+
+def test_typed_values_are_clamped_or_refused_and_the_loop_keeps_running(fig4):
+    app = fig4
+    panel = app.walkers_panel
+    assert wait_for(lambda: _ready(app))
+    app.panels.time_scale.value = 4.0
+    app.start()
+    app.resume()
+    assert wait_for(lambda: app.sim.t > 0.5)
+    panel.horizon.value = 50.0  # typed into the number box: viser does not hold it to the range
+    assert app.scene.space.horizon == HORIZON[1] and float(panel.horizon.value) == HORIZON[1]
+    assert "outside" in panel.message.content
+    panel.speed.value = -3.0
+    assert app.scene.walkers[0].speed == SPEED[0]
+    panel.speed.value = float("nan")
+    assert app.scene.walkers[0].speed == SPEED[0] and "not a finite number" in panel.message.content
+    panel.predict.value = "sometimes"
+    assert app.scene.space.predict == "habit" and "not one of the choices" in panel.message.content
+    t0 = app.sim.t
+    assert wait_for(lambda: app.sim.t > t0 + 0.5), "the loop stopped"
+    assert not app.play.error
+
+
+def test_observe_button_learns_the_habit_in_the_background():
+    MEMO.clear()  # nothing learned yet in this process
+    app = make_app(FIG4)
+    try:
+        panel = app.walkers_panel
+        assert wait_for(lambda: _ready(app))  # predict = habit observed by itself at load
+        panel.predict.value = "none"
+        panel.habit.value = "keep-right"  # a new habit: what was learned no longer describes it
+        assert "not observed yet" in panel.learned.content
+        app.start()
+        app.resume()
+        _click(panel.observe)
+        _click(panel.observe)  # idempotent while running
+        assert app.walkers.observing or "guess" in panel.learned.content
+        assert wait_for(lambda: app.sim.t > 0.2), "the loop waited for the observation phase"
+        assert wait_for(lambda: not app.walkers.observing and "guess" in panel.learned.content, 60)
+        assert "the space's guess **keep-right** ✓" in panel.learned.content
+        assert app.walkers.models(app.scene) is not None
+        panel.predict.value = "habit"  # now uses the learned model at once
+        assert app.sim.controller.mode == "habit" and not app.walkers.pending(app.sim)
+        assert app.sim.controller.predictor.models[0] is app.walkers.observations(app.scene)[0].model
+    finally:
+        app.lab.stop()
+        app.stop()
+        app.server.stop()
+
+
+def test_scenes_without_walkers_hide_the_folder_and_no_nan_reaches_the_nodes(fig4):
+    app = fig4
+    assert wait_for(lambda: _ready(app))
+    app.panels.time_scale.value = 10.0
+    app.start()
+    app.resume()
+    assert wait_for(lambda: app.sim.t > 2.0)
+    app.push(full=True)
+    n = app.walkers.nodes._nodes[0]
+    for v in (n.frame.position, n.frame.wxyz, n.predicted.points.ravel(), app.view.arrows.points.ravel()):
+        assert np.all(np.isfinite(np.asarray(v, float)))
+    app.pause()
+    assert app.load_path(scene_path("two_ellipses_passage"))
+    assert not app.walkers_panel.folder.visible and len(app.walkers.nodes) == 0
+    assert not isinstance(app.sim.controller, WalkerController)
+    assert math.isfinite(app.sim.t)
