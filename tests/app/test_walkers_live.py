@@ -185,3 +185,32 @@ def test_scenes_without_walkers_hide_the_folder_and_no_nan_reaches_the_nodes(fig
     assert not app.walkers_panel.folder.visible and len(app.walkers.nodes) == 0
     assert not isinstance(app.sim.controller, WalkerController)
     assert math.isfinite(app.sim.t)
+
+
+def test_per_client_sessions_each_play_their_own_walkers():
+    from benchmarks.ws_client import RawClient
+    from ispace_viz.app.factory import build_classroom
+    from tests.conftest import ROOT
+
+    room = build_classroom(scene_path(FIG4), port=0, scenes_dir=ROOT / "scenes", max_clients=4)
+    clients = []
+    try:
+        for _ in range(2):
+            c = RawClient(room.server.get_port(), watch="/live/walkers/0")
+            clients.append(c)
+            assert c.wait_for(lambda c: c.client_id is not None, 30)
+        a, b = clients
+        assert room.wait_for(lambda r: r.count == 2, 30)
+        node = "/live/walkers/0"
+        for c in clients:  # each browser sees its own walker walking
+            assert c.wait_for(lambda c: c.node(node) is not None, 30)
+            x0 = c.node(node)["position"][0]
+            assert c.wait_for(lambda c, x0=x0: abs(c.node(node)["position"][0] - x0) > 0.3, 60), "no walker moved"
+        a.set_value("Habit", "keep-right")
+        assert room.wait_for(lambda r: sorted(s.scene.walkers[0].habit for s in r.sessions.values())
+                             == ["keep-left", "keep-right"], 10), "the habit change leaked or never arrived"
+    finally:
+        for c in clients:
+            c.close()
+        room.stop()
+        room.server.stop()
