@@ -33,7 +33,7 @@ from ispace_viz.app.play_state import Phase, PlayState, RealTimeClock
 from ispace_viz.app.status import LiveCopy, format_status, take_snapshot, zones_containing
 from ispace_viz.app.target import Target
 from ispace_viz.app.view import LiveView, frame_camera
-from ispace_viz.app.walker_live import ARROWS_HZ, SLOW_HZ, LiveWalkers, status_lines
+from ispace_viz.app.walker_live import LiveWalkers, status_lines
 from ispace_viz.app.walkers_panel import WalkersPanel
 from ispace_viz.core.sim import Simulation
 from ispace_viz.core.world import Scene
@@ -91,8 +91,8 @@ class SandboxApp:
         self._owes_push = False  # the loop owes the browser one full push (the run ended or failed)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self.walkers = LiveWalkers(self.target, lambda: self.update_scene(lambda s: s, source="walkers"))
-        self.walkers.current = lambda: self.scene
+        self.walkers = LiveWalkers(self.target, lambda: self.update_scene(lambda s: s, source="walkers"),
+                                   lambda: self.scene)
         self.sim = Simulation(loaded.scene, cache.field(loaded.scene), self.walkers.make)
 
         scene_api = self.target.scene
@@ -104,8 +104,7 @@ class SandboxApp:
         self.panels = Panels(self, layer_visible=dict(self.view.visible))
         self.walkers_panel = WalkersPanel(self, self.walkers, self.panels.obstacles_folder)
         self.view.build(loaded.scene, self.sim.live_field, self._version)
-        with self.view.nodes:
-            self.walkers.build(loaded.scene)
+        self.walkers.build(loaded.scene, self.view.nodes)
         self.gizmos.build(loaded.scene)
         self.panels.show_scene_message(loaded, "loaded")
         self.push(full=True)
@@ -340,8 +339,7 @@ class SandboxApp:
             self.play.loaded(self._blocked())
         frame_camera(self.target, loaded.scene)
         self.view.build(loaded.scene, field, version)
-        with self.view.nodes:
-            self.walkers.build(loaded.scene)
+        self.walkers.build(loaded.scene, self.view.nodes)
         self.gizmos.build(loaded.scene)
         self.panels.sync_from_scene(loaded.scene)
         self.panels.show_scene_message(loaded, "loaded")
@@ -386,7 +384,7 @@ class SandboxApp:
     def _run(self) -> None:
         last = time.perf_counter()
         pushes = 0
-        next_push = next_arrows = next_slow = last
+        next_push = last
         while not self._stop.is_set():
             playing = False
             now = time.perf_counter()
@@ -404,11 +402,9 @@ class SandboxApp:
                 elif owes:
                     with self.lock:
                         self._owes_push = True  # not yet: the next push is full
-                if playing and now >= next_arrows and self.walkers.nodes.walkers:  # the field moves with them
-                    slow = now >= next_slow
-                    self.refresh_layers(slow=slow)
-                    next_arrows = now + 1.0 / ARROWS_HZ
-                    next_slow = now + 1.0 / SLOW_HZ if slow else next_slow
+                due = self.walkers.layers_due(now) if playing else None  # among walkers the field moves
+                if due is not None:
+                    self.refresh_layers(slow=due)
             except Exception as e:  # the loop never dies: it pauses in the error state and keeps serving
                 try:
                     self._fail(e)

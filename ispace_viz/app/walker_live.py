@@ -107,14 +107,17 @@ class LiveWalkers:
         target: where the walker nodes go.
         on_learned: called (in the observation thread) after the observation phase learned
             something; the sandbox re-applies its scene so that ``habit`` picks the models up.
+        current: the sandbox's current scene.
         memo: where learned habits are kept.
     """
 
-    def __init__(self, target: Target, on_learned: Callable[[], None], memo: HabitMemo = MEMO) -> None:
+    def __init__(self, target: Target, on_learned: Callable[[], None], current: Callable[[], Scene] | None = None,
+                 memo: HabitMemo = MEMO) -> None:
         self.nodes = WalkerNodes(target)
         self.memo = memo
         self.on_learned = on_learned
-        self.current: Callable[[], Scene] | None = None  # the sandbox's scene getter (set by it)
+        self.current = current  # the sandbox's scene now (the observation thread checks it for changes)
+        self._next_layers = (0.0, 0.0)  # when the moving field's arrows / slow layers are due (loop thread)
         self._lock = threading.Lock()  # guards _thread, _gaps
         self._thread: threading.Thread | None = None
         self._busy = False  # observing (cleared before on_learned, which runs in the thread)
@@ -210,11 +213,22 @@ class LiveWalkers:
             t.join(timeout=10.0)
 
     # ---- drawing ----------------------------------------------------------------------------
-    def build(self, scene: Scene) -> None:
-        """(Re)create the walker nodes (call holding the view's node lock)."""
-        self.nodes.build(scene.walkers)
+    def build(self, scene: Scene, nodes_lock: threading.RLock) -> None:
+        """(Re)create the walker nodes under the view's node lock."""
+        with nodes_lock:
+            self.nodes.build(scene.walkers)
         with self._lock:
             self._gaps = (0, 0, math.inf, -1)
+
+    def layers_due(self, now: float) -> bool | None:
+        """While playing among walkers: None, or the moving field's layers are due — True with the
+        slow ones (:data:`ARROWS_HZ`, :data:`SLOW_HZ`; called by the loop thread only)."""
+        arrows, slow = self._next_layers
+        if not self.nodes.walkers or now < arrows:
+            return None
+        due = now >= slow
+        self._next_layers = (now + 1.0 / ARROWS_HZ, now + 1.0 / SLOW_HZ if due else slow)
+        return due
 
     def copy(self, sim: Simulation) -> WalkerCopy | None:
         """The walkers' state now (call under the sandbox's lock); None without walkers."""
