@@ -110,9 +110,15 @@ def test_walkers_folder_changes_the_scene_and_the_field(fig4):
     app.push()
     assert app.walkers.nodes._nodes[0].predicted.visible
 
-    panel.habit.value = "keep-right"
+    for _ in range(40):
+        app.step_once()
+    with app.lock:
+        t, pos = app.sim.t, app.sim.controller.crowd.pos.copy()
+    assert np.hypot(*(pos[0] - app.scene.walkers[0].start)) > 0.3
+    panel.habit.value = "keep-right"  # mid-run: the walker carries on from where it is with its new habit
     assert app.scene.walkers[0].habit == "keep-right"
     assert app.sim.controller.crowd.habits == ["keep-right"]
+    assert app.sim.t == t and np.array_equal(app.sim.controller.crowd.pos, pos)
     app.push()
     assert app.walkers.nodes._nodes[0].habit == "keep-right"
     panel.speed.value = 0.9
