@@ -73,3 +73,11 @@ def test_status_names_the_active_wall():
     sim.step(2)
     text = format_status(take_snapshot(sim, sim.trajectory(), True, "", 1.0))
     assert "wall" not in text
+
+
+def test_walker_zones_are_named_walkers_in_the_status():
+    from ispace_viz.app.status import boundary_label
+
+    # two static zones, one walker zone after them, then the four wall lines
+    assert [boundary_label(k, 3, 1) for k in range(5)] == ["zone 0", "zone 1", "walker 0", "left wall", "right wall"]
+    assert boundary_label(1, 3) == "zone 1"  # without walkers, as before

@@ -155,3 +155,32 @@ def test_one_metrics_function_behind_every_summary():
     r = replay_metrics(b, a)
     assert all(r[k] == m[k] for k in REPLAY_RUN_KEYS)
     assert m["path_length"] == pytest.approx(float(np.sum(np.hypot(np.diff(b.x), np.diff(b.y)))), abs=1e-12)
+
+
+class _VectorOnly:
+    """The sliding law without its scalar twin: a one-robot episode then runs on the vector path."""
+
+    def __init__(self, scene):
+        self.law = SlidingController(scene)
+        self.field = self.law.field
+
+    def __call__(self, t, x, y, phi, beta):
+        return self.law(t, x, y, phi, beta)
+
+
+def test_a_live_run_on_the_vector_path_keeps_last_and_its_live_record():
+    """Simulation with a controller without a scalar twin (walkers): .last, live_record and the
+    trajectory are the vector episode's own, and agree with the scalar run to round-off."""
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    sim = Simulation(sc, controllers=lambda scene, field, prev: _VectorOnly(scene))
+    assert not sim.episode.scalar and sim.last is None
+    sim.step(300)
+    rec = sim.live_record().trajectory()
+    ref = sim.episode.trajectories()[0]
+    for k in Trajectory.ARRAYS:
+        np.testing.assert_array_equal(getattr(rec, k), getattr(ref, k), err_msg=k)
+    assert sim.last is not None and sim.last.sample is not None and float(sim.last.theta[0]) == ref.theta[-2]
+    scalar = Simulation(sc)
+    scalar.step(300)
+    np.testing.assert_allclose(rec.x, scalar.trajectory().x, atol=1e-9)
+    np.testing.assert_allclose(rec.y, scalar.trajectory().y, atol=1e-9)
