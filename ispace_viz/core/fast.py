@@ -18,7 +18,8 @@ scalar twin (this module)           vectorized source of truth
 :func:`end_code_scalar`             :func:`ispace_viz.core.rules.end_code`
 ==================================  ===============================================
 
-Also: :meth:`ScalarField.boundary_derivatives` twins ``NavigationField._boundary_derivatives``
+The field's twins live in :mod:`ispace_viz.core.fast_field` (re-exported here). Also:
+:meth:`ScalarField.boundary_derivatives` twins ``NavigationField._boundary_derivatives``
 (a zone's or a wall's field, SPEC §8), and :mod:`ispace_viz.core.fast_guard` holds the twins of
 the steering guards of :mod:`ispace_viz.core.guard` (SPEC §9). The constants are read from a
 built :class:`NavigationField` and :class:`Scene`. Anything outside
@@ -28,14 +29,18 @@ the generic case (a division by zero at an ellipse centre or a focal point) rais
 
 from __future__ import annotations
 
-import cmath
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from ispace_viz.core.eberly import NEWTON_STOP
+from ispace_viz.core.fast_field import (  # noqa: F401 - re-exported: the field's scalar twins
+    PRUNE_MARGIN_M,
+    FastPathUnavailable,
+    ScalarField,
+    ScalarSample,
+    closest_local_scalar,
+)
 from ispace_viz.core.fast_guard import barrier_steering_scalar, saddle_escape_scalar
-from ispace_viz.core.field import GOAL_GUARD_M, NavigationField
 from ispace_viz.core.robot import STRAIGHT_EPS
 from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules
 from ispace_viz.core.world import Scene
@@ -44,33 +49,6 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
 _INF = math.inf
-#: Same iteration cap as eberly._closest_local (whose NEWTON_STOP is used too).
-_NEWTON_ITERATIONS = 40
-
-
-class FastPathUnavailable(ArithmeticError):
-    """The scalar path met a non-generic case; use the vectorized kernel for this step."""
-
-
-class ScalarSample(NamedTuple):
-    """The blended field at one point (the scalar twin of ``FieldSample`` for N = 1)."""
-
-    rho_x: float
-    rho_y: float
-    j00: float
-    j01: float
-    j10: float
-    j11: float
-    d1: float
-    d2: float
-    k1: int
-    k2: int
-    lam: float
-    inside: bool
-    n1x: float
-    n1y: float
-    n2x: float = 0.0
-    n2y: float = 0.0
 
 
 class ScalarStep(NamedTuple):
@@ -84,7 +62,6 @@ class ScalarStep(NamedTuple):
     S: float
     sample: ScalarSample
 
-
 def wrap_scalar(angle: float) -> float:
     """Map an angle to (−π, π] exactly like :func:`ispace_viz.core.robot.wrap`."""
     a = (angle + _PI) % _TWO_PI - _PI
@@ -93,235 +70,6 @@ def wrap_scalar(angle: float) -> float:
 
 def _sign(v: float) -> float:
     return 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
-
-
-def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[float, float]:
-    """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of eberly._closest_local)."""
-    ax, by = a * x0, b * y0
-    a2, b2 = a * a, b * b
-    t = max(by - b2, math.sqrt(ax * ax + by * by) - a2)
-    by = max(by, 1e-300)  # as in eberly._closest_local
-    try:
-        for _ in range(_NEWTON_ITERATIONS):
-            da = t + a2
-            db = max(t + b2, by)
-            ra = ax / da
-            rb = by / db
-            ra *= ra
-            rb *= rb
-            s1 = ra + rb
-            # Newton on H(t) = (f + 1)^(−1/2) − 1, as in eberly._closest_local.
-            step = (s1 * (math.sqrt(s1) - 1.0)) / (ra / da + rb / db) if s1 > 1.0 else 0.0
-            t = t + step
-            if not step > NEWTON_STOP * (t + a2):
-                break
-        xc = min(a2 * x0 / (t + a2), a)
-    except ZeroDivisionError as e:
-        raise FastPathUnavailable("ellipse centre") from e
-    if (t + b2) > 1e-7 * b2:
-        yc = min(b2 * y0 / (t + b2), b)
-    else:
-        r = xc / a
-        yc = b * math.sqrt(max(0.0, 1.0 - r * r))
-    return xc, yc
-
-
-@dataclass(frozen=True)
-class ScalarField:
-    """Per-zone constants of a :class:`NavigationField` as Python scalars (rebuilt per field)."""
-
-    goal: complex
-    delta: float
-    zones: tuple[tuple[float, ...], ...]  # (cx, cy, a, b, cos, sin) per zone
-    fields: tuple[tuple[complex, complex, float, complex, float], ...]  # (center, rot, c, ζ_g, q)
-    walls: tuple[tuple[float, float, float, complex], ...] = ()  # (n_x, n_y, c, g') per margin line
-    saddles: tuple[tuple[float, float], ...] = ()  # the zones' stagnation points (the saddle escape)
-
-    @staticmethod
-    def of(field: NavigationField) -> ScalarField:
-        e, zp = field.arrays, field.zones
-        zones = tuple(
-            (float(e.cx[k]), float(e.cy[k]), float(e.a[k]), float(e.b[k]), float(e.cos[k]), float(e.sin[k]))
-            for k in range(len(e))
-        )
-        fields = tuple(
-            (complex(zp.center[k]), complex(zp.rot[k]), float(zp.c[k]), complex(zp.zeta_goal[k]), float(zp.q[k]))
-            for k in range(len(zones))
-        )
-        walls = ()
-        if field.walls is not None:
-            w = field.walls
-            walls = tuple((float(w.normal[i, 0]), float(w.normal[i, 1]), float(w.offset[i]), complex(w.image[i]))
-                          for i in range(len(w)))
-        saddles = tuple((float(x), float(y)) for x, y in field.saddles())
-        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, walls, saddles)
-
-    def signed_distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
-        """Signed distance to zone k and the world outward normal (twin of geometry.signed_distances)."""
-        cx, cy, a, b, co, si = self.zones[k]
-        dx, dy = px - cx, py - cy
-        lx = co * dx + si * dy
-        ly = -si * dx + co * dy
-        x0, y0 = abs(lx), abs(ly)
-        xc, yc = closest_local_scalar(x0, y0, a, b)
-        qa, qb = x0 / a, y0 / b
-        dist = math.hypot(x0 - xc, y0 - yc)
-        d = -dist if qa * qa + qb * qb < 1.0 else dist
-        nx, ny = xc / (a * a), yc / (b * b)
-        norm = math.hypot(nx, ny)
-        if not norm > 0:
-            norm = 1.0
-        nx = (-nx if lx < 0 else nx) / norm
-        ny = (-ny if ly < 0 else ny) / norm
-        return d, co * nx - si * ny, si * nx + co * ny
-
-    def zone_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
-        """F and F' of zone k's own field at z (twin of field._zone_derivatives)."""
-        center, rot, c, zg, q = self.fields[k]
-        w = rot * (z - center)
-        s = cmath.sqrt(w - c) * cmath.sqrt(w + c)
-        zeta = 0.5 * (w + s)
-        try:
-            inv_s = 1.0 / s
-            zeta_z = rot * zeta * inv_s
-            zeta_zz = -(rot * rot) * c * c * (0.5 * inv_s * inv_s * inv_s)
-            u = zeta - zg
-            inv_u = 1.0 / u
-            inv_zeta = 1.0 / zeta
-            h = inv_u - q * inv_zeta
-            dh = q * inv_zeta * inv_zeta - inv_u * inv_u
-        except ZeroDivisionError as e:
-            raise FastPathUnavailable("focal point or goal image") from e
-        F = -zeta_z * h
-        dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
-        return F, dF
-
-    def boundary_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
-        """F, F' of boundary k: zone k < K or wall k − K (twin of NavigationField._boundary_derivatives)."""
-        K = len(self.zones)
-        if k < K:
-            return self.zone_derivatives(k, z)
-        img = self.walls[k - K][3]
-        try:
-            u = 1.0 / (z - self.goal)
-            v = 1.0 / (z - img)
-        except ZeroDivisionError as e:
-            raise FastPathUnavailable("goal") from e
-        return -(u + v), u * u + v * v
-
-    def _junction(self, z: complex, every: list, k2: int) -> tuple[float, ...]:
-        """The symmetric blend over every boundary (twin of NavigationField._junction_blend)."""
-        delta = self.delta
-        nb = len(every)
-        dmin = min(e[0] for e in every)
-        w, grad = [], []
-        for k in range(nb):
-            dk, nkx, nky = every[k]
-            wk, gx, gy = 1.0, 0.0, 0.0
-            for j in range(nb):
-                if j == k:
-                    continue
-                dj, njx, njy = every[j]
-                u = (dj - dk) / delta
-                uc = min(max(u, -1.0), 1.0)
-                sj = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
-                dsj = 0.75 * (1.0 - uc * uc) if abs(u) < 1.0 else 0.0
-                f = wk * dsj / delta
-                gx, gy = gx * sj + f * (njx - nkx), gy * sj + f * (njy - nky)
-                wk = wk * sj
-            live = dk < dmin + delta
-            w.append(wk if live else 0.0)
-            grad.append((gx, gy) if live else (0.0, 0.0))
-        W = sum(w)
-        gWx, gWy = sum(g[0] for g in grad), sum(g[1] for g in grad)
-        rx = ry = j00 = j01 = j10 = j11 = 0.0
-        for k in range(nb):
-            if not w[k] > 0:
-                continue
-            wt = w[k] / W
-            gwx, gwy = (grad[k][0] - wt * gWx) / W, (grad[k][1] - wt * gWy) / W
-            F, dF = self.boundary_derivatives(k, z)
-            rkx, rky = F.real, -F.imag
-            j00 += wt * dF.real + rkx * gwx
-            j01 += wt * -dF.imag + rkx * gwy
-            j10 += wt * -dF.imag + rky * gwx
-            j11 += wt * -dF.real + rky * gwy
-            rx += wt * rkx
-            ry += wt * rky
-        return rx, ry, j00, j01, j10, j11, w[k2] / W
-
-    def evaluate(self, px: float, py: float) -> ScalarSample:
-        """Blended ρ, J and switching data at one point (twin of NavigationField.evaluate)."""
-        z = complex(px, py)
-        K = len(self.zones)
-        if K == 0 and not self.walls:
-            u = z - self.goal
-            if abs(u) < GOAL_GUARD_M:
-                return ScalarSample(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
-            F, dF = -1.0 / u, 1.0 / (u * u)
-            return ScalarSample(F.real, -F.imag, dF.real, -dF.imag, -dF.imag, -dF.real,
-                                _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
-        d1 = d2 = d3 = _INF
-        k1 = k2 = -1
-        n1 = n2 = (0.0, 0.0)
-        every = []  # (d, n_x, n_y) of every boundary, for a junction
-        for k in range(K):
-            d, nx, ny = self.signed_distance(k, px, py)
-            every.append((d, nx, ny))
-            if d < d1:
-                d3 = d2
-                d2, k2, n2 = d1, k1, n1
-                d1, k1, n1 = d, k, (nx, ny)
-            elif d < d2:
-                d3 = d2
-                d2, k2, n2 = d, k, (nx, ny)
-            elif d < d3:
-                d3 = d
-        for i, (wx, wy, wc, _) in enumerate(self.walls):
-            d = wx * px + wy * py - wc
-            every.append((d, wx, wy))
-            if d < d1:
-                d3 = d2
-                d2, k2, n2 = d1, k1, n1
-                d1, k1, n1 = d, K + i, (wx, wy)
-            elif d < d2:
-                d3 = d2
-                d2, k2, n2 = d, K + i, (wx, wy)
-            elif d < d3:
-                d3 = d
-        F1, dF1 = self.boundary_derivatives(k1, z)
-        rx, ry = F1.real, -F1.imag
-        j00, j01, j10, j11 = dF1.real, -dF1.imag, -dF1.imag, -dF1.real
-        lam = 0.0
-        delta = self.delta
-        if K + len(self.walls) >= 2 and delta > 0:
-            uu = (d1 - d2) / delta
-            if uu > -1.0 and d3 - d2 < delta:
-                rx, ry, j00, j01, j10, j11, lam = self._junction(z, every, k2)
-            elif uu > -1.0:
-                uc = min(max(uu, -1.0), 1.0)
-                lam = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
-                dlam = 0.75 * (1.0 - uc * uc) if abs(uu) < 1.0 else 0.0
-                F2, dF2 = self.boundary_derivatives(k2, z)
-                r2x, r2y = F2.real, -F2.imag
-                gs = dlam / delta
-                gx, gy = gs * (n1[0] - n2[0]), gs * (n1[1] - n2[1])
-                om = 1.0 - lam
-                drx, dry = r2x - rx, r2y - ry
-                j00 = om * j00 + lam * dF2.real + drx * gx
-                j01 = om * j01 + lam * -dF2.imag + drx * gy
-                j10 = om * j10 + lam * -dF2.imag + dry * gx
-                j11 = om * j11 + lam * -dF2.real + dry * gy
-                rx, ry = om * rx + lam * r2x, om * ry + lam * r2y
-        ins = d1 < 0
-        if ins:
-            rx, ry = n1
-            j00 = j01 = j10 = j11 = 0.0
-            lam = 0.0
-        if abs(z - self.goal) < GOAL_GUARD_M:
-            rx = ry = j00 = j01 = j10 = j11 = 0.0
-        return ScalarSample(rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1[0], n1[1], n2[0], n2[1])
-
 
 @dataclass(frozen=True)
 class ScalarController:
@@ -382,17 +130,24 @@ class ScalarController:
         if self.paper_law:
             sw = _sign(sigma)
         else:
-            sw = min(max(sigma / self.epsilon, -1.0), 1.0)
+            # the clips below as min(max(…)) decides them (conditionals cost less than the builtins)
+            sw = sigma / self.epsilon
+            sw = -1.0 if -1.0 > sw else (1.0 if 1.0 < sw else sw)
         theta = math.atan(S * L) + self.amplitude * sw
+        speed = self.speed
         if self.slowdown_radius <= 0:
-            vmag = self.speed
+            vmag = speed
         else:
             dist = math.hypot(x - self.goal_x, y - self.goal_y)
-            frac = min(max(dist / self.slowdown_radius, 0.0), 1.0)
-            vmag = max(self.speed * frac, min(self.min_speed, self.speed))
+            frac = dist / self.slowdown_radius
+            frac = 0.0 if 0.0 > frac else (1.0 if 1.0 < frac else frac)
+            floor = speed if speed < self.min_speed else self.min_speed
+            vmag = speed * frac
+            if floor > vmag:
+                vmag = floor
         v = beta * vmag
         if self.guard:
-            theta = min(max(theta, -_HALF_PI), _HALF_PI)
+            theta = -_HALF_PI if -_HALF_PI > theta else (_HALF_PI if _HALF_PI < theta else theta)
             if s.k1 >= 0:
                 theta = barrier_steering_scalar(theta, s.d1, s.n1x, s.n1y, phi, v, self.barrier_rate)
         return ScalarStep(theta, v, sigma, beta, phi_rho, S, s)
