@@ -145,21 +145,23 @@ class Simulation:
     def t(self) -> float:
         return self.episode.t
 
+    # the current pose on either path of the episode (scalar: kept in ``final``; vector, e.g. the
+    # walker controller: the running robots' own arrays; ``final`` holds only ended robots there)
     @property
     def x(self) -> Array:
-        return self.episode.final[:, 0].copy()
+        return self.episode.pose()[:, 0]
 
     @property
     def y(self) -> Array:
-        return self.episode.final[:, 1].copy()
+        return self.episode.pose()[:, 1]
 
     @property
     def phi(self) -> Array:
-        return self.episode.final[:, 2].copy()
+        return self.episode.pose()[:, 2]
 
     @property
     def beta(self) -> Array:
-        return self.episode.final_beta.copy()
+        return self.episode.betas()
 
     @property
     def last(self) -> Controls | None:

@@ -61,6 +61,16 @@ def test_live_fig4_played_to_the_end_is_the_headless_run(fig4):
     assert wait_for(lambda: np.abs(app.view.arrows.points - arrows0).max() > 1e-3, 10)
     moved = _node_xy(app)
     assert np.hypot(*(moved - start)) > 1.0, "the walker's node did not move while playing"
+    # the robot is drawn where it is (final-review finding: Simulation.x read the ended-robot row,
+    # so among walkers the robot stayed drawn at its start while its trail and t moved on)
+    with app.lock:
+        tr = app.sim.trajectory()
+        x, y = float(app.sim.x[0]), float(app.sim.y[0])
+    assert (x, y) == pytest.approx((float(tr.x[-1]), float(tr.y[-1])), abs=1e-9)
+    assert np.hypot(x - app.scene.robot.start[0], y - app.scene.robot.start[1]) > 1.0
+    app.push(full=True)
+    drawn = np.array(app.view.robot.position[:2], float)
+    assert np.hypot(*(drawn - np.array(app.scene.robot.start))) > 1.0, "the robot is drawn at its start"
     with app.lock:
         crowd = app.sim.controller.crowd.pos[0].copy()
     assert np.hypot(*(crowd - start)) > 1.0
