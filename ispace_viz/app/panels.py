@@ -9,11 +9,10 @@ the callbacks muted in that thread.
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 import viser
@@ -23,6 +22,7 @@ from ispace_viz.app import params as P
 from ispace_viz.app.camera_views import look_from_above, look_from_front
 from ispace_viz.app.gate import GuiGate
 from ispace_viz.app.layers import COLOR_MODES
+from ispace_viz.app.muting import MutedCallbacks
 from ispace_viz.app.plots import Plots
 from ispace_viz.app.target import Target
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
@@ -79,7 +79,7 @@ def free_spot(scene: Scene, axes: tuple[float, float]) -> tuple[float, float]:
     return float(best[0]), float(best[1])
 
 
-class Panels:
+class Panels(MutedCallbacks):
     """All GUI folders of one sandbox.
 
     Args:
@@ -191,22 +191,6 @@ class Panels:
         self.gate.remember(self.density, self.color_mode, self.show_gizmos, self.loop, *self.show.values())
 
     # ---- helpers -------------------------------------------------------------------------
-    @contextmanager
-    def muted(self) -> Iterator[None]:
-        """Write GUI values from the scene without their callbacks acting (this thread only)."""
-        prev = getattr(self._muted, "on", False)
-        self._muted.on = True
-        try:
-            yield
-        finally:
-            self._muted.on = prev
-
-    def _muted_cb(self, fn: Callable[[Any], None]) -> Callable[[Any], None]:
-        def cb(event: Any) -> None:
-            if not getattr(self._muted, "on", False):
-                fn(event)
-        return cb
-
     def _param_sliders(self, table: tuple[P.Param, ...], scene: Scene) -> None:
         gui = self.app.target.gui
         for p in table:

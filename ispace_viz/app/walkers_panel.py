@@ -12,14 +12,14 @@ is hidden for a scene without walkers and follows the scene through the sandbox'
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import replace
 from typing import Any, Protocol
 
 import viser
 
 from ispace_viz.app.gate import GuiGate
+from ispace_viz.app.muting import MutedCallbacks
 from ispace_viz.app.target import Target
 from ispace_viz.app.walker_live import LiveWalkers
 from ispace_viz.core.world import HABITS, PREDICT_MODES, Scene
@@ -69,7 +69,7 @@ def learned_text(scene: Scene, observations: list[Observation | None], observing
     return "  \n".join(([head] if head else []) + lines)
 
 
-class WalkersPanel:
+class WalkersPanel(MutedCallbacks):
     """The Walkers folder of one sandbox (see the module docstring).
 
     Args:
@@ -117,21 +117,6 @@ class WalkersPanel:
         self.sync(sc)
 
     # ---- helpers ------------------------------------------------------------------------------
-    @contextmanager
-    def muted(self) -> Iterator[None]:
-        prev = getattr(self._muted, "on", False)
-        self._muted.on = True
-        try:
-            yield
-        finally:
-            self._muted.on = prev
-
-    def _muted_cb(self, fn: Callable[[Any], None]) -> Callable[[Any], None]:
-        def cb(event: Any) -> None:
-            if not getattr(self._muted, "on", False):
-                fn(event)
-        return cb
-
     def _note(self, line: str) -> None:
         self.message.content = line
 
