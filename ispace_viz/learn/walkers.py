@@ -20,7 +20,7 @@ import numpy as np
 
 from ispace_viz.core.control import ControllerParams, sliding_surface, speed_profile, steering_angle
 from ispace_viz.core.robot import tricycle_step
-from ispace_viz.core.walkers import walker_zone
+from ispace_viz.core.walkers import disc_zone_distances, walker_zone
 from ispace_viz.core.world import Scene, WalkerConfig
 from ispace_viz.learn.teachers import GuidingStyle, StyleParams
 
@@ -70,13 +70,8 @@ def agent_view(points: Array, own_radius: Array, own_world: Array, own_index: Ar
     the comfort gap is used up). Agent ``own_index[n]`` (the walker itself; −1 for none) and agents
     of other worlds get :data:`_UNSEEN_M`.
     """
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    dx = p[:, None, 0] - pos[None, :, 0]
-    dy = p[:, None, 1] - pos[None, :, 1]
-    r = np.hypot(dx, dy)
-    safe = np.where(r > 1e-12, r, 1.0)
-    n = np.stack([np.where(r > 1e-12, dx / safe, 1.0), np.where(r > 1e-12, dy / safe, 0.0)], -1)
-    d = r - radius[None, :] - np.asarray(own_radius)[:, None] - AGENT_MARGIN_M
+    d, n = disc_zone_distances(points, pos, radius)  # to the agents' bodies, then the viewer's own disc
+    d = d - np.asarray(own_radius)[:, None] - AGENT_MARGIN_M
     unseen = (world[None, :] != np.asarray(own_world)[:, None]) | (np.arange(len(pos))[None, :] ==
                                                                    np.asarray(own_index)[:, None])
     return np.where(unseen, _UNSEEN_M, d), n
