@@ -13,13 +13,13 @@ and says why.
 from __future__ import annotations
 
 import logging
-import threading
 import time
 from collections.abc import Callable
 
 import viser
 
 from ispace_viz.app import gate
+from ispace_viz.app.background import BackgroundJob
 from ispace_viz.core.engine import Cancelled
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.encounter import EncounterConfig
@@ -33,7 +33,7 @@ BUTTON_LABEL = "Replay encounter (none / default / habit)"
 NO_WALKERS = "The live scene has no walkers: load a scene with `[[walker]]` tables (e.g. fig4_two_walkers)."
 
 
-class EncounterPanel:
+class EncounterPanel(BackgroundJob):
     """The encounter controls inside ``folder`` (see the module docstring).
 
     Args:
@@ -47,11 +47,7 @@ class EncounterPanel:
                  on_result: Callable[[EncounterReplay, float], None]) -> None:
         self._get_scene = get_scene
         self._on_result = on_result
-        self.cancel_event = threading.Event()
-        self.thread: threading.Thread | None = None
-        self.last_error: str | None = None
-        self.last_seconds: float | None = None
-        self._start_lock = threading.Lock()
+        self._init_job()
         self._has_walkers = False
         with folder, gui.add_folder("Encounter replay", expand_by_default=True):
             self.trial = gui.add_number("Trial", -1, min=-1, max=GUI_TRIALS - 1, step=1,
@@ -77,10 +73,6 @@ class EncounterPanel:
                 self.status.content = (f"{len(scene.walkers)} walker(s): replay the encounter with predict = none, "
                                        "default and habit side by side.")
 
-    @property
-    def running(self) -> bool:
-        return self.thread is not None and self.thread.is_alive()
-
     def start(self) -> bool:
         """Record the live scene's encounter in a worker (False: already running, or no walkers)."""
         with self._start_lock:  # two tabs may click at once
@@ -95,31 +87,12 @@ class EncounterPanel:
             seed = gate.number("Encounter seed", self.seed.value, 0, 2**31 - 1, integer=True).value
             trial = -1 if trial is None else int(trial)
             cfg = EncounterConfig(trials=GUI_TRIALS, seed=0 if seed is None else int(seed))
-            self.cancel_event.clear()
-            self.last_error = None
             self.button.disabled = True
             self.cancel_button.disabled = False
-            self.progress.value = 0.0
-            self.progress.visible = True
             which = "its own starts" if trial < 0 else f"trial {trial}"
-            self.status.content = f"Recording the encounter of *{scene.name}* ({which}) …"
-            self.thread = threading.Thread(target=self._work, args=(scene, None if trial < 0 else trial, cfg),
-                                           name="ispace-encounter", daemon=True)
-            self.thread.start()
+            self._launch(f"Recording the encounter of *{scene.name}* ({which}) …", self._work,
+                         (scene, None if trial < 0 else trial, cfg), "ispace-encounter")
             return True
-
-    def cancel(self) -> None:
-        self.cancel_event.set()
-
-    def wait(self, timeout: float | None = None) -> bool:
-        t = self.thread
-        if t is not None:
-            t.join(timeout)
-        return t is None or not t.is_alive()
-
-    def _progress(self, fraction: float, message: str) -> None:
-        self.progress.value = float(min(max(fraction, 0.0), 1.0) * 100.0)
-        self.status.content = f"{message} ({fraction * 100:.0f} %)"
 
     def _work(self, scene: Scene, trial: int | None, cfg: EncounterConfig) -> None:
         t0 = time.perf_counter()

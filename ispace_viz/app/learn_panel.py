@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -20,6 +19,7 @@ from typing import Any
 import viser
 
 from ispace_viz.app import gate
+from ispace_viz.app.background import BackgroundJob
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.pipeline import Cancelled, LearnConfig, LearnResult, learn_scene
 from ispace_viz.learn.teachers import TEACHERS
@@ -65,7 +65,7 @@ def learn_defaults(scene_raw: dict | None) -> LearnConfig:
         return LearnConfig()
 
 
-class LearnPanel:
+class LearnPanel(BackgroundJob):
     """GUI folder driving ``learn_scene`` in a worker thread.
 
     Args:
@@ -75,19 +75,16 @@ class LearnPanel:
         defaults: initial parameter values.
     """
 
+    PROGRESS_INTERVAL_S = 0.05  # the browser needs no more than ~20 updates a second
+
     def __init__(self, gui: viser.GuiApi, get_scene: Callable[[], Scene],
                  on_result: Callable[[LearnResult, float], None], defaults: LearnConfig | None = None,
                  order: float | None = None) -> None:
         self._get_scene = get_scene
         self._on_result = on_result
-        self.cancel_event = threading.Event()
-        self.thread: threading.Thread | None = None
-        self.last_error: str | None = None
-        #: Wall time of the last finished Learn (s) and the learner's per-phase timings.
-        self.last_seconds: float | None = None
+        self._init_job()
+        #: The learner's per-phase timings of the last finished Learn.
         self.last_timings: dict = {}
-        self._last_push = 0.0
-        self._start_lock = threading.Lock()
         cfg = defaults or LearnConfig()
         self.folder = gui.add_folder("Learn & replay", order=order)
         with self.folder:
@@ -115,10 +112,6 @@ class LearnPanel:
             self.sliders[p.name].value = min(max(getattr(cfg, p.name), p.lo), p.hi)
         self.ridge.value = float(cfg.ridge)
         self.seed.value = int(cfg.seed)
-
-    @property
-    def running(self) -> bool:
-        return self.thread is not None and self.thread.is_alive()
 
     def config(self) -> LearnConfig:
         """The learner configuration the GUI shows."""
@@ -149,34 +142,11 @@ class LearnPanel:
             self.status.content = f"**⚠ Not learning:** {e}"
             return False
         scene = self._get_scene()
-        self.cancel_event.clear()
-        self.last_error = None
         self.learn_button.disabled = True
         self.cancel_button.disabled = False
-        self.progress.value = 0.0
-        self.progress.visible = True
-        self.status.content = f"Learning *{scene.name}* with the {cfg.teacher} teacher …"
-        self.thread = threading.Thread(target=self._work, args=(scene, cfg), name="ispace-learn", daemon=True)
-        self.thread.start()
+        self._launch(f"Learning *{scene.name}* with the {cfg.teacher} teacher …", self._work, (scene, cfg),
+                     "ispace-learn")
         return True
-
-    def cancel(self) -> None:
-        self.cancel_event.set()
-
-    def wait(self, timeout: float | None = None) -> bool:
-        """Block until the running Learn ends (tests, shutdown); True when it has."""
-        t = self.thread
-        if t is not None:
-            t.join(timeout)
-        return t is None or not t.is_alive()
-
-    def _progress(self, fraction: float, message: str) -> None:
-        now = time.perf_counter()
-        if now - self._last_push < 0.05 and fraction < 1.0:
-            return  # the browser needs no more than ~20 updates a second
-        self._last_push = now
-        self.progress.value = float(min(max(fraction, 0.0), 1.0) * 100.0)
-        self.status.content = f"{message} ({fraction * 100:.0f} %)"
 
     def _work(self, scene: Scene, cfg: LearnConfig) -> None:
         t0 = time.perf_counter()
