@@ -9,6 +9,12 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = sorted((ROOT / "scenes").glob("*.toml"))
 
+#: How far (m, rad) the numpy batch's path may drift from the scalar twin's over a whole run: the two
+#: round complex arithmetic differently (~1e-15 a step), and the sliding-mode loop carries that along
+#: the path (measured: 1e-13 at step 185 growing to 5e-9 after 1,700 steps on two_ellipses_passage).
+#: A formula that differs shows up at 1e-4 or more within a few steps.
+PATH_ATOL = 1e-7
+
 
 @pytest.fixture(scope="session")
 def repo_root() -> Path:

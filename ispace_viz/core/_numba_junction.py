@@ -19,8 +19,8 @@ from ispace_viz.core._numba_kernels import _cmul, _crecip, _signed_distance, _zo
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _boundary_element(xr, xi, k, center, rot, c, zeta_goal, q, goal, image):
-    """F, F' of boundary k at one point: zone k < K (zones.py) or wall k − K (walls.wall_field), in
+def _boundary_element(xr, xi, k, center, rot, c, zeta_goal, q, goal):
+    """F, F' of boundary k at one point: zone k < K (zones.py) or wall k − K (walls.wall_field: the goal's sink), in
     Python's complex operations."""
     K = center.shape[0]
     if k < K:
@@ -28,23 +28,20 @@ def _boundary_element(xr, xi, k, center, rot, c, zeta_goal, q, goal, image):
             xr, xi, center[k].real, center[k].imag, rot[k].real, rot[k].imag, c[k],
             zeta_goal[k].real, zeta_goal[k].imag, q[k])
         return fr, fi, dfr, dfi
-    g = image[k - K]
     ur, ui = _crecip(xr - goal.real, xi - goal.imag)
-    vr, vi = _crecip(xr - g.real, xi - g.imag)
     ar, ai = _cmul(ur, ui, ur, ui)
-    br, bi = _cmul(vr, vi, vr, vi)
-    return -(ur + vr), -(ui + vi), ar + br, ai + bi
+    return -ur, -ui, ar, ai
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def pair_blend_kernel(z, d1, d2, k1, k2, n1, n2, delta, blend, center, rot, c, zeta_goal, q, goal, image,
+def pair_blend_kernel(z, d1, d2, k1, k2, n1, n2, delta, blend, center, rot, c, zeta_goal, q, goal,
                       rho, jac, lam, band):
     """junction._blend_closest_numpy point by point (before the junction points): ρ, J of zone k₁,
     blended with k₂'s across the boundary layer where d₁ − d₂ > −δ (``band``; outputs in place)."""
     for i in range(z.shape[0]):
         xr = z[i].real
         xi = z[i].imag
-        fr, fi, dfr, dfi = _boundary_element(xr, xi, k1[i], center, rot, c, zeta_goal, q, goal, image)
+        fr, fi, dfr, dfi = _boundary_element(xr, xi, k1[i], center, rot, c, zeta_goal, q, goal)
         r0 = fr
         r1 = -fi
         j00 = dfr
@@ -65,7 +62,7 @@ def pair_blend_kernel(z, d1, d2, k1, k2, n1, n2, delta, blend, center, rot, c, z
                 dl /= delta
                 gx = dl * (n1[i, 0] - n2[i, 0])
                 gy = dl * (n1[i, 1] - n2[i, 1])
-                fr, fi, dfr, dfi = _boundary_element(xr, xi, k2[i], center, rot, c, zeta_goal, q, goal, image)
+                fr, fi, dfr, dfi = _boundary_element(xr, xi, k2[i], center, rot, c, zeta_goal, q, goal)
                 s0 = fr
                 s1 = -fi
                 om = 1.0 - lb
@@ -98,7 +95,7 @@ def pair_blend_kernel(z, d1, d2, k1, k2, n1, n2, delta, blend, center, rot, c, z
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def junction_field_kernel(z, on, WT, GX, GY, center, rot, c, zeta_goal, q, goal, image, rho, jac):
+def junction_field_kernel(z, on, WT, GX, GY, center, rot, c, zeta_goal, q, goal, rho, jac):
     """junction.junction_blend's sum over the boundaries with w_k > 0, in boundary order (in place)."""
     m, nb = on.shape
     for i in range(m):
@@ -106,7 +103,7 @@ def junction_field_kernel(z, on, WT, GX, GY, center, rot, c, zeta_goal, q, goal,
         for k in range(nb):
             if not on[i, k]:
                 continue
-            fr, fi, dfr, dfi = _boundary_element(z[i].real, z[i].imag, k, center, rot, c, zeta_goal, q, goal, image)
+            fr, fi, dfr, dfi = _boundary_element(z[i].real, z[i].imag, k, center, rot, c, zeta_goal, q, goal)
             a0 = fr
             a1 = -fi
             wt = WT[i, k]

@@ -97,7 +97,7 @@ class ScalarField:
     delta: float
     zones: tuple[tuple[float, ...], ...]  # (cx, cy, a, b, cos, sin) per zone
     fields: tuple[tuple[complex, complex, float, complex, float], ...]  # (center, rot, c, ζ_g, q)
-    walls: tuple[tuple[float, float, float, complex], ...] = ()  # (n_x, n_y, c, g') per margin line
+    walls: tuple[tuple[float, float, float], ...] = ()  # (n_x, n_y, c) per margin line
     saddles: tuple[tuple[float, float], ...] = ()  # the zones' stagnation points (the saddle escape)
 
     @staticmethod
@@ -114,8 +114,7 @@ class ScalarField:
         walls = ()
         if field.walls is not None:
             w = field.walls
-            walls = tuple((float(w.normal[i, 0]), float(w.normal[i, 1]), float(w.offset[i]), complex(w.image[i]))
-                          for i in range(len(w)))
+            walls = tuple((float(w.normal[i, 0]), float(w.normal[i, 1]), float(w.offset[i])) for i in range(len(w)))
         saddles = tuple((float(x), float(y)) for x, y in field.saddles())
         return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, walls, saddles)
 
@@ -150,13 +149,11 @@ class ScalarField:
         K = len(self.zones)
         if k < K:
             return self.zone_derivatives(k, z)
-        img = self.walls[k - K][3]
         try:
             u = 1.0 / (z - self.goal)
-            v = 1.0 / (z - img)
         except ZeroDivisionError as e:
             raise FastPathUnavailable("goal") from e
-        return -(u + v), u * u + v * v
+        return -u, u * u
 
     def _junction(self, z: complex, every: list, k2: int) -> tuple[float, ...]:
         """The symmetric blend over every boundary (twin of core.junction.junction_blend).
@@ -237,7 +234,7 @@ class ScalarField:
         delta = self.delta
         blend = delta > 0 and K + len(walls) >= 2
         # (d, n_x, n_y, index) of the walls (their normals are the gradients of their distances)
-        wall_e = [(wx * px + wy * py - wc, wx, wy, K + i) for i, (wx, wy, wc, _) in enumerate(walls)]
+        wall_e = [(wx * px + wy * py - wc, wx, wy, K + i) for i, (wx, wy, wc) in enumerate(walls)]
         every = []  # (d, n_x, n_y, index) of every boundary computed, in index order
         if K > 1 or (K and walls):
             u1 = u2 = _INF

@@ -59,7 +59,7 @@ def blend_closest(f: BlendBoundaries, p: Array, z: Array, d1: Array, d2: Array, 
     nb = f.n_boundaries
     if kernels.use_for(p.shape[0]):
         rho, jac, lam, band = kernels.pair_blend(z, d1, d2, k1, k2, n1, n2, delta, nb >= 2 and delta > 0, f.zones,
-                                                 complex(*f.goal), None if f.walls is None else f.walls.image)
+                                                 complex(*f.goal))
         if nb >= 3 and band.any():
             third_zone(f, p, z, np.flatnonzero(band), d1, d2, k1, k2, n1, n2, rho, jac, lam, third)
         return rho, jac, lam
@@ -109,12 +109,12 @@ def boundary_derivatives(f: BlendBoundaries, z: Array, k: Array) -> tuple[Array,
         return _zone_derivatives(z, f.zones.take(k))[:2]
     goal = complex(*f.goal)
     if not is_zone.any():
-        return wall_field(z, goal, f.walls.image[k - K])
+        return wall_field(z, goal)
     F = np.empty(z.shape, complex)
     dF = np.empty(z.shape, complex)
     F[is_zone], dF[is_zone] = _zone_derivatives(z[is_zone], f.zones.take(k[is_zone]))[:2]
     w = ~is_zone
-    F[w], dF[w] = wall_field(z[w], goal, f.walls.image[k[w] - K])
+    F[w], dF[w] = wall_field(z[w], goal)
     return F, dF
 
 
@@ -171,8 +171,7 @@ def junction_blend(f: BlendBoundaries, p: Array, z: Array, sel: Array, rho: Arra
     on, WT, GX, GY, lam_j = junction_weights(D, N[..., 0], N[..., 1], f.boundary_layer, k2[sel])
     lam[sel] = lam_j
     if kernels.use_for(D.size):
-        rho[sel], jac[sel] = kernels.junction_field(z[sel], on, WT, GX, GY, f.zones, complex(*f.goal),
-                                                    None if f.walls is None else f.walls.image)
+        rho[sel], jac[sel] = kernels.junction_field(z[sel], on, WT, GX, GY, f.zones, complex(*f.goal))
         return
     pi, kk = np.nonzero(on)  # row-major: per point, its boundaries in index order
     rk, jk = rho_and_jacobian(*boundary_derivatives(f, z[sel[pi]], kk))

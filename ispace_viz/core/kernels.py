@@ -164,15 +164,15 @@ def junction_weights(D: Array, NX: Array, NY: Array, delta: float, k2: Array
     return on, WT, GX, GY, lam
 
 
-def _boundary_args(zones, goal: complex, image: Array | None) -> tuple:
-    """The boundary constants the blend kernels read: the zones' (K,) arrays, the goal, the wall images."""
-    img = np.zeros(0, complex) if image is None else np.asarray(image, complex)
+def _boundary_args(zones, goal: complex) -> tuple:
+    """The boundary constants the blend kernels read: the zones' (K,) arrays and the goal (a wall's field
+    is the goal's sink)."""
     return (np.asarray(zones.center, complex), np.asarray(zones.rot, complex), np.asarray(zones.c, float),
-            np.asarray(zones.zeta_goal, complex), np.asarray(zones.q, float), complex(goal), img)
+            np.asarray(zones.zeta_goal, complex), np.asarray(zones.q, float), complex(goal))
 
 
 def pair_blend(z: Array, d1: Array, d2: Array, k1: Array, k2: Array, n1: Array, n2: Array, delta: float,
-               blend: bool, zones, goal: complex, image: Array | None) -> tuple[Array, Array, Array, Array]:
+               blend: bool, zones, goal: complex) -> tuple[Array, Array, Array, Array]:
     """The compiled ``junction._blend_closest_numpy`` before its junction points: (ρ, J, λ, band)."""
     if not enabled():
         raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
@@ -181,14 +181,13 @@ def pair_blend(z: Array, d1: Array, d2: Array, k1: Array, k2: Array, n1: Array, 
     c = np.ascontiguousarray
     mod = _state["blend"]
     pts = (c(z, complex), c(d1, float), c(d2, float), c(k1, np.intp), c(k2, np.intp), c(n1, float), c(n2, float))
-    consts = _boundary_args(zones, goal, image)
+    consts = _boundary_args(zones, goal)
     _launch(n, lambda s: mod.pair_blend_kernel(*(v[s] for v in pts), float(delta), bool(blend), *consts,
                                                rho[s], jac[s], lam[s], band[s]))
     return rho, jac, lam, band
 
 
-def junction_field(z: Array, on: Array, wt: Array, gx: Array, gy: Array, zones, goal: complex,
-                   image: Array | None) -> tuple[Array, Array]:
+def junction_field(z: Array, on: Array, wt: Array, gx: Array, gy: Array, zones, goal: complex) -> tuple[Array, Array]:
     """The compiled sum of ``junction.junction_blend`` over the boundaries with w_k > 0: (ρ, J)."""
     if not enabled():
         raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
@@ -196,7 +195,7 @@ def junction_field(z: Array, on: Array, wt: Array, gx: Array, gy: Array, zones, 
     rho, jac = np.empty((m, 2)), np.empty((m, 2, 2))
     c = np.ascontiguousarray
     _state["blend"].junction_field_kernel(c(z, complex), c(on, bool), c(wt, float), c(gx, float), c(gy, float),
-                                        *_boundary_args(zones, goal, image), rho, jac)
+                                        *_boundary_args(zones, goal), rho, jac)
     return rho, jac
 
 

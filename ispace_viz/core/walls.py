@@ -1,15 +1,22 @@
-"""Room walls as security boundaries of the harmonic field (SPEC §8, method of images).
+"""Room walls as security boundaries of the harmonic field (docs/maths.md, "Walls").
 
 The room is the rectangle [0, W] × [0, D]; its security boundary is the rectangle inset by the
-wall margin m: four lines ℓ (left x = m, right x = W − m, bottom y = m, top y = D − m). For one
-line, the goal's sink g with its mirror image g' across ℓ,
+wall margin m: four lines ℓ (left x = m, right x = W − m, bottom y = m, top y = D − m). Each
+line's field is the goal's own sink,
 
-    W_wall(z) = log(z − g) + log(z − g'),      F = −W' = −1/(z − g) − 1/(z − g'),
+    W_wall(z) = log(z − g),      F = −W' = −1/(z − g),      ρ = −(p − g)/|p − g|²,
 
-has ℓ as a streamline (zero flux through it: the pair is symmetric about ℓ), and every point on
-the room's side flows to g. Each wall is one more zone of the closest-zone switching (its signed
-distance is the distance to ℓ, positive inside), so the boundary-layer blend and the
-95%-of-gap clamp of SPEC §4 apply unchanged. Everything is vectorized over points.
+which points strictly into the room at every point of ℓ (the room is convex and the goal inside
+the margin rectangle, so (g − p)·n_in = d(g) > 0 on ℓ: inflow, not merely zero flux), has no
+stagnation point, and away from the zones is exactly the field of the open plane (no bend toward
+the wall). Each wall is one more zone of the closest-zone switching (its signed distance is the
+distance to ℓ, positive inside), so the boundary-layer blend and the 95%-of-gap clamp apply
+unchanged. Everything is vectorized over points.
+
+(The first version used the method of images, log(z − g) + log(z − g′) with g′ the goal mirrored
+across ℓ: ℓ a streamline, but the field near every wall ran parallel to it and bent paths toward
+the goal's foot on the wall — paper_fig9's path 10.88 m against 9.77 m on the open plane.
+:func:`image_wall_field` keeps it for the regression test and the study that measured it.)
 """
 
 from __future__ import annotations
@@ -28,21 +35,19 @@ WALL_NAMES = ("left", "right", "bottom", "top")
 
 @dataclass(frozen=True)
 class RoomWalls:
-    """The four margin lines of a room and their image sinks (struct of arrays over the walls).
+    """The four margin lines of a room (struct of arrays over the walls).
 
     Attributes:
         room: (W, D) of the floor, m.
         margin: m, distance of each line ℓ from its wall.
         normal: (4, 2) unit normals of ℓ pointing into the room.
         offset: (4,) c with d(p) = normal · p − c the signed distance to ℓ (> 0 on the room side).
-        image: (4,) complex, the goal mirrored across each line.
     """
 
     room: tuple[float, float]
     margin: float
     normal: Array
     offset: Array
-    image: Array
 
     def __len__(self) -> int:
         return 4
@@ -60,29 +65,46 @@ class RoomWalls:
                 ((m, m), (W - m, m)), ((m, D - m), (W - m, D - m)))[i]
 
 
-def room_walls(room: tuple[float, float], margin: float, goal: tuple[float, float]) -> RoomWalls:
-    """The margin lines of a (W, D) room and the goal's image across each (SPEC §8)."""
+def room_walls(room: tuple[float, float], margin: float, goal: tuple[float, float] | None = None) -> RoomWalls:
+    """The margin lines of a (W, D) room. (``goal`` is not needed: a wall's field is the goal's sink,
+    which the field takes from its own goal; accepted so that callers need not change.)"""
     W, D = float(room[0]), float(room[1])
     m = float(margin)
     normal = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
     offset = np.array([m, -(W - m), m, -(D - m)])
+    return RoomWalls((W, D), m, normal, offset)
+
+
+def wall_field(z: Array, goal: complex) -> tuple[Array, Array]:
+    """F = −W' and F' of a wall's field W = log(z − g), the goal's own sink, at complex points z.
+
+    ρ_x + iρ_y = conj(F), as for the zones (docs/maths.md).
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = 1.0 / (z - goal)
+        F = -u
+        dF = u * u
+    return F, dF
+
+
+def goal_image(walls: RoomWalls, goal: tuple[float, float]) -> Array:
+    """(4,) complex: the goal mirrored across each margin line (the old image construction only)."""
     g = np.array(goal, dtype=float)
-    dg = normal @ g - offset
-    img = g[None, :] - 2.0 * dg[:, None] * normal
-    return RoomWalls((W, D), m, normal, offset, img[:, 0] + 1j * img[:, 1])
+    dg = walls.normal @ g - walls.offset
+    img = g[None, :] - 2.0 * dg[:, None] * walls.normal
+    return img[:, 0] + 1j * img[:, 1]
 
 
-def wall_field(z: Array, goal: complex, image: Array) -> tuple[Array, Array]:
-    """F = −W' and F' of the wall field W = log(z − g) + log(z − g') at complex points z.
+def image_wall_field(z: Array, goal: complex, image: Array) -> tuple[Array, Array]:
+    """The superseded wall field log(z − g) + log(z − g′) (g′ = :func:`goal_image`): F and F′.
 
-    ``image`` (g') broadcasts against z. ρ_x + iρ_y = conj(F), as for the zones (SPEC §3).
+    Kept to measure what it cost (tests/core/test_walls.py, scripts/wall_sweeps.py); the field
+    uses :func:`wall_field`.
     """
     with np.errstate(divide="ignore", invalid="ignore"):
         u = 1.0 / (z - goal)
         v = 1.0 / (z - image)
-        F = -(u + v)
-        dF = u * u + v * v
-    return F, dF
+    return -(u + v), u * u + v * v
 
 
 def ellipse_line_gaps(ellipses: tuple[SecurityEllipse, ...], walls: RoomWalls) -> Array:

@@ -136,7 +136,10 @@ def hard_starts(scene: Scene, field: NavigationField, grid: int, headings: int, 
 
 
 def stagnation_points(field, room, step: float):
-    """Zeros of ρ on the free floor: (points (M, 2), kind list) with kind zone k / wall i / spurious."""
+    """Zeros of ρ on the free floor: (points (M, 2), kind list) with kind zone k saddle / spurious.
+
+    A wall's field is the goal's sink (no zero), so the only expected zeros are the zones' saddles.
+    """
     W, D = room
     xs = np.arange(step / 2, W, step)
     ys = np.arange(step / 2, D, step)
@@ -174,9 +177,6 @@ def stagnation_points(field, room, step: float):
     K = len(field.ellipses)
     sad = field.saddle_points
     known = [("zone", k, sad[k]) for k in range(K)]
-    if field.walls is not None:
-        dg = field.walls.distances(g[None])[0]
-        known += [("wall", i, g - dg[i] * field.walls.normal[i]) for i in range(4)]
     for _, _, q in known:  # the analytic ones: are they zeros of the blended field too?
         q = np.asarray(q, float)
         sm = field.evaluate(q[None])
@@ -190,8 +190,6 @@ def stagnation_points(field, room, step: float):
         k = int(sm.k1[0])
         if abs(sm.d1[0]) < 1e-6 and k < K and np.hypot(*(q - sad[k])) < 1e-4:
             kinds.append(f"zone {k} saddle")
-        elif abs(sm.d1[0]) < 1e-6 and k >= K and sm.lam[0] == 0:
-            kinds.append(f"{field.boundary_name(k)} (goal's foot)")
         else:
             kinds.append(f"SPURIOUS (d1 = {sm.d1[0]:.4f}, λ = {sm.lam[0]:.2f})")
     return np.array(found).reshape(-1, 2), kinds

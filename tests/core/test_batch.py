@@ -11,7 +11,7 @@ from ispace_viz.core.batch import END_REASONS, rollout, start_grid
 from ispace_viz.core.sim import run, summarize
 from ispace_viz.core.world import WallConfig
 from ispace_viz.scene import load_scene
-from tests.conftest import scene_path
+from tests.conftest import PATH_ATOL, scene_path
 
 
 @pytest.mark.parametrize("name", ["two_ellipses_passage", "reverse_start", "cluttered_room"])
@@ -26,9 +26,9 @@ def test_batch_path_equals_single_path(name):
         s = summarize(traj, sc, field)
         path = res.paths[: len(traj), i]
         assert res.steps[i] == len(traj) - 1
-        np.testing.assert_allclose(path[:, 0], traj.x, rtol=0, atol=1e-9)
-        np.testing.assert_allclose(path[:, 1], traj.y, rtol=0, atol=1e-9)
-        np.testing.assert_allclose(path[:, 2], traj.phi, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(path[:, 0], traj.x, rtol=0, atol=PATH_ATOL)
+        np.testing.assert_allclose(path[:, 1], traj.y, rtol=0, atol=PATH_ATOL)
+        np.testing.assert_allclose(path[:, 2], traj.phi, rtol=0, atol=PATH_ATOL)
         assert res.end_reason[i] == traj.end_reason
         assert bool(res.reached[i]) == s["reached_goal"]
         assert bool(res.entered_zone[i]) == s["entered_zone"]

@@ -18,7 +18,7 @@ from ispace_viz.learn.metrics import REPLAY_RUN_KEYS, replay_metrics
 from ispace_viz.learn.rollout import steer_to
 from ispace_viz.learn.teachers import teacher_controller
 from ispace_viz.scene import load_scene
-from tests.conftest import scene_path
+from tests.conftest import PATH_ATOL, scene_path
 
 
 def _live(scene, field) -> Trajectory:
@@ -60,11 +60,11 @@ def test_live_batch_sweep_cell_and_teacher_give_identical_records(name):
     # The same cell among all the sweep's robots runs on the vectorized twins: equal to round-off.
     full = rollout(scene, grid.starts, field, record_paths=True)
     i = len(grid.starts) // 3
-    np.testing.assert_allclose(full.paths[: len(live), i], path, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(full.paths[: len(live), i], path, rtol=0, atol=PATH_ATOL)
     assert full.end_reason[i] == live.end_reason and full.steps[i] == len(live) - 1
     many = run_episodes(scene, SlidingController(scene, field), np.array([cell, cell]))
     for k in Trajectory.ARRAYS:
-        np.testing.assert_allclose(getattr(many[1], k), getattr(live, k), rtol=0, atol=1e-9, err_msg=k)
+        np.testing.assert_allclose(getattr(many[1], k), getattr(live, k), rtol=0, atol=PATH_ATOL, err_msg=k)
 
 
 def test_scene_change_mid_run_continues_the_clock_and_the_pose():

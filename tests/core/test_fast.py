@@ -116,7 +116,10 @@ def test_scalar_step_equals_control_step(path, walls, guard):
         if guard and (sc.obstacles or walls):  # the poses exercise the saddle escape and the barrier too
             pts = np.stack([x[keep], y[keep]], -1)
             _, _, mu = saddle_escape(s.rho, s.jac, pts, field.goal, *escape_frame(s, field.saddle_points), 0.3)
-            assert np.count_nonzero(mu > 0) >= 3
+            if sc.obstacles:  # only the zones have stagnation points (a wall's field is the goal's sink)
+                assert np.count_nonzero(mu > 0) >= 3
+            else:
+                assert not np.any(mu > 0)
             assert np.count_nonzero(np.abs(ref.theta) == np.pi / 2) >= 5
 
 

@@ -123,8 +123,8 @@ def test_gradient_lines_never_cross_a_wall_or_enter_a_zone(which):
 
 @pytest.mark.parametrize("path", SCENES[:5], ids=[p.stem for p in SCENES[:5]])
 def test_blend_has_no_spurious_equilibria(path):
-    """The zeros of the blended ρ are exactly the zones' saddles and the walls' stagnation points
-    (the goal's foot on each margin line); the guarded direction ρ_des has no zero."""
+    """The zeros of the blended ρ are exactly the zones' saddles (a wall's field, the goal's sink, has
+    none); the guarded direction ρ_des has no zero."""
     sc = load_scene(path).scene
     field = sc.build_field()
     _, kinds = stagnation_points(field, sc.room, 0.05)
@@ -161,24 +161,29 @@ def test_saddle_escape_keeps_no_inflow_and_leaves_the_saddle():
     assert np.dot(r[0], sq.normal1[0]) > 0.3 * np.hypot(*r[0])
 
 
-def test_saddle_escape_jacobian_is_exact_off_the_zones():
-    """Near a wall's stagnation point (u = n constant) the escape's Jacobian matches differences."""
-    sc = load_scene(scene_path("corridor")).scene
+def test_saddle_escape_jacobian_is_exact_for_a_fixed_direction():
+    """Near a zone's saddle, with the escape direction u held fixed (as the Jacobian assumes), the
+    escape's Jacobian matches central differences: c = μ(r)/|p − g| is differentiated exactly."""
+    sc = load_scene(scene_path("single_ellipse")).scene
     field = sc.build_field()
     rng = np.random.default_rng(0)
     g = np.array(sc.goal)
-    pts = np.stack([rng.uniform(9.5, 11.6, 4000), rng.uniform(0.3, 5.7, 4000)], -1)
+    sad = field.saddle_points[0]
+    n0 = field.evaluate(sad[None]).normal1[0]
+    pts = sad + 0.02 * n0 + rng.normal(0.0, 0.15, (4000, 2))
+    s0 = field.evaluate(pts)
+    frame = escape_frame(s0, field.saddle_points)
 
-    def des(p):
+    def des(p, rows):
         s = field.evaluate(p)
-        r, j, mu = saddle_escape(s.rho, s.jac, p, field.goal, *escape_frame(s, field.saddle_points), 0.3)
-        return r, j, mu, s
+        return saddle_escape(s.rho, s.jac, p, field.goal, *(a[rows] for a in frame), 0.3)
 
-    r, j, mu, s = des(pts)
-    pick = (mu > 0.05) & (mu < 0.95) & (s.lam == 0) & (s.k1 >= len(sc.obstacles)) & (np.hypot(*(pts - g).T) > 0.3)
-    p = pts[pick][:100]
-    assert len(p) > 10
+    every = np.arange(len(pts))
+    _, _, mu = des(pts, every)
+    pick = np.flatnonzero((mu > 0.05) & (mu < 0.95) & (s0.d1 > 0.01) & (np.hypot(*(pts - g).T) > 0.3))[:100]
+    assert len(pick) > 10
+    p = pts[pick]
     h = 1e-6
-    jfd = np.stack([(des(p + d)[0] - des(p - d)[0]) / (2 * h) for d in ([h, 0], [0, h])], -1)
-    jan = des(p)[1]
+    jfd = np.stack([(des(p + d, pick)[0] - des(p - d, pick)[0]) / (2 * h) for d in ([h, 0], [0, h])], -1)
+    jan = des(p, pick)[1]
     assert np.max(np.abs(jan - jfd) / (1 + np.abs(jfd))) < 1e-5
