@@ -36,6 +36,13 @@ def apply(scene, sets):
             scene = replace(scene, walls=replace(scene.walls, enabled=v))
         elif key == "room.wall_margin":
             scene = replace(scene, walls=replace(scene.walls, margin=v))
+        elif key == "controller.amplitude_deg":
+            scene = replace(scene, controller=replace(scene.controller, amplitude=float(np.radians(v))))
+        elif key == "controller.law":
+            scene = replace(scene, controller=replace(scene.controller, law=val))
+        elif key.partition(".")[0] in ("robot", "sim", "controller", "field"):
+            table, _, name = key.partition(".")
+            scene = replace(scene, **{table: replace(getattr(scene, table), **{name: v})})
         else:
             raise SystemExit(f"unsupported --set {s}")
     return scene

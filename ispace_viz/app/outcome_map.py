@@ -84,12 +84,17 @@ class OutcomeMap:
                 "timeout": float(np.count_nonzero(r.end_code == TIMEOUT)) / m}
 
     def status_line(self) -> str:
-        """"N starts: X% reached, Y% entered, Z% left the room" (and the timeouts, if any)."""
+        """"N starts: X% reached, Y% entered, Z% left the room" (and the timeouts, if any), then the detour
+        (path length / straight line) of the starts that reached the goal: median and worst."""
         s = self.shares()
         line = (f"{len(self.result)} starts: {100 * s['reached']:.0f}% reached, {100 * s['entered']:.0f}% entered, "
                 f"{100 * s['left_room']:.0f}% left the room")
         if s["timeout"] > 0:
             line += f", {100 * s['timeout']:.0f}% timed out"
+        det = self.result.detour(self.scene.goal)[self.result.reached]
+        det = det[np.isfinite(det)]
+        if det.size:
+            line += f"; detour median {np.median(det):.2f}, worst {det.max():.2f}"
         return line
 
     def time_range(self) -> tuple[float, float] | None:

@@ -69,7 +69,8 @@ def main(args: argparse.Namespace) -> int:
     print(f"scene          {s['scene']}  ({scene.source})")
     print(f"goal reached   {ttg}")
     print(f"zone entered   {'YES' if s['entered_zone'] else 'no'}   min clearance {s['min_clearance']:.3f} m")
-    print(f"path           {s['path_length']:.2f} m in {s['steps']} steps  (dt {scene.sim.dt:g} s)")
+    det = "" if s["detour"] is None else f", detour {s['detour']:.3f} × the straight line"
+    print(f"path           {s['path_length']:.2f} m in {s['steps']} steps  (dt {scene.sim.dt:g} s){det}")
     print(f"switching      {s['switch_count']} sign changes of sat/sign(σ), heading TV {s['heading_tv']:.2f} rad")
     print(f"reaching       {rt}  (bound {s['reaching_time_bound']:.3f} s)")
     print(f"q              {', '.join(f'{q:.4f}' for q in s['q']) or '-'}   δ used {s['boundary_layer_used']:.3g} m")

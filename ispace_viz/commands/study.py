@@ -43,7 +43,7 @@ def _fmt(key: str, v: object) -> str:
         return "-"
     if key.endswith("_share"):
         return f"{100 * v:.1f}%"  # type: ignore[operator]
-    if key == "time_to_goal_median":
+    if key == "time_to_goal_median" or key.startswith("detour_"):
         return f"{v:.2f}"
     if key == "min_clearance":
         return f"{v:.3f}"
@@ -53,7 +53,7 @@ def _fmt(key: str, v: object) -> str:
 #: Column heads of the table, for the keys of a row.
 HEADS = {"scenes": "scenes", "starts": "starts", "reached_share": "reached", "entered_share": "entered",
          "left_room_share": "left room", "timeout_share": "timeout", "time_to_goal_median": "t goal median s",
-         "min_clearance": "min clearance m"}
+         "detour_median": "detour med", "detour_max": "detour max", "min_clearance": "min clearance m"}
 
 
 def report_text(res: StudyResult, study_path: str) -> str:

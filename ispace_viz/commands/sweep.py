@@ -63,6 +63,8 @@ def summarize_sweep(scene: Scene, grid: StartGrid, res: BatchResult) -> dict:
     m = len(res)
     share = (lambda mask: float(np.count_nonzero(mask)) / m) if m else (lambda mask: None)
     times = res.time[res.reached]
+    det = res.detour(scene.goal)[res.reached]
+    det = det[np.isfinite(det)]
     finite_c = res.min_clearance[np.isfinite(res.min_clearance)]
     codes = {name: share(res.end_code == i) for i, name in enumerate(END_REASONS) if name != "running"}
     return {
@@ -78,6 +80,9 @@ def summarize_sweep(scene: Scene, grid: StartGrid, res: BatchResult) -> dict:
         "median_min_clearance": float(np.median(finite_c)) if finite_c.size else None,
         "time_to_goal_median": float(np.median(times)) if times.size else None,
         "time_to_goal_max": float(times.max()) if times.size else None,
+        # path quality of the starts that reached the goal: path length / straight-line distance
+        "detour_median": float(np.median(det)) if det.size else None,
+        "detour_max": float(det.max()) if det.size else None,
         "robot_steps": int(res.robot_steps),
         "seconds": float(res.seconds),
         "robot_steps_per_second": res.robot_steps / res.seconds if res.seconds > 0 else None,
@@ -148,6 +153,9 @@ def main(args: argparse.Namespace) -> int:
     print(f"zone entered   {pct(s['entered_share'])}   min clearance {num(s['min_clearance'], 'm')}, "
           f"median {num(s['median_min_clearance'], 'm')}")
     print(f"time to goal   median {num(s['time_to_goal_median'], 's')}, max {num(s['time_to_goal_max'], 's')}")
+    dm, dx = s["detour_median"], s["detour_max"]
+    print(f"detour         median {'-' if dm is None else f'{dm:.3f}'}, worst {'-' if dx is None else f'{dx:.3f}'}"
+          "  (path length / straight line, starts that reached the goal)")
     rate = s["robot_steps_per_second"]
     print(f"speed          {s['robot_steps']} robot-steps in {s['seconds']:.2f} s"
           + (f"  ({rate / 1e6:.2f} M robot-steps/s)" if rate else ""))

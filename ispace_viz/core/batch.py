@@ -17,6 +17,7 @@ import numpy as np
 from ispace_viz.core import kernels, parallel
 from ispace_viz.core.engine import Controls, Episode
 from ispace_viz.core.field import NavigationField
+from ispace_viz.core.metrics import detour
 from ispace_viz.core.rules import END_REASONS, GOAL, max_steps_of
 from ispace_viz.core.sim import SlidingController
 from ispace_viz.core.world import Scene
@@ -44,6 +45,7 @@ class BatchResult:
         seconds: wall-clock time of the rollout, s.
         paths: (T+1, N, 3) poses per step when recorded (rows after a robot's end repeat its
             final pose), else None.
+        path_length: m travelled by each robot (every integration step); None if not measured.
     """
 
     starts: Array
@@ -57,6 +59,13 @@ class BatchResult:
     robot_steps: int
     seconds: float
     paths: Array | None = None
+    path_length: Array | None = None
+
+    def detour(self, goal: tuple[float, float]) -> Array:
+        """(N,) path length over the straight-line distance from each start to the goal (NaN: unknown)."""
+        if self.path_length is None:
+            return np.full(len(self), np.nan)
+        return np.asarray(detour(self.path_length, self.starts[:, :2], goal), dtype=float).reshape(-1)
 
     @property
     def end_reason(self) -> list[str]:
@@ -138,7 +147,7 @@ def rollout(
     return BatchResult(
         starts=ep.starts, reached=code == GOAL, end_code=code, time=ep.end_time.copy(), steps=ep.steps.copy(),
         min_clearance=min_c, entered_zone=min_c < 0, final=ep.pose(), robot_steps=int(ep.robot_steps),
-        seconds=time.perf_counter() - t_wall, paths=ep.paths(),
+        seconds=time.perf_counter() - t_wall, paths=ep.paths(), path_length=ep.path_length.copy(),
     )
 
 

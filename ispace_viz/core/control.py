@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ispace_viz.core.field import FieldSample, NavigationField, heading_gradient
-from ispace_viz.core.guard import barrier_steering, clamp_steering, escape_frame, saddle_escape_at
+from ispace_viz.core.guard import barrier_steering, clamp_steering, escape_frame, saddle_escape_at, verify_step
 from ispace_viz.core.robot import wrap
 
 Array = np.ndarray
@@ -112,8 +112,8 @@ class LawOutput:
 
 
 def sliding_mode_law(field: NavigationField, sample: FieldSample, points: Array, phi: Array, beta_prev: Array,
-                     wheelbase: float, vmag: Array, params: ControllerParams) -> LawOutput:
-    """Eq 12–17 with the guards of SPEC §9 (when ``params.guard``) for N robots.
+                     wheelbase: float, vmag: Array, params: ControllerParams, h: float | None = None) -> LawOutput:
+    """Eq 12–17 with the guards of docs/maths.md "No entry, no stall" (when ``params.guard``) for N robots.
 
     Args:
         field: the navigation field the sample came from.
@@ -121,6 +121,8 @@ def sliding_mode_law(field: NavigationField, sample: FieldSample, points: Array,
         points: (N, 2) positions; phi: (N,) headings; beta_prev: (N,) previous β (0: none).
         wheelbase: L, m; vmag: (N,) |v| from :func:`speed_profile`, m/s.
         params: the law.
+        h: the integration step the controls will be held for, s; with the guard on, the step is
+            checked exactly (:func:`~ispace_viz.core.guard.verify_step`). None: no such check.
     """
     rho, jac = sample.rho, sample.jac
     if params.guard:
@@ -135,8 +137,53 @@ def sliding_mode_law(field: NavigationField, sample: FieldSample, points: Array,
     if params.guard:
         theta = clamp_steering(theta)
         if field.n_boundaries:
-            theta = barrier_steering(theta, sample.d1, sample.normal1, phi, v, params.barrier_rate)
+            rate = barrier_rate_for(params, h)
+            d, n = sample.d1, sample.normal1
+            if sample.normal2 is not None and field.n_boundaries >= 2:
+                d, n = np.stack([sample.d1, sample.d2], -1), np.stack([sample.normal1, sample.normal2], 1)
+            theta = barrier_steering(theta, d, n, phi, v, rate)
+            if h is not None:
+                theta = verify_step(theta, points[:, 0], points[:, 1], phi, v, wheelbase, h, rate, sample.d1,
+                                    sample.normal1, field.boundary_distances)
     return LawOutput(theta, v, sigma, beta, phi_rho, S)
+
+
+#: The largest γ·h the barrier is used with: its discrete bound d_{k+1} ≥ (1 − γh)·d_k keeps d > 0 only
+#: for γh < 1; at ½ a step may at most halve the distance to a boundary.
+MAX_RATE_STEP = 0.5
+
+#: The integration step's distance budget, m: |v|·h at most this (the first-order barrier's error,
+#: of order v²h²/L, stays far below every clearance the validator accepts).
+MAX_STEP_DISTANCE_M = 0.01
+
+#: Margin of the sliding law's discrete condition: θ₀|v|h/L ≤ ε / this.
+EPSILON_MARGIN = 2.0
+
+
+def barrier_rate_for(params: ControllerParams, h: float | None) -> float:
+    """γ as the barrier applies it: the scene's γ, capped so that γh ≤ :data:`MAX_RATE_STEP`."""
+    if h is None or h <= 0:
+        return params.barrier_rate
+    return min(params.barrier_rate, MAX_RATE_STEP / h)
+
+
+def integration_substeps(params: ControllerParams, speed: float, wheelbase: float, dt: float) -> int:
+    """How many integration steps h = dt/n each step of dt is taken in (docs/maths.md, "Discrete time").
+
+    The continuous-time guarantees need a small step; the user's dt is the loop's and the record's
+    step, whatever its value. n is the smallest integer with
+    - θ₀|v|h/L ≤ ε/2 (the saturated law's discrete loop factor 1 − θ₀G h/ε stays positive with
+      margin: no step-to-step 2-cycle on σ, which stalls robots at |v| 2 m/s, dt 0.05 s),
+    - |v|h ≤ 1 cm (the exact-step check and the first-order barrier agree closely),
+    - γh ≤ ½ with the guard on (the barrier's discrete bound).
+    At the defaults (|v| 0.5, L 0.5, dt 0.01, ε 0.05, γ 2) n = 1: the step is dt itself.
+    """
+    need = [abs(speed) * dt / MAX_STEP_DISTANCE_M]
+    if params.law == "saturated" and params.epsilon > 0:
+        need.append(EPSILON_MARGIN * params.amplitude * abs(speed) * dt / (wheelbase * params.epsilon))
+    if params.guard:
+        need.append(params.barrier_rate * dt / MAX_RATE_STEP)
+    return max(1, int(np.ceil(max(need) - 1e-9)))
 
 
 def speed_profile(dist_to_goal: Array, speed: float, slowdown_radius: float, min_speed: float) -> Array:

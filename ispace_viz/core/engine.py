@@ -140,6 +140,7 @@ class Episode:
         self.steps = np.zeros(n, dtype=np.int64)
         self.final = self.starts.copy()
         self.final_beta = np.zeros(n)
+        self.path_length = np.zeros(n)  # m travelled by each robot (every integration step)
         self.robot_steps = 0
         self._t0, self._k, self._dt = 0.0, 0, scene.sim.dt  # t = t0 + k·dt within a stretch of constant dt
         self.set_scene(scene, controller)
@@ -147,6 +148,7 @@ class Episode:
         if self.scalar:
             self._rec = RowRecorder()
             self._last: ScalarStep | None = None
+            self._inner_min = math.inf
         else:
             self._ids = np.arange(n)
             self._x, self._y, self._phi = (self.starts[:, i].copy() for i in range(3))
@@ -172,6 +174,8 @@ class Episode:
             raise ValueError("a one-robot scalar episode needs a controller with a scalar twin")
         self.scene, self.controller = scene, controller
         self.rules = EpisodeRules.of(scene)
+        #: integration steps per step of dt (a controller that asks for them; docs/maths.md "Discrete time")
+        self.substeps = max(1, int(getattr(controller, "substeps", 1)))
         if scene.sim.dt != self._dt:
             self._t0, self._k, self._dt = self.t, 0, scene.sim.dt
         self._ells = EllipseArrays.of(scene.obstacles) if scene.obstacles else None
@@ -257,6 +261,11 @@ class Episode:
         check = self.cancel is not None or self.progress is not None
         isfinite = math.isfinite
         base = self.steps_taken
+        nsub = self.substeps
+        h = dt / nsub
+        hypot = math.hypot
+        plen = float(self.path_length[0])
+        inner_min = math.inf  # smallest d₁ at the integration steps between recorded rows
         try:
             while taken < n_steps and code == RUNNING:
                 if check:
@@ -267,13 +276,26 @@ class Episode:
                 append((t, x, y, phi, st.theta, st.v, st.sigma, st.beta, st.phi_rho, st.S,
                         s.d1 if isfinite(s.d1) else NO_ZONE_CLEARANCE, s.k1, s.k2, s.lam))
                 beta = st.beta
-                x, y, phi = tricycle_step_scalar(x, y, phi, st.v, st.theta, L, dt)
+                x1, y1, phi = tricycle_step_scalar(x, y, phi, st.v, st.theta, L, h)
+                plen += hypot(x1 - x, y1 - y)
+                x, y = x1, y1
+                for j in range(1, nsub):
+                    sj = control(t + j * h, x, y, phi, beta)
+                    if sj.sample.d1 < inner_min:
+                        inner_min = sj.sample.d1
+                    beta = sj.beta
+                    x1, y1, phi = tricycle_step_scalar(x, y, phi, sj.v, sj.theta, L, h)
+                    plen += hypot(x1 - x, y1 - y)
+                    x, y = x1, y1
                 k += 1
                 t = t0 + k * dt
                 taken += 1
                 code = end_code_scalar(rules, x, y, t)
         finally:
             self.steps_taken = base + taken
+            self.path_length[0] = plen
+            if inner_min < self._inner_min:
+                self._inner_min = inner_min
             if taken:
                 self._k = k
                 self.final[0] = (x, y, phi)
@@ -311,7 +333,20 @@ class Episode:
             if self.n == 1:
                 self._last_vec = c
             beta = c.beta
-            x, y, phi = tricycle_step(x, y, phi, c.v, c.theta, L, dt)
+            nsub = self.substeps
+            h = dt / nsub
+            x1, y1, phi = tricycle_step(x, y, phi, c.v, c.theta, L, h)
+            plen = np.hypot(x1 - x, y1 - y)
+            x, y = x1, y1
+            for j in range(1, nsub):
+                cj = self.controller(t + j * h, x, y, phi, beta)
+                if cj.sample is not None:
+                    np.minimum(self._mc, cj.sample.d1, out=self._mc)
+                beta = cj.beta
+                x1, y1, phi = tricycle_step(x, y, phi, cj.v, cj.theta, L, h)
+                plen += np.hypot(x1 - x, y1 - y)
+                x, y = x1, y1
+            self.path_length[ids] += plen
             self._k += 1
             t = self.t
             taken += 1
@@ -409,7 +444,7 @@ class Episode:
         if self.scalar:
             c = np.append(self._rec.view()["clearance"], fin.sample.d1)
             c = np.where(c >= NO_ZONE_CLEARANCE, np.inf, c)
-            return np.array([c.min()])
+            return np.array([min(c.min(), self._inner_min)])
         if self._deferred:
             return np.array([float(np.min(np.where(tr.clearance >= NO_ZONE_CLEARANCE, np.inf, tr.clearance)))
                              for tr in self.trajectories()])

@@ -33,6 +33,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+from ispace_viz.core.control import barrier_rate_for, integration_substeps
 from ispace_viz.core.fast_field import (  # noqa: F401 - re-exported: the field's scalar twins
     PRUNE_MARGIN_M,
     FastPathUnavailable,
@@ -40,7 +41,7 @@ from ispace_viz.core.fast_field import (  # noqa: F401 - re-exported: the field'
     ScalarSample,
     closest_local_scalar,
 )
-from ispace_viz.core.fast_guard import barrier_steering_scalar, saddle_escape_scalar
+from ispace_viz.core.fast_guard import barrier_steering_scalar, saddle_escape_scalar, verify_step_scalar
 from ispace_viz.core.robot import STRAIGHT_EPS
 from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules
 from ispace_viz.core.world import Scene
@@ -86,16 +87,18 @@ class ScalarController:
     epsilon: float
     refold_margin: float
     guard: bool = False
-    barrier_rate: float = 0.0
+    barrier_rate: float = 0.0  # γ as applied: capped so that γh ≤ ½ (control.barrier_rate_for)
     escape_ratio: float = 0.0
+    step: float = 0.0  # h, the integration step the controls are held for (0: no exact-step check)
 
     @staticmethod
     def of(scene: Scene) -> ScalarController:
         r, c = scene.robot, scene.controller
+        h = scene.sim.dt / integration_substeps(c, r.speed, r.wheelbase, scene.sim.dt)
         return ScalarController(float(r.wheelbase), float(r.speed), float(r.slowdown_radius), float(r.min_speed),
                                 float(scene.goal[0]), float(scene.goal[1]), c.law == "paper",
                                 float(c.amplitude), float(c.epsilon), float(c.refold_margin), bool(c.guard),
-                                float(c.barrier_rate), float(c.escape_ratio))
+                                float(barrier_rate_for(c, h)), float(c.escape_ratio), float(h))
 
     def control_step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
         """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose.
@@ -149,7 +152,14 @@ class ScalarController:
         if self.guard:
             theta = -_HALF_PI if -_HALF_PI > theta else (_HALF_PI if _HALF_PI < theta else theta)
             if s.k1 >= 0:
-                theta = barrier_steering_scalar(theta, s.d1, s.n1x, s.n1y, phi, v, self.barrier_rate)
+                if s.k2 >= 0:
+                    theta = barrier_steering_scalar(theta, s.d1, s.n1x, s.n1y, phi, v, self.barrier_rate,
+                                                    s.d2, s.n2x, s.n2y)
+                else:
+                    theta = barrier_steering_scalar(theta, s.d1, s.n1x, s.n1y, phi, v, self.barrier_rate)
+                if self.step > 0:
+                    theta = verify_step_scalar(sf, theta, x, y, phi, v, self.step, self.barrier_rate, s.d1, s.n1x,
+                                               s.n1y, lambda th: tricycle_step_scalar(x, y, phi, v, th, L, self.step)[:2])
         return ScalarStep(theta, v, sigma, beta, phi_rho, S, s)
 
 

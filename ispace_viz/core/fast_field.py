@@ -123,6 +123,12 @@ class ScalarField:
         zone = self.zones[k]
         return _zone_distance(zone, px - zone[0], py - zone[1])
 
+    def boundary_distances(self, px: float, py: float) -> list[float]:
+        """Signed distances to every boundary, zones then walls (twin of NavigationField.boundary_distances)."""
+        out = [self.signed_distance(k, px, py)[0] for k in range(len(self.zones))]
+        out.extend(wx * px + wy * py - wc for wx, wy, wc in self.walls)
+        return out
+
     def zone_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
         """F and F' of zone k's own field at z (twin of field._zone_derivatives)."""
         center, rot, c, zg, q = self.fields[k]

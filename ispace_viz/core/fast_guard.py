@@ -14,17 +14,38 @@ import math
 _HALF_PI = 0.5 * math.pi
 
 
-def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, phi: float, v: float, rate: float) -> float:
-    """Twin of :func:`ispace_viz.core.guard.barrier_steering` for one robot."""
+def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, phi: float, v: float, rate: float,
+                            d2: float = math.inf, n2x: float = 0.0, n2y: float = 0.0) -> float:
+    """Twin of :func:`ispace_viz.core.guard.barrier_steering` for one robot and its two closest boundaries."""
     ex, ey = math.cos(phi), math.sin(phi)
     approach = -v * (nx * ex + ny * ey)
     allowed = rate * max(d, 0.0)
     cmax = allowed / approach if approach > 0 else math.inf
+    approach2 = -v * (n2x * ex + n2y * ey)
+    allowed2 = rate * max(d2, 0.0)
+    cmax2 = allowed2 / approach2 if approach2 > 0 else math.inf
+    if cmax2 < cmax:
+        cmax, nx, ny = cmax2, n2x, n2y
     if not math.cos(theta) > cmax:
         return theta
     away = 1.0 if ny * ex - nx * ey >= 0 else -1.0
-    side = (1.0 if theta > 0 else -1.0) if theta != 0 else away
-    return side * math.acos(min(max(cmax, 0.0), 1.0))
+    return away * math.acos(min(max(cmax, 0.0), 1.0))
+
+
+def verify_step_scalar(sf, theta: float, x: float, y: float, phi: float, v: float, h: float, rate: float,
+                       d1: float, n1x: float, n1y: float, arc) -> float:
+    """Twin of :func:`ispace_viz.core.guard.verify_step` for one robot (``sf`` a ScalarField; ``arc(θ)``
+    the end point (x, y) of the step with steering θ, the exact arc of :func:`ispace_viz.core.fast.tricycle_step_scalar`)."""
+    reach = abs(v) * h
+    if not d1 < reach:
+        return theta
+    x1, y1 = arc(theta)
+    keep = 1.0 - rate * h
+    for d0, d_end in zip(sf.boundary_distances(x, y), sf.boundary_distances(x1, y1), strict=True):
+        if d0 < reach and d_end < keep * d0:
+            ex, ey = math.cos(phi), math.sin(phi)
+            return (1.0 if n1y * ex - n1x * ey >= 0 else -1.0) * _HALF_PI
+    return theta
 
 
 def saddle_escape_scalar(sf, s, px: float, py: float, ratio: float) -> tuple[float, ...]:

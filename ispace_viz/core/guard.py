@@ -5,9 +5,12 @@ Three pieces, each optional through ``ControllerParams.guard`` (off = the plain 
 - :func:`clamp_steering` — a steered front wheel stays within ±π/2 (at ±π/2 the tricycle turns
   in place). Without it θ = φ̃ + θ₀ sat(σ/ε) reaches ±π and cos θ < 0 drives the robot against
   its chosen direction β.
-- :func:`barrier_steering` — a control-barrier condition on the signed distance d of the active
-  boundary, ḋ = v cos θ ⟨n, e_φ⟩ ≥ −γ d: where the law would approach faster, |θ| grows toward
-  π/2 (less translation, more turning) until the condition holds.
+- :func:`barrier_steering` — a control-barrier condition on the signed distances d of the two
+  closest boundaries, ḋ = v cos θ ⟨n, e_φ⟩ ≥ −γ d: where the law would approach faster, |θ| grows
+  toward π/2 (less translation, more turning) on the side that turns the motion away from the
+  boundary, until the condition holds.
+- :func:`verify_step` — the same condition for the step actually integrated (the exact arc over
+  the integration step h, every boundary within reach): where it fails, the robot turns in place.
 - :func:`saddle_escape` — the desired direction ρ_des = ρ + c·u near a stagnation point, with
   u = (n + τ s t)/√(1 + τ²): n the normal of the nearby boundary (into free space), t its
   tangent on the side s of the robot's offset from the zone's saddle axis, τ = 1 at a zone
@@ -23,6 +26,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ispace_viz.core.junction import smoothstep
+from ispace_viz.core.robot import tricycle_step
 
 Array = np.ndarray
 
@@ -36,32 +40,82 @@ def clamp_steering(theta: Array) -> Array:
 
 
 def barrier_steering(theta: Array, d: Array, normal: Array, phi: Array, v: Array, rate: float) -> Array:
-    """Enforce ḋ = v cos θ ⟨n, e_φ⟩ ≥ −γ d by turning θ toward ±π/2 (SPEC §9).
+    """Enforce ḋ_j = v cos θ ⟨n_j, e_φ⟩ ≥ −γ d_j for each boundary j given, by turning θ toward ±π/2.
 
     Args:
         theta: (N,) steering in [−π/2, π/2].
-        d: (N,) signed distance to the active boundary, m (≤ 0: already at or past it).
-        normal: (N, 2) ∇d (outward normal of a zone, inward normal of a wall line).
+        d: (N,) or (N, M) signed distances to the boundaries checked, m (≤ 0: at or past one).
+        normal: (N, 2) or (N, M, 2) ∇d_j (outward normal of a zone, inward normal of a wall line).
         phi: (N,) heading, rad.
         v: (N,) signed speed, m/s.
         rate: γ, 1/s.
 
     Returns:
-        θ with the smallest change of |θ| that satisfies the condition, keeping the law's turning
-        side (at θ = 0 the side that turns the motion away from the boundary).
+        θ with the smallest |θ| that satisfies every condition (cos θ ≤ min_j of its bound), turned
+        to the side that turns the *motion* away from the most restrictive boundary:
+        d/dt ⟨n, v e_φ⟩ = (v²/L) sin θ ⟨n, e_φ⊥⟩, so the side is sign ⟨n, e_φ⊥⟩ whatever β. (The
+        law's own side, sign θ, follows φ̃ and can flip between steps at d ≈ 0: the robot then
+        pivots ±π/2 on alternate steps and stalls — seen at θ₀ ≤ 45°.)
     """
-    ex, ey = np.cos(phi), np.sin(phi)
-    approach = -v * (normal[:, 0] * ex + normal[:, 1] * ey)  # −ḋ at cos θ = 1
+    d = np.asarray(d, dtype=float)
+    normal = np.asarray(normal, dtype=float)
+    if d.ndim == 1:
+        d, normal = d[:, None], normal[:, None, :]
+    ex, ey = np.cos(phi)[:, None], np.sin(phi)[:, None]
+    approach = -v[:, None] * (normal[..., 0] * ex + normal[..., 1] * ey)  # −ḋ_j at cos θ = 1
     allowed = rate * np.maximum(d, 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        cmax = np.where(approach > 0, allowed / np.where(approach > 0, approach, 1.0), np.inf)
+        bound = np.where(approach > 0, allowed / np.where(approach > 0, approach, 1.0), np.inf)
+    j = np.argmin(bound, axis=1)
+    rows = np.arange(d.shape[0])
+    cmax = bound[rows, j]
     need = np.cos(theta) > cmax
     if not np.any(need):
         return theta
-    away = np.where(normal[:, 1] * ex - normal[:, 0] * ey >= 0, 1.0, -1.0)  # sign ⟨n, rot90 e_φ⟩
-    side = np.where(theta != 0, np.sign(theta), away)
-    turned = side * np.arccos(np.clip(cmax, 0.0, 1.0))
+    n = normal[rows, j]
+    away = np.where(n[:, 1] * ex[:, 0] - n[:, 0] * ey[:, 0] >= 0, 1.0, -1.0)  # sign ⟨n, e_φ⊥⟩
+    turned = away * np.arccos(np.clip(cmax, 0.0, 1.0))
     return np.where(need, turned, theta)
+
+
+def verify_step(theta: Array, x: Array, y: Array, phi: Array, v: Array, wheelbase: float, h: float, rate: float,
+                d: Array, normal: Array, distances: Callable[[Array], Array]) -> Array:
+    """The barrier for the step actually integrated: the exact arc of (v, θ) over h must keep
+    d_j(end) ≥ (1 − γh)·d_j(start) for every boundary j within reach (d_j(start) < |v|h); where it
+    does not, θ = ±π/2 (the tricycle turns in place: no translation, every d_j unchanged), on the
+    side that turns the motion away from the closest boundary.
+
+    Args:
+        theta, x, y, phi, v: (N,) steering, pose and signed speed.
+        wheelbase: L, m. h: the integration step, s (γh ≤ ½, see :func:`ispace_viz.core.control.integration_substeps`).
+        rate: γ, 1/s.
+        d: (N,) d₁, the closest boundary's signed distance; normal: (N, 2) its gradient.
+        distances: (M, 2) points → (M, B) signed distances to every boundary (``field.boundary_distances``).
+
+    Returns:
+        θ, changed only on the rows whose step would break the condition. Since a signed distance
+        is 1-Lipschitz, a boundary farther than |v|h cannot be reached in the step, so with this
+        check no step crosses any boundary: d stays > 0 for the integrated motion, not only for
+        its first-order model.
+    """
+    reach = np.abs(v) * h
+    cand = np.flatnonzero(d < reach)
+    if cand.size == 0:
+        return theta
+    x1, y1, _ = tricycle_step(x[cand], y[cand], phi[cand], v[cand], theta[cand], wheelbase, h)
+    start = distances(np.stack([x[cand], y[cand]], -1))
+    end = distances(np.stack([x1, y1], -1))
+    near = start < reach[cand][:, None]
+    bad = np.any(near & (end < (1.0 - rate * h) * start), axis=1)
+    if not bad.any():
+        return theta
+    rows = cand[bad]
+    n = normal[rows]
+    ex, ey = np.cos(phi[rows]), np.sin(phi[rows])
+    away = np.where(n[:, 1] * ex - n[:, 0] * ey >= 0, 1.0, -1.0)
+    out = theta.copy()
+    out[rows] = away * _HALF_PI
+    return out
 
 
 def saddle_escape(rho: Array, jac: Array, points: Array, goal: tuple[float, float], normal: Array,

@@ -68,6 +68,18 @@ def path_length(x: Array, y: Array) -> float:
     return float(np.sum(np.hypot(np.diff(x), np.diff(y))))
 
 
+def detour(length: Array | float, start: Array, goal: tuple[float, float]) -> Array | float:
+    """Path quality: path length over the straight-line distance from start to goal (1 = straight).
+
+    ``start`` is (2,) or (N, 2); NaN where the start is on the goal.
+    """
+    st = np.asarray(start, dtype=float)
+    straight = np.hypot(st[..., 0] - goal[0], st[..., 1] - goal[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(straight > 0, np.asarray(length, dtype=float) / np.where(straight > 0, straight, 1.0), np.nan)
+    return float(out) if out.ndim == 0 else out
+
+
 def beta_flips(beta: Array) -> int:
     """Changes of the driving direction β between consecutive rows."""
     return int(np.count_nonzero(np.diff(beta) != 0))
@@ -104,9 +116,12 @@ def summarize(traj: Trajectory, scene: Scene, field: NavigationField | None = No
     reaching measures and the field's q and δ (strict-JSON-safe values only)."""
     field = field if field is not None else scene.build_field()
     t_r, bound = reaching(traj, scene)
+    m = run_metrics(traj)
+    d = detour(m["path_length"], np.array([traj.x[0], traj.y[0]]), scene.goal)
     return {
         "scene": scene.name,
-        **run_metrics(traj),
+        **m,
+        "detour": None if not np.isfinite(d) else float(d),
         "switch_count": switch_count(traj.sigma, scene.controller),
         "reaching_time": t_r,
         "reaching_time_bound": float(bound),
@@ -115,5 +130,5 @@ def summarize(traj: Trajectory, scene: Scene, field: NavigationField | None = No
     }
 
 
-__all__ = ["run_metrics", "summarize", "switch_count", "heading_total_variation", "reaching", "path_length",
+__all__ = ["run_metrics", "summarize", "switch_count", "heading_total_variation", "reaching", "path_length", "detour",
            "beta_flips", "REACHED_SIGMA", "SIGMA_ROUNDOFF"]

@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ispace_viz.core.control import sliding_mode_law, speed_profile
+from ispace_viz.core.control import integration_substeps, sliding_mode_law, speed_profile
 from ispace_viz.core.engine import Controller, Controls, Episode
 from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, ScalarSample, ScalarStep
 from ispace_viz.core.field import NavigationField
@@ -36,8 +36,16 @@ def sliding_maker(scene: Scene, field: NavigationField, previous: Controller | N
     return SlidingController(scene, field)
 
 
-def control_step(scene: Scene, field: NavigationField, x: Array, y: Array, phi: Array, beta: Array) -> Controls:
-    """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) for N robots at their poses.
+def substeps_of(scene: Scene) -> int:
+    """Integration steps per step of dt for the scene's law and robot (:func:`~ispace_viz.core.control.integration_substeps`)."""
+    r = scene.robot
+    return integration_substeps(scene.controller, r.speed, r.wheelbase, scene.sim.dt)
+
+
+def control_step(scene: Scene, field: NavigationField, x: Array, y: Array, phi: Array, beta: Array,
+                 h: float | None = None) -> Controls:
+    """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) for N robots at their poses,
+    for one integration step h (default dt / :func:`substeps_of`; the guard checks that step exactly).
 
     Scalar twin: :meth:`ispace_viz.core.fast.ScalarController.control_step`.
     """
@@ -45,7 +53,9 @@ def control_step(scene: Scene, field: NavigationField, x: Array, y: Array, phi: 
     sample = field.evaluate(points)
     r = scene.robot
     vmag = speed_profile(scene.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
-    law = sliding_mode_law(field, sample, points, phi, beta, r.wheelbase, vmag, scene.controller)
+    if h is None:
+        h = scene.sim.dt / substeps_of(scene)
+    law = sliding_mode_law(field, sample, points, phi, beta, r.wheelbase, vmag, scene.controller, h)
     return Controls(law.theta, law.v, law.sigma, law.beta, law.phi_rho, law.S, sample.lam, sample)
 
 
@@ -70,6 +80,8 @@ class SlidingController:
     def __init__(self, scene: Scene, field: NavigationField | None = None) -> None:
         self.scene = scene
         self.field = field if field is not None else scene.build_field()
+        #: integration steps per step of dt (the engine takes them; the record keeps the first)
+        self.substeps = substeps_of(scene)
 
     def __call__(self, t: float | Array, x: Array, y: Array, phi: Array, beta: Array) -> Controls:
         return control_step(self.scene, self.field, x, y, phi, beta)

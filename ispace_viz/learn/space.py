@@ -157,7 +157,9 @@ class WalkerController:
         ids = np.arange(self.K) if self.episode is None or np.ndim(t) else self.episode.running_ids
         if np.ndim(t) == 0:  # a step (the engine's final-state rows pass an array of times: no advance)
             self._advance(float(t), ids, x, y)
-        parts = [control_step(self.scene, self.fields[k], x[i:i + 1], y[i:i + 1], phi[i:i + 1], beta[i:i + 1])
+        # one step of dt each (the walkers move once a step: no integration substeps here)
+        h = self.scene.sim.dt
+        parts = [control_step(self.scene, self.fields[k], x[i:i + 1], y[i:i + 1], phi[i:i + 1], beta[i:i + 1], h)
                  for i, k in enumerate(ids)]
         if len(parts) == 1:
             return parts[0]

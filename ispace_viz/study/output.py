@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 
 #: The row's outcome columns, in the order of the table, the CSV and the figure.
 ROW_KEYS = ("scenes", "starts", "reached_share", "entered_share", "left_room_share", "timeout_share",
-            "time_to_goal_median", "min_clearance")
+            "time_to_goal_median", "detour_median", "detour_max", "min_clearance")
 SHARES = ("reached_share", "entered_share", "left_room_share", "timeout_share")
 
 

@@ -85,7 +85,8 @@ def aggregate(params: list[dict[str, Any]], results: list[TaskResult]) -> list[d
 
     Row keys: ``params``, ``scenes``, ``starts``, ``reached_share``, ``entered_share``,
     ``left_room_share``, ``timeout_share`` (shares of the starts; null without starts),
-    ``time_to_goal_median`` (s, over the starts that reached the goal; null if none) and
+    ``time_to_goal_median`` (s, over the starts that reached the goal; null if none),
+    ``detour_median`` and ``detour_max`` (path length / straight line, same starts; null if none) and
     ``min_clearance`` (m, smallest over every start; null without zones).
     """
     by_param: list[list[TaskResult]] = [[] for _ in params]
@@ -96,6 +97,8 @@ def aggregate(params: list[dict[str, Any]], results: list[TaskResult]) -> list[d
         n = sum(r.starts for r in rs)
         times = np.concatenate([r.goal_times for r in rs]) if rs else np.zeros(0)
         clear = min((r.min_clearance for r in rs), default=float("inf"))
+        det = np.concatenate([r.goal_detours for r in rs]) if rs else np.zeros(0)
+        det = det[np.isfinite(det)]
         rows.append({
             "params": dict(ps), "scenes": len(rs), "starts": n,
             "reached_share": _share(sum(r.reached for r in rs), n),
@@ -103,6 +106,8 @@ def aggregate(params: list[dict[str, Any]], results: list[TaskResult]) -> list[d
             "left_room_share": _share(sum(r.left_room for r in rs), n),
             "timeout_share": _share(sum(r.timeout for r in rs), n),
             "time_to_goal_median": float(np.median(times)) if times.size else None,
+            "detour_median": float(np.median(det)) if det.size else None,
+            "detour_max": float(det.max()) if det.size else None,
             "min_clearance": clear if np.isfinite(clear) else None,
         })
     return rows

@@ -46,6 +46,7 @@ class TaskResult:
         reached, entered, left_room, timeout: robots that reached the goal / entered a zone /
             left the room / ran out of time.
         goal_times: (reached,) time to goal of each robot that reached it, s.
+        goal_detours: (reached,) detour of each robot that reached it (path length / straight line).
         min_clearance: the smallest clearance of any robot, m (+inf without zones or starts).
         robot_steps: robot-steps simulated.
         seconds: wall-clock time of the sweep, s.
@@ -59,6 +60,7 @@ class TaskResult:
     left_room: int
     timeout: int
     goal_times: np.ndarray
+    goal_detours: np.ndarray
     min_clearance: float
     robot_steps: int
     seconds: float
@@ -95,6 +97,7 @@ def run_task(task: Task) -> TaskResult:
         left_room=int(np.count_nonzero(res.end_code == LEFT_ROOM)),
         timeout=int(np.count_nonzero(res.end_code == TIMEOUT)),
         goal_times=np.asarray(res.time[res.reached], dtype=float),
+        goal_detours=np.asarray(res.detour(scene.goal)[res.reached], dtype=float),
         min_clearance=float(res.min_clearance.min()) if n else float("inf"),
         robot_steps=int(res.robot_steps), seconds=float(res.seconds),
     )

@@ -31,7 +31,7 @@ headings = 1
 "field.boundary_layer" = [0.0, 0.3]
 """
 ROW_FIELDS = {"params", "scenes", "starts", "reached_share", "entered_share", "left_room_share", "timeout_share",
-              "time_to_goal_median", "min_clearance"}
+              "time_to_goal_median", "detour_median", "detour_max", "min_clearance"}
 
 
 def _strict(text: str) -> dict:
@@ -71,7 +71,8 @@ def test_same_rows_in_process_embedded_cluster_and_external_cluster(tmp_path):
     assert _csv(tmp_path / "emb.csv") == _csv(tmp_path / "local.csv")
     rows = _csv(tmp_path / "local.csv")
     assert list(rows[0]) == ["field.boundary_layer", "scenes", "starts", "reached_share", "entered_share",
-                             "left_room_share", "timeout_share", "time_to_goal_median", "min_clearance"]
+                             "left_room_share", "timeout_share", "time_to_goal_median", "detour_median", "detour_max",
+                             "min_clearance"]
     assert float(rows[1]["reached_share"]) == layer["reached_share"]
 
     with external_cluster(2) as cluster:
