@@ -18,8 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from ispace_viz.core.control import LAWS, ControllerParams, overshoot_epsilon
+from ispace_viz.core.control import LAWS, ControllerParams
 from ispace_viz.core.field import build_field
+from ispace_viz.core.gaps import overlap_message
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, inside
 from ispace_viz.core.walls import WALL_NAMES, ellipse_line_gaps, room_walls
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
@@ -287,17 +288,14 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     fld = build_field(obstacles, goal, q, fcfg.boundary_layer, room=(W, D) if walls.enabled else None,
                       wall_margin=walls.margin)
     for i, j in fld.overlapping:
-        warnings.append(f"{source}: obstacle[{i}] and obstacle[{j}]: security ellipses overlap")
+        raise ck.fail(f"obstacle[{j}]", overlap_message(i, j, "obstacle"))
     if fld.clamped:
         what = "zones and wall lines" if walls.enabled else "zones"
         asked, got = distinct_digits(fcfg.boundary_layer, fld.boundary_layer)
         warnings.append(f"{source}: field.boundary_layer: {asked} m clamped to "
                         f"{got} m (95% of the smallest gap between {what})")
     check_walkers(ck, walkers, obstacles, robot, (W, D))
-    need = overshoot_epsilon(ctrl, robot.speed, robot.wheelbase, sim.dt)
-    if ctrl.epsilon < need:
-        warnings.append(f"{source}: controller.epsilon: {ctrl.epsilon:g} rad < θ₀|v|dt/L = {need:.3g}; "
-                        "the discrete loop may overshoot (SPEC §5)")
+
 
     scene = Scene(name=name, room=(W, D), robot=robot, goal=goal, goal_tolerance=tol, obstacles=tuple(obstacles),
                   field=fcfg, controller=ctrl, sim=sim, description=desc, source=source, walls=walls,

@@ -35,6 +35,7 @@ from ispace_viz.app.target import Target
 from ispace_viz.app.view import LiveView, frame_camera
 from ispace_viz.app.walker_live import LiveWalkers, status_lines
 from ispace_viz.app.walkers_panel import WalkersPanel
+from ispace_viz.core.gaps import overlap_message
 from ispace_viz.core.sim import Simulation
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene, SceneError, load_scene, loads_scene, scene_to_toml
@@ -289,6 +290,8 @@ class SandboxApp:
             try:
                 new = change(self.sim.scene)
                 field = self.cache.field(new)
+                if field.overlapping:  # the loader refuses these too (no-entry needs disjoint zones)
+                    raise ValueError(overlap_message(*field.overlapping[0]))
             except (ValueError, ArithmeticError) as e:
                 rejected = f"⚠ change rejected ({source}): {e}"
             except Exception as e:  # a bug, not bad input: logged once, and the current scene keeps running

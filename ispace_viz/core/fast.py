@@ -158,8 +158,9 @@ class ScalarController:
                 else:
                     theta = barrier_steering_scalar(theta, s.d1, s.n1x, s.n1y, phi, v, self.barrier_rate)
                 if self.step > 0:
-                    theta = verify_step_scalar(sf, theta, x, y, phi, v, self.step, self.barrier_rate, s.d1, s.n1x,
-                                               s.n1y, lambda th: tricycle_step_scalar(x, y, phi, v, th, L, self.step)[:2])
+                    h = self.step
+                    theta = verify_step_scalar(sf, theta, x, y, phi, v, h, self.barrier_rate, s.d1, s.n1x, s.n1y,
+                                               lambda th: tricycle_step_scalar(x, y, phi, v, th, L, h)[:2])
         return ScalarStep(theta, v, sigma, beta, phi_rho, S, s)
 
 

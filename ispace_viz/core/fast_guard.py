@@ -35,7 +35,7 @@ def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, phi: f
 def verify_step_scalar(sf, theta: float, x: float, y: float, phi: float, v: float, h: float, rate: float,
                        d1: float, n1x: float, n1y: float, arc) -> float:
     """Twin of :func:`ispace_viz.core.guard.verify_step` for one robot (``sf`` a ScalarField; ``arc(θ)``
-    the end point (x, y) of the step with steering θ, the exact arc of :func:`ispace_viz.core.fast.tricycle_step_scalar`)."""
+    the end point (x, y) of the step with steering θ: the exact arc of ``fast.tricycle_step_scalar``)."""
     reach = abs(v) * h
     if not d1 < reach:
         return theta

@@ -135,3 +135,14 @@ def zone_gaps(ellipses: tuple[SecurityEllipse, ...] | list[SecurityEllipse]
         else:
             best = min(best, g)
     return float(best), tuple(sorted(overlapping))
+
+
+def overlap_message(i: int, j: int, kind: str = "zone") -> str:
+    """The one line that refuses two overlapping security zones (the scene loader and the GUI say the same).
+
+    Where two zones overlap, the boundary-layer clamp cannot keep each boundary to its own field
+    (λ ≠ 0 on a boundary) and the field may point into a zone: no-entry is not guaranteed there.
+    """
+    return (f"the security ellipses of {kind}[{i}] and {kind}[{j}] overlap; the field cannot keep a robot out "
+            "of overlapping zones (docs/maths.md, 'Several zones'): move them apart or make one smaller")
+

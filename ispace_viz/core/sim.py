@@ -37,7 +37,7 @@ def sliding_maker(scene: Scene, field: NavigationField, previous: Controller | N
 
 
 def substeps_of(scene: Scene) -> int:
-    """Integration steps per step of dt for the scene's law and robot (:func:`~ispace_viz.core.control.integration_substeps`)."""
+    """Integration steps per step of dt for the scene's law and robot (``control.integration_substeps``)."""
     r = scene.robot
     return integration_substeps(scene.controller, r.speed, r.wheelbase, scene.sim.dt)
 
