@@ -1,10 +1,13 @@
-"""Sweep every shipped scene (`ispace-viz sweep --grid N --headings K`) and print a Markdown table.
+"""Walls against the open plane: every shipped scene without walkers swept with and without its walls.
 
-Usage: python scripts/wall_sweeps.py [--grid 12] [--headings 4] [--set TABLE.KEY=VALUE ...]
-       [--baseline /work/baseline] (adds the recorded before-numbers of sweep_<scene>.json)
+Usage: python scripts/wall_sweeps.py [--grid 10] [--headings 4] [--set TABLE.KEY=VALUE ...] [--json]
 
-The columns are the `sweep --json` shares: reached the goal, entered a zone (a security ellipse
-or a wall's margin line), left the room, timed out; and the smallest clearance over all starts.
+Each scene is swept twice from the same starts (`ispace-viz sweep --grid N --headings K`, the
+starts chosen with the walls' margin): with its walls (the field of the margin lines, the goal's
+sink) and with ``room.walls = false`` (the open plane). Printed as a Markdown table: reached,
+entered a zone, left the room; the median and slowest time to goal with walls and on the open
+plane and their change; the detour (path length / straight line, median and worst) with walls.
+The goal of issue 19: 0 entered, 0 left, ≥ 98% reached, median within 3% and slowest within 5%.
 """
 
 from __future__ import annotations
@@ -12,8 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-
-import numpy as np
 
 from ispace_viz.commands.sweep import summarize_sweep
 from ispace_viz.core.batch import rollout, start_grid
@@ -26,50 +27,41 @@ def pct(v: float | None) -> str:
     return "–" if v is None else f"{100 * v:.1f}%"
 
 
-def row(name: str, s: dict) -> str:
-    e = s["end_shares"]
-    mc = s["min_clearance"]
-    return (f"| {name} | {s['starts']} | {pct(s['reached_share'])} | {pct(s['entered_share'])} | "
-            f"{pct(e['left_room'])} | {pct(e['timeout'])} | {'–' if mc is None else f'{mc:.3f} m'} |")
+def change(a: float | None, b: float | None) -> str:
+    return "–" if a is None or b is None else f"{100 * (a / b - 1):+.1f}%"
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--grid", type=int, default=12)
+    ap.add_argument("--grid", type=int, default=10)
     ap.add_argument("--headings", type=int, default=4)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
-    ap.add_argument("--baseline", default=None)
+    ap.add_argument("--json", action="store_true", help="one JSON object per scene instead of the table")
     a = ap.parse_args()
-    print("| scene | starts | reached | entered | left room | timeout | min clearance |")
-    print("|---|---|---|---|---|---|---|")
-    pooled = [0, 0, 0, 0]
+    if not a.json:
+        print("| scene | starts | reached | entered | left room | median t walls / open | Δ | "
+              "slowest t walls / open | Δ | detour median / worst |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
     for path in SCENES:
         sc = load_scene(path, a.overrides).scene
+        if sc.walkers:
+            continue
+        open_sc = load_scene(path, [*a.overrides, "room.walls=false"]).scene
         field = sc.build_field()
-        if a.baseline:
-            base = json.loads(Path(a.baseline, f"sweep_{path.stem}.json").read_text())
-            print(row(f"{path.stem} (before)", base))
-            # the same numbers on the starts that stay valid with the walls' margin
-            with np.load(Path(a.baseline, f"sweep_{path.stem}.npz")) as z:
-                keep = field.evaluate(z["starts"][:, :2]).d1 > 0
-                n = int(keep.sum())
-                sub = {"starts": n, "reached_share": float(z["reached"][keep].mean()),
-                       "entered_share": float(z["entered_zone"][keep].mean()),
-                       "end_shares": {"left_room": float((z["end_code"][keep] == 3).mean()),
-                                      "timeout": float((z["end_code"][keep] == 2).mean())},
-                       "min_clearance": float(z["min_clearance"][keep].min())}
-            print(row(f"{path.stem} (before, same starts)", sub))
         grid = start_grid(sc, a.grid, a.headings, field)
-        res = rollout(sc, grid.starts, field)
-        s = summarize_sweep(sc, grid, res)
-        print(row(path.stem, s), flush=True)
-        pooled[0] += len(res)
-        pooled[1] += int(res.reached.sum())
-        pooled[2] += int(res.entered_zone.sum())
-        pooled[3] += int((res.end_code == 3).sum())
-    n = max(pooled[0], 1)
-    print(f"\npooled: {pooled[0]} starts, reached {100 * pooled[1] / n:.2f}%, entered {100 * pooled[2] / n:.2f}%, "
-          f"left the room {100 * pooled[3] / n:.2f}%")
+        s = summarize_sweep(sc, grid, rollout(sc, grid.starts, field))
+        o = summarize_sweep(open_sc, grid, rollout(open_sc, grid.starts))
+        if a.json:
+            print(json.dumps({"scene": path.stem, "walls": s, "open": o}), flush=True)
+            continue
+        e = s["end_shares"]
+        tm, om = s["time_to_goal_median"], o["time_to_goal_median"]
+        tx, ox = s["time_to_goal_max"], o["time_to_goal_max"]
+        det = "–" if s["detour_median"] is None else f"{s['detour_median']:.3f} / {s['detour_max']:.3f}"
+        print(f"| {path.stem} | {s['starts']} | {pct(s['reached_share'])} | {pct(s['entered_share'])} | "
+              f"{pct(e['left_room'])} | {tm:.2f} / {om:.2f} s | {change(tm, om)} | {tx:.2f} / {ox:.2f} s | "
+              f"{change(tx, ox)} | {det} |", flush=True)
+
 
 
 if __name__ == "__main__":

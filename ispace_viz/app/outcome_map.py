@@ -91,7 +91,7 @@ class OutcomeMap:
                 f"{100 * s['left_room']:.0f}% left the room")
         if s["timeout"] > 0:
             line += f", {100 * s['timeout']:.0f}% timed out"
-        det = self.result.detour(self.scene.goal)[self.result.reached]
+        det = self.result.detour(self.scene)[self.result.reached]
         det = det[np.isfinite(det)]
         if det.size:
             line += f"; detour median {np.median(det):.2f}, worst {det.max():.2f}"

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.control import overshoot_epsilon
+from ispace_viz.core.control import integration_substeps, overshoot_epsilon
 from ispace_viz.core.field import NavigationField
 from ispace_viz.core.geometry import inside
 from ispace_viz.core.rules import zone_clearance
@@ -55,6 +55,8 @@ class Snapshot:
     speed_ratio: float
     epsilon_needed: float = 0.0  # θ₀|v|dt/L of the saturated law (0 for the paper's law)
     epsilon: float = 0.0
+    substeps: int = 1  # integration steps per step of dt (core.control.integration_substeps)
+    dt: float = 0.0
     n_zones: int = -1  # K: boundaries k ≥ K are the walls' margin lines (−1: unknown, all zones)
     wall_margin: float | None = None  # m, None when the field knows no walls (the open plane)
     wall_overlaps: tuple[tuple[int, int], ...] = ()  # (zone, wall) reaching past a margin line
@@ -117,6 +119,7 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
         speed_ratio=float(speed_ratio),
         epsilon_needed=overshoot_epsilon(sc.controller, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt),
         epsilon=sc.controller.epsilon,
+        substeps=integration_substeps(sc.controller, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt), dt=sc.sim.dt,
         n_zones=len(f.ellipses), wall_margin=None if f.walls is None else f.walls.margin,
         wall_overlaps=f.wall_overlaps, n_walkers=len(f.ellipses) - len(static.ellipses),
     )
@@ -154,9 +157,6 @@ def warnings_of(s: Snapshot) -> list[str]:
                    "it is pushed out along the outward normal")
     if s.start_inside:
         out.append(f"start pose is inside zone {', '.join(map(str, s.start_inside))}")
-    if s.epsilon < s.epsilon_needed:
-        out.append(f"ε = {s.epsilon:.3g} rad < θ₀|v|dt/L = {s.epsilon_needed:.3g} rad: the discrete loop may "
-                   "overshoot and chatter (SPEC §5) — raise ε or lower dt")
     for i, j in s.overlapping:
         out.append(f"zones {i} and {j} overlap: no-entry is not guaranteed between them")
     for k, w in s.wall_overlaps:
@@ -200,6 +200,11 @@ def format_status(s: Snapshot) -> str:
         f"active zone: {zones} · clearance **{clearance}**",
         f"reaching |σ| ≤ 1°: {rt} (bound {_num(s.reaching_bound, '.3f', ' s')}, SPEC §5)",
     ]
+    if s.substeps > 1:
+        why = (f"θ₀|v|dt/L = {s.epsilon_needed:.3g} rad > ε/2" if s.epsilon_needed > s.epsilon / 2
+               else "|v|·dt over 1 cm or γ·dt over ½")
+        lines.append(f"integration: each dt = {s.dt:g} s is taken in **{s.substeps} steps** of "
+                     f"{s.dt / s.substeps:.3g} s ({why}; docs/maths.md, 'Discrete time')")
     if s.wall_margin is not None:
         lines.append(f"walls: margin lines {s.wall_margin:.2f} m inside the walls are boundaries of the field")
     if s.clamped:

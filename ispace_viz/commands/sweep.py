@@ -63,7 +63,7 @@ def summarize_sweep(scene: Scene, grid: StartGrid, res: BatchResult) -> dict:
     m = len(res)
     share = (lambda mask: float(np.count_nonzero(mask)) / m) if m else (lambda mask: None)
     times = res.time[res.reached]
-    det = res.detour(scene.goal)[res.reached]
+    det = res.detour(scene)[res.reached]
     det = det[np.isfinite(det)]
     finite_c = res.min_clearance[np.isfinite(res.min_clearance)]
     codes = {name: share(res.end_code == i) for i, name in enumerate(END_REASONS) if name != "running"}
@@ -155,7 +155,7 @@ def main(args: argparse.Namespace) -> int:
     print(f"time to goal   median {num(s['time_to_goal_median'], 's')}, max {num(s['time_to_goal_max'], 's')}")
     dm, dx = s["detour_median"], s["detour_max"]
     print(f"detour         median {'-' if dm is None else f'{dm:.3f}'}, worst {'-' if dx is None else f'{dx:.3f}'}"
-          "  (path length / straight line, starts that reached the goal)")
+          "  (path length / straight line to the goal circle, starts that reached it)")
     rate = s["robot_steps_per_second"]
     print(f"speed          {s['robot_steps']} robot-steps in {s['seconds']:.2f} s"
           + (f"  ({rate / 1e6:.2f} M robot-steps/s)" if rate else ""))

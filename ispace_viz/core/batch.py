@@ -61,11 +61,13 @@ class BatchResult:
     paths: Array | None = None
     path_length: Array | None = None
 
-    def detour(self, goal: tuple[float, float]) -> Array:
-        """(N,) path length over the straight-line distance from each start to the goal (NaN: unknown)."""
+    def detour(self, scene: Scene) -> Array:
+        """(N,) path length over the straight line from each start to the goal's tolerance circle
+        (:func:`ispace_viz.core.metrics.detour`; NaN: not measured)."""
         if self.path_length is None:
             return np.full(len(self), np.nan)
-        return np.asarray(detour(self.path_length, self.starts[:, :2], goal), dtype=float).reshape(-1)
+        d = detour(self.path_length, self.starts[:, :2], scene.goal, scene.goal_tolerance)
+        return np.asarray(d, dtype=float).reshape(-1)
 
     @property
     def end_reason(self) -> list[str]:

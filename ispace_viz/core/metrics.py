@@ -68,13 +68,14 @@ def path_length(x: Array, y: Array) -> float:
     return float(np.sum(np.hypot(np.diff(x), np.diff(y))))
 
 
-def detour(length: Array | float, start: Array, goal: tuple[float, float]) -> Array | float:
-    """Path quality: path length over the straight-line distance from start to goal (1 = straight).
+def detour(length: Array | float, start: Array, goal: tuple[float, float], tolerance: float = 0.0) -> Array | float:
+    """Path quality: path length over the shortest possible one, the straight line from the start to
+    the goal's tolerance circle, |start − goal| − tolerance (1 = straight; a run ends on that circle).
 
-    ``start`` is (2,) or (N, 2); NaN where the start is on the goal.
+    ``start`` is (2,) or (N, 2); NaN where the start is within the tolerance.
     """
     st = np.asarray(start, dtype=float)
-    straight = np.hypot(st[..., 0] - goal[0], st[..., 1] - goal[1])
+    straight = np.hypot(st[..., 0] - goal[0], st[..., 1] - goal[1]) - tolerance
     with np.errstate(divide="ignore", invalid="ignore"):
         out = np.where(straight > 0, np.asarray(length, dtype=float) / np.where(straight > 0, straight, 1.0), np.nan)
     return float(out) if out.ndim == 0 else out
@@ -117,7 +118,7 @@ def summarize(traj: Trajectory, scene: Scene, field: NavigationField | None = No
     field = field if field is not None else scene.build_field()
     t_r, bound = reaching(traj, scene)
     m = run_metrics(traj)
-    d = detour(m["path_length"], np.array([traj.x[0], traj.y[0]]), scene.goal)
+    d = detour(m["path_length"], np.array([traj.x[0], traj.y[0]]), scene.goal, scene.goal_tolerance)
     return {
         "scene": scene.name,
         **m,

@@ -97,7 +97,7 @@ def run_task(task: Task) -> TaskResult:
         left_room=int(np.count_nonzero(res.end_code == LEFT_ROOM)),
         timeout=int(np.count_nonzero(res.end_code == TIMEOUT)),
         goal_times=np.asarray(res.time[res.reached], dtype=float),
-        goal_detours=np.asarray(res.detour(scene.goal)[res.reached], dtype=float),
+        goal_detours=np.asarray(res.detour(scene)[res.reached], dtype=float),
         min_clearance=float(res.min_clearance.min()) if n else float("inf"),
         robot_steps=int(res.robot_steps), seconds=float(res.seconds),
     )

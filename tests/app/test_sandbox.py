@@ -241,10 +241,18 @@ def test_scan_lines_start_at_the_robot(app):
     assert lengths.max() <= 3.0 + 1e-5 and lengths.min() > 0
 
 
-def test_discrete_loop_warning(app):
+def test_a_large_step_is_integrated_in_substeps_and_says_so(app):
+    """dt 0.05 s with ε 0.01 rad (θ₀|v|dt/L = 0.079 rad > ε/2): the status names the integration
+    steps, and the robot still drives (the discrete law stays in its continuous regime)."""
     app.panels.sliders["dt"].value = 0.05
     app.panels.sliders["epsilon"].value = 0.01
-    assert "the discrete loop may overshoot" in app.panels.status.content
+    status = app.panels.status.content
+    assert "integration: each dt = 0.05 s is taken in **16 steps**" in status
+    assert app.sim.controller.substeps == 16
+    x0 = (app.sim.x[0], app.sim.y[0])
+    for _ in range(40):
+        app.step_once()
+    assert np.hypot(app.sim.x[0] - x0[0], app.sim.y[0] - x0[1]) > 0.5 * 40 * 0.05 * app.scene.robot.speed
 
 
 def test_downloaded_scene_round_trips_with_the_changes(app):
