@@ -365,3 +365,24 @@ def test_scene_loads_and_wheelbase_rebuilds_while_playing_never_fail_the_loop():
     finally:
         app.stop()
         app.server.stop()
+
+
+def test_a_drag_into_overlap_is_refused_and_the_scene_kept(app):
+    """Dragging zone 1 onto zone 0 would make their security ellipses overlap (no-entry cannot hold
+    there): the change is refused with one line naming both, and the current scene keeps running."""
+    from dataclasses import replace as dc_replace
+
+    from ispace_viz.core.geometry import SecurityEllipse
+
+    before = app.scene.obstacles
+    z0 = before[0]
+
+    def onto(s):
+        e = s.obstacles[1]
+        moved = SecurityEllipse.make((z0.center[0], z0.center[1] + 0.2), (e.a, e.b), e.angle)
+        return dc_replace(s, obstacles=(s.obstacles[0], moved, *s.obstacles[2:]))
+
+    assert app.update_scene(onto, source="drag") is False
+    assert app.scene.obstacles == before
+    msg = app.panels.scene_message.content
+    assert "overlap" in msg and "[0]" in msg and "[1]" in msg
