@@ -1,4 +1,4 @@
-"""Corners: the blend of the two walls' fields (what the field uses) vs the exact four-sink field.
+"""Corners: the field of ispace_viz (each wall a boundary whose field is the goal's sink) vs the exact four-sink field.
 
 Usage: python scripts/wall_corners.py
 
@@ -74,7 +74,7 @@ def main() -> None:
 
         ang = np.degrees(np.arccos(np.clip(np.sum(blend(s) * exact(s), 1), -1, 1))).max()
         straight = np.hypot(*(s - goal).T)
-        for name, fn in (("blend of two walls", blend), ("four-sink corner", exact)):
+        for name, fn in (("the walls' field (goal's sink)", blend), ("four-sink corner", exact)):
             reached, length, dmin = trace(fn, s, goal)
             print(f"| {off:.1f} | {name} | {reached.mean():.3f} | {dmin.min():+.4f} m | "
                   f"{np.mean(length[reached] / straight[reached]):.3f} | {ang:.1f} |", flush=True)
