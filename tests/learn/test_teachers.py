@@ -11,7 +11,7 @@ from ispace_viz.commands.learn import format_styles
 from ispace_viz.core.engine import run_episodes
 from ispace_viz.core.geometry import SecurityEllipse
 from ispace_viz.learn.metrics import path_deviation
-from ispace_viz.learn.pipeline import LearnConfig, compare_styles, learn_scene
+from ispace_viz.learn.pipeline import compare_styles
 from ispace_viz.learn.teachers import STYLES, TEACHERS, GuidingStyle, passing_sides, teacher_controller
 from ispace_viz.learn.tracing import start_poses
 from ispace_viz.scene import load_scene
@@ -43,9 +43,9 @@ def test_styles_are_different_strategies(styles):
 
 
 def test_each_style_is_learned(styles):
-    """Its VFB replay stays closer to its own teacher than to any other style's teacher — for the four
-    paper styles with walls on. The sliding-mode teacher on this walled scene is the exception
-    (docs/learn.md): VFB still copies it better than PBG does, and on the open plane it is learned too."""
+    """Its VFB replay stays closer to its own teacher than to any other style's teacher, and closer
+    than PBG's — for all five styles with walls on (with the walls' image field the sliding teacher
+    was the exception: its VFB copy 0.43 m from it; issue 19)."""
     cmp = compare_styles(styles)
     for name, r in styles.items():
         row = cmp["cross_deviation"]["vfb"][name]
@@ -53,44 +53,19 @@ def test_each_style_is_learned(styles):
         assert own == path_deviation(r.vfb, r.teacher)[0]
         assert r.metrics["vfb"]["reached_goal"], name
         assert own < cmp["cross_deviation"]["pbg"][name][name], name
-        if name != "sliding":
-            others = {o: v for o, v in row.items() if o != name}
-            assert own < min(others.values()), (name, own, others)
+        others = {o: v for o, v in row.items() if o != name}
+        assert own < min(others.values()), (name, own, others)
     table = format_styles(cmp, "scenes/paper_fig9.toml")
     for name in TEACHERS:
         assert f"{cmp['cross_deviation']['vfb'][name][name]:.3f}*" in table
 
 
-def test_sliding_teacher_near_the_walled_start_is_not_a_function_of_position(styles):
-    """Why the walled sliding teacher is the exception: its start lies 0.75 m from the left wall's
-    margin line, where the left wall's field (86°) is 66° off the start heading, and 0.3–0.6 m from
-    the line where zone 0's field (≈ 43°) takes over. Each start turns there with its own (hidden)
-    heading, so traced targets within 0.3 m of one another disagree by far more than VFB — which
-    sees the scan and the goal bearing, not the heading — can fit: its copy crosses to zone 0's side."""
-    r = styles["sliding"]
-    sm = r.samples
-    train = np.isin(sm.run, r.train_runs)
-    pts, ang = sm.points[train], sm.target_angles[train]
-    near = np.hypot(*(pts - r.starts[0, :2]).T) < 0.4
-    p, a = pts[near], ang[near]
-    close = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1]) < 0.3
-    diff = np.abs(np.angle(np.exp(1j * (a[:, None] - a[None, :]))))
-    assert np.degrees(diff[close].max()) > 60.0
-
-    def err(q, t):
-        return np.degrees(np.abs(np.angle(np.exp(1j * (r.models["vfb"].direction(q, r.scene) - t)))))
-
-    # measured: 84° of disagreement; VFB's median error 19.6° there against 2.5° over all its samples
-    assert np.median(err(p, a)) > 4 * np.median(err(pts, ang))
-
-
-def test_sliding_teacher_is_learned_on_the_open_plane():
-    """With `[room] walls = false` (the paper's open plane) the sliding-mode VFB copy stays closer to its
-    own teacher than to any other style's (walls on: the exception above)."""
-    scene = load_scene(scene_path("paper_fig9"), ["room.walls=false"]).scene
-    res = {t: learn_scene(scene, LearnConfig(teacher=t)) for t in TEACHERS}
-    row = compare_styles(res)["cross_deviation"]["vfb"]["sliding"]
-    assert row["sliding"] < 0.05 and row["sliding"] < min(v for o, v in row.items() if o != "sliding"), row
+def test_fig9_replays_follow_the_walled_sliding_teacher(styles):
+    """Fig 9 with walls on: VFB's replay ≤ 0.05 m and PBG's ≤ 0.15 m from the teacher, VFB closer
+    (measured 0.0105 / 0.049 m; with the image field 0.43 / 1.19 m)."""
+    m = styles["sliding"].metrics
+    assert m["vfb"]["mean_deviation"] <= 0.05 and m["pbg"]["mean_deviation"] <= 0.15
+    assert m["vfb"]["mean_deviation"] < m["pbg"]["mean_deviation"]
 
 
 def test_style_fields_are_unit_and_finite():
