@@ -4,10 +4,9 @@ Usage: python scripts/field_equilibria.py [--seeds 20] [--step 0.02]
 
 For every shipped scene and random rooms (tests/core/hard_starts.py): on a grid of the free floor
 (step m), the local minima of r = |ρ|·|p − g| below 0.2 are refined by Newton's method on ρ = 0
-(J is exact). Each zero found is classified: a zone's saddle (SPEC §2–3, on its boundary), a
-wall line's stagnation point (the goal's foot on ℓ, SPEC §8), or anything else — a spurious
-equilibrium of the blend. Also printed: min over the grid of |ρ_des|·|p − g| for the guarded
-direction (SPEC §9), which has no zero if the escape works.
+(J is exact). Each zero found is classified: a zone's saddle (on its boundary) or anything else —
+a spurious equilibrium of the blend (a wall's field, the goal's sink, has no zero). Also printed: min over the grid of |ρ_des|·|p − g| for the guarded
+direction (docs/maths.md), which has no zero if the escape works.
 """
 
 from __future__ import annotations
@@ -28,7 +27,7 @@ from tests.core.hard_starts import random_scene, stagnation_points  # noqa: E402
 
 
 def min_desired(field, room, step: float) -> float:
-    """min over the free grid of |ρ_des|·|p − g| (the guarded direction of SPEC §9)."""
+    """min over the free grid of |ρ_des|·|p − g| (the guarded direction, docs/maths.md)."""
     W, D = room
     xs = np.arange(step / 2, W, step)
     ys = np.arange(step / 2, D, step)

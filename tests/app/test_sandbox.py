@@ -69,9 +69,9 @@ def test_sliders_change_the_simulation_and_the_handles(app):
 def test_axes_normalise_when_b_exceeds_a(app):
     app.panels.zone_pick.value = "zone 1"
     z = app.scene.obstacles[1]
-    app.panels.sliders["b"].value = z.a + 0.5
+    app.panels.sliders["b"].value = z.a + 0.1  # (+0.5 would make it overlap zone 0: refused)
     z2 = app.scene.obstacles[1]
-    assert z2.a == pytest.approx(z.a + 0.5) and z2.b == pytest.approx(z.a)
+    assert z2.a == pytest.approx(z.a + 0.1) and z2.b == pytest.approx(z.a)
     assert app.panels.sliders["a"].value == pytest.approx(z2.a)  # the GUI shows the normalised zone
 
 
