@@ -1,6 +1,10 @@
 """Regenerate the headless outputs and diff them against a saved baseline folder.
 
-usage: python scripts/compare_outputs.py BASELINE_DIR [--tol 1e-9] [--only run|sweep|learn ...] [--keep DIR]
+usage: python scripts/compare_outputs.py BASELINE_DIR [--tol 1e-9] [--only run|sweep|learn|encounter|figures ...]
+       [--keep DIR] [--record]
+
+``--record`` writes the outputs into BASELINE_DIR (creating it) instead of comparing: run it before
+a refactor, then run without it after.
 
 Runs this checkout's CLI (``python -m ispace_viz`` with the current PYTHONPATH) for every shipped
 scene and compares, to an absolute tolerance, what the baseline folder holds:
@@ -12,6 +16,8 @@ scene and compares, to an absolute tolerance, what the baseline folder holds:
 - ``learn_fig9.json`` = ``learn scenes/paper_fig9.toml --json``;
   ``learn_all_passage.json`` = ``learn scenes/two_ellipses_passage.toml --teacher all --json``
   (minus every timing field: timings, *_seconds, fit_seconds)
+- ``encounter_fig4.json`` = ``encounter scenes/fig4_two_walkers.toml --trials 8 --json``
+- ``figures.json`` = ``figures --json`` (the claims, numbers and verdicts of every figure; --only figures)
 
 Prints one line per compared file and a last line ``N files equal, M differ``; exit 1 when any
 differs. Numbers compare to ``--tol`` absolute, everything else exactly.
@@ -34,7 +40,8 @@ ROOT = Path(__file__).resolve().parent.parent
 SCENES = sorted((ROOT / "scenes").glob("*.toml"))
 #: Wall-clock fields: never compared.
 TIMING_KEYS = {"wall_seconds", "steps_per_second", "seconds", "robot_steps_per_second", "out", "timings",
-               "replay_seconds", "fit_seconds"}
+               "replay_seconds", "fit_seconds",
+               "png", "svg", "json"}  # (the figures' file paths: a temporary folder each run)
 
 
 def cli(*args: str) -> str:
@@ -97,21 +104,28 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("baseline", type=Path)
     p.add_argument("--tol", type=float, default=1e-9)
-    p.add_argument("--only", action="append", choices=("run", "sweep", "learn"), default=[])
+    p.add_argument("--only", action="append", choices=("run", "sweep", "learn", "encounter", "figures"), default=[])
     p.add_argument("--keep", type=Path, help="write the new outputs here (default: a temporary folder)")
+    p.add_argument("--record", action="store_true", help="write the outputs into BASELINE_DIR, compare nothing")
     args = p.parse_args(argv)
-    kinds = args.only or ["run", "sweep", "learn"]
+    kinds = args.only or ["run", "sweep", "learn", "encounter"]
     tmp = tempfile.TemporaryDirectory()
-    work = args.keep or Path(tmp.name)
+    work = args.baseline if args.record else (args.keep or Path(tmp.name))
     work.mkdir(parents=True, exist_ok=True)
     results: list[tuple[str, list[str]]] = []
 
     def check_json(name: str, text: str) -> None:
         (work / name).write_text(text)
+        if args.record:
+            print(f"{name}: recorded", flush=True)
+            return
         results.append((name, diff_json(json.loads(text), json.loads((args.baseline / name).read_text()), args.tol)))
         print(f"{name}: {'equal' if not results[-1][1] else 'DIFFERS'}", flush=True)
 
     def check_npz(name: str, skip: tuple[str, ...] = ()) -> None:
+        if args.record:
+            print(f"{name}: recorded", flush=True)
+            return
         results.append((name, diff_npz(work / name, args.baseline / name, args.tol, skip)))
         print(f"{name}: {'equal' if not results[-1][1] else 'DIFFERS'}", flush=True)
 
@@ -128,6 +142,15 @@ def main(argv: list[str] | None = None) -> int:
         check_json("learn_fig9.json", cli("learn", "scenes/paper_fig9.toml", "--json", "--quiet"))
         check_json("learn_all_passage.json",
                    cli("learn", "scenes/two_ellipses_passage.toml", "--teacher", "all", "--json", "--quiet"))
+    if "encounter" in kinds:
+        check_json("encounter_fig4.json",
+                   cli("encounter", "scenes/fig4_two_walkers.toml", "--trials", "8", "--json", "--quiet"))
+    if "figures" in kinds:
+        with tempfile.TemporaryDirectory() as figs:
+            check_json("figures.json", cli("figures", "--out", figs, "--json", "--quiet"))
+    if args.record:
+        print(f"recorded in {work}")
+        return 0
     bad = [(n, d) for n, d in results if d]
     for name, d in bad:
         print(f"--- {name}")

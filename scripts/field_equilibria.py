@@ -5,8 +5,9 @@ Usage: python scripts/field_equilibria.py [--seeds 20] [--step 0.02]
 For every shipped scene and random rooms (tests/core/hard_starts.py): on a grid of the free floor
 (step m), the local minima of r = |ρ|·|p − g| below 0.2 are refined by Newton's method on ρ = 0
 (J is exact). Each zero found is classified: a zone's saddle (on its boundary) or anything else —
-a spurious equilibrium of the blend (a wall's field, the goal's sink, has no zero). Also printed: min over the grid of |ρ_des|·|p − g| for the guarded
-direction (docs/maths.md), which has no zero if the escape works.
+a spurious equilibrium of the blend (a wall's field, the goal's sink, has no zero). Also printed:
+min over the grid of |ρ_des|·|p − g| for the guarded direction (docs/maths.md), which has no zero
+if the escape works.
 """
 
 from __future__ import annotations
