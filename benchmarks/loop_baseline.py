@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ispace_viz.core.field import NavigationField
+from ispace_viz.core.field.navigation import NavigationField
 
 
 def _distance(px: float, py: float, e) -> tuple[float, float, float]:

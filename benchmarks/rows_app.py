@@ -114,7 +114,7 @@ def row_arrows(quick: bool) -> Row:
 
 def _training_samples(n: int):
     """n real traced samples: teacher runs from several starts, traced by the space every step."""
-    from ispace_viz.core.sim import run
+    from ispace_viz.core.run.sim import run
     from ispace_viz.learn.pipeline import LearnConfig
     from ispace_viz.learn.tracing import TraceSamples, start_poses, trace
 

@@ -10,10 +10,10 @@ from benchmarks import irsim_peer
 from benchmarks.harness import Row, Stat, measure, not_available
 from benchmarks.loop_baseline import loop_field, loop_zone_fields
 from benchmarks.scenes import shipped, three_zone_scene
-from ispace_viz.core import kernels, parallel
-from ispace_viz.core.batch import rollout, start_grid
-from ispace_viz.core.robot import tricycle_step
-from ispace_viz.core.sim import Simulation, control_step
+from ispace_viz.core.backend import kernels, parallel
+from ispace_viz.core.control.robot import tricycle_step
+from ispace_viz.core.run.batch import rollout, start_grid
+from ispace_viz.core.run.sim import Simulation, control_step
 
 
 def _scaled(s: Stat, factor: float) -> Stat:
@@ -89,7 +89,7 @@ def _same_sample(a, b) -> bool:
 
 def row_zone_fields(quick: bool) -> Row:
     """Every zone's own ρ + J (Joukowski map, SPEC §3) at every grid point: the field maths alone."""
-    from ispace_viz.core.field import _zone_derivatives, rho_and_jacobian
+    from ispace_viz.core.field.navigation import _zone_derivatives, rho_and_jacobian
 
     scene = shipped("cluttered_room")
     field = scene.build_field()

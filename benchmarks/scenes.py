@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.core.control import ControllerParams
-from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.control.law import ControllerParams
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig
 from ispace_viz.scene import load_scene
 

@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from ispace_viz.core.control import LAWS, ControllerParams
-from ispace_viz.core.field import build_field
-from ispace_viz.core.gaps import overlap_message
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, inside
-from ispace_viz.core.walls import WALL_NAMES, ellipse_line_gaps, room_walls
+from ispace_viz.core.control.law import LAWS, ControllerParams
+from ispace_viz.core.field.navigation import build_field
+from ispace_viz.core.field.walls import WALL_NAMES, ellipse_line_gaps, room_walls
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, inside
+from ispace_viz.core.geometry.gaps import overlap_message
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
 from ispace_viz.scene_walkers import check_walkers, parse_space, parse_walkers
 

@@ -13,7 +13,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, inside
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, inside
 from ispace_viz.core.world import HABITS, PREDICT_MODES, RobotConfig, SpaceConfig, WalkerConfig
 
 

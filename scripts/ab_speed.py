@@ -26,8 +26,8 @@ WORKER = r"""
 import json, sys, time
 from dataclasses import replace
 from benchmarks.scenes import shipped, three_zone_scene
-from ispace_viz.core.batch import rollout, start_grid
-from ispace_viz.core.sim import Simulation
+from ispace_viz.core.run.batch import rollout, start_grid
+from ispace_viz.core.run.sim import Simulation
 
 sims = {"step_3zone": Simulation(three_zone_scene()), "step_cluttered": Simulation(shipped("cluttered_room"))}
 scene = shipped("cluttered_room")

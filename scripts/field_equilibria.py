@@ -21,8 +21,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ispace_viz.core.control import ControllerParams  # noqa: E402
-from ispace_viz.core.guard import escape_frame, saddle_escape  # noqa: E402
+from ispace_viz.core.control.guard import escape_frame, saddle_escape  # noqa: E402
+from ispace_viz.core.control.law import ControllerParams  # noqa: E402
 from ispace_viz.scene import load_scene  # noqa: E402
 from tests.core.hard_starts import random_scene, stagnation_points  # noqa: E402
 

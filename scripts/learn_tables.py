@@ -37,7 +37,7 @@ def sides_table(starts: int = 8) -> None:
     """On which side the traffic styles pass the nearby zones (steps within 0.8 m of a zone)."""
     import numpy as np
 
-    from ispace_viz.core.engine import run_episodes
+    from ispace_viz.core.run.engine import run_episodes
     from ispace_viz.learn.teachers import passing_sides, teacher_controller
     from ispace_viz.learn.tracing import start_poses
 

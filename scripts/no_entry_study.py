@@ -20,7 +20,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ispace_viz.core.batch import rollout  # noqa: E402
+from ispace_viz.core.run.batch import rollout  # noqa: E402
 from ispace_viz.core.world import WallConfig  # noqa: E402
 from ispace_viz.scene import load_scene  # noqa: E402
 from tests.core.hard_starts import hard_starts, random_scene  # noqa: E402

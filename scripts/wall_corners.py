@@ -20,8 +20,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from ispace_viz.core.field import build_field  # noqa: E402
-from ispace_viz.core.walls import corner_field  # noqa: E402
+from ispace_viz.core.field.navigation import build_field  # noqa: E402
+from ispace_viz.core.field.walls import corner_field  # noqa: E402
 
 ROOM, MARGIN, DELTA = (10.0, 8.0), 0.25, 0.3
 

@@ -17,7 +17,7 @@ import json
 from pathlib import Path
 
 from ispace_viz.commands.sweep import summarize_sweep
-from ispace_viz.core.batch import rollout, start_grid
+from ispace_viz.core.run.batch import rollout, start_grid
 from ispace_viz.scene import load_scene
 
 SCENES = sorted(Path(__file__).resolve().parents[1].joinpath("scenes").glob("*.toml"))

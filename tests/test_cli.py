@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from ispace_viz.core.sim import Trajectory
+from ispace_viz.core.run.sim import Trajectory
 from tests.conftest import SCENES, run_cli, scene_path
 
 REQUIRED = {"scene", "reached_goal", "time_to_goal", "entered_zone", "min_clearance", "left_room", "steps",

@@ -54,7 +54,7 @@ def _defined_names() -> set[str]:
 
 
 def _data_words() -> set[str]:
-    from ispace_viz.core.control import LAWS
+    from ispace_viz.core.control.law import LAWS
     from ispace_viz.learn.teachers import TEACHERS
     from ispace_viz.scene import SCHEMA
 
@@ -73,7 +73,7 @@ FILES = [p.relative_to(ROOT).as_posix() for p in ROOT.rglob("*") if ".git" not i
 def _resolves(dotted: str) -> bool:
     parts = dotted.split(".")
     for mod_name, mod in MODULES.items():
-        # "ispace_viz.core.field.build_field", "core.field.build_field", "field.build_field", "geometry.inside"
+        # "ispace_viz.core.field.navigation.build_field", "core.field.build_field", "field.build_field", "geometry.inside"
         short = mod_name.split(".")
         for k in range(len(short)):
             prefix = short[k:]

@@ -12,9 +12,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ispace_viz.app import params as P
-from ispace_viz.core.metrics import switch_count
-from ispace_viz.core.record import Trajectory
-from ispace_viz.core.sim import Simulation
+from ispace_viz.core.run.metrics import switch_count
+from ispace_viz.core.run.record import Trajectory
+from ispace_viz.core.run.sim import Simulation
 from ispace_viz.core.world import Scene
 
 LAWS = ("saturated", "paper")

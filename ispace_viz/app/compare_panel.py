@@ -24,7 +24,7 @@ from ispace_viz.app.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, CompareParam
 from ispace_viz.app.replay_view import add_robot, add_room, fit_cameras, polyline_segments, room_gap
 from ispace_viz.app.target import Target
 from ispace_viz.app.view import BAND_COLOR, EQ_LINE_COLOR
-from ispace_viz.core.sim import Simulation
+from ispace_viz.core.run.sim import Simulation
 from ispace_viz.core.world import Scene
 
 log = logging.getLogger(__name__)

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ispace_viz.app.replay_data import FINGERPRINT_PARTS, row_at
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
-from ispace_viz.core.record import Trajectory
-from ispace_viz.core.robot import wrap
+from ispace_viz.core.control.robot import wrap
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distances
+from ispace_viz.core.run.record import Trajectory
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.encounter_replay import MODE_LABELS, EncounterLane, EncounterReplay
 

@@ -20,7 +20,7 @@ import viser
 
 from ispace_viz.app import gate
 from ispace_viz.app.background import BackgroundJob
-from ispace_viz.core.engine import Cancelled
+from ispace_viz.core.run.engine import Cancelled
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.encounter import EncounterConfig
 from ispace_viz.learn.encounter_replay import EncounterReplay, record_encounter

@@ -1,7 +1,7 @@
 """The "Export" folder: the live run as ``.csv``, the outcome map as ``.npz``, a picture of the view.
 
 * **Download run (.csv)** — the live record since the last reset, the columns of
-  ``ispace-viz run --out run.csv`` (:meth:`ispace_viz.core.sim.Trajectory.save`).
+  ``ispace-viz run --out run.csv`` (:meth:`ispace_viz.core.run.sim.Trajectory.save`).
 * **Download map (.npz)** — :meth:`ispace_viz.app.outcome_map.OutcomeMap.save_npz` of the last map.
 * **Save picture (.png)** — the clicking browser renders its own current view
   (``ClientHandle.get_render``) and gets it back as a PNG download.
@@ -20,7 +20,7 @@ import numpy as np
 import viser
 
 from ispace_viz.app.target import Target
-from ispace_viz.core.sim import Trajectory
+from ispace_viz.core.run.sim import Trajectory
 
 log = logging.getLogger(__name__)
 

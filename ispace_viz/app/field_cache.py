@@ -1,7 +1,7 @@
 """Fields and field layers shared by every session of one server (pure: no viser).
 
 Twenty students who open the same scene with the same settings would otherwise build the same
-:class:`~ispace_viz.core.field.NavigationField` and compute the same arrows, gradient lines and
+:class:`~ispace_viz.core.field.navigation.NavigationField` and compute the same arrows, gradient lines and
 equidistant line twenty times (the gradient lines take 20–400 ms each). :class:`FieldCache`
 keeps the newest results, keyed by the part of the frozen :class:`~ispace_viz.core.world.Scene`
 the field depends on (:func:`field_key`) plus the layer's own settings.
@@ -25,7 +25,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from ispace_viz.app import layers
-from ispace_viz.core.field import NavigationField
+from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.world import Scene
 
 T = TypeVar("T")

@@ -18,7 +18,7 @@ import viser
 from ispace_viz.app import meshes
 from ispace_viz.app.params import replace_zone
 from ispace_viz.app.target import Target
-from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
 from ispace_viz.core.world import Scene
 
 

@@ -11,8 +11,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from ispace_viz.core.field import NavigationField, streamlines
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
+from ispace_viz.core.field.navigation import NavigationField, streamlines
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distances
 
 Array = np.ndarray
 
@@ -175,7 +175,7 @@ def streamline_seeds(field: NavigationField, room: tuple[float, float], count: i
 
 def compute_streamline_segments(field: NavigationField, room: tuple[float, float], count: int = 16,
                                 step_m: float = 0.1) -> tuple[Array, Array]:
-    """Gradient lines from wall seeds to the goal (RK4, :func:`ispace_viz.core.field.streamlines`).
+    """Gradient lines from wall seeds to the goal (RK4, :func:`ispace_viz.core.field.navigation.streamlines`).
 
     Returns:
         segments (M, 2, 3) float32 and reached (S,) bool per seed line.

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.scan import range_scan, scan_angles
 

@@ -1,7 +1,7 @@
 """The outcome map of a scene (pure numpy): one batch rollout from a grid of starts, cell by cell.
 
-:func:`map_outcomes` runs :func:`ispace_viz.core.batch.rollout` from every start of
-:func:`ispace_viz.core.batch.start_grid` (free cell centres × K headings) and folds the K
+:func:`map_outcomes` runs :func:`ispace_viz.core.run.batch.rollout` from every start of
+:func:`ispace_viz.core.run.batch.start_grid` (free cell centres × K headings) and folds the K
 headings of each cell into one cell outcome, the worst of them, in this order:
 left the room > entered a security zone > timeout > reached the goal. A cell whose starts all
 reached the goal is coloured by its mean time to goal (:data:`TIME_STOPS`, short = yellow,
@@ -17,8 +17,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ispace_viz.core.batch import BatchResult, rollout, start_grid
 from ispace_viz.core.rules import END_REASONS, GOAL, LEFT_ROOM, TIMEOUT
+from ispace_viz.core.run.batch import BatchResult, rollout, start_grid
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray

@@ -25,7 +25,7 @@ from ispace_viz.app.layers import COLOR_MODES
 from ispace_viz.app.muting import MutedCallbacks
 from ispace_viz.app.plots import Plots
 from ispace_viz.app.target import Target
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distances
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene
 

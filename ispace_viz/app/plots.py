@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import viser
 
-from ispace_viz.core.sim import Trajectory
+from ispace_viz.core.run.sim import Trajectory
 
 #: Points sent per plot at most (the record is down-sampled by a stride).
 MAX_POINTS = 600

@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from ispace_viz.core.robot import wrap
-from ispace_viz.core.sim import Trajectory, summarize
+from ispace_viz.core.control.robot import wrap
+from ispace_viz.core.run.sim import Trajectory, summarize
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.metrics import point_to_path
 

@@ -1,4 +1,4 @@
-"""The live sandbox: one :class:`~ispace_viz.core.sim.Simulation` driven in real time, shown in viser.
+"""The live sandbox: one :class:`~ispace_viz.core.run.sim.Simulation` driven in real time, shown in viser.
 
 :class:`SandboxApp` owns the simulation, a loop thread that steps it at fixed dt in real time ×
 the time scale, and the view, GUI and gizmos that map its state onto handles. Every parameter
@@ -35,8 +35,8 @@ from ispace_viz.app.target import Target
 from ispace_viz.app.view import LiveView, frame_camera
 from ispace_viz.app.walker_live import LiveWalkers, status_lines
 from ispace_viz.app.walkers_panel import WalkersPanel
-from ispace_viz.core.gaps import overlap_message
-from ispace_viz.core.sim import Simulation
+from ispace_viz.core.geometry.gaps import overlap_message
+from ispace_viz.core.run.sim import Simulation
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene, SceneError, load_scene, loads_scene, scene_to_toml
 

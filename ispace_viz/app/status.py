@@ -13,12 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.control import integration_substeps, overshoot_epsilon
-from ispace_viz.core.field import NavigationField
-from ispace_viz.core.geometry import inside
+from ispace_viz.core.control.law import integration_substeps, overshoot_epsilon
+from ispace_viz.core.field.navigation import NavigationField
+from ispace_viz.core.field.walls import WALL_NAMES
+from ispace_viz.core.geometry.ellipse import inside
 from ispace_viz.core.rules import zone_clearance
-from ispace_viz.core.sim import Simulation, Trajectory, reaching
-from ispace_viz.core.walls import WALL_NAMES
+from ispace_viz.core.run.sim import Simulation, Trajectory, reaching
 from ispace_viz.core.world import Scene
 
 

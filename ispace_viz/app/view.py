@@ -19,7 +19,7 @@ from ispace_viz.app import layers, meshes
 from ispace_viz.app.camera_views import front_view
 from ispace_viz.app.field_cache import SHARED, FieldCache
 from ispace_viz.app.target import Target
-from ispace_viz.core.field import NavigationField
+from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.world import Scene
 
 log = logging.getLogger(__name__)

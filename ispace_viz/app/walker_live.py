@@ -2,8 +2,8 @@
 
 :class:`LiveWalkers` is the sandbox's one helper for walker scenes:
 
-- :meth:`LiveWalkers.make` is the :data:`~ispace_viz.core.sim.ControllerMaker` of the live
-  :class:`~ispace_viz.core.sim.Simulation`: the sliding-mode law for a scene without walkers, else
+- :meth:`LiveWalkers.make` is the :data:`~ispace_viz.core.run.sim.ControllerMaker` of the live
+  :class:`~ispace_viz.core.run.sim.Simulation`: the sliding-mode law for a scene without walkers, else
   the :class:`~ispace_viz.learn.space.WalkerController` (the engine controller that moves the walkers
   and rebuilds the robot's field from their zones every step) — a new one at a reset, one that
   carries on from the walkers' current state after a parameter change. One engine: the same
@@ -32,10 +32,10 @@ import numpy as np
 
 from ispace_viz.app.target import Target
 from ispace_viz.app.walker_nodes import WalkerNodes
-from ispace_viz.core.engine import Controller
-from ispace_viz.core.field import NavigationField
-from ispace_viz.core.geometry import SecurityEllipse
-from ispace_viz.core.sim import Simulation, SlidingController
+from ispace_viz.core.field.navigation import NavigationField
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
+from ispace_viz.core.run.engine import Controller
+from ispace_viz.core.run.sim import Simulation, SlidingController
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.habits import Observation, ObserveConfig, observe_walker
 from ispace_viz.learn.space import WalkerController
@@ -127,7 +127,7 @@ class LiveWalkers:
 
     # ---- controllers ------------------------------------------------------------------------
     def make(self, scene: Scene, field: NavigationField, previous: Controller | None) -> Controller:
-        """The live run's :data:`~ispace_viz.core.sim.ControllerMaker` (see the module docstring).
+        """The live run's :data:`~ispace_viz.core.run.sim.ControllerMaker` (see the module docstring).
 
         While ``habit`` waits for its models the controller presents the walkers' current ellipses
         (mode ``none``) and the run holds (:meth:`pending`); the observation is started.

@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from ispace_viz.core.sim import run, summarize
+from ispace_viz.core.run.sim import run, summarize
 from ispace_viz.jsonout import dumps
 from ispace_viz.scene import SceneError, load_scene
 

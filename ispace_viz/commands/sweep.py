@@ -1,7 +1,7 @@
 """``ispace-viz sweep``: batch rollouts from every free cell of an N×N grid × K headings.
 
 Each start runs the same sliding-mode law as ``ispace-viz run`` (all robots at once, vectorized:
-:func:`ispace_viz.core.batch.rollout`). The summary gives the share of starts that reach the
+:func:`ispace_viz.core.run.batch.rollout`). The summary gives the share of starts that reach the
 goal and that enter a security zone, the smallest clearance and the throughput. ``--out map.npz``
 saves the per-start outcomes with the grid metadata (keys listed in :data:`MAP_KEYS`) for the GUI.
 """
@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 from ispace_viz.commands.progress import ProgressReporter
-from ispace_viz.core.batch import END_REASONS, BatchResult, StartGrid, rollout, start_grid
+from ispace_viz.core.run.batch import END_REASONS, BatchResult, StartGrid, rollout, start_grid
 from ispace_viz.core.world import Scene
 from ispace_viz.jsonout import dumps
 from ispace_viz.scene import SceneError, load_scene, scene_to_toml

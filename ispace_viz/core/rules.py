@@ -4,7 +4,7 @@ A run ends after a step by the first rule that holds, in this order: the goal is
 tolerance (``goal``), the pose left the floor [0, W] × [0, D] (``left_room``), the time reached the
 duration (``timeout``). Time is t = t₀ + k·dt (never a running sum), and the duration counts as
 reached :data:`DURATION_SLACK_S` early so that k·dt a rounding short of it still ends the run.
-:func:`end_code` is the vectorized rule; :func:`ispace_viz.core.fast.end_code_scalar` is its scalar
+:func:`end_code` is the vectorized rule; :func:`ispace_viz.core.scalar.step.end_code_scalar` is its scalar
 twin (tested equal in tests/core/test_fast.py). The record's "no zone" clearance sentinel is here
 too (:data:`NO_ZONE_CLEARANCE`, decoded by :func:`zone_clearance`).
 """
@@ -73,7 +73,7 @@ class EpisodeRules:
 def end_code(rules: EpisodeRules, x: Array, y: Array, t: float) -> Array:
     """End code (N,) int8 of N robots after a step that brought them to (x, y) at time t.
 
-    Scalar twin: :func:`ispace_viz.core.fast.end_code_scalar`.
+    Scalar twin: :func:`ispace_viz.core.scalar.step.end_code_scalar`.
     """
     goal = np.hypot(x - rules.goal_x, y - rules.goal_y) <= rules.tolerance
     left = ~goal & ~((x >= 0.0) & (x <= rules.width) & (y >= 0.0) & (y <= rules.depth))

@@ -5,7 +5,7 @@ security ellipse whose major axis a lies along its walking direction. The Intell
 presents a walker to the robot either as that ellipse at its current pose, or as one ellipse
 covering its *predicted* path over a horizon: centre at the middle of the path, major axis along
 it with half-length (path length)/2 + a, minor axis b + the path's lateral spread — an ordinary
-:class:`~ispace_viz.core.geometry.SecurityEllipse`, so every result for static zones applies to
+:class:`~ispace_viz.core.geometry.ellipse.SecurityEllipse`, so every result for static zones applies to
 the field rebuilt from the current zones each step.
 """
 
@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
 
 Array = np.ndarray
 
@@ -86,7 +86,7 @@ def body_gaps(p: Array, r: Array, q: Array, s: Array) -> Array:
 def disc_zone_distances(points: Array, centers: Array, radii: Array) -> tuple[Array, Array]:
     """Distances (N, M) from points (N, 2) to the boundaries of discs and outward normals (N, M, 2).
 
-    The agents' counterpart of :func:`ispace_viz.core.geometry.signed_distances` (negative inside);
+    The agents' counterpart of :func:`ispace_viz.core.geometry.ellipse.signed_distances` (negative inside);
     at a disc's centre the normal is +x (defined, finite).
     """
     p = np.asarray(points, dtype=float).reshape(-1, 2)

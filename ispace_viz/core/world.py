@@ -11,9 +11,9 @@ from dataclasses import field as dc_field
 
 import numpy as np
 
-from ispace_viz.core.control import ControllerParams
-from ispace_viz.core.field import NavigationField, build_field
-from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.control.law import ControllerParams
+from ispace_viz.core.field.navigation import NavigationField, build_field
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
 
 
 @dataclass(frozen=True)

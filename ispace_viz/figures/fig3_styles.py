@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.core.engine import run_episodes
+from ispace_viz.core.run.engine import run_episodes
 from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene
 from ispace_viz.learn.teachers import STYLES, passing_sides, teacher_controller

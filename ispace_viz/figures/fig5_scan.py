@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, signed_distances
-from ispace_viz.core.sim import run
+from ispace_viz.core.geometry.ellipse import EllipseArrays, signed_distances
+from ispace_viz.core.run.sim import run
 from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
 from ispace_viz.figures.draw import draw_scene
 from ispace_viz.learn.models import goal_bearing

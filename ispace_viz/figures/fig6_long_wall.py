@@ -4,7 +4,7 @@
 paper's PBG with one potential for every line; ``pbg`` with per-line weights; ``vfb``), the
 sliding-mode teacher and the scene's ``[learn]`` defaults. The *learned direction* of each model
 is evaluated at the teacher's traced positions alongside the wall (the middle 80% of its length);
-its heading variation there is :func:`ispace_viz.core.sim.heading_total_variation` of those
+its heading variation there is :func:`ispace_viz.core.run.sim.heading_total_variation` of those
 directions. Per-line PBG is shown next to them: it is what made Fig 6 fail to appear before.
 """
 
@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.core.geometry import SecurityEllipse
-from ispace_viz.core.robot import wrap
-from ispace_viz.core.sim import Trajectory, heading_total_variation
+from ispace_viz.core.control.robot import wrap
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
+from ispace_viz.core.run.sim import Trajectory, heading_total_variation
 from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene, fmt, label_panel
 from ispace_viz.learn.models import KINDS, LABELS

@@ -1,6 +1,6 @@
 """Fig 8: the hard switch between the two closest zones chatters; a boundary layer smooths it.
 
-``scenes/two_ellipses_passage.toml`` run twice with the core (:func:`ispace_viz.core.sim.run`):
+``scenes/two_ellipses_passage.toml`` run twice with the core (:func:`ispace_viz.core.run.sim.run`):
 δ = 0 (Fig 8a, ρ of the closest zone only) and the scene's δ (Fig 8b, the blend of SPEC §4).
 Switches are counted from the recorded runs: changes of the closest zone k₁ (crossings of the
 equidistant line σ_eq = d₁ − d₂ = 0) and the sign switches of the sliding surface
@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, signed_distances
-from ispace_viz.core.sim import run, summarize
+from ispace_viz.core.geometry.ellipse import EllipseArrays, signed_distances
+from ispace_viz.core.run.sim import run, summarize
 from ispace_viz.figures.base import FigureSpec, Measured, checks, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene
 

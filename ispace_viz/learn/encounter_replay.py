@@ -20,8 +20,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ispace_viz.core.engine import Cancelled
-from ispace_viz.core.record import Trajectory
+from ispace_viz.core.run.engine import Cancelled
+from ispace_viz.core.run.record import Trajectory
 from ispace_viz.core.world import PREDICT_MODES, Scene
 from ispace_viz.learn.encounter import EncounterConfig, make_trials
 from ispace_viz.learn.habits import observe_walker
@@ -112,7 +112,7 @@ def record_encounter(scene: Scene, trial: int | None = None, cfg: EncounterConfi
             same observation of its walkers).
         cfg: the encounter's settings (seed, trials, horizon, observation; default ``EncounterConfig()``).
         modes: predict modes, in lane order.
-        cancel: a set event raises :class:`~ispace_viz.core.engine.Cancelled` (between phases and
+        cancel: a set event raises :class:`~ispace_viz.core.run.engine.Cancelled` (between phases and
             inside the engine).
     """
     cfg = EncounterConfig() if cfg is None else cfg

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.metrics import run_metrics
-from ispace_viz.core.record import Trajectory
+from ispace_viz.core.run.metrics import run_metrics
+from ispace_viz.core.run.record import Trajectory
 from ispace_viz.learn.models import GuidingModel
 from ispace_viz.learn.tracing import TraceSamples
 
@@ -78,14 +78,14 @@ def path_deviation(replay: Trajectory, teacher: Trajectory) -> tuple[float, floa
     return float(d.mean()), float(d.max())
 
 
-#: The keys of :func:`ispace_viz.core.metrics.run_metrics` a replay's summary reports.
+#: The keys of :func:`ispace_viz.core.run.metrics.run_metrics` a replay's summary reports.
 REPLAY_RUN_KEYS = ("reached_goal", "time_to_goal", "end_reason", "entered_zone", "min_clearance", "heading_tv",
                    "path_length", "beta_flips")
 
 
 def replay_metrics(replay: Trajectory, teacher: Trajectory) -> dict:
     """The replay-vs-teacher part of a model's summary (strict-JSON-safe): the deviation from the
-    teacher's path and the replay's own :func:`~ispace_viz.core.metrics.run_metrics`."""
+    teacher's path and the replay's own :func:`~ispace_viz.core.run.metrics.run_metrics`."""
     mean_dev, max_dev = path_deviation(replay, teacher)
     run = run_metrics(replay)
     return {"mean_deviation": mean_dev, "max_deviation": max_dev, **{k: run[k] for k in REPLAY_RUN_KEYS}}

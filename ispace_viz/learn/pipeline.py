@@ -17,8 +17,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from ispace_viz.core.engine import Cancelled, run_episodes
-from ispace_viz.core.sim import Trajectory, summarize
+from ispace_viz.core.run.engine import Cancelled, run_episodes
+from ispace_viz.core.run.sim import Trajectory, summarize
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.metrics import fit_metrics, heldout_metrics, path_deviation, replay_metrics
 from ispace_viz.learn.models import DEFAULT_MODELS, LABELS, make_model
@@ -51,7 +51,7 @@ def learn_scene(scene: Scene, cfg: LearnConfig = LearnConfig(), progress: Progre
         scene: the scene (its start is start 0 of the teacher runs and of the replays).
         cfg: the settings.
         progress: called as progress(fraction 0..1, message) during the run.
-        cancel: when set, the run stops with :class:`~ispace_viz.core.engine.Cancelled` (checked every 50 steps).
+        cancel: when set, the run stops with :class:`~ispace_viz.core.run.engine.Cancelled` (checked every 50 steps).
 
     Raises:
         ValueError: an invalid config ("key: message").

@@ -15,9 +15,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ispace_viz.core.engine import run_episodes
-from ispace_viz.core.geometry import EllipseArrays, signed_distances
-from ispace_viz.core.record import Trajectory
+from ispace_viz.core.geometry.ellipse import EllipseArrays, signed_distances
+from ispace_viz.core.run.engine import run_episodes
+from ispace_viz.core.run.record import Trajectory
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.models import GuidingModel
 from ispace_viz.learn.rollout import DirectionField, steer_to
@@ -68,7 +68,7 @@ def replay(model: GuidingModel, scene: Scene, starts: Array | None = None, fd_st
         starts: start poses [x, y, heading]; None = the scene's own.
         fd_step_m: central-difference step for S, m (0, the default: S = 0; see LearnConfig.replay_fd_step).
         safety: enable the optional safety layer (off for fair comparisons).
-        cancel: set to abort (raises :class:`ispace_viz.core.engine.Cancelled`).
+        cancel: set to abort (raises :class:`ispace_viz.core.run.engine.Cancelled`).
         progress: called with the fraction of the scene's duration simulated so far.
     """
     if starts is None:

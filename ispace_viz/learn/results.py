@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-from ispace_viz.core.sim import Trajectory
+from ispace_viz.core.run.sim import Trajectory
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.models import DEFAULT_MODELS, GuidingModel, models_problem
 from ispace_viz.learn.teachers import TEACHERS

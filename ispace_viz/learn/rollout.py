@@ -1,9 +1,9 @@
 """Guides as engine controllers: the sliding-mode teacher and any direction field (SPEC §5).
 
-A *controller* (:class:`ispace_viz.core.engine.Controller`) maps time t and the state arrays
-(x, y, φ, β) of N robots to their controls; :func:`ispace_viz.core.engine.run_episodes` runs it
+A *controller* (:class:`ispace_viz.core.run.engine.Controller`) maps time t and the state arrays
+(x, y, φ, β) of N robots to their controls; :func:`ispace_viz.core.run.engine.run_episodes` runs it
 with the core's tricycle, run rules and record. The sliding-mode teacher is the core's own law
-(:class:`ispace_viz.core.sim.SlidingController`); every other guide (a teacher style, a learned
+(:class:`ispace_viz.core.run.sim.SlidingController`); every other guide (a teacher style, a learned
 model) is a direction field turned into a controller by :func:`steer_to`, which applies the same
 fold (eq 12), sliding surface (eq 13), steering law θ = φ̃ + θ₀ sat(σ/ε) and speed profile as the
 core, with S taken from the direction field by central differences.
@@ -15,11 +15,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ispace_viz.core.control import sliding_surface, speed_profile, steering_angle
-from ispace_viz.core.engine import Controller, Controls
-from ispace_viz.core.field import NavigationField
-from ispace_viz.core.robot import wrap
-from ispace_viz.core.sim import SlidingController
+from ispace_viz.core.control.law import sliding_surface, speed_profile, steering_angle
+from ispace_viz.core.control.robot import wrap
+from ispace_viz.core.field.navigation import NavigationField
+from ispace_viz.core.run.engine import Controller, Controls
+from ispace_viz.core.run.sim import SlidingController
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray

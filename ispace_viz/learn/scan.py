@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core import parallel
-from ispace_viz.core.geometry import EllipseArrays, ray_ellipse_distance
+from ispace_viz.core.backend import parallel
+from ispace_viz.core.geometry.ellipse import EllipseArrays, ray_ellipse_distance
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
@@ -136,7 +136,7 @@ def range_scan_batched(poses: Array, scene: Scene, Z: int = 16, r_max: float = 3
     """:func:`range_scan` vectorized over P poses × Z rays × obstacles (the learner's path).
 
     Many poses are scanned in blocks of about SCAN_BLOCK_RAYS rays, on both cores
-    (:func:`ispace_viz.core.parallel.map_chunks`; measured: blocks alone cut the CPU time of
+    (:func:`ispace_viz.core.backend.parallel.map_chunks`; measured: blocks alone cut the CPU time of
     4,000 poses × 200 rays by a third, the arrays staying in cache). The blocks depend only on
     P and Z, so the result does not depend on the number of threads.
     """

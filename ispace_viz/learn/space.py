@@ -1,6 +1,6 @@
 """The Intelligent Space with walkers: the robot's field rebuilt from the walkers' current zones.
 
-:class:`WalkerController` is an engine controller (:mod:`ispace_viz.core.engine`: moving zones
+:class:`WalkerController` is an engine controller (:mod:`ispace_viz.core.run.engine`: moving zones
 belong in a controller, which is given t every step). At each step it first advances the walkers
 to t (:class:`~ispace_viz.learn.walkers.Crowd`, reacting to the robot where it is), then presents
 each walker to the robot's field by the scene's ``[space] predict`` mode (SPEC §10):
@@ -13,7 +13,7 @@ Predictions are made at the space's tracking rate (every
 :data:`~ispace_viz.learn.prediction.PREDICT_DT_S`), with the robot extrapolated at its tracked
 velocity; between two predictions the predicted zone moves with the walker. The field is rebuilt
 from the static zones and these zones every step, analytically, and the robot runs the core's
-sliding-mode law on it (:func:`ispace_viz.core.sim.control_step`). The controller also keeps the
+sliding-mode law on it (:func:`ispace_viz.core.run.sim.control_step`). The controller also keeps the
 walkers' record and the body-to-body distances (collisions are body-disc overlaps).
 """
 
@@ -24,11 +24,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ispace_viz.core.engine import Controls, Episode
-from ispace_viz.core.field import NavigationField, concat_samples
-from ispace_viz.core.geometry import SecurityEllipse
-from ispace_viz.core.record import Trajectory
-from ispace_viz.core.sim import control_step
+from ispace_viz.core.field.navigation import NavigationField, concat_samples
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
+from ispace_viz.core.run.engine import Controls, Episode
+from ispace_viz.core.run.record import Trajectory
+from ispace_viz.core.run.sim import control_step
 from ispace_viz.core.world import PREDICT_MODES, Scene
 from ispace_viz.learn.prediction import (
     PREDICT_DT_S,
@@ -249,7 +249,7 @@ class WalkerRun:
 def run_worlds(scene: Scene, ctrl: WalkerController, starts: Array, record: str = "outcome",
                cancel: threading.Event | None = None) -> list[WalkerRun]:
     """Run K robots from starts (K, 3), robot k among world k's walkers, on the engine (one episode;
-    a set ``cancel`` raises :class:`~ispace_viz.core.engine.Cancelled`)."""
+    a set ``cancel`` raises :class:`~ispace_viz.core.run.engine.Cancelled`)."""
     ep = Episode(scene, ctrl, starts, record, cancel=cancel)
     ctrl.episode = ep
     ep.run()

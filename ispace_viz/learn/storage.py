@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.core.sim import Trajectory
+from ispace_viz.core.run.sim import Trajectory
 from ispace_viz.jsonout import dumps
 from ispace_viz.learn.models import MODEL_CLASSES, array_prefix
 from ispace_viz.learn.results import LearnResult, config_dict, config_from_dict

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, signed_distances
+from ispace_viz.core.geometry.ellipse import EllipseArrays, signed_distances
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.rollout import Controller, sliding_controller, steer_to
 

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, signed_distances
-from ispace_viz.core.sim import Trajectory
+from ispace_viz.core.geometry.ellipse import EllipseArrays, signed_distances
+from ispace_viz.core.run.sim import Trajectory
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.models import goal_bearing, rotate
 from ispace_viz.learn.scan import range_scan

@@ -18,8 +18,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ispace_viz.core.control import ControllerParams, sliding_surface, speed_profile, steering_angle
-from ispace_viz.core.robot import tricycle_step
+from ispace_viz.core.control.law import ControllerParams, sliding_surface, speed_profile, steering_angle
+from ispace_viz.core.control.robot import tricycle_step
 from ispace_viz.core.walkers import disc_zone_distances, walker_zone
 from ispace_viz.core.world import Scene, WalkerConfig
 from ispace_viz.learn.teachers import GuidingStyle, StyleParams

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, ellipse_gap, signed_distances
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, ellipse_gap, signed_distances
 from ispace_viz.core.world import WallConfig
 
 #: Draws per zone (and per start/goal point) before the whole scene is drawn again.

@@ -3,7 +3,7 @@
 :func:`study_tasks` builds and validates every scene of every parameter set up front (so a bad
 value stops the study before anything runs, as one line naming the study file and the key);
 :func:`run_task` is what a worker runs: the start grid of the scene and one
-:func:`~ispace_viz.core.batch.rollout` of all its starts, reduced to the counts a row needs.
+:func:`~ispace_viz.core.run.batch.rollout` of all its starts, reduced to the counts a row needs.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ispace_viz.core.batch import END_REASONS, rollout, start_grid
+from ispace_viz.core.run.batch import END_REASONS, rollout, start_grid
 from ispace_viz.core.world import Scene
 from ispace_viz.scene import SceneError, apply_values, load_scene, parse_scene
 from ispace_viz.study.family import FamilyInfeasible, FamilySpec, family_scene

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ispace_viz.app import layers, meshes
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distances
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 

@@ -14,7 +14,7 @@ from ispace_viz.app.replay_data import (
     pose_at,
     scene_fingerprint,
 )
-from ispace_viz.core.sim import Trajectory
+from ispace_viz.core.run.sim import Trajectory
 from ispace_viz.scene import loads_scene, scene_to_toml
 from tests.app.replay_fixtures import three_runs
 

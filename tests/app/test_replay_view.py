@@ -10,7 +10,7 @@ import viser
 
 from ispace_viz.app.replay_data import RUNS, ReplayRuns, pose_at
 from ispace_viz.app.replay_view import COLORS, INSIDE_ZONE, ReplayView
-from ispace_viz.core.sim import run
+from ispace_viz.core.run.sim import run
 from ispace_viz.scene import load_scene
 from tests.app.replay_fixtures import learned_runs
 from tests.conftest import SCENES

@@ -310,7 +310,7 @@ def test_gradient_lines_stay_inside_the_room():
     from dataclasses import replace
 
     from ispace_viz.app.layers import compute_streamline_segments
-    from ispace_viz.core.geometry import SecurityEllipse
+    from ispace_viz.core.geometry.ellipse import SecurityEllipse
     from ispace_viz.scene import load_scene
     from tests.conftest import scene_path
 
@@ -372,7 +372,7 @@ def test_a_drag_into_overlap_is_refused_and_the_scene_kept(app):
     there): the change is refused with one line naming both, and the current scene keeps running."""
     from dataclasses import replace as dc_replace
 
-    from ispace_viz.core.geometry import SecurityEllipse
+    from ispace_viz.core.geometry.ellipse import SecurityEllipse
 
     before = app.scene.obstacles
     z0 = before[0]

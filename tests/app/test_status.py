@@ -7,7 +7,7 @@ import math
 
 from ispace_viz.app.gizmos import Coalescer
 from ispace_viz.app.status import Snapshot, format_status, take_snapshot
-from ispace_viz.core.sim import Simulation
+from ispace_viz.core.run.sim import Simulation
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 

@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 
-from ispace_viz.core.sim import run
+from ispace_viz.core.run.sim import run
 from tests.app.conftest import make_app
 from tests.browser.conftest import wait_for_canvas
 from tests.browser.test_sandbox_browser import _projector

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.batch import start_grid
-from ispace_viz.core.field import NavigationField
-from ispace_viz.core.geometry import SecurityEllipse, ellipse_gap
-from ispace_viz.core.walls import ellipse_line_gaps, room_walls
+from ispace_viz.core.field.navigation import NavigationField
+from ispace_viz.core.field.walls import ellipse_line_gaps, room_walls
+from ispace_viz.core.geometry.ellipse import SecurityEllipse, ellipse_gap
+from ispace_viz.core.run.batch import start_grid
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
 
 MARGIN = WallConfig.margin

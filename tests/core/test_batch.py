@@ -7,8 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ispace_viz.core.batch import END_REASONS, rollout, start_grid
-from ispace_viz.core.sim import run, summarize
+from ispace_viz.core.run.batch import END_REASONS, rollout, start_grid
+from ispace_viz.core.run.sim import run, summarize
 from ispace_viz.core.world import WallConfig
 from ispace_viz.scene import load_scene
 from tests.conftest import PATH_ATOL, scene_path
@@ -86,7 +86,8 @@ def test_end_codes_and_empty_batch():
 
 def test_batch_in_blocks_on_threads_is_bit_identical(monkeypatch):
     """Robots in blocks on 1 or 2 threads end exactly where the unblocked batch ends them."""
-    from ispace_viz.core import batch, parallel
+    from ispace_viz.core.backend import parallel
+    from ispace_viz.core.run import batch
 
     scene = load_scene(scene_path("cluttered_room")).scene
     scene = replace(scene, sim=replace(scene.sim, duration=3.0))

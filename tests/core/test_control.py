@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core.control import (
+from ispace_viz.core.control.law import (
     ControllerParams,
     equivalent_control,
     fold,
@@ -13,9 +13,9 @@ from ispace_viz.core.control import (
     reaching_time_bound,
     sliding_surface,
 )
-from ispace_viz.core.field import build_field, zone_field
-from ispace_viz.core.geometry import SecurityEllipse
-from ispace_viz.core.robot import tricycle_step, wrap
+from ispace_viz.core.control.robot import tricycle_step, wrap
+from ispace_viz.core.field.navigation import build_field, zone_field
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
 
 
 def test_fold_keeps_error_within_a_quarter_turn():
@@ -96,7 +96,7 @@ def test_reaching_bound_reduces_to_spec_formula_for_the_sign_law():
 
 
 def test_overshoot_epsilon_is_theta0_v_dt_over_L_for_the_saturated_law_only():
-    from ispace_viz.core.control import overshoot_epsilon
+    from ispace_viz.core.control.law import overshoot_epsilon
 
     sat = ControllerParams(law="saturated", amplitude=1.2, epsilon=0.05)
     assert overshoot_epsilon(sat, 0.5, 0.4, 0.01) == pytest.approx(1.2 * 0.5 * 0.01 / 0.4)

@@ -16,11 +16,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ispace_viz.core.batch import rollout
-from ispace_viz.core.control import ControllerParams, integration_substeps
-from ispace_viz.core.guard import barrier_steering, verify_step
+from ispace_viz.core.control.guard import barrier_steering, verify_step
+from ispace_viz.core.control.law import ControllerParams, integration_substeps
 from ispace_viz.core.rules import LEFT_ROOM
-from ispace_viz.core.sim import run, substeps_of, summarize
+from ispace_viz.core.run.batch import rollout
+from ispace_viz.core.run.sim import run, substeps_of, summarize
 from ispace_viz.scene import SceneError, load_scene
 from tests.conftest import SCENES, scene_path
 from tests.core.hard_starts import hard_starts, random_scene

@@ -8,12 +8,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ispace_viz.core.batch import rollout, start_grid
-from ispace_viz.core.engine import Cancelled, Episode, run_episodes
-from ispace_viz.core.metrics import run_metrics, summarize
-from ispace_viz.core.record import Trajectory
 from ispace_viz.core.rules import NO_ZONE_CLEARANCE, recorded_clearance, zone_clearance
-from ispace_viz.core.sim import Simulation, SlidingController, run
+from ispace_viz.core.run.batch import rollout, start_grid
+from ispace_viz.core.run.engine import Cancelled, Episode, run_episodes
+from ispace_viz.core.run.metrics import run_metrics, summarize
+from ispace_viz.core.run.record import Trajectory
+from ispace_viz.core.run.sim import Simulation, SlidingController, run
 from ispace_viz.learn.metrics import REPLAY_RUN_KEYS, replay_metrics
 from ispace_viz.learn.rollout import steer_to
 from ispace_viz.learn.teachers import teacher_controller
@@ -189,7 +189,7 @@ def test_a_live_run_on_the_vector_path_keeps_last_and_its_live_record():
 def test_row_recorder_keeps_every_row_across_blocks_growth_and_views():
     """The one robot's record: rows wait in blocks and the columns grow, but a view taken at any
     time shows exactly the rows appended so far, and earlier views are never written again."""
-    from ispace_viz.core.record import RowRecorder
+    from ispace_viz.core.run.record import RowRecorder
 
     rec = RowRecorder(capacity=100)
     rng = np.random.default_rng(0)

@@ -7,7 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from ispace_viz.core.fast import (
+from ispace_viz.core.control.robot import tricycle_step, wrap
+from ispace_viz.core.run.sim import Simulation, control_step
+from ispace_viz.core.scalar.step import (
     FastPathUnavailable,
     ScalarController,
     ScalarField,
@@ -15,8 +17,6 @@ from ispace_viz.core.fast import (
     tricycle_step_scalar,
     wrap_scalar,
 )
-from ispace_viz.core.robot import tricycle_step, wrap
-from ispace_viz.core.sim import Simulation, control_step
 from ispace_viz.scene import load_scene
 from tests.conftest import SCENES
 
@@ -65,7 +65,7 @@ def _close(a, b, what: str, tol: float = 1e-12) -> None:
 def test_scalar_step_equals_control_step(path, walls, guard):
     from dataclasses import replace
 
-    from ispace_viz.core.guard import escape_frame, saddle_escape
+    from ispace_viz.core.control.guard import escape_frame, saddle_escape
     from ispace_viz.core.world import WallConfig
 
     scene = load_scene(path).scene
@@ -154,7 +154,7 @@ def test_exact_zone_centre_falls_back_to_the_kernel():
 
     import pytest
 
-    from ispace_viz.core.fast import FastPathUnavailable
+    from ispace_viz.core.scalar.step import FastPathUnavailable
     from tests.conftest import scene_path
 
     scene = load_scene(scene_path("circle_equivalent_point")).scene
@@ -202,8 +202,8 @@ def test_end_code_scalar_equals_end_code():
 @pytest.mark.parametrize("name", ["cluttered_room", "circle_equivalent_point"])
 def test_zone_twins_equal_their_vectorized_functions(name):
     """ScalarField.signed_distance / zone_derivatives / evaluate, one to one against the kernel."""
-    from ispace_viz.core.field import _zone_derivatives
-    from ispace_viz.core.geometry import signed_distances
+    from ispace_viz.core.field.navigation import _zone_derivatives
+    from ispace_viz.core.geometry.ellipse import signed_distances
     from tests.conftest import scene_path
 
     scene = load_scene(scene_path(name)).scene
@@ -242,7 +242,7 @@ def test_scalar_field_at_junctions_and_walls_equals_the_kernel(name, monkeypatch
     although Eberly's iteration runs only for the zones the distance bounds cannot rule out."""
     from dataclasses import replace
 
-    import ispace_viz.core.fast_field as fast_field
+    import ispace_viz.core.scalar.field as fast_field
     from ispace_viz.core.world import WallConfig
     from tests.conftest import scene_path
 

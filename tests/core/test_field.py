@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core.field import build_field, streamlines
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distance, to_local
+from ispace_viz.core.field.navigation import build_field, streamlines
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distance, to_local
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
@@ -251,7 +251,7 @@ def test_three_zone_blend_is_continuous_with_exact_jacobian(walls):
 
 @pytest.mark.parametrize("walls", [True, False], ids=["walls", "open_plane"])
 def test_robots_cross_a_triple_junction_without_stalling(walls):
-    from ispace_viz.core.batch import rollout
+    from ispace_viz.core.run.batch import rollout
 
     sc = triple_junction_scene(walls)
     f = sc.build_field()

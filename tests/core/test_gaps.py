@@ -5,9 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core.field import build_field
-from ispace_viz.core.gaps import clearly_overlapping, pair_gap, separation_bounds, zone_gaps, zone_gaps_all_pairs
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distance
+from ispace_viz.core.field.navigation import build_field
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distance
+from ispace_viz.core.geometry.gaps import (
+    clearly_overlapping,
+    pair_gap,
+    separation_bounds,
+    zone_gaps,
+    zone_gaps_all_pairs,
+)
 from ispace_viz.core.walkers import path_zone
 
 

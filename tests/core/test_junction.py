@@ -13,9 +13,10 @@ import contextlib
 import numpy as np
 import pytest
 
-from ispace_viz.core import junction, kernels
-from ispace_viz.core.field import NavigationField, build_field
-from ispace_viz.core.geometry import SecurityEllipse, signed_distances, two_closest
+from ispace_viz.core.backend import kernels
+from ispace_viz.core.field import junction
+from ispace_viz.core.field.navigation import NavigationField, build_field
+from ispace_viz.core.geometry.ellipse import SecurityEllipse, signed_distances, two_closest
 
 SWITCHING = ("d1", "d2", "k1", "k2", "lam", "inside", "normal1", "normal2")
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core import kernels
-from ispace_viz.core.eberly import NEWTON_STOP, _signed_distance_parts_numpy, two_closest_numpy
-from ispace_viz.core.fast import FastPathUnavailable, ScalarField
-from ispace_viz.core.field import _zone_derivatives_numpy
-from ispace_viz.core.geometry import EllipseArrays, inside
+from ispace_viz.core.backend import kernels
+from ispace_viz.core.field.navigation import _zone_derivatives_numpy
+from ispace_viz.core.geometry.eberly import NEWTON_STOP, _signed_distance_parts_numpy, two_closest_numpy
+from ispace_viz.core.geometry.ellipse import EllipseArrays, inside
+from ispace_viz.core.scalar.step import FastPathUnavailable, ScalarField
 from ispace_viz.scene import load_scene
 from tests.conftest import ROOT, SCENES
 
@@ -125,7 +125,7 @@ def test_interactive_work_never_imports_numba():
 
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     code = (
-        "import sys; from ispace_viz.scene import load_scene; from ispace_viz.core.sim import Simulation\n"
+        "import sys; from ispace_viz.scene import load_scene; from ispace_viz.core.run.sim import Simulation\n"
         "from ispace_viz.app import layers\n"
         "sc = load_scene('scenes/cluttered_room.toml').scene; f = sc.build_field()\n"
         "layers.compute_arrow_segments(f, sc.room, 50); layers.equidistant_line_segments(f, sc.room)\n"

@@ -13,12 +13,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ispace_viz.core.batch import rollout
-from ispace_viz.core.control import ControllerParams
-from ispace_viz.core.field import streamlines
-from ispace_viz.core.geometry import SecurityEllipse
-from ispace_viz.core.guard import escape_frame, saddle_escape
+from ispace_viz.core.control.guard import escape_frame, saddle_escape
+from ispace_viz.core.control.law import ControllerParams
+from ispace_viz.core.field.navigation import streamlines
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
 from ispace_viz.core.rules import LEFT_ROOM
+from ispace_viz.core.run.batch import rollout
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
 from ispace_viz.scene import load_scene
 from tests.conftest import SCENES, scene_path

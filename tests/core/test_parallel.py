@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core import parallel
+from ispace_viz.core.backend import parallel
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.robot import tricycle_rates, tricycle_step, wrap
+from ispace_viz.core.control.robot import tricycle_rates, tricycle_step, wrap
 
 
 def fine_rk4(x, y, phi, v, theta, L, dt, n=2000):

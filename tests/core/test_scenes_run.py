@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core.sim import run, summarize
+from ispace_viz.core.run.sim import run, summarize
 from ispace_viz.scene import load_scene
 from tests.conftest import SCENES
 

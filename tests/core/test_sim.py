@@ -8,8 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ispace_viz.core.geometry import SecurityEllipse
-from ispace_viz.core.sim import Simulation, Trajectory, run, summarize
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
+from ispace_viz.core.run.sim import Simulation, Trajectory, run, summarize
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path

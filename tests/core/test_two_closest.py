@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core.geometry import (
+from ispace_viz.core.geometry.ellipse import (
     EllipseArrays,
     ray_ellipse_distance,
     signed_distances,

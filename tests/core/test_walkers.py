@@ -5,8 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core.field import build_field, streamlines
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, inside, ray_ellipse_distance, signed_distances
+from ispace_viz.core.field.navigation import build_field, streamlines
+from ispace_viz.core.geometry.ellipse import (
+    EllipseArrays,
+    SecurityEllipse,
+    inside,
+    ray_ellipse_distance,
+    signed_distances,
+)
 from ispace_viz.core.walkers import body_gaps, path_zone, ray_disc_distance, walker_zone
 
 

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from ispace_viz.core.engine import run_episodes
+from ispace_viz.core.run.engine import run_episodes
 from ispace_viz.learn.models import KINDS, PBG, VFB, PBGShared, goal_bearing, make_model, parse_models
 from ispace_viz.learn.rollout import sliding_controller
 from ispace_viz.learn.tracing import start_poses, trace

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.robot import wrap
+from ispace_viz.core.control.robot import wrap
 from ispace_viz.figures.fig6_long_wall import MORE, along_wall_numbers
 from ispace_viz.learn.models import KINDS, PBG
 from ispace_viz.scene import load_scene

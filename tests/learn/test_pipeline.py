@@ -8,8 +8,8 @@ import threading
 import numpy as np
 import pytest
 
-from ispace_viz.core.engine import Cancelled, run_episodes
-from ispace_viz.core.sim import Trajectory, run
+from ispace_viz.core.run.engine import Cancelled, run_episodes
+from ispace_viz.core.run.sim import Trajectory, run
 from ispace_viz.jsonout import dumps
 from ispace_viz.learn.pipeline import (
     LearnConfig,
@@ -61,7 +61,7 @@ def test_result_contract(fig9):
 
 
 def test_sliding_teacher_is_the_core_controller():
-    """The batched teacher rollout reproduces ispace_viz.core.sim.run step for step."""
+    """The batched teacher rollout reproduces ispace_viz.core.run.sim.run step for step."""
     scene = load_scene(scene_path("paper_fig9")).scene
     r = scene.robot
     ours = run_episodes(scene, sliding_controller(scene), np.array([[r.start[0], r.start[1], r.heading]] * 2))[0]

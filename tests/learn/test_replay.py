@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, signed_distances
+from ispace_viz.core.geometry.ellipse import EllipseArrays, signed_distances
 from ispace_viz.learn.replay import SAFETY_MARGIN_M, safety_layer
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core.geometry import EllipseArrays, inside
+from ispace_viz.core.geometry.ellipse import EllipseArrays, inside
 from ispace_viz.learn.scan import (
     range_scan,
     range_scan_batched,
@@ -140,7 +140,7 @@ def test_scan_one_without_obstacles_sees_the_walls():
 
 def test_batched_scan_in_blocks_on_threads_is_bit_identical(monkeypatch):
     """Blocks of poses on 1, 2 or 3 threads: the same bits as one block (all poses in the room)."""
-    from ispace_viz.core import parallel
+    from ispace_viz.core.backend import parallel
     from ispace_viz.learn import scan
 
     scene = load_scene(scene_path("cluttered_room")).scene

@@ -41,9 +41,9 @@ def test_walker_zone_moves_with_the_walker():
 def test_delta_along_a_crowded_walker_run_is_the_all_pairs_clamp():
     """The robot's field is rebuilt every step from the walkers' predicted zones; its δ, min_gap and
     overlap list at every step are those of sampling every pair of zones (core.gaps reference)."""
-    from ispace_viz.core.gaps import pair_gap, zone_gaps_all_pairs
-    from ispace_viz.core.robot import tricycle_step
-    from ispace_viz.core.walls import ellipse_line_gaps
+    from ispace_viz.core.control.robot import tricycle_step
+    from ispace_viz.core.field.walls import ellipse_line_gaps
+    from ispace_viz.core.geometry.gaps import pair_gap, zone_gaps_all_pairs
     from ispace_viz.core.world import HABITS, WalkerConfig
 
     base = load_scene(scene_path("fig4_two_walkers")).scene

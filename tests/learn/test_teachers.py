@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from ispace_viz.commands.learn import format_styles
-from ispace_viz.core.engine import run_episodes
-from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
+from ispace_viz.core.run.engine import run_episodes
 from ispace_viz.learn.metrics import path_deviation
 from ispace_viz.learn.pipeline import compare_styles
 from ispace_viz.learn.teachers import STYLES, TEACHERS, GuidingStyle, passing_sides, teacher_controller

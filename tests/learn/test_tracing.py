@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.engine import run_episodes
-from ispace_viz.core.geometry import EllipseArrays, signed_distances
+from ispace_viz.core.geometry.ellipse import EllipseArrays, signed_distances
+from ispace_viz.core.run.engine import run_episodes
 from ispace_viz.learn.rollout import sliding_controller
 from ispace_viz.learn.tracing import split_starts, start_poses, subset, trace
 from ispace_viz.scene import load_scene

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distances
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distances
 from ispace_viz.core.world import HABITS, RobotConfig, Scene, WalkerConfig
 from ispace_viz.learn.habits import observe_walker
 from ispace_viz.learn.walkers import Crowd, Others

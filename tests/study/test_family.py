@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from ispace_viz.core.geometry import EllipseArrays, ellipse_gap, signed_distances
+from ispace_viz.core.geometry.ellipse import EllipseArrays, ellipse_gap, signed_distances
 from ispace_viz.core.world import WallConfig
 from ispace_viz.scene import parse_scene
 from ispace_viz.study.family import FamilyInfeasible, FamilySpec, family_scene, scene_rng

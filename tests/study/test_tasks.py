@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.batch import END_REASONS, rollout, start_grid
+from ispace_viz.core.run.batch import END_REASONS, rollout, start_grid
 from ispace_viz.study.spec import loads_study
 from ispace_viz.study.tasks import run_task, study_tasks
 from tests.conftest import ROOT

@@ -9,7 +9,7 @@ f is decreasing there with the root's sign change from + to −. Newton runs on
 H(t) = (f(t) + 1)^(−1/2) − 1, which has the same root, is increasing and concave (a power mean
 with exponent −2 of affine functions of t), and is exactly linear when one term vanishes: started
 left of the root it climbs to it monotonically, in a few vectorized steps rather than a per-point
-loop. :mod:`ispace_viz.core.geometry` re-exports everything public here.
+loop. :mod:`ispace_viz.core.geometry.ellipse` re-exports everything public here.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ispace_viz.core import kernels
+from ispace_viz.core.backend import kernels
 
 Array = np.ndarray
 
@@ -49,7 +49,7 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
 
     Each element runs its own Newton iteration and stops right after a step below
     NEWTON_STOP·(t + a²), so an element's result never depends on the other elements (the
-    scalar fast path, :func:`ispace_viz.core.fast.closest_local_scalar`, is the same iteration).
+    scalar fast path, :func:`ispace_viz.core.scalar.step.closest_local_scalar`, is the same iteration).
     The arrays are compacted once most elements have converged (typically after 3–4 steps).
     Written with in-place ufuncs and without ``np.where``/``np.hypot`` (both are slow on large
     arrays): this loop is the hot path of every field evaluation.
@@ -146,7 +146,7 @@ def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 4
 def _signed_distance_parts(lx: Array, ly: Array, a: Array, b: Array) -> tuple[Array, Array, Array]:
     """Signed distance and the local outward normal's (x, y) for local coordinates lx, ly.
 
-    Large inputs go to the compiled twin (bit-identical, :mod:`ispace_viz.core.kernels`).
+    Large inputs go to the compiled twin (bit-identical, :mod:`ispace_viz.core.backend.kernels`).
     """
     shape = np.broadcast_shapes(np.shape(lx), np.shape(ly), np.shape(a), np.shape(b))
     if kernels.use_for(shape[0] if shape else 1):  # points: (N,) or (N, K) point × zone pairs

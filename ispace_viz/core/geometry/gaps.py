@@ -1,6 +1,6 @@
 """Gaps between security zones: what clamps the boundary layer δ (SPEC §4) and flags overlaps.
 
-:func:`ispace_viz.core.field.build_field` clamps δ to 95% of the smallest gap between two zones'
+:func:`ispace_viz.core.field.navigation.build_field` clamps δ to 95% of the smallest gap between two zones'
 boundaries and lists the pairs that overlap (gap ≤ 0). The gap of a pair is *sampled*
 (:func:`pair_gap`: 1,024 points of each boundary, both ways, ~0.5 ms), and a field with walkers is
 rebuilt every step: K(K − 1)/2 sampled gaps a step (20 walkers: ~90 ms). :func:`zone_gaps` gives
@@ -26,7 +26,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, ellipse_gap
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, ellipse_gap
 
 Array = np.ndarray
 

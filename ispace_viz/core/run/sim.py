@@ -1,9 +1,9 @@
 """The sliding-mode law as a controller, the live single-robot run and the headless run.
 
 :func:`control_step` is the vectorized law (the source of truth); :class:`SlidingController` is it
-as an engine controller, with the scalar twin of :mod:`ispace_viz.core.fast` for one robot.
+as an engine controller, with the scalar twin of :mod:`ispace_viz.core.scalar.step` for one robot.
 :class:`Simulation` is the one mutable object of a live run: the scene, the field built from it
-and an :class:`~ispace_viz.core.engine.Episode` of one robot, advanced by fixed steps of dt; the
+and an :class:`~ispace_viz.core.run.engine.Episode` of one robot, advanced by fixed steps of dt; the
 run rules, time grid and record are the engine's.
 """
 
@@ -14,13 +14,13 @@ from functools import cached_property
 
 import numpy as np
 
-from ispace_viz.core.control import integration_substeps, sliding_mode_law, speed_profile
-from ispace_viz.core.engine import Controller, Controls, Episode
-from ispace_viz.core.fast import FastPathUnavailable, ScalarController, ScalarField, ScalarSample, ScalarStep
-from ispace_viz.core.field import NavigationField
-from ispace_viz.core.metrics import heading_total_variation, reaching, run_metrics, summarize, switch_count
-from ispace_viz.core.record import LiveRecord, Trajectory
+from ispace_viz.core.control.law import integration_substeps, sliding_mode_law, speed_profile
+from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.rules import max_steps_of
+from ispace_viz.core.run.engine import Controller, Controls, Episode
+from ispace_viz.core.run.metrics import heading_total_variation, reaching, run_metrics, summarize, switch_count
+from ispace_viz.core.run.record import LiveRecord, Trajectory
+from ispace_viz.core.scalar.step import FastPathUnavailable, ScalarController, ScalarField, ScalarSample, ScalarStep
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
@@ -47,7 +47,7 @@ def control_step(scene: Scene, field: NavigationField, x: Array, y: Array, phi: 
     """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) for N robots at their poses,
     for one integration step h (default dt / :func:`substeps_of`; the guard checks that step exactly).
 
-    Scalar twin: :meth:`ispace_viz.core.fast.ScalarController.control_step`.
+    Scalar twin: :meth:`ispace_viz.core.scalar.step.ScalarController.control_step`.
     """
     points = np.stack([x, y], -1)
     sample = field.evaluate(points)

@@ -4,7 +4,7 @@ The conformal map sends the outside of the ellipse onto the outside of the circl
 unit sink at the goal's image ζ_g and a source of strength q at ζ = 0 give the complex potential
 W = log(ζ − ζ_g) − q log ζ. Equivalent point placement q = r₀/(r₀ + |ζ_g|) puts the only
 stagnation point on the boundary, so no gradient line enters. Vectorized over points and zones;
-the scene's switching and blending of these fields is :mod:`ispace_viz.core.junction`.
+the scene's switching and blending of these fields is :mod:`ispace_viz.core.field.junction`.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core import kernels
-from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.backend import kernels
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
 
 Array = np.ndarray
 
@@ -79,7 +79,7 @@ def _zone_derivatives(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array, Ar
     Only points inside a zone (its centre, its focal segment) or at the goal can divide by
     zero here; the callers replace those values (push-out normal, goal guard), so the
     floating-point warnings are silenced rather than printed into a live sandbox's log.
-    Large inputs go to the compiled twin (:func:`ispace_viz.core.kernels.zone_derivatives`).
+    Large inputs go to the compiled twin (:func:`ispace_viz.core.backend.kernels.zone_derivatives`).
     """
     if kernels.use_for(math.prod(np.broadcast_shapes(np.shape(z), np.shape(zp.q)))):
         return kernels.zone_derivatives(z, zp.center, zp.rot, zp.c, zp.zeta_goal, zp.q)

@@ -1,9 +1,9 @@
 """Scalar twins of the steering guards (SPEC §9) for the one live robot, on Python floats.
 
-Each function mirrors one of :mod:`ispace_viz.core.guard`, formula for formula (with
-:func:`ispace_viz.core.guard.escape_frame` inlined into the escape), and is tested against it in
+Each function mirrors one of :mod:`ispace_viz.core.control.guard`, formula for formula (with
+:func:`ispace_viz.core.control.guard.escape_frame` inlined into the escape), and is tested against it in
 tests/core/test_fast.py. The field constants (goal, saddles) come from
-:class:`ispace_viz.core.fast.ScalarField`; the sample is its ``ScalarSample``.
+:class:`ispace_viz.core.scalar.step.ScalarField`; the sample is its ``ScalarSample``.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ _HALF_PI = 0.5 * math.pi
 
 def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, phi: float, v: float, rate: float,
                             d2: float = math.inf, n2x: float = 0.0, n2y: float = 0.0) -> float:
-    """Twin of :func:`ispace_viz.core.guard.barrier_steering` for one robot and its two closest boundaries."""
+    """Twin of :func:`ispace_viz.core.control.guard.barrier_steering` for one robot and its two closest boundaries."""
     ex, ey = math.cos(phi), math.sin(phi)
     approach = -v * (nx * ex + ny * ey)
     allowed = rate * max(d, 0.0)
@@ -34,7 +34,7 @@ def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, phi: f
 
 def verify_step_scalar(sf, theta: float, x: float, y: float, phi: float, v: float, h: float, rate: float,
                        d1: float, n1x: float, n1y: float, arc) -> float:
-    """Twin of :func:`ispace_viz.core.guard.verify_step` for one robot (``sf`` a ScalarField; ``arc(θ)``
+    """Twin of :func:`ispace_viz.core.control.guard.verify_step` for one robot (``sf`` a ScalarField; ``arc(θ)``
     the end point (x, y) of the step with steering θ: the exact arc of ``fast.tricycle_step_scalar``)."""
     reach = abs(v) * h
     if not d1 < reach:
@@ -49,7 +49,7 @@ def verify_step_scalar(sf, theta: float, x: float, y: float, phi: float, v: floa
 
 
 def saddle_escape_scalar(sf, s, px: float, py: float, ratio: float) -> tuple[float, ...]:
-    """Twin of :func:`ispace_viz.core.guard.saddle_escape` with ``escape_frame``, for one point.
+    """Twin of :func:`ispace_viz.core.control.guard.saddle_escape` with ``escape_frame``, for one point.
 
     Returns (ρ_x, ρ_y, J00, J01, J10, J11) of the guarded direction field ρ_des.
     """

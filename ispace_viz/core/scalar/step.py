@@ -8,20 +8,20 @@ tested against it one to one (tests/core/test_fast.py):
 ==================================  ===============================================
 scalar twin (this module)           vectorized source of truth
 ==================================  ===============================================
-:func:`wrap_scalar`                 :func:`ispace_viz.core.robot.wrap`
-:func:`closest_local_scalar`        ``ispace_viz.core.eberly._closest_local``
-:meth:`ScalarField.signed_distance` :func:`ispace_viz.core.geometry.signed_distances` (one zone)
-:meth:`ScalarField.zone_derivatives` ``ispace_viz.core.field._zone_derivatives``
-:meth:`ScalarField.evaluate`        :meth:`ispace_viz.core.field.NavigationField.evaluate`
-:meth:`ScalarController.control_step` :func:`ispace_viz.core.sim.control_step` (eq 12–17)
-:func:`tricycle_step_scalar`        :func:`ispace_viz.core.robot.tricycle_step`
+:func:`wrap_scalar`                 :func:`ispace_viz.core.control.robot.wrap`
+:func:`closest_local_scalar`        ``ispace_viz.core.geometry.eberly._closest_local``
+:meth:`ScalarField.signed_distance` :func:`ispace_viz.core.geometry.ellipse.signed_distances` (one zone)
+:meth:`ScalarField.zone_derivatives` ``ispace_viz.core.field.navigation._zone_derivatives``
+:meth:`ScalarField.evaluate`        :meth:`ispace_viz.core.field.navigation.NavigationField.evaluate`
+:meth:`ScalarController.control_step` :func:`ispace_viz.core.run.sim.control_step` (eq 12–17)
+:func:`tricycle_step_scalar`        :func:`ispace_viz.core.control.robot.tricycle_step`
 :func:`end_code_scalar`             :func:`ispace_viz.core.rules.end_code`
 ==================================  ===============================================
 
-The field's twins live in :mod:`ispace_viz.core.fast_field` (re-exported here). Also:
+The field's twins live in :mod:`ispace_viz.core.scalar.field` (re-exported here). Also:
 :meth:`ScalarField.boundary_derivatives` twins ``NavigationField._boundary_derivatives``
-(a zone's or a wall's field, SPEC §8), and :mod:`ispace_viz.core.fast_guard` holds the twins of
-the steering guards of :mod:`ispace_viz.core.guard` (SPEC §9). The constants are read from a
+(a zone's or a wall's field, SPEC §8), and :mod:`ispace_viz.core.scalar.guard` holds the twins of
+the steering guards of :mod:`ispace_viz.core.control.guard` (SPEC §9). The constants are read from a
 built :class:`NavigationField` and :class:`Scene`. Anything outside
 the generic case (a division by zero at an ellipse centre or a focal point) raises
 :class:`FastPathUnavailable`, and the caller computes that step with the vectorized kernel.
@@ -33,17 +33,17 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from ispace_viz.core.control import barrier_rate_for, integration_substeps
-from ispace_viz.core.fast_field import (  # noqa: F401 - re-exported: the field's scalar twins
+from ispace_viz.core.control.law import barrier_rate_for, integration_substeps
+from ispace_viz.core.control.robot import STRAIGHT_EPS
+from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules
+from ispace_viz.core.scalar.field import (  # noqa: F401 - re-exported: the field's scalar twins
     PRUNE_MARGIN_M,
     FastPathUnavailable,
     ScalarField,
     ScalarSample,
     closest_local_scalar,
 )
-from ispace_viz.core.fast_guard import barrier_steering_scalar, saddle_escape_scalar, verify_step_scalar
-from ispace_viz.core.robot import STRAIGHT_EPS
-from ispace_viz.core.rules import GOAL, LEFT_ROOM, RUNNING, TIMEOUT, EpisodeRules
+from ispace_viz.core.scalar.guard import barrier_steering_scalar, saddle_escape_scalar, verify_step_scalar
 from ispace_viz.core.world import Scene
 
 _PI = math.pi
@@ -53,7 +53,7 @@ _INF = math.inf
 
 
 class ScalarStep(NamedTuple):
-    """Controls of one step (the scalar twin of :class:`ispace_viz.core.engine.Controls`, λ in the sample)."""
+    """Controls of one step (the scalar twin of :class:`ispace_viz.core.run.engine.Controls`, λ in the sample)."""
 
     theta: float
     v: float
@@ -64,7 +64,7 @@ class ScalarStep(NamedTuple):
     sample: ScalarSample
 
 def wrap_scalar(angle: float) -> float:
-    """Map an angle to (−π, π] exactly like :func:`ispace_viz.core.robot.wrap`."""
+    """Map an angle to (−π, π] exactly like :func:`ispace_viz.core.control.robot.wrap`."""
     a = (angle + _PI) % _TWO_PI - _PI
     return a + _TWO_PI if a <= -_PI else a
 
@@ -103,9 +103,9 @@ class ScalarController:
     def control_step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
         """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose.
 
-        Twin of :func:`ispace_viz.core.sim.control_step` (fold, sliding_surface,
+        Twin of :func:`ispace_viz.core.run.sim.control_step` (fold, sliding_surface,
         path_curvature_term, steering_angle and speed_profile written inline, in their order; the
-        guards of :func:`ispace_viz.core.control.sliding_mode_law` from :mod:`ispace_viz.core.fast_guard`).
+        guards of :func:`ispace_viz.core.control.law.sliding_mode_law` from :mod:`ispace_viz.core.scalar.guard`).
         """
         s = sf.evaluate(x, y)
         rx, ry = s.rho_x, s.rho_y
@@ -166,7 +166,7 @@ class ScalarController:
 
 def tricycle_step_scalar(x: float, y: float, phi: float, v: float, theta: float, wheelbase: float,
                          dt: float) -> tuple[float, float, float]:
-    """Exact constant-(v, θ) arc over dt (twin of :func:`ispace_viz.core.robot.tricycle_step`, SPEC §1)."""
+    """Exact constant-(v, θ) arc over dt (twin of :func:`ispace_viz.core.control.robot.tricycle_step`, SPEC §1)."""
     u = v * math.cos(theta)
     omega = v * math.sin(theta) / wheelbase
     dphi = omega * dt

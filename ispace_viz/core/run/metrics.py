@@ -1,6 +1,6 @@
 """A run's metrics, computed from its record (one function per concept).
 
-:func:`run_metrics` is the one place that turns a :class:`~ispace_viz.core.record.Trajectory` into
+:func:`run_metrics` is the one place that turns a :class:`~ispace_viz.core.run.record.Trajectory` into
 its outcome numbers (reached, entered, clearance, path length, heading TV, β flips, …);
 :func:`summarize` (``ispace-viz run --json``) and the learner's replay metrics are built on it.
 """
@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ispace_viz.core.control import reaching_time_bound, switching_term
-from ispace_viz.core.field import NavigationField
-from ispace_viz.core.record import Trajectory
-from ispace_viz.core.robot import wrap
+from ispace_viz.core.control.law import reaching_time_bound, switching_term
+from ispace_viz.core.control.robot import wrap
+from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.rules import zone_clearance
+from ispace_viz.core.run.record import Trajectory
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray

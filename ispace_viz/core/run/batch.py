@@ -1,8 +1,8 @@
 """Batch rollouts: many robots in one scene at once (the engine of ``ispace-viz sweep``).
 
-:func:`rollout` is an :class:`~ispace_viz.core.engine.Episode` of N robots under the sliding-mode
+:func:`rollout` is an :class:`~ispace_viz.core.run.engine.Episode` of N robots under the sliding-mode
 law: the same run rules, time grid and maths as the single-robot run (one robot runs on the scalar
-twins, exactly as :class:`~ispace_viz.core.sim.Simulation`). The engine keeps the state arrays
+twins, exactly as :class:`~ispace_viz.core.run.sim.Simulation`). The engine keeps the state arrays
 compact (only running robots), so a robot that stopped costs nothing.
 """
 
@@ -14,12 +14,12 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ispace_viz.core import kernels, parallel
-from ispace_viz.core.engine import Controls, Episode
-from ispace_viz.core.field import NavigationField
-from ispace_viz.core.metrics import detour
+from ispace_viz.core.backend import kernels, parallel
+from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.rules import END_REASONS, GOAL, max_steps_of
-from ispace_viz.core.sim import SlidingController
+from ispace_viz.core.run.engine import Controls, Episode
+from ispace_viz.core.run.metrics import detour
+from ispace_viz.core.run.sim import SlidingController
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
@@ -63,7 +63,7 @@ class BatchResult:
 
     def detour(self, scene: Scene) -> Array:
         """(N,) path length over the straight line from each start to the goal's tolerance circle
-        (:func:`ispace_viz.core.metrics.detour`; NaN: not measured)."""
+        (:func:`ispace_viz.core.run.metrics.detour`; NaN: not measured)."""
         if self.path_length is None:
             return np.full(len(self), np.nan)
         d = detour(self.path_length, self.starts[:, :2], scene.goal, scene.goal_tolerance)
@@ -87,7 +87,7 @@ class BlockedController:
     """A controller applied in fixed blocks of robots, one block after the other (same results, any threads).
 
     Both cores work inside each block: the compiled kernels split their points over the thread
-    pool (:func:`ispace_viz.core.kernels._launch`), while the numpy glue between them runs on this
+    pool (:func:`ispace_viz.core.backend.kernels._launch`), while the numpy glue between them runs on this
     thread. Running whole blocks on two threads instead made the glue of the two contend for the
     GIL (a hand-off at nearly every numpy call): two threads took 1.5× the time of one.
     """

@@ -1,10 +1,10 @@
-"""The numba code of the closest-zone blends (:mod:`ispace_viz.core.junction`), behind :mod:`ispace_viz.core.kernels`.
+"""The numba code of the closest-zone blends (:mod:`ispace_viz.core.field.junction`), behind ``backend.kernels``.
 
-Written element by element, without fastmath, like :mod:`ispace_viz.core._numba_kernels`:
+Written element by element, without fastmath, like :mod:`ispace_viz.core.backend._numba_kernels`:
 :func:`merge_walls_kernel`, :func:`third_ellipse_kernel` and :func:`junction_weights_kernel`
 perform exactly the floating-point operations of their numpy references (bit-identical results);
 the zone and wall fields in :func:`pair_blend_kernel` and :func:`junction_field_kernel` follow
-Python's ``complex`` operations (as :func:`~ispace_viz.core._numba_kernels.zone_derivatives_kernel`),
+Python's ``complex`` operations (as :func:`~ispace_viz.core.backend._numba_kernels.zone_derivatives_kernel`),
 ~1e-15 relative from numpy's complex loops.
 """
 
@@ -15,7 +15,7 @@ import math
 import numba
 import numpy as np
 
-from ispace_viz.core._numba_kernels import _cmul, _crecip, _signed_distance, _zone_element
+from ispace_viz.core.backend._numba_kernels import _cmul, _crecip, _signed_distance, _zone_element
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.geometry import SecurityEllipse
+from ispace_viz.core.geometry.ellipse import SecurityEllipse
 
 Array = np.ndarray
 

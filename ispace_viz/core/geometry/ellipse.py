@@ -1,7 +1,7 @@
 """Ellipse geometry of the security zones: signed distance, outward normal, inside test, rays.
 
 Everything here is vectorized over points (and over ellipses where it says so). The signed
-distance is Eberly's formulation (SPEC §4), in :mod:`ispace_viz.core.eberly`.
+distance is Eberly's formulation (SPEC §4), in :mod:`ispace_viz.core.geometry.eberly`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.eberly import (  # noqa: F401 - re-exported
+from ispace_viz.core.geometry.eberly import (  # noqa: F401 - re-exported
     NEWTON_STOP,
     _signed_distance_parts,
     signed_distance_local,

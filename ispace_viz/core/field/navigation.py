@@ -1,8 +1,8 @@
 """Harmonic navigation fields of elliptical security zones (SPEC §2–4, paper eq 8–10, Fig 8).
 
-One zone's field (the Joukowski map, equivalent point placement) is :mod:`ispace_viz.core.zones`;
+One zone's field (the Joukowski map, equivalent point placement) is :mod:`ispace_viz.core.field.zones`;
 the closest-zone switching on σ_eq = d₁ − d₂ with its boundary-layer and junction blends is
-:mod:`ispace_viz.core.junction`. Here: the scene's field (:class:`NavigationField`, built by
+:mod:`ispace_viz.core.field.junction`. Here: the scene's field (:class:`NavigationField`, built by
 :func:`build_field`, with the room's walls as boundaries, SPEC §8) and its gradient lines.
 All evaluations are vectorized over arrays of points.
 """
@@ -15,18 +15,10 @@ from functools import cached_property
 
 import numpy as np
 
-from ispace_viz.core import kernels, parallel
-from ispace_viz.core.gaps import zone_gaps
-from ispace_viz.core.geometry import (
-    EllipseArrays,
-    SecurityEllipse,
-    signed_distances,
-    two_closest,
-    two_closest_of,
-)
-from ispace_viz.core.junction import blend_closest, boundary_derivatives, merge_walls, smoothstep
-from ispace_viz.core.walls import WALL_NAMES, RoomWalls, ellipse_line_gaps, room_walls
-from ispace_viz.core.zones import (
+from ispace_viz.core.backend import kernels, parallel
+from ispace_viz.core.field.junction import blend_closest, boundary_derivatives, merge_walls, smoothstep
+from ispace_viz.core.field.walls import WALL_NAMES, RoomWalls, ellipse_line_gaps, room_walls
+from ispace_viz.core.field.zones import (
     ZoneParams,
     _zone_derivatives,
     _zone_derivatives_numpy,
@@ -37,6 +29,14 @@ from ispace_viz.core.zones import (
     zone_params,
     zone_saddle,
 )
+from ispace_viz.core.geometry.ellipse import (
+    EllipseArrays,
+    SecurityEllipse,
+    signed_distances,
+    two_closest,
+    two_closest_of,
+)
+from ispace_viz.core.geometry.gaps import zone_gaps
 
 __all__ = [  # the zone maths and the blend's smoothstep, re-exported where callers found them
     "EVAL_BLOCK", "GOAL_GUARD_M", "FieldSample", "NavigationField", "ZoneParams", "_zone_derivatives",
@@ -174,7 +174,7 @@ class NavigationField:
 
         Large inputs are evaluated in near-equal blocks of at most EVAL_BLOCK points, which keeps
         the (N, K) work arrays in the CPU cache (measured ~20% faster on a 200×200 grid) and runs
-        the blocks on both cores (:func:`ispace_viz.core.parallel.map_chunks`). The blocks depend
+        the blocks on both cores (:func:`ispace_viz.core.backend.parallel.map_chunks`). The blocks depend
         only on N, so the result does not depend on the number of threads.
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -228,7 +228,7 @@ class NavigationField:
         return _guard_goal(FieldSample(rho, jac, d1, d2, k1, k2, lam, ins, n1, n2), z, goal)
 
     def _boundary_derivatives(self, z: Array, k: Array) -> tuple[Array, Array]:
-        """F, F' of boundary k's own field at z (:func:`ispace_viz.core.junction.boundary_derivatives`)."""
+        """F, F' of boundary k's own field at z (:func:`ispace_viz.core.field.junction.boundary_derivatives`)."""
         return boundary_derivatives(self, z, k)
 
     def single_zone(self, k: int, points: Array) -> tuple[Array, Array]:

@@ -25,8 +25,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ispace_viz.core.junction import smoothstep
-from ispace_viz.core.robot import tricycle_step
+from ispace_viz.core.control.robot import tricycle_step
+from ispace_viz.core.field.junction import smoothstep
 
 Array = np.ndarray
 
@@ -87,7 +87,7 @@ def verify_step(theta: Array, x: Array, y: Array, phi: Array, v: Array, wheelbas
 
     Args:
         theta, x, y, phi, v: (N,) steering, pose and signed speed.
-        wheelbase: L, m. h: the integration step, s (γh ≤ ½, see :func:`ispace_viz.core.control.integration_substeps`).
+        wheelbase: L, m. h: the integration step, s (γh ≤ ½, see ``law.integration_substeps``).
         rate: γ, 1/s.
         d: (N,) d₁, the closest boundary's signed distance; normal: (N, 2) its gradient.
         distances: (M, 2) points → (M, B) signed distances to every boundary (``field.boundary_distances``).

@@ -1,11 +1,11 @@
-"""The numba code behind :mod:`ispace_viz.core.kernels` (imported only when it is used).
+"""The numba code behind :mod:`ispace_viz.core.backend.kernels` (imported only when it is used).
 
 Written element by element, without fastmath (no reassociation, no fused multiply-add):
 :func:`two_closest_kernel` performs exactly the floating-point operations of the numpy reference
 (bit-identical results); :func:`zone_derivatives_kernel` performs, on (real, imaginary) pairs, the
 operations of Python's ``complex`` and ``cmath`` (the scalar fast path, bit-identical), which
 numpy's complex loops do not (SIMD products, the C library's square root): ~1e-15 relative apart.
-The blends' kernels are in :mod:`ispace_viz.core._numba_junction`.
+The blends' kernels are in :mod:`ispace_viz.core.backend._numba_junction`.
 """
 
 from __future__ import annotations

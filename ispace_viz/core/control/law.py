@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.field import FieldSample, NavigationField, heading_gradient
-from ispace_viz.core.guard import barrier_steering, clamp_steering, escape_frame, saddle_escape_at, verify_step
-from ispace_viz.core.robot import wrap
+from ispace_viz.core.control.guard import barrier_steering, clamp_steering, escape_frame, saddle_escape_at, verify_step
+from ispace_viz.core.control.robot import wrap
+from ispace_viz.core.field.navigation import FieldSample, NavigationField, heading_gradient
 
 Array = np.ndarray
 
@@ -32,7 +32,7 @@ class ControllerParams:
         epsilon: ε, rad, width of the saturation boundary layer on σ.
         refold_margin: β is held while |Δφ| ≤ π/2 + this margin (rad); only a larger error
             refolds (so a robot never flips direction back and forth at |Δ| = π/2).
-        guard: the no-entry / no-stall guards of SPEC §9 (:mod:`ispace_viz.core.guard`): θ kept
+        guard: the no-entry / no-stall guards of SPEC §9 (:mod:`ispace_viz.core.control.guard`): θ kept
             in [−π/2, π/2], the barrier condition ḋ ≥ −γ d on the active boundary, and the
             saddle escape of the desired direction. False: the plain law of SPEC §5.
         barrier_rate: γ of the barrier condition, 1/s.
@@ -122,7 +122,7 @@ def sliding_mode_law(field: NavigationField, sample: FieldSample, points: Array,
         wheelbase: L, m; vmag: (N,) |v| from :func:`speed_profile`, m/s.
         params: the law.
         h: the integration step the controls will be held for, s; with the guard on, the step is
-            checked exactly (:func:`~ispace_viz.core.guard.verify_step`). None: no such check.
+            checked exactly (:func:`~ispace_viz.core.control.guard.verify_step`). None: no such check.
     """
     rho, jac = sample.rho, sample.jac
     if params.guard:

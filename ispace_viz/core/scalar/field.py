@@ -1,6 +1,6 @@
-"""Scalar twin of the navigation field at one point, on Python floats (see :mod:`ispace_viz.core.fast`).
+"""Scalar twin of the navigation field at one point, on Python floats (see :mod:`ispace_viz.core.scalar.step`).
 
-:class:`ScalarField` holds a built :class:`~ispace_viz.core.field.NavigationField`'s constants as
+:class:`ScalarField` holds a built :class:`~ispace_viz.core.field.navigation.NavigationField`'s constants as
 Python scalars; :meth:`ScalarField.evaluate` is the twin of ``NavigationField.evaluate`` at one
 point (Eberly's distance, the Joukowski field and Jacobian, the blend, the junction blend, walls),
 :func:`closest_local_scalar` the twin of ``eberly._closest_local``. Tested one to one against the
@@ -14,8 +14,8 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from ispace_viz.core.eberly import NEWTON_STOP
-from ispace_viz.core.field import GOAL_GUARD_M, NavigationField
+from ispace_viz.core.field.navigation import GOAL_GUARD_M, NavigationField
+from ispace_viz.core.geometry.eberly import NEWTON_STOP
 
 _INF = math.inf
 #: Rounding allowance of the distance bounds that skip zones and boundaries (m; see evaluate).

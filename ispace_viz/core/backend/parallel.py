@@ -3,7 +3,7 @@
 The split depends only on the size of the work (:func:`chunk_bounds`), never on the number of
 threads, and each chunk is computed on its own, so a result is the same whether it runs on one
 thread or many (tests/core/test_parallel.py). Threads help only where the work releases the GIL:
-the compiled kernels (:mod:`ispace_viz.core.kernels`, ``nogil``) and numpy's loops over large
+the compiled kernels (:mod:`ispace_viz.core.backend.kernels`, ``nogil``) and numpy's loops over large
 arrays; the numpy glue between them runs one thread at a time (measured in docs/bench.md).
 
 ``ISPACE_VIZ_THREADS=1`` runs everything on the calling thread.

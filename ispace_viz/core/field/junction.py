@@ -14,17 +14,17 @@ from typing import Protocol
 
 import numpy as np
 
-from ispace_viz.core import kernels
-from ispace_viz.core.eberly import NEWTON_STOP
-from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, signed_distance_local, signed_distances
-from ispace_viz.core.walls import RoomWalls, wall_field
-from ispace_viz.core.zones import ZoneParams, _zone_derivatives, rho_and_jacobian
+from ispace_viz.core.backend import kernels
+from ispace_viz.core.field.walls import RoomWalls, wall_field
+from ispace_viz.core.field.zones import ZoneParams, _zone_derivatives, rho_and_jacobian
+from ispace_viz.core.geometry.eberly import NEWTON_STOP
+from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distance_local, signed_distances
 
 Array = np.ndarray
 
 
 class BlendBoundaries(Protocol):
-    """What the blends read from a field (:class:`ispace_viz.core.field.NavigationField` has it)."""
+    """What the blends read from a field (:class:`ispace_viz.core.field.navigation.NavigationField` has it)."""
 
     ellipses: tuple[SecurityEllipse, ...]
     goal: tuple[float, float]

@@ -1,10 +1,10 @@
 """Compiled twins of the hottest array kernels (numba), for large arrays on both cores.
 
 The numpy functions stay the reference (tests/core/test_kernels.py): :func:`two_closest` here is
-bit-identical to :func:`ispace_viz.core.eberly.two_closest` (the same Eberly iteration, element
+bit-identical to :func:`ispace_viz.core.geometry.eberly.two_closest` (the same Eberly iteration, element
 by element, the same pruning bound and tie rule); :func:`zone_derivatives` follows Python's
 complex arithmetic and equals the scalar fast path bit for bit and numpy's complex arithmetic
-to ~1e-15 relative. The blends of :mod:`ispace_viz.core.junction` (:func:`merge_walls`,
+to ~1e-15 relative. The blends of :mod:`ispace_viz.core.field.junction` (:func:`merge_walls`,
 :func:`third_ellipse`, :func:`junction_weights` bit-identical; :func:`pair_blend`,
 :func:`junction_field` in Python's complex arithmetic, tests/core/test_junction.py) likewise.
 Each point is independent, so no result depends on how the points are split into chunks or
@@ -27,7 +27,7 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from ispace_viz.core import parallel
+from ispace_viz.core.backend import parallel
 
 Array = np.ndarray
 
@@ -57,7 +57,7 @@ def _load() -> bool:
     if os.environ.get("ISPACE_VIZ_KERNELS", "").lower() == "numpy":
         return False
     try:
-        from ispace_viz.core import _numba_junction, _numba_kernels
+        from ispace_viz.core.backend import _numba_junction, _numba_kernels
     except ImportError:  # numba not installed: numpy everywhere
         return False
     _state["mod"] = _numba_kernels
@@ -78,7 +78,7 @@ def use_for(points: int) -> bool:
 
 def _launch(n: int, call: Callable[[slice], object]) -> None:
     """Run ``call(rows)`` over [0, n): in one piece, or in one piece per thread on the pool of
-    :mod:`ispace_viz.core.parallel` for large n (the kernels are ``nogil`` and compute every point
+    :mod:`ispace_viz.core.backend.parallel` for large n (the kernels are ``nogil`` and compute every point
     on its own, so the split changes no result; inside a pool thread it runs serially)."""
     w = parallel.workers()
     if n < SPLIT_POINTS or w <= 1:
@@ -89,7 +89,7 @@ def _launch(n: int, call: Callable[[slice], object]) -> None:
 
 def two_closest(p: Array, cx: Array, cy: Array, a: Array, b: Array, cos: Array, sin: Array, newton_stop: float
                 ) -> tuple[Array, Array, Array, Array, Array, Array]:
-    """The compiled :func:`ispace_viz.core.eberly.two_closest` (newton_stop: ``eberly.NEWTON_STOP``)."""
+    """The compiled :func:`ispace_viz.core.geometry.eberly.two_closest` (newton_stop: ``eberly.NEWTON_STOP``)."""
     if not enabled():
         raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
     mod = _state["mod"]
@@ -120,7 +120,7 @@ def signed_distance_parts(lx: Array, ly: Array, a: Array, b: Array, newton_stop:
 
 def zone_derivatives(z: Array, center: Array, rot: Array, c: Array, zeta_goal: Array, q: Array
                      ) -> tuple[Array, Array, Array, Array]:
-    """The compiled :func:`ispace_viz.core.field._zone_derivatives` (arguments broadcast together)."""
+    """The compiled :func:`ispace_viz.core.field.navigation._zone_derivatives` (arguments broadcast together)."""
     if not enabled():
         raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
     mod = _state["mod"]

@@ -1,0 +1,29 @@
+"""Security ellipses: signed distance (Eberly), outlines, gaps between zones."""
+
+from ispace_viz.core.geometry.eberly import NEWTON_STOP as NEWTON_STOP
+from ispace_viz.core.geometry.eberly import EllipseColumns as EllipseColumns
+from ispace_viz.core.geometry.eberly import signed_distance_local as signed_distance_local
+from ispace_viz.core.geometry.eberly import two_closest as two_closest
+from ispace_viz.core.geometry.eberly import two_closest_numpy as two_closest_numpy
+from ispace_viz.core.geometry.eberly import two_closest_of as two_closest_of
+from ispace_viz.core.geometry.ellipse import EllipseArrays as EllipseArrays
+from ispace_viz.core.geometry.ellipse import SecurityEllipse as SecurityEllipse
+from ispace_viz.core.geometry.ellipse import ellipse_gap as ellipse_gap
+from ispace_viz.core.geometry.ellipse import inside as inside
+from ispace_viz.core.geometry.ellipse import ray_ellipse_distance as ray_ellipse_distance
+from ispace_viz.core.geometry.ellipse import signed_distance as signed_distance
+from ispace_viz.core.geometry.ellipse import signed_distances as signed_distances
+from ispace_viz.core.geometry.ellipse import signed_distances_xy as signed_distances_xy
+from ispace_viz.core.geometry.ellipse import to_local as to_local
+from ispace_viz.core.geometry.ellipse import to_world as to_world
+from ispace_viz.core.geometry.gaps import BOUND_DIRECTIONS as BOUND_DIRECTIONS
+from ispace_viz.core.geometry.gaps import BOUND_MARGIN_M as BOUND_MARGIN_M
+from ispace_viz.core.geometry.gaps import INSIDE_MARGIN as INSIDE_MARGIN
+from ispace_viz.core.geometry.gaps import QUICK_STRIDE as QUICK_STRIDE
+from ispace_viz.core.geometry.gaps import SAMPLES as SAMPLES
+from ispace_viz.core.geometry.gaps import clearly_overlapping as clearly_overlapping
+from ispace_viz.core.geometry.gaps import overlap_message as overlap_message
+from ispace_viz.core.geometry.gaps import pair_gap as pair_gap
+from ispace_viz.core.geometry.gaps import separation_bounds as separation_bounds
+from ispace_viz.core.geometry.gaps import zone_gaps as zone_gaps
+from ispace_viz.core.geometry.gaps import zone_gaps_all_pairs as zone_gaps_all_pairs
