@@ -91,10 +91,10 @@ def row_arrows(quick: bool) -> Row:
     """A δ slider change: new scene → build_field → 50×50 arrow segments ready to send."""
     row = Row("slider change → 50×50 arrows ready to send", "build_field + app.layers.compute_arrow_segments",
               "limit 5 ms", "≤ 5 ms")
-    reason = _missing("ispace_viz.app.layers", "issue 3, branch app")
+    reason = _missing("ispace_viz.app.draw.layers", "issue 3, branch app")
     if reason:
         return not_available(row, reason)
-    from ispace_viz.app.layers import compute_arrow_segments
+    from ispace_viz.app.draw.layers import compute_arrow_segments
 
     scene = shipped("cluttered_room")
     values = iter(np.tile(np.linspace(0.1, 0.5, 17), 1000))

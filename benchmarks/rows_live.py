@@ -84,7 +84,7 @@ LIVE_NEEDED = LIVE_SCALE / LIVE_DT_S
 _LIVE_DRIVER = r"""
 import json, sys, time
 from dataclasses import replace
-from ispace_viz.app.factory import build_app
+from ispace_viz.app.serve.factory import build_app
 app = build_app(sys.argv[1], port=0, test_mode=True, replay=False)
 def live(s):  # dt 1 ms; a slower robot and a long duration keep the run going through the window
     return replace(s, robot=replace(s.robot, speed=0.1), sim=replace(s.sim, dt=%(dt)r, duration=1e4))
@@ -114,7 +114,7 @@ def row_live_loop(quick: bool) -> Row:
     row = Row(f"live loop headroom, time scale {LIVE_SCALE:g}×, dt {LIVE_DT_S * 1e3:g} ms",
               "SandboxApp loop (steps + pushes + status + scan, 1 client)", f"{LIVE_NEEDED:,.0f} steps/s needed",
               "sustains ≥ 10,000 steps/s", unit="steps/s", higher_is_better=True)
-    reason = _missing("ispace_viz.app.factory", "issue 9, branch structure")
+    reason = _missing("ispace_viz.app.serve.factory", "issue 9, branch structure")
     if reason:
         return not_available(row, reason)
     import json

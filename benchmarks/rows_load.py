@@ -116,7 +116,7 @@ def row_load(quick: bool) -> Row:
         import websockets.sync.client  # noqa: F401
         import zstandard  # noqa: F401
 
-        import ispace_viz.app.classroom  # noqa: F401
+        import ispace_viz.app.serve.classroom  # noqa: F401
     except ModuleNotFoundError as e:
         return not_available(row, f"{e.name} is not importable")
     sizes, window, moves = ((1, 3), 3.0, 3) if quick else ((1, 10, 20), 10.0, 10)

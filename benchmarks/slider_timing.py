@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.app import layers
-from ispace_viz.app.factory import build_app
+from ispace_viz.app.draw import layers
+from ispace_viz.app.serve.factory import build_app
 
 
 def measure_slider_to_arrows(scene_path: str | Path | None = None, n: int = 50, repeats: int = 40) -> dict:

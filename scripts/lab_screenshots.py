@@ -27,8 +27,8 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=12.0, help="simulated seconds of the compare runs")
     args = ap.parse_args()
 
-    from ispace_viz.app.camera_views import top_view
-    from ispace_viz.app.factory import build_app
+    from ispace_viz.app.draw.camera import top_view
+    from ispace_viz.app.serve.factory import build_app
 
     app = build_app(None, test_mode=True)
     try:

@@ -24,7 +24,7 @@ def main() -> int:
     ap.add_argument("--scene", default=None)
     args = ap.parse_args()
 
-    from ispace_viz.app.factory import build_app
+    from ispace_viz.app.serve.factory import build_app
 
     app = build_app(args.scene, test_mode=True)
     try:

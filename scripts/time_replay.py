@@ -16,7 +16,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ispace_viz.app.factory import build_app  # noqa: E402
+from ispace_viz.app.serve.factory import build_app  # noqa: E402
 from ispace_viz.jsonout import dumps  # noqa: E402
 
 

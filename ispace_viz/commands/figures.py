@@ -42,7 +42,7 @@ def selected(only: list[str] | None) -> list[str]:
 
 
 def main(args: argparse.Namespace) -> int:
-    from ispace_viz.app.scenes_dir import find_scenes_dir
+    from ispace_viz.app.support.paths import find_scenes_dir
     from ispace_viz.figures.base import render
 
     names = selected(args.only)

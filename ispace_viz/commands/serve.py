@@ -15,7 +15,7 @@ import sys
 import time
 from pathlib import Path
 
-from ispace_viz.app.scenes_dir import DEFAULT_MAX_CLIENTS, DEFAULT_SCENE
+from ispace_viz.app.support.paths import DEFAULT_MAX_CLIENTS, DEFAULT_SCENE
 
 HELP = "open the live sandbox in the browser (the default command)"
 
@@ -111,8 +111,8 @@ def serve_urls(host: str, port: int) -> tuple[list[str], str | None]:
 
 def main(args: argparse.Namespace) -> int:
     # imported here: the CLI imports every command to build its parser, and `run` must not import viser
-    from ispace_viz.app.factory import build_app
-    from ispace_viz.app.replay_io import load_replay
+    from ispace_viz.app.replay.folders import load_replay
+    from ispace_viz.app.serve.factory import build_app
     from ispace_viz.learn.storage import ReplayLoadError
 
     result = None
@@ -176,7 +176,7 @@ def _serve_until_interrupted(stop) -> int:
 
 def _serve_classroom(args: argparse.Namespace, scene: str | Path | None, result) -> int:
     """``--sessions per-client``: one sandbox per browser, each started when it connects."""
-    from ispace_viz.app.factory import build_classroom
+    from ispace_viz.app.serve.factory import build_classroom
 
     def on_session(app) -> None:
         if result is not None:

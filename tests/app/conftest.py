@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from ispace_viz.app.factory import build_app
+from ispace_viz.app.serve.factory import build_app
 from tests.conftest import ROOT, scene_path
 
 

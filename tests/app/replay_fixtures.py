@@ -13,7 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ispace_viz.app.replay_data import ReplayRuns
+from ispace_viz.app.replay.data import ReplayRuns
 from ispace_viz.core.run.sim import run
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path

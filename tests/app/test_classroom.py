@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 from benchmarks.ws_client import ARROWS_NODE, ROBOT_NODE, RawClient
-from ispace_viz.app.classroom import full_message
-from ispace_viz.app.factory import build_classroom
+from ispace_viz.app.serve.classroom import full_message
+from ispace_viz.app.serve.factory import build_classroom
 from tests.conftest import ROOT, scene_path
 
 #: Every thread a session starts is named "ispace…" (loop, layers, learn, replay, map, compare).

@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 
-from ispace_viz.app.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, default_b, scenes_ab
+from ispace_viz.app.lab.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, default_b, scenes_ab
 from ispace_viz.core.run.sim import run, switch_count
 from ispace_viz.scene import load_scene
 from tests.conftest import poll_until, scene_path

@@ -8,10 +8,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ispace_viz.app.encounter_data import EncounterRuns, interpolate_rows, zones_of
-from ispace_viz.app.encounter_panel import BUTTON_LABEL, NO_WALKERS
-from ispace_viz.app.replay_data import pose_at
-from ispace_viz.app.replay_view import COLORS, INSIDE_ZONE
+from ispace_viz.app.replay.data import pose_at
+from ispace_viz.app.replay.encounter_data import EncounterRuns, interpolate_rows, zones_of
+from ispace_viz.app.replay.encounter_panel import BUTTON_LABEL, NO_WALKERS
+from ispace_viz.app.replay.view import COLORS, INSIDE_ZONE
 from ispace_viz.core.world import SpaceConfig
 from ispace_viz.learn.encounter_replay import EncounterReplay
 from ispace_viz.learn.encounter_storage import save_encounter

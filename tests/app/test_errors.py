@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 
-from ispace_viz.app.errors import ErrorOnce, one_line
+from ispace_viz.app.support.errors import ErrorOnce, one_line
 
 
 def _raise(kind: int) -> BaseException:

@@ -7,7 +7,7 @@ import io
 import numpy as np
 import pytest
 
-from ispace_viz.app.export_panel import picture_size, png_bytes, trajectory_csv
+from ispace_viz.app.lab.export_panel import picture_size, png_bytes, trajectory_csv
 from ispace_viz.core.run.sim import Trajectory, run
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path

@@ -9,9 +9,9 @@ import time
 import numpy as np
 import pytest
 
-from ispace_viz.app import layers
-from ispace_viz.app.field_cache import FieldCache, field_key
-from ispace_viz.app.params import with_field_config
+from ispace_viz.app.draw import layers
+from ispace_viz.app.live.field_cache import FieldCache, field_key
+from ispace_viz.app.panels.params import with_field_config
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 

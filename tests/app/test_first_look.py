@@ -8,10 +8,10 @@ import logging
 import numpy as np
 import pytest
 
-from ispace_viz.app.camera_views import front_view, top_view
-from ispace_viz.app.factory import build_app
-from ispace_viz.app.play_state import Phase
-from ispace_viz.app.sandbox import LOOP_DELAY_S
+from ispace_viz.app.draw.camera import front_view, top_view
+from ispace_viz.app.live.play_state import Phase
+from ispace_viz.app.live.sandbox import LOOP_DELAY_S
+from ispace_viz.app.serve.factory import build_app
 from tests.conftest import ROOT, poll_until, scene_path
 
 

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from ispace_viz.app import gate
-from ispace_viz.app import params as P
+from ispace_viz.app.panels import params as P
+from ispace_viz.app.support import gate
 from tests.conftest import poll_until
 
 

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from ispace_viz.app import layers, meshes
+from ispace_viz.app.draw import layers, meshes
 from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distances
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path

@@ -10,8 +10,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ispace_viz.app.map_panel import MAP_Z, map_image
-from ispace_viz.app.outcome_map import ENTERED, LEFT, REACHED, TIMED_OUT, fold_cells, map_outcomes, same_map_scene
+from ispace_viz.app.lab.map_panel import MAP_Z, map_image
+from ispace_viz.app.lab.outcome_map import ENTERED, LEFT, REACHED, TIMED_OUT, fold_cells, map_outcomes, same_map_scene
 from ispace_viz.core.run.batch import rollout, start_grid
 from ispace_viz.scene import load_scene
 from tests.conftest import poll_until, scene_path

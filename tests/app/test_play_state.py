@@ -2,7 +2,7 @@
 
 import pytest
 
-from ispace_viz.app.play_state import Phase, PlayState, RealTimeClock
+from ispace_viz.app.live.play_state import Phase, PlayState, RealTimeClock
 
 
 def test_play_pause_and_a_blocked_goal():

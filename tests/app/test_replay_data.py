@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from ispace_viz.app.replay_data import (
+from ispace_viz.app.replay.data import (
     RUNS,
     changed_parts,
     deviation_curve,

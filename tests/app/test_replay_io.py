@@ -7,8 +7,8 @@ import shutil
 import numpy as np
 import pytest
 
-from ispace_viz.app.replay_data import RUNS
-from ispace_viz.app.replay_io import load_replay
+from ispace_viz.app.replay.data import RUNS
+from ispace_viz.app.replay.folders import load_replay
 from ispace_viz.core.run.sim import Trajectory
 from ispace_viz.learn.storage import ReplayLoadError, save_result
 from tests.app.replay_fixtures import learned

@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 
-from ispace_viz.app.replay_data import RUNS, changed_parts, pose_at, scene_fingerprint
+from ispace_viz.app.replay.data import RUNS, changed_parts, pose_at, scene_fingerprint
 from ispace_viz.core.run.sim import Trajectory
 from ispace_viz.learn.pipeline import LearnConfig
 from ispace_viz.learn.storage import save_result

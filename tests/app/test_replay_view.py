@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import viser
 
-from ispace_viz.app.replay_data import RUNS, ReplayRuns, pose_at
-from ispace_viz.app.replay_view import COLORS, INSIDE_ZONE, ReplayView
+from ispace_viz.app.replay.data import RUNS, ReplayRuns, pose_at
+from ispace_viz.app.replay.view import COLORS, INSIDE_ZONE, ReplayView
 from ispace_viz.core.run.sim import run
 from ispace_viz.scene import load_scene
 from tests.app.replay_fixtures import learned_runs

@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pytest
 
-from ispace_viz.app.sandbox import SandboxApp
+from ispace_viz.app.live.sandbox import SandboxApp
 from tests.app.conftest import make_app
 from tests.conftest import SCENES, poll_until, scene_path
 
@@ -115,7 +115,7 @@ def test_dragging_the_goal_recomputes_q_and_arrows(app):
 
 
 def test_dragging_a_zone_moves_and_turns_it(app):
-    from ispace_viz.app.meshes import yaw_wxyz
+    from ispace_viz.app.draw.meshes import yaw_wxyz
 
     h = app.gizmos.handles["zone1"]
     app.gizmos.on_drag("zone1", np.array([6.0, 1.5, 0.4]), np.array(yaw_wxyz(0.5)))
@@ -269,7 +269,7 @@ def test_downloaded_scene_round_trips_with_the_changes(app):
 
 
 def test_start_heading_slider_turns_the_start_pose_and_its_gizmo(app):
-    from ispace_viz.app.meshes import wxyz_yaw
+    from ispace_viz.app.draw.meshes import wxyz_yaw
 
     app.panels.sliders["start_heading_deg"].value = 90.0
     assert app.scene.robot.heading == pytest.approx(np.pi / 2)
@@ -280,7 +280,7 @@ def test_start_heading_slider_turns_the_start_pose_and_its_gizmo(app):
 def test_a_finished_run_stays_paused_until_play():
     """Review finding: after the goal, loading a scene, a slider or Reset must not start the robot."""
 
-    from ispace_viz.app.factory import build_app
+    from ispace_viz.app.serve.factory import build_app
 
     app = build_app(port=0, test_mode=True)
     try:
@@ -309,7 +309,7 @@ def test_a_finished_run_stays_paused_until_play():
 def test_gradient_lines_stay_inside_the_room():
     from dataclasses import replace
 
-    from ispace_viz.app.layers import compute_streamline_segments
+    from ispace_viz.app.draw.layers import compute_streamline_segments
     from ispace_viz.core.geometry.ellipse import SecurityEllipse
     from ispace_viz.scene import load_scene
     from tests.conftest import scene_path
@@ -325,7 +325,7 @@ def test_gradient_lines_stay_inside_the_room():
 
 def test_play_state_and_time_scale_guard(app):
     """The play state is one object (error keeps its message); a time scale ≤ 0 is refused."""
-    from ispace_viz.app.play_state import Phase
+    from ispace_viz.app.live.play_state import Phase
 
     assert app.play.phase is Phase.PAUSED  # test mode starts paused
     for bad in (0.0, -1.0, float("nan")):
@@ -347,7 +347,7 @@ def test_scene_loads_and_wheelbase_rebuilds_while_playing_never_fail_the_loop():
     ("Cannot assign to 'wxyz' on a removed FrameHandle"); every replacement and every write of the
     view's nodes now holds one lock."""
 
-    from ispace_viz.app.factory import build_app
+    from ispace_viz.app.serve.factory import build_app
 
     app = build_app(port=0, test_mode=True)
     try:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ispace_viz.app.gizmos import Coalescer
-from ispace_viz.app.status import Snapshot, format_status, take_snapshot
+from ispace_viz.app.live.gizmos import Coalescer
+from ispace_viz.app.live.status import Snapshot, format_status, take_snapshot
 from ispace_viz.core.run.sim import Simulation
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
@@ -76,7 +76,7 @@ def test_status_names_the_active_wall():
 
 
 def test_walker_zones_are_named_walkers_in_the_status():
-    from ispace_viz.app.status import boundary_label
+    from ispace_viz.app.live.status import boundary_label
 
     # two static zones, one walker zone after them, then the four wall lines
     assert [boundary_label(k, 3, 1) for k in range(5)] == ["zone 0", "zone 1", "walker 0", "left wall", "right wall"]

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from ispace_viz.app.walker_live import MEMO
-from ispace_viz.app.walkers_panel import HORIZON, SPEED
+from ispace_viz.app.walkers.live import MEMO
+from ispace_viz.app.walkers.panel import HORIZON, SPEED
 from ispace_viz.learn.space import WalkerController, run_scene_walkers
 from ispace_viz.scene import load_scene
 from tests.app.conftest import make_app
@@ -205,7 +205,7 @@ def test_scenes_without_walkers_hide_the_folder_and_no_nan_reaches_the_nodes(fig
 
 def test_per_client_sessions_each_play_their_own_walkers():
     from benchmarks.ws_client import RawClient
-    from ispace_viz.app.factory import build_classroom
+    from ispace_viz.app.serve.factory import build_classroom
     from tests.conftest import ROOT
 
     room = build_classroom(scene_path(FIG4), port=0, scenes_dir=ROOT / "scenes", max_clients=4)

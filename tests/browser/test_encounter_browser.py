@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.app.encounter_data import interpolate_rows
-from ispace_viz.app.encounter_panel import BUTTON_LABEL
+from ispace_viz.app.replay.encounter_data import interpolate_rows
+from ispace_viz.app.replay.encounter_panel import BUTTON_LABEL
 from tests.app.conftest import make_app
 from tests.browser.conftest import wait_for_canvas
 from tests.browser.test_replay_browser import canvas_shot, floor_segments, wait_for

@@ -86,7 +86,7 @@ HOSTILE = [
 
 
 def _type_hostile_values(page, app, caplog, capfd) -> None:
-    from ispace_viz.app.play_state import Phase
+    from ispace_viz.app.live.play_state import Phase
 
     capfd.readouterr()
     with caplog.at_level(logging.WARNING):
@@ -124,8 +124,8 @@ def _box_value(box) -> float:
 def test_first_look_views_and_hostile_values_while_playing(browser_context, caplog, capfd):
     """The robot drives when the page opens (not before); Top view / Reset view; then every hostile
     value typed into its number box leaves it driving, the box showing the value used, no traceback."""
-    from ispace_viz.app.camera_views import front_view
-    from ispace_viz.app.factory import build_app
+    from ispace_viz.app.draw.camera import front_view
+    from ispace_viz.app.serve.factory import build_app
     from tests.conftest import ROOT, scene_path
 
     app = build_app(scene_path("two_ellipses_passage"), port=0, test_mode=True, scenes_dir=ROOT / "scenes",
@@ -177,7 +177,7 @@ def test_map_outcomes_then_export(browser_context):
         # the painted floor, seen from above: hiding the map changes a large part of the canvas
         from PIL import Image
 
-        from ispace_viz.app.camera_views import top_view
+        from ispace_viz.app.draw.camera import top_view
 
         cam = next(iter(app.server.get_clients().values())).camera
         pos, look = top_view(app.scene.room, cam.fov, cam.aspect)

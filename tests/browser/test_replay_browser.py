@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ispace_viz.app.replay_data import RUNS
+from ispace_viz.app.replay.data import RUNS
 from tests.app.conftest import make_app
 from tests.browser.conftest import wait_for_canvas
 from tests.conftest import poll_until

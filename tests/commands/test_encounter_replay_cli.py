@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from ispace_viz.app.replay_io import load_replay
+from ispace_viz.app.replay.folders import load_replay
 from ispace_viz.learn.encounter import EncounterConfig, make_trials
 from ispace_viz.learn.encounter_replay import EncounterReplay
 from ispace_viz.scene import load_scene

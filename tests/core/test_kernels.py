@@ -126,7 +126,7 @@ def test_interactive_work_never_imports_numba():
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     code = (
         "import sys; from ispace_viz.scene import load_scene; from ispace_viz.core.run.sim import Simulation\n"
-        "from ispace_viz.app import layers\n"
+        "from ispace_viz.app.draw import layers\n"
         "sc = load_scene('scenes/cluttered_room.toml').scene; f = sc.build_field()\n"
         "layers.compute_arrow_segments(f, sc.room, 50); layers.equidistant_line_segments(f, sc.room)\n"
         "layers.compute_streamline_segments(f, sc.room); Simulation(sc).step(200)\n"

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from ispace_viz.app.replay_io import load_replay
+from ispace_viz.app.replay.folders import load_replay
 from ispace_viz.core.walkers import walker_zone
 from ispace_viz.learn.encounter import EncounterConfig, make_trials
 from ispace_viz.learn.encounter_replay import EncounterReplay, record_encounter

@@ -1,0 +1,1 @@
+"""What is drawn: the session's viser scope, meshes, field layers, rooms, cameras, walker nodes."""

@@ -1,0 +1,1 @@
+"""The lab bench: outcome map, A/B compare, export."""

@@ -1,0 +1,253 @@
+"""The "Map" folder: outcomes of the live scene from a grid of starts, painted on the floor.
+
+**Map outcomes** sweeps the live scene (:func:`ispace_viz.app.lab.outcome_map.map_outcomes`, the
+batch engine) in a worker thread with a progress bar and **Cancel**, while the live robot keeps
+driving. The result is one coloured quad per free cell just above the floor (time to goal as a
+colour scale; timeout, entered and left-the-room in their own colours) and the status line
+"N starts: X% reached, Y% entered, Z% left the room". Clicking a cell moves the robot's start
+pose there (the robot starts over). Any scene change other than the start pose marks the map
+stale (dimmed, and the status says so) until it is mapped again. The Export folder downloads it.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Callable
+from typing import Any, Protocol
+
+import numpy as np
+import viser
+
+from ispace_viz.app.draw.target import Target
+from ispace_viz.app.lab.outcome_map import MapCancelled, OutcomeMap, map_outcomes, same_map_scene
+from ispace_viz.core.world import Scene
+
+log = logging.getLogger(__name__)
+
+#: Height of the map quads above the floor, m (over the floor grid, under the arrows and trail).
+MAP_Z = 0.006
+#: Grid cells per side (lo, hi, step, default) and headings per cell (lo, hi, step, default).
+GRID = (4, 40, 1, 12)
+HEADINGS = (1, 8, 1, 4)
+PROGRESS_HZ = 10.0
+
+
+def map_image(m: OutcomeMap, stale: bool = False, px_per_cell: int | None = None) -> np.ndarray:
+    """(n·p, n·p, 4) RGBA picture of the map: p pixels per cell, a transparent seam between cells,
+    transparent where a cell has no starts; a stale map is drawn at a third of its opacity."""
+    p = px_per_cell or max(4, min(32, 256 // m.n))
+    rgb = np.repeat(np.repeat(m.colors().transpose(1, 0, 2), p, 0), p, 1)  # [j, i] → row = y, column = x
+    alpha = np.repeat(np.repeat((m.cell.T > 0).astype(np.uint8) * (85 if stale else 255), p, 0), p, 1)
+    seam = (np.arange(m.n * p) % p) == 0
+    alpha[seam, :] = 0
+    alpha[:, seam] = 0
+    return np.dstack([rgb, alpha]).astype(np.uint8)
+
+
+class LiveScene(Protocol):
+    """What the map needs of the sandbox (``SandboxApp`` provides it)."""
+
+    target: Target
+    lock: Any
+    scene: Scene
+    scene_listeners: list
+
+    def update_scene(self, change: Callable[[Scene], Scene], restart: bool = False, source: str = "gui") -> bool: ...
+
+
+class MapPanel:
+    """The Map folder, its worker and the painted cells (under ``/live/map``)."""
+
+    def __init__(self, app: LiveScene, gate: Any = None) -> None:
+        self.app = app
+        self.target = app.target
+        self.gate = gate
+        self.map: OutcomeMap | None = None
+        self.stale = False
+        self.error = ""
+        self._cancel = threading.Event()
+        self._worker: threading.Thread | None = None
+        self._cells: viser.ImageHandle | None = None
+        self._lock = threading.RLock()
+        gui = self.target.gui
+        with gui.add_folder("Map", expand_by_default=False):
+            lo, hi, step, default = GRID
+            self.grid = gui.add_slider("Grid (cells per side)", lo, hi, step, default,
+                                       hint="n×n start cells over the room (none in a zone or at the goal)")
+            lo, hi, step, default = HEADINGS
+            self.headings = gui.add_slider("Headings per cell", lo, hi, step, default,
+                                           hint="start headings 0, 360/K, … degrees from every cell")
+            self.run_button = gui.add_button("Map outcomes", icon=viser.Icon.MAP,
+                                             hint="run the live scene from every start (batch engine, background)")
+            self.cancel_button = gui.add_button("Cancel", icon=viser.Icon.X, visible=False, color="red")
+            self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
+            self.status = gui.add_markdown("No map yet: **Map outcomes** sweeps the live scene.")
+            self.legend = gui.add_markdown("", visible=False)
+            self.show = gui.add_checkbox("Show map", True, disabled=True)
+        self.run_button.on_click(lambda _: self.start())
+        self.cancel_button.on_click(lambda _: self.cancel())
+        self.show.on_update(lambda _: self._on_show())
+        app.scene_listeners.append(self.on_scene_changed)
+
+    # ---- running ---------------------------------------------------------------------------
+    def _count(self, handle: Any, spec: tuple[int, int, int, int], label: str) -> int:
+        lo, hi, _, default = spec
+        if self.gate is None:
+            return int(min(max(int(handle.value), lo), hi))
+        v = self.gate.number(handle, label, lo, hi, lambda: default, integer=True)
+        return int(v if v is not None else default)
+
+    @property
+    def running(self) -> bool:
+        return self._worker is not None and self._worker.is_alive()
+
+    def start(self) -> bool:
+        """Start a sweep of the live scene in the background (False if one is running)."""
+        with self._lock:
+            if self.running:
+                return False
+            n = self._count(self.grid, GRID, "Grid (cells per side)")
+            k = self._count(self.headings, HEADINGS, "Headings per cell")
+            with self.app.lock:
+                scene = self.app.scene
+            self._cancel.clear()
+            self.error = ""
+            self.run_button.disabled = True
+            self.cancel_button.visible = True
+            self.progress.value = 0.0
+            self.progress.visible = True
+            self.status.content = f"Mapping {n}×{n} cells × {k} heading(s)…"
+            self._worker = threading.Thread(target=self._work, args=(scene, n, k), name="ispace-viz-map", daemon=True)
+            self._worker.start()
+            return True
+
+    def cancel(self) -> None:
+        self._cancel.set()
+
+    def wait(self, timeout: float = 60.0) -> bool:
+        """Block until the sweep in progress (if any) has ended (tests)."""
+        w = self._worker
+        if w is not None:
+            w.join(timeout)
+        return not self.running
+
+    def _work(self, scene: Scene, n: int, k: int) -> None:
+        last = [0.0]
+
+        def progress(fraction: float, running: int) -> None:
+            if self._cancel.is_set():
+                raise MapCancelled
+            now = time.perf_counter()
+            if now - last[0] >= 1.0 / PROGRESS_HZ:
+                last[0] = now
+                self.progress.value = float(np.clip(100.0 * fraction, 0.0, 100.0))
+
+        t0 = time.perf_counter()
+        try:
+            result = map_outcomes(scene, n, k, progress)
+        except MapCancelled:
+            self.status.content = ("Cancelled." + (" The map shown is the previous one." if self.map is not None
+                                                   else ""))
+            self._done()
+            return
+        except Exception as e:  # a failed sweep is one line in the folder; the sandbox keeps running
+            log.exception("outcome map failed")
+            self.error = f"{type(e).__name__}: {e}"
+            self.status.content = f"⚠ Map failed: {self.error}"
+            self._done()
+            return
+        wall = time.perf_counter() - t0
+        with self._lock:
+            self.map = result
+            with self.app.lock:
+                self.stale = not same_map_scene(result.scene, self.app.scene)
+            self._paint()
+            self._describe(wall)
+        self._done()
+
+    def _done(self) -> None:
+        self.progress.visible = False
+        self.cancel_button.visible = False
+        self.run_button.disabled = False
+
+    # ---- drawing ---------------------------------------------------------------------------
+    def _paint(self) -> None:
+        m = self.map
+        assert m is not None
+        if self._cells is not None:
+            self._cells.remove()
+            self._cells = None
+        W, D = m.scene.room
+        # An unlit image lying on the floor shows the cell colours as they are (a lit mesh facing the
+        # key light washes them out). Pixel row r is y, column c is x (viser's image plane).
+        self._cells = self.target.scene.add_image(
+            "/live/map/cells", map_image(m, self.stale), W, D, format="png", position=(W / 2, D / 2, MAP_Z),
+            cast_shadow=False, receive_shadow=False, visible=self._wanted())
+        self._cells.on_click(self._on_click)
+        self.show.disabled = False
+
+    def _wanted(self) -> bool:
+        return bool(self.show.value) if isinstance(self.show.value, bool) else True
+
+    def _describe(self, wall_s: float | None = None) -> None:
+        m = self.map
+        if m is None:
+            return
+        n, k = m.n, m.headings.size
+        took = f" in {wall_s:.1f} s" if wall_s is not None else ""
+        lines = [f"**{m.status_line()}**", f"{n}×{n} cells × {k} heading(s) of '{m.scene.name}'{took}; "
+                 "click a cell to start the robot there."]
+        if self.stale:
+            lines.insert(0, "⚠ **Stale:** the scene changed since this map — **Map outcomes** again.")
+        self.status.content = "  \n".join(lines)
+        rng = m.time_range()
+        scale = (f"time to goal {rng[0]:.1f} s (yellow) → {rng[1]:.1f} s (dark blue)" if rng is not None
+                 else "no cell reached the goal")
+        self.legend.content = (f"{scale} · grey: timeout · red: entered a zone · magenta: left the room  \n"
+                               "(a cell shows the worst of its headings)")
+        self.legend.visible = True
+
+    def _on_show(self) -> None:
+        if self._cells is not None:
+            self._cells.visible = self._wanted()
+
+    # ---- clicks and staleness --------------------------------------------------------------
+    def _on_click(self, event: Any) -> None:
+        o = np.asarray(event.ray_origin, float)
+        d = np.asarray(event.ray_direction, float)
+        if not (np.isfinite(o).all() and np.isfinite(d).all()) or abs(d[2]) < 1e-9:
+            return
+        s = (MAP_Z - o[2]) / d[2]
+        if s <= 0:
+            return
+        p = o + s * d
+        self.start_at(float(p[0]), float(p[1]))
+
+    def start_at(self, x: float, y: float) -> bool:
+        """Move the robot's start to the centre of the mapped cell under floor point (x, y)."""
+        m = self.map
+        if m is None:
+            return False
+        ij = m.cell_at(x, y)
+        if ij is None or not m.free[ij]:
+            return False
+        cx, cy = float(m.xs[ij[0]]), float(m.ys[ij[1]])
+        return self.app.update_scene(lambda s: s.with_start(cx, cy, s.robot.heading), restart=True)
+
+    def on_scene_changed(self, scene: Scene) -> None:
+        """Scene listener: a change other than the start pose makes the map stale (and back)."""
+        with self._lock:
+            if self.map is None:
+                return
+            stale = not same_map_scene(self.map.scene, scene)
+            if stale != self.stale:
+                self.stale = stale
+                if self._cells is not None:
+                    self._paint()
+                self._describe()
+
+    def stop(self) -> None:
+        self.cancel()
+        self.wait(10.0)

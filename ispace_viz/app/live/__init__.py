@@ -1,0 +1,1 @@
+"""The live sandbox: simulation loop, view, gizmos, status, play state, field cache."""

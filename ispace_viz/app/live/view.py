@@ -1,0 +1,345 @@
+"""The live 3D view: maps scene, field and robot state onto viser scene handles, nothing more.
+
+Everything lives under one frame ``/live`` (so :meth:`LiveView.set_visible` hides it all).
+Fast layers (arrows, zone outlines and bodies, saddles, goal) are sent in the caller's thread;
+the slow ones (gradient lines, equidistant line and band, ~20–400 ms) by a worker thread that
+always works on the newest field only, so dragging stays live.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+import viser
+
+from ispace_viz.app.draw import layers, meshes
+from ispace_viz.app.draw.camera import front_view
+from ispace_viz.app.draw.target import Target
+from ispace_viz.app.live.field_cache import SHARED, FieldCache
+from ispace_viz.core.field.navigation import NavigationField
+from ispace_viz.core.world import Scene
+
+log = logging.getLogger(__name__)
+
+ROBOT_COLOR = (70, 90, 120)
+ROBOT_ALARM_COLOR = (220, 40, 40)
+OBSTACLE_COLOR = (120, 110, 100)
+EQ_LINE_COLOR = (215, 30, 40)
+BAND_COLOR = (240, 150, 150)
+STREAM_COLOR = (90, 90, 100)
+TRAIL_COLOR = (30, 110, 230)
+LAYERS = ("arrows", "streamlines", "equidistant", "saddles", "trail", "scan")
+
+
+@dataclass
+class ZoneNodes:
+    outline: viser.LineSegmentsHandle
+    body: viser.MeshHandle
+    saddle: viser.IcosphereHandle
+    label: viser.LabelHandle
+
+
+class LiveView:
+    """Scene handles of the sandbox. Call :meth:`build` for each new scene.
+
+    Args:
+        target: where the nodes go (the server, or one client in per-client mode).
+        cache: where computed field layers are shared with the other sessions.
+    """
+
+    def __init__(self, target: Target, cache: FieldCache = SHARED) -> None:
+        self.target = target
+        self.cache = cache
+        self.root = target.scene.add_frame("/live", show_axes=False)
+        self.visible = {name: name not in ("scan",) for name in LAYERS}
+        self.arrow_density = 30
+        self.color_mode = "magnitude"
+        self.zones: list[ZoneNodes] = []
+        self._shown_zones: tuple = ()  # the zones the outline/body nodes currently show
+        # The node handles (robot, zones, layers) are replaced by build() on one thread while the loop
+        # updates them on another: ``nodes`` guards every replacement and every write. Lock order:
+        # nodes → _send_lock → the target's atomic() batch (so callers take ``nodes`` first).
+        self.nodes = threading.RLock()
+        self._send_lock = threading.Lock()
+        self._sent_version = -1
+        self._slow = _SlowWorker(self)
+        self.arrows: viser.LineSegmentsHandle | None = None
+        self.streamlines: viser.LineSegmentsHandle | None = None
+        self.eq_line: viser.LineSegmentsHandle | None = None
+        self.band: viser.LineSegmentsHandle | None = None
+        self.last_reached: np.ndarray = np.zeros(0, bool)
+
+    # ---- building -------------------------------------------------------------------------
+    def build(self, scene: Scene, field: NavigationField, version: int) -> None:
+        """(Re)create every node for a scene (new room size, new zone count, new robot)."""
+        with self.nodes:
+            sc = self.target.scene
+            W, D = scene.room
+            floor = meshes.floor_mesh(scene.room)
+            sc.add_mesh_simple("/live/room/floor", floor.vertices, floor.faces, color=(236, 236, 230),
+                               receive_shadow=0.3, cast_shadow=False)
+            walls = meshes.wall_mesh(scene.room)
+            sc.add_mesh_simple("/live/room/walls", walls.vertices, walls.faces, color=(150, 155, 170))
+            sc.add_grid("/live/room/grid", W, D, position=(W / 2, D / 2, 0.001), cell_size=0.5, section_size=1.0,
+                        cell_color=(215, 215, 210), section_color=(180, 180, 175), shadow_opacity=0.0)
+            # the walls' security margin (SPEC §8): dashed lines ℓ, boundaries of the field like the zones
+            sc.add_line_segments("/live/room/wall_margin", _nonempty(layers.wall_margin_segments(field)),
+                                 (200, 90, 60), thickness=2.0, thickness_units="screen")
+            self.goal = sc.add_cylinder("/live/goal", radius=max(scene.goal_tolerance, 0.08), height=0.03,
+                                        color=(40, 180, 70), position=(*scene.goal, 0.015), cast_shadow=False)
+            sc.add_icosphere("/live/goal/flag", radius=0.07, color=(40, 180, 70), position=(0.0, 0.0, 0.25))
+            self._build_zones(scene, field)
+            self._build_robot(scene)
+            self.trail = sc.add_line_segments("/live/trail", np.zeros((1, 2, 3)), TRAIL_COLOR, thickness=2.5,
+                                              thickness_units="screen", visible=self.visible["trail"])
+            self.scan = sc.add_line_segments("/live/scan", np.zeros((1, 2, 3)), (250, 170, 40),
+                                             thickness=1.0, thickness_units="screen", visible=self.visible["scan"])
+            self.start = sc.add_line_segments("/live/start", self._start_marker(scene), (120, 120, 120),
+                                              thickness=2.0, thickness_units="screen")
+            with self._send_lock:
+                self._sent_version = -1
+            self.arrows = None
+            self.update_field(scene, field, version)
+            for name in ("streamlines", "eq_line", "band"):
+                old = getattr(self, name)
+                if old is not None:
+                    old.remove()
+                    setattr(self, name, None)
+            self.request_slow(scene, field, version)
+
+    def _build_zones(self, scene: Scene, field: NavigationField) -> None:
+        for z in self.zones:
+            for h in (z.outline, z.body, z.saddle, z.label):
+                h.remove()
+        self.zones = []
+        sc = self.target.scene
+        for k, zone in enumerate(scene.obstacles):
+            color = tuple(int(c) for c in layers.ZONE_PALETTE[k % len(layers.ZONE_PALETTE)])
+            outline = sc.add_line_segments(f"/live/zones/{k}/outline", meshes.ellipse_outline_segments(zone), color,
+                                           thickness=3.0, thickness_units="screen")
+            m = meshes.obstacle_mesh(zone)
+            body = sc.add_mesh_simple(f"/live/zones/{k}/body", m.vertices, m.faces, color=OBSTACLE_COLOR)
+            saddle = sc.add_icosphere(f"/live/zones/{k}/saddle", radius=0.06, color=(200, 40, 200),
+                                      visible=self.visible["saddles"])
+            label = sc.add_label(f"/live/zones/{k}/label", f"zone {k}", position=self._label_at(zone),
+                                 anchor="bottom-center", font_screen_scale=0.8)
+            self.zones.append(ZoneNodes(outline, body, saddle, label))
+        self._shown_zones = tuple(scene.obstacles)
+
+    def _build_robot(self, scene: Scene) -> None:
+        sc = self.target.scene
+        parts = meshes.robot_parts(scene.robot.wheelbase)
+        self.robot = sc.add_frame("/live/robot", show_axes=False, position=(*scene.robot.start, 0.0),
+                                  wxyz=meshes.yaw_wxyz(scene.robot.heading))
+        b = parts["body"]
+        self.robot_body = sc.add_mesh_simple("/live/robot/body", b.vertices, b.faces, color=ROBOT_COLOR)
+        w = parts["rear_wheels"]
+        sc.add_mesh_simple("/live/robot/rear_wheels", w.vertices, w.faces, color=(30, 30, 30))
+        self.front = sc.add_frame("/live/robot/front", show_axes=False, position=(scene.robot.wheelbase, 0.0, 0.0))
+        f = parts["front_wheel"]
+        sc.add_mesh_simple("/live/robot/front/wheel", f.vertices, f.faces, color=(30, 30, 30))
+        self._robot_wheelbase = scene.robot.wheelbase
+        self._alarm = False
+
+    @staticmethod
+    def _label_at(zone) -> tuple[float, float, float]:
+        """Above the obstacle, so the zone number links the 3D view to the Obstacles dropdown."""
+        return (zone.center[0], zone.center[1], meshes.OBSTACLE_HEIGHT_M + 0.15)
+
+    @staticmethod
+    def _start_marker(scene: Scene) -> np.ndarray:
+        x, y = scene.robot.start
+        h = scene.robot.heading
+        tri = np.array([[0.35, 0.0], [-0.15, 0.15], [-0.15, -0.15]])
+        c, s = np.cos(h), np.sin(h)
+        pts = tri @ np.array([[c, s], [-s, c]]) + [x, y]
+        return meshes.closed_outline_segments(pts, 0.01)
+
+    # ---- updates --------------------------------------------------------------------------
+    def update_field(self, scene: Scene, field: NavigationField, version: int) -> bool:
+        """Arrows, zones, saddles, goal and start marker for a new field; skipped if outdated.
+
+        Returns:
+            True if this version was sent (False: a newer one already was).
+        """
+        pts, cols = self._arrows(scene, field) if self.visible["arrows"] else (None, None)
+        saddles = field.saddles()
+        with self.nodes, self._send_lock:
+            if version < self._sent_version:
+                return False
+            self._sent_version = version
+            with self.target.atomic():
+                if pts is not None:
+                    if self.arrows is None or self.arrows.points.shape != pts.shape:
+                        self.arrows = self.target.scene.add_line_segments(
+                            "/live/field/arrows", pts, cols, thickness=1.5, thickness_units="screen")
+                    else:
+                        self.arrows.points = pts
+                        self.arrows.colors = cols
+                if self.arrows is not None:
+                    self.arrows.visible = self.visible["arrows"]
+                if len(self.zones) != len(scene.obstacles):
+                    self._build_zones(scene, field)
+                    self._shown_zones = tuple(scene.obstacles)
+                for k, (zone, nodes) in enumerate(zip(scene.obstacles, self.zones, strict=True)):
+                    if k >= len(self._shown_zones) or self._shown_zones[k] != zone:
+                        nodes.outline.points = meshes.ellipse_outline_segments(zone)
+                        nodes.body.vertices = meshes.obstacle_mesh(zone).vertices.astype(np.float32)
+                        nodes.label.position = self._label_at(zone)
+                    sx, sy = saddles[k]
+                    ok = bool(np.isfinite(sx) and np.isfinite(sy))
+                    nodes.saddle.position = (sx, sy, 0.06) if ok else (0.0, 0.0, -1.0)
+                    nodes.saddle.visible = self.visible["saddles"] and ok
+                self.goal.position = (*scene.goal, 0.015)
+                self._shown_zones = tuple(scene.obstacles)
+                self.start.points = self._start_marker(scene)
+                if abs(self._robot_wheelbase - scene.robot.wheelbase) > 1e-9:
+                    self._build_robot(scene)
+        return True
+
+    def _arrows(self, scene: Scene, field: NavigationField) -> tuple[np.ndarray, np.ndarray]:
+        """The arrows of a field: shared through the cache; among walkers (a field rebuilt from
+        moving zones, never seen twice) computed directly."""
+        if scene.walkers:
+            return layers.compute_arrow_segments(field, scene.room, self.arrow_density, self.color_mode, memo=False)
+        return self.cache.arrows(scene, field, self.arrow_density, self.color_mode)
+
+    def update_robot(self, x: float, y: float, phi: float, theta: float, inside_zone: bool) -> None:
+        """Pose of the tricycle (θ turns the front wheel); red while inside a security ellipse.
+        Call it (and :meth:`update_trail`, :meth:`update_scan`) holding :attr:`nodes`."""
+        self.robot.position = (x, y, 0.0)
+        self.robot.wxyz = meshes.yaw_wxyz(phi)
+        self.front.wxyz = meshes.yaw_wxyz(theta if np.isfinite(theta) else 0.0)
+        if inside_zone != self._alarm:
+            self._alarm = inside_zone
+            self.robot_body.color = ROBOT_ALARM_COLOR if inside_zone else ROBOT_COLOR
+
+    def update_trail(self, xs: np.ndarray, ys: np.ndarray) -> None:
+        """The path driven so far (down-sampled to ≤ 1500 segments)."""
+        if len(xs) < 2:
+            seg = np.zeros((1, 2, 3), np.float32)
+        else:
+            stride = max(1, int(np.ceil((len(xs) - 1) / 1500)))
+            idx = np.unique(np.r_[np.arange(0, len(xs), stride), len(xs) - 1])
+            p = np.stack([xs[idx], ys[idx]], -1)
+            seg = np.full((len(idx) - 1, 2, 3), 0.025, np.float32)
+            seg[:, 0, :2], seg[:, 1, :2] = p[:-1], p[1:]
+        self.trail.points = seg
+
+    def update_scan(self, seg: np.ndarray | None) -> None:
+        if seg is not None:
+            self.scan.points = seg
+
+    def set_layer_visible(self, name: str, visible: bool) -> None:
+        with self.nodes:
+            self._set_layer_visible(name, visible)
+
+    def _set_layer_visible(self, name: str, visible: bool) -> None:
+        self.visible[name] = bool(visible)
+        handles = {"arrows": [self.arrows], "streamlines": [self.streamlines], "equidistant": [self.eq_line, self.band],
+                   "saddles": [z.saddle for z in self.zones], "trail": [self.trail], "scan": [self.scan]}[name]
+        for h in handles:
+            if h is not None:
+                h.visible = bool(visible)
+
+    def set_visible(self, visible: bool) -> None:
+        self.root.visible = bool(visible)
+
+    # ---- slow layers ----------------------------------------------------------------------
+    def request_slow(self, scene: Scene, field: NavigationField, version: int) -> None:
+        self._slow.request(scene, field, version)
+
+    def wait_idle(self, timeout: float = 10.0) -> bool:
+        """Block until the slow layers of the newest field were sent (tests, screenshots)."""
+        return self._slow.wait_idle(timeout)
+
+    def stop(self) -> None:
+        self._slow.stop()
+
+    def _send_slow(self, scene: Scene, field: NavigationField, version: int) -> None:
+        sc = self.target.scene
+        if self.visible["streamlines"]:
+            seg, reached = (layers.compute_streamline_segments(field, scene.room) if scene.walkers
+                            else self.cache.streamlines(scene, field))
+            if self._slow.outdated(version):
+                return
+            self.last_reached = reached
+            with self.nodes:
+                self.streamlines = sc.add_line_segments("/live/field/streamlines", _nonempty(seg), STREAM_COLOR,
+                                                        thickness=1.2, thickness_units="screen")
+        if self.visible["equidistant"]:
+            line, band = (layers.equidistant_line_segments(field, scene.room) if scene.walkers
+                          else self.cache.equidistant(scene, field))
+            if self._slow.outdated(version):
+                return
+            with self.nodes:
+                self.eq_line = sc.add_line_segments("/live/field/equidistant", _nonempty(line), EQ_LINE_COLOR,
+                                                    thickness=3.0, thickness_units="screen")
+                self.band = sc.add_line_segments("/live/field/boundary_layer", _nonempty(band), BAND_COLOR,
+                                                 thickness=1.5, thickness_units="screen")
+
+
+def _nonempty(seg: np.ndarray) -> np.ndarray:
+    """viser needs at least one segment: an empty layer becomes one zero-length segment below the floor."""
+    return seg if seg.shape[0] else np.full((1, 2, 3), -1.0, np.float32)
+
+
+class _SlowWorker:
+    """One thread computing the slow layers for the newest requested field only."""
+
+    def __init__(self, view: LiveView) -> None:
+        self.view = view
+        self.cv = threading.Condition()
+        self.pending: tuple[Scene, NavigationField, int] | None = None
+        self.latest = -1
+        self.busy = False
+        self.stopped = False
+        self.thread = threading.Thread(target=self._run, name="ispace-viz-layers", daemon=True)
+        self.thread.start()
+
+    def request(self, scene: Scene, field: NavigationField, version: int) -> None:
+        with self.cv:
+            if version >= self.latest:
+                self.latest = version
+                self.pending = (scene, field, version)
+                self.cv.notify_all()
+
+    def outdated(self, version: int) -> bool:
+        with self.cv:
+            return version < self.latest or self.stopped
+
+    def wait_idle(self, timeout: float) -> bool:
+        with self.cv:
+            return self.cv.wait_for(lambda: self.pending is None and not self.busy, timeout)
+
+    def stop(self) -> None:
+        with self.cv:
+            self.stopped = True
+            self.cv.notify_all()
+        self.thread.join(timeout=5.0)
+
+    def _run(self) -> None:
+        while True:
+            with self.cv:
+                self.cv.wait_for(lambda: self.pending is not None or self.stopped)
+                if self.stopped:
+                    return
+                job, self.pending = self.pending, None
+                self.busy = True
+            try:
+                self.view._send_slow(*job)
+            except Exception:  # a layer failing must not kill the worker; the loop keeps running
+                log.exception("computing the slow field layers failed")
+            finally:
+                with self.cv:
+                    self.busy = False
+                    self.cv.notify_all()
+
+
+def frame_camera(target: Target, scene: Scene) -> None:
+    """Look at the room from the front, above, at an angle (also for clients already open)."""
+    pos, look = front_view(scene.room)
+    target.set_camera(pos, look)

@@ -1,0 +1,115 @@
+"""The "Encounter replay" controls: record the live walker scene under predict none / default / habit.
+
+One button, "Replay encounter (none / default / habit)", in the Learn & replay folder: it takes
+the live scene as it is at the click and, in a worker thread (the live loop keeps running),
+observes its walkers and runs the encounter once per predict mode
+(:func:`~ispace_viz.learn.encounter_replay.record_encounter`), then hands the result to the replay
+view, which opens with the three lanes. Trial −1 is the scene's own starts; trial k ≥ 0 is the
+k-th randomised variant of ``ispace-viz encounter --seed S`` (the same situation, the same
+observation). Cancel stops it; nothing changes. On a scene without walkers the button is disabled
+and says why.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+
+import viser
+
+from ispace_viz.app.support import gate
+from ispace_viz.app.support.jobs import BackgroundJob
+from ispace_viz.core.run.engine import Cancelled
+from ispace_viz.core.world import Scene
+from ispace_viz.learn.encounter import EncounterConfig
+from ispace_viz.learn.encounter_replay import EncounterReplay, record_encounter
+
+log = logging.getLogger(__name__)
+
+#: Trials of the encounter a GUI trial number indexes (``ispace-viz encounter``'s default).
+GUI_TRIALS = 40
+BUTTON_LABEL = "Replay encounter (none / default / habit)"
+NO_WALKERS = "The live scene has no walkers: load a scene with `[[walker]]` tables (e.g. fig4_two_walkers)."
+
+
+class EncounterPanel(BackgroundJob):
+    """The encounter controls inside ``folder`` (see the module docstring).
+
+    Args:
+        gui: the GUI API (the server's or one client's).
+        folder: the folder to add them to (the Learn & replay folder).
+        get_scene: a snapshot of the live scene (called at the click).
+        on_result: called in the worker thread with the recorded encounter and the wall time, s.
+    """
+
+    def __init__(self, gui: viser.GuiApi, folder, get_scene: Callable[[], Scene],
+                 on_result: Callable[[EncounterReplay, float], None]) -> None:
+        self._get_scene = get_scene
+        self._on_result = on_result
+        self._init_job()
+        self._has_walkers = False
+        with folder, gui.add_folder("Encounter replay", expand_by_default=True):
+            self.trial = gui.add_number("Trial", -1, min=-1, max=GUI_TRIALS - 1, step=1,
+                                        hint=f"−1: the scene's own starts; k: trial k of `ispace-viz encounter "
+                                             f"--trials {GUI_TRIALS} --seed S`")
+            self.seed = gui.add_number("Encounter seed", 0, min=0, step=1, hint="seed of the trials and observations")
+            self.button = gui.add_button(BUTTON_LABEL, icon=viser.Icon.WALK,
+                                         hint="observe the walkers, run the encounter with each predict mode, replay")
+            self.cancel_button = gui.add_button("Cancel encounter", disabled=True, color="red")
+            self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
+            self.status = gui.add_markdown("")
+        self.button.on_click(lambda _: self.start())
+        self.cancel_button.on_click(lambda _: self.cancel())
+
+    def scene_changed(self, scene: Scene) -> None:
+        """Enable the button on a walker scene; say why not otherwise."""
+        self._has_walkers = bool(scene.walkers)
+        if not self.running:
+            self.button.disabled = not self._has_walkers
+            if not self._has_walkers:
+                self.status.content = NO_WALKERS
+            elif self.status.content == NO_WALKERS or not self.status.content:
+                self.status.content = (f"{len(scene.walkers)} walker(s): replay the encounter with predict = none, "
+                                       "default and habit side by side.")
+
+    def start(self) -> bool:
+        """Record the live scene's encounter in a worker (False: already running, or no walkers)."""
+        with self._start_lock:  # two tabs may click at once
+            if self.running:
+                return False
+            scene = self._get_scene()
+            if not scene.walkers:
+                self.status.content = NO_WALKERS
+                self.last_error = NO_WALKERS
+                return False
+            trial = gate.number("Trial", self.trial.value, -1, GUI_TRIALS - 1, integer=True).value
+            seed = gate.number("Encounter seed", self.seed.value, 0, 2**31 - 1, integer=True).value
+            trial = -1 if trial is None else int(trial)
+            cfg = EncounterConfig(trials=GUI_TRIALS, seed=0 if seed is None else int(seed))
+            self.button.disabled = True
+            self.cancel_button.disabled = False
+            which = "its own starts" if trial < 0 else f"trial {trial}"
+            self._launch(f"Recording the encounter of *{scene.name}* ({which}) …", self._work,
+                         (scene, None if trial < 0 else trial, cfg), "ispace-encounter")
+            return True
+
+    def _work(self, scene: Scene, trial: int | None, cfg: EncounterConfig) -> None:
+        t0 = time.perf_counter()
+        try:
+            rep = record_encounter(scene, trial, cfg, progress=self._progress, cancel=self.cancel_event)
+            wall = time.perf_counter() - t0
+            self.last_seconds = wall
+            self.status.content = f"Encounter recorded in {wall:.2f} s: " + ", ".join(
+                f"{m} {'collided' if lane.summary['collision'] else 'no collision'}" for m, lane in rep.lanes.items())
+            self._on_result(rep, wall)
+        except Cancelled:
+            self.status.content = f"Encounter cancelled after {time.perf_counter() - t0:.1f} s; nothing changed."
+        except Exception as e:  # shown, logged, and the panel stays usable
+            log.exception("encounter replay failed")
+            self.last_error = f"{e.__class__.__name__}: {e}"
+            self.status.content = f"**Encounter failed:** {self.last_error}"
+        finally:
+            self.progress.visible = False
+            self.button.disabled = not self._has_walkers
+            self.cancel_button.disabled = True

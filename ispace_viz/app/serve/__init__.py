@@ -1,0 +1,1 @@
+"""Serving sessions: one shared sandbox, or one per browser (classroom)."""

@@ -1,0 +1,1 @@
+"""Gate, errors, muting, jobs, paths: helpers every feature uses (no viser at import)."""

@@ -1,0 +1,1 @@
+"""The live sandbox among walkers: controllers, learned habits, the Walkers folder."""
