@@ -36,7 +36,7 @@ def main() -> int:
         lab.map.grid.value = args.grid
         lab.map.headings.value = args.headings
         lab.map.start()
-        lab.map.wait(600)
+        lab.map.job.wait(600)
         print(lab.map.map.status_line())
         app.view.wait_idle(30)
         with connected_page(app.server) as page:

@@ -31,7 +31,7 @@ def main() -> int:
     ctrl = app.replay
     try:
         ctrl.learn.start()
-        ctrl.learn.wait(600)
+        ctrl.learn.job.wait(600)
         if ctrl.runs is None:
             print(f"learning failed: {ctrl.learn.status.content}", file=sys.stderr)
             return 1

@@ -28,7 +28,7 @@ def measure(scene_path: str) -> dict:
         app.resume()
         t_live, t0 = app.sim.t, time.perf_counter()
         ctrl.learn.learn_button.value = True
-        ctrl.learn.wait(600)
+        ctrl.learn.job.wait(600)
         wall = time.perf_counter() - t0
         live_advanced = app.sim.t - t_live
         if ctrl.runs is None:

@@ -47,9 +47,9 @@ def recorded(sandbox):
     assert panel.button.label == BUTTON_LABEL and not panel.button.disabled
     t_live = app.sim.t
     _click(panel.button)
-    assert panel.running and not panel.cancel_button.disabled and panel.progress.visible
-    assert panel.wait(timeout=180)
-    assert panel.last_error is None, panel.last_error
+    assert panel.job.running and not panel.cancel_button.disabled and panel.progress.visible
+    assert panel.job.wait(timeout=180)
+    assert panel.job.last_error is None, panel.job.last_error
     return app, ctrl, t_live, ctrl.result
 
 

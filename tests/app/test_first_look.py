@@ -79,7 +79,7 @@ def test_a_fault_every_tick_pauses_with_one_traceback_and_keeps_serving(app, cap
     tracebacks = [r for r in caplog.records if r.exc_info is not None]
     assert len(tracebacks) == 1, [r.getMessage() for r in tracebacks]
     assert "ZeroDivisionError: float division by zero" in app.panels.status.content
-    assert app._thread is not None and app._thread.is_alive()  # the loop thread lives on
+    assert app.loop_thread.running  # the loop thread lives on
     app.sim.step = real_step
     app.reset()
     app.resume()

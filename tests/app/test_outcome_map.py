@@ -72,7 +72,7 @@ def test_map_folder_sweeps_while_the_robot_drives_and_a_click_moves_the_start(ap
     panel.headings.value = 2
     t0 = app.sim.t
     assert panel.start()
-    assert panel.wait(120)
+    assert panel.job.wait(120)
     assert app.sim.t > t0, "the live robot stopped during the sweep"
     m = panel.map
     assert m is not None and m.n == 8 and m.headings.size == 2
@@ -106,7 +106,7 @@ def test_cancel_stops_the_sweep_and_keeps_the_previous_map(app):
     panel.headings.value = 8
     assert panel.start()
     assert poll_until(lambda: panel.progress.visible, 5)
-    panel.cancel()
-    assert panel.wait(30)
+    panel.job.cancel()
+    assert panel.job.wait(30)
     assert panel.map is None and panel.status.content.startswith("Cancelled")
     assert not panel.run_button.disabled and not panel.cancel_button.visible

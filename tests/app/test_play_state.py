@@ -2,7 +2,8 @@
 
 import pytest
 
-from ispace_viz.app.live.play_state import Phase, PlayState, RealTimeClock
+from ispace_viz.app.live.play_state import Phase, PlayState
+from ispace_viz.app.support.jobs import RealTimeClock
 
 
 def test_play_pause_and_a_blocked_goal():

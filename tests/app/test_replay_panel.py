@@ -48,9 +48,9 @@ def learned(sandbox):
     ctrl.learn.sliders["starts"].value = STARTS
     t_live = app.sim.t
     _click(ctrl.learn.learn_button)
-    assert ctrl.learn.running and not ctrl.learn.cancel_button.disabled and ctrl.learn.progress.visible
-    assert ctrl.learn.wait(timeout=120)
-    assert ctrl.learn.last_error is None, ctrl.learn.last_error
+    assert ctrl.learn.job.running and not ctrl.learn.cancel_button.disabled and ctrl.learn.progress.visible
+    assert ctrl.learn.job.wait(timeout=120)
+    assert ctrl.learn.job.last_error is None, ctrl.learn.job.last_error
     return app, ctrl, t_live
 
 
@@ -224,7 +224,7 @@ def test_cancel_stops_a_learn_and_changes_nothing(learned):
     try:
         _click(ctrl.learn.learn_button)
         _click(ctrl.learn.cancel_button)
-        assert ctrl.learn.wait(timeout=60)
+        assert ctrl.learn.job.wait(timeout=60)
     finally:
         ctrl.learn.sliders["starts"].value = STARTS
     assert "cancelled" in ctrl.learn.status.content and ctrl.result is current
@@ -255,7 +255,7 @@ def test_an_invalid_setting_is_shown_and_nothing_starts(learned):
     ctrl.learn.ridge.value = 0.0
     try:
         _click(ctrl.learn.learn_button)
-        assert not ctrl.learn.running and "ridge" in ctrl.learn.status.content and ctrl.result is current
+        assert not ctrl.learn.job.running and "ridge" in ctrl.learn.status.content and ctrl.result is current
     finally:
         ctrl.learn.ridge.value = 1e-3
 
@@ -285,7 +285,7 @@ def test_relearn_after_a_zone_moved_learns_the_live_scene(learned):
     assert app.update_scene(lambda s: dataclasses.replace(s, obstacles=(s.obstacles[0], moved)))
     assert ctrl.stale and ctrl.relearn_button.visible
     _click(ctrl.relearn_button)
-    assert ctrl.learn.wait(timeout=120) and ctrl.learn.last_error is None
+    assert ctrl.learn.job.wait(timeout=120) and ctrl.learn.job.last_error is None
     assert not ctrl.stale and not ctrl.relearn_button.visible and ctrl.showing
     assert ctrl.runs.scene.obstacles[1].center == moved.center
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ispace_viz.app.live.gizmos import Coalescer
 from ispace_viz.app.live.status import Snapshot, format_status, take_snapshot
+from ispace_viz.app.support.jobs import Coalescer
 from ispace_viz.core.run.sim import Simulation
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path

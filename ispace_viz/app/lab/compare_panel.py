@@ -24,6 +24,7 @@ from ispace_viz.app.draw.target import Target
 from ispace_viz.app.lab.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, CompareParam, default_b, run_line, scenes_ab
 from ispace_viz.app.live.view import BAND_COLOR, EQ_LINE_COLOR
 from ispace_viz.app.replay.view import add_robot, add_room, fit_cameras, polyline_segments, room_gap
+from ispace_viz.app.support.jobs import Loop, RealTimeClock
 from ispace_viz.core.run.sim import Simulation
 from ispace_viz.core.world import Scene
 
@@ -66,8 +67,8 @@ class ComparePanel:
         self._nodes: dict[str, Any] = {}
         self._root: viser.FrameHandle | None = None
         self._lock = threading.RLock()
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self._loop = Loop("ispace-viz-compare", self._tick)  # the lockstep, in real time
+        self._clock = RealTimeClock(MAX_CATCH_UP_S)
         self._live_was_playing = False
         self._saved_camera: tuple | None = None
         gui = self.target.gui
@@ -150,9 +151,10 @@ class ComparePanel:
             self.showing = True
             self._show_buttons(True)
             self._lines()
-        self._stop.clear()
-        self._thread = threading.Thread(target=self._run, name="ispace-viz-compare", daemon=True)
-        self._thread.start()
+        self._clock = RealTimeClock(MAX_CATCH_UP_S)
+        self._last = self._next_pose = self._next_lines = time.perf_counter()
+        self._ended_at: float | None = None
+        self._loop.start()
         return True
 
     def restart(self) -> None:
@@ -191,18 +193,14 @@ class ComparePanel:
             self._nodes = {}
             self.showing = False
             self._show_buttons(False)
-        self._stop.set()
+        self._loop.stop()
 
     def _show_buttons(self, showing: bool) -> None:
         self.back_button.visible = self.restart_button.visible = showing
         self.compare_button.label = "Compare again" if showing else "Compare"
 
     def _halt(self) -> None:
-        self._stop.set()
-        t = self._thread
-        if t is not None and t is not threading.current_thread():
-            t.join(timeout=5.0)
-        self._thread = None
+        self._loop.stop(timeout=5.0)
 
     def stop(self) -> None:
         self._halt()
@@ -285,49 +283,46 @@ class ComparePanel:
         self.line_a.content, self.line_b.content = texts
 
     # ---- lockstep loop ---------------------------------------------------------------------
-    def _run(self) -> None:
-        last = time.perf_counter()
-        acc = 0.0
-        next_pose = next_lines = last
-        ended_at: float | None = None
-        while not self._stop.is_set():
-            replay = getattr(self.app, "replay", None)
-            if replay is not None and getattr(replay, "showing", False):
-                self._yield_to_replay()
-                return
-            now = time.perf_counter()
-            elapsed, last = now - last, now
-            try:
-                with self._lock:
-                    sims = list(self.sims.values())
-                    dt = sims[0].scene.sim.dt
-                    if not self.error:
-                        acc += min(elapsed, MAX_CATCH_UP_S) * float(getattr(self.app, "time_scale", 1.0))
-                        n = int(acc / dt)
-                        if n:
-                            for sim in sims:  # lockstep: the same number of steps for both
-                                sim.step(n)
-                            acc = min(acc - n * dt, MAX_CATCH_UP_S)
-                    done = all(sim.done for sim in sims)
-                if done and not self.error:
-                    ended_at = now if ended_at is None else ended_at
-                    if now - ended_at >= RESTART_AFTER_S and getattr(self.app, "loop", True):
-                        self.restart()
-                        ended_at = None
-                else:
-                    ended_at = None
-                if now >= next_pose:
-                    full = now >= next_lines
-                    self._push(full=full)
-                    next_pose = now + 1.0 / POSE_HZ
-                    if full:
-                        next_lines = now + 1.0 / LINES_HZ
-            except Exception as e:  # shown in the folder; the thread waits for Restart / Compare again
+    def _tick(self) -> float | None:
+        """One step of the lockstep loop (its thread only); the seconds until the next one."""
+        replay = getattr(self.app, "replay", None)
+        if replay is not None and getattr(replay, "showing", False):
+            self._yield_to_replay()
+            return None
+        now = time.perf_counter()
+        elapsed, self._last = now - self._last, now
+        try:
+            with self._lock:
+                sims = list(self.sims.values())
+                dt = sims[0].scene.sim.dt
                 if not self.error:
-                    log.exception("compare loop failed")
-                self.error = f"{type(e).__name__}: {e}"
-                try:
-                    self._lines()
-                except Exception:
-                    pass
-            self._stop.wait(0.005)
+                    scale = float(getattr(self.app, "time_scale", 1.0))
+                    n = self._clock.owed(elapsed, dt, scale)
+                    if n:
+                        t0 = time.perf_counter()
+                        for sim in sims:  # lockstep: the same number of steps for both
+                            sim.step(n)
+                        self._clock.stepped(n, n, dt, scale, time.perf_counter() - t0)
+                done = all(sim.done for sim in sims)
+            if done and not self.error:
+                self._ended_at = now if self._ended_at is None else self._ended_at
+                if now - self._ended_at >= RESTART_AFTER_S and getattr(self.app, "loop", True):
+                    self.restart()
+                    self._ended_at = None
+            else:
+                self._ended_at = None
+            if now >= self._next_pose:
+                full = now >= self._next_lines
+                self._push(full=full)
+                self._next_pose = now + 1.0 / POSE_HZ
+                if full:
+                    self._next_lines = now + 1.0 / LINES_HZ
+        except Exception as e:  # shown in the folder; the thread waits for Restart / Compare again
+            if not self.error:
+                log.exception("compare loop failed")
+            self.error = f"{type(e).__name__}: {e}"
+            try:
+                self._lines()
+            except Exception:
+                pass
+        return 0.005

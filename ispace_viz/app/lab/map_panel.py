@@ -22,6 +22,7 @@ import viser
 
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.lab.outcome_map import MapCancelled, OutcomeMap, map_outcomes, same_map_scene
+from ispace_viz.app.support.jobs import Job
 from ispace_viz.core.world import Scene
 
 log = logging.getLogger(__name__)
@@ -67,8 +68,7 @@ class MapPanel:
         self.map: OutcomeMap | None = None
         self.stale = False
         self.error = ""
-        self._cancel = threading.Event()
-        self._worker: threading.Thread | None = None
+        self.job = Job("ispace-viz-map", progress_interval_s=1.0 / PROGRESS_HZ)
         self._cells: viser.ImageHandle | None = None
         self._lock = threading.RLock()
         gui = self.target.gui
@@ -87,7 +87,7 @@ class MapPanel:
             self.legend = gui.add_markdown("", visible=False)
             self.show = gui.add_checkbox("Show map", True, disabled=True)
         self.run_button.on_click(lambda _: self.start())
-        self.cancel_button.on_click(lambda _: self.cancel())
+        self.cancel_button.on_click(lambda _: self.job.cancel())
         self.show.on_update(lambda _: self._on_show())
         app.scene_listeners.append(self.on_scene_changed)
 
@@ -99,49 +99,27 @@ class MapPanel:
         v = self.gate.number(handle, label, lo, hi, lambda: default, integer=True)
         return int(v if v is not None else default)
 
-    @property
-    def running(self) -> bool:
-        return self._worker is not None and self._worker.is_alive()
-
     def start(self) -> bool:
         """Start a sweep of the live scene in the background (False if one is running)."""
-        with self._lock:
-            if self.running:
-                return False
-            n = self._count(self.grid, GRID, "Grid (cells per side)")
-            k = self._count(self.headings, HEADINGS, "Headings per cell")
-            with self.app.lock:
-                scene = self.app.scene
-            self._cancel.clear()
-            self.error = ""
-            self.run_button.disabled = True
-            self.cancel_button.visible = True
-            self.progress.value = 0.0
-            self.progress.visible = True
-            self.status.content = f"Mapping {n}×{n} cells × {k} heading(s)…"
-            self._worker = threading.Thread(target=self._work, args=(scene, n, k), name="ispace-viz-map", daemon=True)
-            self._worker.start()
-            return True
+        return self.job.start(self._work, self._prepare)
 
-    def cancel(self) -> None:
-        self._cancel.set()
-
-    def wait(self, timeout: float = 60.0) -> bool:
-        """Block until the sweep in progress (if any) has ended (tests)."""
-        w = self._worker
-        if w is not None:
-            w.join(timeout)
-        return not self.running
+    def _prepare(self) -> tuple[Scene, int, int]:
+        n = self._count(self.grid, GRID, "Grid (cells per side)")
+        k = self._count(self.headings, HEADINGS, "Headings per cell")
+        scene = self.app.scene
+        self.error = ""
+        self.run_button.disabled = True
+        self.cancel_button.visible = True
+        self.progress.value = 0.0
+        self.progress.visible = True
+        self.status.content = f"Mapping {n}×{n} cells × {k} heading(s)…"
+        return scene, n, k
 
     def _work(self, scene: Scene, n: int, k: int) -> None:
-        last = [0.0]
-
         def progress(fraction: float, running: int) -> None:
-            if self._cancel.is_set():
+            if self.job.cancelled:
                 raise MapCancelled
-            now = time.perf_counter()
-            if now - last[0] >= 1.0 / PROGRESS_HZ:
-                last[0] = now
+            if self.job.progress_due(fraction):
                 self.progress.value = float(np.clip(100.0 * fraction, 0.0, 100.0))
 
         t0 = time.perf_counter()
@@ -161,8 +139,7 @@ class MapPanel:
         wall = time.perf_counter() - t0
         with self._lock:
             self.map = result
-            with self.app.lock:
-                self.stale = not same_map_scene(result.scene, self.app.scene)
+            self.stale = not same_map_scene(result.scene, self.app.scene)
             self._paint()
             self._describe(wall)
         self._done()
@@ -249,5 +226,4 @@ class MapPanel:
                 self._describe()
 
     def stop(self) -> None:
-        self.cancel()
-        self.wait(10.0)
+        self.job.stop(10.0)

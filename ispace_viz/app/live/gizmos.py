@@ -8,7 +8,6 @@ Events of one gizmo that arrive while the previous one is still being applied ar
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Callable
 from dataclasses import replace
 
@@ -18,37 +17,9 @@ import viser
 from ispace_viz.app.draw import meshes
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.panels.params import replace_zone
+from ispace_viz.app.support.jobs import Coalescer
 from ispace_viz.core.geometry.ellipse import SecurityEllipse
 from ispace_viz.core.world import Scene
-
-
-class Coalescer:
-    """Run the newest submitted job; jobs submitted while one runs replace each other."""
-
-    def __init__(self) -> None:
-        self._lock = threading.Lock()
-        self._pending: Callable[[], None] | None = None
-        self._running = False
-
-    def submit(self, job: Callable[[], None]) -> None:
-        with self._lock:
-            self._pending = job
-            if self._running:
-                return
-            self._running = True
-        while True:
-            with self._lock:
-                job, self._pending = self._pending, None
-                if job is None:
-                    self._running = False
-                    return
-            try:
-                job()
-            except BaseException:
-                with self._lock:
-                    self._running = False
-                    self._pending = None
-                raise
 
 
 def clamp_to_room(scene: Scene, x: float, y: float) -> tuple[float, float]:

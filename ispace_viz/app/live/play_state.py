@@ -1,15 +1,14 @@
-"""The live sandbox's play state and real-time clock: pure objects, no viser, no threads.
+"""The live sandbox's play state: a pure object, no viser, no threads.
 
 :class:`PlayState` is the one place that decides whether the loop runs: a phase (playing, paused,
 finished, error) changed only by the named transitions below, plus ``self_paused`` — the app
 paused itself (the goal is inside a zone, or the loop failed) and resumes by itself once the
-cause is gone. :class:`RealTimeClock` turns wall-clock time × the time scale into whole steps of
-dt. :class:`~ispace_viz.app.live.sandbox.SandboxApp` holds one of each under its lock.
+cause is gone. The live sandbox holds it under its lock, next to its
+:class:`~ispace_viz.app.support.jobs.RealTimeClock`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -112,54 +111,3 @@ class PlayState:
         else:
             self.phase = Phase.PLAYING if was_playing else Phase.PAUSED
             self.self_paused = False
-
-
-class RealTimeClock:
-    """Simulated time against wall time: how many steps of dt the loop owes after a tick.
-
-    Sim time advances by ``elapsed wall time × time_scale``; at most ``max_catch_up_s`` of wall
-    time is caught up per tick and the backlog never exceeds one such window (a slow machine runs
-    slower than real time instead of freezing). :attr:`speed_ratio` is the achieved rate over
-    the last ``window_s`` of wall time as a fraction of the requested one.
-    """
-
-    def __init__(self, max_catch_up_s: float = 0.1, window_s: float = 1.0) -> None:
-        self.max_catch_up_s = float(max_catch_up_s)
-        self.window_s = float(window_s)
-        self.speed_ratio = 1.0
-        self._acc = 0.0  # sim seconds owed
-        self._window_sim = 0.0
-        self._window_wall = 0.0
-
-    def owed(self, elapsed_s: float, dt: float, time_scale: float) -> int:
-        """Add ``elapsed_s`` wall seconds; the whole steps of ``dt`` now owed.
-
-        Raises:
-            ValueError: dt or time_scale is not a positive finite number.
-        """
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be positive (got {dt!r})")
-        if not (math.isfinite(time_scale) and time_scale > 0):
-            raise ValueError(f"time scale must be positive (got {time_scale!r})")
-        self._acc += min(max(elapsed_s, 0.0), self.max_catch_up_s) * time_scale
-        return int(self._acc / dt)
-
-    def stepped(self, owed: int, taken: int, dt: float, time_scale: float, step_wall_s: float) -> None:
-        """Account for a tick: ``owed`` steps were asked for, ``taken`` run, in ``step_wall_s``."""
-        self._acc -= owed * dt
-        self._window_sim += taken * dt
-        self._acc = min(self._acc, self.max_catch_up_s * time_scale)
-        if step_wall_s > 0.5 * self.max_catch_up_s:  # stepping itself is too slow: drop the backlog
-            self._acc = 0.0
-
-    def ticked(self, elapsed_s: float, time_scale: float) -> None:
-        """Close the tick: update :attr:`speed_ratio` once a window of wall time has passed."""
-        self._window_wall += elapsed_s
-        if self._window_wall >= self.window_s:
-            self.speed_ratio = self._window_sim / (self._window_wall * time_scale)
-            self._window_sim, self._window_wall = 0.0, 0.0
-
-    def idle(self) -> None:
-        """Not playing: nothing is owed and the rate is the requested one."""
-        self._acc, self._window_sim, self._window_wall = 0.0, 0.0, 0.0
-        self.speed_ratio = 1.0

@@ -28,11 +28,12 @@ from ispace_viz.app.draw import meshes
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
 from ispace_viz.app.live.gizmos import Gizmos
-from ispace_viz.app.live.play_state import Phase, PlayState, RealTimeClock
+from ispace_viz.app.live.play_state import Phase, PlayState
 from ispace_viz.app.live.status import LiveCopy, format_status, take_snapshot, zones_containing
 from ispace_viz.app.live.view import LiveView, frame_camera
 from ispace_viz.app.panels.panels import Panels
 from ispace_viz.app.support.errors import ErrorOnce
+from ispace_viz.app.support.jobs import Loop, RealTimeClock
 from ispace_viz.app.walkers.live import LiveWalkers, status_lines
 from ispace_viz.app.walkers.panel import WalkersPanel
 from ispace_viz.core.geometry.gaps import overlap_message
@@ -90,8 +91,7 @@ class SandboxApp:
         self.clock = RealTimeClock(MAX_CATCH_UP_S)
         self._version = 0
         self._owes_push = False  # the loop owes the browser one full push (the run ended or failed)
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
+        self.loop_thread = Loop("ispace-viz-loop", self._loop_tick)  # the real-time loop
         self.walkers = LiveWalkers(self.target, lambda: self.update_scene(lambda s: s, source="walkers"),
                                    lambda: self.scene)
         self.sim = Simulation(loaded.scene, cache.field(loaded.scene), self.walkers.make)
@@ -149,19 +149,17 @@ class SandboxApp:
 
     def start(self) -> None:
         """Start the real-time loop thread (idempotent)."""
-        if self._thread is not None and self._thread.is_alive():
+        if self.loop_thread.running:
             return
-        self._stop.clear()
-        self._thread = threading.Thread(target=self._run, name="ispace-viz-loop", daemon=True)
-        self._thread.start()
+        self._last_tick = self._next_push = time.perf_counter()
+        self._pushes = 0
+        self.loop_thread.start()
 
     def stop(self) -> None:
-        """Stop the loop and the layer worker (the server keeps running; stop it afterwards)."""
-        self._stop.set()
+        """Stop the loop, the observation phase and the layer worker (the server keeps running;
+        stop it afterwards)."""
+        self.loop_thread.stop(timeout=5.0)
         self.walkers.stop()
-        if self._thread is not None:
-            self._thread.join(timeout=5.0)
-            self._thread = None
         self.view.stop()
 
     def pause(self) -> None:
@@ -384,37 +382,34 @@ class SandboxApp:
                 log.exception("scene listener %r failed", fn)
 
     # ---- the real-time loop ----------------------------------------------------------------
-    def _run(self) -> None:
-        last = time.perf_counter()
-        pushes = 0
-        next_push = last
-        while not self._stop.is_set():
-            playing = False
-            now = time.perf_counter()
-            elapsed, last = now - last, now
-            try:
+    def _loop_tick(self) -> float:
+        """One pass of the real-time loop (its thread only); the seconds until the next one."""
+        playing = False
+        now = time.perf_counter()
+        elapsed, self._last_tick = now - self._last_tick, now
+        try:
+            with self.lock:
+                self._tick(elapsed)
+                playing = self.play.playing
+                owes, self._owes_push = self._owes_push, False
+            # paused and unchanged: nothing to send (GUI changes push by themselves)
+            if now >= self._next_push and (playing or owes):
+                self._pushes += 1
+                self.push(full=self._pushes % FULL_EVERY == 0 or owes)
+                self._next_push = now + 1.0 / POSE_HZ
+            elif owes:
                 with self.lock:
-                    self._tick(elapsed)
-                    playing = self.play.playing
-                    owes, self._owes_push = self._owes_push, False
-                # paused and unchanged: nothing to send (GUI changes push by themselves)
-                if now >= next_push and (playing or owes):
-                    pushes += 1
-                    self.push(full=pushes % FULL_EVERY == 0 or owes)
-                    next_push = now + 1.0 / POSE_HZ
-                elif owes:
-                    with self.lock:
-                        self._owes_push = True  # not yet: the next push is full
-                due = self.walkers.layers_due(now) if playing else None  # among walkers the field moves
-                if due is not None:
-                    self.refresh_layers(slow=due)
-            except Exception as e:  # the loop never dies: it pauses in the error state and keeps serving
-                try:
-                    self._fail(e)
-                    self.push(full=True)
-                except Exception as e2:
-                    self._errors.report(e2)
-            self._stop.wait(0.004 if playing else 0.02)
+                    self._owes_push = True  # not yet: the next push is full
+            due = self.walkers.layers_due(now) if playing else None  # among walkers the field moves
+            if due is not None:
+                self.refresh_layers(slow=due)
+        except Exception as e:  # the loop never dies: it pauses in the error state and keeps serving
+            try:
+                self._fail(e)
+                self.push(full=True)
+            except Exception as e2:
+                self._errors.report(e2)
+        return 0.004 if playing else 0.02
 
     def _tick(self, elapsed: float) -> None:
         """Advance the run by the steps the clock owes (call under the lock); with Loop on, a run

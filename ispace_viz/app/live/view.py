@@ -19,6 +19,7 @@ from ispace_viz.app.draw import layers, meshes
 from ispace_viz.app.draw.camera import front_view
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
+from ispace_viz.app.support.jobs import NewestOnly
 from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.world import Scene
 
@@ -65,7 +66,7 @@ class LiveView:
         self.nodes = threading.RLock()
         self._send_lock = threading.Lock()
         self._sent_version = -1
-        self._slow = _SlowWorker(self)
+        self._slow = NewestOnly("ispace-viz-layers", self._send_slow)
         self.arrows: viser.LineSegmentsHandle | None = None
         self.streamlines: viser.LineSegmentsHandle | None = None
         self.eq_line: viser.LineSegmentsHandle | None = None
@@ -250,7 +251,7 @@ class LiveView:
 
     # ---- slow layers ----------------------------------------------------------------------
     def request_slow(self, scene: Scene, field: NavigationField, version: int) -> None:
-        self._slow.request(scene, field, version)
+        self._slow.request(version, scene, field)
 
     def wait_idle(self, timeout: float = 10.0) -> bool:
         """Block until the slow layers of the newest field were sent (tests, screenshots)."""
@@ -285,58 +286,6 @@ class LiveView:
 def _nonempty(seg: np.ndarray) -> np.ndarray:
     """viser needs at least one segment: an empty layer becomes one zero-length segment below the floor."""
     return seg if seg.shape[0] else np.full((1, 2, 3), -1.0, np.float32)
-
-
-class _SlowWorker:
-    """One thread computing the slow layers for the newest requested field only."""
-
-    def __init__(self, view: LiveView) -> None:
-        self.view = view
-        self.cv = threading.Condition()
-        self.pending: tuple[Scene, NavigationField, int] | None = None
-        self.latest = -1
-        self.busy = False
-        self.stopped = False
-        self.thread = threading.Thread(target=self._run, name="ispace-viz-layers", daemon=True)
-        self.thread.start()
-
-    def request(self, scene: Scene, field: NavigationField, version: int) -> None:
-        with self.cv:
-            if version >= self.latest:
-                self.latest = version
-                self.pending = (scene, field, version)
-                self.cv.notify_all()
-
-    def outdated(self, version: int) -> bool:
-        with self.cv:
-            return version < self.latest or self.stopped
-
-    def wait_idle(self, timeout: float) -> bool:
-        with self.cv:
-            return self.cv.wait_for(lambda: self.pending is None and not self.busy, timeout)
-
-    def stop(self) -> None:
-        with self.cv:
-            self.stopped = True
-            self.cv.notify_all()
-        self.thread.join(timeout=5.0)
-
-    def _run(self) -> None:
-        while True:
-            with self.cv:
-                self.cv.wait_for(lambda: self.pending is not None or self.stopped)
-                if self.stopped:
-                    return
-                job, self.pending = self.pending, None
-                self.busy = True
-            try:
-                self.view._send_slow(*job)
-            except Exception:  # a layer failing must not kill the worker; the loop keeps running
-                log.exception("computing the slow field layers failed")
-            finally:
-                with self.cv:
-                    self.busy = False
-                    self.cv.notify_all()
 
 
 def frame_camera(target: Target, scene: Scene) -> None:

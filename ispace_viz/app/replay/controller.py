@@ -38,6 +38,7 @@ from ispace_viz.app.replay.folders import load_replay, replay_dir
 from ispace_viz.app.replay.learn_panel import LearnPanel, learn_defaults, learn_table
 from ispace_viz.app.replay.view import COLOR_NAMES, COLORS, ReplayView
 from ispace_viz.app.support import gate
+from ispace_viz.app.support.jobs import Loop
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.encounter_replay import EncounterReplay
 from ispace_viz.learn.encounter_storage import save_encounter
@@ -81,8 +82,8 @@ class ReplayController:
         self._saved_camera: tuple | None = None
         self._live_room = app.scene.room
         self._lock = threading.RLock()
-        self._play = threading.Event()
-        self._player: threading.Thread | None = None
+        self._player = Loop("ispace-replay", self._playback_tick)
+        self._last_frame = 0.0
         loaded = getattr(app, "loaded", None)
         self._loaded = loaded
         self.learn = LearnPanel(self.target.gui, self._live_scene, self._on_learned,
@@ -233,40 +234,35 @@ class ReplayController:
 
     def play(self) -> None:
         """Advance the Timeline in real time × Speed until its end (or Pause)."""
-        if self.runs is None or self._play.is_set():
+        if self.runs is None or self._player.running:
             return
         if self.timeline.value >= self.runs.duration_s:
             self.timeline.value = 0.0
-        self._play.set()
         self.play_button.disabled, self.pause_button.disabled = True, False
-        self._player = threading.Thread(target=self._playback, name="ispace-replay", daemon=True)
-        self._player.start()
+        self._last_frame = time.perf_counter()
+        self._player.start(first_wait_s=1.0 / PLAYBACK_HZ)
 
     def pause(self) -> None:
-        self._play.clear()
-        player = self._player
-        if player is not None and player is not threading.current_thread():
-            player.join(timeout=1.0)
-        self._player = None
+        self._player.stop(timeout=1.0)
         self.play_button.disabled, self.pause_button.disabled = False, True
 
     @property
     def playing(self) -> bool:
-        return self._play.is_set()
+        return self._player.running
 
-    def _playback(self) -> None:
-        last = time.perf_counter()
-        while self._play.is_set() and self.runs is not None:
-            time.sleep(1.0 / PLAYBACK_HZ)
-            now = time.perf_counter()
-            speed = gate.number("Speed (×)", self.speed.value, 0.1, 4.0).value or 1.0
-            t = min(float(self.view.t_s) + (now - last) * speed, self.runs.duration_s)
-            last = now
-            self.timeline.value = t
-            if t >= self.runs.duration_s:
-                break
-        self._play.clear()
-        self.play_button.disabled, self.pause_button.disabled = False, True
+    def _playback_tick(self) -> float | None:
+        """One frame of playback (the player's thread); None at the end of the Timeline."""
+        if self.runs is None:
+            return None
+        now = time.perf_counter()
+        speed = gate.number("Speed (×)", self.speed.value, 0.1, 4.0).value or 1.0
+        t = min(float(self.view.t_s) + (now - self._last_frame) * speed, self.runs.duration_s)
+        self._last_frame = now
+        self.timeline.value = t
+        if t >= self.runs.duration_s:
+            self.play_button.disabled, self.pause_button.disabled = False, True
+            return None
+        return 1.0 / PLAYBACK_HZ
 
     def _on_overlay(self) -> None:
         self.view.set_overlay(bool(self.overlay.value))
@@ -349,10 +345,10 @@ class ReplayController:
     def stop(self) -> None:
         """Stop playback and any running Learn (before the server stops)."""
         self.pause()
-        self.learn.cancel()
-        self.encounter.cancel()
-        self.learn.wait(timeout=5.0)
-        self.encounter.wait(timeout=5.0)
+        self.learn.job.cancel()
+        self.encounter.job.cancel()
+        self.learn.job.wait(timeout=5.0)
+        self.encounter.job.wait(timeout=5.0)
 
 
 def attach_replay(app: LiveSandbox, order: float | None = None) -> ReplayController:

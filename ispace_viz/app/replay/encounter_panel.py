@@ -18,8 +18,9 @@ from collections.abc import Callable
 
 import viser
 
+from ispace_viz.app.replay.learn_panel import show_progress, show_started
 from ispace_viz.app.support import gate
-from ispace_viz.app.support.jobs import BackgroundJob
+from ispace_viz.app.support.jobs import Job
 from ispace_viz.core.run.engine import Cancelled
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.encounter import EncounterConfig
@@ -33,7 +34,7 @@ BUTTON_LABEL = "Replay encounter (none / default / habit)"
 NO_WALKERS = "The live scene has no walkers: load a scene with `[[walker]]` tables (e.g. fig4_two_walkers)."
 
 
-class EncounterPanel(BackgroundJob):
+class EncounterPanel:
     """The encounter controls inside ``folder`` (see the module docstring).
 
     Args:
@@ -47,7 +48,7 @@ class EncounterPanel(BackgroundJob):
                  on_result: Callable[[EncounterReplay, float], None]) -> None:
         self._get_scene = get_scene
         self._on_result = on_result
-        self._init_job()
+        self.job = Job("ispace-encounter")
         self._has_walkers = False
         with folder, gui.add_folder("Encounter replay", expand_by_default=True):
             self.trial = gui.add_number("Trial", -1, min=-1, max=GUI_TRIALS - 1, step=1,
@@ -60,12 +61,12 @@ class EncounterPanel(BackgroundJob):
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
             self.status = gui.add_markdown("")
         self.button.on_click(lambda _: self.start())
-        self.cancel_button.on_click(lambda _: self.cancel())
+        self.cancel_button.on_click(lambda _: self.job.cancel())
 
     def scene_changed(self, scene: Scene) -> None:
         """Enable the button on a walker scene; say why not otherwise."""
         self._has_walkers = bool(scene.walkers)
-        if not self.running:
+        if not self.job.running:
             self.button.disabled = not self._has_walkers
             if not self._has_walkers:
                 self.status.content = NO_WALKERS
@@ -75,31 +76,34 @@ class EncounterPanel(BackgroundJob):
 
     def start(self) -> bool:
         """Record the live scene's encounter in a worker (False: already running, or no walkers)."""
-        with self._start_lock:  # two tabs may click at once
-            if self.running:
-                return False
-            scene = self._get_scene()
-            if not scene.walkers:
-                self.status.content = NO_WALKERS
-                self.last_error = NO_WALKERS
-                return False
-            trial = gate.number("Trial", self.trial.value, -1, GUI_TRIALS - 1, integer=True).value
-            seed = gate.number("Encounter seed", self.seed.value, 0, 2**31 - 1, integer=True).value
-            trial = -1 if trial is None else int(trial)
-            cfg = EncounterConfig(trials=GUI_TRIALS, seed=0 if seed is None else int(seed))
-            self.button.disabled = True
-            self.cancel_button.disabled = False
-            which = "its own starts" if trial < 0 else f"trial {trial}"
-            self._launch(f"Recording the encounter of *{scene.name}* ({which}) …", self._work,
-                         (scene, None if trial < 0 else trial, cfg), "ispace-encounter")
-            return True
+        return self.job.start(self._work, self._prepare)
+
+    def _prepare(self) -> tuple[Scene, int | None, EncounterConfig] | None:
+        scene = self._get_scene()
+        if not scene.walkers:
+            self.status.content = NO_WALKERS
+            self.job.last_error = NO_WALKERS
+            return None
+        trial = gate.number("Trial", self.trial.value, -1, GUI_TRIALS - 1, integer=True).value
+        seed = gate.number("Encounter seed", self.seed.value, 0, 2**31 - 1, integer=True).value
+        trial = -1 if trial is None else int(trial)
+        cfg = EncounterConfig(trials=GUI_TRIALS, seed=0 if seed is None else int(seed))
+        self.button.disabled = True
+        self.cancel_button.disabled = False
+        which = "its own starts" if trial < 0 else f"trial {trial}"
+        show_started(self.progress, self.status, f"Recording the encounter of *{scene.name}* ({which}) …")
+        return scene, None if trial < 0 else trial, cfg
+
+    def _progress(self, fraction: float, message: str) -> None:
+        if self.job.progress_due(fraction):
+            show_progress(self.progress, self.status, fraction, message)
 
     def _work(self, scene: Scene, trial: int | None, cfg: EncounterConfig) -> None:
         t0 = time.perf_counter()
         try:
-            rep = record_encounter(scene, trial, cfg, progress=self._progress, cancel=self.cancel_event)
+            rep = record_encounter(scene, trial, cfg, progress=self._progress, cancel=self.job.cancel_event)
             wall = time.perf_counter() - t0
-            self.last_seconds = wall
+            self.job.last_seconds = wall
             self.status.content = f"Encounter recorded in {wall:.2f} s: " + ", ".join(
                 f"{m} {'collided' if lane.summary['collision'] else 'no collision'}" for m, lane in rep.lanes.items())
             self._on_result(rep, wall)
@@ -107,8 +111,8 @@ class EncounterPanel(BackgroundJob):
             self.status.content = f"Encounter cancelled after {time.perf_counter() - t0:.1f} s; nothing changed."
         except Exception as e:  # shown, logged, and the panel stays usable
             log.exception("encounter replay failed")
-            self.last_error = f"{e.__class__.__name__}: {e}"
-            self.status.content = f"**Encounter failed:** {self.last_error}"
+            self.job.last_error = f"{e.__class__.__name__}: {e}"
+            self.status.content = f"**Encounter failed:** {self.job.last_error}"
         finally:
             self.progress.visible = False
             self.button.disabled = not self._has_walkers

@@ -19,7 +19,7 @@ from typing import Any
 import viser
 
 from ispace_viz.app.support import gate
-from ispace_viz.app.support.jobs import BackgroundJob
+from ispace_viz.app.support.jobs import Job
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.pipeline import Cancelled, LearnConfig, LearnResult, learn_scene
 from ispace_viz.learn.teachers import TEACHERS
@@ -65,7 +65,20 @@ def learn_defaults(scene_raw: dict | None) -> LearnConfig:
         return LearnConfig()
 
 
-class LearnPanel(BackgroundJob):
+def show_started(progress: Any, status: Any, line: str) -> None:
+    """A job's progress bar at 0 and its first status line (viser progress bar, markdown)."""
+    progress.value = 0.0
+    progress.visible = True
+    status.content = line
+
+
+def show_progress(progress: Any, status: Any, fraction: float, message: str) -> None:
+    """A job's progress: the bar at ``fraction`` (0–1) and the message with its percentage."""
+    progress.value = float(min(max(fraction, 0.0), 1.0) * 100.0)
+    status.content = f"{message} ({fraction * 100:.0f} %)"
+
+
+class LearnPanel:
     """GUI folder driving ``learn_scene`` in a worker thread.
 
     Args:
@@ -75,14 +88,13 @@ class LearnPanel(BackgroundJob):
         defaults: initial parameter values.
     """
 
-    PROGRESS_INTERVAL_S = 0.05  # the browser needs no more than ~20 updates a second
-
     def __init__(self, gui: viser.GuiApi, get_scene: Callable[[], Scene],
                  on_result: Callable[[LearnResult, float], None], defaults: LearnConfig | None = None,
                  order: float | None = None) -> None:
         self._get_scene = get_scene
         self._on_result = on_result
-        self._init_job()
+        #: The worker (at most ~20 progress updates a second: the browser needs no more).
+        self.job = Job("ispace-learn", progress_interval_s=0.05)
         #: The learner's per-phase timings of the last finished Learn.
         self.last_timings: dict = {}
         cfg = defaults or LearnConfig()
@@ -103,7 +115,7 @@ class LearnPanel(BackgroundJob):
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
             self.status = gui.add_markdown("Learn the live scene's behaviour, then scrub the replays.")
         self.learn_button.on_click(lambda _: self.start())
-        self.cancel_button.on_click(lambda _: self.cancel())
+        self.cancel_button.on_click(lambda _: self.job.cancel())
 
     def show_config(self, cfg: LearnConfig) -> None:
         """Put a configuration's values into the panel's controls."""
@@ -127,33 +139,34 @@ class LearnPanel(BackgroundJob):
                                    seed=int(base.seed if seed is None else seed), **vals)
 
     def start(self) -> bool:
-        """Start learning the live scene (False when a Learn is already running)."""
-        with self._start_lock:  # two tabs may click Learn at once (viser's callback thread pool)
-            return self._start()
+        """Start learning the live scene (False when a Learn is already running or the settings
+        are refused)."""
+        return self.job.start(self._work, self._prepare)
 
-    def _start(self) -> bool:
-        if self.running:
-            return False
+    def _prepare(self) -> tuple[Scene, LearnConfig] | None:
         try:
             cfg = self.config()
             cfg.validate()
         except (TypeError, ValueError) as e:
-            self.last_error = str(e)
+            self.job.last_error = str(e)
             self.status.content = f"**⚠ Not learning:** {e}"
-            return False
+            return None
         scene = self._get_scene()
         self.learn_button.disabled = True
         self.cancel_button.disabled = False
-        self._launch(f"Learning *{scene.name}* with the {cfg.teacher} teacher …", self._work, (scene, cfg),
-                     "ispace-learn")
-        return True
+        show_started(self.progress, self.status, f"Learning *{scene.name}* with the {cfg.teacher} teacher …")
+        return scene, cfg
+
+    def _progress(self, fraction: float, message: str) -> None:
+        if self.job.progress_due(fraction):
+            show_progress(self.progress, self.status, fraction, message)
 
     def _work(self, scene: Scene, cfg: LearnConfig) -> None:
         t0 = time.perf_counter()
         try:
-            result = learn_scene(scene, cfg, progress=self._progress, cancel=self.cancel_event)
+            result = learn_scene(scene, cfg, progress=self._progress, cancel=self.job.cancel_event)
             wall = time.perf_counter() - t0
-            self.last_seconds, self.last_timings = wall, dict(getattr(result, "timings", {}) or {})
+            self.job.last_seconds, self.last_timings = wall, dict(getattr(result, "timings", {}) or {})
             phases = ", ".join(f"{k.removesuffix('_s').replace('_', ' ')} {v:.2f} s"
                                for k, v in self.last_timings.items()
                                if isinstance(v, (int, float)) and not k.startswith("total"))
@@ -163,8 +176,8 @@ class LearnPanel(BackgroundJob):
             self.status.content = f"Learn cancelled after {time.perf_counter() - t0:.1f} s; nothing changed."
         except Exception as e:  # shown, logged, and the panel stays usable
             log.exception("learn failed")
-            self.last_error = f"{e.__class__.__name__}: {e}"
-            self.status.content = f"**Learn failed:** {self.last_error}"
+            self.job.last_error = f"{e.__class__.__name__}: {e}"
+            self.status.content = f"**Learn failed:** {self.job.last_error}"
         finally:
             self.progress.visible = False
             self.learn_button.disabled = False

@@ -32,6 +32,7 @@ import numpy as np
 
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.draw.walker_nodes import WalkerNodes
+from ispace_viz.app.support.jobs import Job
 from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.geometry.ellipse import SecurityEllipse
 from ispace_viz.core.run.engine import Controller
@@ -118,10 +119,9 @@ class LiveWalkers:
         self.on_learned = on_learned
         self.current = current  # the sandbox's scene now (the observation thread checks it for changes)
         self._next_layers = (0.0, 0.0)  # when the moving field's arrows / slow layers are due (loop thread)
-        self._lock = threading.Lock()  # guards _thread, _gaps
-        self._thread: threading.Thread | None = None
+        self._lock = threading.Lock()  # guards _busy, _gaps
+        self.job = Job("ispace-viz-observe")  # the observation phase
         self._busy = False  # observing (cleared before on_learned, which runs in the thread)
-        self._stop = threading.Event()
         self._gaps: tuple[int, int, float, int] = (0, 0, math.inf, -1)  # (record id, rows seen, min, argmin)
         self.message = ""  # the observation phase's last word (shown by the Walkers panel)
 
@@ -168,23 +168,21 @@ class LiveWalkers:
         already running (it then also covers walkers changed meanwhile) or there are no walkers."""
         if not scene.walkers:
             return False
-        with self._lock:
-            if self._thread is not None and self._thread.is_alive():
-                return False
-            self._stop.clear()
-            self._busy = True
+
+        def prepare() -> tuple[Scene]:
+            with self._lock:
+                self._busy = True
             self.message = f"observing {len(scene.walkers)} walker(s)…"
-            self._thread = threading.Thread(target=self._observe, args=(scene,), name="ispace-viz-observe",
-                                            daemon=True)
-            self._thread.start()
-        return True
+            return (scene,)
+
+        return self.job.start(self._observe, prepare)
 
     def _observe(self, scene: Scene) -> None:
         try:
-            while not self._stop.is_set():
+            while not self.job.cancelled:
                 missing = [i for i in range(len(scene.walkers)) if self.memo.get(scene, i) is None]
                 for i in missing:
-                    if self._stop.is_set():
+                    if self.job.cancelled:
                         return
                     self.memo.put(scene, i, observe_walker(scene, i, seed=OBSERVE_SEED))
                 # the scene may have changed while we watched (a habit dropdown): observe that one too
@@ -198,7 +196,7 @@ class LiveWalkers:
             self.message = f"⚠ observation failed: {type(e).__name__}: {e}"
         with self._lock:
             self._busy = False
-        if not self._stop.is_set():
+        if not self.job.cancelled:
             try:
                 self.on_learned()
             except Exception:
@@ -206,11 +204,7 @@ class LiveWalkers:
 
     def stop(self) -> None:
         """Stop the observation thread (it ends after the walker it is on)."""
-        self._stop.set()
-        with self._lock:
-            t = self._thread
-        if t is not None:
-            t.join(timeout=10.0)
+        self.job.stop(10.0)
 
     # ---- drawing ----------------------------------------------------------------------------
     def build(self, scene: Scene, nodes_lock: threading.RLock) -> None:
