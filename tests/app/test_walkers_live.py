@@ -145,12 +145,12 @@ def test_typed_values_are_clamped_or_refused_and_the_loop_keeps_running(fig4):
     app.resume()
     assert wait_for(lambda: app.sim.t > 0.5)
     panel.horizon.value = 50.0  # typed into the number box: viser does not hold it to the range
-    assert app.scene.space.horizon == HORIZON[1] and float(panel.horizon.value) == HORIZON[1]
+    assert app.scene.space.horizon == HORIZON.hi and float(panel.horizon.value) == HORIZON.hi
     assert "outside" in panel.message.content
     panel.speed.value = -3.0
-    assert app.scene.walkers[0].speed == SPEED[0]
+    assert app.scene.walkers[0].speed == SPEED.lo
     panel.speed.value = float("nan")
-    assert app.scene.walkers[0].speed == SPEED[0] and "not a finite number" in panel.message.content
+    assert app.scene.walkers[0].speed == SPEED.lo and "not a finite number" in panel.message.content
     panel.predict.value = "sometimes"
     assert app.scene.space.predict == "habit" and "not one of the choices" in panel.message.content
     t0 = app.sim.t

@@ -21,9 +21,10 @@ import viser
 
 from ispace_viz.app.draw import layers, meshes
 from ispace_viz.app.draw.target import Target
-from ispace_viz.app.lab.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, CompareParam, default_b, run_line, scenes_ab
+from ispace_viz.app.lab.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, default_b, run_line, scenes_ab, show
 from ispace_viz.app.live.view import BAND_COLOR, EQ_LINE_COLOR
 from ispace_viz.app.replay.view import add_robot, add_room, fit_cameras, polyline_segments, room_gap
+from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.jobs import Loop, RealTimeClock
 from ispace_viz.core.run.sim import Simulation
 from ispace_viz.core.world import Scene
@@ -62,7 +63,7 @@ class ComparePanel:
         self.gate = gate
         self.showing = False
         self.sims: dict[str, Simulation] = {}
-        self.param: CompareParam = COMPARE_PARAMS[0]
+        self.param: Control = COMPARE_PARAMS[0]
         self.error = ""
         self._nodes: dict[str, Any] = {}
         self._root: viser.FrameHandle | None = None
@@ -223,7 +224,7 @@ class ComparePanel:
                 sc.add_frame(base, show_axes=False, position=self.offset(i))
                 add_room(self.target, f"{base}/room", s)
                 W, D = s.room
-                sc.add_label(f"{base}/label", f"{tag}: {self.param.show(self.param.get(s))}",
+                sc.add_label(f"{base}/label", f"{tag}: {show(self.param, self.param.get(s))}",
                              position=(W / 2, D + 0.25, 0.05), anchor="bottom-center", font_screen_scale=1.4)
                 line, band = layers.equidistant_line_segments(sim.field, s.room)
                 if line.shape[0]:

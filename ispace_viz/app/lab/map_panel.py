@@ -22,6 +22,7 @@ import viser
 
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.lab.outcome_map import MapCancelled, OutcomeMap, map_outcomes, same_map_scene
+from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.jobs import Job
 from ispace_viz.core.world import Scene
 
@@ -29,9 +30,11 @@ log = logging.getLogger(__name__)
 
 #: Height of the map quads above the floor, m (over the floor grid, under the arrows and trail).
 MAP_Z = 0.006
-#: Grid cells per side (lo, hi, step, default) and headings per cell (lo, hi, step, default).
-GRID = (4, 40, 1, 12)
-HEADINGS = (1, 8, 1, 4)
+#: Grid cells per side and headings per cell.
+GRID = Control("grid", "Grid (cells per side)", 4, 40, 1, default=12, integer=True,
+               hint="n×n start cells over the room (none in a zone or at the goal)")
+HEADINGS = Control("headings", "Headings per cell", 1, 8, 1, default=4, integer=True,
+                   hint="start headings 0, 360/K, … degrees from every cell")
 PROGRESS_HZ = 10.0
 
 
@@ -73,12 +76,8 @@ class MapPanel:
         self._lock = threading.RLock()
         gui = self.target.gui
         with gui.add_folder("Map", expand_by_default=False):
-            lo, hi, step, default = GRID
-            self.grid = gui.add_slider("Grid (cells per side)", lo, hi, step, default,
-                                       hint="n×n start cells over the room (none in a zone or at the goal)")
-            lo, hi, step, default = HEADINGS
-            self.headings = gui.add_slider("Headings per cell", lo, hi, step, default,
-                                           hint="start headings 0, 360/K, … degrees from every cell")
+            self.grid = GRID.slider(gui)
+            self.headings = HEADINGS.slider(gui)
             self.run_button = gui.add_button("Map outcomes", icon=viser.Icon.MAP,
                                              hint="run the live scene from every start (batch engine, background)")
             self.cancel_button = gui.add_button("Cancel", icon=viser.Icon.X, visible=False, color="red")
@@ -92,20 +91,19 @@ class MapPanel:
         app.scene_listeners.append(self.on_scene_changed)
 
     # ---- running ---------------------------------------------------------------------------
-    def _count(self, handle: Any, spec: tuple[int, int, int, int], label: str) -> int:
-        lo, hi, _, default = spec
+    def _count(self, handle: Any, control: Control) -> int:
         if self.gate is None:
-            return int(min(max(int(handle.value), lo), hi))
-        v = self.gate.number(handle, label, lo, hi, lambda: default, integer=True)
-        return int(v if v is not None else default)
+            return int(control.clip(int(handle.value)))
+        v = control.admit(self.gate, handle, lambda: int(control.default))
+        return int(v if v is not None else control.default)
 
     def start(self) -> bool:
         """Start a sweep of the live scene in the background (False if one is running)."""
         return self.job.start(self._work, self._prepare)
 
     def _prepare(self) -> tuple[Scene, int, int]:
-        n = self._count(self.grid, GRID, "Grid (cells per side)")
-        k = self._count(self.headings, HEADINGS, "Headings per cell")
+        n = self._count(self.grid, GRID)
+        k = self._count(self.headings, HEADINGS)
         scene = self.app.scene
         self.error = ""
         self.run_button.disabled = True

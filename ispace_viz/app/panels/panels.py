@@ -23,6 +23,7 @@ from ispace_viz.app.draw.target import Target
 from ispace_viz.app.panels import params as P
 from ispace_viz.app.panels.plots import Plots
 from ispace_viz.app.support import gate
+from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.gate import GuiGate
 from ispace_viz.app.support.muting import MutedCallbacks
 from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distances
@@ -118,9 +119,7 @@ class Panels(MutedCallbacks):
             self.step_button = gui.add_button("Step dt", hint="advance one fixed step")
             self.reset_button = gui.add_button("Reset", icon=viser.Icon.REFRESH,
                                                hint="start over from the start pose (also clears an error)")
-            lo, hi, step, default = P.TIME_SCALE
-            self.time_scale = gui.add_slider("Time scale (×)", lo, hi, step, default,
-                                             hint="simulated seconds per wall-clock second")
+            self.time_scale = P.TIME_SCALE.slider(gui)
             self._param_sliders(P.SIM_PARAMS, scene)
             self.loop = gui.add_checkbox("Loop", app.loop, hint="start a finished run over a moment after it ends")
         self.loop.on_update(self._muted_cb(lambda _: self._toggle_loop()))
@@ -143,8 +142,7 @@ class Panels(MutedCallbacks):
                                ("equidistant", "Show equidistant line σ_eq = 0 and band"),
                                ("saddles", "Show saddle points")):
                 self.show[key] = gui.add_checkbox(label, layer_visible[key])
-            lo, hi, step, default = P.ARROW_DENSITY
-            self.density = gui.add_slider("Arrow density (per side)", lo, hi, step, default)
+            self.density = P.ARROW_DENSITY.slider(gui)
             self.color_mode = gui.add_dropdown("Arrow colour", COLOR_MODES, initial_value="magnitude",
                                                hint="magnitude: log10 |ρ| (1/m); zone: closest zone, blended by λ")
         self.q_mode.on_update(self._muted_cb(lambda _: self._set_q_mode()))
@@ -155,8 +153,8 @@ class Panels(MutedCallbacks):
         with gui.add_folder("Obstacles") as self.obstacles_folder:  # the Walkers folder follows it
             self.zone_pick = gui.add_dropdown("Zone", self._zone_names(scene), hint="the zone the sliders edit")
             for zp in P.ZONE_PARAMS:
-                first = float(np.clip(zp.get(scene.obstacles[0]), zp.lo, zp.hi)) if scene.obstacles else zp.lo
-                h = gui.add_slider(zp.label, zp.lo, zp.hi, zp.step, first, hint=zp.hint, disabled=not scene.obstacles)
+                h = zp.slider(gui, zp.get(scene.obstacles[0]) if scene.obstacles else zp.lo,
+                              disabled=not scene.obstacles)
                 h.on_update(self._muted_cb(lambda _, zp=zp, h=h: self._set_zone_param(zp, h)))
                 self.sliders[zp.key] = h
             self.add_zone = gui.add_button("Add zone", icon=viser.Icon.PLUS)
@@ -191,10 +189,10 @@ class Panels(MutedCallbacks):
         self.gate.remember(self.density, self.color_mode, self.show_gizmos, self.loop, *self.show.values())
 
     # ---- helpers -------------------------------------------------------------------------
-    def _param_sliders(self, table: tuple[P.Param, ...], scene: Scene) -> None:
+    def _param_sliders(self, table: tuple[Control, ...], scene: Scene) -> None:
         gui = self.app.target.gui
         for p in table:
-            h = gui.add_slider(p.label, p.lo, p.hi, p.step, p.clip(p.get(scene)), hint=p.hint)
+            h = p.slider(gui, p.get(scene))
             h.on_update(self._muted_cb(lambda _, p=p, h=h: self._set_param(p, h)))
             self.sliders[p.key] = h
 
@@ -210,14 +208,13 @@ class Panels(MutedCallbacks):
         return bool(self.show_gizmos.value)
 
     # ---- callbacks -----------------------------------------------------------------------
-    def _set_param(self, p: P.Param, h: viser.GuiSliderHandle) -> None:
-        v = self.gate.number(h, p.label, p.lo, p.hi, lambda: p.clip(p.get(self.app.scene)))
+    def _set_param(self, p: Control, h: viser.GuiSliderHandle) -> None:
+        v = p.admit(self.gate, h, lambda: p.clip(p.get(self.app.scene)))
         if v is not None:
             self.app.update_scene(lambda s: p.put(s, v))
 
     def _set_time_scale(self) -> None:
-        lo, hi, _, _ = P.TIME_SCALE
-        v = self.gate.number(self.time_scale, "Time scale (×)", lo, hi, lambda: self.app.time_scale)
+        v = P.TIME_SCALE.admit(self.gate, self.time_scale, lambda: self.app.time_scale)
         if v is not None:
             self.app.time_scale = float(v)
 
@@ -260,8 +257,7 @@ class Panels(MutedCallbacks):
         self.app.update_scene(lambda s: P.with_field_config(s, q=q))
 
     def _set_density(self) -> None:
-        lo, hi, _, _ = P.ARROW_DENSITY
-        n = self.gate.number(self.density, "Arrow density (per side)", lo, hi, integer=True)
+        n = P.ARROW_DENSITY.admit(self.gate, self.density)
         if n is not None:
             self.app.set_arrow_style(density=int(n))
 
@@ -292,12 +288,11 @@ class Panels(MutedCallbacks):
         if value is not None:
             self.app.set_layer_visible(key, bool(value))
 
-    def _set_zone_param(self, zp: P.ZoneParam, h: viser.GuiSliderHandle) -> None:
+    def _set_zone_param(self, zp: Control, h: viser.GuiSliderHandle) -> None:
         k = self.selected_zone()
         if k is None:
             return
-        value = self.gate.number(h, zp.label, zp.lo, zp.hi,
-                                 lambda: float(np.clip(zp.get(self.app.scene.obstacles[k]), zp.lo, zp.hi)))
+        value = zp.admit(self.gate, h, lambda: zp.clip(zp.get(self.app.scene.obstacles[k])))
         if value is None:
             return
         if self.app.update_scene(lambda s: zp.put(s, k, value) if k < len(s.obstacles) else s):
@@ -339,7 +334,7 @@ class Panels(MutedCallbacks):
                 h = self.sliders[zp.key]
                 h.disabled = k is None or k >= len(scene.obstacles)
                 if not h.disabled:
-                    h.value = float(np.clip(zp.get(scene.obstacles[k]), zp.lo, zp.hi))
+                    h.value = zp.clip(zp.get(scene.obstacles[k]))
 
     def sync_values(self, scene: Scene) -> None:
         """Write slider values that differ from the scene (after a drag turned a zone or the start)."""
@@ -351,7 +346,7 @@ class Panels(MutedCallbacks):
             k = self.selected_zone()
             if k is not None and k < len(scene.obstacles):
                 for zp in P.ZONE_PARAMS:
-                    v = float(np.clip(zp.get(scene.obstacles[k]), zp.lo, zp.hi))
+                    v = zp.clip(zp.get(scene.obstacles[k]))
                     if abs(float(self.sliders[zp.key].value) - v) > 1e-9:
                         self.sliders[zp.key].value = v
 

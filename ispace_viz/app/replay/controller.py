@@ -38,6 +38,7 @@ from ispace_viz.app.replay.folders import load_replay, replay_dir
 from ispace_viz.app.replay.learn_panel import LearnPanel, learn_defaults, learn_table
 from ispace_viz.app.replay.view import COLOR_NAMES, COLORS, ReplayView
 from ispace_viz.app.support import gate
+from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.jobs import Loop
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.encounter_replay import EncounterReplay
@@ -46,6 +47,8 @@ from ispace_viz.learn.storage import ReplayLoadError, save_result
 
 #: Playback frame rate of the timeline (Hz).
 PLAYBACK_HZ = 30.0
+#: Playback speed, × real time.
+SPEED = Control("speed", "Speed (×)", 0.1, 4.0, 0.1, default=1.0, hint="playback speed, × real time")
 
 
 class LiveSandbox(Protocol):
@@ -108,7 +111,7 @@ class ReplayController:
             self.timeline = gui.add_slider("Timeline", 0.0, 1.0, 0.01, 0.0, hint="time of all three runs, s")
             self.play_button = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
             self.pause_button = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE, disabled=True)
-            self.speed = gui.add_slider("Speed (×)", 0.1, 4.0, 0.1, 1.0, hint="playback speed, × real time")
+            self.speed = SPEED.slider(gui)
             self.overlay = gui.add_checkbox("Overlay (one room)", False,
                                             hint="all three paths in the teacher's room, in their own colours")
             self.readout = gui.add_markdown("")
@@ -255,7 +258,7 @@ class ReplayController:
         if self.runs is None:
             return None
         now = time.perf_counter()
-        speed = gate.number("Speed (×)", self.speed.value, 0.1, 4.0).value or 1.0
+        speed = SPEED.verdict(self.speed.value).value or 1.0
         t = min(float(self.view.t_s) + (now - self._last_frame) * speed, self.runs.duration_s)
         self._last_frame = now
         self.timeline.value = t

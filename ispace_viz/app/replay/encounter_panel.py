@@ -19,7 +19,7 @@ from collections.abc import Callable
 import viser
 
 from ispace_viz.app.replay.learn_panel import show_progress, show_started
-from ispace_viz.app.support import gate
+from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.jobs import Job
 from ispace_viz.core.run.engine import Cancelled
 from ispace_viz.core.world import Scene
@@ -32,6 +32,10 @@ log = logging.getLogger(__name__)
 GUI_TRIALS = 40
 BUTTON_LABEL = "Replay encounter (none / default / habit)"
 NO_WALKERS = "The live scene has no walkers: load a scene with `[[walker]]` tables (e.g. fig4_two_walkers)."
+TRIAL = Control("trial", "Trial", -1, GUI_TRIALS - 1, 1, default=-1, integer=True,
+                hint=f"−1: the scene's own starts; k: trial k of `ispace-viz encounter --trials {GUI_TRIALS} --seed S`")
+ENCOUNTER_SEED = Control("seed", "Encounter seed", 0, 2**31 - 1, 1, integer=True,
+                         hint="seed of the trials and observations")
 
 
 class EncounterPanel:
@@ -51,10 +55,8 @@ class EncounterPanel:
         self.job = Job("ispace-encounter")
         self._has_walkers = False
         with folder, gui.add_folder("Encounter replay", expand_by_default=True):
-            self.trial = gui.add_number("Trial", -1, min=-1, max=GUI_TRIALS - 1, step=1,
-                                        hint=f"−1: the scene's own starts; k: trial k of `ispace-viz encounter "
-                                             f"--trials {GUI_TRIALS} --seed S`")
-            self.seed = gui.add_number("Encounter seed", 0, min=0, step=1, hint="seed of the trials and observations")
+            self.trial = TRIAL.number_box(gui, max=GUI_TRIALS - 1)
+            self.seed = ENCOUNTER_SEED.number_box(gui)
             self.button = gui.add_button(BUTTON_LABEL, icon=viser.Icon.WALK,
                                          hint="observe the walkers, run the encounter with each predict mode, replay")
             self.cancel_button = gui.add_button("Cancel encounter", disabled=True, color="red")
@@ -84,8 +86,8 @@ class EncounterPanel:
             self.status.content = NO_WALKERS
             self.job.last_error = NO_WALKERS
             return None
-        trial = gate.number("Trial", self.trial.value, -1, GUI_TRIALS - 1, integer=True).value
-        seed = gate.number("Encounter seed", self.seed.value, 0, 2**31 - 1, integer=True).value
+        trial = TRIAL.verdict(self.trial.value).value
+        seed = ENCOUNTER_SEED.verdict(self.seed.value).value
         trial = -1 if trial is None else int(trial)
         cfg = EncounterConfig(trials=GUI_TRIALS, seed=0 if seed is None else int(seed))
         self.button.disabled = True

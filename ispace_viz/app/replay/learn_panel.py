@@ -1,6 +1,6 @@
 """The "Learn & replay" GUI folder: learner parameters, Learn / Cancel, progress.
 
-Parameters are declared once (:data:`LEARN_PARAMS`: name, label with unit, range) and the GUI is
+Parameters are declared once (:data:`LEARN_PARAMS`: Controls — name, label with unit, range) and the GUI is
 generated from them; defaults come from ``LearnConfig()`` and the scene file's ``[learn]`` table.
 Learn runs ``learn_scene`` on a snapshot of the live scene in a worker thread: the live loop and
 the GUI stay responsive, the progress bar follows the learner's progress callback, and Cancel
@@ -13,12 +13,11 @@ import dataclasses
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import viser
 
-from ispace_viz.app.support import gate
+from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.jobs import Job
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.pipeline import Cancelled, LearnConfig, LearnResult, learn_scene
@@ -27,25 +26,18 @@ from ispace_viz.learn.teachers import TEACHERS
 log = logging.getLogger(__name__)
 
 
-@dataclass(frozen=True)
-class ParamSpec:
-    """One learner parameter as a slider: ``LearnConfig`` field, label (with unit), range."""
-
-    name: str
-    label: str
-    lo: float
-    hi: float
-    step: float
-    hint: str
-
-
-LEARN_PARAMS: tuple[ParamSpec, ...] = (
-    ParamSpec("starts", "Start poses", 1, 24, 1, "teacher runs: the scene's start plus N−1 seeded others"),
-    ParamSpec("Z", "Z scan lines", 4, 64, 1, "range-scan lines per traced pose"),
-    ParamSpec("J", "J fuzzy sets", 2, 12, 1, "triangular memberships on [0, R_max] (Ruspini partition)"),
-    ParamSpec("r_max", "R_max (m)", 0.5, 10.0, 0.1, "range-scan clip distance, m"),
-    ParamSpec("noise", "Tracking noise (m)", 0.0, 0.2, 0.005, "Gaussian noise on the traced positions, m"),
+#: The learner's settings as GUI controls (``key`` = the ``LearnConfig`` field).
+LEARN_PARAMS: tuple[Control, ...] = (
+    Control("starts", "Start poses", 1, 24, 1, integer=True,
+            hint="teacher runs: the scene's start plus N−1 seeded others"),
+    Control("Z", "Z scan lines", 4, 64, 1, integer=True, hint="range-scan lines per traced pose"),
+    Control("J", "J fuzzy sets", 2, 12, 1, integer=True,
+            hint="triangular memberships on [0, R_max] (Ruspini partition)"),
+    Control("r_max", "R_max (m)", 0.5, 10.0, 0.1, hint="range-scan clip distance, m"),
+    Control("noise", "Tracking noise (m)", 0.0, 0.2, 0.005, hint="Gaussian noise on the traced positions, m"),
 )
+RIDGE = Control("ridge", "Ridge λ", 0.0, 1e6, 1e-4, hint="ridge regularisation of the least-squares fits")
+SEED = Control("seed", "Seed", 0, 2**31 - 1, 1, integer=True, hint="start poses and tracking noise")
 
 
 def learn_table(scene_raw: dict | None) -> dict[str, Any]:
@@ -104,11 +96,9 @@ class LearnPanel:
                                             else TEACHERS[0], hint="the guiding style the Intelligent Space traces")
             self.sliders: dict[str, viser.GuiSliderHandle] = {}
             for p in LEARN_PARAMS:
-                v = getattr(cfg, p.name)
-                self.sliders[p.name] = gui.add_slider(p.label, p.lo, p.hi, p.step, min(max(v, p.lo), p.hi), hint=p.hint)
-            self.ridge = gui.add_number("Ridge λ", float(cfg.ridge), min=0.0, step=1e-4,
-                                        hint="ridge regularisation of the least-squares fits")
-            self.seed = gui.add_number("Seed", int(cfg.seed), min=0, step=1, hint="start poses and tracking noise")
+                self.sliders[p.key] = p.slider(gui, getattr(cfg, p.key))
+            self.ridge = RIDGE.number_box(gui, cfg.ridge)
+            self.seed = SEED.number_box(gui, cfg.seed)
             self.learn_button = gui.add_button("Learn", icon=viser.Icon.BRAIN,
                                                hint="trace the teacher, fit PBG and VFB, replay both")
             self.cancel_button = gui.add_button("Cancel", disabled=True, color="red")
@@ -121,7 +111,8 @@ class LearnPanel:
         """Put a configuration's values into the panel's controls."""
         self.teacher.value = cfg.teacher if cfg.teacher in TEACHERS else TEACHERS[0]
         for p in LEARN_PARAMS:
-            self.sliders[p.name].value = min(max(getattr(cfg, p.name), p.lo), p.hi)
+            v = p.clip(getattr(cfg, p.key))
+            self.sliders[p.key].value = int(v) if p.integer else v
         self.ridge.value = float(cfg.ridge)
         self.seed.value = int(cfg.seed)
 
@@ -130,10 +121,10 @@ class LearnPanel:
         base = LearnConfig()
         vals: dict[str, Any] = {}
         for p in LEARN_PARAMS:  # through the input gate: a typed value is not held to the slider's range
-            v = gate.number(p.label, self.sliders[p.name].value, p.lo, p.hi, integer=p.name in ("starts", "Z", "J"))
-            vals[p.name] = v.value if not v.refused else getattr(base, p.name)
-        ridge = gate.number("Ridge λ", self.ridge.value, 0.0, 1e6).value
-        seed = gate.number("Seed", self.seed.value, 0, 2**31 - 1, integer=True).value
+            v = p.verdict(self.sliders[p.key].value)
+            vals[p.key] = v.value if not v.refused else getattr(base, p.key)
+        ridge = RIDGE.verdict(self.ridge.value).value
+        seed = SEED.verdict(self.seed.value).value
         teacher = str(self.teacher.value) if self.teacher.value in TEACHERS else base.teacher
         return dataclasses.replace(base, teacher=teacher, ridge=float(base.ridge if ridge is None else ridge),
                                    seed=int(base.seed if seed is None else seed), **vals)

@@ -19,15 +19,12 @@ from typing import Any, Protocol
 import viser
 
 from ispace_viz.app.draw.target import Target
+from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.gate import GuiGate
 from ispace_viz.app.support.muting import MutedCallbacks
 from ispace_viz.app.walkers.live import LiveWalkers
 from ispace_viz.core.world import HABITS, PREDICT_MODES, Scene
 from ispace_viz.learn.habits import Observation
-
-#: Slider ranges (lo, hi, step): the prediction horizon, s, and a walker's speed, m/s.
-HORIZON = (0.0, 10.0, 0.5)
-SPEED = (0.1, 2.0, 0.05)
 
 
 class WalkersControls(Protocol):
@@ -52,6 +49,13 @@ def with_walker(scene: Scene, i: int, **kw: Any) -> Scene:
 
 def with_space(scene: Scene, **kw: Any) -> Scene:
     return replace(scene, space=replace(scene.space, **kw))
+
+
+#: The prediction horizon (the scene's) and the selected walker's speed.
+HORIZON = Control("horizon", "Horizon T (s)", 0.0, 10.0, 0.5, hint="how far ahead a walker's path is predicted, s",
+                  get=lambda s: s.space.horizon, put=lambda s, v: with_space(s, horizon=float(v)))
+SPEED = Control("walker_speed", "Speed (m/s)", 0.1, 2.0, 0.05, default=0.6,
+                get=lambda w: w.speed, put=lambda s, i, v: with_walker(s, i, speed=float(v)))
 
 
 def learned_text(scene: Scene, observations: list[Observation | None], observing: bool, message: str) -> str:
@@ -92,15 +96,12 @@ class WalkersPanel(MutedCallbacks):
                 "Predict", PREDICT_MODES, initial_value=sc.space.predict,
                 hint="how the space shows a walker to the robot: none = its current ellipse; default = its path "
                      "predicted by the traffic rule (keeps right); habit = by the model learned from its motion")
-            lo, hi, step = HORIZON
-            self.horizon = gui.add_slider("Horizon T (s)", lo, hi, step, _clip(sc.space.horizon, lo, hi),
-                                          hint="how far ahead a walker's path is predicted, s")
+            self.horizon = HORIZON.slider(gui, HORIZON.get(sc))
             self.pick = gui.add_dropdown("Walker", _names(sc), hint="the walker the habit and speed edit")
             first = sc.walkers[0] if sc.walkers else None
             self.habit = gui.add_dropdown("Habit", HABITS, initial_value=first.habit if first else HABITS[0],
                                           hint="the walker's avoidance habit (paper Fig 3 styles)")
-            lo, hi, step = SPEED
-            self.speed = gui.add_slider("Speed (m/s)", lo, hi, step, _clip(first.speed if first else 0.6, lo, hi))
+            self.speed = SPEED.slider(gui, SPEED.get(first) if first else None)
             self.observe = gui.add_button("Observe walkers", icon=viser.Icon.EYE,
                                           hint="the observation phase: trace each walker, fit its habit model (VFB), "
                                                "guess its habit; predict = habit then uses these models")
@@ -131,10 +132,9 @@ class WalkersPanel(MutedCallbacks):
             self.app.update_scene(lambda s: with_space(s, predict=str(mode)))
 
     def _set_horizon(self, _: Any) -> None:
-        lo, hi, _step = HORIZON
-        v = self.gate.number(self.horizon, "Horizon T (s)", lo, hi, lambda: _clip(self.app.scene.space.horizon, lo, hi))
+        v = HORIZON.admit(self.gate, self.horizon, lambda: HORIZON.clip(HORIZON.get(self.app.scene)))
         if v is not None:
-            self.app.update_scene(lambda s: with_space(s, horizon=float(v)))
+            self.app.update_scene(lambda s: HORIZON.put(s, v))
 
     def _set_habit(self, _: Any) -> None:
         i = self.selected()
@@ -144,10 +144,9 @@ class WalkersPanel(MutedCallbacks):
 
     def _set_speed(self, _: Any) -> None:
         i = self.selected()
-        lo, hi, _step = SPEED
-        v = self.gate.number(self.speed, "Speed (m/s)", lo, hi, lambda: _clip(self._current("speed", 0.6), lo, hi))
+        v = SPEED.admit(self.gate, self.speed, lambda: SPEED.clip(self._current("speed", SPEED.default)))
         if i is not None and v is not None:
-            self.app.update_scene(lambda s: with_walker(s, i, speed=float(v)))
+            self.app.update_scene(lambda s: SPEED.put(s, i, v))
 
     def _current(self, key: str, default: Any) -> Any:
         i, sc = self.selected(), self.app.scene
@@ -173,7 +172,7 @@ class WalkersPanel(MutedCallbacks):
                 self.pick.value = names[0]
             if self.predict.value != scene.space.predict:
                 self.predict.value = scene.space.predict
-            h = _clip(scene.space.horizon, *HORIZON[:2])
+            h = HORIZON.clip(HORIZON.get(scene))
             if float(self.horizon.value) != h:
                 self.horizon.value = h
             i = self.selected()
@@ -181,7 +180,7 @@ class WalkersPanel(MutedCallbacks):
                 w = scene.walkers[i]
                 if self.habit.value != w.habit:
                     self.habit.value = w.habit
-                s = _clip(w.speed, *SPEED[:2])
+                s = SPEED.clip(SPEED.get(w))
                 if float(self.speed.value) != s:
                     self.speed.value = s
             self.habit.disabled = self.speed.disabled = self.observe.disabled = not scene.walkers
@@ -192,7 +191,3 @@ class WalkersPanel(MutedCallbacks):
 
 def _names(scene: Scene) -> tuple[str, ...]:
     return tuple(f"walker {i}" for i in range(len(scene.walkers))) or ("(no walkers)",)
-
-
-def _clip(v: float, lo: float, hi: float) -> float:
-    return float(min(max(float(v), lo), hi))
