@@ -1,7 +1,8 @@
-"""Camera poses of the sandbox's view buttons (pure): the default framing and a view from above.
+"""Camera poses: the sandbox's default framing and view from above, and the framing of rooms side by side.
 
-Both aim a little right of the room's centre, because the GUI panel covers the right of the
-viewport. Positions and look-at points are world metres (z up).
+Every pose aims a little right of the room's centre, because the GUI panel covers the right of
+the viewport. Positions and look-at points are world metres (z up). The poses are pure;
+:func:`frame_camera` and :func:`fit_cameras` point a target's camera(s).
 """
 
 from __future__ import annotations
@@ -11,6 +12,9 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+
+from ispace_viz.app.draw.target import Target
+from ispace_viz.core.world import Scene
 
 #: viser's default vertical field of view, rad (used when the browser has not reported its own).
 DEFAULT_FOV = math.radians(75.0)
@@ -61,3 +65,20 @@ def look_from_front(cameras: Iterable[Any], room: tuple[float, float]) -> None:
     pos, look = front_view(room)
     for cam in cameras:
         cam.position, cam.look_at = tuple(pos), tuple(look)
+
+
+def frame_camera(target: Target, scene: Scene) -> None:
+    """Look at the room from the front, above, at an angle (also for clients already open)."""
+    pos, look = front_view(scene.room)
+    target.set_camera(pos, look)
+
+
+def fit_cameras(target: Target, lo: np.ndarray, hi: np.ndarray) -> None:
+    """Point the target's camera(s) (shared: also new clients') at the box lo..hi (world m) of rooms
+    side by side."""
+    c = (lo + hi) / 2
+    span = float(max(hi[0] - lo[0], 2.0 * (hi[1] - lo[1])))
+    # Aim a little right of the centre: the GUI panel covers the right of the viewport.
+    c = c + np.array([0.17 * (hi[0] - lo[0]), 0.0, 0.0])
+    eye = c + np.array([0.0, -0.3 * span, 0.62 * span])
+    target.set_camera(eye, c)

@@ -20,10 +20,11 @@ import numpy as np
 import viser
 
 from ispace_viz.app.draw import layers, meshes
+from ispace_viz.app.draw.camera import fit_cameras
+from ispace_viz.app.draw.colors import BAND_COLOR, EQ_LINE_COLOR
+from ispace_viz.app.draw.rooms import add_robot, add_room, polyline_segments, room_gap
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.lab.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, default_b, run_line, scenes_ab, show
-from ispace_viz.app.live.view import BAND_COLOR, EQ_LINE_COLOR
-from ispace_viz.app.replay.view import add_robot, add_room, fit_cameras, polyline_segments, room_gap
 from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.jobs import Loop, RealTimeClock
 from ispace_viz.core.run.sim import Simulation

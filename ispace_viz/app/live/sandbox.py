@@ -25,12 +25,13 @@ import numpy as np
 import viser
 
 from ispace_viz.app.draw import meshes
+from ispace_viz.app.draw.camera import frame_camera
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
 from ispace_viz.app.live.gizmos import Gizmos
 from ispace_viz.app.live.play_state import Phase, PlayState
 from ispace_viz.app.live.status import LiveCopy, format_status, take_snapshot, zones_containing
-from ispace_viz.app.live.view import LiveView, frame_camera
+from ispace_viz.app.live.view import LiveView
 from ispace_viz.app.panels.panels import Panels
 from ispace_viz.app.support.errors import ErrorOnce
 from ispace_viz.app.support.jobs import Loop, RealTimeClock

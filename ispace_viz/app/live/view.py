@@ -16,7 +16,15 @@ import numpy as np
 import viser
 
 from ispace_viz.app.draw import layers, meshes
-from ispace_viz.app.draw.camera import front_view
+from ispace_viz.app.draw.colors import (
+    BAND_COLOR,
+    EQ_LINE_COLOR,
+    OBSTACLE_COLOR,
+    ROBOT_ALARM_COLOR,
+    ROBOT_COLOR,
+    STREAM_COLOR,
+    TRAIL_COLOR,
+)
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
 from ispace_viz.app.support.jobs import NewestOnly
@@ -25,13 +33,6 @@ from ispace_viz.core.world import Scene
 
 log = logging.getLogger(__name__)
 
-ROBOT_COLOR = (70, 90, 120)
-ROBOT_ALARM_COLOR = (220, 40, 40)
-OBSTACLE_COLOR = (120, 110, 100)
-EQ_LINE_COLOR = (215, 30, 40)
-BAND_COLOR = (240, 150, 150)
-STREAM_COLOR = (90, 90, 100)
-TRAIL_COLOR = (30, 110, 230)
 LAYERS = ("arrows", "streamlines", "equidistant", "saddles", "trail", "scan")
 
 
@@ -288,7 +289,4 @@ def _nonempty(seg: np.ndarray) -> np.ndarray:
     return seg if seg.shape[0] else np.full((1, 2, 3), -1.0, np.float32)
 
 
-def frame_camera(target: Target, scene: Scene) -> None:
-    """Look at the room from the front, above, at an angle (also for clients already open)."""
-    pos, look = front_view(scene.room)
-    target.set_camera(pos, look)
+#END

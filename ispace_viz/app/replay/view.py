@@ -21,6 +21,8 @@ import numpy as np
 import viser
 
 from ispace_viz.app.draw import meshes
+from ispace_viz.app.draw.camera import fit_cameras
+from ispace_viz.app.draw.rooms import add_robot, add_room, polyline_segments, room_gap
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.draw.walker_nodes import WalkerNodes
 from ispace_viz.app.replay.data import ReplayRuns, pose_at, row_at
@@ -34,25 +36,12 @@ COLORS: dict[str, tuple[int, int, int]] = {"teacher": (37, 99, 235), "pbg": (234
 COLOR_NAMES: dict[str, str] = {"teacher": "blue", "pbg": "orange", "vfb": "green", "none": "slate",
                                "default": "violet", "habit": "teal"}
 GHOST = (150, 150, 160)
-ZONE = (220, 60, 60)
-BODY = (120, 110, 105)
-GOAL = (250, 204, 21)
 #: Outlines of the live scene's zones and goal drawn into a stale replay's rooms.
 LIVE_NOW = (200, 40, 200)
 #: Robot body colour while its recorded clearance is negative (inside a security ellipse), as live.
 INSIDE_ZONE = (220, 38, 38)
 #: At most this many recorded points per trail update (the trail is sent at every timeline step).
 TRAIL_POINTS = 300
-
-
-def polyline_segments(xy: Array, z: float) -> Array:
-    """Line-segment points (M−1, 2, 3) of a polyline (M, 2) at height z (one degenerate
-    segment for a single point)."""
-    xy = np.asarray(xy, dtype=np.float32).reshape(-1, 2)
-    if len(xy) == 1:
-        xy = np.vstack([xy, xy])
-    p = np.column_stack([xy, np.full(len(xy), z, np.float32)])
-    return np.stack([p[:-1], p[1:]], axis=1)
 
 
 def live_outline_segments(scene: Scene, z: float = 0.02) -> Array:
@@ -66,55 +55,6 @@ def live_outline_segments(scene: Scene, z: float = 0.02) -> Array:
 
 def _tint(rgb: tuple[int, int, int], amount: float) -> tuple[int, int, int]:
     return tuple(int(round(c + (255 - c) * amount)) for c in rgb)  # type: ignore[return-value]
-
-
-def room_gap(scene: Scene) -> float:
-    """Free space between two side-by-side rooms along x, m."""
-    return 0.12 * scene.room[0] + 0.6
-
-
-def add_room(target: Target, name: str, scene: Scene) -> viser.FrameHandle:
-    """Floor, low walls, security zones (outline + physical body) and goal of one room under ``name``."""
-    sc = target.scene
-    frame = sc.add_frame(name, show_axes=False)
-    floor, walls = meshes.floor_mesh(scene.room), meshes.wall_mesh(scene.room)
-    sc.add_mesh_simple(f"{name}/floor", floor.vertices, floor.faces, color=(236, 236, 232), cast_shadow=False,
-                       receive_shadow=False)
-    sc.add_mesh_simple(f"{name}/walls", walls.vertices, walls.faces, color=(150, 155, 170), cast_shadow=False)
-    for k, ell in enumerate(scene.obstacles):
-        sc.add_line_segments(f"{name}/zone{k}/outline", meshes.ellipse_outline_segments(ell, 0.015), ZONE,
-                             thickness=2.5, thickness_units="screen")
-        body = meshes.obstacle_mesh(ell)
-        sc.add_mesh_simple(f"{name}/zone{k}/body", body.vertices, body.faces, color=BODY, cast_shadow=False)
-    # Gold, not the live sandbox's green: green is the VFB run's colour here.
-    sc.add_cylinder(f"{name}/goal", radius=max(scene.goal_tolerance, 0.08), height=0.03, color=GOAL,
-                    position=(*scene.goal, 0.015), cast_shadow=False)
-    return frame
-
-
-def add_robot(target: Target, name: str, color: tuple[int, int, int],
-              wheelbase_m: float) -> tuple[viser.FrameHandle, viser.MeshHandle, viser.FrameHandle]:
-    """The sandbox's tricycle in one colour under ``name``: (robot frame, body mesh, front-wheel frame)."""
-    sc = target.scene
-    parts = meshes.robot_parts(wheelbase_m)
-    robot = sc.add_frame(name, show_axes=False)
-    b, w, f = parts["body"], parts["rear_wheels"], parts["front_wheel"]
-    body = sc.add_mesh_simple(f"{name}/body", b.vertices, b.faces, color=color, flat_shading=True, cast_shadow=False)
-    sc.add_mesh_simple(f"{name}/rear_wheels", w.vertices, w.faces, color=(30, 30, 30), cast_shadow=False)
-    front = sc.add_frame(f"{name}/front", show_axes=False, position=(wheelbase_m, 0.0, 0.0))
-    sc.add_mesh_simple(f"{name}/front/wheel", f.vertices, f.faces, color=(30, 30, 30), cast_shadow=False)
-    return robot, body, front
-
-
-def fit_cameras(target: Target, lo: Array, hi: Array) -> None:
-    """Point the target's camera(s) (shared: also new clients') at the box lo..hi (world m) of rooms
-    side by side."""
-    c = (lo + hi) / 2
-    span = float(max(hi[0] - lo[0], 2.0 * (hi[1] - lo[1])))
-    # Aim a little right of the centre: the GUI panel covers the right of the viewport.
-    c = c + np.array([0.17 * (hi[0] - lo[0]), 0.0, 0.0])
-    eye = c + np.array([0.0, -0.3 * span, 0.62 * span])
-    target.set_camera(eye, c)
 
 
 class ReplayView:

@@ -27,11 +27,11 @@ from pathlib import Path
 
 import viser
 
+from ispace_viz.app.draw.camera import frame_camera
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.lab.bench import attach_lab
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
 from ispace_viz.app.live.sandbox import SandboxApp
-from ispace_viz.app.live.view import frame_camera
 from ispace_viz.app.replay.controller import attach_replay
 from ispace_viz.app.support.paths import DEFAULT_MAX_CLIENTS
 from ispace_viz.scene import LoadedScene
