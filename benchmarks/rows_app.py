@@ -89,7 +89,7 @@ def _sorted_periodic(angles: np.ndarray, values: np.ndarray) -> tuple[np.ndarray
 
 def row_arrows(quick: bool) -> Row:
     """A δ slider change: new scene → build_field → 50×50 arrow segments ready to send."""
-    row = Row("slider change → 50×50 arrows ready to send", "build_field + app.layers.compute_arrow_segments",
+    row = Row("slider change → 50×50 arrows ready to send", "build_field + app.draw.layers.compute_arrow_segments",
               "limit 5 ms", "≤ 5 ms")
     reason = _missing("ispace_viz.app.draw.layers", "issue 3, branch app")
     if reason:

@@ -88,17 +88,18 @@ from ispace_viz.app.serve.factory import build_app
 app = build_app(sys.argv[1], port=0, test_mode=True, replay=False)
 def live(s):  # dt 1 ms; a slower robot and a long duration keep the run going through the window
     return replace(s, robot=replace(s.robot, speed=0.1), sim=replace(s.sim, dt=%(dt)r, duration=1e4))
-assert app.update_scene(live, restart=True)
-app.time_scale = %(scale)r
-app.show_scan = True
+assert app.live.update_scene(live, restart=True)
+app.live.time_scale = %(scale)r
+app.live.state.show_scan = True
 print("port", app.server.get_port(), flush=True)
 sys.stdin.readline()  # the parent's client is connected
 app.start()
-app.resume()
+app.live.resume()
 time.sleep(1.0)  # warm-up: caches, the first full pushes
 def read():
-    with app.lock:
-        return app.sim.t, time.perf_counter(), time.process_time(), app.clock.speed_ratio, app.play.playing
+    st = app.live.state
+    with st.lock:
+        return st.sim.t, time.perf_counter(), time.process_time(), st.clock.speed_ratio, st.play.playing
 t0, w0, c0, _, _ = read()
 time.sleep(float(sys.argv[2]))
 t1, w1, c1, ratio, playing = read()

@@ -1,4 +1,4 @@
-"""Server-side timing of the slider → 50×50 arrows path on a real sandbox (for docs/app.md).
+"""Server-side timing of the slider → 50×50 arrows path on a real sandbox (for docs/app.live.md).
 
 Moved here from ``ispace_viz/app/perf.py``: it measures the app, the app does not use it.
 ``python scripts/time_slider_arrows.py`` prints the numbers.
@@ -27,35 +27,35 @@ def measure_slider_to_arrows(scene_path: str | Path | None = None, n: int = 50, 
     """
     app = build_app(scene_path, port=0, test_mode=True)
     try:
-        app.view.arrow_density = n
-        app.refresh_layers()
-        app.view.wait_idle(30)
-        slider = app.panels.sliders["boundary_layer"]
+        app.live.view.arrow_density = n
+        app.live.refresh_layers()
+        app.live.view.wait_idle(30)
+        slider = app.live.panels.sliders["boundary_layer"]
         values = np.linspace(0.1, 0.5, repeats)
         pure, sent, callback = [], [], []
         for v in values:
-            sc = app.scene
+            sc = app.live.scene
             new = dataclasses.replace(sc, field=dataclasses.replace(sc.field, boundary_layer=float(v) + 0.001))
             t0 = time.perf_counter()
             field = new.build_field()
-            pts, cols = layers.compute_arrow_segments(field, new.room, n, app.view.color_mode)
+            pts, cols = layers.compute_arrow_segments(field, new.room, n, app.live.view.color_mode)
             t1 = time.perf_counter()
             with app.server.atomic():
-                app.view.arrows.points = pts
-                app.view.arrows.colors = cols
+                app.live.view.arrows.points = pts
+                app.live.view.arrows.colors = cols
             t2 = time.perf_counter()
             slider.value = float(v)
             t3 = time.perf_counter()
             pure.append(t1 - t0)
             sent.append(t2 - t0)
             callback.append(t3 - t2)
-            app.view.wait_idle(30)  # do not let the queued slow layers overlap the next sample
+            app.live.view.wait_idle(30)  # do not let the queued slow layers overlap the next sample
 
         def stats(xs: list[float]) -> dict:
             a = np.array(xs[2:]) * 1e3  # the first calls warm caches
             return {"median": float(np.median(a)), "p90": float(np.percentile(a, 90))}
 
-        return {"scene": app.scene.name, "n": n, "arrows_ms": stats(pure), "arrows_sent_ms": stats(sent),
+        return {"scene": app.live.scene.name, "n": n, "arrows_ms": stats(pure), "arrows_sent_ms": stats(sent),
                 "slider_callback_ms": stats(callback)}
     finally:
         app.stop()

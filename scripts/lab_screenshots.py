@@ -38,13 +38,13 @@ def main() -> int:
         lab.map.start()
         lab.map.job.wait(600)
         print(lab.map.map.status_line())
-        app.view.wait_idle(30)
+        app.live.view.wait_idle(30)
         with connected_page(app.server) as page:
             page.get_by_text("Map", exact=True).first.click()  # open the folder: its status line shows
 
             def top() -> None:
                 cam = next(iter(app.server.get_clients().values())).camera
-                pos, look = top_view(app.scene.room, cam.fov, cam.aspect)
+                pos, look = top_view(app.live.scene.room, cam.fov, cam.aspect)
                 cam.position, cam.look_at = tuple(pos), tuple(look)
                 page.get_by_text("click a cell to start", exact=False).first.scroll_into_view_if_needed()
 
@@ -62,7 +62,6 @@ def main() -> int:
                             before=lambda: page.get_by_text("B: δ", exact=False).first.scroll_into_view_if_needed())
         print(f"saved {args.out_dir}/map.png and {args.out_dir}/compare.png")
     finally:
-        app.lab.stop()
         app.stop()
         app.server.stop()
     return 0

@@ -28,10 +28,10 @@ def main() -> int:
 
     app = build_app(args.scene, test_mode=True)
     try:
-        with app.lock:
-            app.sim.step(int(round(args.seconds / app.scene.sim.dt)))
-        app.push(full=True)
-        app.view.wait_idle(30)
+        with app.live.state.lock:
+            app.live.state.sim.step(int(round(args.seconds / app.live.scene.sim.dt)))
+        app.live.push(full=True)
+        app.live.view.wait_idle(30)
         with connected_page(app.server) as page:
             settle_and_save(page, args.out, 6.0)  # software WebGL: let the scene and the plots settle
         print(f"saved {args.out}")

@@ -25,12 +25,12 @@ def measure(scene_path: str) -> dict:
     ctrl = app.replay
     try:
         app.start()
-        app.resume()
-        t_live, t0 = app.sim.t, time.perf_counter()
+        app.live.resume()
+        t_live, t0 = app.live.state.sim.t, time.perf_counter()
         ctrl.learn.learn_button.value = True
         ctrl.learn.job.wait(600)
         wall = time.perf_counter() - t0
-        live_advanced = app.sim.t - t_live
+        live_advanced = app.live.state.sim.t - t_live
         if ctrl.runs is None:
             return {"scene": scene_path, "error": ctrl.learn.status.content}
         ts = np.linspace(0.0, ctrl.runs.duration_s, 200)

@@ -125,26 +125,24 @@ def main(args: argparse.Namespace) -> int:
     scene = args.scene if args.scene is not None or result is None else Path(args.replay) / "scene.toml"
     if args.sessions == "per-client":
         return _serve_classroom(args, scene, result)
-    app = build_app(scene, args.host, args.port)
-    server = app.server
-    for w in app.loaded.warnings:
+    session = build_app(scene, args.host, args.port)
+    server = session.server
+    for w in session.live.loaded.warnings:
         print(f"warning: {w}", file=sys.stderr)
     if args.paused:
-        app.pause()
+        session.live.pause()
     if result is not None:  # opens the replay view (the live loop pauses until "Back to live sandbox")
-        app.replay.install(result, f"loaded from {args.replay}")
+        session.replay.install(result, f"loaded from {args.replay}")
         print(f"replay: {args.replay} (scene '{result.scene.name}')", flush=True)
-        if app.replay.stale:
-            print(f"warning: the replay does not match the live scene ({', '.join(app.replay.stale_parts)} "
+        if session.replay.stale:
+            print(f"warning: the replay does not match the live scene ({', '.join(session.replay.stale_parts)} "
                   "differ); it is shown marked stale", file=sys.stderr)
     urls = _announce_port(args, server, "")
-    print(f"ispace-viz sandbox: {'  '.join(urls)}  (scene '{app.scene.name}', Ctrl-C stops)", flush=True)
-    app.start()
+    print(f"ispace-viz sandbox: {'  '.join(urls)}  (scene '{session.live.scene.name}', Ctrl-C stops)", flush=True)
+    session.start()
 
     def stop() -> None:
-        app.replay.stop()
-        app.lab.stop()
-        app.stop()
+        session.stop()
         server.stop()
 
     return _serve_until_interrupted(stop)
@@ -178,9 +176,9 @@ def _serve_classroom(args: argparse.Namespace, scene: str | Path | None, result)
     """``--sessions per-client``: one sandbox per browser, each started when it connects."""
     from ispace_viz.app.serve.factory import build_classroom
 
-    def on_session(app) -> None:
+    def on_session(session) -> None:
         if result is not None:
-            app.replay.install(result, f"loaded from {args.replay}")
+            session.replay.install(result, f"loaded from {args.replay}")
 
     def notify(line: str) -> None:
         print(line, flush=True)

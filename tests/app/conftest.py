@@ -16,6 +16,5 @@ def make_app(name: str = "two_ellipses_passage"):
 def app():
     a = make_app()
     yield a
-    a.lab.stop()
     a.stop()
     a.server.stop()

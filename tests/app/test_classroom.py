@@ -114,7 +114,7 @@ def test_a_slider_changes_only_its_own_sandbox(closing):
     assert a.wait_for(lambda c: not np.array_equal(np.array(c.node(ARROWS_NODE)["props"]["points"]), a_arrows), 10)
     time.sleep(0.5)  # anything that leaked would have arrived by now
 
-    sessions = {cid: app.scene.obstacles[0].a for cid, app in room.sessions.items()}
+    sessions = {cid: app.live.scene.obstacles[0].a for cid, app in room.sessions.items()}
     assert sorted(sessions.values()) == pytest.approx([1.2, 1.5])
     assert q_line(b) == b_q
     assert len(b.node_updates.get(ARROWS_NODE, ())) == b_updates, "the other client got new arrows"
@@ -252,16 +252,16 @@ def test_learn_and_replay_stay_in_their_own_sandbox(closing):
     app_a.replay.install(result, "learned in a test")  # what a finished Learn does in A's sandbox
     assert a.wait_for(lambda c: any(n.startswith("/replay/room2") for n in c.nodes), 10)
     assert a.wait_for(lambda c: (c.node("/live") or {}).get("visible") is False, 10)
-    assert app_a.replay.showing and not app_a.playing
+    assert app_a.replay.showing and not app_a.live.playing
     time.sleep(0.3)
     assert not [n for n in b.nodes if n.startswith("/replay")], "B got A's replay rooms"
     assert (b.node("/live") or {}).get("visible") is not False
     app_b = room.session(b.client_id)
-    assert app_b.playing and app_b.replay.runs is None
+    assert app_b.live.playing and app_b.replay.runs is None
     assert b.wait_for(lambda c: len(c.poses) > b_poses + 10, 5), "B's robot stopped"
     a.click("Back to live sandbox")
     assert a.wait_for(lambda c: (c.node("/live") or {}).get("visible") is True, 10)
-    assert app_a.playing
+    assert app_a.live.playing
 
 
 def test_the_lab_folders_stay_in_their_own_sandbox(closing):

@@ -29,15 +29,15 @@ def _switches(line: str) -> int:
 def test_fig8_delta_0_vs_03_in_lockstep(app):
     panel = app.lab.compare
     app.start()
-    app.resume()
-    assert poll_until(lambda: app.sim.t > 0.1, 10)
-    app.panels.sliders["boundary_layer"].value = 0.3
-    live_t = app.sim.t
+    app.live.resume()
+    assert poll_until(lambda: app.live.state.sim.t > 0.1, 10)
+    app.live.panels.sliders["boundary_layer"].value = 0.3
+    live_t = app.live.state.sim.t
     panel.pick.value = PARAMS_BY_LABEL["δ boundary layer (m)"].label
     panel.b_value.value = 0.0
     assert panel.compare()
-    assert not app.playing and panel.showing
-    app.time_scale = 10.0
+    assert not app.live.playing and panel.showing
+    app.live.time_scale = 10.0
     # lockstep: both robots have always taken the same number of steps
     assert poll_until(lambda: panel.sims["A"].t > 2.0, 20)
     with panel._lock:
@@ -62,9 +62,9 @@ def test_fig8_delta_0_vs_03_in_lockstep(app):
     assert "min clearance" in line_a and "nan" not in (line_a + line_b).lower()
 
     panel.back()
-    assert not panel.showing and app.playing
-    assert app.sim.t >= live_t and app.scene.field.boundary_layer == pytest.approx(0.3)
-    assert app.view.root.visible
+    assert not panel.showing and app.live.playing
+    assert app.live.state.sim.t >= live_t and app.live.scene.field.boundary_layer == pytest.approx(0.3)
+    assert app.live.view.root.visible
 
 
 def test_law_compare_and_a_refused_b_value(app):
@@ -88,8 +88,8 @@ def test_the_replay_view_replaces_the_compare(app):
 
     panel = app.lab.compare
     assert panel.compare()
-    result = learn_scene(app.scene, LearnConfig(starts=2))
+    result = learn_scene(app.live.scene, LearnConfig(starts=2))
     app.replay.install(result, "test")
     assert poll_until(lambda: not panel.showing, 10) and panel._root is None
     app.replay.back_to_live()
-    assert app.view.root.visible
+    assert app.live.view.root.visible

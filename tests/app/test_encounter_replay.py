@@ -31,9 +31,9 @@ def _click(button) -> None:
 @pytest.fixture(scope="module")
 def sandbox():
     app = make_app("fig4_two_walkers")
-    app.time_scale = 0.1  # the live run must still be going after the recording
+    app.live.time_scale = 0.1  # the live run must still be going after the recording
     app.start()
-    app.resume()
+    app.live.resume()
     yield app, app.replay
     app.replay.stop()
     app.stop()
@@ -45,7 +45,7 @@ def recorded(sandbox):
     app, ctrl = sandbox
     panel = ctrl.encounter
     assert panel.button.label == BUTTON_LABEL and not panel.button.disabled
-    t_live = app.sim.t
+    t_live = app.live.state.sim.t
     _click(panel.button)
     assert panel.job.running and not panel.cancel_button.disabled and panel.progress.visible
     assert panel.job.wait(timeout=180)
@@ -57,7 +57,7 @@ def test_the_button_records_three_lanes_in_the_background(recorded):
     app, ctrl, t_live, _ = recorded
     assert isinstance(ctrl.result, EncounterReplay) and isinstance(ctrl.runs, EncounterRuns)
     assert [k for k, _ in ctrl.runs.lanes] == LANES and ctrl.showing
-    assert app.sim.t > t_live and not app.playing  # the live loop ran meanwhile; paused for the replay
+    assert app.live.state.sim.t > t_live and not app.live.playing  # the live loop ran meanwhile; paused for the replay
     assert "Encounter recorded in" in ctrl.encounter.status.content and not ctrl.encounter.button.disabled
     # three rooms side by side, each with its robot and its own walkers
     offsets = [float(ctrl.view.frames[k].position[0]) for k in LANES]
@@ -65,7 +65,7 @@ def test_the_button_records_three_lanes_in_the_background(recorded):
     assert list(ctrl.view.walkers) == LANES and all(len(ctrl.view.walkers[k]) == 1 for k in LANES)
     assert all(ctrl.view.walkers[k].root.startswith(f"/replay/room{i}/") for i, k in enumerate(LANES))
     # the lanes are the scene's own encounter (the live scene as clicked): not stale
-    assert not ctrl.stale and ctrl.runs.scene.walkers == app.scene.walkers
+    assert not ctrl.stale and ctrl.runs.scene.walkers == app.live.scene.walkers
 
 
 def test_per_lane_summary_is_visible(recorded):
@@ -158,15 +158,15 @@ def test_stale_when_the_live_walkers_or_space_change(sandbox, tmp_path):
     # record the live scene directly (the worker's function), install it: not stale
     from ispace_viz.learn.encounter_replay import record_encounter
 
-    ctrl.install(record_encounter(app.scene, modes=("none", "default")), "test")
+    ctrl.install(record_encounter(app.live.scene, modes=("none", "default")), "test")
     assert [k for k, _ in ctrl.runs.lanes] == ["none", "default"] and not ctrl.stale
-    app.update_scene(lambda s: dataclasses.replace(s, space=SpaceConfig("none", s.space.horizon)))
+    app.live.update_scene(lambda s: dataclasses.replace(s, space=SpaceConfig("none", s.space.horizon)))
     assert ctrl.stale and "space" in ctrl.stale_parts and not ctrl.relearn_button.visible
     assert "Replay encounter again" in ctrl.stale_md.content
-    app.update_scene(lambda s: dataclasses.replace(s, space=SpaceConfig("habit", s.space.horizon)))
+    app.live.update_scene(lambda s: dataclasses.replace(s, space=SpaceConfig("habit", s.space.horizon)))
     assert not ctrl.stale
     # a scene without walkers: the button is disabled and says why
-    app.load_path(scene_path("corridor"))
+    app.live.load_path(scene_path("corridor"))
     assert panel.button.disabled and panel.status.content == NO_WALKERS and not panel.start()
 
 

@@ -36,8 +36,8 @@ def test_png_composites_transparency_on_white():
 
 
 def test_export_folder_on_the_live_sandbox(app):
-    with app.lock:
-        app.sim.step(200)
+    with app.live.state.lock:
+        app.live.state.sim.step(200)
     panel = app.lab.export
     class Ev:
         client = None

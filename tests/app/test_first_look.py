@@ -10,7 +10,7 @@ import pytest
 
 from ispace_viz.app.draw.camera import front_view, top_view
 from ispace_viz.app.live.play_state import Phase
-from ispace_viz.app.live.sandbox import LOOP_DELAY_S
+from ispace_viz.app.live.state import LOOP_DELAY_S
 from ispace_viz.app.serve.factory import build_app
 from tests.conftest import ROOT, poll_until, scene_path
 
@@ -23,7 +23,6 @@ def _app(**kw):
 def looping():
     a = _app(loop=True, start_on_connect=True)
     yield a
-    a.lab.stop()
     a.stop()
     a.server.stop()
 
@@ -31,59 +30,59 @@ def looping():
 def test_the_robot_waits_for_the_first_browser(looping):
     app = looping
     app.start()
-    assert not app.playing and app.sim.t == 0.0  # no browser yet: nobody would see the run
-    app._on_connect(None)  # what viser calls when a browser connects
-    assert app.playing
-    assert poll_until(lambda: app.sim.t > 0.1, 10)
-    app._on_connect(None)  # a second browser changes nothing
-    assert app.sim.t > 0.1
+    assert not app.live.playing and app.live.state.sim.t == 0.0  # no browser yet: nobody would see the run
+    app.live._on_connect(None)  # what viser calls when a browser connects
+    assert app.live.playing
+    assert poll_until(lambda: app.live.state.sim.t > 0.1, 10)
+    app.live._on_connect(None)  # a second browser changes nothing
+    assert app.live.state.sim.t > 0.1
 
 
 def test_paused_server_is_not_started_by_a_browser(looping):
-    looping.pause()  # serve --paused
-    looping._on_connect(None)
-    assert not looping.playing
+    looping.live.pause()  # serve --paused
+    looping.live._on_connect(None)
+    assert not looping.live.playing
 
 
 def test_loop_restarts_a_finished_run_and_off_keeps_it(looping):
     app = looping
-    app.time_scale = 10.0
+    app.live.time_scale = 10.0
     app.start()
-    app.resume()
-    assert poll_until(lambda: app.play.phase is Phase.FINISHED, 30), "the run never ended"
-    assert app.sim.end_reason == "goal"
-    assert poll_until(lambda: app.playing and app.sim.t < 5.0, LOOP_DELAY_S + 10), "Loop did not restart the run"
-    app.panels.loop.value = False
-    assert not app.loop
-    assert poll_until(lambda: app.play.phase is Phase.FINISHED, 30)
-    t_end = app.sim.t
-    assert not poll_until(lambda: app.playing, LOOP_DELAY_S + 1.0)
-    assert app.sim.t == t_end
+    app.live.resume()
+    assert poll_until(lambda: app.live.state.play.phase is Phase.FINISHED, 30), "the run never ended"
+    assert app.live.state.sim.end_reason == "goal"
+    assert poll_until(lambda: app.live.playing and app.live.state.sim.t < 5.0, LOOP_DELAY_S + 10), "Loop did not restart the run"
+    app.live.panels.simulation.loop.value = False
+    assert not app.live.loop
+    assert poll_until(lambda: app.live.state.play.phase is Phase.FINISHED, 30)
+    t_end = app.live.state.sim.t
+    assert not poll_until(lambda: app.live.playing, LOOP_DELAY_S + 1.0)
+    assert app.live.state.sim.t == t_end
 
 
 def test_a_fault_every_tick_pauses_with_one_traceback_and_keeps_serving(app, caplog):
     app.start()
-    real_step = app.sim.step
+    real_step = app.live.state.sim.step
     calls = []
 
     def broken(n=1):
         calls.append(n)
         raise ZeroDivisionError("float division by zero")
 
-    app.sim.step = broken
+    app.live.state.sim.step = broken
     with caplog.at_level(logging.ERROR):
         for _ in range(20):  # the user presses Play again and again: the same fault every time
-            app.resume()
-            assert poll_until(lambda: app.play.phase is Phase.ERROR, 5)
+            app.live.resume()
+            assert poll_until(lambda: app.live.state.play.phase is Phase.ERROR, 5)
     assert len(calls) >= 20
     tracebacks = [r for r in caplog.records if r.exc_info is not None]
     assert len(tracebacks) == 1, [r.getMessage() for r in tracebacks]
-    assert "ZeroDivisionError: float division by zero" in app.panels.status.content
-    assert app.loop_thread.running  # the loop thread lives on
-    app.sim.step = real_step
-    app.reset()
-    app.resume()
-    assert poll_until(lambda: app.sim.t > 0.1, 10) and "error" not in app.panels.status.content
+    assert "ZeroDivisionError: float division by zero" in app.live.panels.status.content
+    assert app.live.thread.running  # the loop thread lives on
+    app.live.state.sim.step = real_step
+    app.live.reset()
+    app.live.resume()
+    assert poll_until(lambda: app.live.state.sim.t > 0.1, 10) and "error" not in app.live.panels.status.content
 
 
 def test_view_poses():

@@ -67,17 +67,17 @@ def test_start_pose_does_not_make_a_map_stale():
 def test_map_folder_sweeps_while_the_robot_drives_and_a_click_moves_the_start(app):
     panel = app.lab.map
     app.start()
-    app.resume()
+    app.live.resume()
     panel.grid.value = 8
     panel.headings.value = 2
-    t0 = app.sim.t
+    t0 = app.live.state.sim.t
     assert panel.start()
     assert panel.job.wait(120)
-    assert app.sim.t > t0, "the live robot stopped during the sweep"
+    assert app.live.state.sim.t > t0, "the live robot stopped during the sweep"
     m = panel.map
     assert m is not None and m.n == 8 and m.headings.size == 2
     assert "starts:" in panel.status.content and "% left the room" in panel.status.content
-    assert panel._cells is not None and panel._cells.render_width == app.scene.room[0]
+    assert panel._cells is not None and panel._cells.render_width == app.live.scene.room[0]
     img = map_image(m)
     p = img.shape[0] // m.n
     # pixel (row, col) of cell (i, j)'s centre is that cell's colour, opaque; no-start cells are transparent
@@ -91,10 +91,10 @@ def test_map_folder_sweeps_while_the_robot_drives_and_a_click_moves_the_start(ap
     origin = target + np.array([0.3, -2.0, 5.0])
     ev = types.SimpleNamespace(ray_origin=tuple(origin), ray_direction=tuple((target - origin) / np.linalg.norm(target - origin)))
     panel._on_click(ev)
-    assert app.scene.robot.start == pytest.approx((m.xs[i], m.ys[j]))
+    assert app.live.scene.robot.start == pytest.approx((m.xs[i], m.ys[j]))
     assert not panel.stale  # a start-pose change keeps the map
     # a field change marks it stale (dimmed)
-    app.panels.sliders["boundary_layer"].value = 0.1
+    app.live.panels.sliders["boundary_layer"].value = 0.1
     assert panel.stale and "Stale" in panel.status.content
     assert map_image(m, stale=True)[..., 3].max() < 255
     panel.stop()

@@ -30,12 +30,12 @@ def _click(button) -> None:
 def sandbox():
     app = make_app()  # build_app attaches the panel: app.replay
     ctrl = app.replay
-    assert ctrl.learn.folder is not None and ctrl in [getattr(f, "__self__", None) for f in app.scene_listeners]
+    assert ctrl.learn.folder is not None and ctrl in [getattr(f, "__self__", None) for f in app.live.scene_listeners]
     # At 0.1x real time the live run (goal at 15.7 s of sim time) cannot finish while the module
     # learns, even on a loaded machine: the back-to-live test needs a run that is still going.
-    app.time_scale = 0.1
+    app.live.time_scale = 0.1
     app.start()
-    app.resume()
+    app.live.resume()
     yield app, ctrl
     ctrl.stop()
     app.stop()
@@ -46,7 +46,7 @@ def sandbox():
 def learned(sandbox):
     app, ctrl = sandbox
     ctrl.learn.sliders["starts"].value = STARTS
-    t_live = app.sim.t
+    t_live = app.live.state.sim.t
     _click(ctrl.learn.learn_button)
     assert ctrl.learn.job.running and not ctrl.learn.cancel_button.disabled and ctrl.learn.progress.visible
     assert ctrl.learn.job.wait(timeout=120)
@@ -60,7 +60,7 @@ def test_learning_through_the_gui_gives_three_robots_in_three_rooms(learned):
     assert "Learned in" in ctrl.learn.status.content and not ctrl.learn.progress.visible
     assert ctrl.learn.learn_button.disabled is False and ctrl.learn.cancel_button.disabled is True
     # the live loop kept running while the worker learned, and is paused for the replay
-    assert app.sim.t > t_live and not app.playing
+    assert app.live.state.sim.t > t_live and not app.live.playing
     W = ctrl.runs.scene.room[0]
     xs = [ctrl.view.world_pose(k)[0] for k, _ in RUNS]
     rooms = [int(np.floor(x / (W + ctrl.view.room_gap(ctrl.runs.scene)))) for x in xs]
@@ -134,10 +134,10 @@ def test_overlay_checkbox_shows_three_paths_in_one_room(learned):
 
 def test_moving_a_zone_marks_the_replay_stale_and_moving_it_back_clears_it(learned):
     app, ctrl, _ = learned
-    original = app.scene
+    original = app.live.scene
     z = original.obstacles[0]
     moved = dataclasses.replace(z, center=(z.center[0], z.center[1] + 0.3))
-    assert app.update_scene(lambda s: dataclasses.replace(s, obstacles=(moved, *s.obstacles[1:])))
+    assert app.live.update_scene(lambda s: dataclasses.replace(s, obstacles=(moved, *s.obstacles[1:])))
     assert ctrl.stale and ctrl.stale_parts == ["zones"]
     assert ctrl.stale_md.visible and "zones" in ctrl.stale_md.content and ctrl.relearn_button.visible
     assert ctrl.view.stale_label.visible and "STALE" in ctrl.view.stale_label.text
@@ -146,7 +146,7 @@ def test_moving_a_zone_marks_the_replay_stale_and_moving_it_back_clears_it(learn
     pts = ctrl.view.live_outlines["pbg"].points[:, 0, :2]
     ring = moved.outline(72)
     assert np.min(np.hypot(*(pts[:, None, :] - ring[None]).transpose(2, 0, 1)), axis=0).max() < 1e-5
-    assert app.update_scene(lambda s: dataclasses.replace(s, obstacles=original.obstacles))
+    assert app.live.update_scene(lambda s: dataclasses.replace(s, obstacles=original.obstacles))
     assert not ctrl.stale and not ctrl.stale_md.visible and not ctrl.view.stale_label.visible
     assert ctrl.view.live_outlines == {}
 
@@ -196,25 +196,25 @@ def test_a_corrupt_or_mismatched_folder_gives_a_message_and_keeps_the_state(lear
 
 def test_back_to_live_is_one_click_and_keeps_the_live_scene(learned):
     app, ctrl, _ = learned
-    live_before = scene_fingerprint(app.scene)
+    live_before = scene_fingerprint(app.live.scene)
     if not ctrl.showing:
         _click(ctrl.show_button)
-    t_paused, finished = app.sim.t, app.sim.done  # (a finished live run would start over on resume)
-    assert t_paused > 0 and not app.view.root.visible
+    t_paused, finished = app.live.state.sim.t, app.live.state.sim.done  # (a finished live run would start over on resume)
+    assert t_paused > 0 and not app.live.view.root.visible
     _click(ctrl.back_button)
-    assert app.view.root.visible
+    assert app.live.view.root.visible
     assert not ctrl.showing and ctrl.show_button.visible and not ctrl.view.visible
     assert not ctrl.timeline.visible and not ctrl.play_button.visible  # no controls for a hidden replay
-    assert app.playing  # it was playing before the replay opened
-    assert scene_fingerprint(app.scene) == live_before
-    t0 = app.sim.t
+    assert app.live.playing  # it was playing before the replay opened
+    assert scene_fingerprint(app.live.scene) == live_before
+    t0 = app.live.state.sim.t
     deadline = time.time() + 5
-    while app.sim.t == t0 and time.time() < deadline:
+    while app.live.state.sim.t == t0 and time.time() < deadline:
         time.sleep(0.02)
-    assert app.sim.t > t0
+    assert app.live.state.sim.t > t0
     assert finished or t0 >= t_paused  # the live run continued where it was, not from the start
     _click(ctrl.show_button)
-    assert ctrl.showing and ctrl.view.visible and not app.playing and ctrl.timeline.visible
+    assert ctrl.showing and ctrl.view.visible and not app.live.playing and ctrl.timeline.visible
 
 
 def test_cancel_stops_a_learn_and_changes_nothing(learned):
@@ -236,16 +236,16 @@ def test_a_replay_of_another_scene_is_flagged_and_the_live_view_stays_hidden(lea
     assert ctrl.save(str(d))
     if not ctrl.showing:
         _click(ctrl.show_button)
-    original = app.loaded
+    original = app.live.loaded
     try:
-        assert app.load_path(ROOT / "scenes" / "corridor.toml")
+        assert app.live.load_path(ROOT / "scenes" / "corridor.toml")
         assert ctrl.stale and {"room", "zones", "goal"} <= set(ctrl.stale_parts)
-        assert not app.view.root.visible  # the scene load rebuilt the live nodes; they stay hidden
+        assert not app.live.view.root.visible  # the scene load rebuilt the live nodes; they stay hidden
         assert ctrl.load(str(d))
         assert ctrl.stale and "different scene" in ctrl.io_md.content
         assert ctrl.runs.scene.name == "two_ellipses_passage"  # the rooms show the replay's own scene
     finally:
-        app.load(original)
+        app.live.load(original)
     assert not ctrl.stale
 
 
@@ -262,17 +262,17 @@ def test_an_invalid_setting_is_shown_and_nothing_starts(learned):
 
 def test_a_scene_file_with_a_learn_table_sets_the_panel(learned, tmp_path):
     app, ctrl, _ = learned
-    original = app.loaded
+    original = app.live.loaded
     f = tmp_path / "with_learn.toml"
-    f.write_text(scene_to_toml(app.scene) + '\n[learn]\nteacher = "far"\nstarts = 5\nZ = 12\nnoise = 0.02\n',
+    f.write_text(scene_to_toml(app.live.scene) + '\n[learn]\nteacher = "far"\nstarts = 5\nZ = 12\nnoise = 0.02\n',
                  encoding="utf-8")
     try:
-        assert app.load_path(f)
+        assert app.live.load_path(f)
         cfg = ctrl.learn.config()
         assert (cfg.teacher, cfg.starts, cfg.Z, cfg.noise) == ("far", 5, 12, 0.02)
         assert cfg.J == LearnConfig().J  # keys the table does not set keep the learner's defaults
     finally:
-        app.load(original)
+        app.live.load(original)
         ctrl.learn.show_config(LearnConfig(starts=STARTS))
     assert ctrl.learn.config() == LearnConfig(starts=STARTS)
 
@@ -280,9 +280,9 @@ def test_a_scene_file_with_a_learn_table_sets_the_panel(learned, tmp_path):
 def test_relearn_after_a_zone_moved_learns_the_live_scene(learned):
     # Last in the module: it leaves a replay of the moved scene.
     app, ctrl, _ = learned
-    z = app.scene.obstacles[1]
+    z = app.live.scene.obstacles[1]
     moved = dataclasses.replace(z, center=(z.center[0] + 0.4, z.center[1]))
-    assert app.update_scene(lambda s: dataclasses.replace(s, obstacles=(s.obstacles[0], moved)))
+    assert app.live.update_scene(lambda s: dataclasses.replace(s, obstacles=(s.obstacles[0], moved)))
     assert ctrl.stale and ctrl.relearn_button.visible
     _click(ctrl.relearn_button)
     assert ctrl.learn.job.wait(timeout=120) and ctrl.learn.job.last_error is None

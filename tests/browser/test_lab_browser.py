@@ -37,7 +37,6 @@ def _open(browser_context, app):
 
 def _close(page, app):
     page.close()
-    app.lab.stop()
     app.stop()
     app.server.stop()
 
@@ -60,9 +59,9 @@ def _number_box(page, handle):
 
 def _moving(app, timeout=15.0) -> bool:
     """The robot's clock advances (with Loop on, a run that reached its goal starts over)."""
-    with app.lock:
-        t0, n0 = app.sim.t, len(app.sim.trajectory())
-    return wait_for(lambda: app.sim.t > t0 + 0.02 or (app.playing and len(app.sim.trajectory()) != n0), timeout)
+    with app.live.state.lock:
+        t0, n0 = app.live.state.sim.t, len(app.live.state.sim.trajectory())
+    return wait_for(lambda: app.live.state.sim.t > t0 + 0.02 or (app.live.playing and len(app.live.state.sim.trajectory()) != n0), timeout)
 
 
 def _t_on_page(page) -> float:
@@ -75,9 +74,9 @@ def _t_on_page(page) -> float:
 HOSTILE = [
     (lambda a: a.panels.sliders["a"], "0", None),
     (lambda a: a.panels.sliders["b"], "0", 0.1),
-    (lambda a: a.panels.time_scale, "0", 0.1),
+    (lambda a: a.panels.simulation.time_scale, "0", 0.1),
     (lambda a: a.panels.sliders["dt"], "0", 0.001),
-    (lambda a: a.panels.density, "0", 10),
+    (lambda a: a.panels.field.density, "0", 10),
     (lambda a: a.panels.sliders["wheelbase"], "0", 0.1),
     (lambda a: a.panels.sliders["wheelbase"], "-5", 0.1),
     (lambda a: a.panels.sliders["speed"], "1e9", 2.0),
@@ -102,12 +101,12 @@ def _type_hostile_values(page, app, caplog, capfd) -> None:
                 assert wait_for(lambda box=box, used=used: _box_value(box) == pytest.approx(used), 15), \
                     f"{h.label}: the box shows {box.input_value()!r}, not the used {used}"
             else:  # a < b: the zone turns, a shows the old b and b is the used 0.1
-                assert wait_for(lambda: min(z.b for z in app.scene.obstacles) == pytest.approx(0.1), 15)
+                assert wait_for(lambda: min(z.b for z in app.live.scene.obstacles) == pytest.approx(0.1), 15)
             assert _moving(app), f"{h.label} = {typed} stopped the robot"
-            assert app.playing or app.play.phase is Phase.FINISHED  # (Loop restarts a finished run)
-    sc = app.scene
+            assert app.live.playing or app.live.state.play.phase is Phase.FINISHED  # (Loop restarts a finished run)
+    sc = app.live.scene
     assert sc.sim.dt >= 0.001 and sc.robot.wheelbase >= 0.1 and min(z.b for z in sc.obstacles) >= 0.1
-    status = app.panels.status.content.lower()
+    status = app.live.panels.status.content.lower()
     assert "error" not in status and "nan" not in status
     assert not [r for r in caplog.records if r.levelno >= logging.WARNING], [r.getMessage() for r in caplog.records]
     err = capfd.readouterr().err
@@ -132,24 +131,24 @@ def test_first_look_views_and_hostile_values_while_playing(browser_context, capl
                     start_on_connect=True, loop=True)
     app.start()
     time.sleep(2.0)
-    assert app.sim.t == 0.0 and not app.playing, "the robot started before anyone looked"
+    assert app.live.state.sim.t == 0.0 and not app.live.playing, "the robot started before anyone looked"
     page = _open(browser_context, app)
     try:
         page.get_by_text("running", exact=True).first.wait_for(timeout=20000)
         t0 = _t_on_page(page)
         assert wait_for(lambda: _t_on_page(page) > t0 + 0.3, 20), "the page's clock does not advance"
-        x0 = app.sim.x[0]
-        assert wait_for(lambda: abs(app.sim.x[0] - x0) > 0.05, 10), "the robot does not move"
-        assert app.panels.loop.value is True
+        x0 = app.live.state.sim.x[0]
+        assert wait_for(lambda: abs(app.live.state.sim.x[0] - x0) > 0.05, 10), "the robot does not move"
+        assert app.live.panels.simulation.loop.value is True
 
         # Top view: the page's camera looks straight down; Reset view: back to the default view
         cam = next(iter(app.server.get_clients().values())).camera
-        _button(page, app.panels.top_view).click()
-        W, D = app.scene.room
+        _button(page, app.live.panels.view.top_view).click()
+        W, D = app.live.scene.room
         assert wait_for(lambda: cam.position[2] > max(W, D) * 0.5
                         and np.hypot(*(np.asarray(cam.position)[:2] - np.asarray(cam.look_at)[:2])) < 0.1, 15)
-        _button(page, app.panels.reset_view).click()
-        pos, look = front_view(app.scene.room)
+        _button(page, app.live.panels.view.reset_view).click()
+        pos, look = front_view(app.live.scene.room)
         assert wait_for(lambda: np.allclose(cam.position, pos, atol=1e-3) and np.allclose(cam.look_at, look, atol=1e-3),
                         15)
         _type_hostile_values(page, app, caplog, capfd)
@@ -180,7 +179,7 @@ def test_map_outcomes_then_export(browser_context):
         from ispace_viz.app.draw.camera import top_view
 
         cam = next(iter(app.server.get_clients().values())).camera
-        pos, look = top_view(app.scene.room, cam.fov, cam.aspect)
+        pos, look = top_view(app.live.scene.room, cam.fov, cam.aspect)
         cam.position, cam.look_at = tuple(pos), tuple(look)
 
         def canvas():
@@ -194,22 +193,22 @@ def test_map_outcomes_then_export(browser_context):
         panel.show.value = True
         changed = np.abs(shown - hidden).max(-1) > 40
         assert changed.mean() > 0.1, f"the map changes only {changed.mean():.1%} of the canvas"
-        W = app.scene.room[0]
+        W = app.live.scene.room[0]
 
         # click one free cell (away from the gizmos): the start pose moves to its centre
         project = _projector(app, page)
         free = np.argwhere(m.free)
-        gizmo_pts = [app.scene.goal, app.scene.robot.start, *[z.center for z in app.scene.obstacles]]
+        gizmo_pts = [app.live.scene.goal, app.live.scene.robot.start, *[z.center for z in app.live.scene.obstacles]]
         far = max(free, key=lambda ij: min(np.hypot(m.xs[ij[0]] - p[0], m.ys[ij[1]] - p[1]) for p in gizmo_pts)
                   - 0.3 * abs(m.xs[ij[0]] - W / 2))
         i, j = int(far[0]), int(far[1])
         page.mouse.click(*project([m.xs[i], m.ys[j], 0.006]))
-        assert wait_for(lambda: app.scene.robot.start == pytest.approx((m.xs[i], m.ys[j])), 15), \
-            f"start not moved to cell {i, j}: {app.scene.robot.start}"
+        assert wait_for(lambda: app.live.scene.robot.start == pytest.approx((m.xs[i], m.ys[j])), 15), \
+            f"start not moved to cell {i, j}: {app.live.scene.robot.start}"
 
-        with app.lock:
-            app.sim.step(300)
-        app.push(full=True)
+        with app.live.state.lock:
+            app.live.state.sim.step(300)
+        app.live.push(full=True)
         ex = app.lab.export
         _expand(page, "Export")
         with page.expect_download(timeout=30000) as dl:
@@ -217,7 +216,7 @@ def test_map_outcomes_then_export(browser_context):
         text = open(dl.value.path()).read()
         header, *rows = text.splitlines()
         assert dl.value.suggested_filename == "two_ellipses_passage_run.csv"
-        assert header.startswith("t,x,y,phi,theta,v,sigma") and len(rows) == len(app.sim.trajectory())
+        assert header.startswith("t,x,y,phi,theta,v,sigma") and len(rows) == len(app.live.state.sim.trajectory())
 
         with page.expect_download(timeout=30000) as dl:
             _button(page, ex.map_button).click()
@@ -243,16 +242,16 @@ def test_compare_delta_0_vs_03_shows_fig8a_vs_8b(browser_context):
     page = _open(browser_context, app)
     try:
         panel = app.lab.compare
-        assert app.scene.field.boundary_layer == pytest.approx(0.3)
+        assert app.live.scene.field.boundary_layer == pytest.approx(0.3)
         _expand(page, "Compare")
         assert panel.param.key == "boundary_layer" and float(panel.b_value.value) == 0.0
-        app.panels.time_scale.value = 10.0
+        app.live.panels.simulation.time_scale.value = 10.0
         _button(page, panel.compare_button).click()
         line_a = page.get_by_text(re.compile(r"^A: δ = 0\.3 m — ")).first
         line_b = page.get_by_text(re.compile(r"^B: δ = 0 m — ")).first
         line_a.wait_for(timeout=20000)
         line_b.wait_for(timeout=20000)
-        assert not app.view.root.visible and panel.showing
+        assert not app.live.view.root.visible and panel.showing
         t_goal = run(panel.sims["A"].scene).t[-1]  # A's headless run gives the time its line must show
         page.get_by_text(re.compile(rf"^A: δ = 0\.3 m — reached the goal at {t_goal:.2f} s")).first.wait_for(
             timeout=60000)
@@ -264,6 +263,6 @@ def test_compare_delta_0_vs_03_shows_fig8a_vs_8b(browser_context):
         assert "reached the goal" not in b and _switches(b) > _switches(a), (a, b)
         assert "min clearance" in a and "min clearance" in b
         _button(page, panel.back_button).click()
-        assert wait_for(lambda: not panel.showing and app.view.root.visible, 15)
+        assert wait_for(lambda: not panel.showing and app.live.view.root.visible, 15)
     finally:
         _close(page, app)

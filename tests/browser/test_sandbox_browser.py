@@ -59,31 +59,31 @@ def test_sandbox_in_chromium(browser_context):
             assert page.get_by_text(label, exact=True).count() >= 1, label
         page.get_by_text("paused", exact=True).first.wait_for(timeout=10000)
 
-        handle = app.panels.sliders["boundary_layer"]
-        before_value = float(app.sim.scene.field.boundary_layer)
-        before_arrows = app.view.arrows.points.copy()
+        handle = app.live.panels.sliders["boundary_layer"]
+        before_value = float(app.live.state.sim.scene.field.boundary_layer)
+        before_arrows = app.live.view.arrows.points.copy()
         root = page.locator(f"[id='{handle._impl.uuid}']")
         root.scroll_into_view_if_needed()
         box = root.bounding_box()
         assert box is not None
         root.click(position={"x": 0.1 * box["width"], "y": box["height"] / 2})
         assert wait_for(lambda: abs(float(handle.value) - before_value) > 0.05), "slider value never arrived"
-        assert wait_for(lambda: float(app.sim.scene.field.boundary_layer) == pytest.approx(float(handle.value)))
-        assert app.sim.scene.field.boundary_layer < before_value
-        assert wait_for(lambda: np.abs(app.view.arrows.points - before_arrows).max() > 1e-3), "arrows unchanged"
+        assert wait_for(lambda: float(app.live.state.sim.scene.field.boundary_layer) == pytest.approx(float(handle.value)))
+        assert app.live.state.sim.scene.field.boundary_layer < before_value
+        assert wait_for(lambda: np.abs(app.live.view.arrows.points - before_arrows).max() > 1e-3), "arrows unchanged"
         thumb = page.locator(f"[id='{handle._impl.uuid}'] [role='slider']")
         assert float(thumb.get_attribute("aria-valuenow")) == pytest.approx(float(handle.value))
 
         # a bad scene uploaded through the file input: its SceneError line shows, the scene stays
-        name = app.scene.name
+        name = app.live.scene.name
         page.locator("input[type='file']").first.set_input_files(
             files=[{"name": "bad.toml", "mimeType": "text/plain", "buffer": b"[room]\nsize = [4, -1]\n"}])
         page.get_by_text("upload:bad.toml: robot: missing required key", exact=False).first.wait_for(timeout=15000)
-        assert app.scene.name == name
+        assert app.live.scene.name == name
 
         # drag the goal gizmo's x arrow with the mouse: the goal, q and the arrows follow
-        goal0, q0 = app.scene.goal, app.sim.field.q
-        arrows0 = app.view.arrows.points.copy()
+        goal0, q0 = app.live.scene.goal, app.live.state.sim.field.q
+        arrows0 = app.live.view.arrows.points.copy()
         project = _projector(app, page)
         g = np.array([*goal0, 0.05])
         grab, one_m = project(g + [0.35, 0.0, 0.0]), project(g + [1.35, 0.0, 0.0])
@@ -93,12 +93,12 @@ def test_sandbox_in_chromium(browser_context):
             page.mouse.move(grab[0] - 0.15 * k * (one_m[0] - grab[0]), grab[1] - 0.15 * k * (one_m[1] - grab[1]))
             time.sleep(0.05)
         page.mouse.up()
-        assert wait_for(lambda: app.scene.goal[0] < goal0[0] - 0.5), f"goal not dragged: {app.scene.goal}"
-        assert app.scene.goal[1] == pytest.approx(goal0[1], abs=0.05)
-        assert app.sim.field.q != pytest.approx(q0)
-        assert wait_for(lambda: np.abs(app.view.arrows.points - arrows0).max() > 1e-3)
+        assert wait_for(lambda: app.live.scene.goal[0] < goal0[0] - 0.5), f"goal not dragged: {app.live.scene.goal}"
+        assert app.live.scene.goal[1] == pytest.approx(goal0[1], abs=0.05)
+        assert app.live.state.sim.field.q != pytest.approx(q0)
+        assert wait_for(lambda: np.abs(app.live.view.arrows.points - arrows0).max() > 1e-3)
 
-        app.view.wait_idle(20)
+        app.live.view.wait_idle(20)
         time.sleep(1.0)
         png = page.locator("canvas").first.screenshot()
         img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)

@@ -39,7 +39,7 @@ def test_walkers_in_chromium(browser_context):
         wait_for_canvas(page)
         assert page.get_by_text("Walkers", exact=True).first.is_visible()
         assert page.get_by_text("Observe walkers", exact=True).count() >= 1
-        habit = page.locator(f"[id='{app.walkers_panel.habit._impl.uuid}']")
+        habit = page.locator(f"[id='{app.live.walkers_panel.habit._impl.uuid}']")
         assert habit.input_value() == "keep-left"
         # predict = habit: the space observed the walker by itself; its guess is shown in the folder
         page.get_by_text("the space's guess", exact=False).first.wait_for(timeout=60000)
@@ -49,13 +49,13 @@ def test_walkers_in_chromium(browser_context):
         time.sleep(1.0)
         before = _orange(page)
         assert before.shape[0] > 30, "the walker is not drawn"
-        x0 = np.array(app.walkers.nodes._nodes[0].frame.position[:2])
-        app.panels.time_scale.value = 10.0
+        x0 = np.array(app.live.walkers.nodes._nodes[0].frame.position[:2])
+        app.live.panels.simulation.time_scale.value = 10.0
         app.start()
-        app.resume()
-        assert wait_for(lambda: app.sim.t > 8.0, 60)
-        app.pause()
-        x1 = np.array(app.walkers.nodes._nodes[0].frame.position[:2])
+        app.live.resume()
+        assert wait_for(lambda: app.live.state.sim.t > 8.0, 60)
+        app.live.pause()
+        x1 = np.array(app.live.walkers.nodes._nodes[0].frame.position[:2])
         assert np.hypot(*(x1 - x0)) > 2.0
         page.get_by_text("paused", exact=True).first.wait_for(timeout=10000)
         time.sleep(1.5)
@@ -66,6 +66,5 @@ def test_walkers_in_chromium(browser_context):
         assert shift > 20, f"the walker's pixels moved only {shift:.1f} px"
     finally:
         page.close()
-        app.lab.stop()
         app.stop()
         app.server.stop()

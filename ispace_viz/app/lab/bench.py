@@ -1,42 +1,36 @@
-"""The lab bench on a sandbox: the Map, Compare and Export folders (and the early refusal of
-oversized uploads), attached with one call.
+"""The lab bench of a session: the Map, Compare and Export folders (after the live sandbox's own).
 
-:func:`attach_lab` adds them to a running :class:`~ispace_viz.app.live.sandbox.SandboxApp` (after its
-own folders) and returns the :class:`Lab` that owns them; :meth:`Lab.stop` ends their threads.
+:class:`Lab` builds the three and owns them; :meth:`Lab.stop` ends their threads.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from collections.abc import Callable
 
 from ispace_viz.app.lab.compare_panel import ComparePanel
 from ispace_viz.app.lab.export_panel import ExportPanel
 from ispace_viz.app.lab.map_panel import MapPanel
-from ispace_viz.app.support.upload_watch import watch_uploads
+from ispace_viz.app.stage import LiveRoom, Stage
+from ispace_viz.app.support.gate import GuiGate
+from ispace_viz.core.run.record import Trajectory
 
 
-@dataclass
 class Lab:
-    """The three lab folders of one sandbox."""
+    """The three lab folders of one session.
 
-    map: MapPanel
-    compare: ComparePanel
-    export: ExportPanel
+    Args:
+        live: the live sandbox.
+        stage: the room the compare shows in.
+        gate: the live panels' input gate (the map's and the compare's values pass it).
+        live_run: (scene name, the live run since the last reset) — Export's Download run.
+    """
+
+    def __init__(self, live: LiveRoom, stage: Stage, gate: GuiGate,
+                 live_run: Callable[[], tuple[str, Trajectory]]) -> None:
+        self.map = MapPanel(live, gate)
+        self.compare = ComparePanel(live, stage, gate)
+        self.export = ExportPanel(live.target, live_run, lambda: self.map.map)
 
     def stop(self) -> None:
         self.compare.stop()
         self.map.stop()
-
-
-def attach_lab(app: Any) -> Lab:
-    """Add Map, Compare and Export to a sandbox (``app.panels.gate`` guards their inputs)."""
-    gate = app.panels.gate
-
-    def live_run():
-        with app.lock:
-            return app.sim.scene.name, app.sim.trajectory()
-
-    watch_uploads(app.target, app.panels.upload, app.panels.set_scene_message)
-    outcome = MapPanel(app, gate)
-    return Lab(outcome, ComparePanel(app, gate), ExportPanel(app.target, live_run, lambda: outcome.map))

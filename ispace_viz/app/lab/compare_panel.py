@@ -1,8 +1,9 @@
 """The "Compare" folder: the live scene (A) and a copy with one parameter changed (B), side by side.
 
-**Compare** hides the live room (pausing its loop, as the replay view does), lays out two rooms
-along x (the replay view's room builders and camera framing) and drives one robot in each, in
-lockstep from the same start pose, in real time × the sandbox's time scale. Each room has a
+**Compare** takes the room from the live sandbox (the stage pauses its loop and hides it, as for
+the replay view), lays out two rooms along x (the room builders and camera framing of
+:mod:`ispace_viz.app.draw`) and drives one robot in each, in lockstep from the same start pose,
+in real time × the sandbox's time scale. Each room has a
 status line in the folder: ``A: …`` / ``B: …`` with outcome, time, switch count and minimum
 clearance. When both runs have ended they start over after :data:`RESTART_AFTER_S` (as the
 sandbox's Loop does). **Back to single room** removes the two rooms and shows the live one
@@ -14,7 +15,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import viser
@@ -23,12 +24,12 @@ from ispace_viz.app.draw import layers, meshes
 from ispace_viz.app.draw.camera import fit_cameras
 from ispace_viz.app.draw.colors import BAND_COLOR, EQ_LINE_COLOR
 from ispace_viz.app.draw.rooms import add_robot, add_room, polyline_segments, room_gap
-from ispace_viz.app.draw.target import Target
 from ispace_viz.app.lab.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, default_b, run_line, scenes_ab, show
+from ispace_viz.app.stage import LiveRoom, Show, Stage
 from ispace_viz.app.support.controls import Control
+from ispace_viz.app.support.gate import GuiGate
 from ispace_viz.app.support.jobs import Loop, RealTimeClock
 from ispace_viz.core.run.sim import Simulation
-from ispace_viz.core.world import Scene
 
 log = logging.getLogger(__name__)
 
@@ -41,25 +42,18 @@ MAX_CATCH_UP_S = 0.1
 TRAIL_POINTS = 600
 
 
-class LiveSandbox(Protocol):
-    """What the compare needs of the sandbox (``SandboxApp`` provides it)."""
-
-    target: Target
-    lock: Any
-    scene: Scene
-    playing: bool
-    time_scale: float
-
-    def pause(self) -> None: ...
-    def resume(self) -> None: ...
-    def set_live_visible(self, visible: bool) -> None: ...
-
-
 class ComparePanel:
-    """The Compare folder, the two rooms (under ``/compare``) and the lockstep thread."""
+    """The Compare folder, the two rooms (under ``/compare``) and the lockstep thread.
 
-    def __init__(self, app: LiveSandbox, gate: Any = None) -> None:
+    Args:
+        app: the live sandbox (A's scene, the time scale, Loop).
+        stage: the room it shows in (it registers as the compare show).
+        gate: the live panels' input gate (None: values are only clamped).
+    """
+
+    def __init__(self, app: LiveRoom, stage: Stage, gate: GuiGate | None = None) -> None:
         self.app = app
+        self.stage = stage
         self.target = app.target
         self.gate = gate
         self.showing = False
@@ -71,8 +65,8 @@ class ComparePanel:
         self._lock = threading.RLock()
         self._loop = Loop("ispace-viz-compare", self._tick)  # the lockstep, in real time
         self._clock = RealTimeClock(MAX_CATCH_UP_S)
-        self._live_was_playing = False
-        self._saved_camera: tuple | None = None
+        self._last = self._next_pose = self._next_lines = 0.0  # the lockstep's times (its thread only)
+        self._ended_at: float | None = None
         gui = self.target.gui
         scene = app.scene
         with gui.add_folder("Compare", expand_by_default=False):
@@ -92,6 +86,7 @@ class ComparePanel:
         self.compare_button.on_click(lambda _: self.compare())
         self.restart_button.on_click(lambda _: self.restart())
         self.back_button.on_click(lambda _: self.back())
+        stage.register(Show.COMPARE, self)
 
     # ---- GUI -------------------------------------------------------------------------------
     def _on_pick(self) -> None:
@@ -129,8 +124,7 @@ class ComparePanel:
         b = self.b()
         if b is None:
             return False
-        with self.app.lock:
-            live = self.app.scene
+        live = self.app.scene
         try:
             scene_a, scene_b = scenes_ab(live, self.param, b)
             sims = {"A": Simulation(scene_a), "B": Simulation(scene_b)}
@@ -138,15 +132,8 @@ class ComparePanel:
             self.line_a.content = f"⚠ cannot compare: {e}"
             return False
         self._halt()
-        replay = getattr(self.app, "replay", None)
-        if replay is not None and getattr(replay, "showing", False):
-            replay.back_to_live()
+        self.stage.show(Show.COMPARE)  # the live room is taken (or the replay leaves it)
         with self._lock:
-            if not self.showing:
-                self._live_was_playing = bool(self.app.playing)
-                self.app.pause()
-                self.app.set_live_visible(False)
-                self._saved_camera = self.target.camera_pose()
             self.sims = sims
             self.error = ""
             self._build()
@@ -155,7 +142,7 @@ class ComparePanel:
             self._lines()
         self._clock = RealTimeClock(MAX_CATCH_UP_S)
         self._last = self._next_pose = self._next_lines = time.perf_counter()
-        self._ended_at: float | None = None
+        self._ended_at = None
         self._loop.start()
         return True
 
@@ -169,25 +156,11 @@ class ComparePanel:
     def back(self) -> None:
         """One click back to the single live room, exactly as it was."""
         self._halt()
-        with self._lock:
-            if not self.showing:
-                return
-            if self._root is not None:
-                self._root.remove()
-                self._root = None
-            self._nodes = {}
-            self.app.set_live_visible(True)
-            if self._saved_camera is not None:
-                pos, look = self._saved_camera
-                self.target.set_camera(pos, look)
-            self.showing = False
-            self._show_buttons(False)
-        if self._live_was_playing:
-            self.app.resume()
+        self.stage.back(Show.COMPARE)
 
-    def _yield_to_replay(self) -> None:
-        """The replay view opened over the compare: drop the two rooms; the live room stays as the
-        replay left it (hidden, paused), and "Back to live sandbox" brings it back."""
+    def leave(self) -> None:
+        """The stage takes the room back (for the live room or the replay): drop the two rooms."""
+        self._halt()
         with self._lock:
             if self._root is not None:
                 self._root.remove()
@@ -195,7 +168,11 @@ class ComparePanel:
             self._nodes = {}
             self.showing = False
             self._show_buttons(False)
-        self._loop.stop()
+
+    def reframe(self) -> None:
+        with self._lock:
+            if self._nodes:
+                self._fit()
 
     def _show_buttons(self, showing: bool) -> None:
         self.back_button.visible = self.restart_button.visible = showing
@@ -237,10 +214,13 @@ class ComparePanel:
                 trail = sc.add_line_segments(f"{base}/trail", polyline_segments(np.array([s.robot.start]), 0.04),
                                              COLORS[tag], thickness=3.0, thickness_units="screen")
                 self._nodes[tag] = (robot, front, trail)
-        lo = np.zeros(3)
-        W, D = self.sims["A"].scene.room
-        fit_cameras(self.target, lo, self.offset(1) + np.array([W, D, 0.0]))
+        self._fit()
         self._push(full=True)
+
+    def _fit(self) -> None:
+        """Frame both rooms."""
+        W, D = self.sims["A"].scene.room
+        fit_cameras(self.target, np.zeros(3), self.offset(1) + np.array([W, D, 0.0]))
 
     def _push(self, full: bool) -> None:
         """Poses (and with ``full`` trails and run lines) of both rooms. Under the lock only O(1)
@@ -287,10 +267,6 @@ class ComparePanel:
     # ---- lockstep loop ---------------------------------------------------------------------
     def _tick(self) -> float | None:
         """One step of the lockstep loop (its thread only); the seconds until the next one."""
-        replay = getattr(self.app, "replay", None)
-        if replay is not None and getattr(replay, "showing", False):
-            self._yield_to_replay()
-            return None
         now = time.perf_counter()
         elapsed, self._last = now - self._last, now
         try:
@@ -298,7 +274,7 @@ class ComparePanel:
                 sims = list(self.sims.values())
                 dt = sims[0].scene.sim.dt
                 if not self.error:
-                    scale = float(getattr(self.app, "time_scale", 1.0))
+                    scale = float(self.app.time_scale)
                     n = self._clock.owed(elapsed, dt, scale)
                     if n:
                         t0 = time.perf_counter()
@@ -308,7 +284,7 @@ class ComparePanel:
                 done = all(sim.done for sim in sims)
             if done and not self.error:
                 self._ended_at = now if self._ended_at is None else self._ended_at
-                if now - self._ended_at >= RESTART_AFTER_S and getattr(self.app, "loop", True):
+                if now - self._ended_at >= RESTART_AFTER_S and self.app.loop:
                     self.restart()
                     self._ended_at = None
             else:

@@ -14,15 +14,15 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from collections.abc import Callable
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import viser
 
-from ispace_viz.app.draw.target import Target
 from ispace_viz.app.lab.outcome_map import MapCancelled, OutcomeMap, map_outcomes, same_map_scene
+from ispace_viz.app.stage import LiveRoom
 from ispace_viz.app.support.controls import Control
+from ispace_viz.app.support.gate import GuiGate
 from ispace_viz.app.support.jobs import Job
 from ispace_viz.core.world import Scene
 
@@ -50,21 +50,15 @@ def map_image(m: OutcomeMap, stale: bool = False, px_per_cell: int | None = None
     return np.dstack([rgb, alpha]).astype(np.uint8)
 
 
-class LiveScene(Protocol):
-    """What the map needs of the sandbox (``SandboxApp`` provides it)."""
-
-    target: Target
-    lock: Any
-    scene: Scene
-    scene_listeners: list
-
-    def update_scene(self, change: Callable[[Scene], Scene], restart: bool = False, source: str = "gui") -> bool: ...
-
-
 class MapPanel:
-    """The Map folder, its worker and the painted cells (under ``/live/map``)."""
+    """The Map folder, its worker and the painted cells (under ``/live/map``).
 
-    def __init__(self, app: LiveScene, gate: Any = None) -> None:
+    Args:
+        app: the live sandbox (the scene mapped; a clicked cell becomes its start pose).
+        gate: the live panels' input gate (None: values are only clamped).
+    """
+
+    def __init__(self, app: LiveRoom, gate: GuiGate | None = None) -> None:
         self.app = app
         self.target = app.target
         self.gate = gate
@@ -88,7 +82,6 @@ class MapPanel:
         self.run_button.on_click(lambda _: self.start())
         self.cancel_button.on_click(lambda _: self.job.cancel())
         self.show.on_update(lambda _: self._on_show())
-        app.scene_listeners.append(self.on_scene_changed)
 
     # ---- running ---------------------------------------------------------------------------
     def _count(self, handle: Any, control: Control) -> int:

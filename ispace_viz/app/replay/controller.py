@@ -1,29 +1,30 @@
 """Side-by-side replays in the sandbox: the "Learn & replay" panel and the replay GUI.
 
-:func:`attach_replay` is the one call that adds it to a running :class:`SandboxApp`:
+:class:`ReplayController` is the session's replay feature (built by the session, one of the
+stage's guests):
 
 * the Learn panel (:mod:`ispace_viz.app.replay.learn_panel`) learns the live scene in a worker thread;
-* the result opens the three-room view (:mod:`ispace_viz.app.replay.view`): the live nodes are
-  hidden and the live loop paused, and "Back to live sandbox" undoes exactly that;
+* the result opens the three-room view (:mod:`ispace_viz.app.replay.view`): the stage hides the
+  live room and pauses its loop, and "Back to live sandbox" gives it back exactly as it was;
 * the "Replay" folder: the Timeline slider (s), Play / Pause / speed, overlay mode, the metrics
   table, a uPlot of each model's distance to the teacher path, save / load of replay folders;
 * an encounter replay (:mod:`ispace_viz.app.replay.encounter_panel`: "Replay encounter" on a walker
   scene, or a loaded encounter folder) plays predict none / default / habit in the same view,
   each lane with its walkers (:class:`~ispace_viz.app.replay.encounter_data.EncounterRuns`);
-* a scene listener compares the live scene with the one the runs were learned on and marks the
-  replay stale (GUI banner, a label in every room, a Re-learn button) when they differ.
+* :meth:`ReplayController.on_scene_changed` (a scene listener) compares the live scene with the
+  one the runs were learned on and marks the replay stale (GUI banner, a label in every room, a
+  Re-learn button) when they differ.
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import viser
 
-from ispace_viz.app.draw.target import Target
 from ispace_viz.app.replay.data import (
     RUNS,
     ReplayRuns,
@@ -37,6 +38,7 @@ from ispace_viz.app.replay.encounter_panel import EncounterPanel
 from ispace_viz.app.replay.folders import load_replay, replay_dir
 from ispace_viz.app.replay.learn_panel import LearnPanel, learn_defaults, learn_table
 from ispace_viz.app.replay.view import COLOR_NAMES, COLORS, ReplayView
+from ispace_viz.app.stage import LiveRoom, Show, Stage
 from ispace_viz.app.support import gate
 from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.jobs import Loop
@@ -51,29 +53,22 @@ PLAYBACK_HZ = 30.0
 SPEED = Control("speed", "Speed (×)", 0.1, 4.0, 0.1, default=1.0, hint="playback speed, × real time")
 
 
-class LiveSandbox(Protocol):
-    """What the replay needs of the live sandbox (``SandboxApp`` provides it)."""
-
-    target: Target
-    lock: Any
-    scene: Scene
-    playing: bool
-    scene_listeners: list
-
-    def pause(self) -> None: ...
-    def resume(self) -> None: ...
-    def set_live_visible(self, visible: bool) -> None: ...
-
-
 def _hex(rgb: tuple[int, int, int]) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
 
 
 class ReplayController:
-    """Owns the replay view, its GUI and the link to the live sandbox."""
+    """Owns the replay view and its GUI; shows on the session's stage.
 
-    def __init__(self, app: LiveSandbox, order: float | None = None) -> None:
+    Args:
+        app: the live sandbox (the scene learned, the ``[learn]`` table of the scene file).
+        stage: the room it shows in (it registers as the replay show).
+        order: where its first folder goes in the GUI.
+    """
+
+    def __init__(self, app: LiveRoom, stage: Stage, order: float | None = None) -> None:
         self.app = app
+        self.stage = stage
         self.target = app.target
         self.view = ReplayView(self.target)
         self.result: Any = None
@@ -81,21 +76,18 @@ class ReplayController:
         self.fingerprint: dict | None = None
         self.stale_parts: list[str] = []
         self.showing = False
-        self._live_was_playing = False
-        self._saved_camera: tuple | None = None
-        self._live_room = app.scene.room
         self._lock = threading.RLock()
         self._player = Loop("ispace-replay", self._playback_tick)
         self._last_frame = 0.0
-        loaded = getattr(app, "loaded", None)
+        loaded = app.loaded
         self._loaded = loaded
-        self.learn = LearnPanel(self.target.gui, self._live_scene, self._on_learned,
-                                learn_defaults(getattr(loaded, "raw", None)), order=order)
+        self.learn = LearnPanel(self.target.gui, self._live_scene, self._on_learned, learn_defaults(loaded.raw),
+                                order=order)
         self._build_gui()
         self.encounter = EncounterPanel(self.target.gui, self.learn.folder, self._live_scene,
                                         lambda rep, wall: self.install(rep, f"recorded in the GUI in {wall:.2f} s"))
         self.encounter.scene_changed(app.scene)
-        app.scene_listeners.append(self.on_scene_changed)
+        stage.register(Show.REPLAY, self)
 
     # -- GUI ---------------------------------------------------------------------------------
     def _build_gui(self) -> None:
@@ -139,8 +131,7 @@ class ReplayController:
         self.load_button.on_click(lambda _: self.load(self.path_text.value))
 
     def _live_scene(self) -> Scene:
-        with self.app.lock:
-            return self.app.scene
+        return self.app.scene
 
     # -- installing a replay -----------------------------------------------------------------
     def _on_learned(self, result: Any, wall_s: float) -> None:
@@ -179,15 +170,11 @@ class ReplayController:
 
     # -- live ↔ replay ------------------------------------------------------------------------
     def show_replay(self) -> None:
-        """Hide the live scene (pausing its loop) and show the three rooms."""
+        """Take the room (the stage hides the live scene, pausing its loop) and show the rooms."""
+        if self.runs is None:
+            return
+        self.stage.show(Show.REPLAY)
         with self._lock:
-            if self.runs is None:
-                return
-            if not self.showing:
-                self._live_was_playing = bool(self.app.playing)
-                self.app.pause()
-                self.app.set_live_visible(False)
-                self._saved_camera = self.target.camera_pose()
             self.view.set_visible(True)
             self.view.fit_cameras()
             self.showing = True
@@ -195,19 +182,19 @@ class ReplayController:
 
     def back_to_live(self) -> None:
         """One click back: the live nodes reappear and the loop resumes if it was playing."""
+        self.pause()
+        self.stage.back(Show.REPLAY)
+
+    def leave(self) -> None:
+        """The stage takes the room back (for the live room or the compare): hide the rooms."""
+        self.pause()
         with self._lock:
-            self.pause()
-            if not self.showing:
-                return
             self.view.set_visible(False)
-            self.app.set_live_visible(True)
-            if self._saved_camera is not None:
-                pos, look = self._saved_camera
-                self.target.set_camera(pos, look)
-            if self._live_was_playing:
-                self.app.resume()
             self.showing = False
             self._show_player(False)
+
+    def reframe(self) -> None:
+        self.view.fit_cameras()
 
     def _show_player(self, showing: bool) -> None:
         """Playback controls only while the replay shows; "Show replay" while the live one does."""
@@ -279,20 +266,12 @@ class ReplayController:
         A newly loaded scene file with a ``[learn]`` table also sets the panel's learner settings.
         """
         self.encounter.scene_changed(scene)
-        loaded = getattr(self.app, "loaded", None)
+        loaded = self.app.loaded
         if loaded is not self._loaded:
             self._loaded = loaded
-            if learn_table(getattr(loaded, "raw", None)):
+            if learn_table(loaded.raw):
                 self.learn.show_config(learn_defaults(loaded.raw))
         with self._lock:
-            if self.showing:
-                self.app.set_live_visible(False)  # a scene load rebuilds live nodes: keep them hidden
-                if scene.room != self._live_room:
-                    # The sandbox has just framed its new room: keep that for "Back to live", and
-                    # frame the replay again.
-                    self._saved_camera = self.target.camera_pose()
-                    self.view.fit_cameras()
-            self._live_room = scene.room
             if self.fingerprint is None:
                 return
             self.stale_parts = changed_parts(self.fingerprint, scene_fingerprint(scene),
@@ -352,8 +331,3 @@ class ReplayController:
         self.encounter.job.cancel()
         self.learn.job.wait(timeout=5.0)
         self.encounter.job.wait(timeout=5.0)
-
-
-def attach_replay(app: LiveSandbox, order: float | None = None) -> ReplayController:
-    """Add the "Learn & replay" panel and the replay view to a sandbox (one call)."""
-    return ReplayController(app, order=order)

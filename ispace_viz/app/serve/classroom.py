@@ -2,7 +2,7 @@
 
 :class:`Classroom` listens to viser's client connect / disconnect events. Each browser that
 connects (viser counts it after its first camera message) gets its own
-:class:`~ispace_viz.app.live.sandbox.SandboxApp` — own simulation, loop thread, GUI, 3D view,
+:class:`~ispace_viz.app.session.Session` — own simulation, loop thread, GUI, 3D view,
 Learn & replay panel and lab folders (Map, Compare, Export) — built on that client's
 ``client.gui`` / ``client.scene`` (a :class:`~ispace_viz.app.draw.target.Target` with the client),
 so nothing one student does reaches another. When the browser leaves, its session's threads
@@ -29,10 +29,8 @@ import viser
 
 from ispace_viz.app.draw.camera import frame_camera
 from ispace_viz.app.draw.target import Target
-from ispace_viz.app.lab.bench import attach_lab
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
-from ispace_viz.app.live.sandbox import SandboxApp
-from ispace_viz.app.replay.controller import attach_replay
+from ispace_viz.app.session import Session
 from ispace_viz.app.support.paths import DEFAULT_MAX_CLIENTS
 from ispace_viz.scene import LoadedScene
 
@@ -55,15 +53,15 @@ class Classroom:
         max_clients: sessions at most; the next browser is told the sandbox is full.
         test_mode: sessions start paused, no shadows.
         paused: sessions start paused (``serve --paused``).
-        replay: attach the Learn & replay panel to each session.
-        on_session: called with each new session's app before its loop starts (e.g. open a replay).
+        replay: each session has the Learn & replay feature.
+        on_session: called with each new session before its loop starts (e.g. open a replay).
         notify: called with one line when a session starts or ends, or a browser is turned away.
         cache: the field cache the sessions share.
     """
 
     def __init__(self, server: viser.ViserServer, loaded: LoadedScene, scenes_dir: Path,
                  max_clients: int = DEFAULT_MAX_CLIENTS, test_mode: bool = False, paused: bool = False,
-                 replay: bool = True, on_session: Callable[[SandboxApp], None] | None = None,
+                 replay: bool = True, on_session: Callable[[Session], None] | None = None,
                  notify: Callable[[str], None] | None = None, cache: FieldCache = SHARED) -> None:
         if max_clients < 1:
             raise ValueError(f"max_clients must be at least 1 (got {max_clients})")
@@ -80,7 +78,7 @@ class Classroom:
         # Guards _sessions, _building, _gone, _turned_away, _closed and the counters.
         self._lock = threading.RLock()  # wait_for's condition may read .count under it
         self._changed = threading.Condition(self._lock)
-        self._sessions: dict[int, SandboxApp] = {}
+        self._sessions: dict[int, Session] = {}
         self._building: set[int] = set()  # a session is being built for these clients
         self._gone: set[int] = set()  # left before their connect callback ran
         self._turned_away: set[int] = set()
@@ -98,12 +96,12 @@ class Classroom:
 
     # ---- what tests, benchmarks and serve read -------------------------------------------------
     @property
-    def sessions(self) -> dict[int, SandboxApp]:
+    def sessions(self) -> dict[int, Session]:
         """client id → that browser's sandbox (a copy)."""
         with self._lock:
             return dict(self._sessions)
 
-    def session(self, client_id: int) -> SandboxApp | None:
+    def session(self, client_id: int) -> Session | None:
         with self._lock:
             return self._sessions.get(client_id)
 
@@ -123,7 +121,7 @@ class Classroom:
             self._closed = True
             sessions, self._sessions = list(self._sessions.values()), {}
         for app in sessions:
-            _stop(app)
+            app.stop()
 
     # ---- viser callbacks (run in viser's thread pool) ------------------------------------------
     def _connect(self, client: viser.ClientHandle) -> None:
@@ -144,21 +142,17 @@ class Classroom:
             return
         app = None
         try:
-            app = SandboxApp(Target(self.server, client), self.loaded, self.scenes_dir, test_mode=self.test_mode,
-                             cache=self.cache)
-            if self.replay:
-                app.replay = attach_replay(app)
-                # Saved replays are files on the server: each browser starts with its own folder.
-                app.replay.path_text.value = f"replays/session-{cid}"
-            app.lab = attach_lab(app)
+            # Saved replays are files on the server: each browser starts with its own folder.
+            app = Session(Target(self.server, client), self.loaded, self.scenes_dir, test_mode=self.test_mode,
+                          cache=self.cache, replay=self.replay, replay_folder=f"replays/session-{cid}")
             if self.paused:
-                app.pause()
+                app.live.pause()
             if self.on_session is not None:
                 self.on_session(app)
         except Exception:
             log.exception("could not build the sandbox of browser %s", cid)
             if app is not None:
-                _stop(app)
+                app.stop()
             app = None
         if app is not None:
             app.start()  # before it is published: a disconnect from now on finds it started
@@ -173,7 +167,7 @@ class Classroom:
             self._changed.notify_all()
         if not keep:
             if app is not None:  # the browser left while its sandbox was being built
-                _stop(app)
+                app.stop()
             return
         self.notify(f"session {cid} started ({n} of {self.max_clients})")
 
@@ -188,19 +182,10 @@ class Classroom:
                     self._gone.add(cid)
                 self._changed.notify_all()
                 return
-        _stop(app)
+        app.stop()
         del app  # nothing of the session outlives this call (the tests check with weak references)
         with self._changed:
             self.ended += 1
             n = len(self._sessions)
             self._changed.notify_all()
         self.notify(f"session {cid} ended ({n} of {self.max_clients})")
-
-
-def _stop(app: SandboxApp) -> None:
-    """End a session's threads: map and compare workers, replay playback and Learn, the loop, the
-    layer worker (all joined)."""
-    for part in (getattr(app, "lab", None), getattr(app, "replay", None)):
-        if part is not None:
-            part.stop()
-    app.stop()

@@ -1,7 +1,8 @@
-"""The sandbox app factory: a viser server with the live sandbox and the replay panel on it.
+"""Serving sessions: a viser server with one sandbox session on it, or one per browser.
 
-``ispace-viz serve``, the tests, the benchmarks and the screenshot scripts all build the app here:
-:func:`build_app` (one sandbox every tab shares) or :func:`build_classroom` (one per browser).
+``ispace-viz serve``, the tests, the benchmarks and the screenshot scripts all build them here:
+:func:`build_app` (one :class:`~ispace_viz.app.session.Session` every tab shares) or
+:func:`build_classroom` (one per browser).
 
 (:mod:`ispace_viz.app.support.paths` finds the scenes folder without importing viser.)
 """
@@ -12,23 +13,20 @@ from pathlib import Path
 
 import viser
 
-from ispace_viz.app.lab.bench import attach_lab
-from ispace_viz.app.live.sandbox import SandboxApp
-from ispace_viz.app.replay.controller import attach_replay
 from ispace_viz.app.serve.classroom import DEFAULT_MAX_CLIENTS, Classroom
+from ispace_viz.app.session import Session
 from ispace_viz.app.support.paths import DEFAULT_SCENE, find_scenes_dir
 from ispace_viz.scene import load_scene
 
 
 def build_app(scene_path: str | Path | None = None, host: str = "127.0.0.1", port: int = 0,
               test_mode: bool = False, scenes_dir: Path | None = None, replay: bool = True,
-              start_on_connect: bool | None = None, loop: bool | None = None) -> SandboxApp:
-    """A ViserServer with a :class:`~ispace_viz.app.live.sandbox.SandboxApp` on it (loop not started).
+              start_on_connect: bool | None = None, loop: bool | None = None) -> Session:
+    """A ViserServer with a :class:`~ispace_viz.app.session.Session` on it (loop not started).
 
-    With ``replay`` the "Learn & replay" panel is attached as ``app.replay``
-    (:class:`~ispace_viz.app.replay.controller.ReplayController`); the lab folders (Map, Compare, Export)
-    always, as ``app.lab`` (:class:`~ispace_viz.app.lab.bench.Lab`). ``start_on_connect`` and ``loop``:
-    see :class:`~ispace_viz.app.live.sandbox.SandboxApp` (both default to ``not test_mode``).
+    With ``replay`` the session has the "Learn & replay" feature (``session.replay``); the lab
+    folders (Map, Compare, Export) always (``session.lab``). ``start_on_connect`` and ``loop``: see
+    :class:`~ispace_viz.app.live.sandbox.LiveSandbox` (both default to ``not test_mode``).
 
     Raises:
         SceneError: the scene file is invalid (before any server is started).
@@ -37,11 +35,8 @@ def build_app(scene_path: str | Path | None = None, host: str = "127.0.0.1", por
     loaded = load_scene(scene_path if scene_path is not None else scenes / DEFAULT_SCENE)
     server = viser.ViserServer(host=host, port=port, verbose=False)
     try:
-        app = SandboxApp(server, loaded, scenes, test_mode=test_mode, start_on_connect=start_on_connect, loop=loop)
-        if replay:
-            app.replay = attach_replay(app)
-        app.lab = attach_lab(app)
-        return app
+        return Session(server, loaded, scenes, test_mode=test_mode, start_on_connect=start_on_connect, loop=loop,
+                       replay=replay)
     except BaseException:
         server.stop()
         raise

@@ -1,4 +1,9 @@
-"""Writing GUI values from the scene without their callbacks acting: one mixin for the panels."""
+"""Writing GUI values from the scene without their callbacks acting: one switch per GUI.
+
+viser runs a handle's ``on_update`` callbacks synchronously when the server writes its
+``.value``; a panel that writes the scene's values into its controls must not have those writes
+act as user input.
+"""
 
 from __future__ import annotations
 
@@ -8,25 +13,25 @@ from contextlib import contextmanager
 from typing import Any
 
 
-class MutedCallbacks:
-    """``with self.muted():`` writes handle values whose ``_muted_cb``-wrapped callbacks then do
-    nothing (on this thread only; other threads' GUI events still act). Set
-    ``self._muted = threading.local()`` in ``__init__``."""
+class Mute:
+    """``with mute():`` writes handle values whose :meth:`guard`-wrapped callbacks then do nothing
+    (on this thread only; other threads' GUI events still act)."""
 
-    _muted: threading.local
+    def __init__(self) -> None:
+        self._local = threading.local()
 
     @contextmanager
-    def muted(self) -> Iterator[None]:
-        """Write GUI values from the scene without their callbacks acting (this thread only)."""
-        prev = getattr(self._muted, "on", False)
-        self._muted.on = True
+    def __call__(self) -> Iterator[None]:
+        prev = getattr(self._local, "on", False)
+        self._local.on = True
         try:
             yield
         finally:
-            self._muted.on = prev
+            self._local.on = prev
 
-    def _muted_cb(self, fn: Callable[[Any], None]) -> Callable[[Any], None]:
+    def guard(self, fn: Callable[[Any], None]) -> Callable[[Any], None]:
+        """``fn`` as a callback that does nothing while this thread is muted."""
         def cb(event: Any) -> None:
-            if not getattr(self._muted, "on", False):
+            if not getattr(self._local, "on", False):
                 fn(event)
         return cb

@@ -4,38 +4,26 @@ Controls: the Intelligent Space's ``predict`` mode (none | default | habit) and 
 walker picker with that walker's habit and speed; the *Observe walkers* button, which runs the
 observation phase in the background (:meth:`~ispace_viz.app.walkers.live.LiveWalkers.observe`) and
 then lists, per walker, the habit the space guessed next to the true one. Every value from the
-browser passes the input gate (:mod:`ispace_viz.app.support.gate`: a typed number outside a slider's range
-is clamped, with a note) and every change goes through the sandbox's ``update_scene``. The folder
-is hidden for a scene without walkers and follows the scene through the sandbox's scene listeners.
+browser passes the input gate (:mod:`ispace_viz.app.support.gate`: a typed number outside a
+slider's range is clamped, with a note) and every change goes through the sandbox's
+``update_scene``. The folder is hidden for a scene without walkers and follows the scene (the
+sandbox calls :meth:`WalkersPanel.sync` after every change).
 """
 
 from __future__ import annotations
 
-import threading
-from collections.abc import Callable
 from dataclasses import replace
-from typing import Any, Protocol
+from typing import Any
 
 import viser
 
-from ispace_viz.app.draw.target import Target
+from ispace_viz.app.panels.contract import SandboxControls
 from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.gate import GuiGate
-from ispace_viz.app.support.muting import MutedCallbacks
+from ispace_viz.app.support.muting import Mute
 from ispace_viz.app.walkers.live import LiveWalkers
 from ispace_viz.core.world import HABITS, PREDICT_MODES, Scene
 from ispace_viz.learn.habits import Observation
-
-
-class WalkersControls(Protocol):
-    """What the folder uses of the sandbox (``SandboxApp`` provides it)."""
-
-    target: Target
-    scene_listeners: list
-
-    @property
-    def scene(self) -> Scene: ...
-    def update_scene(self, change: Callable[[Scene], Scene], restart: bool = False, source: str = "gui") -> bool: ...
 
 
 def with_walker(scene: Scene, i: int, **kw: Any) -> Scene:
@@ -73,7 +61,7 @@ def learned_text(scene: Scene, observations: list[Observation | None], observing
     return "  \n".join(([head] if head else []) + lines)
 
 
-class WalkersPanel(MutedCallbacks):
+class WalkersPanel:
     """The Walkers folder of one sandbox (see the module docstring).
 
     Args:
@@ -82,11 +70,11 @@ class WalkersPanel(MutedCallbacks):
         after: a folder this one is placed right after (the Obstacles folder), or None.
     """
 
-    def __init__(self, app: WalkersControls, walkers: LiveWalkers, after: Any = None) -> None:
+    def __init__(self, app: SandboxControls, walkers: LiveWalkers, after: Any = None) -> None:
         self.app = app
         self.walkers = walkers
-        self._muted = threading.local()
-        self.gate = GuiGate(self.muted, self._note)
+        self.mute = Mute()
+        self.gate = GuiGate(self.mute, self._note)
         gui = app.target.gui
         sc = app.scene
         order = None if after is None else float(after.order) + 0.5
@@ -107,14 +95,13 @@ class WalkersPanel(MutedCallbacks):
                                                "guess its habit; predict = habit then uses these models")
             self.learned = gui.add_markdown("")
             self.message = gui.add_markdown("")
-        self.predict.on_update(self._muted_cb(self._set_predict))
-        self.horizon.on_update(self._muted_cb(self._set_horizon))
-        self.pick.on_update(self._muted_cb(lambda _: self.sync(self.app.scene)))
-        self.habit.on_update(self._muted_cb(self._set_habit))
-        self.speed.on_update(self._muted_cb(self._set_speed))
+        self.predict.on_update(self.mute.guard(self._set_predict))
+        self.horizon.on_update(self.mute.guard(self._set_horizon))
+        self.pick.on_update(self.mute.guard(lambda _: self.sync(self.app.scene)))
+        self.habit.on_update(self.mute.guard(self._set_habit))
+        self.speed.on_update(self.mute.guard(self._set_speed))
         self.observe.on_click(lambda _: self._observe())
         self.gate.remember(self.pick)
-        app.scene_listeners.append(self.sync)
         self.sync(sc)
 
     # ---- helpers ------------------------------------------------------------------------------
@@ -164,7 +151,7 @@ class WalkersPanel(MutedCallbacks):
     # ---- from the scene -----------------------------------------------------------------------
     def sync(self, scene: Scene) -> None:
         """Show the scene's walkers and what the space learned (the sandbox calls it after every change)."""
-        with self.muted():
+        with self.mute():
             self.folder.visible = bool(scene.walkers)
             names = _names(scene)
             if tuple(self.pick.options) != names:
