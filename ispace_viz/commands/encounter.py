@@ -98,7 +98,7 @@ def main(args: argparse.Namespace) -> int:
 
 def _replay_out(args: argparse.Namespace, scene, cfg) -> int:
     """``--replay-out DIR``: record one encounter and write the replay folder."""
-    from ispace_viz.app.replay.folders import replay_dir
+    from ispace_viz.app.support.paths import replay_dir
     from ispace_viz.learn.encounter_replay import record_encounter
     from ispace_viz.learn.encounter_storage import save_encounter
 

@@ -35,13 +35,14 @@ from ispace_viz.app.replay.data import (
 )
 from ispace_viz.app.replay.encounter_data import EncounterRuns
 from ispace_viz.app.replay.encounter_panel import EncounterPanel
-from ispace_viz.app.replay.folders import load_replay, replay_dir
+from ispace_viz.app.replay.folders import load_replay
 from ispace_viz.app.replay.learn_panel import LearnPanel, learn_defaults, learn_table
 from ispace_viz.app.replay.view import COLOR_NAMES, COLORS, ReplayView
 from ispace_viz.app.stage import LiveRoom, Show, Stage
 from ispace_viz.app.support import gate
 from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.jobs import Loop
+from ispace_viz.app.support.paths import replay_dir
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.encounter_replay import EncounterReplay
 from ispace_viz.learn.encounter_storage import save_encounter

@@ -17,15 +17,11 @@ from typing import Any
 import numpy as np
 
 from ispace_viz.app.replay.data import RUNS
+from ispace_viz.app.support.paths import replay_dir
 from ispace_viz.learn.encounter_replay import EncounterReplay
 from ispace_viz.learn.encounter_storage import KIND, folder_kind, load_encounter
 from ispace_viz.learn.results import LearnResult
 from ispace_viz.learn.storage import ReplayLoadError, load_result
-
-
-def replay_dir(directory: str | Path) -> Path:
-    """The folder a user typed (surrounding spaces dropped, ``~`` expanded)."""
-    return Path(str(directory).strip()).expanduser()
 
 
 def load_replay(directory: str | Path) -> LearnResult | EncounterReplay:

@@ -1,1 +1,7 @@
-"""Serving sessions: one shared sandbox, or one per browser (classroom)."""
+"""Serving sessions: a viser server with one :class:`~ispace_viz.app.session.Session` every tab
+shares (:func:`build_app`), or one per browser (:func:`build_classroom`, :class:`Classroom`).
+"""
+
+from ispace_viz.app.serve.classroom import Classroom as Classroom
+from ispace_viz.app.serve.factory import build_app as build_app
+from ispace_viz.app.serve.factory import build_classroom as build_classroom

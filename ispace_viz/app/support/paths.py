@@ -1,5 +1,6 @@
-"""Where the shipped scenes are, and which one the sandbox opens by default (no viser import:
-``ispace-viz serve``'s parser uses it, and every command's parser is built for ``--help``)."""
+"""Paths on the server, without importing viser (``ispace-viz serve``'s parser uses them, and every
+command's parser is built for ``--help``): where the shipped scenes are, which one the sandbox
+opens by default, the classroom's default size, and a folder path as a user typed it."""
 
 from __future__ import annotations
 
@@ -22,3 +23,8 @@ def find_scenes_dir() -> Path:
         if (c / DEFAULT_SCENE).is_file() or (c.is_dir() and any(c.glob("*.toml"))):
             return c
     return candidates[0]
+
+
+def replay_dir(directory: str | Path) -> Path:
+    """The folder a user typed (surrounding spaces dropped, ``~`` expanded): a replay folder."""
+    return Path(str(directory).strip()).expanduser()
