@@ -6,7 +6,6 @@ Each imports the module it measures when it runs; a module that is not there mak
 
 from __future__ import annotations
 
-import contextlib
 import os
 import queue
 import socket
@@ -236,24 +235,22 @@ def _url_line(proc: subprocess.Popen, timeout_s: float) -> str | None:
 
 
 def _connect_client(port: int, seconds: float) -> str:
-    """Open a websocket to the viser server and take its scene messages for a while."""
+    """Connect the raw websocket client (tests/support/ws_client.py, no camera message) to the viser
+    server and take its messages for a while; what it received."""
     try:
-        from websockets.sync.client import connect
+        from tests.support.ws_client import RawClient
     except ImportError:
         time.sleep(seconds)
         return "none (websockets not importable)"
-    import viser
-
-    got = 0
-    with contextlib.suppress(Exception), connect(f"ws://127.0.0.1:{port}", open_timeout=10, max_size=None,
-                                                  subprotocols=[f"viser-v{viser.__version__}"]) as ws:
-        t_end = time.monotonic() + seconds
-        while time.monotonic() < t_end:
-            try:
-                ws.recv(timeout=max(0.05, t_end - time.monotonic()))
-                got += 1
-            except TimeoutError:
-                break
+    try:
+        client = RawClient(port, send_camera=False)
+    except Exception:  # refused, or never answered
+        return "connected, no messages (or refused)"
+    try:
+        time.sleep(seconds)
+        got = client.frames
+    finally:
+        client.close()
     return f"{got} messages received" if got else "connected, no messages (or refused)"
 
 

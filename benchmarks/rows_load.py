@@ -1,7 +1,7 @@
 """The classroom load row: N per-client sandboxes on one ``ispace-viz serve --sessions per-client``.
 
 A real server subprocess (its RSS and CPU are its own) and N raw websocket clients
-(:mod:`benchmarks.ws_client`) in this process, for N = 1, 10, 20 (quick: 1, 3). After all N
+(:mod:`tests.support.ws_client`) in this process, for N = 1, 10, 20 (quick: 1, 3). After all N
 sessions are up, every client presses Reset (all robots start together, none reaches the goal
 inside the window) and then, for ``window`` seconds:
 
@@ -52,7 +52,7 @@ def _cpu_s(pid: int) -> float:
 
 def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves: int) -> dict:
     """Connect n raw clients, wait for their sessions, reset all, measure one window."""
-    from benchmarks.ws_client import ARROWS_NODE, RawClient
+    from tests.support.ws_client import ARROWS_NODE, RawClient
 
     clients = []
     t_connect = time.perf_counter()

@@ -1,7 +1,7 @@
 """Classroom mode on a real viser server, driven by raw websocket clients (viser's wire protocol).
 
 Each client is a "browser": it sends its camera first, then GUI updates, and keeps what the
-server sent it (GUI components, scene nodes, pose updates) — see benchmarks/ws_client.py.
+server sent it (GUI components, scene nodes, pose updates) — see tests/support/ws_client.py.
 """
 
 from __future__ import annotations
@@ -20,10 +20,10 @@ import weakref
 import numpy as np
 import pytest
 
-from benchmarks.ws_client import ARROWS_NODE, ROBOT_NODE, RawClient
 from ispace_viz.app.serve.classroom import full_message
 from ispace_viz.app.serve.factory import build_classroom
 from tests.conftest import ROOT, scene_path
+from tests.support.ws_client import ARROWS_NODE, ROBOT_NODE, RawClient
 
 #: Every thread a session starts is named "ispace…" (loop, layers, learn, replay, map, compare).
 SESSION_THREADS = ("ispace",)

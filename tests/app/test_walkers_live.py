@@ -202,9 +202,9 @@ def test_scenes_without_walkers_hide_the_folder_and_no_nan_reaches_the_nodes(fig
 
 
 def test_per_client_sessions_each_play_their_own_walkers():
-    from benchmarks.ws_client import RawClient
     from ispace_viz.app.serve.factory import build_classroom
     from tests.conftest import ROOT
+    from tests.support.ws_client import RawClient
 
     room = build_classroom(scene_path(FIG4), port=0, scenes_dir=ROOT / "scenes", max_clients=4)
     clients = []

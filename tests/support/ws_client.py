@@ -1,4 +1,5 @@
-"""A raw viser websocket client (no browser): what the load row and the classroom tests drive.
+"""The one raw viser websocket client (no browser): the classroom and walker tests and the
+benchmarks' load, memory and live-loop rows drive it.
 
 It speaks viser 1.1's wire protocol as ``viser.infra._infra`` defines it:
 
