@@ -68,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
         return code
     except SceneError as e:
-        print(f"error: {e}", file=sys.stderr)
+        for problem in e.problems:  # a scene file's every problem, one line each (as `check` prints them)
+            print(f"error: {problem}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130

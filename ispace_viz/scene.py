@@ -1,7 +1,8 @@
 """Scene files: TOML (read with tomllib) → validated :class:`~ispace_viz.core.world.Scene`.
 
 Every problem is one :class:`SceneError` line naming the file and the key, e.g.
-``scenes/x.toml: obstacle[1].axes: must be two positive numbers``. Overrides (``--set
+``scenes/x.toml: obstacle[1].axes: must be two positive numbers``; the loader raises the first and
+keeps them all in its ``problems`` (``ispace-viz check`` lists them). Overrides (``--set
 TABLE.KEY=VALUE``) are applied to the raw tables before validation, so they are checked the
 same way.
 """
@@ -23,6 +24,8 @@ from ispace_viz.core.field import build_field
 from ispace_viz.core.geometry import EllipseArrays, SecurityEllipse, inside
 from ispace_viz.core.walls import WALL_NAMES, ellipse_line_gaps, room_walls
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
+from ispace_viz.scene_checker import MIN_LENGTH_M, Checker, SceneError
+from ispace_viz.scene_checker import is_num as _is_num
 from ispace_viz.scene_walkers import check_walkers, parse_space, parse_walkers
 
 #: Allowed keys of each table (a contract: other tools write these files).
@@ -41,22 +44,12 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "walker": ("start", "goal", "speed", "habit", "axes", "radius"),
     "space": ("predict", "horizon"),
 }
-#: Smallest length the numerics are meant for (axes, sizes, wheelbase), m.
-MIN_LENGTH_M = 1e-3
 #: Limits on the time grid: dt ≥ MIN_DT_S and at most MAX_STEPS steps per run.
 MIN_DT_S = 1e-5
 MAX_STEPS = 10_000_000
 
 REQUIRED = {"": ("room", "robot", "goal"), "room": ("size",), "robot": ("start",), "goal": ("position",),
             "obstacle": ("center", "axes"), "walker": ("start", "goal")}
-
-
-class SceneError(ValueError):
-    """A scene problem, printed as one line: ``<file>: <key>: <message>``."""
-
-    def __init__(self, source: str, key: str, message: str) -> None:
-        self.source, self.key, self.message = source, key, message
-        super().__init__(f"{source}: {key}: {message}" if key else f"{source}: {message}")
 
 
 @dataclass(frozen=True)
@@ -74,18 +67,6 @@ def distinct_digits(a: float, b: float, least: int = 3) -> tuple[str, str]:
             return sa, sb
     return sa, sb
 
-def _suggest(key: str, allowed: tuple[str, ...]) -> list[str]:
-    """Closest allowed key: by edit similarity, else one key a prefix of the other."""
-    hint = difflib.get_close_matches(key, allowed, n=1)
-    if not hint:
-        low = key.lower()
-        hint = [a for a in allowed if low.startswith(a.lower()) or a.lower().startswith(low)][:1]
-    return hint
-
-
-def _is_num(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
 
 def name_and_description(fail: Callable[[str, str], SceneError], data: dict, default_name: str) -> tuple[str, str]:
     """A scene's or study's top-level ``name`` (non-empty; ``default_name`` if absent) and
@@ -99,85 +80,29 @@ def name_and_description(fail: Callable[[str, str], SceneError], data: dict, def
     return name, desc
 
 
-class _Checker:
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, key: str, msg: str) -> SceneError:
-        return SceneError(self.source, key, msg)
-
-    def tables(self, data: dict, kind: str) -> list[dict]:
-        """The ``[[kind]]`` array of tables (empty if absent); anything else is one error naming ``kind``."""
-        raw = data.get(kind, [])
-        if not isinstance(raw, list) or not all(isinstance(t, dict) for t in raw):
-            raise self.fail(kind, f"must be an array of tables ([[{kind}]])")
-        return raw
-
-    def keys(self, table: dict, kind: str, path: str) -> None:
-        allowed = SCHEMA[kind]
-        for k in table:
-            if k not in allowed:
-                hint = _suggest(k, allowed)
-                where = f"{path}.{k}" if path else k
-                extra = f" (did you mean '{hint[0]}'?)" if hint else f" (allowed: {', '.join(allowed)})"
-                raise self.fail(where, f"unknown key{extra}")
-        for k in REQUIRED.get(kind, ()):
-            if k not in table:
-                raise self.fail(f"{path}.{k}" if path else k, "missing required key")
-
-    def table(self, data: dict, key: str) -> dict:
-        v = data.get(key, {})
-        if not isinstance(v, dict):
-            raise self.fail(key, "must be a table")
-        self.keys(v, key, key)
-        return v
-
-    def number(self, t: dict, key: str, path: str, default: float, *, positive: bool = False,
-               nonneg: bool = False, at_least: float = -math.inf) -> float:
-        v = t.get(key, default)
-        if not _is_num(v):
-            raise self.fail(f"{path}.{key}", "must be a number")
-        if positive and v <= 0:
-            raise self.fail(f"{path}.{key}", f"must be positive (got {v})")
-        if v < at_least:
-            raise self.fail(f"{path}.{key}", f"must be at least {at_least:g} (got {v:g})")
-        if nonneg and v < 0:
-            raise self.fail(f"{path}.{key}", f"must be ≥ 0 (got {v})")
-        return float(v)
-
-    def boolean(self, t: dict, key: str, path: str, default: bool) -> bool:
-        v = t.get(key, default)
-        if not isinstance(v, bool):
-            raise self.fail(f"{path}.{key}", f"must be true or false (got {v!r})")
-        return v
-
-    def pair(self, t: dict, key: str, path: str, *, positive: bool = False, default: Any = None) -> tuple[float, float]:
-        v = t.get(key, default)
-        ok = isinstance(v, list) and len(v) == 2 and all(_is_num(x) for x in v)
-        if ok and positive:
-            ok = all(x > 0 for x in v)
-        if not ok:
-            what = "two positive numbers" if positive else "two numbers [x, y]"
-            raise self.fail(f"{path}.{key}", f"must be {what}")
-        if positive and min(v) < MIN_LENGTH_M:
-            raise self.fail(f"{path}.{key}", f"must be at least {MIN_LENGTH_M:g} m each (got {v})")
-        return float(v[0]), float(v[1])
-
-
 def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedScene:
-    """Validate raw TOML tables and build the scene (raises :class:`SceneError`)."""
-    ck = _Checker(source)
+    """Validate raw TOML tables and build the scene.
+
+    Raises:
+        SceneError: the first problem; its ``problems`` holds every problem of the file (the
+            checks that do not depend on a bad key all run).
+    """
+    ck = Checker(source, SCHEMA, REQUIRED)
     if not isinstance(data, dict):
         raise ck.fail("", "not a TOML document")
     ck.keys(data, "", "")
-    name, desc = name_and_description(ck.fail, data, default_name)
+    try:
+        name, desc = name_and_description(ck.fail, data, default_name)
+    except SceneError as e:
+        ck.report(e.key, e.message)
+        name, desc = default_name, ""
 
     room_t = ck.table(data, "room")
     W, D = ck.pair(room_t, "size", "room", positive=True)
     walls = WallConfig(enabled=ck.boolean(room_t, "walls", "room", WallConfig.enabled),
                        margin=ck.number(room_t, "wall_margin", "room", WallConfig.margin, nonneg=True))
-    if walls.enabled and 2 * walls.margin >= min(W, D):
-        raise ck.fail("room.wall_margin", f"{walls.margin:g} m leaves no floor in a {W:g} × {D:g} m room")
+    if ck.ok("room") and walls.enabled and 2 * walls.margin >= min(W, D):
+        ck.report("room.wall_margin", f"{walls.margin:g} m leaves no floor in a {W:g} × {D:g} m room")
 
     rt = ck.table(data, "robot")
     start = ck.pair(rt, "start", "robot")
@@ -195,40 +120,38 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     goal = ck.pair(gt, "position", "goal")
     tol = ck.number(gt, "tolerance", "goal", 0.15, positive=True)
 
-    obs_raw = ck.tables(data, "obstacle")
     obstacles = []
-    for i, o in enumerate(obs_raw):
+    for i, o in enumerate(ck.tables(data, "obstacle")):
         p = f"obstacle[{i}]"
         ck.keys(o, "obstacle", p)
         center = ck.pair(o, "center", p)
         axes = ck.pair(o, "axes", p, positive=True)
         ang = ck.number(o, "angle_deg", p, 0.0)
-        body = None
-        if "body_axes" in o:
-            body = ck.pair(o, "body_axes", p, positive=True)
-            if body[0] > axes[0] or body[1] > axes[1]:
-                raise ck.fail(f"{p}.body_axes", "must fit inside the security ellipse (each ≤ axes)")
+        body = ck.pair(o, "body_axes", p, positive=True) if "body_axes" in o else None
+        if body is not None and ck.ok(f"{p}.axes", f"{p}.body_axes") and (body[0] > axes[0] or body[1] > axes[1]):
+            ck.report(f"{p}.body_axes", "must fit inside the security ellipse (each ≤ axes)")
         obstacles.append(SecurityEllipse.make(center, axes, math.radians(ang), body))
 
     ft = ck.table(data, "field")
     qv = ft.get("q", "auto")
-    if qv == "auto":
-        q = None
-    elif _is_num(qv) and 0 < qv < 1:
+    q = None
+    if _is_num(qv) and 0 < qv < 1:
         q = float(qv)
-    else:
-        raise ck.fail("field.q", f'must be "auto" or a number in (0, 1) (got {qv!r})')
+    elif qv != "auto" and ck.ok("field.q"):
+        ck.report("field.q", f'must be "auto" or a number in (0, 1) (got {qv!r})')
     fcfg = FieldConfig(q=q, boundary_layer=ck.number(ft, "boundary_layer", "field", 0.3, nonneg=True))
 
     ct = ck.table(data, "controller")
     law = ct.get("law", "saturated")
     if law not in LAWS:
-        hint = difflib.get_close_matches(str(law), LAWS, n=1)
-        extra = f" (did you mean '{hint[0]}'?)" if hint else ""
-        raise ck.fail("controller.law", f"must be one of {', '.join(LAWS)}{extra}")
+        if ck.ok("controller.law"):
+            hint = difflib.get_close_matches(str(law), LAWS, n=1)
+            extra = f" (did you mean '{hint[0]}'?)" if hint else ""
+            ck.report("controller.law", f"must be one of {', '.join(LAWS)}{extra}")
+        law = LAWS[0]
     amp = ck.number(ct, "amplitude_deg", "controller", 90.0, positive=True)
     if amp > 90:
-        raise ck.fail("controller.amplitude_deg", f"must be in (0, 90] (got {amp})")
+        ck.report("controller.amplitude_deg", f"must be in (0, 90] (got {amp})")
     ctrl = ControllerParams(law=law, amplitude=math.radians(amp),
                             epsilon=ck.number(ct, "epsilon", "controller", 0.05, positive=True),
                             guard=ck.boolean(ct, "guard", "controller", ControllerParams.guard),
@@ -238,52 +161,19 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     st = ck.table(data, "sim")
     sim = SimConfig(dt=ck.number(st, "dt", "sim", 0.01, positive=True, at_least=MIN_DT_S),
                     duration=ck.number(st, "duration", "sim", 60.0, positive=True))
-    if sim.dt > sim.duration:
-        raise ck.fail("sim.dt", f"must not exceed sim.duration ({sim.dt:g} s > {sim.duration:g} s)")
-    if sim.duration / sim.dt > MAX_STEPS:
-        raise ck.fail("sim.duration", f"{sim.duration:g} s at dt {sim.dt:g} s is over {MAX_STEPS:,} steps")
-    if robot.min_speed > robot.speed:
-        raise ck.fail("robot.min_speed", f"must not exceed robot.speed ({robot.min_speed:g} > {robot.speed:g} m/s)")
+    if ck.ok("sim.dt", "sim.duration") and sim.dt > sim.duration:
+        ck.report("sim.dt", f"must not exceed sim.duration ({sim.dt:g} s > {sim.duration:g} s)")
+    if ck.ok("sim.dt", "sim.duration") and sim.duration / sim.dt > MAX_STEPS:
+        ck.report("sim.duration", f"{sim.duration:g} s at dt {sim.dt:g} s is over {MAX_STEPS:,} steps")
+    if ck.ok("robot.min_speed", "robot.speed") and robot.min_speed > robot.speed:
+        ck.report("robot.min_speed", f"must not exceed robot.speed ({robot.min_speed:g} > {robot.speed:g} m/s)")
     ck.table(data, "learn")  # checked for unknown keys; the learner validates its values
     walkers = parse_walkers(ck, data, MIN_LENGTH_M)
     space = parse_space(ck, data)
 
-    warnings: list[str] = []
-    for key, pt in (("robot.start", start), ("goal.position", goal)):
-        if not (0 <= pt[0] <= W and 0 <= pt[1] <= D):
-            raise ck.fail(key, f"{list(pt)} is outside the room [0, {W:g}] × [0, {D:g}]")
-    if math.hypot(start[0] - goal[0], start[1] - goal[1]) <= tol:
-        raise ck.fail("goal.tolerance", f"{tol:g} m: the start is already within it of the goal")
-    if walls.enabled:
-        lines = room_walls((W, D), walls.margin, goal)
-        for key, pt in (("robot.start", start), ("goal.position", goal)):
-            d = lines.distances(np.array([pt]))[0]
-            if d.min() < 0:
-                w = int(d.argmin())
-                raise ck.fail(key, f"{list(pt)} is closer than room.wall_margin ({walls.margin:g} m) to the "
-                                   f"{WALL_NAMES[w]} wall")
-    for i, e in enumerate(obstacles):
-        ring = e.outline(256)
-        in_room = (ring[:, 0] >= 0) & (ring[:, 0] <= W) & (ring[:, 1] >= 0) & (ring[:, 1] <= D)
-        if not in_room.any() and not (0 <= e.center[0] <= W and 0 <= e.center[1] <= D):
-            raise ck.fail(f"obstacle[{i}].center", f"{list(e.center)}: the security ellipse lies outside the room")
-        if walls.enabled:
-            gaps = ellipse_line_gaps((e,), lines)[0]
-            if gaps.min() <= 0:
-                w = int(gaps.argmin())
-                raise ck.fail(f"obstacle[{i}].center", f"{list(e.center)}: the security ellipse reaches "
-                                                       f"{-gaps[w]:.3g} m past the {WALL_NAMES[w]} wall's margin line "
-                                                       f"(room.wall_margin = {walls.margin:g} m); move it, or set "
-                                                       "room.walls = false")
-        elif not in_room.all():
-            warnings.append(f"{source}: obstacle[{i}]: the security ellipse crosses a room wall; "
-                            "with room.walls = false the field knows no walls, so gradient lines may leave the room")
-    if obstacles:
-        ells = EllipseArrays.of(obstacles)
-        for key, pt in (("robot.start", start), ("goal.position", goal)):
-            hit = np.nonzero(inside(np.array([pt]), ells)[0])[0]
-            if hit.size:
-                raise ck.fail(key, f"{list(pt)} is inside the security ellipse of obstacle[{int(hit[0])}]")
+    warnings = _check_placement(ck, robot, goal, tol, obstacles, walls, (W, D))
+    check_walkers(ck, walkers, obstacles, robot, (W, D))
+    ck.raise_problems()
     fld = build_field(obstacles, goal, q, fcfg.boundary_layer, room=(W, D) if walls.enabled else None,
                       wall_margin=walls.margin)
     for i, j in fld.overlapping:
@@ -293,7 +183,6 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
         asked, got = distinct_digits(fcfg.boundary_layer, fld.boundary_layer)
         warnings.append(f"{source}: field.boundary_layer: {asked} m clamped to "
                         f"{got} m (95% of the smallest gap between {what})")
-    check_walkers(ck, walkers, obstacles, robot, (W, D))
     need = overshoot_epsilon(ctrl, robot.speed, robot.wheelbase, sim.dt)
     if ctrl.epsilon < need:
         warnings.append(f"{source}: controller.epsilon: {ctrl.epsilon:g} rad < θ₀|v|dt/L = {need:.3g}; "
@@ -303,6 +192,55 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
                   field=fcfg, controller=ctrl, sim=sim, description=desc, source=source, walls=walls,
                   walkers=walkers, space=space)
     return LoadedScene(scene, tuple(warnings), data)
+
+
+def _check_placement(ck: Checker, robot: RobotConfig, goal: tuple[float, float], tol: float,
+                     obstacles: list[SecurityEllipse], walls: WallConfig, room: tuple[float, float]) -> list[str]:
+    """The start, the goal and the zones inside the room, clear of the walls' margin lines and of
+    each other; a check that reads a bad key is skipped. Returns the warnings."""
+    W, D = room
+    start, source = robot.start, ck.source
+    points = (("robot.start", start), ("goal.position", goal))
+    warnings: list[str] = []
+    for key, pt in points:
+        if ck.ok("room.size", key) and not (0 <= pt[0] <= W and 0 <= pt[1] <= D):
+            ck.report(key, f"{list(pt)} is outside the room [0, {W:g}] × [0, {D:g}]")
+    if ck.ok("robot.start", "goal") and math.hypot(start[0] - goal[0], start[1] - goal[1]) <= tol:
+        ck.report("goal.tolerance", f"{tol:g} m: the start is already within it of the goal")
+    lines = room_walls((W, D), walls.margin, goal) if walls.enabled and ck.ok("room", "goal.position") else None
+    if lines is not None:
+        for key, pt in points:
+            d = lines.distances(np.array([pt]))[0]
+            if ck.ok(key) and d.min() < 0:
+                w = int(d.argmin())
+                ck.report(key, f"{list(pt)} is closer than room.wall_margin ({walls.margin:g} m) to the "
+                               f"{WALL_NAMES[w]} wall")
+    for i, e in enumerate(obstacles):
+        if not ck.ok(f"obstacle[{i}]", "room.size"):
+            continue
+        ring = e.outline(256)
+        in_room = (ring[:, 0] >= 0) & (ring[:, 0] <= W) & (ring[:, 1] >= 0) & (ring[:, 1] <= D)
+        if not in_room.any() and not (0 <= e.center[0] <= W and 0 <= e.center[1] <= D):
+            ck.report(f"obstacle[{i}].center", f"{list(e.center)}: the security ellipse lies outside the room")
+        elif lines is not None:
+            gaps = ellipse_line_gaps((e,), lines)[0]
+            if gaps.min() <= 0:
+                w = int(gaps.argmin())
+                ck.report(f"obstacle[{i}].center", f"{list(e.center)}: the security ellipse reaches "
+                                                   f"{-gaps[w]:.3g} m past the {WALL_NAMES[w]} wall's margin line "
+                                                   f"(room.wall_margin = {walls.margin:g} m); move it, or set "
+                                                   "room.walls = false")
+        elif not walls.enabled and not in_room.all():
+            warnings.append(f"{source}: obstacle[{i}]: the security ellipse crosses a room wall; "
+                            "with room.walls = false the field knows no walls, so gradient lines may leave the room")
+    good = [i for i in range(len(obstacles)) if ck.ok(f"obstacle[{i}]")]
+    if good:
+        ells = EllipseArrays.of([obstacles[i] for i in good])
+        for key, pt in points:
+            hit = np.nonzero(inside(np.array([pt]), ells)[0])[0]
+            if ck.ok(key) and hit.size:
+                ck.report(key, f"{list(pt)} is inside the security ellipse of obstacle[{good[int(hit[0])]}]")
+    return warnings
 
 
 def parse_override(spec: str) -> tuple[list[str | int], Any]:
@@ -380,13 +318,18 @@ def load_scene(path: str | Path, overrides: list[str] | None = None) -> LoadedSc
 
 def loads_scene(text: str, source: str, overrides: list[str] | None = None, default_name: str = "scene") -> LoadedScene:
     """Validate a scene given as TOML text (an upload, a string in a test)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise SceneError(source, "", f"not valid TOML ({e})") from None
+    data = parse_toml(text, source)
     if overrides:
         data = apply_overrides(data, overrides)
     return parse_scene(data, source, default_name)
+
+
+def parse_toml(text: str, source: str) -> dict:
+    """The raw tables of a scene or study file's text; invalid TOML is one SceneError line."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise SceneError(source, "", f"not valid TOML ({e})") from None
 
 
 def scene_to_toml(scene: Scene) -> str:

@@ -90,6 +90,7 @@ def test_validation_rule_in_process(tmp_path, name):
     assert msg.startswith(f"{path}: ")
     assert CASES[name][2] in msg
     assert "\n" not in msg
+    assert exc.value.problems == (exc.value,)  # one mistake is one problem: no follow-on lines
 
 
 @pytest.mark.parametrize("name", ["unknown_key", "nonpositive_axes", "start_in_zone", "q_too_big", "dt_zero", "bad_toml"])

@@ -57,3 +57,4 @@ def test_bad_walker_tables_are_one_line_naming_the_key(extra, key, words):
         load(extra)
     msg = str(e.value)
     assert msg.startswith(f"x.toml: {key}: ") and words in msg and "\n" not in msg
+    assert e.value.problems == (e.value,)

@@ -178,10 +178,16 @@ def config_from_scene(table: dict, source: str) -> dict:
     """
     if not isinstance(table, dict):
         raise SceneError(source, "learn", "must be a table")
-    out = {k: table[k] for k in SCENE_KEYS if k in table}
     for key in table:
         if key not in SCENE_KEYS:
             raise SceneError(source, f"learn.{key}", f"unknown key (allowed: {', '.join(SCENE_KEYS)})")
-    for key, msg in LearnConfig(**out).problems():
-        raise SceneError(source, f"learn.{key}", msg)
-    return out
+    for problem in learn_value_problems(table, source):
+        raise problem
+    return {k: table[k] for k in SCENE_KEYS if k in table}
+
+
+def learn_value_problems(table: dict, source: str) -> list[SceneError]:
+    """Every bad value of the known keys of a scene's raw ``[learn]`` table (``ispace-viz check``
+    lists them all; the scene's own check reports unknown keys)."""
+    known = {k: table[k] for k in SCENE_KEYS if k in table}
+    return [SceneError(source, f"learn.{key}", msg) for key, msg in LearnConfig(**known).problems()]
