@@ -25,13 +25,14 @@ def scene_path(name: str) -> Path:
     return ROOT / "scenes" / f"{name}.toml"
 
 
-def run_cli(*args: str, timeout: float = 300.0, cwd: Path | None = None):
-    """Run ``python -m ispace_viz ARGS`` against this checkout (not whatever is pip-installed)."""
+def run_cli(*args: str, timeout: float = 300.0, cwd: Path | None = None, env: dict[str, str] | None = None):
+    """Run ``python -m ispace_viz ARGS`` against this checkout (not whatever is pip-installed);
+    ``env`` adds variables (``TTY_COMPATIBLE=1``: rich takes stderr for a terminal)."""
     import os
     import subprocess
     import sys
 
-    env = dict(os.environ)
+    env = {**os.environ, **(env or {})}
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     return subprocess.run([sys.executable, "-m", "ispace_viz", *args], capture_output=True, text=True,
                           timeout=timeout, cwd=str(cwd or ROOT), env=env)

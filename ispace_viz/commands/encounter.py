@@ -1,8 +1,9 @@
 """``ispace-viz encounter``: the paper's Fig 4 — N randomised trials × predict none / default / habit.
 
-Prints one table (rich) with each mode's collision rate, robot success, body-to-body distance and
-time to goal, and the learned-habit accuracy; ``--json`` prints exactly one strict JSON object
-``{"scene", "trials", "none", "default", "habit", "habit_accuracy", …}``.
+Prints one table with each mode's collision rate, robot success, body-to-body distance and time
+to goal, and how the learned habits were guessed; ``--json`` prints exactly one strict JSON object
+``{"scene", "trials", "none", "default", "habit", "habit_accuracy", …}``. Progress goes to stderr:
+a rich bar on a terminal, otherwise a line as each stage starts (observing, each mode).
 
 ``--replay-out DIR`` records one encounter for the sandbox's replay view instead (the scene's own
 starts, or ``--trial K`` of the N randomised variants): predict none / default / habit with the
@@ -15,6 +16,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ispace_viz.commands.progress import ProgressReporter
+from ispace_viz.commands.tables import table
 from ispace_viz.jsonout import dumps
 from ispace_viz.scene import SceneError, load_scene
 
@@ -44,6 +47,40 @@ def _fmt(v, spec: str, unit: str = "") -> str:
     return "–" if v is None else f"{v:{spec}}{unit}"
 
 
+def _stage(message: str) -> str:
+    """The stage of a progress message ("predict = none" of "predict = none: 40 trials, …")."""
+    return message.partition(":")[0]
+
+
+def format_report(out: dict, seed: int) -> str:
+    """The human-readable result: a title, one table row per predict mode, the habit guesses."""
+    rows = []
+    for mode in ("none", "default", "habit"):
+        m = out[mode]
+        rows.append([mode, f"{m['collisions']} ({100 * m['collision_rate']:.0f}%)",
+                     f"{100 * m['robot_reached_share']:.0f}%",
+                     f"{_fmt(m['min_distance_median'], '.2f')} / {_fmt(m['min_distance_min'], '.2f')}",
+                     _fmt(m["time_to_goal_median"], ".1f"), f"{100 * m['walkers_reached_share']:.0f}%"])
+    heads = ["predict", "collisions", "robot\nreached", "min distance m\nmedian / min", "time to goal s\nmedian",
+             "walkers\nreached"]
+    title = f"{out['scene']}: {out['trials']} trials, horizon {out['horizon']:g} s (seed {seed})"
+    return "\n".join([title, "", table(heads, rows), "", *format_guesses(out)])
+
+
+def format_guesses(out: dict) -> list[str]:
+    """The learned-habit guesses as sentences: how many walkers of each true habit were guessed as what."""
+    guesses: dict[str, dict[str, int]] = out["habit_guesses"]
+    total = sum(sum(g.values()) for g in guesses.values())
+    right = sum(g.get(habit, 0) for habit, g in guesses.items())
+    lines = [f"learned habit = true habit for {right} of {total} walkers ({100 * out['habit_accuracy']:.0f}%)"]
+    for habit, g in guesses.items():
+        said = sorted(((n, guess) for guess, n in g.items() if n), key=lambda ng: (-ng[0], ng[1] != habit))
+        n = sum(g.values())
+        what = ", ".join(f"{k} guessed {guess}" for k, guess in said)
+        lines.append(f"  {habit} ({n} walker{'s' if n != 1 else ''}): {what}")
+    return lines
+
+
 def main(args: argparse.Namespace) -> int:
     from ispace_viz.learn.encounter import EncounterConfig, run_encounter
 
@@ -63,36 +100,11 @@ def main(args: argparse.Namespace) -> int:
         raise SceneError("error", "--trial", "only with --replay-out (the statistics run every trial)")
     if args.replay_out is not None:
         return _replay_out(args, scene, cfg)
-    if args.quiet:
-        out = run_encounter(scene, cfg)[0]
-    else:
-        from rich.console import Console
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-        with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-                      TimeElapsedColumn(), console=Console(stderr=True), transient=True) as bar:
-            task = bar.add_task("encounter", total=1.0)
-            out = run_encounter(scene, cfg, lambda f, m: bar.update(task, completed=f, description=m))[0]
-    if args.json:
-        print(dumps(out))
-        return 0
-    from rich.console import Console
-    from rich.table import Table
-
-    t = Table(title=f"{scene.name}: {out['trials']} trials, horizon {out['horizon']:g} s (seed {cfg.seed})")
-    t.add_column("predict")
-    for col in ("collisions", "robot reached", "min distance m (median / min)", "time to goal s", "walkers reached"):
-        t.add_column(col, justify="right")
-    for mode in ("none", "default", "habit"):
-        m = out[mode]
-        t.add_row(mode, f"{m['collisions']} ({100 * m['collision_rate']:.0f}%)",
-                  f"{100 * m['robot_reached_share']:.0f}%",
-                  f"{_fmt(m['min_distance_median'], '.2f')} / {_fmt(m['min_distance_min'], '.2f')}",
-                  _fmt(m["time_to_goal_median"], ".1f"), f"{100 * m['walkers_reached_share']:.0f}%")
-    con = Console()
-    con.print(t)
-    con.print(f"learned habit = true habit in {100 * out['habit_accuracy']:.0f}% of the walkers "
-              f"(guesses: {out['habit_guesses']})")
+    # off a terminal: a line as each stage (observing, each mode) starts, not a silent minute
+    with ProgressReporter("encounter", enabled=not args.quiet, phase=_stage,
+                          plain=lambda f, m, s: f"encounter {100 * f:3.0f}%  {m}  ({s:.0f} s)") as bar:
+        out = run_encounter(scene, cfg, bar)[0]
+    print(dumps(out) if args.json else format_report(out, cfg.seed))
     return 0
 
 

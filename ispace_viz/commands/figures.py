@@ -3,16 +3,18 @@
 Each figure is computed through the product's own engine, judged from its numbers and drawn with
 matplotlib (Agg, imported only here, when the command runs): NAME.png, NAME.svg and NAME.json
 (claim, measurement, ``holds``, numbers) in ``--out``. A claim that does not hold is still drawn,
-with ``holds: false`` and the reason in its caption; the exit status is 0 either way.
+with ``holds: false`` and the reason in its caption; the exit status is 0 either way. Progress
+goes to stderr: a rich bar on a terminal (through each figure's long stages), otherwise one line
+per figure as it starts.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
+from ispace_viz.commands.progress import ProgressReporter
 from ispace_viz.figures import NAMES, figure_spec
 from ispace_viz.jsonout import dumps
 from ispace_viz.scene import SceneError
@@ -28,7 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the scenes folder (default: the shipped scenes/)")
     p.add_argument("--json", action="store_true",
                    help='print {"figures": [{"name", "png", "claim", "holds", "numbers", …}]} on stdout')
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
 def selected(only: list[str] | None) -> list[str]:
@@ -39,6 +41,11 @@ def selected(only: list[str] | None) -> list[str]:
         if name not in NAMES:
             raise SceneError("--only", "", f"unknown figure {name!r} (expected some of {', '.join(NAMES)})")
     return [n for n in NAMES if n in only]
+
+
+def _figure(message: str) -> str:
+    """The figure a progress message is about ("[2/6] fig4_encounter" of "[2/6] fig4_encounter: …")."""
+    return message.partition(":")[0]
 
 
 def main(args: argparse.Namespace) -> int:
@@ -56,10 +63,20 @@ def main(args: argparse.Namespace) -> int:
         raise SceneError("--out", str(out), f"cannot create the folder ({e.strerror or e})") from None
     results = []
     t0 = time.perf_counter()
-    for i, name in enumerate(names):
-        if not args.quiet:
-            print(f"[{i + 1}/{len(names)}] {name} …", file=sys.stderr, flush=True)
-        results.append(render(figure_spec(name), out, scenes))
+    # a rich bar on a terminal (through the long stages of Fig 4, the learning of Fig 6 and 9);
+    # otherwise one line per figure, as it starts
+    with ProgressReporter("figures", enabled=not args.quiet, phase=_figure,
+                          plain=lambda _f, m, _s: f"{_figure(m)} …") as bar:
+        for i, name in enumerate(names):
+            head = f"[{i + 1}/{len(names)}] {name}"
+
+            def step(frac: float, msg: str, i: int = i, head: str = head) -> None:
+                bar((i + frac) / len(names), f"{head}: {msg}")
+
+            bar(i / len(names), head)
+            results.append(render(figure_spec(name), out, scenes, step))
+        if bar.live:
+            bar(1.0, f"{len(names)} figures")
     if args.json:
         print(dumps({"figures": [r.summary() for r in results]}))
         return 0

@@ -1,8 +1,10 @@
-"""Progress of long CLI jobs (``learn``, ``sweep``) on stderr, with rich; stdout stays clean.
+"""Progress of long CLI jobs (``learn``, ``sweep``, ``encounter``, ``figures``) on stderr, with rich;
+stdout stays clean (``--json`` included).
 
 On a terminal a rich progress bar (description, bar, percent, message, elapsed time) is redrawn
 in place and left on screen when the job ends. Elsewhere (a log file, CI) a live bar would be
-noise: one plain line is printed per new message, or per ``every`` of progress.
+noise: one plain line is printed per new message (or per new ``phase`` of it), or per ``every``
+of progress.
 """
 
 from __future__ import annotations
@@ -26,6 +28,9 @@ class ProgressReporter:
         enabled: False for ``--quiet``.
         every: off a terminal, print a line when the progress crossed another ``every`` (0.1 =
             per 10%) or the message changed (``None``: only when the message changed).
+        phase: off a terminal, the part of a message that counts as a change (say
+            ``"predict = none"`` of ``"predict = none: 12/40 running"``), so a line is printed
+            per stage, not per item; with ``every``, per stage and per ``every``.
         stream: where to write (stderr by default).
         force_terminal: draw the live bar even if ``stream`` is not a terminal (tests).
         plain: formats the plain line from (fraction, message, elapsed s); default
@@ -34,8 +39,9 @@ class ProgressReporter:
 
     def __init__(self, label: str, enabled: bool = True, every: float | None = None, stream: TextIO | None = None,
                  force_terminal: bool | None = None,
-                 plain: Callable[[float, str, float], str] | None = None) -> None:
-        self.label, self.enabled, self.every = label, enabled, every
+                 plain: Callable[[float, str, float], str] | None = None,
+                 phase: Callable[[str], str] | None = None) -> None:
+        self.label, self.enabled, self.every, self.phase = label, enabled, every, phase
         self.plain = plain if plain is not None else self._default_line
         self.t0 = time.perf_counter()
         self.console = Console(file=stream if stream is not None else sys.stderr, force_terminal=force_terminal,
@@ -60,7 +66,8 @@ class ProgressReporter:
             self._progress.update(self._task, completed=fraction, message=message)
             return
         step = int(fraction / self.every) if self.every else 0
-        key = (step, "" if self.every else message)
+        stage = self.phase(message) if self.phase is not None else ("" if self.every else message)
+        key = (step, stage)
         if key != self._last_line:
             self._last_line = key
             self.console.print(Text(self.plain(fraction, message, time.perf_counter() - self.t0)))

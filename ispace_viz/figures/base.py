@@ -18,6 +18,9 @@ from typing import Any
 
 from ispace_viz.jsonout import dumps
 
+#: ``progress(fraction 0..1, message)``: what a figure's ``compute`` may report while it measures.
+Progress = Callable[[float, str], None]
+
 #: Picture size: inches at DPI (1500 × 1000 px in the PNG).
 SIZE_IN = (15.0, 10.0)
 DPI = 100
@@ -46,8 +49,8 @@ class FigureSpec:
         name: file stem and ``--only`` name (e.g. "fig6_long_wall").
         title: the heading on the picture.
         claim: the paper's claim, in its words where possible.
-        compute: measures it from the shipped scenes (its argument: the scenes folder); returns
-            :class:`Measured`.
+        compute: measures it from the shipped scenes (its arguments: the scenes folder and a
+            :data:`Progress` or None, told of the long stages); returns :class:`Measured`.
         judge: numbers → (holds, reason); the reason says which condition failed ("" when it held).
         draw: paints ``Measured`` into a matplotlib Figure (caption excluded).
     """
@@ -55,7 +58,7 @@ class FigureSpec:
     name: str
     title: str
     claim: str
-    compute: Callable[[Path], Measured]
+    compute: Callable[[Path, Progress | None], Measured]
     judge: Callable[[dict], tuple[bool, str]]
     draw: Callable[[Any, Measured], None]
 
@@ -116,8 +119,10 @@ def learn_config(loaded, **changes):
     return replace(cfg, **changes)
 
 
-def render(spec: FigureSpec, out_dir: str | Path, scenes_dir: str | Path) -> FigureResult:
-    """Compute, judge, draw and write ``NAME.png``, ``NAME.svg`` and ``NAME.json`` into out_dir."""
+def render(spec: FigureSpec, out_dir: str | Path, scenes_dir: str | Path,
+           progress: Progress | None = None) -> FigureResult:
+    """Compute, judge, draw and write ``NAME.png``, ``NAME.svg`` and ``NAME.json`` into out_dir
+    (``progress``: the measuring to 90%, then "drawing")."""
     import time
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -126,7 +131,9 @@ def render(spec: FigureSpec, out_dir: str | Path, scenes_dir: str | Path) -> Fig
     t0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    m = spec.compute(Path(scenes_dir))
+    m = spec.compute(Path(scenes_dir), None if progress is None else lambda f, msg: progress(0.9 * f, msg))
+    if progress is not None:
+        progress(0.9, "drawing")
     holds, reason = spec.judge(m.numbers)
     fig = Figure(figsize=SIZE_IN, dpi=DPI)
     FigureCanvasAgg(fig)  # the Agg canvas: no GUI backend, no pyplot state

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ispace_viz.core.engine import run_episodes
-from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
+from ispace_viz.figures.base import FigureSpec, Measured, Progress, checks, learn_config, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene
 from ispace_viz.learn.teachers import STYLES, passing_sides, teacher_controller
 from ispace_viz.learn.tracing import start_poses
@@ -27,14 +27,16 @@ STARTS = 6
 KEPT_SHARE = 0.8
 
 
-def compute(scenes_dir: Path) -> Measured:
+def compute(scenes_dir: Path, progress: Progress | None = None) -> Measured:
     loaded = load(scenes_dir, SCENE)
     scene = loaded.scene
     cfg = learn_config(loaded)
     starts = start_poses(scene, STARTS, cfg.seed, cfg.start_spread)
     numbers: dict = {"scene": SCENE, "starts": STARTS, "kept_share_required": KEPT_SHARE}
     data: dict = {"scene": scene}
-    for style in STYLE_ORDER:
+    for i, style in enumerate(STYLE_ORDER):
+        if progress is not None:
+            progress(i / len(STYLE_ORDER), f"teacher {style}")
         runs = run_episodes(scene, teacher_controller(scene, style, cfg.fd_step), starts)
         right = left = 0
         for r in runs:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.figures.base import FigureSpec, Measured, checks, load
+from ispace_viz.figures.base import FigureSpec, Measured, Progress, checks, load
 from ispace_viz.figures.draw import draw_scene, fmt
 from ispace_viz.learn.encounter import EncounterConfig, run_encounter
 from ispace_viz.learn.habits import observe
@@ -30,9 +30,12 @@ ACCURACY_MIN = 0.9
 MODES = ("none", "default", "habit")
 
 
-def compute(scenes_dir: Path) -> Measured:
+def compute(scenes_dir: Path, progress: Progress | None = None) -> Measured:
     scene = load(scenes_dir, SCENE).scene
-    out, _, _, _ = run_encounter(scene, EncounterConfig(trials=TRIALS, seed=0))
+    trials = None if progress is None else lambda f, m: progress(0.85 * f, m)
+    out, _, _, _ = run_encounter(scene, EncounterConfig(trials=TRIALS, seed=0), trials)
+    if progress is not None:
+        progress(0.85, "the scene's own start: default and habit")
     models = [o.model for o in observe(scene, seed=0)]
     runs = {m: run_with_walkers(replace(scene, space=replace(scene.space, predict=m)), m, models=models)
             for m in ("default", "habit")}

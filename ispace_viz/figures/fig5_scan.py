@@ -15,7 +15,7 @@ import numpy as np
 
 from ispace_viz.core.geometry import EllipseArrays, signed_distances
 from ispace_viz.core.sim import run
-from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
+from ispace_viz.figures.base import FigureSpec, Measured, Progress, checks, learn_config, load
 from ispace_viz.figures.draw import draw_scene
 from ispace_viz.learn.models import goal_bearing
 from ispace_viz.learn.scan import range_scan, scan_angles
@@ -37,7 +37,7 @@ def _boundary_residual(points: np.ndarray, scene) -> np.ndarray:
     return np.minimum(walls, np.abs(d).min(axis=1))
 
 
-def compute(scenes_dir: Path) -> Measured:
+def compute(scenes_dir: Path, progress: Progress | None = None) -> Measured:
     loaded = load(scenes_dir, SCENE)
     scene = loaded.scene
     cfg = learn_config(loaded)

@@ -17,7 +17,7 @@ import numpy as np
 from ispace_viz.core.geometry import SecurityEllipse
 from ispace_viz.core.robot import wrap
 from ispace_viz.core.sim import Trajectory, heading_total_variation
-from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
+from ispace_viz.figures.base import FigureSpec, Measured, Progress, checks, learn_config, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene, fmt, label_panel
 from ispace_viz.learn.models import KINDS, LABELS
 
@@ -56,12 +56,12 @@ def along_wall_numbers(result, wall: SecurityEllipse) -> tuple[dict, dict]:
     return numbers, arrays
 
 
-def compute(scenes_dir: Path) -> Measured:
+def compute(scenes_dir: Path, progress: Progress | None = None) -> Measured:
     from ispace_viz.learn.pipeline import learn_scene
 
     loaded = load(scenes_dir, SCENE)
     cfg = learn_config(loaded, models=KINDS)
-    r = learn_scene(loaded.scene, cfg)
+    r = learn_scene(loaded.scene, cfg, progress=progress)
     wall = max(loaded.scene.obstacles, key=lambda o: o.a)
     numbers, arrays = along_wall_numbers(r, wall)
     numbers.update(scene=SCENE, config={"teacher": cfg.teacher, "starts": cfg.starts, "Z": cfg.Z, "J": cfg.J,

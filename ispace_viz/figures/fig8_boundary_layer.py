@@ -16,7 +16,7 @@ import numpy as np
 
 from ispace_viz.core.geometry import EllipseArrays, signed_distances
 from ispace_viz.core.sim import run, summarize
-from ispace_viz.figures.base import FigureSpec, Measured, checks, load
+from ispace_viz.figures.base import FigureSpec, Measured, Progress, checks, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene
 
 SCENE = "two_ellipses_passage"
@@ -29,12 +29,14 @@ def zone_switches(zone1: np.ndarray) -> int:
     return int(np.count_nonzero(np.diff(np.asarray(zone1)) != 0))
 
 
-def compute(scenes_dir: Path) -> Measured:
+def compute(scenes_dir: Path, progress: Progress | None = None) -> Measured:
     loaded = load(scenes_dir, SCENE)
     base = loaded.scene
     numbers: dict = {"scene": SCENE, "chatter_factor": CHATTER_FACTOR}
     data: dict = {"scene": base}
-    for key, delta in (("hard", 0.0), ("smoothed", base.field.boundary_layer)):
+    for i, (key, delta) in enumerate((("hard", 0.0), ("smoothed", base.field.boundary_layer))):
+        if progress is not None:
+            progress(i / 2, f"δ = {delta:g} m")
         scene = replace(base, field=replace(base.field, boundary_layer=delta))
         field = scene.build_field()
         traj = run(scene, field)

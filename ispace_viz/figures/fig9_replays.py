@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.figures.base import FigureSpec, Measured, checks, learn_config, load
+from ispace_viz.figures.base import FigureSpec, Measured, Progress, checks, learn_config, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene, fmt, label_panel
 
 SCENE = "paper_fig9"
@@ -19,13 +19,13 @@ KEYS = ("mean_deviation", "max_deviation", "test_angle_error_deg", "reached_goal
         "heldout_mean_deviation", "heldout_entered_zone", "min_clearance", "heading_tv")
 
 
-def compute(scenes_dir: Path) -> Measured:
+def compute(scenes_dir: Path, progress: Progress | None = None) -> Measured:
     from ispace_viz.learn.metrics import point_to_path
     from ispace_viz.learn.pipeline import learn_scene
 
     loaded = load(scenes_dir, SCENE)
     cfg = learn_config(loaded, models=("pbg", "vfb"))
-    r = learn_scene(loaded.scene, cfg)
+    r = learn_scene(loaded.scene, cfg, progress=progress)
     t = r.teacher
     teacher_xy = np.column_stack([t.x, t.y])
     numbers = {"scene": SCENE, "config": {"teacher": cfg.teacher, "starts": cfg.starts, "Z": cfg.Z, "J": cfg.J,

@@ -108,7 +108,11 @@ def mode_summary(runs: list[WalkerRun]) -> dict:
 def run_encounter(scene: Scene, cfg: EncounterConfig = EncounterConfig(), progress: Progress | None = None,
                   modes: tuple[str, ...] = PREDICT_MODES) -> tuple[dict, dict[str, list[WalkerRun]], Trials, list]:
     """Observe, then run every trial with every mode. Returns (JSON object, runs per mode, trials,
-    observations)."""
+    observations).
+
+    ``progress(fraction, message)`` is told the stage before the message's ": " ("observing the
+    walkers", then "predict = MODE" per mode) and the item after it.
+    """
     cfg.validate()
     if not scene.walkers:
         raise ValueError("the scene has no [[walker]]: nothing to encounter")
@@ -117,17 +121,22 @@ def run_encounter(scene: Scene, cfg: EncounterConfig = EncounterConfig(), progre
     n = len(trials.walkers)
     observations = []
     for i, w in enumerate(trials.walkers):
-        report(0.3 * i / n, f"observing walker {i + 1}/{n}")
+        report(0.3 * i / n, f"observing the walkers: {i + 1}/{n}")
         observations.append(observe_walker(scene, i, cfg.observe, cfg.seed, walker=w))
     models = [o.model for o in observations]
     guesses = [o.guess for o in observations]
     out: dict = {"scene": scene.name, "trials": cfg.trials}
     runs: dict[str, list[WalkerRun]] = {}
     for j, mode in enumerate(modes):
-        report(0.3 + 0.7 * j / len(modes), f"running {cfg.trials} trials with predict = {mode}")
+        lo, width = 0.3 + 0.7 * j / len(modes), 0.7 / len(modes)
+
+        def step(frac: float, running: int, lo: float = lo, width: float = width, mode: str = mode) -> None:
+            report(lo + width * frac, f"predict = {mode}: {cfg.trials} trials, {running} robots running")
+
+        step(0.0, cfg.trials)
         ctrl = WalkerController(scene, mode, cfg.horizon, models if mode == "habit" else None, trials.walkers,
                                 trials.world, cfg.trials)
-        runs[mode] = run_worlds(scene, ctrl, trials.starts)
+        runs[mode] = run_worlds(scene, ctrl, trials.starts, progress=step)
         out[mode] = mode_summary(runs[mode])
     out["habit_accuracy"] = float(np.mean([g == h for g, h in zip(guesses, trials.habits, strict=True)]))
     out["habit_guesses"] = {h: {g: sum(1 for gg, hh in zip(guesses, trials.habits, strict=True) if hh == h and gg == g)

@@ -20,6 +20,7 @@ walkers' record and the body-to-body distances (collisions are body-disc overlap
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -245,10 +246,12 @@ class WalkerRun:
 
 
 def run_worlds(scene: Scene, ctrl: WalkerController, starts: Array, record: str = "outcome",
-               cancel: threading.Event | None = None) -> list[WalkerRun]:
+               cancel: threading.Event | None = None,
+               progress: Callable[[float, int], None] | None = None) -> list[WalkerRun]:
     """Run K robots from starts (K, 3), robot k among world k's walkers, on the engine (one episode;
-    a set ``cancel`` raises :class:`~ispace_viz.core.engine.Cancelled`)."""
-    ep = Episode(scene, ctrl, starts, record, cancel=cancel)
+    a set ``cancel`` raises :class:`~ispace_viz.core.engine.Cancelled`; ``progress(fraction,
+    robots running)`` as :class:`~ispace_viz.core.engine.Episode` calls it)."""
+    ep = Episode(scene, ctrl, starts, record, cancel=cancel, progress=progress)
     ctrl.episode = ep
     ep.run()
     trajs = ep.trajectories() if record == "trajectory" else [None] * ctrl.K

@@ -35,3 +35,15 @@ def test_quiet_prints_nothing():
             p(0.5, "half")
             p(1.0, "done")
     assert out.getvalue() == ""
+
+
+def test_off_a_terminal_a_phase_prints_one_line_per_stage():
+    out = io.StringIO()
+    stage = lambda m: m.partition(":")[0]  # noqa: E731
+    with ProgressReporter("encounter", stream=out, phase=stage, plain=lambda f, m, _s: m) as p:
+        for k in range(5):
+            p(0.1 * k, f"observing: {k + 1}/5")
+        for k in range(40, 0, -1):
+            p(0.9 - k / 100, f"predict = none: {k} running")
+        p(1.0, "done")
+    assert out.getvalue().splitlines() == ["observing: 1/5", "predict = none: 40 running", "done"]
