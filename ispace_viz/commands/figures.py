@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from ispace_viz.commands.progress import ProgressReporter
+from ispace_viz.commands.tables import wrap
 from ispace_viz.figures import NAMES, figure_spec
 from ispace_viz.jsonout import dumps
 from ispace_viz.scene import SceneError
@@ -85,6 +86,6 @@ def main(args: argparse.Namespace) -> int:
         verdict = "holds" if r.holds else "DOES NOT HOLD"
         print(f"{r.name:{width}}  {verdict:13}  {r.png}  ({r.seconds:.1f} s)")
         if not r.holds:
-            print(f"{'':{width}}  reason: {r.reason}")
+            print(wrap(f"{'':{width}}  reason: {r.reason}", width + 10))
     print(f"{len(results)} figures in {time.perf_counter() - t0:.1f} s → {out}/ (NAME.png, NAME.svg, NAME.json)")
     return 0

@@ -8,7 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ispace_viz.commands.progress import ProgressReporter
-from ispace_viz.commands.tables import table
+from ispace_viz.commands.tables import table, wrap
 from ispace_viz.jsonout import dumps
 from ispace_viz.learn.models import DEFAULT_MODELS, KINDS, LABELS, parse_models
 from ispace_viz.learn.pipeline import SCENE_KEYS, LearnConfig, config_from_scene, learn_scene, learn_styles
@@ -91,10 +91,11 @@ def format_table(m: dict, source: str) -> str:
     """The teacher / model comparison table (one column per selected model)."""
     t, cfg = m["teacher"], m["config"]
     kinds = [k for k in cfg.get("models", DEFAULT_MODELS) if k in m]
-    head = [f"scene    {m['scene']}  ({source})",
-            f"teacher  {t['style']}: {t['starts']} runs ({t['train_starts']} train / {t['test_starts']} held out), "
-            f"{t['runs_reached_goal']} reached the goal; {t['traced_samples']} traced samples "
-            f"(Z={cfg['Z']}, J={cfg['J']}, R_max={cfg['r_max']:g} m, noise {cfg['noise']:g} m)",
+    head = [wrap(f"scene    {m['scene']}  ({source})", 9),
+            wrap(f"teacher  {t['style']}: {t['starts']} runs ({t['train_starts']} train / "
+                 f"{t['test_starts']} held out), {t['runs_reached_goal']} reached the goal; "
+                 f"{t['traced_samples']} traced samples "
+                 f"(Z={cfg['Z']}, J={cfg['J']}, R_max={cfg['r_max']:g} m, noise {cfg['noise']:g} m)", 9),
             ""]
     rows: list[list[str]] = []
 
@@ -127,7 +128,8 @@ def format_table(m: dict, source: str) -> str:
     row("parameters", "", "n_params", "d")
     row("fit s", "", "fit_seconds", ".3f")
     row("replay s", "", "replay_seconds", ".2f")
-    tail = ["", "timings  " + ", ".join(f"{k[:-2].replace('_', ' ')} {v:.2f} s" for k, v in m["timings"].items())]
+    tail = ["", wrap("timings  " + ", ".join(f"{k[:-2].replace('_', ' ')} {v:.2f} s" for k, v in m["timings"].items()),
+                     9)]
     if m[kinds[0]].get("safety_layer"):
         tail.append("note     the optional safety layer was ON in the replays")
     return "\n".join([*head, table(["", "teacher", *(LABELS[k] for k in kinds)], rows), *tail])
@@ -172,9 +174,9 @@ def format_styles(cmp: dict, source: str) -> str:
     first = cmp["teachers"][names[0]]["teacher"]
     kinds = list(cmp["cross_deviation"])
     main = "vfb" if "vfb" in kinds else kinds[-1]
-    head = [f"scene    {cmp['scene']}  ({source})",
-            f"teachers {', '.join(names)}: {first['starts']} runs each ({first['train_starts']} train / "
-            f"{first['test_starts']} held out)", "",
+    head = [wrap(f"scene    {cmp['scene']}  ({source})", 9),
+            wrap(f"teachers {', '.join(names)}: {first['starts']} runs each ({first['train_starts']} train / "
+                 f"{first['test_starts']} held out)", 9), "",
             f"{LABELS[main]} replay: mean distance (m) to each teacher's path  (* = its own teacher)"]
     cross = [[a, *(f"{cmp['cross_deviation'][main][a][b]:.3f}{'*' if a == b else ' '}" for b in names)]
              for a in names]
@@ -182,15 +184,17 @@ def format_styles(cmp: dict, source: str) -> str:
     def gz(x: dict) -> str:
         return f"{'yes' if x['reached_goal'] else 'no'}/{'YES' if x['entered_zone'] else 'no'}"
 
-    per = []
+    per = []  # a row per teacher and measure, a column per model: as narrow for three models as for one
     for a in names:
         ms = [cmp["teachers"][a][k] for k in kinds]
-        per.append([a, *(_f(x["test_angle_error_deg"], ".2f") for x in ms), *(f"{x['mean_deviation']:.3f}" for x in ms),
-                    *(gz(x) for x in ms)])
-    cols = [f"{group} {LABELS[k]}" for group in ("test °", "dev m", "goal/zone") for k in kinds]
+        per += [[a, "test angle error °", *(_f(x["test_angle_error_deg"], ".2f") for x in ms)],
+                ["", "mean deviation m", *(f"{x['mean_deviation']:.3f}" for x in ms)],
+                ["", "goal reached / zone", *(gz(x) for x in ms)]]
     total = sum(m["timings"]["total_s"] for m in cmp["teachers"].values())
     return "\n".join([*head, table(["learned from", *names], cross, justify=["left"] * (len(names) + 1)), "",
-                      table(["", *cols], per), "", f"timings  {total:.2f} s for {len(names)} teachers"])
+                      table(["learned from", "", *(LABELS[k] for k in kinds)], per,
+                            justify=["left", "left", *["right"] * len(kinds)]),
+                      "", f"timings  {total:.2f} s for {len(names)} teachers"])
 
 
 def _main_all(args: argparse.Namespace, scene, cfg: LearnConfig, line: ProgressReporter) -> int:

@@ -14,7 +14,7 @@ import sys
 import time
 
 from ispace_viz.commands.progress import ProgressReporter
-from ispace_viz.commands.tables import table
+from ispace_viz.commands.tables import WIDTH, table, width, wrap
 from ispace_viz.jsonout import dumps
 from ispace_viz.study.output import ROW_KEYS, check_out, check_plot, plot_rows, write_rows
 from ispace_viz.study.runner import StudyResult, check_scheduler, run_study
@@ -50,23 +50,42 @@ def _fmt(key: str, v: object) -> str:
     return str(v)
 
 
-#: Column heads of the table, for the keys of a row.
+#: Column heads of the table, for the keys of a row (two lines where one would be wide).
 HEADS = {"scenes": "scenes", "starts": "starts", "reached_share": "reached", "entered_share": "entered",
-         "left_room_share": "left room", "timeout_share": "timeout", "time_to_goal_median": "t goal median s",
-         "min_clearance": "min clearance m"}
+         "left_room_share": "left\nroom", "timeout_share": "timeout", "time_to_goal_median": "t goal\nmedian s",
+         "min_clearance": "min\nclearance m"}
+
+
+def _param_head(key: str) -> str:
+    """A varied key as a column head, on two lines after its last dot ("field." over "boundary_layer")."""
+    table_name, dot, name = key.rpartition(".")
+    return f"{table_name}{dot}\n{name}" if dot else key
 
 
 def report_text(res: StudyResult, study_path: str) -> str:
-    """The human-readable report: a header line, one table row per parameter set, the throughput."""
+    """The human-readable report: a header line, one table row per parameter set, the throughput.
+
+    The varied values are the first columns; when they would make the table wider than
+    :data:`~ispace_viz.commands.tables.WIDTH`, the sets are numbered and listed above it instead.
+    """
     keys = list(res.rows[0]["params"]) if res.rows else []
-    body = [[str(r["params"][k]) for k in keys] + [_fmt(k, r[k]) for k in ROW_KEYS] for r in res.rows]
+    outcomes = [[_fmt(k, r[k]) for k in ROW_KEYS] for r in res.rows]
+    heads, right = [HEADS[k] for k in ROW_KEYS], ["right"] * len(ROW_KEYS)
+    body = [[str(r["params"][k]) for k in keys] + o for r, o in zip(res.rows, outcomes, strict=True)]
+    text = table([*map(_param_head, keys), *heads], body, ["left"] * len(keys) + right)
+    if width(text) > WIDTH:
+        sets = [wrap(f"  #{i + 1}  " + ", ".join(f"{k} = {r['params'][k]}" for k in keys), 6)
+                for i, r in enumerate(res.rows)]
+        numbered = [[f"#{i + 1}", *o] for i, o in enumerate(outcomes)]
+        text = "\n".join(["parameter sets:", *sets, "", table(["set", *heads], numbered, ["left", *right])])
     rate = res.robot_steps / res.seconds if res.seconds > 0 else 0.0
     return "\n".join([
-        f"study {res.study.name}  ({study_path})",
-        table([*keys, *(HEADS[k] for k in ROW_KEYS)], body, ["left"] * len(keys) + ["right"] * len(ROW_KEYS)),
-        f"{res.tasks} tasks = {res.scenes} scenes × {len(res.rows)} parameter sets, start grid "
-        f"{res.study.grid}×{res.study.grid} × {res.study.headings} headings; {res.engine}, {res.workers} worker(s): "
-        f"{res.robot_steps:,} robot-steps in {res.seconds:.1f} s ({rate:,.0f} robot-steps/s)",
+        wrap(f"study {res.study.name}  ({study_path})", 6),
+        text,
+        wrap(f"{res.tasks} tasks = {res.scenes} scenes × {len(res.rows)} parameter sets, start grid "
+             f"{res.study.grid}×{res.study.grid} × {res.study.headings} headings;"),
+        wrap(f"{res.engine}, {res.workers} worker(s): {res.robot_steps:,} robot-steps in {res.seconds:.1f} s "
+             f"({rate:,.0f} robot-steps/s)"),
     ])
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 
 from ispace_viz.commands.encounter import format_guesses
+from ispace_viz.commands.tables import WIDTH
 from tests.conftest import run_cli, scene_path
 
 SCENE = str(scene_path("fig4_two_walkers"))
@@ -24,6 +25,7 @@ def test_off_a_terminal_one_progress_line_per_stage_and_a_readable_report():
     assert "{" not in out and "'" not in out  # no dict repr
     assert "fig4_two_walkers: 1 trials" in out and "learned habit = true habit for " in out
     assert "keep-left (1 walker): 1 guessed keep-left" in out
+    assert max(map(len, out.splitlines())) <= WIDTH
     rows = [ln.split()[0] for ln in out.splitlines() if ln.split() and ln.split()[0] in ("none", "default", "habit")]
     assert rows == ["none", "default", "habit"]
 

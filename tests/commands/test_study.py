@@ -66,7 +66,7 @@ def test_same_rows_in_process_embedded_cluster_and_external_cluster(tmp_path):
     # the embedded LocalCluster, human-readable table: the same rows (compared through the CSV)
     emb = run_cli("study", str(study), "--workers", "2", "--out", str(tmp_path / "emb.csv"))
     assert emb.returncode == 0, emb.stderr
-    assert "dask LocalCluster, 2 worker(s)" in emb.stdout and "field.boundary_layer" in emb.stdout
+    assert "dask LocalCluster, 2 worker(s)" in emb.stdout and "\nboundary_layer   scenes" in emb.stdout  # 2-line head
     assert f"{100 * layer['reached_share']:.1f}%" in emb.stdout
     assert _csv(tmp_path / "emb.csv") == _csv(tmp_path / "local.csv")
     rows = _csv(tmp_path / "local.csv")
