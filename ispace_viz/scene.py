@@ -186,7 +186,7 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     need = overshoot_epsilon(ctrl, robot.speed, robot.wheelbase, sim.dt)
     if ctrl.epsilon < need:
         warnings.append(f"{source}: controller.epsilon: {ctrl.epsilon:g} rad < θ₀|v|dt/L = {need:.3g}; "
-                        "the discrete loop may overshoot (SPEC §5)")
+                        "the discrete loop may overshoot (docs/maths.md §Sliding-mode tracking)")
 
     scene = Scene(name=name, room=(W, D), robot=robot, goal=goal, goal_tolerance=tol, obstacles=tuple(obstacles),
                   field=fcfg, controller=ctrl, sim=sim, description=desc, source=source, walls=walls,

@@ -134,3 +134,45 @@ def test_every_code_name_in_the_docs_exists(doc):
 def test_the_checker_catches_a_moved_function():
     assert missing("geometry.no_such_function") and missing("no_such_helper") and missing("core/nowhere.py")
     assert not missing("field.build_field") and not missing(".outline") and not missing("core/field.py")
+
+
+#: Where "SPEC" (an internal file users do not have) may still appear, for now. The lead removes
+#: these exclusions when he rewrites the core and edits docs/maths.md; nothing else may be added.
+SPEC_EXCLUDED = ("ispace_viz/core/", "docs/maths.md")
+
+
+def _product_texts() -> list[str]:
+    """What a user reads: README.md, docs/*.md, the package's code, the shipped scenes and studies."""
+    paths = [ROOT / "README.md", *(ROOT / "docs").glob("*.md"), *(ROOT / "ispace_viz").rglob("*.py"),
+             *(ROOT / "scenes").glob("*.toml"), *(ROOT / "studies").glob("*.toml")]
+    rel = [p.relative_to(ROOT).as_posix() for p in paths]
+    return sorted(r for r in rel if not r.startswith(SPEC_EXCLUDED))
+
+
+def test_the_product_cites_its_own_docs_not_spec():
+    """Every reference reads "docs/maths.md §Walls" (a heading of the product's own docs), never
+    "SPEC §8" (ispace_viz/core/ and docs/maths.md excluded for now: see SPEC_EXCLUDED)."""
+    texts = _product_texts()
+    assert "README.md" in texts and "ispace_viz/app/status.py" in texts and "ispace_viz/core/field.py" not in texts
+    token = re.compile(r"\bSPEC\b")
+    hits = [f"{rel}:{n}: {line.strip()}" for rel in texts
+            for n, line in enumerate((ROOT / rel).read_text(encoding="utf-8").splitlines(), 1) if token.search(line)]
+    assert not hits, "\n".join(hits)
+
+
+def _headings(rel: str) -> list[str]:
+    return [ln.lstrip("#").strip() for ln in (ROOT / rel).read_text(encoding="utf-8").splitlines() if ln.startswith("#")]
+
+
+def test_the_cited_headings_exist():
+    """Each "docs/maths.md §Heading" and "README §Heading" a product text cites starts a heading there."""
+    cite = re.compile(r"(docs/maths\.md|README)\s+§([^,;:)(\n'\"]+)")
+    heads = {"docs/maths.md": _headings("docs/maths.md"), "README": _headings("README.md")}
+    found = 0
+    for rel in _product_texts():
+        text = " ".join((ROOT / rel).read_text(encoding="utf-8").split())
+        for doc, head in cite.findall(text):
+            head = head.strip().rstrip(".")
+            found += 1
+            assert any(h.startswith(head) for h in heads[doc]), (rel, doc, head)
+    assert found > 40

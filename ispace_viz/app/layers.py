@@ -137,7 +137,8 @@ def polylines_to_segments(paths: Array, lengths: Array, z: float = FIELD_Z_M) ->
 
 
 def wall_margin_segments(field: NavigationField, z: float = FIELD_Z_M + 0.004, dash_m: float = 0.15) -> Array:
-    """The walls' margin lines ℓ (SPEC §8) as dashed (M, 2, 3) segments; empty for the open plane."""
+    """The walls' margin lines ℓ (docs/maths.md §Walls) as dashed (M, 2, 3) segments; empty for the
+    open plane."""
     if field.walls is None:
         return np.zeros((0, 2, 3), np.float32)
     out = []
@@ -242,10 +243,11 @@ def _grid_cells(room: tuple[float, float], res: int) -> tuple[Array, Array, int,
 
 def equidistant_line_segments(field: NavigationField, room: tuple[float, float], res: int = 120,
                               z: float = FIELD_Z_M + 0.005) -> tuple[Array, Array]:
-    """The switching line σ_eq = d₁ − d₂ = 0 and the edges of its boundary layer (SPEC §4).
+    """The switching line σ_eq = d₁ − d₂ = 0 and the edges of its boundary layer (docs/maths.md
+    §Several zones).
 
-    With walls, their margin lines are boundaries too (SPEC §8): the lines between a zone and a
-    wall and the corners' diagonals are drawn as well.
+    With walls, their margin lines are boundaries too (docs/maths.md §Walls): the lines between a
+    zone and a wall and the corners' diagonals are drawn as well.
 
     On a grid over the room: the line is the zero set of d_a − d_b in every cell whose corners
     disagree on the closest zone (a, b the two labels met there); the boundary-layer band is
@@ -259,7 +261,7 @@ def equidistant_line_segments(field: NavigationField, room: tuple[float, float],
     if field.n_boundaries < 2:
         return empty, empty
     nodes, cells, _, _ = _grid_cells(room, res)
-    d = field.boundary_distances(nodes)  # zones, then the wall lines (SPEC §8)
+    d = field.boundary_distances(nodes)  # zones, then the wall lines (docs/maths.md §Walls)
     # The core's distance is 0/0 exactly at the centre of a circular zone: that node is inside.
     d = np.where(np.isnan(d), -1.0, d)
     part = np.argsort(d, axis=1)[:, :2]

@@ -124,7 +124,7 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
 
 def boundary_label(k: int, n_zones: int, n_walkers: int = 0) -> str:
     """``zone k``, ``walker j`` (the last n_walkers zones) or ``left wall`` … (boundaries K + i are
-    the walls' margin lines, SPEC §8)."""
+    the walls' margin lines, docs/maths.md §Walls)."""
     if n_zones < 0 or k < n_zones - n_walkers:
         return f"zone {k}"
     if k < n_zones:
@@ -156,7 +156,7 @@ def warnings_of(s: Snapshot) -> list[str]:
         out.append(f"start pose is inside zone {', '.join(map(str, s.start_inside))}")
     if s.epsilon < s.epsilon_needed:
         out.append(f"ε = {s.epsilon:.3g} rad < θ₀|v|dt/L = {s.epsilon_needed:.3g} rad: the discrete loop may "
-                   "overshoot and chatter (SPEC §5) — raise ε or lower dt")
+                   "overshoot and chatter (docs/maths.md §Sliding-mode tracking) — raise ε or lower dt")
     for i, j in s.overlapping:
         out.append(f"zones {i} and {j} overlap: no-entry is not guaranteed between them")
     for k, w in s.wall_overlaps:
@@ -198,7 +198,7 @@ def format_status(s: Snapshot) -> str:
         f" · θ {_num(math.degrees(s.theta), '+.1f', '°')}"
         f" · |v| {_num(abs(s.v), '.2f', ' m/s')}",
         f"active zone: {zones} · clearance **{clearance}**",
-        f"reaching |σ| ≤ 1°: {rt} (bound {_num(s.reaching_bound, '.3f', ' s')}, SPEC §5)",
+        f"reaching |σ| ≤ 1°: {rt} (bound {_num(s.reaching_bound, '.3f', ' s')}, docs/maths.md §Sliding-mode tracking)",
     ]
     if s.wall_margin is not None:
         lines.append(f"walls: margin lines {s.wall_margin:.2f} m inside the walls are boundaries of the field")

@@ -85,7 +85,8 @@ class LiveView:
             sc.add_mesh_simple("/live/room/walls", walls.vertices, walls.faces, color=(150, 155, 170))
             sc.add_grid("/live/room/grid", W, D, position=(W / 2, D / 2, 0.001), cell_size=0.5, section_size=1.0,
                         cell_color=(215, 215, 210), section_color=(180, 180, 175), shadow_opacity=0.0)
-            # the walls' security margin (SPEC §8): dashed lines ℓ, boundaries of the field like the zones
+            # the walls' security margin (docs/maths.md §Walls): dashed lines ℓ, boundaries of the field
+            # like the zones
             sc.add_line_segments("/live/room/wall_margin", _nonempty(layers.wall_margin_segments(field)),
                                  (200, 90, 60), thickness=2.0, thickness_units="screen")
             self.goal = sc.add_cylinder("/live/goal", radius=max(scene.goal_tolerance, 0.08), height=0.03,

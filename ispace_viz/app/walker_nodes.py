@@ -5,10 +5,11 @@ in the sandbox; the replay view gives its own). Per walker ``i``:
 
 - ``{root}/{i}`` — a frame at the walker's position, turned to its heading; its children move with
   it for free: the body disc (a cylinder of the walker's radius), the heading marker (an arrow on
-  the floor), the personal-space security ellipse outline (a along the heading, SPEC §10) and a
-  label naming the walker and its habit;
+  the floor), the personal-space security ellipse outline (a along the heading, README §Walkers
+  with habits) and a label naming the walker and its habit;
 - ``{root}/{i}_predicted`` — the outline of the zone the Intelligent Space presents to the robot
-  when it predicts (the SPEC §10 path ellipse), in room coordinates; hidden when there is none.
+  when it predicts (the predicted-path ellipse, README §Walkers with habits), in room coordinates;
+  hidden when there is none.
 
 Colours are by habit (:data:`HABIT_COLORS`). :meth:`build` (re)creates the nodes for a tuple of
 walkers; :meth:`update` moves them. Neither takes a lock: the owner calls them holding its own

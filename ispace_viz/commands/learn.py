@@ -1,4 +1,4 @@
-"""``ispace-viz learn``: teach, trace, fit the models (PBG and VFB by default), replay and compare (SPEC §6–7)."""
+"""``ispace-viz learn``: teach, trace, fit the models (PBG and VFB by default), replay, compare (docs/learn.md)."""
 
 from __future__ import annotations
 

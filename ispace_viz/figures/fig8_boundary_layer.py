@@ -1,9 +1,9 @@
 """Fig 8: the hard switch between the two closest zones chatters; a boundary layer smooths it.
 
 ``scenes/two_ellipses_passage.toml`` run twice with the core (:func:`ispace_viz.core.sim.run`):
-δ = 0 (Fig 8a, ρ of the closest zone only) and the scene's δ (Fig 8b, the blend of SPEC §4).
-Switches are counted from the recorded runs: changes of the closest zone k₁ (crossings of the
-equidistant line σ_eq = d₁ − d₂ = 0) and the sign switches of the sliding surface
+δ = 0 (Fig 8a, ρ of the closest zone only) and the scene's δ (Fig 8b, the blend of docs/maths.md
+§Several zones). Switches are counted from the recorded runs: changes of the closest zone k₁
+(crossings of the equidistant line σ_eq = d₁ − d₂ = 0) and the sign switches of the sliding surface
 (``summarize``'s ``switch_count``).
 """
 

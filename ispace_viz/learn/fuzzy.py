@@ -1,4 +1,4 @@
-"""Triangular fuzzy sets on the scan distance [0, R_max] (paper §3, SPEC §7).
+"""Triangular fuzzy sets on the scan distance [0, R_max] (paper §3; docs/learn.md, step 4 'Models').
 
 J memberships μ_j form a Ruspini partition (Σ_j μ_j(x) = 1 for every x): each is a hat on its
 core c_j with feet on the neighbouring cores; the first and last are shoulders. The cores

@@ -3,9 +3,10 @@
 For each walker the space watches a few seeded runs in the scene's room — the walker going from
 (near) its start to (near) its goal past the static zones and walls while a passer-by walks
 straight towards it at a seeded lateral offset (the space tracks both). As in ``ispace-viz learn``
-(SPEC §7, docs/learn.md) it sees positions only, every :data:`~ispace_viz.learn.prediction.PREDICT_DT_S`
-(optionally noisy); the target at a traced position is the observed motion direction and the scan
-is computed from its map — here with two channels, the static map and the moving agents
+(docs/learn.md, step 2 'Tracing') it sees positions only, every
+:data:`~ispace_viz.learn.prediction.PREDICT_DT_S` (optionally noisy); the target at a traced
+position is the observed motion direction and the scan is computed from its map — here with two
+channels, the static map and the moving agents
 (:func:`~ispace_viz.learn.prediction.two_channel_scan`). A VFB model (eq 3–6) is fitted by ridge
 least squares; that is the walker's :class:`~ispace_viz.learn.prediction.HabitModel`.
 

@@ -1,4 +1,4 @@
-"""Metrics of a learned model: fit angle errors, and a replay against its teacher (SPEC §7)."""
+"""Metrics of a learned model: fit angle errors, and a replay against its teacher (docs/learn.md, step 6)."""
 
 from __future__ import annotations
 

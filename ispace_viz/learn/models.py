@@ -1,4 +1,4 @@
-"""PBG (paper eq 1–2), in two forms, and VFB (eq 3–6) neuro-fuzzy guiding models (SPEC §7).
+"""PBG (paper eq 1–2), in two forms, and VFB (eq 3–6) neuro-fuzzy guiding models (docs/learn.md, step 4).
 
 All work in the **goal-aligned frame**: the scan lines are taken at angles ψ_z from the goal
 direction, so e_g = (1, 0) and e_z = (cos ψ_z, sin ψ_z). With μ_j the Ruspini memberships of the
@@ -14,12 +14,13 @@ The difference between the two PBGs, plainly: in ``pbg-shared`` every scan line 
 *same* potential function of its distance, as in the paper ("the same formula is used to compute
 all the repulsive forces"), so the obstacle term is a symmetric sum of −e_z vectors; ``pbg`` lets
 each line have its own signed weights, and with that freedom it can add −e_z vectors up to a
-wall-parallel one (SPEC §7 correction) — it is freer than the paper's PBG. (VFB's weights depend on
-x_z, the distance of their own line; the printed x_i of eq 3 would collapse VFB into PBG.) All are
-linear in their parameters, y = Φ(x) b, so :meth:`GuidingModel.fit` is ridge least squares against
-unit target directions. The forms nest: PBG-shared is PBG with b_{z,j} = b_j
-(:meth:`PBG.shared_form_basis`), PBG is VFB with B_{z,j} = −b_{z,j} e_z (:meth:`VFB.pbg_form_basis`);
-fitting the wider model through the constraint reproduces the narrower one exactly.
+wall-parallel one (our correction, docs/learn.md step 4) — it is freer than the paper's PBG. (VFB's
+weights depend on x_z, the distance of their own line; the printed x_i of eq 3 would collapse VFB
+into PBG.) All are linear in their parameters, y = Φ(x) b, so :meth:`GuidingModel.fit` is ridge
+least squares against unit target directions. The forms nest: PBG-shared is PBG with b_{z,j} = b_j
+(:meth:`PBG.shared_form_basis`), PBG is VFB with B_{z,j} = −b_{z,j} e_z
+(:meth:`VFB.pbg_form_basis`); fitting the wider model through the constraint reproduces the
+narrower one exactly.
 """
 
 from __future__ import annotations
@@ -253,7 +254,7 @@ class PBG(GuidingModel):
 @dataclass
 class PBGShared(GuidingModel):
     """The paper's potential based guiding (eq 1–2): one potential w(x) = Σ_j μ_j(x) b_j for every
-    scan line, y = b_g e_g + Σ_z w(x_z)(−e_z) (SPEC §7 correction).
+    scan line, y = b_g e_g + Σ_z w(x_z)(−e_z) (our correction, docs/learn.md step 4).
 
     Parameters b = [b_g, b_0, …, b_{J−1}] (J + 1). Along a wall the lines that see it change
     membership one after another and their −e_z sum turns with them: the direction fluctuates

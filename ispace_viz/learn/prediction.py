@@ -1,4 +1,4 @@
-"""How the Intelligent Space predicts a walker's path (SPEC §10).
+"""How the Intelligent Space predicts a walker's path (README §Walkers with habits).
 
 A *predictor* maps walkers' positions, goals and the agents around them to unit walking directions;
 :func:`predict_paths` rolls it forward over the horizon at each walker's speed, every
@@ -218,7 +218,7 @@ def predict_paths(predictors: list[Predictor] | Predictor, pos: Array, goals: Ar
 
 
 def predicted_zones(paths: Array, axes: Array, radius: Array, heading: Array) -> list:
-    """One SPEC §10 zone per predicted path (:func:`ispace_viz.core.walkers.path_zone`)."""
+    """One predicted-path zone per path (:func:`ispace_viz.core.walkers.path_zone`)."""
     return [path_zone(paths[i], tuple(axes[i]), float(radius[i]), float(heading[i])) for i in range(len(paths))]
 
 

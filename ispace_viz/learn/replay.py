@@ -1,11 +1,11 @@
-"""Closed-loop replay of a learned guiding model (SPEC §7).
+"""Closed-loop replay of a learned guiding model (docs/learn.md, step 5 'Replay').
 
-The replayed robot is the teacher's: same tricycle, same sliding-mode steering law (SPEC §5), the
-target heading being the model's direction atan2(y) and S its rate along the heading by central
-differences (or 0). Nothing keeps it out of the zones: if the model steers into one, that is a
-result (``entered_zone`` in the metrics). An optional *safety layer* — off unless asked for, and
-reported in the metrics — removes the inward normal component of the model's direction within a
-margin of the nearest zone.
+The replayed robot is the teacher's: same tricycle, same sliding-mode steering law (docs/maths.md
+§Sliding-mode tracking), the target heading being the model's direction atan2(y) and S its rate
+along the heading by central differences (or 0). Nothing keeps it out of the zones: if the model
+steers into one, that is a result (``entered_zone`` in the metrics). An optional *safety layer* —
+off unless asked for, and reported in the metrics — removes the inward normal component of the
+model's direction within a margin of the nearest zone.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Guides as engine controllers: the sliding-mode teacher and any direction field (SPEC §5).
+"""Guides as engine controllers: the sliding-mode teacher and any direction field.
 
 A *controller* (:class:`ispace_viz.core.engine.Controller`) maps time t and the state arrays
 (x, y, φ, β) of N robots to their controls; :func:`ispace_viz.core.engine.run_episodes` runs it
@@ -6,7 +6,8 @@ with the core's tricycle, run rules and record. The sliding-mode teacher is the 
 (:class:`ispace_viz.core.sim.SlidingController`); every other guide (a teacher style, a learned
 model) is a direction field turned into a controller by :func:`steer_to`, which applies the same
 fold (eq 12), sliding surface (eq 13), steering law θ = φ̃ + θ₀ sat(σ/ε) and speed profile as the
-core, with S taken from the direction field by central differences.
+core, with S taken from the direction field by central differences (the law: docs/maths.md
+§Sliding-mode tracking).
 """
 
 from __future__ import annotations

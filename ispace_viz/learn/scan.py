@@ -1,4 +1,4 @@
-"""Range scan of the Intelligent Space's map (paper Fig 5, SPEC §6).
+"""Range scan of the Intelligent Space's map (paper Fig 5; docs/learn.md, step 3 'Range scan').
 
 Z scanned lines leave the robot centre at angles ψ_z relative to a reference heading (the robot's
 heading, or the goal direction for the learned models' goal-aligned frame). x_z is the distance
@@ -108,7 +108,7 @@ def ray_room_distance(origins: Array, directions: Array, room: tuple[float, floa
 
 
 def range_scan(poses: Array, scene: Scene, Z: int = 16, r_max: float = 3.0, fov_rad: float = FULL_CIRCLE) -> Array:
-    """Distances x_z along Z lines from each pose, clipped to r_max (SPEC §6).
+    """Distances x_z along Z lines from each pose, clipped to r_max (docs/learn.md, step 3).
 
     Args:
         poses: (P, 3) rows [x, y, heading]; line z points at heading + ψ_z (:func:`scan_angles`).

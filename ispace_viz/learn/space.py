@@ -1,9 +1,9 @@
 """The Intelligent Space with walkers: the robot's field rebuilt from the walkers' current zones.
 
 :class:`WalkerController` is an engine controller (:mod:`ispace_viz.core.engine`: moving zones
-belong in a controller, which is given t every step). At each step it first advances the walkers
-to t (:class:`~ispace_viz.learn.walkers.Crowd`, reacting to the robot where it is), then presents
-each walker to the robot's field by the scene's ``[space] predict`` mode (SPEC §10):
+belong in a controller, which is given t every step). At each step it first advances the walkers to
+t (:class:`~ispace_viz.learn.walkers.Crowd`, reacting to the robot where it is), then presents each
+walker to the robot's field by the scene's ``[space] predict`` mode (README §Walkers with habits):
 
 - ``none`` — the walker's current personal-space ellipse;
 - ``default`` — one ellipse covering its path predicted under the traffic rule (keeps right);

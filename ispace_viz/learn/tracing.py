@@ -3,8 +3,8 @@
 The space sees the robot's position only, at its tracking rate, with optional Gaussian tracking
 noise (m). The target at a traced position is the *observed* motion direction (central difference
 of the tracked positions), and the scan is computed by the space from its map at the traced
-position, in the goal-aligned frame (SPEC §7). Several runs from different start poses make one
-training set; some starts are held out for testing.
+position, in the goal-aligned frame (docs/learn.md, step 2 'Tracing'). Several runs from different
+start poses make one training set; some starts are held out for testing.
 """
 
 from __future__ import annotations
@@ -111,11 +111,11 @@ def trace_run(traj: Trajectory, dt: float, interval_s: float, noise_m: float, rn
     """Tracked positions (M, 2), observed and noise-free motion directions (M,), (M,) of one run.
 
     Positions are sampled every interval_s, perturbed by N(0, noise_m²) per axis; the direction at
-    sample k is that of p_{k+1} − p_{k−1}. Samples whose observed displacement is below the
-    noise's own spread (or ~0 when noise-free) are dropped: the space cannot see a direction there.
-    So are samples where the robot covers less than TURN_IN_PLACE_SHARE of the run's median
-    displacement: it is turning (nearly) in place (|θ| near π/2, SPEC §9), and the direction of
-    its creep is its heading sweeping round, not where its strategy guides it.
+    sample k is that of p_{k+1} − p_{k−1}. Samples whose observed displacement is below the noise's
+    own spread (or ~0 when noise-free) are dropped: the space cannot see a direction there. So are
+    samples where the robot covers less than TURN_IN_PLACE_SHARE of the run's median displacement:
+    it is turning (nearly) in place (|θ| near π/2, docs/maths.md §From every start), and the
+    direction of its creep is its heading sweeping round, not where its strategy guides it.
     """
     k = max(1, int(round(interval_s / dt)))
     clean = np.column_stack([traj.x[::k], traj.y[::k]])

@@ -3,9 +3,9 @@
 A walker follows the direction field of its habit — one of the paper's basic guiding styles
 (:class:`~ispace_viz.learn.teachers.GuidingStyle`: far, close, keep-right, keep-left) with its own
 goal — reacting to the room's walls, the static zones and the *moving agents* around it (the other
-walkers and the robot, as discs of their bodies plus :data:`AGENT_MARGIN_M`). It moves as the
-robot does: the same tricycle kinematics (SPEC §1, wheelbase :data:`WALKER_WHEELBASE_M`) and the
-same steering law θ = θ₀ sat(σ/ε) on the heading error (S = 0), walking forwards only (β = +1;
+walkers and the robot, as discs of their bodies plus :data:`AGENT_MARGIN_M`). It moves as the robot
+does: the same tricycle kinematics (docs/maths.md §Robot, wheelbase :data:`WALKER_WHEELBASE_M`) and
+the same steering law θ = θ₀ sat(σ/ε) on the heading error (S = 0), walking forwards only (β = +1;
 at |θ| = π/2 it turns on the spot), slowing near its goal and standing there once arrived.
 
 Many independent *worlds* (trials, observation runs) can share one :class:`Crowd`: a walker sees
@@ -176,8 +176,8 @@ class Crowd:
 
 
 def walker_controller(params: ControllerParams, speed: Array, dt: float) -> ControllerParams:
-    """The scene's steering law for walkers, ε widened per walker to ≥ 1.5 θ₀ v dt / L (SPEC §5: a
-    monotone loop); ``epsilon`` is then an array over the walkers (each its own, so worlds sharing
-    a crowd stay independent)."""
+    """The scene's steering law for walkers, ε widened per walker to ≥ 1.5 θ₀ v dt / L
+    (docs/maths.md §Sliding-mode tracking: a monotone loop); ``epsilon`` is then an array over the
+    walkers (each its own, so worlds sharing a crowd stay independent)."""
     need = 1.5 * params.amplitude * np.asarray(speed, dtype=float) * dt / WALKER_WHEELBASE_M
     return replace(params, law="saturated", epsilon=np.maximum(params.epsilon, need))
