@@ -127,7 +127,7 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
 
 def boundary_label(k: int, n_zones: int, n_walkers: int = 0) -> str:
     """``zone k``, ``walker j`` (the last n_walkers zones) or ``left wall`` … (boundaries K + i are
-    the walls' margin lines, SPEC §8)."""
+    the walls' margin lines, docs/maths.md §Walls)."""
     if n_zones < 0 or k < n_zones - n_walkers:
         return f"zone {k}"
     if k < n_zones:
@@ -198,7 +198,7 @@ def format_status(s: Snapshot) -> str:
         f" · θ {_num(math.degrees(s.theta), '+.1f', '°')}"
         f" · |v| {_num(abs(s.v), '.2f', ' m/s')}",
         f"active zone: {zones} · clearance **{clearance}**",
-        f"reaching |σ| ≤ 1°: {rt} (bound {_num(s.reaching_bound, '.3f', ' s')}, SPEC §5)",
+        f"reaching |σ| ≤ 1°: {rt} (bound {_num(s.reaching_bound, '.3f', ' s')}, docs/maths.md §Sliding-mode tracking)",
     ]
     if s.substeps > 1:
         why = (f"θ₀|v|dt/L = {s.epsilon_needed:.3g} rad > ε/2" if s.epsilon_needed > s.epsilon / 2

@@ -1,4 +1,4 @@
-"""Walkers as the robot's field sees them: moving security ellipses and body discs (SPEC §10).
+"""Walkers as the robot's field sees them: moving security ellipses and body discs (README §Walkers with habits).
 
 A walker (paper §2, Fig 3–4) has a body disc (collisions are disc overlaps) and a personal-space
 security ellipse whose major axis a lies along its walking direction. The Intelligent Space
@@ -30,7 +30,8 @@ def walker_zone(position: tuple[float, float], heading: float, axes: tuple[float
 
 
 def path_zone(path: Array, axes: tuple[float, float], radius: float, heading: float | None = None) -> SecurityEllipse:
-    """The security ellipse covering a predicted path (T, 2), the walker's current position first (SPEC §10).
+    """The security ellipse covering a predicted path (T, 2), the walker's current position first
+    (README §Walkers with habits).
 
     In the frame of the chord (first → last point): the centre is the middle of the path's extent
     along and across the chord, the half-length along it is (arc length)/2 + a, the half-width

@@ -39,7 +39,7 @@ class FieldConfig:
 
 @dataclass(frozen=True)
 class WallConfig:
-    """The room's walls as security boundaries of the field (SPEC §8).
+    """The room's walls as security boundaries of the field (docs/maths.md §Walls).
 
     Attributes:
         enabled: False = the paper's open plane (the field knows no walls).
@@ -58,7 +58,7 @@ class SimConfig:
 
 #: Walker habits: the paper's basic guiding styles (Fig 3), ``learn.teachers.STYLES``.
 HABITS = ("far", "close", "keep-right", "keep-left")
-#: How the Intelligent Space presents a walker to the robot's field (SPEC §10).
+#: How the Intelligent Space presents a walker to the robot's field (README §Walkers with habits).
 PREDICT_MODES = ("none", "default", "habit")
 
 

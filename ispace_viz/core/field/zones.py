@@ -1,4 +1,5 @@
-"""One elliptical zone's harmonic field (SPEC §2–3, paper eq 8–10): the Joukowski map and its derivatives.
+"""One elliptical zone's harmonic field (paper eq 8–10; docs/maths.md §One zone's field): the
+Joukowski map and its derivatives.
 
 The conformal map sends the outside of the ellipse onto the outside of the circle |ζ| = r₀; there a
 unit sink at the goal's image ζ_g and a source of strength q at ζ = 0 give the complex potential
@@ -21,13 +22,15 @@ Array = np.ndarray
 
 
 def joukowski_zeta(w: Array, c: Array) -> tuple[Array, Array]:
-    """Outside-branch inverse of w = ζ + c²/(4ζ): returns (ζ, s), s = √(w−c)·√(w+c) (SPEC §3)."""
+    """Outside-branch inverse of w = ζ + c²/(4ζ): returns (ζ, s), s = √(w−c)·√(w+c)
+    (docs/maths.md §One zone's field)."""
     s = np.sqrt(w - c) * np.sqrt(w + c)
     return 0.5 * (w + s), s
 
 
 def equivalent_point_q(r0: Array, zeta_goal: Array) -> Array:
-    """Equivalent point placement in the ζ-plane: q = r₀ / (r₀ + |ζ_g|) (SPEC §2–3), elementwise."""
+    """Equivalent point placement in the ζ-plane, elementwise: q = r₀ / (r₀ + |ζ_g|)
+    (docs/maths.md §One zone's field)."""
     return r0 / (r0 + np.abs(zeta_goal))
 
 
@@ -110,7 +113,8 @@ def _zone_derivatives_numpy(z: Array, zp: ZoneParams) -> tuple[Array, Array, Arr
 
 
 def rho_and_jacobian(F: Array, dF: Array) -> tuple[Array, Array]:
-    """(…,2) ρ and (…,2,2) J from F, F' (SPEC §3), written in place (7× faster than stacking)."""
+    """(…,2) ρ and (…,2,2) J from F, F', written in place (7× faster than stacking; docs/maths.md
+    §One zone's field)."""
     rho = np.empty(np.shape(F) + (2,))
     rho[..., 0] = F.real
     np.negative(F.imag, out=rho[..., 1])

@@ -95,7 +95,7 @@ def zone_data(points: Array, ells: EllipseArrays | None,
               walls: RoomWalls | None = None) -> tuple[Array, Array, Array]:
     """(clearance, zone1, zone2) of the record at (N, 2) points (sentinel / −1 without zones).
 
-    With walls their margin lines count as boundaries K..K+3, as in the field (SPEC §8).
+    With walls their margin lines count as boundaries K..K+3, as in the field (docs/maths.md §Walls).
     """
     n = points.shape[0]
     if ells is None and walls is None:
