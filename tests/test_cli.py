@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from ispace_viz.core.sim import Trajectory
 from tests.conftest import SCENES, run_cli, scene_path
@@ -19,6 +20,7 @@ def strict_json(text):
     return json.loads(text, parse_constant=bad)
 
 
+@pytest.mark.slow
 def test_run_json_is_one_strict_object_with_the_contract_keys():
     # a start heading 30° off the field (with the walls the scene's own start is aligned with it, σ₀ = 0)
     res = run_cli("run", str(scene_path("two_ellipses_passage")), "--json", "--set", "robot.heading_deg=30")
@@ -32,6 +34,7 @@ def test_run_json_is_one_strict_object_with_the_contract_keys():
     assert 0 < d["reaching_time"] <= d["reaching_time_bound"]
 
 
+@pytest.mark.slow
 def test_set_overrides_change_the_run():
     res = run_cli("run", str(scene_path("two_ellipses_passage")), "--json", "--set", "field.boundary_layer=0",
                   "--set", "sim.duration=15", "--set", 'controller.law="saturated"', "--set", "obstacle.0.axes=[1.5,0.7]",
@@ -44,6 +47,7 @@ def test_set_overrides_change_the_run():
     assert bad.returncode == 2 and "obstacle.7.axes" in bad.stderr and "Traceback" not in bad.stderr
 
 
+@pytest.mark.slow
 def test_run_out_npz_and_csv(tmp_path):
     npz, csv = tmp_path / "run.npz", tmp_path / "run.csv"
     for out in (npz, csv):
@@ -61,6 +65,7 @@ def test_run_out_npz_and_csv(tmp_path):
     assert "Traceback" not in missing.stderr and missing.stdout == ""
 
 
+@pytest.mark.slow
 def test_check_all_shipped_scenes_and_missing_file():
     res = run_cli("check", *map(str, SCENES))
     assert res.returncode == 0, res.stderr
@@ -69,11 +74,13 @@ def test_check_all_shipped_scenes_and_missing_file():
     assert missing.returncode == 2 and "does/not/exist.toml: no such file" in missing.stderr
 
 
+@pytest.mark.slow
 def test_serve_rejects_a_port_out_of_range():
     res = run_cli("serve", "--port", "99999", timeout=60)
     assert res.returncode == 2 and "99999 is outside 0–65535" in res.stderr
 
 
+@pytest.mark.slow
 def test_a_closed_stdout_pipe_ends_quietly():
     """`ispace-viz run SCENE | head`: the reader leaves before the summary is printed."""
     import os

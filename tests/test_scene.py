@@ -93,6 +93,7 @@ def test_validation_rule_in_process(tmp_path, name):
 
 
 @pytest.mark.parametrize("name", ["unknown_key", "nonpositive_axes", "start_in_zone", "q_too_big", "dt_zero", "bad_toml"])
+@pytest.mark.slow
 def test_validation_rule_cli_exit_2_one_line(tmp_path, name):
     path = write_case(tmp_path, name)
     for cmd in (["check", str(path)], ["run", str(path), "--json"]):
@@ -103,6 +104,7 @@ def test_validation_rule_cli_exit_2_one_line(tmp_path, name):
         assert "Traceback" not in res.stderr and res.stdout == ""
 
 
+@pytest.mark.slow
 def test_valid_base_and_overlap_warning(tmp_path):
     ok = loads_scene(BASE, "base.toml")
     assert ok.warnings == () and len(ok.scene.obstacles) == 2
@@ -174,6 +176,7 @@ def test_wall_margin_rules():
     assert not loads_scene(off, "m.toml").scene.build_field().walls
 
 
+@pytest.mark.slow
 def test_check_validates_the_learn_table_values(tmp_path):
     path = tmp_path / "learn.toml"
     path.write_text(BASE + '\n[learn]\nteacher = "bogus"\n')

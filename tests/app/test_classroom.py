@@ -25,6 +25,9 @@ from ispace_viz.app.classroom import full_message
 from ispace_viz.app.factory import build_classroom
 from tests.conftest import ROOT, scene_path
 
+#: The slow tier (tests/conftest.py): a classroom server, websocket clients, `ispace-viz serve` in a subprocess.
+pytestmark = pytest.mark.slow
+
 #: Every thread a session starts is named "ispace…" (loop, layers, learn, replay, map, compare).
 SESSION_THREADS = ("ispace",)
 #: ...except the process-wide pool of core.parallel, made once on first use and shared by every

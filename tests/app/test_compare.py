@@ -26,6 +26,7 @@ def _switches(line: str) -> int:
     return int(re.search(r"· (\d+) switches", line).group(1))
 
 
+@pytest.mark.slow
 def test_fig8_delta_0_vs_03_in_lockstep(app):
     panel = app.lab.compare
     app.start()
@@ -83,6 +84,7 @@ def test_law_compare_and_a_refused_b_value(app):
     panel.back()
 
 
+@pytest.mark.slow
 def test_the_replay_view_replaces_the_compare(app):
     from ispace_viz.learn.pipeline import LearnConfig, learn_scene
 

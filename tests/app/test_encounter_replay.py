@@ -21,6 +21,9 @@ from ispace_viz.scene import load_scene
 from tests.app.conftest import make_app
 from tests.conftest import scene_path
 
+#: The slow tier (tests/conftest.py): one encounter recorded through the sandbox GUI (~10 s) shared by its tests.
+pytestmark = pytest.mark.slow
+
 LANES = ["none", "default", "habit"]
 
 

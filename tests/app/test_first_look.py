@@ -45,6 +45,7 @@ def test_paused_server_is_not_started_by_a_browser(looping):
     assert not looping.playing
 
 
+@pytest.mark.slow
 def test_loop_restarts_a_finished_run_and_off_keeps_it(looping):
     app = looping
     app.time_scale = 10.0
@@ -61,6 +62,7 @@ def test_loop_restarts_a_finished_run_and_off_keeps_it(looping):
     assert app.sim.t == t_end
 
 
+@pytest.mark.slow
 def test_a_fault_every_tick_pauses_with_one_traceback_and_keeps_serving(app, caplog):
     app.start()
     real_step = app.sim.step

@@ -21,6 +21,7 @@ def _scene(name="two_ellipses_passage"):
     return load_scene(scene_path(name)).scene
 
 
+@pytest.mark.slow
 def test_map_matches_the_batch_engine_and_the_status_line_counts_starts():
     sc = _scene()
     m = map_outcomes(sc, 6, 2)
@@ -64,6 +65,7 @@ def test_start_pose_does_not_make_a_map_stale():
     assert not same_map_scene(sc, replace(sc, goal=(sc.goal[0] - 0.5, sc.goal[1])))
 
 
+@pytest.mark.slow
 def test_map_folder_sweeps_while_the_robot_drives_and_a_click_moves_the_start(app):
     panel = app.lab.map
     app.start()

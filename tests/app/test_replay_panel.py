@@ -277,6 +277,7 @@ def test_a_scene_file_with_a_learn_table_sets_the_panel(learned, tmp_path):
     assert ctrl.learn.config() == LearnConfig(starts=STARTS)
 
 
+@pytest.mark.slow
 def test_relearn_after_a_zone_moved_learns_the_live_scene(learned):
     # Last in the module: it leaves a replay of the moved scene.
     app, ctrl, _ = learned

@@ -9,9 +9,14 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 from ispace_viz.learn.storage import save_result
 from tests.app.replay_fixtures import learned
 from tests.conftest import ROOT, run_cli
+
+#: The slow tier (tests/conftest.py): `ispace-viz serve --replay` in a subprocess.
+pytestmark = pytest.mark.slow
 
 
 def test_serve_replay_with_a_corrupt_folder_is_one_line_and_exit_2(tmp_path):

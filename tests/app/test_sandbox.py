@@ -75,6 +75,7 @@ def test_axes_normalise_when_b_exceeds_a(app):
     assert app.panels.sliders["a"].value == pytest.approx(z2.a)  # the GUI shows the normalised zone
 
 
+@pytest.mark.slow
 def test_playing_drives_the_robot_to_the_goal_and_continues_through_changes(app):
     sc = app.scene
     d0 = float(np.hypot(app.sim.x[0] - sc.goal[0], app.sim.y[0] - sc.goal[1]))
@@ -269,6 +270,7 @@ def test_start_heading_slider_turns_the_start_pose_and_its_gizmo(app):
     assert wxyz_yaw(app.gizmos.handles["start"].wxyz) == pytest.approx(np.pi / 2)
 
 
+@pytest.mark.slow
 def test_a_finished_run_stays_paused_until_play():
     """Review finding: after the goal, loading a scene, a slider or Reset must not start the robot."""
 
@@ -334,6 +336,7 @@ def test_play_state_and_time_scale_guard(app):
     assert app.play.phase is Phase.PLAYING and app.play.error == "" and app.sim.t == 0.0
 
 
+@pytest.mark.slow
 def test_scene_loads_and_wheelbase_rebuilds_while_playing_never_fail_the_loop():
     """CI finding: the loop's pose push wrote to robot nodes a scene load had just replaced
     ("Cannot assign to 'wxyz' on a removed FrameHandle"); every replacement and every write of the

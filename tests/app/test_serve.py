@@ -9,7 +9,12 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 from tests.conftest import ROOT, run_cli
+
+#: The slow tier (tests/conftest.py): `ispace-viz serve` in a subprocess.
+pytestmark = pytest.mark.slow
 
 
 def test_serve_help_and_bad_scene():

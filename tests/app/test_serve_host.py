@@ -8,6 +8,8 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 from ispace_viz.commands.serve import serve_urls
 from tests.conftest import ROOT
 
@@ -23,6 +25,7 @@ def test_loopback_is_quiet_and_other_hosts_warn():
     assert urls == ["http://192.168.1.7:8080"] and "reachable from the network at 192.168.1.7" in warning
 
 
+@pytest.mark.slow
 def test_serve_on_every_interface_prints_the_warning():
     env = dict(os.environ, PYTHONPATH=str(ROOT), PYTHONUNBUFFERED="1")
     proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "--host", "0.0.0.0", "--port", "0", "--paused"],

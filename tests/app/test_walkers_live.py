@@ -15,6 +15,9 @@ from ispace_viz.scene import load_scene
 from tests.app.conftest import make_app
 from tests.conftest import poll_until, scene_path
 
+#: The slow tier (tests/conftest.py): every test plays the walker scene live on a sandbox for seconds.
+pytestmark = pytest.mark.slow
+
 FIG4 = "fig4_two_walkers"
 
 

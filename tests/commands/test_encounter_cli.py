@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from tests.conftest import run_cli, scene_path
+
+#: The slow tier (tests/conftest.py): `ispace-viz encounter` in a subprocess.
+pytestmark = pytest.mark.slow
 
 MODE_KEYS = {"collision_rate", "robot_reached_share", "min_distance_median", "time_to_goal_median"}
 

@@ -5,12 +5,16 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from ispace_viz.app.replay_io import load_replay
 from ispace_viz.learn.encounter import EncounterConfig, make_trials
 from ispace_viz.learn.encounter_replay import EncounterReplay
 from ispace_viz.scene import load_scene
 from tests.conftest import run_cli, scene_path
+
+#: The slow tier (tests/conftest.py): `ispace-viz encounter --replay-out` / `serve --replay` in a subprocess.
+pytestmark = pytest.mark.slow
 
 SCENE = str(scene_path("fig4_two_walkers"))
 

@@ -4,9 +4,14 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from ispace_viz.learn.storage import load_result
 from ispace_viz.learn.teachers import TEACHERS
 from tests.conftest import run_cli, scene_path
+
+#: The slow tier (tests/conftest.py): `ispace-viz learn` in a subprocess.
+pytestmark = pytest.mark.slow
 
 
 def test_learn_json_and_out(tmp_path):

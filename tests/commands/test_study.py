@@ -46,6 +46,7 @@ def _csv(path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
+@pytest.mark.slow
 def test_same_rows_in_process_embedded_cluster_and_external_cluster(tmp_path):
     study = tmp_path / "tiny.toml"
     study.write_text(STUDY_SCENES, encoding="utf-8")
@@ -90,6 +91,7 @@ def test_same_rows_in_process_embedded_cluster_and_external_cluster(tmp_path):
     (["--out", "rows.txt"], "--out: rows.txt: must end in .csv or .parquet"),
     (["--plot", "fig.xyz"], "--plot: fig.xyz: unknown figure format"),
 ])
+@pytest.mark.slow
 def test_bad_arguments_one_line_exit_2(tmp_path, args, key):
     study = tmp_path / "tiny.toml"
     study.write_text(STUDY, encoding="utf-8")
@@ -98,6 +100,7 @@ def test_bad_arguments_one_line_exit_2(tmp_path, args, key):
     assert r.stderr.count("\n") == 1 and key in r.stderr, r.stderr
 
 
+@pytest.mark.slow
 def test_bad_study_file_one_line_exit_2(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(STUDY.replace('"field.boundary_layer" = [0.0, 0.3]', '"field.boundary_layer" = [0.0, -0.3]'),

@@ -5,9 +5,13 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from ispace_viz.commands.sweep import MAP_KEYS
 from tests.conftest import run_cli, scene_path
+
+#: The slow tier (tests/conftest.py): `ispace-viz sweep` in a subprocess.
+pytestmark = pytest.mark.slow
 
 
 def _strict(text: str) -> dict:

@@ -84,6 +84,7 @@ def test_end_codes_and_empty_batch():
     assert END_REASONS[0] == "running" and set(END_REASONS[1:]) == {"goal", "timeout", "left_room"}
 
 
+@pytest.mark.slow
 def test_batch_in_blocks_on_threads_is_bit_identical(monkeypatch):
     """Robots in blocks on 1 or 2 threads end exactly where the unblocked batch ends them."""
     from ispace_viz.core import batch, parallel

@@ -32,6 +32,7 @@ def _live(scene, field) -> Trajectory:
 
 
 @pytest.mark.parametrize("name", ["paper_fig9", "reverse_start", "cluttered_room"])
+@pytest.mark.slow
 def test_live_batch_sweep_cell_and_teacher_give_identical_records(name):
     scene = load_scene(scene_path(name)).scene
     field = scene.build_field()

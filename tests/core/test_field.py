@@ -144,6 +144,7 @@ def test_blended_jacobian_matches_finite_differences_in_the_boundary_layer():
     assert np.max(np.abs(s.jac - jac_fd) / (1 + np.abs(jac_fd))) < 1e-5
 
 
+@pytest.mark.slow
 def test_blend_is_continuous_across_the_equidistant_line():
     sc = load_scene(scene_path("two_ellipses_passage")).scene
     f = sc.build_field()
@@ -250,6 +251,7 @@ def test_three_zone_blend_is_continuous_with_exact_jacobian(walls):
 
 
 @pytest.mark.parametrize("walls", [True, False], ids=["walls", "open_plane"])
+@pytest.mark.slow
 def test_robots_cross_a_triple_junction_without_stalling(walls):
     from ispace_viz.core.batch import rollout
 

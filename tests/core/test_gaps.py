@@ -47,6 +47,7 @@ def _random_zones(rng: np.random.Generator, kind: str) -> list[SecurityEllipse]:
 
 
 @pytest.mark.parametrize("kind", ["spread", "cluster", "nested", "touching", "paths"])
+@pytest.mark.slow
 def test_zone_gaps_equal_every_pair_sampled(kind):
     """Smallest gap and the overlapping pairs equal the loop over every pair's sampled gap, bit for
     bit, on 40 random scenes of each kind (so δ = min(δ_requested, 0.95 gap) is the same too)."""
@@ -77,6 +78,7 @@ def test_zone_gaps_sample_few_pairs():
     assert sampled <= 0.25 * K * (K - 1) / 2, (sampled, K)
 
 
+@pytest.mark.slow
 def test_separation_bound_is_below_every_sampled_gap_and_proves_disjoint():
     rng = np.random.default_rng(3)
     for kind in ("spread", "cluster", "paths", "touching"):
@@ -94,6 +96,7 @@ def test_separation_bound_is_below_every_sampled_gap_and_proves_disjoint():
                 assert np.median(gaps[far] - bound[far]) < 0.05
 
 
+@pytest.mark.slow
 def test_overlap_certificate_implies_a_sampled_overlap():
     rng = np.random.default_rng(5)
     certified = 0

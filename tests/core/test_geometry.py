@@ -33,6 +33,7 @@ def brute_force_distance(points, e, n=60_000):
 
 
 @pytest.mark.parametrize("e", ELLIPSES)
+@pytest.mark.slow
 def test_signed_distance_matches_brute_force(e):
     rng = np.random.default_rng(1)
     c = np.array(e.center)

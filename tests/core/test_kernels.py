@@ -116,6 +116,7 @@ def test_field_with_kernels_equals_numpy_field(name):
     assert not inside(pts[~ref.inside], EllipseArrays.of(scene.obstacles)).any()
 
 
+@pytest.mark.slow
 def test_interactive_work_never_imports_numba():
     """The sandbox's layers (arrows, equidistant line, streamlines) and the live robot's step run
     without importing numba (start-up time and memory)."""

@@ -40,6 +40,7 @@ def check_sweep(res, name: str) -> None:
     assert res.reached.mean() >= 0.98, f"{name}: {res.reached.mean():.3f} reached; {res.starts[~res.reached][:3]}"
 
 
+@pytest.mark.slow
 def test_every_shipped_scene_from_hard_starts():
     """Grid × headings, starts facing the walls, on saddle axes and grazing: none enters, none
     leaves the room, ≥ 98% reach the goal per scene and ≥ 99% pooled."""
@@ -51,6 +52,7 @@ def test_every_shipped_scene_from_hard_starts():
     assert reached / total >= 0.99
 
 
+@pytest.mark.slow
 def test_random_rooms_with_zones_near_walls_and_corners():
     reached = total = 0
     for seed in RANDOM_SEEDS:
@@ -103,6 +105,7 @@ def test_cause_3_saddle_axis_starts_leave_the_saddle(name):
 
 
 @pytest.mark.parametrize("which", ["cluttered_room", "corridor", "random_0", "random_12"])
+@pytest.mark.slow
 def test_gradient_lines_never_cross_a_wall_or_enter_a_zone(which):
     sc = random_scene(int(which.split("_")[1])) if which.startswith("random") else load_scene(scene_path(which)).scene
     field = sc.build_field()

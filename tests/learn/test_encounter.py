@@ -14,6 +14,9 @@ from ispace_viz.learn.encounter import EncounterConfig, run_encounter
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
+#: The slow tier (tests/conftest.py): one 40-trial encounter study (~2 min) shared by its tests.
+pytestmark = pytest.mark.slow
+
 TRIALS = 40
 
 

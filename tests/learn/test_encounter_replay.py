@@ -19,6 +19,9 @@ from ispace_viz.learn.storage import ReplayLoadError
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 
+#: The slow tier (tests/conftest.py): one recorded encounter (~20 s) shared by its tests.
+pytestmark = pytest.mark.slow
+
 MOTION = ("t", "x", "y", "phi", "theta", "v", "sigma", "beta", "phi_rho", "S", "lam")
 
 

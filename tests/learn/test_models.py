@@ -34,6 +34,7 @@ def _scans(model, scene, n, seed):
 
 
 @pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.slow
 def test_fit_recovers_known_parameters(scene, kind):
     """Targets made by a model of the same form: the fit gives back its parameters.
 
@@ -55,6 +56,7 @@ def test_fit_recovers_known_parameters(scene, kind):
     assert np.linalg.matrix_rank(A) < model.n_params  # the documented null space exists
 
 
+@pytest.mark.slow
 def test_vfb_constrained_to_pbg_form_fits_identically(scene, samples):
     pbg = PBG(Z=16, J=5, r_max=3.0).fit(samples, ridge=1e-3)
     vfb = VFB(Z=16, J=5, r_max=3.0)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from ispace_viz.core.robot import wrap
 from ispace_viz.figures.fig6_long_wall import MORE, along_wall_numbers
@@ -40,12 +41,14 @@ def test_symmetric_pair_eq2_sums_to_zero():
     assert off[1] < -0.1
 
 
+@pytest.mark.slow
 def test_symmetric_pair_is_learned():
     r = learned("symmetric_pair")
     for k in ("pbg", "vfb"):
         assert r.metrics[k]["reached_goal"] and not r.metrics[k]["entered_zone"], k
 
 
+@pytest.mark.slow
 def test_long_wall_along_the_wall():
     """Along the wall VFB's direction follows the teacher's more closely than PBG's (per-line), and
     its replay deviates less."""
@@ -61,6 +64,7 @@ def test_long_wall_along_the_wall():
         assert r.metrics[k]["reached_goal"] and not r.metrics[k]["entered_zone"], k
 
 
+@pytest.mark.slow
 def test_long_wall_the_papers_pbg_fluctuates():
     """Fig 6: the paper's PBG (one potential for every line) fluctuates along the wall more than VFB —
     its learned direction's heading variation beside the wall is > MORE × VFB's and it strays further

@@ -60,6 +60,7 @@ def test_result_contract(fig9):
     assert not set(fig9.train_runs) & set(fig9.test_runs)
 
 
+@pytest.mark.slow
 def test_sliding_teacher_is_the_core_controller():
     """The batched teacher rollout reproduces ispace_viz.core.sim.run step for step."""
     scene = load_scene(scene_path("paper_fig9")).scene
@@ -125,6 +126,7 @@ def test_load_detects_inconsistent_files(fig9, tmp_path):
         load_result(tmp_path / "missing")
 
 
+@pytest.mark.slow
 def test_cancel_and_progress(fig9):
     scene = load_scene(scene_path("paper_fig9")).scene
     ev = threading.Event()
@@ -160,6 +162,7 @@ def test_config_validation():
         config_from_scene({"starts": 2.5}, "s.toml")
 
 
+@pytest.mark.slow
 def test_learning_is_reproducible():
     """Same scene and config (noise included): identical samples, models and replays."""
     scene = load_scene(scene_path("symmetric_pair")).scene

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from ispace_viz.core.geometry import EllipseArrays, signed_distances
 from ispace_viz.learn.replay import SAFETY_MARGIN_M, safety_layer
@@ -27,6 +28,7 @@ def test_safety_layer_removes_only_the_inward_part_near_zones():
     assert np.allclose(safe(far), toward_centre(far))  # untouched outside the margin
 
 
+@pytest.mark.slow
 def test_no_hidden_safety_layer():
     """A model that just heads for the goal drives through paper_fig9's first zone, and it is
     reported; only the optional layer keeps it out."""
@@ -44,6 +46,7 @@ def test_no_hidden_safety_layer():
     assert guarded.clearance.min() > 0.0
 
 
+@pytest.mark.slow
 def test_point_to_path_is_exact():
     """The pruned search equals brute force over every segment."""
     from ispace_viz.learn.metrics import point_to_path

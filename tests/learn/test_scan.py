@@ -48,6 +48,7 @@ def march(poses: np.ndarray, scene, Z: int, r_max: float, fov: float, step: floa
 
 
 @pytest.mark.parametrize("fov_deg", [360.0, 120.0])
+@pytest.mark.slow
 def test_scan_matches_ray_marching(fov_deg):
     scene = load_scene(scene_path("cluttered_room")).scene
     rng = np.random.default_rng(3)

@@ -14,6 +14,7 @@ from tests.conftest import scene_path
 
 
 @pytest.mark.parametrize("mode", ["none", "default"])
+@pytest.mark.slow
 def test_worlds_in_one_episode_equal_single_runs(mode):
     scene = load_scene(scene_path("fig4_two_walkers")).scene
     scene = replace(scene, sim=replace(scene.sim, duration=6.0))

@@ -18,6 +18,9 @@ from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
 from tests.learn.conftest import learned
 
+#: The slow tier (tests/conftest.py): learning every guiding style (~20 s) and the traffic styles on five scenes.
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def styles():

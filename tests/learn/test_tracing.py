@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from ispace_viz.core.engine import run_episodes
 from ispace_viz.core.geometry import EllipseArrays, signed_distances
@@ -24,6 +25,7 @@ def test_start_poses_and_split():
     assert len(split_starts(1, 0.25)[1]) == 0
 
 
+@pytest.mark.slow
 def test_traced_targets_are_the_observed_motion():
     scene = load_scene(scene_path("two_ellipses_passage")).scene
     runs = run_episodes(scene, sliding_controller(scene), start_poses(scene, 2, seed=0))

@@ -63,6 +63,7 @@ def nearest_sides(path: np.ndarray, scene: Scene, near_m: float = 0.8) -> tuple[
 
 
 @pytest.mark.parametrize("habit", ["keep-left", "keep-right"])
+@pytest.mark.slow
 def test_traffic_habit_keeps_walls_and_zones_on_its_side(habit):
     """Along a corridor past a zone, the nearby wall or zone is on the kept side in ≥ 80% of steps."""
     obstacle = SecurityEllipse.make((6.0, 1.6), (0.6, 0.4))
@@ -79,6 +80,7 @@ def test_traffic_habit_keeps_walls_and_zones_on_its_side(habit):
 
 
 @pytest.mark.parametrize("habit", HABITS)
+@pytest.mark.slow
 def test_walker_bodies_never_overlap_obstacles(habit):
     base = load_scene(scene_path("cluttered_room")).scene
     starts = [base.robot.start, (base.goal[0], base.robot.start[1]), (base.robot.start[0], base.goal[1])]
@@ -99,6 +101,7 @@ def test_walker_bodies_never_overlap_obstacles(habit):
 
 
 @pytest.mark.parametrize("habit", HABITS)
+@pytest.mark.slow
 def test_observation_recognises_the_habit(habit):
     sc = corridor(habit, 4.0)
     for seed in (0, 1):

@@ -23,6 +23,7 @@ def _bbox_margin(e, W, D) -> float:
 
 @pytest.mark.parametrize("spec", [SPEC, FamilySpec(count=25, seed=3, room=(6.0, 5.0), zones=(0, 4),
                                                    axes=(0.2, 0.9), gap=0.25)])
+@pytest.mark.slow
 def test_every_family_scene_is_valid(spec):
     counts = set()
     for i in range(spec.count):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from ispace_viz.study.output import ROW_KEYS, flat_rows, plot_rows, write_rows
 
 
@@ -25,6 +27,7 @@ def test_flat_rows_one_column_per_varied_key_then_the_outcomes(tmp_path):
     assert lines[1].startswith('saturated,0.0,"[1.0, 0.5]",2,10,0.5,')
 
 
+@pytest.mark.slow
 def test_plot_writes_the_figure_in_the_named_format(tmp_path):
     fig = plot_rows(str(tmp_path / "s.png"), "study", ROWS)
     plot_rows(str(tmp_path / "s.pdf"), "study", ROWS)

@@ -6,11 +6,16 @@ import os
 import random
 import signal
 
+import pytest
+
 from ispace_viz.study.runner import aggregate, run_study
 from ispace_viz.study.spec import loads_study
 from ispace_viz.study.tasks import run_task, study_tasks
 from tests.study.cluster import external_cluster
 from tests.study.tiny import tiny_study
+
+#: The slow tier (tests/conftest.py): real Dask clusters (scheduler and worker processes).
+pytestmark = pytest.mark.slow
 
 TINY = tiny_study("tiny", count=3, seed=11, duration_s=8.0)
 

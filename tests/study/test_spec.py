@@ -95,6 +95,7 @@ def test_set_and_vary_use_the_run_set_machinery_on_scene_files():
 
 
 @pytest.mark.parametrize("name", ["boundary_layer", "zone_counts"])
+@pytest.mark.slow
 def test_shipped_studies_build_valid_scenes_without_warnings(name):
     from ispace_viz.study.spec import load_study
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from ispace_viz.core.batch import END_REASONS, rollout, start_grid
 from ispace_viz.study.spec import loads_study
@@ -10,6 +11,7 @@ from ispace_viz.study.tasks import run_task, study_tasks
 from tests.conftest import ROOT
 
 
+@pytest.mark.slow
 def test_run_task_counts_the_batch_sweep_of_its_scene():
     study = loads_study('[scenes]\nfiles = ["scenes/two_ellipses_passage.toml"]\n[sweep]\ngrid = 4\nheadings = 2\n'
                         '[set]\n"sim.duration" = 10.0\n[vary]\n"field.boundary_layer" = [0.0, 0.3]\n', "s.toml", base=ROOT)
