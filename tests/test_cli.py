@@ -114,3 +114,4 @@ def test_ci_runs_the_readme_test_command():
           if line.strip() and not line.lstrip().startswith("#")]
     assert ci[-1] == readme_cmd
     assert re.match(r"ruff check \. && python -m pytest$", readme_cmd)
+    assert 'python -m pytest -m "not slow"' in setup  # the fast tier (tests/conftest.py), named beside it
