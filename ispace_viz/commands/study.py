@@ -56,6 +56,11 @@ HEADS = {"scenes": "scenes", "starts": "starts", "reached_share": "reached", "en
          "detour_median": "detour\nmedian", "detour_max": "detour\nworst", "min_clearance": "min\nclearance m"}
 
 
+#: The table's outcome columns: :data:`ROW_KEYS` but the worst detour (in the JSON, CSV and figure;
+#: the table keeps to 100 columns with the median).
+TABLE_KEYS = tuple(k for k in ROW_KEYS if k != "detour_max")
+
+
 def _param_head(key: str) -> str:
     """A varied key as a column head, on two lines after its last dot ("field." over "boundary_layer")."""
     table_name, dot, name = key.rpartition(".")
@@ -69,8 +74,8 @@ def report_text(res: StudyResult, study_path: str) -> str:
     :data:`~ispace_viz.commands.tables.WIDTH`, the sets are numbered and listed above it instead.
     """
     keys = list(res.rows[0]["params"]) if res.rows else []
-    outcomes = [[_fmt(k, r[k]) for k in ROW_KEYS] for r in res.rows]
-    heads, right = [HEADS[k] for k in ROW_KEYS], ["right"] * len(ROW_KEYS)
+    outcomes = [[_fmt(k, r[k]) for k in TABLE_KEYS] for r in res.rows]
+    heads, right = [HEADS[k] for k in TABLE_KEYS], ["right"] * len(TABLE_KEYS)
     body = [[str(r["params"][k]) for k in keys] + o for r, o in zip(res.rows, outcomes, strict=True)]
     text = table([*map(_param_head, keys), *heads], body, ["left"] * len(keys) + right)
     if width(text) > WIDTH:

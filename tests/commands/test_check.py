@@ -9,6 +9,8 @@ from ispace_viz.scene import SceneError, loads_scene
 from tests.conftest import run_cli
 from tests.test_scene import BASE
 
+pytestmark = pytest.mark.slow  # ispace-viz in a subprocess (tests/conftest.py, rule 2)
+
 #: Three mistakes in different tables, none read by another's check.
 THREE = {"speed = 0.5": 'speed = "fast"', "dt = 0.01": "dt = -0.01", "axes = [0.8, 0.5]": "axes = [0.8, -0.5]"}
 THREE_KEYS = ("robot.speed: must be a number", "obstacle[1].axes: must be two positive numbers",

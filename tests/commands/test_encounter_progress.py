@@ -6,9 +6,13 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from ispace_viz.commands.encounter import format_guesses
 from ispace_viz.commands.tables import WIDTH
 from tests.conftest import run_cli, scene_path
+
+pytestmark = pytest.mark.slow  # ispace-viz in a subprocess (tests/conftest.py, rule 2)
 
 SCENE = str(scene_path("fig4_two_walkers"))
 STAGES = ("observing the walkers", "predict = none", "predict = default", "predict = habit", "done")

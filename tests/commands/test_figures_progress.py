@@ -5,7 +5,11 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from tests.conftest import run_cli
+
+pytestmark = pytest.mark.slow  # ispace-viz in a subprocess (tests/conftest.py, rule 2)
 
 ONLY = ("--only", "fig5_scan", "fig8_boundary_layer")
 

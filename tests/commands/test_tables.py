@@ -8,6 +8,8 @@ from ispace_viz.commands.tables import WIDTH, table, width, wrap
 from tests.conftest import run_cli, scene_path
 from tests.study.tiny import tiny_study
 
+pytestmark = pytest.mark.slow  # ispace-viz in a subprocess (tests/conftest.py, rule 2)
+
 
 def test_table_is_plain_aligned_text():
     text = table(["", "teacher", "PBG"], [["mean deviation m", "0", "0.008"], ["goal reached", "20.4 s", "-"]])

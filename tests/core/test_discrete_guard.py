@@ -61,6 +61,7 @@ def test_the_substeps_keep_the_discrete_law_in_its_continuous_regime():
     assert integration_substeps(replace(p, law="paper"), 0.5, 0.5, 0.01) == 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kw", [dict(speed=2.0, dt=0.05, wheelbase=0.1), dict(speed=2.0, dt=0.05, wheelbase=1.5),
                                 dict(epsilon=0.005), dict(speed=2.0, dt=0.05, epsilon=0.005)],
                          ids=["v2-dt05-L01", "v2-dt05-L15", "eps-min", "v2-dt05-eps-min"])
@@ -69,11 +70,13 @@ def test_cause_1_fast_robot_and_large_step_arrive(kw):
     check_all_arrive(settings(random_scene(3), **kw))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("deg", [5.0, 45.0])
 def test_cause_2_small_amplitude_does_not_stall_on_the_switching_line(deg):
     check_all_arrive(settings(random_scene(12), amplitude=np.radians(deg)))
 
 
+@pytest.mark.slow
 def test_cause_2_the_traced_cluttered_room_start_arrives():
     """θ₀ = 45° from (8.25, 6.875) heading 0 on cluttered_room moved 3 mm in 80 s before: the
     barrier's side, sign(θ_law), flipped every step and the robot pivoted on the spot."""
@@ -113,6 +116,7 @@ def test_cause_3_the_integrated_step_is_checked_exactly():
     assert abs(out[0]) == pytest.approx(np.pi / 2) and out[0] > 0  # turns left, away from the line
 
 
+@pytest.mark.slow
 def test_cause_3_and_4_large_barrier_rate_and_step_never_enter():
     """γ = 40 /s with dt = 0.05 s (γ·dt = 2: 80 of 244 starts entered before); the barrier runs
     with γh ≤ ½ and the exact step check."""

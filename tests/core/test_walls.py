@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from ispace_viz.core.field.navigation import build_field
 from ispace_viz.core.field.walls import goal_image, image_wall_field, room_walls, wall_field
@@ -75,6 +76,7 @@ def test_wall_field_is_the_goals_sink_and_the_open_plane_away_from_zones():
     assert s["reached_goal"] and s["detour"] < 1.001  # (measured 1.00009)
 
 
+@pytest.mark.slow
 def test_a_corner_goal_and_a_zone_near_a_wall_from_every_start():
     """Goal 0.3 m from two margin lines, a zone 0.1 m from the bottom line next to it: from a grid
     of every free cell × 4 headings plus starts facing the walls, on the saddle axis and grazing
@@ -91,6 +93,7 @@ def test_a_corner_goal_and_a_zone_near_a_wall_from_every_start():
     assert not res.entered_zone.any() and not np.any(res.end_code == LEFT_ROOM)
 
 
+@pytest.mark.slow
 def test_random_rooms_with_zones_near_walls_keep_the_open_planes_times():
     """The walls cost (almost) no time: on the two random rooms (of 14) where walls cost the most
     — zones 0.08–0.4 m from a wall, where the blend with the line's field acts — the median and
@@ -107,6 +110,7 @@ def test_random_rooms_with_zones_near_walls_keep_the_open_planes_times():
         assert np.median(t_w) / np.median(t_o) < 1.05 and t_w.max() / t_o.max() < 1.05, sc.name
 
 
+@pytest.mark.slow
 def test_the_image_construction_bent_paper_fig9_and_the_goals_sink_does_not():
     """Regression for the field it replaced: with the goal's images across the lines, the field at
     paper_fig9's start points 40° away from the open plane's direction (its teacher turned 40° in
