@@ -106,16 +106,19 @@ def test_validation_rule_cli_exit_2_one_line(tmp_path, name):
 
 
 @pytest.mark.slow
-def test_valid_base_and_overlap_warning(tmp_path):
+def test_valid_base_and_overlapping_zones_refused(tmp_path):
+    """Overlapping security zones break the no-entry guarantee (docs/maths.md §From every start):
+    refused with one line naming both zones, by the loader and by `check` (exit 2)."""
     ok = loads_scene(BASE, "base.toml")
     assert ok.warnings == () and len(ok.scene.obstacles) == 2
     overlap = BASE.replace("center = [2.0, 6.0]", "center = [5.5, 4.2]")
-    loaded = loads_scene(overlap, "overlap.toml")
-    assert any("overlap" in w for w in loaded.warnings)
+    with pytest.raises(SceneError) as e:
+        loads_scene(overlap, "overlap.toml")
+    assert "obstacle[0]" in str(e.value) and "obstacle[1]" in str(e.value) and "overlap" in str(e.value)
     path = tmp_path / "overlap.toml"
     path.write_text(overlap)
     res = run_cli("check", str(path))
-    assert res.returncode == 0 and "overlap" in res.stderr
+    assert res.returncode == 2 and "overlap" in res.stderr and len(res.stderr.strip().splitlines()) == 1
 
 
 def test_name_defaults_to_file_stem(tmp_path):

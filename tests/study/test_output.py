@@ -11,6 +11,7 @@ def _row(law: str, delta: float, reached: float) -> dict:
     return {"params": {"controller.law": law, "field.boundary_layer": delta, "obstacle.0.axes": [1.0, 0.5]},
             "scenes": 2, "starts": 10, "reached_share": reached, "entered_share": 0.0,
             "left_room_share": 0.0, "timeout_share": 1.0 - reached, "time_to_goal_median": None if reached == 0 else 9.5,
+            "detour_median": None if reached == 0 else 1.02, "detour_max": None if reached == 0 else 1.3,
             "min_clearance": 0.25}
 
 

@@ -31,7 +31,8 @@ def test_rows_do_not_depend_on_the_order_results_arrive():
     assert [r["params"] for r in rows] == [{"field.boundary_layer": 0.0}, {"field.boundary_layer": 0.3}]
     for r in rows:
         assert set(r) == {"params", "scenes", "starts", "reached_share", "entered_share", "left_room_share",
-                          "timeout_share", "time_to_goal_median", "min_clearance"}
+                          "timeout_share", "time_to_goal_median", "detour_median", "detour_max", "min_clearance"}
+        assert r["detour_median"] >= 1.0 and r["detour_max"] >= r["detour_median"]  # ≥ the straight line
         assert r["scenes"] == 3 and r["starts"] == sum(x.starts for x in results if x.param_index == 0)
         assert abs(r["reached_share"] + r["left_room_share"] + r["timeout_share"] - 1.0) < 1e-12
 
