@@ -14,6 +14,8 @@ import importlib
 import inspect
 import pkgutil
 import re
+import subprocess
+import sys
 
 import pytest
 
@@ -176,3 +178,13 @@ def test_the_cited_headings_exist():
             found += 1
             assert any(h.startswith(head) for h in heads[doc]), (rel, doc, head)
     assert found > 40
+
+
+@pytest.mark.slow
+def test_the_readme_numbers_come_from_the_docs_command():
+    """A sample of the README's generated blocks equals a fresh run (scripts/docs_numbers.py --check;
+    timing lines aside): the `run` example and Compare's A/B lines."""
+    res = subprocess.run([sys.executable, "scripts/docs_numbers.py", "--check", "--only", "run", "--only",
+                          "compare-lines", "--only", "map-line"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert res.stdout.count(": same") == 3

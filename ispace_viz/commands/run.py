@@ -72,7 +72,10 @@ def main(args: argparse.Namespace) -> int:
     det = "" if s["detour"] is None else f", detour {s['detour']:.3f} × the straight line"
     print(f"path           {s['path_length']:.2f} m in {s['steps']} steps  (dt {scene.sim.dt:g} s){det}")
     print(f"switching      {s['switch_count']} sign changes of sat/sign(σ), heading TV {s['heading_tv']:.2f} rad")
-    print(f"reaching       {rt}  (bound {s['reaching_time_bound']:.3f} s)")
+    if s["reaching_time"] == 0.0:
+        print("reaching       |σ| ≤ 1° from the start (the robot set off along the field; no reaching phase)")
+    else:
+        print(f"reaching       {rt}  (bound {s['reaching_time_bound']:.3f} s, docs/maths.md §Sliding-mode tracking)")
     print(f"q              {', '.join(f'{q:.4f}' for q in s['q']) or '-'}   δ used {s['boundary_layer_used']:.3g} m")
     if extra:
         w = ", ".join(f"{'reached' if x['reached_goal'] else 'not reached'} / {x['min_distance']:.2f} m"
