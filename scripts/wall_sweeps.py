@@ -6,7 +6,10 @@ Each scene is swept twice from the same starts (`ispace-viz sweep --grid N --hea
 starts chosen with the walls' margin): with its walls (the field of the margin lines, the goal's
 sink) and with ``room.walls = false`` (the open plane). Printed as a Markdown table: reached,
 entered a zone, left the room; the median and slowest time to goal with walls and on the open
-plane and their change; the detour (path length / straight line, median and worst) with walls.
+plane and their change; the detour (path length / straight line to the goal circle, median and
+worst) with walls; and, from docs/data/walls_before.json (the same sweeps measured at 6c555df, whose
+walls' field was the goal's sink plus its mirror image across each line), the median and slowest
+time to goal before.
 The goal of issue 19: 0 entered, 0 left, ≥ 98% reached, median within 3% and slowest within 5%.
 """
 
@@ -20,7 +23,9 @@ from ispace_viz.commands.sweep import summarize_sweep
 from ispace_viz.core.run.batch import rollout, start_grid
 from ispace_viz.scene import load_scene
 
-SCENES = sorted(Path(__file__).resolve().parents[1].joinpath("scenes").glob("*.toml"))
+ROOT = Path(__file__).resolve().parents[1]
+SCENES = sorted(ROOT.joinpath("scenes").glob("*.toml"))
+BEFORE = ROOT / "docs" / "data" / "walls_before.json"
 
 
 def pct(v: float | None) -> str:
@@ -38,10 +43,11 @@ def main() -> None:
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     ap.add_argument("--json", action="store_true", help="one JSON object per scene instead of the table")
     a = ap.parse_args()
+    before = json.loads(BEFORE.read_text())["scenes"] if BEFORE.is_file() else {}
     if not a.json:
-        print("| scene | starts | reached | entered | left room | median t walls / open | Δ | "
-              "slowest t walls / open | Δ | detour median / worst |")
-        print("|---|---|---|---|---|---|---|---|---|---|")
+        print("| scene | starts | reached | entered | left room | median t walls / open | Δ | before (image walls) | "
+              "slowest t walls / open | Δ | before | detour median / worst |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for path in SCENES:
         sc = load_scene(path, a.overrides).scene
         if sc.walkers:
@@ -58,9 +64,12 @@ def main() -> None:
         tm, om = s["time_to_goal_median"], o["time_to_goal_median"]
         tx, ox = s["time_to_goal_max"], o["time_to_goal_max"]
         det = "–" if s["detour_median"] is None else f"{s['detour_median']:.3f} / {s['detour_max']:.3f}"
+        b = before.get(path.stem) if not a.overrides else None
+        bm = "–" if b is None else f"{b['time_to_goal_median']:.2f} s ({change(b['time_to_goal_median'], om)})"
+        bx = "–" if b is None else f"{b['time_to_goal_max']:.2f} s ({change(b['time_to_goal_max'], ox)})"
         print(f"| {path.stem} | {s['starts']} | {pct(s['reached_share'])} | {pct(s['entered_share'])} | "
-              f"{pct(e['left_room'])} | {tm:.2f} / {om:.2f} s | {change(tm, om)} | {tx:.2f} / {ox:.2f} s | "
-              f"{change(tx, ox)} | {det} |", flush=True)
+              f"{pct(e['left_room'])} | {tm:.2f} / {om:.2f} s | {change(tm, om)} | {bm} | {tx:.2f} / {ox:.2f} s | "
+              f"{change(tx, ox)} | {bx} | {det} |", flush=True)
 
 
 
