@@ -1,9 +1,9 @@
 """The Intelligent Space with walkers: the robot's field rebuilt from the walkers' current zones.
 
 :class:`WalkerController` is an engine controller (:mod:`ispace_viz.core.run.engine`: moving zones
-belong in a controller, which is given t every step). At each step it first advances the walkers
-to t (:class:`~ispace_viz.learn.walkers.Crowd`, reacting to the robot where it is), then presents
-each walker to the robot's field by the scene's ``[space] predict`` mode (SPEC §10):
+belong in a controller, which is given t every step). At each step it first advances the walkers to
+t (:class:`~ispace_viz.learn.walkers.Crowd`, reacting to the robot where it is), then presents each
+walker to the robot's field by the scene's ``[space] predict`` mode (README §Walkers with habits):
 
 - ``none`` — the walker's current personal-space ellipse;
 - ``default`` — one ellipse covering its path predicted under the traffic rule (keeps right);
@@ -20,6 +20,7 @@ walkers' record and the body-to-body distances (collisions are body-disc overlap
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -247,10 +248,12 @@ class WalkerRun:
 
 
 def run_worlds(scene: Scene, ctrl: WalkerController, starts: Array, record: str = "outcome",
-               cancel: threading.Event | None = None) -> list[WalkerRun]:
+               cancel: threading.Event | None = None,
+               progress: Callable[[float, int], None] | None = None) -> list[WalkerRun]:
     """Run K robots from starts (K, 3), robot k among world k's walkers, on the engine (one episode;
-    a set ``cancel`` raises :class:`~ispace_viz.core.run.engine.Cancelled`)."""
-    ep = Episode(scene, ctrl, starts, record, cancel=cancel)
+    a set ``cancel`` raises :class:`~ispace_viz.core.run.engine.Cancelled`; ``progress(fraction,
+    robots running)`` as :class:`~ispace_viz.core.run.engine.Episode` calls it)."""
+    ep = Episode(scene, ctrl, starts, record, cancel=cancel, progress=progress)
     ctrl.episode = ep
     ep.run()
     trajs = ep.trajectories() if record == "trajectory" else [None] * ctrl.K

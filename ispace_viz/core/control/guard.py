@@ -1,6 +1,7 @@
-"""No entry, no stall: the guards of the steering law (SPEC §9), vectorized over robots.
+"""No entry, no stall: the guards of the steering law (docs/maths.md §From every start), vectorized over robots.
 
-Three pieces, each optional through ``ControllerParams.guard`` (off = the plain law of SPEC §5):
+Three pieces, each optional through ``ControllerParams.guard`` (off = the plain law of
+docs/maths.md §Sliding-mode tracking):
 
 - :func:`clamp_steering` — a steered front wheel stays within ±π/2 (at ±π/2 the tricycle turns
   in place). Without it θ = φ̃ + θ₀ sat(σ/ε) reaches ±π and cos θ < 0 drives the robot against
@@ -35,7 +36,7 @@ _SQRT_HALF = np.sqrt(0.5)
 
 
 def clamp_steering(theta: Array) -> Array:
-    """θ clipped to the wheel's range [−π/2, π/2] (SPEC §9)."""
+    """θ clipped to the wheel's range [−π/2, π/2] (docs/maths.md §From every start)."""
     return np.clip(theta, -_HALF_PI, _HALF_PI)
 
 
@@ -120,7 +121,7 @@ def verify_step(theta: Array, x: Array, y: Array, phi: Array, v: Array, wheelbas
 
 def saddle_escape(rho: Array, jac: Array, points: Array, goal: tuple[float, float], normal: Array,
                   tangent: Array, sideways: Array, saddle: Array, ratio: float) -> tuple[Array, Array, Array]:
-    """The desired direction field near stagnation points, and its Jacobian (SPEC §9).
+    """The desired direction field near stagnation points, and its Jacobian (docs/maths.md §From every start).
 
     Args:
         rho: (N, 2) ρ of the navigation field; jac: (N, 2, 2) its Jacobian.

@@ -1,4 +1,4 @@
-"""Tricycle kinematics with a driven, steered front wheel (paper eq 7, Fig 2; SPEC §1).
+"""Tricycle kinematics with a driven, steered front wheel (paper eq 7, Fig 2; docs/maths.md §Robot).
 
 State (x, y, φ) of the rear-axle centre; inputs: signed front-wheel speed v and steering
 angle θ; wheelbase L:
@@ -15,7 +15,7 @@ import numpy as np
 
 Array = np.ndarray
 
-#: Below this |ω dt| the arc is integrated as a straight segment (SPEC §1).
+#: Below this |ω dt| the arc is integrated as a straight segment (docs/maths.md §Robot).
 STRAIGHT_EPS = 1e-9
 
 
@@ -28,7 +28,7 @@ def tricycle_rates(phi: Array, v: Array, theta: Array, wheelbase: float) -> tupl
 def tricycle_step(
     x: Array, y: Array, phi: Array, v: Array, theta: Array, wheelbase: float, dt: float
 ) -> tuple[Array, Array, Array]:
-    """Advance the pose by dt along the exact constant-(v, θ) arc (SPEC §1)."""
+    """Advance the pose by dt along the exact constant-(v, θ) arc (docs/maths.md §Robot)."""
     u = v * np.cos(theta)
     omega = v * np.sin(theta) / wheelbase
     dphi = omega * dt

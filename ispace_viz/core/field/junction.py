@@ -1,9 +1,10 @@
-"""Closest-zone switching and its blends (SPEC §4, §8; paper Fig 8b): pair, triple and junction blends.
+"""Closest-zone switching and its blends (docs/maths.md §Several zones, §Walls; paper Fig 8b): pair,
+triple and junction blends.
 
-Every boundary of a scene — the K security ellipses, then the room's four wall lines (SPEC §8) —
+Every boundary of a scene — the K security ellipses, then the room's four wall lines (docs/maths.md §Walls) —
 has its own harmonic field. :func:`blend_closest` mixes the two closest boundaries' fields across
-the boundary layer of width δ (SPEC §4); where a third boundary is within δ of the second
-(:func:`third_zone`), :func:`junction_blend` replaces that by the symmetric blend over every
+the boundary layer of width δ (docs/maths.md §Several zones); where a third boundary is within δ
+of the second (:func:`third_zone`), :func:`junction_blend` replaces that by the symmetric blend over every
 boundary, which stays continuous where three or more meet. Everything is vectorized over points
 and works in place on the caller's ρ, J and λ arrays.
 """
@@ -38,7 +39,7 @@ class BlendBoundaries(Protocol):
 
 
 def smoothstep(u: Array) -> tuple[Array, Array]:
-    """s(u) = ½ + (3u − u³)/4 on |u| ≤ 1 (0 below, 1 above) and s'(u) (SPEC §4).
+    """s(u) = ½ + (3u − u³)/4 on |u| ≤ 1 (0 below, 1 above) and s'(u) (docs/maths.md §Several zones).
 
     u³ is u·u·u (as the compiled kernels compute it; numpy's power loop rounds differently).
     """
@@ -50,7 +51,8 @@ def smoothstep(u: Array) -> tuple[Array, Array]:
 
 def blend_closest(f: BlendBoundaries, p: Array, z: Array, d1: Array, d2: Array, k1: Array, k2: Array,
                   n1: Array, n2: Array, third: tuple | None) -> tuple[Array, Array, Array]:
-    """ρ, J and λ of the closest-zone switching with the boundary-layer blend (SPEC §4), at N points.
+    """ρ, J and λ of the closest-zone switching with the boundary-layer blend at N points
+    (docs/maths.md §Several zones).
 
     ρ = (1 − λ) ρ₁ + λ ρ₂, J = (1 − λ) J₁ + λ J₂ + (ρ₂ − ρ₁) ∇λᵀ with λ = s((d₁ − d₂)/δ); then
     the junction points (:func:`third_zone`). ``third`` as :func:`third_zone` takes it.
@@ -100,7 +102,8 @@ def _blend_closest_numpy(f: BlendBoundaries, p: Array, z: Array, d1: Array, d2: 
 
 
 def boundary_derivatives(f: BlendBoundaries, z: Array, k: Array) -> tuple[Array, Array]:
-    """F, F' of boundary k's own field at z: zone k < K (SPEC §3) or wall k − K (SPEC §8)."""
+    """F, F' of boundary k's own field at z: zone k < K (docs/maths.md §One zone's field) or wall
+    k − K (docs/maths.md §Walls)."""
     K = len(f.ellipses)
     if f.walls is None:
         return _zone_derivatives(z, f.zones.take(k))[:2]
@@ -125,8 +128,8 @@ def third_zone(f: BlendBoundaries, p: Array, z: Array, idx: Array, d1: Array, d2
     The two-closest blend alone switches its partner zone abruptly where d₂ = d₃ inside the
     boundary layer (a jump of ρ at triple junctions that stalls a robot there). The weights
     w_k = Π_{j≠k} s((d_j − d_k)/δ), normalised, are symmetric in the zones, hence continuous
-    everywhere; they equal (1 − λ, λ) of SPEC §4 wherever the third zone is δ farther than
-    the second, so only these points change. A wall is a boundary like any zone here (a zone
+    everywhere; they equal the pair's (1 − λ, λ) (docs/maths.md §Several zones) wherever the third
+    zone is δ farther than the second, so only these points change. A wall is a boundary like any zone here (a zone
     near a corner meets two walls).
 
     ``third``: with walls, (d3, k3, n3, k1e, k2e) per point — the third closest among the two

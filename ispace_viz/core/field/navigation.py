@@ -1,9 +1,10 @@
-"""Harmonic navigation fields of elliptical security zones (SPEC §2–4, paper eq 8–10, Fig 8).
+"""Harmonic navigation fields of elliptical security zones (paper eq 8–10, Fig 8; docs/maths.md
+§One zone's field, §Several zones).
 
 One zone's field (the Joukowski map, equivalent point placement) is :mod:`ispace_viz.core.field.zones`;
 the closest-zone switching on σ_eq = d₁ − d₂ with its boundary-layer and junction blends is
 :mod:`ispace_viz.core.field.junction`. Here: the scene's field (:class:`NavigationField`, built by
-:func:`build_field`, with the room's walls as boundaries, SPEC §8) and its gradient lines.
+:func:`build_field`, with the room's walls as boundaries, docs/maths.md §Walls) and its gradient lines.
 All evaluations are vectorized over arrays of points.
 """
 
@@ -107,7 +108,7 @@ def _goal_only(z: Array, goal: complex) -> tuple[Array, Array]:
 
 @dataclass(frozen=True)
 class NavigationField:
-    """The field of a whole scene: K zones around one goal, switched and blended (SPEC §4).
+    """The field of a whole scene: K zones around one goal, switched and blended (docs/maths.md §Several zones).
 
     Build with :func:`build_field`. Immutable: a parameter change builds a new one (cheap).
     """
@@ -120,7 +121,7 @@ class NavigationField:
     boundary_layer_requested: float
     min_gap: float  # smallest gap between non-overlapping boundaries (zones, margin lines; inf if none)
     overlapping: tuple[tuple[int, int], ...]
-    walls: RoomWalls | None = None  # the room's margin lines as boundaries (SPEC §8); None: open plane
+    walls: RoomWalls | None = None  # the room's margin lines as boundaries (docs/maths.md §Walls); None: open plane
     wall_overlaps: tuple[tuple[int, int], ...] = ()  # (zone, wall) pairs whose gap is ≤ 0
 
     @property
@@ -265,7 +266,7 @@ def build_field(
     Args:
         ellipses, goal, q, boundary_layer: the zones, the goal, q (None: equivalent point
             placement per zone) and the requested δ, m.
-        room: (W, D) to bound the field by the room's walls (SPEC §8); None: the open plane.
+        room: (W, D) to bound the field by the room's walls (docs/maths.md §Walls); None: the open plane.
         wall_margin: m, the walls' security distance (their boundary lines are this far inside).
 
     The gaps that clamp δ are zone–zone, zone–wall line and between opposite wall lines; two

@@ -1,7 +1,7 @@
 """Ellipse geometry of the security zones: signed distance, outward normal, inside test, rays.
 
 Everything here is vectorized over points (and over ellipses where it says so). The signed
-distance is Eberly's formulation (SPEC §4), in :mod:`ispace_viz.core.geometry.eberly`.
+distance is Eberly's formulation (docs/maths.md §Several zones), in :mod:`ispace_viz.core.geometry.eberly`.
 """
 
 from __future__ import annotations
@@ -62,12 +62,12 @@ class SecurityEllipse:
 
     @property
     def focal_c(self) -> float:
-        """c = √(a² − b²), half the focal distance (SPEC §3)."""
+        """c = √(a² − b²), half the focal distance (docs/maths.md §One zone's field)."""
         return float(np.sqrt(max(self.a * self.a - self.b * self.b, 0.0)))
 
     @property
     def r0(self) -> float:
-        """Radius (a + b)/2 of the Joukowski pre-image circle (SPEC §3)."""
+        """Radius (a + b)/2 of the Joukowski pre-image circle (docs/maths.md §One zone's field)."""
         return 0.5 * (self.a + self.b)
 
     def body(self) -> SecurityEllipse:

@@ -1,4 +1,4 @@
-"""Gaps between security zones: what clamps the boundary layer δ (SPEC §4) and flags overlaps.
+"""Gaps between security zones: what clamps the boundary layer δ (docs/maths.md §Several zones) and flags overlaps.
 
 :func:`ispace_viz.core.field.navigation.build_field` clamps δ to 95% of the smallest gap between two zones'
 boundaries and lists the pairs that overlap (gap ≤ 0). The gap of a pair is *sampled*

@@ -1,4 +1,4 @@
-"""Scalar twins of the steering guards (SPEC §9) for the one live robot, on Python floats.
+"""Scalar twins of the steering guards (docs/maths.md §From every start) for the one live robot, on Python floats.
 
 Each function mirrors one of :mod:`ispace_viz.core.control.guard`, formula for formula (with
 :func:`ispace_viz.core.control.guard.escape_frame` inlined into the escape), and is tested against it in

@@ -20,8 +20,9 @@ scalar twin (this module)           vectorized source of truth
 
 The field's twins live in :mod:`ispace_viz.core.scalar.field` (re-exported here). Also:
 :meth:`ScalarField.boundary_derivatives` twins ``NavigationField._boundary_derivatives``
-(a zone's or a wall's field, SPEC §8), and :mod:`ispace_viz.core.scalar.guard` holds the twins of
-the steering guards of :mod:`ispace_viz.core.control.guard` (SPEC §9). The constants are read from a
+(a zone's or a wall's field, docs/maths.md §Walls), and :mod:`ispace_viz.core.scalar.guard` holds the twins of
+the steering guards of :mod:`ispace_viz.core.control.guard` (docs/maths.md §From every start).
+The constants are read from a
 built :class:`NavigationField` and :class:`Scene`. Anything outside
 the generic case (a division by zero at an ellipse centre or a focal point) raises
 :class:`FastPathUnavailable`, and the caller computes that step with the vectorized kernel.
@@ -166,7 +167,8 @@ class ScalarController:
 
 def tricycle_step_scalar(x: float, y: float, phi: float, v: float, theta: float, wheelbase: float,
                          dt: float) -> tuple[float, float, float]:
-    """Exact constant-(v, θ) arc over dt (twin of :func:`ispace_viz.core.control.robot.tricycle_step`, SPEC §1)."""
+    """Exact constant-(v, θ) arc over dt (twin of :func:`ispace_viz.core.control.robot.tricycle_step`;
+    docs/maths.md §Robot)."""
     u = v * math.cos(theta)
     omega = v * math.sin(theta) / wheelbase
     dphi = omega * dt
