@@ -79,7 +79,7 @@ def row_startup(quick: bool) -> Row:
 LIVE_SCALE, LIVE_DT_S = 10.0, 0.001
 LIVE_NEEDED = LIVE_SCALE / LIVE_DT_S
 
-# Runs in a subprocess: the real SandboxApp on a real viser server, its own loop thread pushing
+# Runs in a subprocess: the real live sandbox (a Session) on a real viser server, its own loop thread pushing
 # pose/trail/status/plots/scan as in the browser, one websocket client connected (the parent).
 _LIVE_DRIVER = r"""
 import json, sys, time
@@ -113,7 +113,7 @@ print(json.dumps({"steps": (t1 - t0) / %(dt)r, "wall": w1 - w0, "cpu": c1 - c0, 
 def row_live_loop(quick: bool) -> Row:
     """The sandbox's real-time loop at time scale 10×, dt 1 ms: steps/s it sustains vs 10,000 needed."""
     row = Row(f"live loop headroom, time scale {LIVE_SCALE:g}×, dt {LIVE_DT_S * 1e3:g} ms",
-              "SandboxApp loop (steps + pushes + status + scan, 1 client)", f"{LIVE_NEEDED:,.0f} steps/s needed",
+              "LiveSandbox loop (steps + pushes + status + scan, 1 client)", f"{LIVE_NEEDED:,.0f} steps/s needed",
               "sustains ≥ 10,000 steps/s", unit="steps/s", higher_is_better=True)
     reason = _missing("ispace_viz.app.serve.factory", "issue 9, branch structure")
     if reason:

@@ -155,7 +155,7 @@ def test_the_product_cites_its_own_docs_not_spec():
     """Every reference reads "docs/maths.md §Walls" (a heading of the product's own docs), never
     "SPEC §8"."""
     texts = _product_texts()
-    assert "README.md" in texts and "ispace_viz/app/status.py" in texts and "ispace_viz/core/field/walls.py" in texts
+    assert "README.md" in texts and "ispace_viz/app/live/status.py" in texts and "ispace_viz/core/field/walls.py" in texts
     token = re.compile(r"\bSPEC\b")
     hits = [f"{rel}:{n}: {line.strip()}" for rel in texts
             for n, line in enumerate((ROOT / rel).read_text(encoding="utf-8").splitlines(), 1) if token.search(line)]

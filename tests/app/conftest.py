@@ -1,4 +1,4 @@
-"""Fixtures for the sandbox tests: a real SandboxApp on a real ViserServer (port 0), paused."""
+"""Fixtures for the sandbox tests: a real session (build_app) on a real ViserServer (port 0), paused."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The input gate: pure verdicts, and every hostile value of issue 14 against a real SandboxApp."""
+"""The input gate: pure verdicts, and every hostile value of issue 14 against a real session."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def test_choice_and_flag():
     assert gate.flag("Show trail", "yes").refused
 
 
-# ---- against a real SandboxApp on a real viser server (port 0) ------------------------------
+# ---- against a real session on a real viser server (port 0) ------------------------------
 
 #: (control, how to find its handle, hostile value, the value the control must show afterwards)
 HOSTILE = [

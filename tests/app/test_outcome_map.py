@@ -1,5 +1,5 @@
 """The outcome map: the same numbers as the batch engine, cells folded worst-first, and the Map
-folder on a real SandboxApp (worker, Cancel, click → start pose, stale on a scene change)."""
+folder on a real session (worker, Cancel, click → start pose, stale on a scene change)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The Learn & replay panel on a real SandboxApp: learning through the GUI handles, the Timeline,
+"""The Learn & replay panel on a real session: learning through the GUI handles, the Timeline,
 overlay, staleness, save / load and the way back to the live sandbox."""
 
 from __future__ import annotations

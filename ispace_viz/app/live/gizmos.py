@@ -47,7 +47,7 @@ class Gizmos:
 
     Args:
         target: where the gizmos are added (the server, or one client in per-client mode).
-        apply: applies a scene change, returns whether it was valid (``SandboxApp.update_scene``
+        apply: applies a scene change, returns whether it was valid (``LiveSandbox.update_scene``
             with ``source="drag"``).
     """
 
