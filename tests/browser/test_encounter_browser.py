@@ -46,7 +46,7 @@ def test_encounter_replay_shows_three_lanes_with_walkers_and_the_timeline_moves_
         button = page.get_by_role("button", name=BUTTON_LABEL)
         button.scroll_into_view_if_needed()
         button.click()
-        assert wait_for(lambda: ctrl.encounter.running or ctrl.runs is not None, 10), "the click never arrived"
+        assert wait_for(lambda: ctrl.encounter.job.running or ctrl.runs is not None, 10), "the click never arrived"
         assert ctrl.encounter.job.wait(timeout=120) and ctrl.encounter.job.last_error is None, ctrl.encounter.job.last_error
         assert wait_for(lambda: ctrl.showing, 10) and [k for k, _ in ctrl.runs.lanes] == LANES
         page.get_by_text("Timeline", exact=True).first.wait_for(timeout=10000)

@@ -72,15 +72,15 @@ def _t_on_page(page) -> float:
 
 #: (handle, the value typed, the value the server must use)
 HOSTILE = [
-    (lambda a: a.panels.sliders["a"], "0", None),
-    (lambda a: a.panels.sliders["b"], "0", 0.1),
-    (lambda a: a.panels.simulation.time_scale, "0", 0.1),
-    (lambda a: a.panels.sliders["dt"], "0", 0.001),
-    (lambda a: a.panels.field.density, "0", 10),
-    (lambda a: a.panels.sliders["wheelbase"], "0", 0.1),
-    (lambda a: a.panels.sliders["wheelbase"], "-5", 0.1),
-    (lambda a: a.panels.sliders["speed"], "1e9", 2.0),
-    (lambda a: a.panels.sliders["a"], "99999", 8.0),
+    (lambda a: a.live.panels.sliders["a"], "0", None),
+    (lambda a: a.live.panels.sliders["b"], "0", 0.1),
+    (lambda a: a.live.panels.simulation.time_scale, "0", 0.1),
+    (lambda a: a.live.panels.sliders["dt"], "0", 0.001),
+    (lambda a: a.live.panels.field.density, "0", 10),
+    (lambda a: a.live.panels.sliders["wheelbase"], "0", 0.1),
+    (lambda a: a.live.panels.sliders["wheelbase"], "-5", 0.1),
+    (lambda a: a.live.panels.sliders["speed"], "1e9", 2.0),
+    (lambda a: a.live.panels.sliders["a"], "99999", 8.0),
 ]
 
 

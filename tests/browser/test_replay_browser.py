@@ -79,7 +79,7 @@ def test_learn_then_three_rooms_and_the_timeline_moves_the_robots(browser_contex
         learn = page.get_by_role("button", name="Learn", exact=True)
         learn.scroll_into_view_if_needed()
         learn.click()
-        assert wait_for(lambda: ctrl.learn.running or ctrl.runs is not None, 10), "the click never reached Learn"
+        assert wait_for(lambda: ctrl.learn.job.running or ctrl.runs is not None, 10), "the click never reached Learn"
         assert ctrl.learn.job.wait(timeout=60) and ctrl.learn.job.last_error is None, ctrl.learn.job.last_error
         assert wait_for(lambda: ctrl.showing, 10)
         page.get_by_text("Timeline", exact=True).first.wait_for(timeout=10000)

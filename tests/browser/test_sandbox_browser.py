@@ -35,11 +35,14 @@ def _projector(app, page):
     assert wait_for(ready), "the browser never reported its camera"
     box = page.locator("canvas").first.bounding_box()
     R = tf.SO3(cam.wxyz).as_matrix()
-    f = (cam.image_height / 2) / np.tan(cam.fov / 2)
+    # In page pixels: the camera's image size is its render resolution, which viser lowers while
+    # frames are slow (896×560 for the 1024×640 page on a loaded machine).
+    w, h = box["width"], box["height"]
+    f = (h / 2) / np.tan(cam.fov / 2)
 
     def project(p):
         pc = R.T @ (np.asarray(p, float) - cam.position)
-        return (box["x"] + cam.image_width / 2 + f * pc[0] / pc[2], box["y"] + cam.image_height / 2 + f * pc[1] / pc[2])
+        return (box["x"] + w / 2 + f * pc[0] / pc[2], box["y"] + h / 2 + f * pc[1] / pc[2])
 
     return project
 
