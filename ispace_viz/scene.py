@@ -39,8 +39,9 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "sim": ("dt", "duration"),
     # LearnConfig fields a scene may set: the one list (learn.results.SCENE_KEYS, the learn CLI's options)
     "learn": ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed"),
-    "walker": ("start", "goal", "speed", "habit", "axes", "radius"),
-    "space": ("predict", "horizon"),
+    "walker": ("start", "goal", "waypoints", "speed", "habit", "axes", "radius", "reactive", "trajectory", "agent",
+               "habit_trace"),
+    "space": ("predict", "horizon", "observe_seconds"),
 }
 #: Smallest length the numerics are meant for (axes, sizes, wheelbase), m.
 MIN_LENGTH_M = 1e-3
@@ -49,7 +50,7 @@ MIN_DT_S = 1e-5
 MAX_STEPS = 10_000_000
 
 REQUIRED = {"": ("room", "robot", "goal"), "room": ("size",), "robot": ("start",), "goal": ("position",),
-            "obstacle": ("center", "axes"), "walker": ("start", "goal")}
+            "obstacle": ("center", "axes")}  # a walker needs start + goal (or waypoints), or a trajectory
 
 
 class SceneError(ValueError):
@@ -165,8 +166,13 @@ class _Checker:
         return float(v[0]), float(v[1])
 
 
-def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedScene:
-    """Validate raw TOML tables and build the scene (raises :class:`SceneError`)."""
+def parse_scene(data: dict, source: str, default_name: str = "scene", base_dir: str | Path | None = None) -> LoadedScene:
+    """Validate raw TOML tables and build the scene (raises :class:`SceneError`).
+
+    ``base_dir``: where a walker's relative ``trajectory`` path starts (default: the folder of
+    ``source``)."""
+    if base_dir is None:
+        base_dir = Path(source).parent
     ck = _Checker(source)
     if not isinstance(data, dict):
         raise ck.fail("", "not a TOML document")
@@ -246,7 +252,7 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     if robot.min_speed > robot.speed:
         raise ck.fail("robot.min_speed", f"must not exceed robot.speed ({robot.min_speed:g} > {robot.speed:g} m/s)")
     ck.table(data, "learn")  # checked for unknown keys; the learner validates its values
-    walkers = parse_walkers(ck, data, MIN_LENGTH_M)
+    walkers = parse_walkers(ck, data, MIN_LENGTH_M, base_dir)
     space = parse_space(ck, data)
 
     warnings: list[str] = []
@@ -376,7 +382,8 @@ def load_scene(path: str | Path, overrides: list[str] | None = None) -> LoadedSc
     return loads_scene(read_source(path), str(path), overrides, default_name=Path(path).stem)
 
 
-def loads_scene(text: str, source: str, overrides: list[str] | None = None, default_name: str = "scene") -> LoadedScene:
+def loads_scene(text: str, source: str, overrides: list[str] | None = None, default_name: str = "scene",
+                base_dir: str | Path | None = None) -> LoadedScene:
     """Validate a scene given as TOML text (an upload, a string in a test)."""
     try:
         data = tomllib.loads(text)
@@ -384,7 +391,7 @@ def loads_scene(text: str, source: str, overrides: list[str] | None = None, defa
         raise SceneError(source, "", f"not valid TOML ({e})") from None
     if overrides:
         data = apply_overrides(data, overrides)
-    return parse_scene(data, source, default_name)
+    return parse_scene(data, source, default_name, base_dir)
 
 
 def scene_to_toml(scene: Scene) -> str:
@@ -418,10 +425,24 @@ def scene_to_toml(scene: Scene) -> str:
               f"barrier_rate = {num(c.barrier_rate)}", "", "[sim]", f"dt = {num(scene.sim.dt)}",
               f"duration = {num(scene.sim.duration)}", ""]
     for w in scene.walkers:
-        lines += ["[[walker]]", f"start = {pair(w.start)}", f"goal = {pair(w.goal)}", f"speed = {num(w.speed)}",
-                  f'habit = "{w.habit}"', f"axes = {pair(w.axes)}", f"radius = {num(w.radius)}", ""]
+        lines += ["[[walker]]"]
+        if w.track is not None:  # written as the file it came from (absolute: the TOML may move)
+            lines += [f"trajectory = {_toml_str(str(Path(w.track.source).resolve()))}"]
+            if w.track.agent is not None:
+                lines += [f"agent = {_toml_str(w.track.agent)}"]
+        else:
+            route = (f"goal = {pair(w.goal)}" if not w.via else
+                     "waypoints = [" + ", ".join(pair(q) for q in w.route) + "]")
+            lines += [f"start = {pair(w.start)}", route, f"speed = {num(w.speed)}", f'habit = "{w.habit}"',
+                      f"reactive = {'true' if w.reactive else 'false'}"]
+        if w.habit_track is not None:
+            lines += [f"habit_trace = {_toml_str(str(Path(w.habit_track.source).resolve()))}"]
+            if w.habit_track.agent is not None:
+                lines += [f"agent = {_toml_str(w.habit_track.agent)}"]
+        lines += [f"axes = {pair(w.axes)}", f"radius = {num(w.radius)}", ""]
     if scene.walkers:
-        lines += ["[space]", f'predict = "{scene.space.predict}"', f"horizon = {num(scene.space.horizon)}", ""]
+        lines += ["[space]", f'predict = "{scene.space.predict}"', f"horizon = {num(scene.space.horizon)}",
+                  f"observe_seconds = {num(scene.space.observe_seconds)}", ""]
     return "\n".join(lines)
 
 

@@ -12,6 +12,8 @@ the field rebuilt from the current zones each step.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -116,3 +118,87 @@ def ray_disc_distance(origins: Array, directions: Array, centers: Array, radii: 
         t = -qb - np.sqrt(disc)
     t = np.where((disc >= 0) & (t >= 0), t, np.inf)
     return np.where(qc <= 0, 0.0, t)
+
+
+@dataclass(frozen=True)
+class Track:
+    """A walker's recorded or simulated trajectory: samples (t, x, y), interpolated linearly in t.
+
+    Before its first sample the walker stands at the first point, after its last at the last one;
+    its heading is the direction of the motion (the segment it is on, else the nearest segment
+    that moves), its speed the segment's (0 while standing). Immutable and hashable (tuples), so a
+    :class:`~ispace_viz.core.world.WalkerConfig` holding one stays comparable.
+
+    Attributes:
+        t: sample times, s, strictly increasing.
+        x, y: positions, m.
+        source: the file it was read from ("" if none).
+        agent: the rows of this id of the file's ``id`` column (None: the file is one walker).
+    """
+
+    t: tuple[float, ...]
+    x: tuple[float, ...]
+    y: tuple[float, ...]
+    source: str = ""
+    agent: str | None = None
+
+    @staticmethod
+    def of(t: Array, xy: Array, source: str = "", agent: str | None = None) -> Track:
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        return Track(tuple(map(float, np.asarray(t, dtype=float))), tuple(map(float, xy[:, 0])),
+                     tuple(map(float, xy[:, 1])), source, agent)
+
+    @cached_property
+    def arrays(self) -> tuple[Array, Array]:
+        """(T,) times and (T, 2) positions as arrays (computed once)."""
+        return np.array(self.t), np.column_stack([self.x, self.y])
+
+    @property
+    def start(self) -> tuple[float, float]:
+        return self.x[0], self.y[0]
+
+    @property
+    def end(self) -> tuple[float, float]:
+        return self.x[-1], self.y[-1]
+
+    @property
+    def t_end(self) -> float:
+        return self.t[-1]
+
+    def position(self, t: float | Array) -> Array:
+        """Positions at times t, (..., 2) m (clamped to the first / last sample outside the track)."""
+        ts, p = self.arrays
+        return np.stack([np.interp(t, ts, p[:, 0]), np.interp(t, ts, p[:, 1])], -1)
+
+    def velocity(self, t: float) -> tuple[float, float]:
+        """Velocity (vx, vy) m/s of the segment at t (0 outside the track or on a sample of a standstill)."""
+        ts, p = self.arrays
+        if len(ts) < 2 or t < ts[0] or t >= ts[-1]:
+            return 0.0, 0.0
+        k = int(np.searchsorted(ts, t, side="right")) - 1
+        d = (p[k + 1] - p[k]) / (ts[k + 1] - ts[k])
+        return float(d[0]), float(d[1])
+
+    @cached_property
+    def _headings(self) -> Array:
+        """Heading of each segment (T-1,), rad; a standing segment keeps the last moving one's (the first
+        moving one's before any motion)."""
+        ts, p = self.arrays
+        if len(ts) < 2:
+            return np.zeros(1)
+        d = np.diff(p, axis=0)
+        moving = np.hypot(d[:, 0], d[:, 1]) > MIN_PATH_M
+        if not moving.any():
+            return np.zeros(len(d))
+        idx = np.flatnonzero(moving)
+        k = np.arange(len(d))
+        before = np.searchsorted(idx, k, side="right") - 1  # the last moving segment at or before k
+        pick = idx[np.maximum(before, 0)]  # a standstill keeps the heading it stopped with (the first move's before)
+        return np.arctan2(d[pick, 1], d[pick, 0])
+
+    def heading(self, t: float) -> float:
+        """Walking direction at t, rad (from the motion; held after the end)."""
+        ts, _ = self.arrays
+        h = self._headings
+        k = int(np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(h) - 1))
+        return float(h[k])

@@ -14,6 +14,7 @@ import numpy as np
 from ispace_viz.core.control.law import ControllerParams
 from ispace_viz.core.field.navigation import NavigationField, build_field
 from ispace_viz.core.geometry.ellipse import SecurityEllipse
+from ispace_viz.core.walkers import Track
 
 
 @dataclass(frozen=True)
@@ -72,6 +73,14 @@ class WalkerConfig:
         habit: one of :data:`HABITS`.
         axes: personal-space security ellipse (a along the walking direction, b across), m.
         radius: body disc, m (collisions are body-disc overlaps).
+        reactive: False: the walker does not see the robot (it still avoids the other walkers).
+        via: waypoints passed in order before ``goal`` (``waypoints = [...]`` in a scene: the last
+            one is the goal), m.
+        track: a walker from a trajectory (:class:`~ispace_viz.core.walkers.Track`): it follows
+            the samples exactly and reacts to no one; ``start`` / ``goal`` are its first / last
+            points, ``speed`` its mean speed, ``habit`` unused.
+        habit_track: a separate trace of this walker the Intelligent Space learns its habit from
+            (None: the first seconds of ``track``, or the observation phase for generated walkers).
     """
 
     start: tuple[float, float]
@@ -80,15 +89,31 @@ class WalkerConfig:
     habit: str = "keep-left"
     axes: tuple[float, float] = (0.6, 0.4)
     radius: float = 0.25
+    reactive: bool = True
+    via: tuple[tuple[float, float], ...] = ()
+    track: Track | None = None
+    habit_track: Track | None = None
+
+    @property
+    def scripted(self) -> bool:
+        """True for a walker from a trajectory (it moves by its file, not by a habit)."""
+        return self.track is not None
+
+    @property
+    def route(self) -> tuple[tuple[float, float], ...]:
+        """The points the walker walks to, in order (the waypoints, then the goal)."""
+        return (*self.via, self.goal)
 
 
 @dataclass(frozen=True)
 class SpaceConfig:
     """The Intelligent Space's view of the walkers: ``predict`` one of :data:`PREDICT_MODES`,
-    ``horizon`` the prediction horizon T, s."""
+    ``horizon`` the prediction horizon T, s; ``observe_seconds`` how much of a file walker's
+    trajectory (its first seconds) the space traces to learn its habit, s."""
 
     predict: str = "none"
     horizon: float = 3.0
+    observe_seconds: float = 10.0
 
 
 @dataclass(frozen=True)
