@@ -166,7 +166,8 @@ class _Checker:
         return float(v[0]), float(v[1])
 
 
-def parse_scene(data: dict, source: str, default_name: str = "scene", base_dir: str | Path | None = None) -> LoadedScene:
+def parse_scene(data: dict, source: str, default_name: str = "scene",
+                base_dir: str | Path | None = None) -> LoadedScene:
     """Validate raw TOML tables and build the scene (raises :class:`SceneError`).
 
     ``base_dir``: where a walker's relative ``trajectory`` path starts (default: the folder of

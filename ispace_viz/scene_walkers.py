@@ -131,7 +131,8 @@ def _num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def parse_walkers(ck: Checker, data: dict, min_length: float = 1e-3, base_dir: str | Path = ".") -> tuple[WalkerConfig, ...]:
+def parse_walkers(ck: Checker, data: dict, min_length: float = 1e-3,
+                  base_dir: str | Path = ".") -> tuple[WalkerConfig, ...]:
     """The ``[[walker]]`` tables (values only; placement is checked by :func:`check_walkers`).
 
     A walker is generated (``start`` and ``goal`` or ``waypoints``; it walks by its ``habit``,

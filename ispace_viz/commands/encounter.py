@@ -81,18 +81,23 @@ def main(args: argparse.Namespace) -> int:
 
     t = Table(title=f"{scene.name}: {out['trials']} trials, horizon {out['horizon']:g} s (seed {cfg.seed})")
     t.add_column("predict")
-    for col in ("collisions", "robot reached", "min distance m (median / min)", "time to goal s", "walkers reached"):
+    for col in ("success", "collisions", "robot reached", "min distance m (median / min)", "time to goal s",
+                "discomfort", "path m", "CPU ms / sim s", "walkers reached"):
         t.add_column(col, justify="right")
     for mode in ("none", "default", "habit"):
         m = out[mode]
-        t.add_row(mode, f"{m['collisions']} ({100 * m['collision_rate']:.0f}%)",
+        c = m["crowd"]
+        cpu = None if c.get("cpu_per_sim_second") is None else 1e3 * c["cpu_per_sim_second"]
+        t.add_row(mode, f"{100 * c['success_rate']:.0f}%", f"{m['collisions']} ({100 * m['collision_rate']:.0f}%)",
                   f"{100 * m['robot_reached_share']:.0f}%",
                   f"{_fmt(m['min_distance_median'], '.2f')} / {_fmt(m['min_distance_min'], '.2f')}",
-                  _fmt(m["time_to_goal_median"], ".1f"), f"{100 * m['walkers_reached_share']:.0f}%")
+                  _fmt(m["time_to_goal_median"], ".1f"), f"{100 * c['discomfort_mean']:.1f}%",
+                  _fmt(c["path_length_mean"], ".2f"), _fmt(cpu, ".0f"), f"{100 * m['walkers_reached_share']:.0f}%")
     con = Console()
     con.print(t)
-    con.print(f"learned habit = true habit in {100 * out['habit_accuracy']:.0f}% of the walkers "
-              f"(guesses: {out['habit_guesses']})")
+    if out["habit_accuracy"] is not None:
+        con.print(f"learned habit = true habit in {100 * out['habit_accuracy']:.0f}% of the walkers "
+                  f"(guesses: {out['habit_guesses']})")
     return 0
 
 

@@ -17,7 +17,8 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from ispace_viz.core.world import HABITS, PREDICT_MODES, Scene
-from ispace_viz.learn.habits import ObserveConfig, observe_walker
+from ispace_viz.learn.crowd_metrics import aggregate
+from ispace_viz.learn.habits import ObserveConfig, observe_file_walker, observe_walker
 from ispace_viz.learn.space import WalkerController, WalkerRun, run_worlds
 
 Array = np.ndarray
@@ -79,6 +80,11 @@ def make_trials(scene: Scene, cfg: EncounterConfig) -> Trials:
         lateral = np.array([-np.sin(r.heading), np.cos(r.heading)]) * rng.uniform(-cfg.robot_offset, cfg.robot_offset)
         starts[k] = [*(np.clip(np.array(r.start) + lateral, lo, hi)), r.heading]
         for w in scene.walkers:
+            if w.scripted:  # a walker from a file walks its file in every trial
+                walkers.append(w)
+                world.append(k)
+                habits.append(w.habit)
+                continue
             habit = w.habit if cfg.habit == "scene" else str(rng.choice(HABITS))
             s = np.clip(np.array(w.start) + rng.uniform(-cfg.offset, cfg.offset, 2), lo, hi)
             g = np.clip(np.array(w.goal) + rng.uniform(-cfg.offset, cfg.offset, 2), lo, hi)
@@ -102,6 +108,8 @@ def mode_summary(runs: list[WalkerRun]) -> dict:
         "min_distance_min": float(np.min(mins)) if mins else None,
         "time_to_goal_median": float(np.median(ttg)) if ttg else None,
         "walkers_reached_share": float(np.mean(np.concatenate([r.walker_reached for r in runs]))) if runs else None,
+        # the crowd-navigation metrics (docs/maths.md "Crowds"): success, discomfort, path length, CPU
+        "crowd": aggregate([r.metrics for r in runs if r.metrics is not None]),
     }
 
 
@@ -116,9 +124,17 @@ def run_encounter(scene: Scene, cfg: EncounterConfig = EncounterConfig(), progre
     trials = make_trials(scene, cfg)
     n = len(trials.walkers)
     observations = []
+    per_scene = len(scene.walkers)
+    traced: dict[int, object] = {}  # a file walker's habit, learned once from its trace (the same in every trial)
     for i, w in enumerate(trials.walkers):
         report(0.3 * i / n, f"observing walker {i + 1}/{n}")
-        observations.append(observe_walker(scene, i, cfg.observe, cfg.seed, walker=w))
+        j = i % per_scene
+        if w.scripted or w.habit_track is not None:
+            if j not in traced:
+                traced[j] = observe_file_walker(scene, j, cfg.observe)
+            observations.append(traced[j])
+        else:
+            observations.append(observe_walker(scene, i, cfg.observe, cfg.seed, walker=w))
     models = [o.model for o in observations]
     guesses = [o.guess for o in observations]
     out: dict = {"scene": scene.name, "trials": cfg.trials}
@@ -129,9 +145,14 @@ def run_encounter(scene: Scene, cfg: EncounterConfig = EncounterConfig(), progre
                                 trials.world, cfg.trials)
         runs[mode] = run_worlds(scene, ctrl, trials.starts)
         out[mode] = mode_summary(runs[mode])
-    out["habit_accuracy"] = float(np.mean([g == h for g, h in zip(guesses, trials.habits, strict=True)]))
-    out["habit_guesses"] = {h: {g: sum(1 for gg, hh in zip(guesses, trials.habits, strict=True) if hh == h and gg == g)
-                                for g in HABITS} for h in sorted(set(trials.habits))}
+    # a file walker has no habit to guess against (it walks its file): the accuracy is the generated walkers'
+    gen = [k for k, w in enumerate(trials.walkers) if not w.scripted]
+    guesses = [guesses[k] for k in gen]
+    trials_habits = [trials.habits[k] for k in gen]
+    out["habit_accuracy"] = (float(np.mean([g == h for g, h in zip(guesses, trials_habits, strict=True)]))
+                             if gen else None)
+    out["habit_guesses"] = {h: {g: sum(1 for gg, hh in zip(guesses, trials_habits, strict=True) if hh == h and gg == g)
+                                for g in HABITS} for h in sorted(set(trials_habits))}
     out["horizon"] = float(scene.space.horizon if cfg.horizon is None else cfg.horizon)
     out["config"] = {k: v for k, v in asdict(cfg).items() if k != "observe"}
     out["observe"] = asdict(cfg.observe)

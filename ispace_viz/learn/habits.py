@@ -24,6 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ispace_viz.core.walkers import Track
 from ispace_viz.core.world import HABITS, Scene, WalkerConfig
 from ispace_viz.learn.models import VFB
 from ispace_viz.learn.prediction import (
@@ -180,9 +181,91 @@ def habit_scores(scene: Scene, directions: Array, points: Array, goals: Array, a
     return out
 
 
+def trace_samples(track: Track, t_from: float, t_to: float, dt: float = PREDICT_DT_S) -> tuple[Array, Array]:
+    """A track as the space traces it: times (T,) every dt from t_from to t_to and positions (T, 2)."""
+    t_to = min(t_to, track.t_end)
+    times = np.arange(t_from, t_to + 1e-9, dt) if t_to > t_from else np.array([t_from])
+    return times, track.position(times)
+
+
+def observe_trace(scene: Scene, positions: Array, goal: tuple[float, float], radius: float,
+                  agents: Array | None = None, agent_radius: Array | None = None,
+                  cfg: ObserveConfig = ObserveConfig(), seed: int = 0) -> Observation:
+    """Learn a walker's habit from any traced motion: positions every tracking period (T, 2) — a file
+    walker's first seconds, a separate recording, a pedestrian simulator's output.
+
+    As :func:`observe_walker` does for its own runs: the target at a traced position is the observed
+    motion direction (central difference), the scan is the space's two-channel goal-frame scan —
+    the static map and the moving agents where they were at that time — and VFB (eq 3–6) is fitted
+    by ridge least squares; the guess is the nearest guiding style on the traced situations.
+
+    Args:
+        scene: the room and the static zones (its walkers are ignored).
+        positions: (T, 2) traced positions, m, every :data:`~ispace_viz.learn.prediction.PREDICT_DT_S`.
+        goal: where the walker goes (the goal frame of every sample), m.
+        radius: the walker's body radius, m.
+        agents: (T, M, 2) the other moving agents' positions at the same times (None: none).
+        agent_radius: (M,) their body radii, m.
+
+    Raises:
+        ValueError: fewer than 3 traced positions that move (nothing to learn from).
+    """
+    base = replace(scene, walkers=())
+    wp = np.asarray(positions, dtype=float).reshape(-1, 1, 2)
+    T = wp.shape[0]
+    if agents is None or np.asarray(agents).size == 0:
+        # no one around: one agent far out of range (the moving channel reads r_max everywhere)
+        agents, agent_radius = np.full((T, 1, 2), 1e6), np.array([cfg.passer_radius])
+    ag = np.asarray(agents, dtype=float).reshape(T, -1, 2)
+    ar = np.asarray(agent_radius, dtype=float).reshape(-1)
+    rng = np.random.default_rng([seed, 4243])
+    p = wp + rng.normal(0.0, cfg.noise, wp.shape) if cfg.noise > 0 else wp
+    delta = p[2:, 0] - p[:-2, 0]
+    keep = np.hypot(delta[:, 0], delta[:, 1]) > max(1e-6, 2.5 * np.sqrt(2) * cfg.noise)
+    pts, delta, seen = p[1:-1, 0][keep], delta[keep], ag[1:-1][keep]
+    if len(pts) < 3:
+        raise ValueError(f"the trace has {len(pts)} moving positions (need at least 3 to learn a habit)")
+    g = np.broadcast_to(np.asarray(goal, dtype=float), pts.shape)
+    frame = np.arctan2(g[:, 1] - pts[:, 1], g[:, 0] - pts[:, 0])
+    static = range_scan(np.column_stack([pts, frame]), base, cfg.Z, cfg.r_max)
+    n, M = len(pts), ar.size
+    radii = np.broadcast_to(ar, (n, M))
+    moving = agent_scan(pts, frame, seen, radii, np.ones((n, M), bool), cfg.Z, cfg.r_max)
+    ang = np.arctan2(delta[:, 1], delta[:, 0]) - frame
+    scans, targets = np.concatenate([static, moving], axis=1), np.column_stack([np.cos(ang), np.sin(ang)])
+    vfb = VFB(Z=2 * cfg.Z, J=cfg.J, r_max=cfg.r_max).fit(_Set(scans, targets), cfg.ridge)
+    model = HabitModel(vfb, cfg.Z, base)
+    view = AgentsAt(seen, np.array(radii), np.zeros(0, int), np.full(n, -1), np.arange(n), np.full(n, radius))
+    scores = habit_scores(base, model.vectors(pts, g, view), pts, g, view)
+    return Observation(model, min(scores, key=scores.get), scores, n, [wp[:, 0]], [ag[:, k] for k in range(M)])
+
+
+def observe_file_walker(scene: Scene, index: int, cfg: ObserveConfig = ObserveConfig(),
+                        walkers: tuple[WalkerConfig, ...] | None = None) -> Observation:
+    """The habit of walker ``index`` (of ``walkers``, default the scene's) learned from a trace: its
+    ``habit_track`` if it has one, else the first ``[space] observe_seconds`` of its own track; the
+    other file walkers at the same times are the moving agents the space saw around it."""
+    ws = scene.walkers if walkers is None else walkers
+    w = ws[index]
+    tr = w.habit_track or w.track
+    if tr is None:
+        raise ValueError(f"walker {index} has no trajectory to learn from")
+    t0 = tr.t[0]
+    t1 = tr.t_end if w.habit_track is not None else t0 + scene.space.observe_seconds
+    times, pos = trace_samples(tr, t0, t1)
+    goal = tr.end if w.habit_track is not None else w.goal
+    others = [o for j, o in enumerate(ws) if j != index and o.track is not None] if w.habit_track is None else []
+    agents = np.stack([o.track.position(times) for o in others], 1) if others else None
+    radii = np.array([o.radius for o in others]) if others else None
+    return observe_trace(scene, pos, goal, w.radius, agents, radii, cfg)
+
+
 def observe(scene: Scene, cfg: ObserveConfig = ObserveConfig(), seed: int = 0) -> list[Observation]:
-    """The observation phase for every walker of the scene."""
-    return [observe_walker(scene, i, cfg, seed) for i in range(len(scene.walkers))]
+    """The observation phase for every walker of the scene (file walkers and walkers with a
+    ``habit_trace`` from their traces, :func:`observe_file_walker`; the others by watching them)."""
+    return [observe_file_walker(scene, i, cfg) if (w.track is not None or w.habit_track is not None)
+            else observe_walker(scene, i, cfg, seed) for i, w in enumerate(scene.walkers)]
 
 
-__all__ = ["ObserveConfig", "Observation", "observe", "observe_walker", "habit_scores"]
+__all__ = ["ObserveConfig", "Observation", "habit_scores", "observe", "observe_file_walker", "observe_trace",
+           "observe_walker", "trace_samples"]

@@ -20,6 +20,7 @@ walkers' record and the body-to-body distances (collisions are body-disc overlap
 from __future__ import annotations
 
 import threading
+import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -30,6 +31,7 @@ from ispace_viz.core.run.engine import Controls, Episode
 from ispace_viz.core.run.record import Trajectory
 from ispace_viz.core.run.sim import control_step
 from ispace_viz.core.world import PREDICT_MODES, Scene
+from ispace_viz.learn.crowd_metrics import CrowdMetrics, crowd_metrics
 from ispace_viz.learn.prediction import (
     PREDICT_DT_S,
     HabitBank,
@@ -142,6 +144,10 @@ class WalkerController:
             return new
         a, b = self.crowd, new.crowd
         b.x, b.y, b.phi, b.v, b.arrived, b.t = a.x.copy(), a.y.copy(), a.phi.copy(), a.v.copy(), a.arrived.copy(), a.t
+        if [len(r) for r in a.routes] == [len(r) for r in b.routes]:  # same legs: carry on along the route
+            b.leg = a.leg.copy()
+            b.goal = np.array([r[k] for r, k in zip(b.routes, b.leg, strict=True)], dtype=float).reshape(b.n, 2)
+        b._place_scripted(b.t)
         new.record = self.record
         new._robot, new._robot_vel, new._robot_t = self._robot.copy(), self._robot_vel.copy(), self._robot_t
         new.episode = self.episode
@@ -200,6 +206,17 @@ class WalkerController:
         engine's final-state row does not advance them; a replay that shows the final row does)."""
         self._advance(float(t), np.arange(self.K), np.asarray(x, dtype=float), np.asarray(y, dtype=float))
 
+    def finish_walkers(self, until_s: float) -> None:
+        """Walk the walkers on after the robots' runs ended (each robot standing where it ended) until
+        every walker arrived or the crowd's clock reaches until_s: a walker's own outcome
+        (``walker_reached``) is whether it gets to its goal, not whether it did before the robot.
+        Nothing is recorded (the record's rows are the robots' run)."""
+        rr = np.full(self.K, self.scene.robot.radius)
+        robots = Others(self._robot.copy(), rr, np.arange(self.K))
+        dt = self.scene.sim.dt
+        while not self.crowd.arrived.all() and self.crowd.t < until_s - 1e-9:
+            self.crowd.step(dt, robots)
+
     def zones(self) -> list[SecurityEllipse]:
         """Every walker as the robots' fields see it now (crowd order)."""
         c = self.crowd
@@ -238,12 +255,19 @@ class WalkerRun:
     min_distance: float
     walker_min_distance: Array
     walker_reached: Array
+    metrics: CrowdMetrics | None = None
 
     def summary(self) -> dict:
-        """The ``walkers`` and ``collision`` keys ``run --json`` adds on a walker scene."""
-        return {"predict": self.mode, "collision": bool(self.collision), "min_distance": float(self.min_distance),
-                "walkers": [{"reached_goal": bool(r), "min_distance": float(d)}
-                            for r, d in zip(self.walker_reached, self.walker_min_distance, strict=True)]}
+        """The keys ``run --json`` adds on a walker scene: ``predict``, ``collision``, ``min_distance``,
+        ``walkers`` and the crowd-navigation metrics (``crowd``: success, discomfort, …)."""
+        out = {"predict": self.mode, "collision": bool(self.collision), "min_distance": float(self.min_distance),
+               "walkers": [{"reached_goal": bool(r), "min_distance": float(d)}
+                           for r, d in zip(self.walker_reached, self.walker_min_distance, strict=True)]}
+        if self.metrics is not None:
+            out["crowd"] = self.metrics.as_json()
+            out["success"] = self.metrics.success
+            out["discomfort"] = self.metrics.discomfort
+        return out
 
 
 def run_worlds(scene: Scene, ctrl: WalkerController, starts: Array, record: str = "outcome",
@@ -252,21 +276,30 @@ def run_worlds(scene: Scene, ctrl: WalkerController, starts: Array, record: str 
     a set ``cancel`` raises :class:`~ispace_viz.core.run.engine.Cancelled`)."""
     ep = Episode(scene, ctrl, starts, record, cancel=cancel)
     ctrl.episode = ep
+    cpu0 = time.process_time()
     ep.run()
+    cpu = time.process_time() - cpu0
+    ctrl.finish_walkers(max(scene.sim.duration, float(np.max(ep.end_time, initial=0.0))))
     trajs = ep.trajectories() if record == "trajectory" else [None] * ctrl.K
     w = ctrl.record.arrays()
     gaps = w["gap"]
+    sim_total = float(np.sum(ep.end_time)) or 1.0
     out = []
     for k in range(ctrl.K):
         mine = np.flatnonzero(ctrl.crowd.world == k)
-        g = gaps[:, mine] if gaps.size else np.full((1, mine.size), np.inf)
+        # rows while robot k ran (after its end the walkers of other worlds may still move)
+        rows = w["t"] <= ep.end_time[k] + 1e-9 if w["t"].size else np.zeros(0, bool)
+        g = gaps[rows][:, mine] if gaps.size else np.full((1, mine.size), np.inf)
         mins = g.min(axis=0) if g.size else np.full(mine.size, np.inf)
         reached = ep.end_reason(k) == "goal"
-        sub = {"t": w["t"], "pos": w["pos"][:, mine], "heading": w["heading"][:, mine], "robot": w["robot"][:, k],
-               "gap": g}
+        sub = {"t": w["t"][rows], "pos": w["pos"][rows][:, mine], "heading": w["heading"][rows][:, mine],
+               "robot": w["robot"][rows, k], "gap": g}
+        metrics = crowd_metrics(g if mine.size else np.zeros((0, 0)), reached, ep.end_reason(k) == "left_room",
+                                float(ep.end_time[k]), float(ep.path_length[k]),
+                                cpu * float(ep.end_time[k]) / sim_total)
         out.append(WalkerRun(trajs[k], sub, ctrl.mode, reached, float(ep.end_time[k]) if reached else None,
                              bool(np.any(g < 0)), float(mins.min()) if mins.size else float("inf"), mins,
-                             ctrl.crowd.arrived[mine].copy()))
+                             ctrl.crowd.arrived[mine].copy(), metrics))
     return out
 
 

@@ -108,8 +108,14 @@ class Crowd:
         self.configs = tuple(scene.walkers if walkers is None else walkers)
         n = len(self.configs)
         self.n = n
-        self.goal = np.array([w.goal for w in self.configs], dtype=float).reshape(n, 2)
-        self.speed = np.array([w.speed for w in self.configs], dtype=float)
+        self.final_goal = np.array([w.goal for w in self.configs], dtype=float).reshape(n, 2)
+        self.routes = [np.array(w.route, dtype=float).reshape(-1, 2) for w in self.configs]
+        self.scripted = np.array([w.scripted for w in self.configs], dtype=bool)
+        self.reactive = np.array([w.reactive and not w.scripted for w in self.configs], dtype=bool)
+        self.tracks = [w.track for w in self.configs]
+        self._gen = np.flatnonzero(~self.scripted)
+        self._file = np.flatnonzero(self.scripted)
+        self.nominal_speed = np.array([w.speed for w in self.configs], dtype=float)
         self.radius = np.array([w.radius for w in self.configs], dtype=float)
         self.axes = np.array([w.axes for w in self.configs], dtype=float).reshape(n, 2)
         self.habits = [w.habit for w in self.configs]
@@ -120,11 +126,29 @@ class Crowd:
     def reset(self) -> None:
         start = np.array([w.start for w in self.configs], dtype=float).reshape(self.n, 2)
         self.x, self.y = start[:, 0].copy(), start[:, 1].copy()
+        self.leg = np.zeros(self.n, int)  # index of the route point each walker walks to
+        self.goal = np.array([r[0] for r in self.routes], dtype=float).reshape(self.n, 2)
+        self.speed = self.nominal_speed.copy()
         to_goal = self.goal - start
         self.phi = np.arctan2(to_goal[:, 1], to_goal[:, 0])
         self.v = np.zeros(self.n)
         self.arrived = np.zeros(self.n, bool)
         self.t = 0.0
+        self._place_scripted(0.0)
+
+    def _place_scripted(self, t: float) -> None:
+        """File walkers at time t: position, heading and speed from their tracks; arrived after the end.
+
+        The space's goal of a file walker is its track's last point (it knows where each walker goes,
+        as it knows a generated walker's goal); its speed for predictions the current one."""
+        for i in self._file:
+            tr = self.tracks[i]
+            self.x[i], self.y[i] = tr.position(t)
+            self.phi[i] = tr.heading(t)
+            vx, vy = tr.velocity(t)
+            self.v[i] = float(np.hypot(vx, vy))
+            self.speed[i] = self.v[i]
+            self.arrived[i] = t >= tr.t_end
 
     @property
     def pos(self) -> Array:
@@ -141,32 +165,53 @@ class Crowd:
         return (np.concatenate([self.pos, others.pos]), np.concatenate([self.radius, others.radius]),
                 np.concatenate([self.world, others.world]))
 
-    def desired(self, others: Others) -> Array:
-        """Desired headings (W,) by each walker's habit, rad."""
+    def desired(self, others: Others, idx: Array | None = None) -> Array:
+        """Desired headings (len(idx),) of the generated walkers idx (default all) by their habits, rad.
+
+        A walker with ``reactive = False`` does not see the others (the robot): only the walkers."""
+        idx = np.arange(self.n) if idx is None else np.asarray(idx, dtype=int)
         pos, rad, world = self.agents(others)
-        p = self.pos
-        view = agent_view(p, self.radius, self.world, np.arange(self.n), pos, rad, world)
-        v = habit_vectors(self.styles, self.habits, p, self.goal, view)
+        p = self.pos[idx]
+        d, nrm = agent_view(p, self.radius[idx], self.world[idx], idx, pos, rad, world)
+        blind = ~self.reactive[idx]
+        if blind.any() and len(pos) > self.n:
+            d[np.ix_(blind, np.arange(self.n, len(pos)))] = _UNSEEN_M
+        v = habit_vectors(self.styles, [self.habits[i] for i in idx], p, self.goal[idx], (d, nrm))
         return np.arctan2(v[:, 1], v[:, 0])
 
     def step(self, dt: float, others: Others | None = None) -> None:
-        """Advance every walker by dt (arrived walkers stand still)."""
+        """Advance every walker by dt (arrived walkers stand still; file walkers go to their track's
+        point at the new time)."""
         if self.n == 0:
             self.t += dt
             return
         others = others or Others.none()
-        phi_d = self.desired(others)
-        # Forwards only: β held at +1 with an always-hold margin, so σ is the wrapped heading error.
-        sigma, _, _ = sliding_surface(phi_d, self.phi, np.ones(self.n), np.pi)
-        params = walker_controller(self.scene.controller, self.speed, dt)
-        theta = steering_angle(sigma, np.zeros(self.n), WALKER_WHEELBASE_M, params)
-        dist = np.hypot(self.goal[:, 0] - self.x, self.goal[:, 1] - self.y)
-        v = self.speed * speed_profile(dist, 1.0, WALKER_SLOWDOWN_M, WALKER_MIN_SPEED_SHARE)
-        v = np.where(self.arrived, 0.0, v)
-        self.x, self.y, self.phi = tricycle_step(self.x, self.y, self.phi, v, theta, WALKER_WHEELBASE_M, dt)
-        self.v = v * np.cos(theta)
-        self.arrived |= np.hypot(self.goal[:, 0] - self.x, self.goal[:, 1] - self.y) <= WALKER_GOAL_TOLERANCE_M
+        g = self._gen
+        if g.size:
+            phi_d = self.desired(others, g)
+            # Forwards only: β held at +1 with an always-hold margin, so σ is the wrapped heading error.
+            sigma, _, _ = sliding_surface(phi_d, self.phi[g], np.ones(g.size), np.pi)
+            params = walker_controller(self.scene.controller, self.speed[g], dt)
+            theta = steering_angle(sigma, np.zeros(g.size), WALKER_WHEELBASE_M, params)
+            last_leg = self.leg[g] == np.array([len(self.routes[i]) - 1 for i in g], dtype=int)
+            dist = np.hypot(self.goal[g, 0] - self.x[g], self.goal[g, 1] - self.y[g])
+            # slow down before the goal only: a waypoint is passed at full speed
+            v = self.speed[g] * np.where(last_leg, speed_profile(dist, 1.0, WALKER_SLOWDOWN_M,
+                                                                  WALKER_MIN_SPEED_SHARE), 1.0)
+            v = np.where(self.arrived[g], 0.0, v)
+            x, y, phi = tricycle_step(self.x[g], self.y[g], self.phi[g], v, theta, WALKER_WHEELBASE_M, dt)
+            self.x[g], self.y[g], self.phi[g] = x, y, phi
+            self.v[g] = v * np.cos(theta)
+            near = np.hypot(self.goal[g, 0] - x, self.goal[g, 1] - y) <= WALKER_GOAL_TOLERANCE_M
+            for j in np.flatnonzero(near):  # a waypoint reached: on to the next; the goal: arrived
+                i = g[j]
+                if self.leg[i] < len(self.routes[i]) - 1:
+                    self.leg[i] += 1
+                    self.goal[i] = self.routes[i][self.leg[i]]
+                else:
+                    self.arrived[i] = True
         self.t += dt
+        self._place_scripted(self.t)
 
     def zones(self, idx: Array | None = None) -> list:
         """Current personal-space ellipses (a along the heading) of the walkers idx (default all)."""
