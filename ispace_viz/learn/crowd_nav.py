@@ -1,0 +1,235 @@
+"""Navigation that holds in crowds: the sliding-mode law steered by what the Intelligent Space predicts.
+
+Walkers that do not yield defeat a field rebuilt from their current zones: they catch the robot from
+behind or from the side, where the field has nothing to say (docs/maths.md, "Crowds"). The
+:class:`CrowdController` keeps the robot's *static* field (room walls and static zones, built once,
+its guard unchanged — SPEC §9: no entry into a static zone, no leaving the room) and lets the space
+choose, every step, the direction ψ and the speed |v| the sliding-mode law tracks (|v| is a free
+input of the law):
+
+1. the walkers' paths predicted over the horizon (``[space] predict``: ``none`` = they stay where
+   they are, ``default`` = the traffic rule, ``habit`` = the learned models; the space's 10 Hz
+   tracking, :class:`~ispace_viz.learn.space.WalkerController`) — *without the robot*: the robot
+   does not count on being avoided;
+2. candidate motions — directions around the field's φ_ρ and the robot's heading (forwards or, the
+   tricycle's fold of eq 12, backwards), each at a few speeds, and waiting (|v| = 0) — rolled
+   forward for :data:`SAFETY_HORIZON_S` with the time the tricycle needs to turn to them;
+3. each candidate's body-to-body gap to every predicted walker over that horizon: a candidate is
+   *safe* if the gap stays above :data:`MARGIN_M`; among the safe ones the robot takes the one that
+   progresses most along the field (with a little hysteresis), and when none is safe the least bad:
+   the largest worst gap over the horizon, then the latest first conflict (time to collision) — it
+   leaves the way, yields or waits. The margin widens with the look-ahead time
+   (:data:`MARGIN_GROWTH`, the predictions' uncertainty) for walkers that move.
+
+The law then tracks ψ: the field sample at the robot keeps its distances and normals (the guard's
+barrier and exact-step check see the static boundaries exactly as without walkers) and its ρ is
+turned to ψ (S = 0: the chosen direction is piecewise constant).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ispace_viz.core.control.law import sliding_mode_law, speed_profile
+from ispace_viz.core.field.navigation import FieldSample, NavigationField
+from ispace_viz.core.run.engine import Controls
+from ispace_viz.core.world import Scene
+from ispace_viz.learn.space import WalkerController
+
+Array = np.ndarray
+
+#: How far ahead candidate motions are checked against the predicted walkers, s.
+SAFETY_HORIZON_S = 2.5
+#: Body-to-body gap a safe candidate keeps from every predicted walker, m, and its growth with the
+#: look-ahead time (the predictions' uncertainty), m/s.
+MARGIN_M = 0.12
+MARGIN_GROWTH = 0.1
+#: Candidate directions relative to the field's direction φ_ρ, deg (and the heading, its reverse).
+OFFSETS_DEG = (0, 15, -15, 30, -30, 50, -50, 75, -75, 100, -100, 135, -135, 180)
+#: Candidate speeds as shares of the robot's |v| (0 = wait is added once).
+SPEED_SHARES = (1.0, 0.6, 0.3)
+#: Share of its progress a candidate loses for turning the chosen direction round by π (hysteresis).
+HYSTERESIS = 0.3
+#: Sample period of the candidate roll-outs, s.
+ROLL_DT_S = 0.1
+#: The crowd's predictions are refreshed this often and rolled forward at this step, s (half the
+#: space's 10 Hz tracking rate: the traffic-rule roll-out is most of the cost per simulated second).
+CROWD_PREDICT_S = 0.25
+
+
+def candidate_set(phi_ref: float, phi: float, speed: float) -> tuple[Array, Array]:
+    """Directions (C,) rad and speeds (C,) m/s: every offset around φ_ρ, the heading and its reverse,
+    at every speed share, and waiting (speed 0)."""
+    dirs = np.concatenate([phi_ref + np.radians(OFFSETS_DEG), [phi, phi + np.pi]])
+    shares = np.asarray(SPEED_SHARES)
+    psi = np.concatenate([np.repeat(dirs, len(shares)), [phi]])
+    s = np.concatenate([np.tile(shares * speed, len(dirs)), [0.0]])
+    return psi, s
+
+
+def roll_candidates(p0: Array, phi: float, psi: Array, s: Array, wheelbase: float, times: Array,
+                    stop_m: float = np.inf) -> Array:
+    """Robot positions (C, T, 2) of each candidate at the times (T,): it turns to ψ (the tricycle's fold:
+    backwards if ψ is behind) at up to |v|/L rad/s, nearly on the spot, then drives straight at s, at
+    most stop_m (it stops at its goal)."""
+    d = np.angle(np.exp(1j * (psi - phi)))
+    back = np.abs(d) > np.pi / 2
+    turn = np.where(back, np.pi - np.abs(d), np.abs(d))
+    rate = np.maximum(s, 1e-9) / wheelbase
+    tau = np.where(s > 0, turn / rate, 0.0)
+    run = np.minimum(np.maximum(times[None, :] - tau[:, None], 0.0) * s[:, None], stop_m)  # (C, T) driven
+    u = np.stack([np.cos(psi), np.sin(psi)], -1)
+    return p0[None, None, :] + run[..., None] * u[:, None, :]
+
+
+def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase: float, robot_radius: float,
+                  walkers: Array, walker_radius: Array, room: tuple[float, float], wall_margin: float,
+                  prev_psi: float | None, goal_m: float = np.inf, moving: Array | None = None
+                  ) -> tuple[float, float, bool]:
+    """The space's choice (ψ rad, |v| m/s, safe) for one robot (see the module docstring).
+
+    Args:
+        p0: (2,) robot position; phi: heading; phi_ref: the static field's direction φ_ρ, rad.
+        walkers: (T, M, 2) predicted walker positions at the roll-out times ROLL_DT_S·(1..T) (a walker
+            may appear several times: one column per hypothesis of where it goes).
+        walker_radius: (M,) body radii, m.
+        room, wall_margin: the room (W, D) and its walls' margin, m (a candidate must stay inside).
+        prev_psi: the previous choice (hysteresis), or None.
+        goal_m: distance to the goal, m (no candidate drives further: the robot stops there).
+        moving: (M,) False for a walker that stands (its margin does not grow); default all True.
+    """
+    if moving is None:
+        moving = np.ones(walkers.shape[1], bool)
+    T = walkers.shape[0]
+    times = ROLL_DT_S * np.arange(1, T + 1)
+    psi, s = candidate_set(phi_ref, phi, speed)
+    path = roll_candidates(np.asarray(p0, dtype=float), phi, psi, s, wheelbase, times, goal_m)  # (C, T, 2)
+    if walkers.shape[1]:
+        rel = path[:, :, None, :] - walkers[None]
+        gap = np.sqrt(np.einsum("ctmk,ctmk->ctm", rel, rel)) - robot_radius - walker_radius[None, None, :]
+        # predictions grow less certain with time: the margin widens (a cone around each predicted path)
+        grow = MARGIN_GROWTH * times[None, :, None] * np.asarray(moving, dtype=float).reshape(1, 1, -1)
+        g = (gap - grow).min(axis=2)  # (C, T); a standing walker's place is certain
+    else:
+        g = np.full(path.shape[:2], np.inf)
+    W, D = room
+    m = wall_margin
+    inside = ((path[..., 0] >= m) & (path[..., 0] <= W - m) & (path[..., 1] >= m) & (path[..., 1] <= D - m)).all(1)
+    bad = g < MARGIN_M
+    safe = ~bad.any(axis=1) & inside
+    # progress = how far the candidate gets along the field's direction within the horizon (turning
+    # time included: a candidate that must first turn round gets less far)
+    u_ref = np.array([np.cos(phi_ref), np.sin(phi_ref)])
+    progress = (path[:, -1] - np.asarray(p0, dtype=float)) @ u_ref / times[-1]
+    if prev_psi is not None:  # a relative discount: any progress still beats waiting (no stall near the goal)
+        change = np.abs(np.angle(np.exp(1j * (psi - prev_psi))))
+        progress = np.where(progress > 0, progress * (1.0 - HYSTERESIS * change / np.pi), progress)
+    if safe.any():
+        j = int(np.argmax(np.where(safe, progress, -np.inf)))
+        return float(psi[j]), float(s[j]), True
+    # nothing safe: the least bad — the largest worst gap over the horizon (leave the way), then the
+    # latest first conflict (yield: it buys time for the next choice)
+    first = np.where(bad.any(axis=1), bad.argmax(axis=1), T)  # steps to the first conflict
+    key = np.where(inside, np.round(g.min(axis=1), 2) * 100.0 + first / T, -np.inf)
+    j = int(np.argmax(key))
+    return float(psi[j]), float(s[j]), False
+
+
+class CrowdController(WalkerController):
+    """The robot among walkers on the static field, steered and paced by the space's predictions.
+
+    Same arguments as :class:`~ispace_viz.learn.space.WalkerController` (the walkers, their record,
+    the predictions and the tracking are its); the field is the scene's static one.
+    """
+
+    def __init__(self, scene: Scene, *args, **kwargs) -> None:
+        self.static_field = scene.build_field()
+        super().__init__(scene, *args, **kwargs)
+        self._psi: list[float | None] = [None] * self.K
+        self.safe_share = [0, 0]  # steps with a safe candidate, all steps (diagnostics)
+
+    def _build(self, k: int, zones: list) -> NavigationField:
+        if k == 0:
+            self.record.zones = ()
+        return self.static_field
+
+    def zones(self) -> list:
+        """Refresh the predicted paths at the tracking rate (no zones are built: the field is static)."""
+        c = self.crowd
+        if self.predictor is not None and self.horizon > 0 and c.n and c.t - self._pred_t >= CROWD_PREDICT_S - 1e-9:
+            from ispace_viz.learn.prediction import predict_paths
+
+            # the robot is left out of the predictions: it must not count on being avoided (a walker that
+            # walks into a robot is still a collision; file walkers and reactive = false ones never yield)
+            none = np.zeros((0, 2))
+            self.record.paths = predict_paths(self.predictor, c.pos, c.goal, c.speed, c.radius, c.world, c.arrived,
+                                              none, none, np.zeros(0), np.zeros(0, int),
+                                              SAFETY_HORIZON_S, CROWD_PREDICT_S)
+            self._pred_origin = c.pos.copy()
+            self._pred_t = c.t
+        return []
+
+    def predicted(self, steps: int) -> Array:
+        """(steps, H·W, 2) walker positions at ROLL_DT_S·(1..steps) from now under H hypotheses: the
+        latest prediction (moved with the walkers since it was made) and the tracker's constant
+        velocity; ``none``: one, where they are now."""
+        c = self.crowd
+        now = c.pos
+        paths = self.record.paths
+        if self.predictor is None or paths is None:
+            return np.broadcast_to(now, (steps, c.n, 2))
+        times = ROLL_DT_S * np.arange(1, steps + 1)
+        stand = c.arrived[None, :, None]
+        straight = now[None] + np.where(stand, 0.0, c.velocity[None] * times[:, None, None])  # the tracker's
+        return np.concatenate([self._model_ahead(steps), straight], axis=1)
+
+    def _model_ahead(self, steps: int) -> Array:
+        c = self.crowd
+        now = c.pos
+        paths = self.record.paths
+        lag = (c.t - self._pred_t) / CROWD_PREDICT_S
+        q = lag + np.arange(1, steps + 1) * (ROLL_DT_S / CROWD_PREDICT_S)
+        i0 = np.clip(np.floor(q).astype(int), 0, paths.shape[1] - 1)
+        i1 = np.clip(i0 + 1, 0, paths.shape[1] - 1)
+        f = (q - np.floor(q))[:, None, None]
+        p = (1 - f) * paths[:, i0].transpose(1, 0, 2) + f * paths[:, i1].transpose(1, 0, 2)
+        return p + (now - self._pred_origin)[None]
+
+    def __call__(self, t, x, y, phi, beta) -> Controls:
+        ids = np.arange(self.K) if self.episode is None or np.ndim(t) else self.episode.running_ids
+        if np.ndim(t) == 0:
+            self._advance(float(t), ids, x, y)
+        sc, r = self.scene, self.scene.robot
+        points = np.stack([x, y], -1)
+        sample = self.static_field.evaluate(points)
+        steps = int(round(SAFETY_HORIZON_S / ROLL_DT_S))
+        ahead = self.predicted(steps)
+        c = self.crowd
+        rho = sample.rho.copy()
+        vmag = speed_profile(sc.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
+        for i, k in enumerate(ids):
+            mine = c.world == k
+            phi_ref = float(np.arctan2(rho[i, 1], rho[i, 0]))
+            cols = np.flatnonzero(np.tile(mine, ahead.shape[1] // max(c.n, 1)))
+            radii = np.tile(c.radius, ahead.shape[1] // max(c.n, 1))
+            moving = np.tile(~c.arrived, ahead.shape[1] // max(c.n, 1))
+            psi, s, safe = choose_motion(points[i], float(phi[i]), phi_ref, r.speed, r.wheelbase, r.radius,
+                                         ahead[:, cols], radii[cols], sc.room,
+                                         sc.walls.margin if sc.walls.enabled else 0.0, self._psi[k],
+                                         float(np.hypot(x[i] - sc.goal[0], y[i] - sc.goal[1])), moving[cols])
+            if np.ndim(t) == 0:
+                self._psi[k] = psi
+                self.safe_share[0] += int(safe)
+                self.safe_share[1] += 1
+            norm = float(np.hypot(rho[i, 0], rho[i, 1])) or 1.0
+            rho[i] = norm * np.cos(psi), norm * np.sin(psi)
+            vmag[i] = min(vmag[i], s) if s < r.speed else vmag[i]
+        steered = FieldSample(rho, np.zeros_like(sample.jac), sample.d1, sample.d2, sample.k1, sample.k2,
+                              sample.lam, sample.inside, sample.normal1, sample.normal2)
+        law = sliding_mode_law(self.static_field, steered, points, phi, beta, r.wheelbase, vmag, sc.controller,
+                               sc.sim.dt)
+        return Controls(law.theta, law.v, law.sigma, law.beta, law.phi_rho, law.S, sample.lam, sample)
+
+
+__all__ = ["CrowdController", "MARGIN_M", "SAFETY_HORIZON_S", "candidate_set", "choose_motion",
+           "roll_candidates"]
