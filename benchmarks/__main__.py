@@ -10,6 +10,8 @@ import time
 from benchmarks.harness import markdown_from_json, report, run_row, table
 from benchmarks.rows_app import ROWS as APP_ROWS
 from benchmarks.rows_core import ROWS as CORE_ROWS
+from benchmarks.rows_crowd import LAST as CROWD_TABLE
+from benchmarks.rows_crowd import ROWS as CROWD_ROWS
 from benchmarks.rows_live import ROWS as LIVE_ROWS
 from benchmarks.rows_study import ROWS as STUDY_ROWS
 from benchmarks.rows_walkers import ROWS as WALKER_ROWS
@@ -20,6 +22,7 @@ ALL_ROWS = [CORE_ROWS[0], CORE_ROWS[4], CORE_ROWS[1], APP_ROWS[0], CORE_ROWS[3],
 # Walkers rows (issue 10: one step with 1 / 5 / 20 walkers) go here when the walkers code lands.
 ALL_ROWS += STUDY_ROWS
 ALL_ROWS += WALKER_ROWS
+ALL_ROWS += CROWD_ROWS  # issue 21: the crowd benchmark (`--only crowd`)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,6 +55,8 @@ def main(argv: list[str] | None = None) -> int:
     out["mode"] = "quick" if args.quick else "full"
     out["seconds"] = time.perf_counter() - t0
     out["date_utc"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    if CROWD_TABLE:
+        out["crowd"] = CROWD_TABLE
     if args.json:
         print(dumps(out))
     else:
@@ -59,6 +64,11 @@ def main(argv: list[str] | None = None) -> int:
         m = out["machine"]
         print(f"\nmachine: {m['cpu']}, {m['cores']} cores, Python {m['python']}; {out['date_utc']}; "
               f"{out['mode']} mode, {out['seconds']:.0f} s")
+        if CROWD_TABLE:
+            from benchmarks.crowd import markdown_table
+
+            print("\ncrowd navigation (replayed crowds, invisible-robot protocol):\n")
+            print(markdown_table(CROWD_TABLE))
     return 0
 
 

@@ -57,7 +57,15 @@ class Scenario:
             tr = read_track(trial, str(i))
             ws.append(WalkerConfig(start=tr.start, goal=tr.end, speed=1.0, axes=proto.axes, radius=proto.radius,
                                    reactive=False, track=tr))
-        return replace(base, walkers=tuple(ws))
+        # every controller at the same 10 Hz control rate (IR-SIM's and the DWA's step); the sliding
+        # law's ε widened for it (ε ≥ θ₀|v|dt/L with margin, SPEC §5)
+        ctl = replace(base.controller, epsilon=max(base.controller.epsilon, CONTROL_EPSILON))
+        return replace(base, walkers=tuple(ws), sim=replace(base.sim, dt=CONTROL_DT_S), controller=ctl)
+
+
+#: The control period of every controller in the benchmark, s, and the sliding law's ε at it, rad.
+CONTROL_DT_S = 0.1
+CONTROL_EPSILON = 0.4
 
 
 SCENARIOS = (

@@ -42,7 +42,7 @@ Array = np.ndarray
 SAFETY_HORIZON_S = 2.5
 #: Body-to-body gap a safe candidate keeps from every predicted walker, m, and its growth with the
 #: look-ahead time (the predictions' uncertainty), m/s.
-MARGIN_M = 0.12
+MARGIN_M = 0.2
 MARGIN_GROWTH = 0.1
 #: Candidate directions relative to the field's direction φ_ρ, deg (and the heading, its reverse).
 OFFSETS_DEG = (0, 15, -15, 30, -30, 50, -50, 75, -75, 100, -100, 135, -135, 180)
