@@ -243,7 +243,7 @@ def markdown_table(result: dict) -> str:
     def f(v, spec):
         return "–" if v is None else format(v, spec)
 
-    for sc, block in result.items():
+    for block in result.values():
         for name, a in block["controllers"].items():
             cpu = None if a.get("cpu_per_sim_second") is None else 1e3 * a["cpu_per_sim_second"]
             lines.append("| " + " | ".join([

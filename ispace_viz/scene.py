@@ -41,7 +41,7 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "learn": ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed"),
     "walker": ("start", "goal", "waypoints", "speed", "habit", "axes", "radius", "reactive", "trajectory", "agent",
                "habit_trace"),
-    "space": ("predict", "horizon", "observe_seconds"),
+    "space": ("predict", "horizon", "observe_seconds", "navigation"),
 }
 #: Smallest length the numerics are meant for (axes, sizes, wheelbase), m.
 MIN_LENGTH_M = 1e-3
@@ -443,7 +443,8 @@ def scene_to_toml(scene: Scene) -> str:
         lines += [f"axes = {pair(w.axes)}", f"radius = {num(w.radius)}", ""]
     if scene.walkers:
         lines += ["[space]", f'predict = "{scene.space.predict}"', f"horizon = {num(scene.space.horizon)}",
-                  f"observe_seconds = {num(scene.space.observe_seconds)}", ""]
+                  f"observe_seconds = {num(scene.space.observe_seconds)}",
+                  f'navigation = "{scene.space.navigation}"', ""]
     return "\n".join(lines)
 
 

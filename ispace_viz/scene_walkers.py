@@ -18,7 +18,7 @@ import numpy as np
 
 from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, inside
 from ispace_viz.core.walkers import Track
-from ispace_viz.core.world import HABITS, PREDICT_MODES, RobotConfig, SpaceConfig, WalkerConfig
+from ispace_viz.core.world import HABITS, NAVIGATION_MODES, PREDICT_MODES, RobotConfig, SpaceConfig, WalkerConfig
 
 
 class Checker(Protocol):
@@ -187,7 +187,8 @@ def parse_space(ck: Checker, data: dict) -> SpaceConfig:
     return SpaceConfig(predict=_choice(ck, t.get("predict", "none"), PREDICT_MODES, "space.predict"),
                        horizon=ck.number(t, "horizon", "space", 3.0, nonneg=True),
                        observe_seconds=ck.number(t, "observe_seconds", "space", SpaceConfig.observe_seconds,
-                                                 positive=True))
+                                                 positive=True),
+                       navigation=_choice(ck, t.get("navigation", "field"), NAVIGATION_MODES, "space.navigation"))
 
 
 def check_walkers(ck: Checker, walkers: tuple[WalkerConfig, ...], obstacles: list[SecurityEllipse],

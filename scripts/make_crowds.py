@@ -32,7 +32,7 @@ SIM_DT = 0.05
 #: PySocialForce's desired speed is 1.3 × the initial speed (its max_speed_multiplier).
 SPEED_MULTIPLIER = 1.3
 #: Within this distance of its goal a walker has arrived and stands, m.
-ARRIVED_M = 0.8
+ARRIVED_M = 0.3
 
 # PySocialForce 1.1.2 reads the pedestrians' step_width, agent_radius, tau and speed multiplier from
 # the top level of its config (PedState gets the whole config), the scene flags from [scene].
@@ -153,16 +153,19 @@ SCENARIOS = {"fig4": (fig4, 10), "streams": (streams, 20), "circle": (circle, 20
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--only", action="append", default=[], help="scenario name (repeatable)")
+    p.add_argument("--out", default=str(OUT), help="folder to write to (default scenes/crowds)")
+    p.add_argument("--seed", type=int, default=2026, help="seed of the trials (default 2026, the shipped crowds)")
     args = p.parse_args(argv)
+    out = Path(args.out)
     for name, (make, trials) in SCENARIOS.items():
         if args.only and name not in args.only:
             continue
         for k in range(trials):
-            rng = np.random.default_rng([2026, k, len(name)])
+            rng = np.random.default_rng([args.seed, k, len(name)])
             s, g, v, room, duration = make(rng)
             times, pos = simulate(s, g, v, room, duration)
-            write(OUT / name / f"trial{k:02d}.csv", times, pos)
-        print(f"{name}: {trials} trials written to {OUT / name}")
+            write(out / name / f"trial{k:02d}.csv", times, pos)
+        print(f"{name}: {trials} trials written to {out / name}")
     return 0
 
 

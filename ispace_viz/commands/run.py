@@ -45,9 +45,10 @@ def main(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     extra: dict = {}
     if scene.walkers:  # the robot among walkers: the field is rebuilt from their zones every step
+        from ispace_viz.learn.crowd_nav import walker_controller_for
         from ispace_viz.learn.space import run_scene_walkers
 
-        traj, extra = run_scene_walkers(scene)
+        traj, extra = run_scene_walkers(scene, make=walker_controller_for(scene))
     else:
         traj = run(scene, field)
     wall = time.perf_counter() - t0

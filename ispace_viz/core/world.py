@@ -61,6 +61,10 @@ class SimConfig:
 HABITS = ("far", "close", "keep-right", "keep-left")
 #: How the Intelligent Space presents a walker to the robot's field (SPEC §10).
 PREDICT_MODES = ("none", "default", "habit")
+#: How the robot navigates among walkers: "field" = the field rebuilt from the walkers' zones every
+#: step (paper §2); "crowd" = the static field steered and paced by the predicted paths
+#: (``learn.crowd_nav``, docs/maths.md "Crowds").
+NAVIGATION_MODES = ("field", "crowd")
 
 
 @dataclass(frozen=True)
@@ -109,11 +113,13 @@ class WalkerConfig:
 class SpaceConfig:
     """The Intelligent Space's view of the walkers: ``predict`` one of :data:`PREDICT_MODES`,
     ``horizon`` the prediction horizon T, s; ``observe_seconds`` how much of a file walker's
-    trajectory (its first seconds) the space traces to learn its habit, s."""
+    trajectory (its first seconds) the space traces to learn its habit, s; ``navigation`` one of
+    :data:`NAVIGATION_MODES`."""
 
     predict: str = "none"
     horizon: float = 3.0
     observe_seconds: float = 10.0
+    navigation: str = "field"
 
 
 @dataclass(frozen=True)

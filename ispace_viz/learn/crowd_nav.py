@@ -38,44 +38,67 @@ from ispace_viz.learn.space import WalkerController
 
 Array = np.ndarray
 
-#: How far ahead candidate motions are checked against the predicted walkers, s.
-SAFETY_HORIZON_S = 2.5
+#: How far ahead candidate motions are checked against the predicted walkers that move, s, and how
+#: far along its direction against those that stand (their place is certain: a direction into one is
+#: no way out, however long the turn to it takes), m.
+SAFETY_HORIZON_S = 1.5
+STANDING_LOOK_M = 1.0
 #: Body-to-body gap a safe candidate keeps from every predicted walker, m, and its growth with the
 #: look-ahead time (the predictions' uncertainty), m/s.
 MARGIN_M = 0.2
 MARGIN_GROWTH = 0.1
+#: The gap kept from a walker that stands (arrived, or at the end of its file), m.
+STANDING_MARGIN_M = 0.05
 #: Candidate directions relative to the field's direction φ_ρ, deg (and the heading, its reverse).
 OFFSETS_DEG = (0, 15, -15, 30, -30, 50, -50, 75, -75, 100, -100, 135, -135, 180)
 #: Candidate speeds as shares of the robot's |v| (0 = wait is added once).
 SPEED_SHARES = (1.0, 0.6, 0.3)
-#: Share of its progress a candidate loses for turning the chosen direction round by π (hysteresis).
+#: Share of its progress a candidate loses for turning the chosen direction round by π (hysteresis),
+#: and the share of the best progress for which the previous direction, still safe, is kept.
 HYSTERESIS = 0.3
-#: Sample period of the candidate roll-outs, s.
+COMMIT_SHARE = 0.8
+#: Sample period of the candidate roll-outs, s: every ROLL_DT_S for the first second, then every
+#: ROLL_LATE_S to the horizon (a near conflict needs the fine grid, a far one is uncertain anyway).
 ROLL_DT_S = 0.1
-#: The crowd's predictions are refreshed this often and rolled forward at this step, s (half the
-#: space's 10 Hz tracking rate: the traffic-rule roll-out is most of the cost per simulated second).
+ROLL_LATE_S = 0.25
+
+
+def roll_times() -> Array:
+    """The roll-out times (T,), s."""
+    near = ROLL_DT_S * np.arange(1, int(round(1.0 / ROLL_DT_S)) + 1)
+    late = np.arange(1.0 + ROLL_LATE_S, SAFETY_HORIZON_S + 1e-9, ROLL_LATE_S)
+    return np.concatenate([near, late])
+#: The crowd's predictions are refreshed this often, s, and rolled forward at this step, s (the
+#: traffic-rule roll-out is most of the cost per simulated second; the path in between is linear).
 CROWD_PREDICT_S = 0.25
+CROWD_ROLL_S = 0.5
 
 
-def candidate_set(phi_ref: float, phi: float, speed: float) -> tuple[Array, Array]:
+def candidate_set(phi_ref: float, phi: float, speed: float, prev_psi: float | None = None) -> tuple[Array, Array]:
     """Directions (C,) rad and speeds (C,) m/s: every offset around φ_ρ, the heading and its reverse,
-    at every speed share, and waiting (speed 0)."""
-    dirs = np.concatenate([phi_ref + np.radians(OFFSETS_DEG), [phi, phi + np.pi]])
+    the previous choice, at every speed share, and waiting (speed 0, last)."""
+    extra = [phi, phi + np.pi] + ([] if prev_psi is None else [prev_psi])
+    dirs = np.concatenate([phi_ref + np.radians(OFFSETS_DEG), extra])
     shares = np.asarray(SPEED_SHARES)
     psi = np.concatenate([np.repeat(dirs, len(shares)), [phi]])
     s = np.concatenate([np.tile(shares * speed, len(dirs)), [0.0]])
     return psi, s
 
 
+def folded_turn(psi: Array, phi: float) -> Array:
+    """How far the tricycle turns to drive along ψ, rad: the heading error folded as eq 12 does
+    (backwards if ψ is behind)."""
+    d = np.abs(np.angle(np.exp(1j * (np.asarray(psi) - phi))))
+    return np.where(d > np.pi / 2, np.pi - d, d)
+
+
 def roll_candidates(p0: Array, phi: float, psi: Array, s: Array, wheelbase: float, times: Array,
-                    stop_m: float = np.inf) -> Array:
-    """Robot positions (C, T, 2) of each candidate at the times (T,): it turns to ψ (the tricycle's fold:
-    backwards if ψ is behind) at up to |v|/L rad/s, nearly on the spot, then drives straight at s, at
-    most stop_m (it stops at its goal)."""
-    d = np.angle(np.exp(1j * (psi - phi)))
-    back = np.abs(d) > np.pi / 2
-    turn = np.where(back, np.pi - np.abs(d), np.abs(d))
-    rate = np.maximum(s, 1e-9) / wheelbase
+                    stop_m: float = np.inf, turn_speed: float | None = None) -> Array:
+    """Robot positions (C, T, 2) of each candidate at the times (T,): it turns to ψ on the spot at
+    turn_speed/L rad/s (θ = ±π/2: the controller turns at the full speed), then drives straight at s,
+    at most stop_m (it stops at its goal)."""
+    turn = folded_turn(psi, phi)
+    rate = (turn_speed if turn_speed else np.maximum(s, 1e-9)) / wheelbase
     tau = np.where(s > 0, turn / rate, 0.0)
     run = np.minimum(np.maximum(times[None, :] - tau[:, None], 0.0) * s[:, None], stop_m)  # (C, T) driven
     u = np.stack([np.cos(psi), np.sin(psi)], -1)
@@ -90,42 +113,65 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
 
     Args:
         p0: (2,) robot position; phi: heading; phi_ref: the static field's direction φ_ρ, rad.
-        walkers: (T, M, 2) predicted walker positions at the roll-out times ROLL_DT_S·(1..T) (a walker
-            may appear several times: one column per hypothesis of where it goes).
+        walkers: (T, M, 2) predicted walker positions at the roll-out times :func:`roll_times` (a
+            walker may appear several times: one column per hypothesis of where it goes).
         walker_radius: (M,) body radii, m.
         room, wall_margin: the room (W, D) and its walls' margin, m (a candidate must stay inside).
         prev_psi: the previous choice (hysteresis), or None.
         goal_m: distance to the goal, m (no candidate drives further: the robot stops there).
         moving: (M,) False for a walker that stands (its margin does not grow); default all True.
     """
+    times = roll_times()
+    T = len(times)
     if moving is None:
         moving = np.ones(walkers.shape[1], bool)
-    T = walkers.shape[0]
-    times = ROLL_DT_S * np.arange(1, T + 1)
-    psi, s = candidate_set(phi_ref, phi, speed)
-    path = roll_candidates(np.asarray(p0, dtype=float), phi, psi, s, wheelbase, times, goal_m)  # (C, T, 2)
+    # only walkers that can come near within the horizon matter (both at up to 2 m/s)
+    reach = np.hypot(*(walkers[0] - np.asarray(p0, dtype=float)).T) <= (speed + 2.0) * times[-1] + 1.0
+    walkers, walker_radius, moving = walkers[:, reach], np.asarray(walker_radius)[reach], np.asarray(moving)[reach]
+    psi, s = candidate_set(phi_ref, phi, speed, prev_psi)
+    path = roll_candidates(np.asarray(p0, dtype=float), phi, psi, s, wheelbase, times, goal_m, speed)  # (C, T, 2)
     if walkers.shape[1]:
         rel = path[:, :, None, :] - walkers[None]
         gap = np.sqrt(np.einsum("ctmk,ctmk->ctm", rel, rel)) - robot_radius - walker_radius[None, None, :]
         # predictions grow less certain with time: the margin widens (a cone around each predicted path)
-        grow = MARGIN_GROWTH * times[None, :, None] * np.asarray(moving, dtype=float).reshape(1, 1, -1)
-        g = (gap - grow).min(axis=2)  # (C, T); a standing walker's place is certain
+        mv = np.asarray(moving, dtype=bool).reshape(1, 1, -1)
+        grow = MARGIN_GROWTH * times[None, :, None]
+        g = np.where(mv, gap - grow, np.inf).min(axis=2)  # (C, T): the moving walkers, timed
+        if not mv.all():
+            # a standing walker is a fixed obstacle: check the candidate's straight segment (as far as
+            # STANDING_LOOK_M or the goal), whatever the time it takes to get there, with a small margin
+            look = np.linspace(0.0, min(STANDING_LOOK_M, goal_m), 16)
+            u = np.stack([np.cos(psi), np.sin(psi)], -1)
+            seg = np.asarray(p0, dtype=float)[None, None, :] + look[None, :, None] * u[:, None, :]  # (C, L, 2)
+            st = walkers[0, ~mv[0, 0]]
+            d = np.hypot(seg[:, :, None, 0] - st[None, None, :, 0], seg[:, :, None, 1] - st[None, None, :, 1])
+            blocked = ((d - robot_radius - walker_radius[~mv[0, 0]][None, None, :]).min(axis=(1, 2))
+                       < STANDING_MARGIN_M) & (s > 0)
+            g = np.where(blocked[:, None], -np.inf, g)
     else:
         g = np.full(path.shape[:2], np.inf)
     W, D = room
     m = wall_margin
-    inside = ((path[..., 0] >= m) & (path[..., 0] <= W - m) & (path[..., 1] >= m) & (path[..., 1] <= D - m)).all(1)
+    kp = int(np.searchsorted(times, SAFETY_HORIZON_S - 1e-9))  # the last step of the moving walkers' horizon
+    short = path[:, :kp + 1]  # the room's walls over the short horizon (the guard keeps the robot in anyway)
+    inside = ((short[..., 0] >= m) & (short[..., 0] <= W - m) & (short[..., 1] >= m) & (short[..., 1] <= D - m)).all(1)
     bad = g < MARGIN_M
     safe = ~bad.any(axis=1) & inside
     # progress = how far the candidate gets along the field's direction within the horizon (turning
     # time included: a candidate that must first turn round gets less far)
     u_ref = np.array([np.cos(phi_ref), np.sin(phi_ref)])
-    progress = (path[:, -1] - np.asarray(p0, dtype=float)) @ u_ref / times[-1]
+    progress = (path[:, kp] - np.asarray(p0, dtype=float)) @ u_ref / times[kp]
     if prev_psi is not None:  # a relative discount: any progress still beats waiting (no stall near the goal)
         change = np.abs(np.angle(np.exp(1j * (psi - prev_psi))))
         progress = np.where(progress > 0, progress * (1.0 - HYSTERESIS * change / np.pi), progress)
     if safe.any():
         j = int(np.argmax(np.where(safe, progress, -np.inf)))
+        if prev_psi is not None:  # keep the previous direction while it is safe and nearly as good
+            same = safe & (np.abs(np.angle(np.exp(1j * (psi - prev_psi)))) < 1e-9) & (s > 0)
+            if same.any():
+                k = int(np.argmax(np.where(same, progress, -np.inf)))
+                if progress[k] >= COMMIT_SHARE * progress[j] and progress[k] > 0:
+                    j = k
         return float(psi[j]), float(s[j]), True
     # nothing safe: the least bad — the largest worst gap over the horizon (leave the way), then the
     # latest first conflict (yield: it buys time for the next choice)
@@ -164,31 +210,30 @@ class CrowdController(WalkerController):
             none = np.zeros((0, 2))
             self.record.paths = predict_paths(self.predictor, c.pos, c.goal, c.speed, c.radius, c.world, c.arrived,
                                               none, none, np.zeros(0), np.zeros(0, int),
-                                              SAFETY_HORIZON_S, CROWD_PREDICT_S)
+                                              SAFETY_HORIZON_S, CROWD_ROLL_S)
             self._pred_origin = c.pos.copy()
             self._pred_t = c.t
         return []
 
-    def predicted(self, steps: int) -> Array:
-        """(steps, H·W, 2) walker positions at ROLL_DT_S·(1..steps) from now under H hypotheses: the
+    def predicted(self) -> Array:
+        """(T, H·W, 2) walker positions at the roll-out times (:func:`roll_times`) under H hypotheses: the
         latest prediction (moved with the walkers since it was made) and the tracker's constant
         velocity; ``none``: one, where they are now."""
         c = self.crowd
         now = c.pos
         paths = self.record.paths
+        times = roll_times()
         if self.predictor is None or paths is None:
-            return np.broadcast_to(now, (steps, c.n, 2))
-        times = ROLL_DT_S * np.arange(1, steps + 1)
+            return np.broadcast_to(now, (len(times), c.n, 2))
         stand = c.arrived[None, :, None]
         straight = now[None] + np.where(stand, 0.0, c.velocity[None] * times[:, None, None])  # the tracker's
-        return np.concatenate([self._model_ahead(steps), straight], axis=1)
+        return np.concatenate([self._model_ahead(times), straight], axis=1)
 
-    def _model_ahead(self, steps: int) -> Array:
+    def _model_ahead(self, times: Array) -> Array:
         c = self.crowd
         now = c.pos
         paths = self.record.paths
-        lag = (c.t - self._pred_t) / CROWD_PREDICT_S
-        q = lag + np.arange(1, steps + 1) * (ROLL_DT_S / CROWD_PREDICT_S)
+        q = (c.t - self._pred_t + times) / CROWD_ROLL_S
         i0 = np.clip(np.floor(q).astype(int), 0, paths.shape[1] - 1)
         i1 = np.clip(i0 + 1, 0, paths.shape[1] - 1)
         f = (q - np.floor(q))[:, None, None]
@@ -202,8 +247,7 @@ class CrowdController(WalkerController):
         sc, r = self.scene, self.scene.robot
         points = np.stack([x, y], -1)
         sample = self.static_field.evaluate(points)
-        steps = int(round(SAFETY_HORIZON_S / ROLL_DT_S))
-        ahead = self.predicted(steps)
+        ahead = self.predicted()
         c = self.crowd
         rho = sample.rho.copy()
         vmag = speed_profile(sc.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
@@ -223,7 +267,9 @@ class CrowdController(WalkerController):
                 self.safe_share[1] += 1
             norm = float(np.hypot(rho[i, 0], rho[i, 1])) or 1.0
             rho[i] = norm * np.cos(psi), norm * np.sin(psi)
-            vmag[i] = min(vmag[i], s) if s < r.speed else vmag[i]
+            # a large turn is made on the spot (θ saturates at ±π/2) at the full rate |v|/L; then at s
+            turning = s > 0 and float(folded_turn(psi, float(phi[i]))) >= sc.controller.epsilon
+            vmag[i] = vmag[i] if turning else min(vmag[i], s)
         steered = FieldSample(rho, np.zeros_like(sample.jac), sample.d1, sample.d2, sample.k1, sample.k2,
                               sample.lam, sample.inside, sample.normal1, sample.normal2)
         law = sliding_mode_law(self.static_field, steered, points, phi, beta, r.wheelbase, vmag, sc.controller,
@@ -231,5 +277,12 @@ class CrowdController(WalkerController):
         return Controls(law.theta, law.v, law.sigma, law.beta, law.phi_rho, law.S, sample.lam, sample)
 
 
-__all__ = ["CrowdController", "MARGIN_M", "SAFETY_HORIZON_S", "candidate_set", "choose_motion",
+def walker_controller_for(scene: Scene) -> type[WalkerController]:
+    """The controller class of the scene's ``[space] navigation``: :class:`CrowdController` for
+    ``crowd``, :class:`~ispace_viz.learn.space.WalkerController` for ``field``."""
+    return CrowdController if scene.space.navigation == "crowd" else WalkerController
+
+
+__all__ = ["CrowdController", "walker_controller_for", "MARGIN_M", "SAFETY_HORIZON_S", "candidate_set", "choose_motion",
+           "folded_turn",
            "roll_candidates"]

@@ -18,8 +18,9 @@ import numpy as np
 
 from ispace_viz.core.world import HABITS, PREDICT_MODES, Scene
 from ispace_viz.learn.crowd_metrics import aggregate
+from ispace_viz.learn.crowd_nav import walker_controller_for
 from ispace_viz.learn.habits import ObserveConfig, observe_file_walker, observe_walker
-from ispace_viz.learn.space import WalkerController, WalkerRun, run_worlds
+from ispace_viz.learn.space import WalkerRun, run_worlds
 
 Array = np.ndarray
 Progress = Callable[[float, str], None]
@@ -141,8 +142,8 @@ def run_encounter(scene: Scene, cfg: EncounterConfig = EncounterConfig(), progre
     runs: dict[str, list[WalkerRun]] = {}
     for j, mode in enumerate(modes):
         report(0.3 + 0.7 * j / len(modes), f"running {cfg.trials} trials with predict = {mode}")
-        ctrl = WalkerController(scene, mode, cfg.horizon, models if mode == "habit" else None, trials.walkers,
-                                trials.world, cfg.trials)
+        ctrl = walker_controller_for(scene)(scene, mode, cfg.horizon, models if mode == "habit" else None,
+                                            trials.walkers, trials.world, cfg.trials)
         runs[mode] = run_worlds(scene, ctrl, trials.starts)
         out[mode] = mode_summary(runs[mode])
     # a file walker has no habit to guess against (it walks its file): the accuracy is the generated walkers'

@@ -304,14 +304,18 @@ def run_worlds(scene: Scene, ctrl: WalkerController, starts: Array, record: str 
 
 
 def run_with_walkers(scene: Scene, mode: str | None = None, horizon: float | None = None,
-                     models: list[HabitModel] | None = None, record: str = "trajectory") -> WalkerRun:
-    """Run the scene's robot among its walkers on the engine (one robot)."""
-    ctrl = WalkerController(scene, mode, horizon, models)
+                     models: list[HabitModel] | None = None, record: str = "trajectory",
+                     make: type[WalkerController] | None = None) -> WalkerRun:
+    """Run the scene's robot among its walkers on the engine (one robot); ``make`` is the controller
+    class (default :class:`WalkerController`; ``learn.crowd_nav.walker_controller_for`` picks by
+    ``[space] navigation``)."""
+    ctrl = (make or WalkerController)(scene, mode, horizon, models)
     r = scene.robot
     return run_worlds(scene, ctrl, np.array([[r.start[0], r.start[1], r.heading]]), record)[0]
 
 
-def run_scene_walkers(scene: Scene, seed: int = 0) -> tuple[Trajectory, dict]:
+def run_scene_walkers(scene: Scene, seed: int = 0, make: type[WalkerController] | None = None
+                      ) -> tuple[Trajectory, dict]:
     """``ispace-viz run`` on a walker scene: observe the walkers if ``predict = "habit"``, run, and
     return the robot's trajectory and the keys the summary adds (``walkers``, ``collision``, …)."""
     models = None
@@ -321,8 +325,9 @@ def run_scene_walkers(scene: Scene, seed: int = 0) -> tuple[Trajectory, dict]:
 
         obs = observe(scene, seed=seed)
         models, guesses = [o.model for o in obs], [o.guess for o in obs]
-    r = run_with_walkers(scene, models=models)
+    r = run_with_walkers(scene, models=models, make=make)
     extra = r.summary()
+    extra["navigation"] = scene.space.navigation
     extra["horizon"] = float(scene.space.horizon)
     if guesses is not None:
         for w, g in zip(extra["walkers"], guesses, strict=True):
