@@ -53,10 +53,12 @@ class Scenario:
         base = base or self.base()
         proto = base.walkers[0] if base.walkers else WalkerConfig((0.0, 0.0), (1.0, 0.0))
         ws = []
+        observe = CROWDS / self.folder / "observe.csv"
         for i in range(self.walkers):
             tr = read_track(trial, str(i))
+            habit = read_track(observe, str(i)) if observe.exists() else None  # learned from another recording
             ws.append(WalkerConfig(start=tr.start, goal=tr.end, speed=1.0, axes=proto.axes, radius=proto.radius,
-                                   reactive=False, track=tr))
+                                   reactive=False, track=tr, habit_track=habit))
         # every controller at the same 10 Hz control rate (IR-SIM's and the DWA's step); the sliding
         # law's ε widened for it (ε ≥ θ₀|v|dt/L with margin, SPEC §5)
         ctl = replace(base.controller, epsilon=max(base.controller.epsilon, CONTROL_EPSILON))

@@ -3,7 +3,8 @@
 Run once; the CSV files under ``scenes/crowds/<scenario>/trialNN.csv`` (columns ``id, t, x, y``,
 one row per walker every 0.2 s) are data: the tests and ``python -m benchmarks --only crowd`` read
 them without any simulator. The crowd is simulated without the robot (the "invisible robot"
-protocol): every controller then meets exactly the same people.
+protocol): every controller then meets exactly the same people. ``observe.csv`` beside them is a
+separate recording of the same routes (another seed) that the space learns the habits from.
 
     python scripts/make_crowds.py            # every scenario, 20 trials each (10 for fig4)
 
@@ -33,6 +34,8 @@ SIM_DT = 0.05
 SPEED_MULTIPLIER = 1.3
 #: Within this distance of its goal a walker has arrived and stands, m.
 ARRIVED_M = 0.3
+#: The observation recording's seed is the trials' plus this.
+OBSERVE_SEED_OFFSET = 1000
 
 # PySocialForce 1.1.2 reads the pedestrians' step_width, agent_radius, tau and speed multiplier from
 # the top level of its config (PedState gets the whole config), the scene flags from [scene].
@@ -165,7 +168,13 @@ def main(argv: list[str] | None = None) -> int:
             s, g, v, room, duration = make(rng)
             times, pos = simulate(s, g, v, room, duration)
             write(out / name / f"trial{k:02d}.csv", times, pos)
-        print(f"{name}: {trials} trials written to {out / name}")
+        # a separate recording of the same routes (other people: another seed) that the space learns
+        # the walkers' habits from (`habit_trace`), so no trial is learned from its own future
+        rng = np.random.default_rng([args.seed + OBSERVE_SEED_OFFSET, 0, len(name)])
+        s, g, v, room, duration = make(rng)
+        times, pos = simulate(s, g, v, room, duration)
+        write(out / name / "observe.csv", times, pos)
+        print(f"{name}: {trials} trials and observe.csv written to {out / name}")
     return 0
 
 

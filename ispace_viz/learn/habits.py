@@ -243,8 +243,9 @@ def observe_trace(scene: Scene, positions: Array, goal: tuple[float, float], rad
 def observe_file_walker(scene: Scene, index: int, cfg: ObserveConfig = ObserveConfig(),
                         walkers: tuple[WalkerConfig, ...] | None = None) -> Observation:
     """The habit of walker ``index`` (of ``walkers``, default the scene's) learned from a trace: its
-    ``habit_track`` if it has one, else the first ``[space] observe_seconds`` of its own track; the
-    other file walkers at the same times are the moving agents the space saw around it."""
+    ``habit_track`` if it has one (a separate recording; the other walkers' habit tracks at the same
+    times are the agents around it), else the first ``[space] observe_seconds`` of its own track
+    (the other file walkers at the same times around it)."""
     ws = scene.walkers if walkers is None else walkers
     w = ws[index]
     tr = w.habit_track or w.track
@@ -254,8 +255,10 @@ def observe_file_walker(scene: Scene, index: int, cfg: ObserveConfig = ObserveCo
     t1 = tr.t_end if w.habit_track is not None else t0 + scene.space.observe_seconds
     times, pos = trace_samples(tr, t0, t1)
     goal = tr.end if w.habit_track is not None else w.goal
-    others = [o for j, o in enumerate(ws) if j != index and o.track is not None] if w.habit_track is None else []
-    agents = np.stack([o.track.position(times) for o in others], 1) if others else None
+    # the agents around it in the same recording: the other walkers' own traces at the same times
+    own = (lambda o: o.track) if w.habit_track is None else (lambda o: o.habit_track)
+    others = [o for j, o in enumerate(ws) if j != index and own(o) is not None]
+    agents = np.stack([own(o).position(times) for o in others], 1) if others else None
     radii = np.array([o.radius for o in others]) if others else None
     return observe_trace(scene, pos, goal, w.radius, agents, radii, cfg)
 
