@@ -436,9 +436,9 @@ def scene_to_toml(scene: Scene) -> str:
                      "waypoints = [" + ", ".join(pair(q) for q in w.route) + "]")
             lines += [f"start = {pair(w.start)}", route, f"speed = {num(w.speed)}", f'habit = "{w.habit}"',
                       f"reactive = {'true' if w.reactive else 'false'}"]
-        if w.habit_track is not None:
+        if w.habit_track is not None:  # one agent key picks the rows of both files
             lines += [f"habit_trace = {_toml_str(str(Path(w.habit_track.source).resolve()))}"]
-            if w.habit_track.agent is not None:
+            if w.habit_track.agent is not None and w.track is None:
                 lines += [f"agent = {_toml_str(w.habit_track.agent)}"]
         lines += [f"axes = {pair(w.axes)}", f"radius = {num(w.radius)}", ""]
     if scene.walkers:

@@ -1,0 +1,134 @@
+"""Navigation in crowds (learn/crowd_nav.py): the space's choice of direction and speed, the static guarantee."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from ispace_viz.core.walkers import Track
+from ispace_viz.core.world import WalkerConfig
+from ispace_viz.learn.crowd_nav import (
+    MARGIN_M,
+    CrowdController,
+    choose_motion,
+    roll_candidates,
+    roll_times,
+    walker_controller_for,
+)
+from ispace_viz.learn.space import WalkerController, run_with_walkers
+from ispace_viz.scene import load_scene, loads_scene
+from tests.conftest import scene_path
+
+ROOM = (12.0, 3.6)
+
+
+def _walker_ahead(p: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(T, 1, 2) a walker from p at constant velocity v at the roll-out times."""
+    return (p[None] + roll_times()[:, None] * v[None])[:, None, :]
+
+
+def test_free_space_goes_straight_along_the_field_at_full_speed():
+    psi, s, safe = choose_motion(np.array([2.0, 1.8]), 0.0, 0.0, 1.0, 0.5, 0.3, np.zeros((len(roll_times()), 0, 2)),
+                                 np.zeros(0), ROOM, 0.25, None)
+    assert safe and psi == pytest.approx(0.0) and s == 1.0
+
+
+@pytest.mark.parametrize("where, vel, safe_exists", [((5.0, 1.8), (-1.0, 0.0), True),  # head-on
+                                                     ((3.0, 0.4), (0.0, 1.0), True),  # from the side
+                                                     ((0.6, 1.8), (1.6, 0.0), False)])  # from behind, faster
+def test_a_walker_that_does_not_yield_is_avoided(where, vel, safe_exists):
+    p0 = np.array([2.0, 1.8])
+    walkers = _walker_ahead(np.array(where), np.array(vel))
+    psi, s, safe = choose_motion(p0, 0.0, 0.0, 1.0, 0.5, 0.3, walkers, np.array([0.25]), ROOM, 0.25, None)
+    path = roll_candidates(p0, 0.0, np.array([psi]), np.array([s]), 0.5, roll_times(), turn_speed=1.0)[0]
+    gap = np.hypot(*(path - walkers[:, 0]).T) - 0.55
+    straight = roll_candidates(p0, 0.0, np.array([0.0]), np.array([1.0]), 0.5, roll_times())[0]
+    gap_straight = np.hypot(*(straight - walkers[:, 0]).T) - 0.55
+    assert gap_straight.min() < MARGIN_M  # going on would not do
+    assert safe == safe_exists
+    if safe:  # the margin (widening with the look-ahead time) is kept
+        assert (gap >= MARGIN_M + 0.1 * roll_times() - 1e-9).all()
+    else:  # none is: the least bad leaves the walker's line, and keeps the bodies apart longer than going on
+        assert abs(psi) > 0.1 and gap.min() > gap_straight.min()
+
+
+def test_a_standing_walker_blocks_the_direction_into_it_however_far_the_turn():
+    p0 = np.array([2.0, 1.8])
+    standing = np.broadcast_to(np.array([[2.9, 1.8]]), (len(roll_times()), 1, 2))
+    psi, s, safe = choose_motion(p0, np.pi, 0.0, 1.0, 0.5, 0.3, standing, np.array([0.25]), ROOM, 0.25, None,
+                                 moving=np.array([False]))
+    assert safe and (s == 0 or abs(np.angle(np.exp(1j * psi))) > 0.2)
+
+
+def _crowd_scene(tmp_path):
+    """A corridor with a static zone and walkers from files crossing the robot's way."""
+    rows = ["id,t,x,y"]
+    for i, (y0, y1) in enumerate(((1.0, 2.6), (2.6, 1.0), (1.8, 2.9))):
+        for k in range(0, 101):
+            t = 0.1 * k
+            x = 9.0 - 0.7 * t if i < 2 else 1.0 + 0.9 * t + 0.6  # two oncoming diagonals, one from behind
+            y = y0 + (y1 - y0) * min(t / 10.0, 1.0)
+            rows.append(f"{i},{t:.1f},{min(max(x, 0.4), 11.6):.3f},{y:.3f}")
+    (tmp_path / "c.csv").write_text("\n".join(rows) + "\n", encoding="utf-8")
+    walkers = "".join(f'[[walker]]\ntrajectory = "c.csv"\nagent = {i}\n' for i in range(3))
+    text = f"""
+[room]
+size = [12.0, 3.6]
+[robot]
+start = [1.0, 1.8]
+speed = 1.0
+[goal]
+position = [11.0, 1.8]
+[[obstacle]]
+center = [6.0, 0.9]
+axes = [0.5, 0.3]
+[controller]
+epsilon = 0.4
+[sim]
+dt = 0.1
+duration = 40.0
+{walkers}
+[space]
+predict = "default"
+navigation = "crowd"
+"""
+    (tmp_path / "s.toml").write_text(text, encoding="utf-8")
+    return load_scene(tmp_path / "s.toml").scene
+
+
+def test_the_static_guarantee_holds_among_walkers(tmp_path):
+    scene = _crowd_scene(tmp_path)
+    assert walker_controller_for(scene) is CrowdController
+    for mode in ("none", "default"):
+        run = run_with_walkers(replace(scene, space=replace(scene.space, predict=mode)), make=CrowdController)
+        tr = run.trajectory
+        assert tr.clearance.min() >= 0  # the static zone and the walls' margin lines: never entered
+        W, D = scene.room
+        assert (tr.x >= 0.3).all() and (tr.x <= W - 0.3).all() and (tr.y >= 0.3).all() and (tr.y <= D - 0.3).all()
+        assert np.isfinite(tr.theta).all() and np.isfinite(tr.v).all()
+    assert run.metrics.success  # with the traffic-rule prediction it also gets through
+
+
+def test_field_navigation_is_the_default_and_the_shipped_crowd_scene_succeeds():
+    fig4 = load_scene(scene_path("fig4_two_walkers")).scene
+    assert fig4.space.navigation == "field" and walker_controller_for(fig4) is WalkerController
+    streams = load_scene(scene_path("crowd_streams")).scene
+    run = run_with_walkers(streams, make=walker_controller_for(streams))
+    assert run.metrics.success and run.metrics.min_walker_distance > 0
+
+
+def test_navigation_key_is_validated():
+    from ispace_viz.scene import SceneError
+
+    base = "[room]\nsize = [5.0, 5.0]\n[robot]\nstart = [1.0, 1.0]\n[goal]\nposition = [4.0, 4.0]\n"
+    with pytest.raises(SceneError, match=r"space.navigation: must be one of field, crowd .*did you mean 'crowd'"):
+        loads_scene(base + '[space]\nnavigation = "crwd"\n', "n.toml")
+
+
+def test_track_walker_config_is_hashable_and_comparable():
+    tr = Track.of([0.0, 1.0], [[1.0, 1.0], [2.0, 1.0]])
+    a = WalkerConfig(tr.start, tr.end, track=tr, reactive=False)
+    assert a == WalkerConfig(tr.start, tr.end, track=Track.of([0.0, 1.0], [[1.0, 1.0], [2.0, 1.0]]), reactive=False)
+    assert hash(a) == hash(replace(a))
