@@ -21,8 +21,10 @@ def _row(name: str):
         sc = next(s for s in crowd.SCENARIOS if s.name == name)
         row = Row(f"crowd: {sc.label}", "ours, best predict mode (success)", "best peer (success)",
                   "≥ 90% success, ≥ every peer, CPU ≤ 2× IR-SIM's", unit="%")
+        if quick:  # 20 trials × 6 controllers do not fit a quick run; tests/benchmarks/test_crowd.py runs one trial
+            return not_available(row, "full mode only (python -m benchmarks --only crowd)")
         reason = irsim_peer.available()
-        res = crowd.run_benchmark((sc,), trials=2 if quick else None, irsim=reason is None)[name]
+        res = crowd.run_benchmark((sc,), irsim=reason is None)[name]
         LAST[name] = res
         ctrl = res["controllers"]
         ours = {k: v for k, v in ctrl.items() if k.startswith("ours")}

@@ -70,3 +70,76 @@ def _row(n: int):
 
 
 ROWS = [_row(n) for n in WALKER_COUNTS]
+
+
+def _file_walkers(scene, seconds: float = 12.0):
+    """The scene's walkers recorded once without the robot (reactive = false) and replayed as file walkers."""
+    from ispace_viz.core.walkers import Track
+    from ispace_viz.learn.walkers import Crowd
+
+    crowd = Crowd(replace(scene, walkers=()), tuple(replace(w, reactive=False) for w in scene.walkers))
+    dt = scene.sim.dt
+    pos = [crowd.pos.copy()]
+    for _ in range(int(round(seconds / dt))):
+        crowd.step(dt)
+        pos.append(crowd.pos.copy())
+    p = np.array(pos)
+    ts = np.arange(len(p)) * dt
+    return tuple(replace(w, track=Track.of(ts, p[:, i]), reactive=False, start=tuple(p[0, i]), goal=tuple(p[-1, i]))
+                 for i, w in enumerate(scene.walkers))
+
+
+def row_crowd_cost(quick: bool) -> Row:
+    """CPU per simulated second of the robot among 20 walkers: crowd navigation (``[space] navigation =
+    "crowd"``, 10 Hz) against IR-SIM's social-force robot among the same replayed walkers."""
+    import time
+
+    from benchmarks import crowd, irsim_peer
+    from ispace_viz.learn.crowd_nav import CrowdController
+
+    base = _scene(20)
+    scene = replace(base, sim=replace(base.sim, dt=crowd.CONTROL_DT_S, duration=4.0 if quick else 10.0),
+                    controller=replace(base.controller, epsilon=crowd.CONTROL_EPSILON),
+                    space=replace(base.space, navigation="crowd"))
+    scene = replace(scene, walkers=_file_walkers(scene))
+    row = Row("robot among 20 walkers, CPU per simulated s", "CrowdController (predict default, 10 Hz)",
+              "IR-SIM sfm robot, same replayed walkers", "≤ 2× IR-SIM's social force")
+
+    def ours() -> None:
+        ctrl = CrowdController(scene)
+        r = scene.robot
+        x, y, phi, b = np.array([r.start[0]]), np.array([r.start[1]]), np.array([r.heading]), np.zeros(1)
+        t = 0.0
+        for _ in range(int(round(scene.sim.duration / scene.sim.dt))):
+            t += scene.sim.dt
+            ctrl(t, x, y, phi, b)
+
+    st = measure(ours, repeats=1 if quick else 3, warmup=0)
+    sim_s = scene.sim.duration
+    row.ours_stat = Stat(st.median / sim_s, st.lo / sim_s, st.hi / sim_s, st.n, None, st.clock)
+    reason = irsim_peer.available()
+    if reason is None:
+        vals = []
+        for _ in range(1 if quick else 3):
+            c0 = time.process_time()
+            out = crowd.run_irsim(scene, "sfm")
+            vals.append((time.process_time() - c0) / max(out.end_time, 1e-9))
+        row.baseline_stat = Stat.of(vals)
+        row.met = bool(row.ours_stat.median <= 2 * row.baseline_stat.median)
+    field = WalkerController(scene)
+    clock = {"t": 0.0}
+
+    def field_second() -> None:  # one simulated second of the field navigation (zones rebuilt every step)
+        for _ in range(10):
+            clock["t"] += 0.1
+            field(clock["t"], np.array([1.0]), np.array([1.8]), np.zeros(1), np.zeros(1))
+
+    old = measure(field_second, repeats=1 if quick else 3, warmup=0)
+    row.detail = (f"field navigation (the walkers' zones rebuilt into the field every step) at the same 10 Hz: "
+                  f"{old.median * 1e3:.0f} ms per simulated s; IR-SIM's time includes setting its obstacles")
+    return row
+
+
+row_crowd_cost.row_name = "robot among 20 walkers, CPU per simulated s"
+row_crowd_cost.row_goal = "≤ 2× IR-SIM's social force"
+ROWS.append(row_crowd_cost)
