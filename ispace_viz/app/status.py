@@ -55,6 +55,7 @@ class Snapshot:
     speed_ratio: float
     epsilon_needed: float = 0.0  # θ₀|v|dt/L of the saturated law (0 for the paper's law)
     epsilon: float = 0.0
+    q_requested: float | None = None  # the manual q (None: equivalent-point placement)
     substeps: int = 1  # integration steps per step of dt (core.control.integration_substeps)
     dt: float = 0.0
     n_zones: int = -1  # K: boundaries k ≥ K are the walls' margin lines (−1: unknown, all zones)
@@ -113,7 +114,8 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
         k1=int(last(traj.zone1)) if len(traj) else -1,
         k2=int(last(traj.zone2)) if len(traj) else -1, lam=last(traj.lam), clearance=last(traj.clearance),
         end_reason=live.end_reason, playing=playing, error=error, reaching_time=t_r, reaching_bound=float(bound),
-        q=f.q, q_auto=sc.field.q is None, delta_used=f.boundary_layer, delta_requested=f.boundary_layer_requested,
+        q=f.q, q_auto=sc.field.q is None, q_requested=sc.field.q, delta_used=f.boundary_layer,
+        delta_requested=f.boundary_layer_requested,
         clamped=f.clamped, min_gap=f.min_gap, overlapping=f.overlapping,
         goal_inside=zones_containing(sc.goal, static), start_inside=zones_containing(sc.robot.start, static),
         speed_ratio=float(speed_ratio),
@@ -214,6 +216,11 @@ def format_status(s: Snapshot) -> str:
     if s.q and s.q_auto:
         lines.append("q (auto): " + ", ".join(f"{boundary_label(k, s.n_zones, s.n_walkers)} = {q:.3f}"
                                               for k, q in enumerate(s.q)))
+    elif s.q and s.q_requested is not None and any(q > s.q_requested for q in s.q):
+        lines.append(f"q {s.q_requested:.3f} raised to the equivalent-point value for "
+                     + ", ".join(f"{boundary_label(k, s.n_zones, s.n_walkers)} ({q:.3f})"
+                                 for k, q in enumerate(s.q) if q > s.q_requested)
+                     + " — below it the field flows into the zone (docs/maths.md §One zone's field)")
     for w in warnings_of(s):
         lines.append(f"⚠ {w}")
     return "  \n".join(lines)

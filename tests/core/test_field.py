@@ -3,10 +3,13 @@ equivalent point placement (saddle on the boundary, no inflow), streamlines, ble
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from ispace_viz.core.field.navigation import build_field, streamlines
+from ispace_viz.core.field.zones import rho_and_jacobian, zone_field
 from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, signed_distance, to_local
 from ispace_viz.scene import load_scene
 from tests.conftest import scene_path
@@ -96,9 +99,12 @@ def test_no_gradient_line_enters_at_the_boundary(name):
     rho, _ = f.single_zone(0, ring)
     flux = np.sum(rho * n, axis=1)
     assert flux.min() > -1e-9 * np.abs(flux).max()
-    weaker = build_field([e], goal, q=0.95 * f.q[0])
-    rho_w, _ = weaker.single_zone(0, ring)
+    zp = dataclasses.replace(f.zones, q=0.95 * f.zones.q)  # the field itself never takes such a q
+    Fw, dFw, _ = zone_field(ring[:, 0] + 1j * ring[:, 1], zp)
+    rho_w, _ = rho_and_jacobian(Fw, dFw)
     assert np.sum(rho_w * n, axis=1).min() < -1e-4
+    # a manual q below the equivalent-point value is raised to it (the inflow above never reaches a robot)
+    assert build_field([e], goal, q=0.95 * f.q[0]).q == f.q
 
 
 def test_circle_reproduces_the_point_source_formula():
@@ -196,7 +202,7 @@ def test_q_auto_per_zone_and_manual_q():
     assert len(f.q) == len(sc.obstacles) and all(0 < q < 1 for q in f.q)
     assert len(set(np.round(f.q, 6))) > 1
     manual = build_field(sc.obstacles, sc.goal, q=0.4)
-    assert manual.q == (0.4,) * len(sc.obstacles)
+    assert manual.q == tuple(max(0.4, q) for q in f.q) and 0.4 in manual.q
     assert len(EllipseArrays.of(sc.obstacles)) == len(sc.obstacles)
 
 

@@ -50,18 +50,30 @@ class ZoneParams:
 
 
 def zone_params(ellipses: tuple[SecurityEllipse, ...], goal: tuple[float, float], q: float | None) -> ZoneParams:
-    """Constants of each zone's field; q=None means equivalent point placement per zone."""
+    """Constants of each zone's field; q=None means equivalent point placement per zone.
+
+    A manual q below a zone's equivalent-point value is raised to it for that zone: below it the
+    field flows into the zone on its far side (docs/maths.md §One zone's field), where no steering
+    can both follow the field and stay out — robots stalled there at q = 0.01 (22% of hard starts).
+    Above it the saddle leaves the boundary and the zone only repels more. :func:`raised_q` names
+    the zones where this happened.
+    """
     center = np.array([complex(*e.center) for e in ellipses], dtype=complex)
     rot = np.exp(-1j * np.array([e.angle for e in ellipses], dtype=float))
     c = np.array([e.focal_c for e in ellipses], dtype=float)
     r0 = np.array([e.r0 for e in ellipses], dtype=float)
     w_goal = rot * (complex(*goal) - center)
     zeta_goal, _ = joukowski_zeta(w_goal, c)
-    if q is None:
-        qs = equivalent_point_q(r0, zeta_goal)
-    else:
-        qs = np.full(len(ellipses), float(q))
+    q_eq = equivalent_point_q(r0, zeta_goal)
+    qs = q_eq if q is None else np.maximum(float(q), q_eq)
     return ZoneParams(center, rot, c, r0, zeta_goal, qs)
+
+
+def raised_q(zp: ZoneParams, q: float | None) -> tuple[int, ...]:
+    """The zones whose manual q was raised to their equivalent-point value (() for q = None)."""
+    if q is None:
+        return ()
+    return tuple(int(k) for k in np.flatnonzero(zp.q > float(q)))
 
 
 def zone_field(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array]:
