@@ -3,25 +3,34 @@
 :class:`ScalarField` holds a built :class:`~ispace_viz.core.field.navigation.NavigationField`'s constants as
 Python scalars; :meth:`ScalarField.evaluate` is the twin of ``NavigationField.evaluate`` at one
 point (Eberly's distance, the Joukowski field and Jacobian, the blend, the junction blend, walls),
-:func:`closest_local_scalar` the twin of ``eberly._closest_local``. Tested one to one against the
-vectorized functions in tests/core/test_fast.py.
+:func:`closest_local_scalar` the twin of ``eberly._closest_local``. The formulas at one point are
+the element functions of :mod:`ispace_viz.core.scalar.elements` (the compiled kernels call the same
+functions); here they are selected, pruned and summed. Tested one to one against the vectorized
+functions in tests/core/test_fast.py.
 """
 
 from __future__ import annotations
 
-import cmath
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 from ispace_viz.core.field.navigation import GOAL_GUARD_M, NavigationField
 from ispace_viz.core.geometry.eberly import NEWTON_STOP
+from ispace_viz.core.scalar.elements import (
+    blend_pair,
+    closest_local,
+    junction_factor,
+    junction_term,
+    junction_weight,
+    rho_jacobian,
+    wall_field,
+    zone_field,
+)
 
 _INF = math.inf
 #: Rounding allowance of the distance bounds that skip zones and boundaries (m; see evaluate).
 PRUNE_MARGIN_M = 1e-9
-#: Same iteration cap as eberly._closest_local (whose NEWTON_STOP is used too).
-_NEWTON_ITERATIONS = 40
 
 
 class FastPathUnavailable(ArithmeticError):
@@ -49,45 +58,12 @@ class ScalarSample(NamedTuple):
     n2y: float = 0.0
 
 def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[float, float]:
-    """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of eberly._closest_local)."""
-    ax, by = a * x0, b * y0
-    a2, b2 = a * a, b * b
-    # (conditionals written as the builtins max/min decide, which cost more than the arithmetic here)
-    t = by - b2
-    t_hi = math.sqrt(ax * ax + by * by) - a2
-    if t_hi > t:
-        t = t_hi
-    if 1e-300 > by:  # as in eberly._closest_local
-        by = 1e-300
+    """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of eberly._closest_local:
+    :func:`ispace_viz.core.scalar.elements.closest_local` with NEWTON_STOP)."""
     try:
-        for _ in range(_NEWTON_ITERATIONS):
-            da = t + a2
-            db = t + b2
-            if by > db:
-                db = by
-            ra = ax / da
-            rb = by / db
-            ra *= ra
-            rb *= rb
-            s1 = ra + rb
-            # Newton on H(t) = (f + 1)^(−1/2) − 1, as in eberly._closest_local.
-            step = (s1 * (math.sqrt(s1) - 1.0)) / (ra / da + rb / db) if s1 > 1.0 else 0.0
-            t = t + step
-            if not step > NEWTON_STOP * (t + a2):
-                break
-        xc = a2 * x0 / (t + a2)
-        if a < xc:
-            xc = a
+        return closest_local(x0, y0, a, b, NEWTON_STOP)
     except ZeroDivisionError as e:
         raise FastPathUnavailable("ellipse centre") from e
-    if (t + b2) > 1e-7 * b2:
-        yc = b2 * y0 / (t + b2)
-        if b < yc:
-            yc = b
-    else:
-        r = xc / a
-        yc = b * math.sqrt(max(0.0, 1.0 - r * r))
-    return xc, yc
 
 @dataclass(frozen=True)
 class ScalarField:
@@ -130,36 +106,25 @@ class ScalarField:
         return out
 
     def zone_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
-        """F and F' of zone k's own field at z (twin of field._zone_derivatives)."""
-        center, rot, c, zg, q = self.fields[k]
-        w = rot * (z - center)
-        s = cmath.sqrt(w - c) * cmath.sqrt(w + c)
-        zeta = 0.5 * (w + s)
+        """F and F' of zone k's own field at z (twin of field._zone_derivatives: elements.zone_field)."""
         try:
-            inv_s = 1.0 / s
-            zeta_z = rot * zeta * inv_s
-            zeta_zz = -(rot * rot) * c * c * (0.5 * inv_s * inv_s * inv_s)
-            u = zeta - zg
-            inv_u = 1.0 / u
-            inv_zeta = 1.0 / zeta
-            h = inv_u - q * inv_zeta
-            dh = q * inv_zeta * inv_zeta - inv_u * inv_u
+            F, dF, _, _ = zone_field(z, *self.fields[k])
         except ZeroDivisionError as e:
             raise FastPathUnavailable("focal point or goal image") from e
-        F = -zeta_z * h
-        dF = -(zeta_zz * h + zeta_z * zeta_z * dh)
         return F, dF
 
     def boundary_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
         """F, F' of boundary k: zone k < K or wall k − K (twin of NavigationField._boundary_derivatives)."""
-        K = len(self.zones)
-        if k < K:
-            return self.zone_derivatives(k, z)
+        if k < len(self.zones):
+            try:
+                F, dF, _, _ = zone_field(z, *self.fields[k])
+            except ZeroDivisionError as e:
+                raise FastPathUnavailable("focal point or goal image") from e
+            return F, dF
         try:
-            u = 1.0 / (z - self.goal)
+            return wall_field(z, self.goal)
         except ZeroDivisionError as e:
             raise FastPathUnavailable("goal") from e
-        return -u, u * u
 
     def _junction(self, z: complex, every: list, k2: int) -> tuple[float, ...]:
         """The symmetric blend over every boundary (twin of core.junction.junction_blend).
@@ -184,15 +149,8 @@ class ScalarField:
                 continue
             wk, gx, gy = 1.0, 0.0, 0.0
             for dj, njx, njy, j in near:
-                if j == k:
-                    continue
-                u = (dj - dk) / delta
-                uc = -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
-                sj = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
-                dsj = 0.75 * (1.0 - uc * uc) if abs(u) < 1.0 else 0.0
-                f = wk * dsj / delta
-                gx, gy = gx * sj + f * (njx - nkx), gy * sj + f * (njy - nky)
-                wk = wk * sj
+                if j != k:
+                    wk, gx, gy = junction_factor(wk, gx, gy, dj, dk, njx - nkx, njy - nky, delta)
             w.append(wk)
             grad.append((gx, gy))
             live.append(k)
@@ -203,18 +161,17 @@ class ScalarField:
         for wk, (g0, g1), k in zip(w, grad, live, strict=True):
             if not wk > 0:
                 continue
-            wt = wk / W
-            gwx, gwy = (g0 - wt * gWx) / W, (g1 - wt * gWy) / W
+            wt, gwx, gwy = junction_weight(wk, g0, g1, W, gWx, gWy)
             F, dF = self.boundary_derivatives(k, z)
-            rkx, rky = F.real, -F.imag
-            j00 += wt * dF.real + rkx * gwx
-            j01 += wt * -dF.imag + rkx * gwy
-            j10 += wt * -dF.imag + rky * gwx
-            j11 += wt * -dF.real + rky * gwy
-            rx += wt * rkx
-            ry += wt * rky
+            tx, ty, t00, t01, t10, t11 = junction_term(F, dF, wt, gwx, gwy)
+            rx += tx
+            ry += ty
+            j00 += t00
+            j01 += t01
+            j10 += t10
+            j11 += t11
             if k == k2:
-                lam = wk / W
+                lam = wt
         return rx, ry, j00, j01, j10, j11, lam
 
     def evaluate(self, px: float, py: float) -> ScalarSample:
@@ -286,28 +243,15 @@ class ScalarField:
             elif d < d3:
                 d3 = d
         F1, dF1 = self.boundary_derivatives(k1, z)
-        rx, ry = F1.real, -F1.imag
-        j00, j01, j10, j11 = dF1.real, -dF1.imag, -dF1.imag, -dF1.real
+        rx, ry, j00, j01, j10, j11 = rho_jacobian(F1, dF1)
         lam = 0.0
         if blend:
             uu = (d1 - d2) / delta
             if uu > -1.0 and d3 - d2 < delta:
                 rx, ry, j00, j01, j10, j11, lam = self._junction(z, every, k2)
             elif uu > -1.0:
-                uc = 1.0 if uu > 1.0 else uu
-                lam = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
-                dlam = 0.75 * (1.0 - uc * uc) if abs(uu) < 1.0 else 0.0
                 F2, dF2 = self.boundary_derivatives(k2, z)
-                r2x, r2y = F2.real, -F2.imag
-                gs = dlam / delta
-                gx, gy = gs * (n1x - n2x), gs * (n1y - n2y)
-                om = 1.0 - lam
-                drx, dry = r2x - rx, r2y - ry
-                j00 = om * j00 + lam * dF2.real + drx * gx
-                j01 = om * j01 + lam * -dF2.imag + drx * gy
-                j10 = om * j10 + lam * -dF2.imag + dry * gx
-                j11 = om * j11 + lam * -dF2.real + dry * gy
-                rx, ry = om * rx + lam * r2x, om * ry + lam * r2y
+                rx, ry, j00, j01, j10, j11, lam = blend_pair(F1, dF1, F2, dF2, uu, delta, n1x - n2x, n1y - n2y)
         ins = d1 < 0
         if ins:
             rx, ry = n1x, n1y
@@ -325,7 +269,10 @@ def _zone_distance(zone: tuple[float, ...], dx: float, dy: float) -> tuple[float
     lx = co * dx + si * dy
     ly = -si * dx + co * dy
     x0, y0 = abs(lx), abs(ly)
-    xc, yc = closest_local_scalar(x0, y0, a, b)
+    try:
+        xc, yc = closest_local(x0, y0, a, b, NEWTON_STOP)
+    except ZeroDivisionError as e:
+        raise FastPathUnavailable("ellipse centre") from e
     qa, qb = x0 / a, y0 / b
     dist = math.hypot(x0 - xc, y0 - yc)
     d = -dist if qa * qa + qb * qb < 1.0 else dist
