@@ -1,11 +1,16 @@
 """The numba code of the closest-zone blends (:mod:`ispace_viz.core.field.junction`), behind ``backend.kernels``.
 
-Written element by element, without fastmath, like :mod:`ispace_viz.core.backend._numba_kernels`:
-:func:`merge_walls_kernel`, :func:`third_ellipse_kernel` and :func:`junction_weights_kernel`
-perform exactly the floating-point operations of their numpy references (bit-identical results);
-the zone and wall fields in :func:`pair_blend_kernel` and :func:`junction_field_kernel` follow
-Python's ``complex`` operations (as :func:`~ispace_viz.core.backend._numba_kernels.zone_derivatives_kernel`),
-~1e-15 relative from numpy's complex loops.
+Loops over arrays like :mod:`ispace_viz.core.backend._numba_kernels`, calling the element functions
+of :mod:`ispace_viz.core.scalar.elements` (compiled: :mod:`ispace_viz.core.backend._numba_elements`): the blend
+(``blend_pair``), the junction weights (``junction_factor``, ``junction_weight``, ``junction_term``)
+and the boundaries' fields (``zone_field``, ``wall_field``) are the functions the scalar twin calls.
+:func:`merge_walls_kernel`, :func:`third_ellipse_kernel` and :func:`junction_weights_kernel` perform
+exactly the floating-point operations of their numpy references (bit-identical results); the zone and
+wall fields in :func:`pair_blend_kernel` and :func:`junction_field_kernel` are Python's ``complex``
+operations (as :func:`~ispace_viz.core.backend._numba_kernels.zone_derivatives_kernel`), ~1e-15
+relative from numpy's complex loops. A division by zero in a boundary's field (a focal point, a
+circle's centre, the goal) gives that point NaN in ρ and J, where numpy has inf/nan; the callers
+replace both (inside a zone: the push-out normal; at the goal: the guard).
 """
 
 from __future__ import annotations
@@ -15,22 +20,30 @@ import math
 import numba
 import numpy as np
 
-from ispace_viz.core.backend._numba_kernels import _cmul, _crecip, _signed_distance, _zone_element
+from ispace_viz.core.backend import _numba_elements  # noqa: F401 - registers the element functions with numba
+from ispace_viz.core.scalar.elements import (
+    blend_pair,
+    junction_factor,
+    junction_term,
+    junction_weight,
+    rho_jacobian,
+    signed_distance_local,
+    smoothstep,
+    wall_field,
+    zone_field,
+)
+
+_NAN = math.nan
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _boundary_element(xr, xi, k, center, rot, c, zeta_goal, q, goal):
-    """F, F' of boundary k at one point: zone k < K (zones.py) or wall k − K (walls.wall_field: the goal's sink), in
-    Python's complex operations."""
-    K = center.shape[0]
-    if k < K:
-        fr, fi, dfr, dfi, _, _, _, _ = _zone_element(
-            xr, xi, center[k].real, center[k].imag, rot[k].real, rot[k].imag, c[k],
-            zeta_goal[k].real, zeta_goal[k].imag, q[k])
-        return fr, fi, dfr, dfi
-    ur, ui = _crecip(xr - goal.real, xi - goal.imag)
-    ar, ai = _cmul(ur, ui, ur, ui)
-    return -ur, -ui, ar, ai
+def _boundary_field(z, k, center, rot, c, zeta_goal, q, goal):
+    """F, F' of boundary k at z: zone k < K (elements.zone_field) or wall k − K (elements.wall_field,
+    the goal's sink); raises ZeroDivisionError where they do."""
+    if k < center.shape[0]:
+        F, dF, _, _ = zone_field(z, center[k], rot[k], c[k], zeta_goal[k], q[k])
+        return F, dF
+    return wall_field(z, goal)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -39,58 +52,32 @@ def pair_blend_kernel(z, d1, d2, k1, k2, n1, n2, delta, blend, center, rot, c, z
     """junction._blend_closest_numpy point by point (before the junction points): ρ, J of zone k₁,
     blended with k₂'s across the boundary layer where d₁ − d₂ > −δ (``band``; outputs in place)."""
     for i in range(z.shape[0]):
-        xr = z[i].real
-        xi = z[i].imag
-        fr, fi, dfr, dfi = _boundary_element(xr, xi, k1[i], center, rot, c, zeta_goal, q, goal)
-        r0 = fr
-        r1 = -fi
-        j00 = dfr
-        j01 = -dfi
-        j11 = -dfr
-        lam[i] = 0.0
-        band[i] = False
+        u = 0.0
+        in_band = False
         if blend:
             u = d1[i] - d2[i]
             u /= delta
-            if u > -1.0:
-                band[i] = True
-                uc = u
-                if uc > 1.0:
-                    uc = 1.0
-                lb = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
-                dl = 0.75 * (1.0 - uc * uc) if abs(u) < 1.0 else 0.0
-                dl /= delta
-                gx = dl * (n1[i, 0] - n2[i, 0])
-                gy = dl * (n1[i, 1] - n2[i, 1])
-                fr, fi, dfr, dfi = _boundary_element(xr, xi, k2[i], center, rot, c, zeta_goal, q, goal)
-                s0 = fr
-                s1 = -fi
-                om = 1.0 - lb
-                e0 = s0 - r0
-                e1 = s1 - r1
-                b00 = om * j00 + lb * dfr
-                b01 = om * j01 + lb * -dfi
-                b10 = om * j01 + lb * -dfi
-                b11 = om * j11 + lb * -dfr
-                b00 += e0 * gx
-                b01 += e0 * gy
-                b10 += e1 * gx
-                b11 += e1 * gy
-                r0 = om * r0 + lb * s0
-                r1 = om * r1 + lb * s1
-                jac[i, 0, 0] = b00
-                jac[i, 0, 1] = b01
-                jac[i, 1, 0] = b10
-                jac[i, 1, 1] = b11
-                rho[i, 0] = r0
-                rho[i, 1] = r1
-                lam[i] = lb
-                continue
+            in_band = u > -1.0
+        band[i] = in_band
+        lb = 0.0
+        try:
+            F1, dF1 = _boundary_field(z[i], k1[i], center, rot, c, zeta_goal, q, goal)
+            if in_band:
+                F2, dF2 = _boundary_field(z[i], k2[i], center, rot, c, zeta_goal, q, goal)
+                r0, r1, j00, j01, j10, j11, lb = blend_pair(F1, dF1, F2, dF2, u, delta, n1[i, 0] - n2[i, 0],
+                                                            n1[i, 1] - n2[i, 1])
+            else:
+                r0, r1, j00, j01, j10, j11 = rho_jacobian(F1, dF1)
+        except Exception:  # a ZeroDivisionError in a boundary's field
+            r0 = r1 = j00 = j01 = j10 = j11 = _NAN
+            if in_band:
+                lb = smoothstep(u)[0]
+        lam[i] = lb
         rho[i, 0] = r0
         rho[i, 1] = r1
         jac[i, 0, 0] = j00
         jac[i, 0, 1] = j01
-        jac[i, 1, 0] = j01
+        jac[i, 1, 0] = j10
         jac[i, 1, 1] = j11
 
 
@@ -100,21 +87,20 @@ def junction_field_kernel(z, on, WT, GX, GY, center, rot, c, zeta_goal, q, goal,
     m, nb = on.shape
     for i in range(m):
         r0 = r1 = j00 = j01 = j10 = j11 = 0.0
-        for k in range(nb):
-            if not on[i, k]:
-                continue
-            fr, fi, dfr, dfi = _boundary_element(z[i].real, z[i].imag, k, center, rot, c, zeta_goal, q, goal)
-            a0 = fr
-            a1 = -fi
-            wt = WT[i, k]
-            gx = GX[i, k]
-            gy = GY[i, k]
-            r0 += wt * a0
-            r1 += wt * a1
-            j00 += wt * dfr + a0 * gx
-            j01 += wt * -dfi + a0 * gy
-            j10 += wt * -dfi + a1 * gx
-            j11 += wt * -dfr + a1 * gy
+        try:
+            for k in range(nb):
+                if not on[i, k]:
+                    continue
+                F, dF = _boundary_field(z[i], k, center, rot, c, zeta_goal, q, goal)
+                t0, t1, t00, t01, t10, t11 = junction_term(F, dF, WT[i, k], GX[i, k], GY[i, k])
+                r0 += t0
+                r1 += t1
+                j00 += t00
+                j01 += t01
+                j10 += t10
+                j11 += t11
+        except Exception:  # a ZeroDivisionError in a boundary's field
+            r0 = r1 = j00 = j01 = j10 = j11 = _NAN
         rho[i, 0] = r0
         rho[i, 1] = r1
         jac[i, 0, 0] = j00
@@ -144,20 +130,9 @@ def junction_weights_kernel(D, NX, NY, delta, k2, on, WT, GX, GY, lam):
             if dk < dmin + delta:
                 wk = 1.0
                 for j in range(nb):
-                    if j == k:
-                        continue
-                    u = (D[i, j] - dk) / delta
-                    uc = u
-                    if uc < -1.0:
-                        uc = -1.0
-                    elif uc > 1.0:
-                        uc = 1.0
-                    s = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
-                    ds = 0.75 * (1.0 - uc * uc) if abs(u) < 1.0 else 0.0
-                    c = wk * ds / delta
-                    gx = gx * s + c * (NX[i, j] - NX[i, k])
-                    gy = gy * s + c * (NY[i, j] - NY[i, k])
-                    wk = wk * s
+                    if j != k:
+                        wk, gx, gy = junction_factor(wk, gx, gy, D[i, j], dk, NX[i, j] - NX[i, k], NY[i, j] - NY[i, k],
+                                                     delta)
             WT[i, k] = wk
             GX[i, k] = gx
             GY[i, k] = gy
@@ -172,10 +147,7 @@ def junction_weights_kernel(D, NX, NY, delta, k2, on, WT, GX, GY, lam):
         for k in range(nb):
             if WT[i, k] > 0.0:
                 on[i, k] = True
-                wt = WT[i, k] / W
-                GX[i, k] = (GX[i, k] - wt * gwx) / W
-                GY[i, k] = (GY[i, k] - wt * gwy) / W
-                WT[i, k] = wt
+                WT[i, k], GX[i, k], GY[i, k] = junction_weight(WT[i, k], GX[i, k], GY[i, k], W, gwx, gwy)
             else:
                 on[i, k] = False
                 WT[i, k] = 0.0
@@ -247,7 +219,7 @@ def third_ellipse_kernel(p, d2, ex1, ex2, delta, cx, cy, ea, eb, cos, sin, newto
             s = sin[k]
             lx = c * dx + s * dy
             ly = -s * dx + c * dy
-            d, nx, ny = _signed_distance(lx, ly, ea[k], eb[k], newton_stop)
+            d, nx, ny = signed_distance_local(lx, ly, ea[k], eb[k], newton_stop)
             if bk < 0 or _before(d, best):
                 best, bk, bx, by = d, k, nx, ny
         if bk >= 0 and best < d3[i]:
