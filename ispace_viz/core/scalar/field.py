@@ -107,8 +107,9 @@ class ScalarField:
 
     def zone_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
         """F and F' of zone k's own field at z (twin of field._zone_derivatives: elements.zone_field)."""
+        center, rot, c, zg, q = self.fields[k]  # (a call with *fields costs ~0.1 µs more)
         try:
-            F, dF, _, _ = zone_field(z, *self.fields[k])
+            F, dF, _, _ = zone_field(z, center, rot, c, zg, q)
         except ZeroDivisionError as e:
             raise FastPathUnavailable("focal point or goal image") from e
         return F, dF
@@ -116,8 +117,9 @@ class ScalarField:
     def boundary_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
         """F, F' of boundary k: zone k < K or wall k − K (twin of NavigationField._boundary_derivatives)."""
         if k < len(self.zones):
+            center, rot, c, zg, q = self.fields[k]
             try:
-                F, dF, _, _ = zone_field(z, *self.fields[k])
+                F, dF, _, _ = zone_field(z, center, rot, c, zg, q)
             except ZeroDivisionError as e:
                 raise FastPathUnavailable("focal point or goal image") from e
             return F, dF
