@@ -1,9 +1,9 @@
 """The field's element functions: one point, one boundary, on Python floats and complex numbers.
 
 Each function is one formula of the field at a single point, written once: Eberly's closest
-boundary point (SPEC §4), a zone's and a wall's F and F′ (SPEC §3, §8), the boundary-layer blend
-and the junction weights (SPEC §4). The scalar twins (:mod:`ispace_viz.core.scalar.field`) call them
-as they are; the compiled kernels (:mod:`ispace_viz.core.backend._numba_kernels`,
+boundary point (docs/maths.md §Several zones), a zone's and a wall's F and F′ (docs/maths.md
+§One zone's field, §Walls), the boundary-layer blend and the junction weights (docs/maths.md
+§Several zones). The scalar twins (:mod:`ispace_viz.core.scalar.field`) call them as they are; the compiled kernels (:mod:`ispace_viz.core.backend._numba_kernels`,
 :mod:`ispace_viz.core.backend._numba_junction`) are loops over arrays that call the same functions,
 compiled by numba (registered there, ``error_model="numpy"``, no fastmath: no reassociation, no
 fused multiply-add). Each function names the numpy reference it is the per-element form of. This
@@ -34,7 +34,7 @@ NEWTON_ITERATIONS = 40
 
 
 def closest_local(x0: float, y0: float, a: float, b: float, newton_stop: float) -> tuple[float, float]:
-    """Eberly's closest boundary point for x0, y0 ≥ 0 in the ellipse's frame (a ≥ b > 0; SPEC §4).
+    """Eberly's closest boundary point for x0, y0 ≥ 0 in the ellipse's frame (a ≥ b > 0; docs/maths.md §Several zones).
 
     The per-element ``eberly._closest_local``: the same Newton iteration on
     H(t) = (f + 1)^(−1/2) − 1 from the same start, the same stopping rule (a step below
@@ -126,7 +126,7 @@ def signed_distance_local(lx: float, ly: float, a: float, b: float, newton_stop:
 
 def zone_field(z: complex, center: complex, rot: complex, c: float, zeta_goal: complex, q: float
                ) -> tuple[complex, complex, complex, complex]:
-    """F, F′ of one zone's field at z, with ζ and ζ − ζ_g (SPEC §3, paper eq 8–10).
+    """F, F′ of one zone's field at z, with ζ and ζ − ζ_g (docs/maths.md §One zone's field, paper eq 8–10).
 
     The per-element ``zones._zone_derivatives_numpy`` in Python's complex arithmetic: the Joukowski
     map w = e^{−iγ}(z − o), ζ = (w + √(w − c)·√(w + c))/2, W = log(ζ − ζ_g) − q log ζ, F = −dW/dz.
@@ -152,20 +152,20 @@ def zone_field(z: complex, center: complex, rot: complex, c: float, zeta_goal: c
 
 def wall_field(z: complex, goal: complex) -> tuple[complex, complex]:
     """F = −1/(z − g) and F′ = 1/(z − g)² of a wall's field, the goal's own sink W = log(z − g)
-    (SPEC §8; the per-element ``walls.wall_field``). A ZeroDivisionError at the goal."""
+    (docs/maths.md §Walls; the per-element ``walls.wall_field``). A ZeroDivisionError at the goal."""
     u = 1.0 / (z - goal)
     return -u, u * u
 
 
 def rho_jacobian(F: complex, dF: complex) -> tuple[float, float, float, float, float, float]:
     """ρ = conj(F) and J = [[Re F′, −Im F′], [−Im F′, −Re F′]] as (ρ_x, ρ_y, J00, J01, J10, J11)
-    (SPEC §3; the per-element ``zones.rho_and_jacobian``)."""
+    (docs/maths.md §One zone's field; the per-element ``zones.rho_and_jacobian``)."""
     j01 = -dF.imag
     return F.real, -F.imag, dF.real, j01, j01, -dF.real
 
 
 def smoothstep(u: float) -> tuple[float, float]:
-    """s(u) = ½ + (3u − u³)/4 on |u| ≤ 1 (0 below, 1 above) and s′(u) (SPEC §4; the per-element
+    """s(u) = ½ + (3u − u³)/4 on |u| ≤ 1 (0 below, 1 above) and s′(u) (docs/maths.md §Several zones; the per-element
     ``junction.smoothstep``, u³ as u·u·u)."""
     uc = -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
     return 0.5 + (3.0 * uc - uc * uc * uc) / 4.0, (0.75 * (1.0 - uc * uc) if abs(u) < 1.0 else 0.0)
@@ -173,7 +173,8 @@ def smoothstep(u: float) -> tuple[float, float]:
 
 def blend_pair(F1: complex, dF1: complex, F2: complex, dF2: complex, u: float, delta: float, dnx: float,
                dny: float) -> tuple[float, float, float, float, float, float, float]:
-    """The two closest boundaries' fields blended across the boundary layer (SPEC §4), at one point.
+    """The two closest boundaries' fields blended across the boundary layer at one point
+    (docs/maths.md §Several zones).
 
     λ = s(u) with u = (d₁ − d₂)/δ, ρ = (1 − λ)ρ₁ + λρ₂ and J = (1 − λ)J₁ + λJ₂ + (ρ₂ − ρ₁)∇λᵀ,
     ∇λ = s′(u)/δ · (n₁ − n₂) with (dnx, dny) = n₁ − n₂; F₁, F′₁ and F₂, F′₂ the two boundaries'
@@ -197,7 +198,7 @@ def blend_pair(F1: complex, dF1: complex, F2: complex, dF2: complex, u: float, d
 
 def junction_factor(wk: float, gx: float, gy: float, dj: float, dk: float, dnx: float, dny: float, delta: float
                     ) -> tuple[float, float, float]:
-    """One factor of a junction weight w_k = Π_{j≠k} s((d_j − d_k)/δ) (SPEC §4): (w_k, ∇w_k) times
+    """One factor of a junction weight w_k = Π_{j≠k} s((d_j − d_k)/δ) (docs/maths.md §Several zones): (w_k, ∇w_k) times
     boundary j's factor, with (dnx, dny) = n_j − n_k; in ``junction._junction_weights_numpy``'s order."""
     s, ds = smoothstep((dj - dk) / delta)
     f = wk * ds / delta
