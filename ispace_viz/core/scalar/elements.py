@@ -3,7 +3,8 @@
 Each function is one formula of the field at a single point, written once: Eberly's closest
 boundary point (docs/maths.md §Several zones), a zone's and a wall's F and F′ (docs/maths.md
 §One zone's field, §Walls), the boundary-layer blend and the junction weights (docs/maths.md
-§Several zones). The scalar twins (:mod:`ispace_viz.core.scalar.field`) call them as they are; the compiled kernels (:mod:`ispace_viz.core.backend._numba_kernels`,
+§Several zones). The scalar twins (:mod:`ispace_viz.core.scalar.field`) call them as they are;
+the compiled kernels (:mod:`ispace_viz.core.backend._numba_kernels`,
 :mod:`ispace_viz.core.backend._numba_junction`) are loops over arrays that call the same functions,
 compiled by numba (registered there, ``error_model="numpy"``, no fastmath: no reassociation, no
 fused multiply-add). Each function names the numpy reference it is the per-element form of. This
