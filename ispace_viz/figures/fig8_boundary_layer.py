@@ -1,9 +1,9 @@
 """Fig 8: the hard switch between the two closest zones chatters; a boundary layer smooths it.
 
 ``scenes/two_ellipses_passage.toml`` run twice with the core (:func:`ispace_viz.core.run.sim.run`):
-δ = 0 (Fig 8a, ρ of the closest zone only) and the scene's δ (Fig 8b, the blend of SPEC §4).
-Switches are counted from the recorded runs: changes of the closest zone k₁ (crossings of the
-equidistant line σ_eq = d₁ − d₂ = 0) and the sign switches of the sliding surface
+δ = 0 (Fig 8a, ρ of the closest zone only) and the scene's δ (Fig 8b, the blend of docs/maths.md
+§Several zones). Switches are counted from the recorded runs: changes of the closest zone k₁
+(crossings of the equidistant line σ_eq = d₁ − d₂ = 0) and the sign switches of the sliding surface
 (``summarize``'s ``switch_count``).
 """
 
@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ispace_viz.core.geometry.ellipse import EllipseArrays, signed_distances
+from ispace_viz.core.geometry import EllipseArrays, signed_distances
 from ispace_viz.core.run.sim import run, summarize
-from ispace_viz.figures.base import FigureSpec, Measured, checks, load
+from ispace_viz.figures.base import FigureSpec, Measured, Progress, checks, load
 from ispace_viz.figures.draw import COLORS, draw_path, draw_scene
 
 SCENE = "two_ellipses_passage"
@@ -29,12 +29,14 @@ def zone_switches(zone1: np.ndarray) -> int:
     return int(np.count_nonzero(np.diff(np.asarray(zone1)) != 0))
 
 
-def compute(scenes_dir: Path) -> Measured:
+def compute(scenes_dir: Path, progress: Progress | None = None) -> Measured:
     loaded = load(scenes_dir, SCENE)
     base = loaded.scene
     numbers: dict = {"scene": SCENE, "chatter_factor": CHATTER_FACTOR}
     data: dict = {"scene": base}
-    for key, delta in (("hard", 0.0), ("smoothed", base.field.boundary_layer)):
+    for i, (key, delta) in enumerate((("hard", 0.0), ("smoothed", base.field.boundary_layer))):
+        if progress is not None:
+            progress(i / 2, f"δ = {delta:g} m")
         scene = replace(base, field=replace(base.field, boundary_layer=delta))
         field = scene.build_field()
         traj = run(scene, field)

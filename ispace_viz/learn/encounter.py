@@ -117,7 +117,11 @@ def mode_summary(runs: list[WalkerRun]) -> dict:
 def run_encounter(scene: Scene, cfg: EncounterConfig = EncounterConfig(), progress: Progress | None = None,
                   modes: tuple[str, ...] = PREDICT_MODES) -> tuple[dict, dict[str, list[WalkerRun]], Trials, list]:
     """Observe, then run every trial with every mode. Returns (JSON object, runs per mode, trials,
-    observations)."""
+    observations).
+
+    ``progress(fraction, message)`` is told the stage before the message's ": " ("observing the
+    walkers", then "predict = MODE" per mode) and the item after it.
+    """
     cfg.validate()
     if not scene.walkers:
         raise ValueError("the scene has no [[walker]]: nothing to encounter")
@@ -128,7 +132,7 @@ def run_encounter(scene: Scene, cfg: EncounterConfig = EncounterConfig(), progre
     per_scene = len(scene.walkers)
     traced: dict[int, object] = {}  # a file walker's habit, learned once from its trace (the same in every trial)
     for i, w in enumerate(trials.walkers):
-        report(0.3 * i / n, f"observing walker {i + 1}/{n}")
+        report(0.3 * i / n, f"observing the walkers: {i + 1}/{n}")
         j = i % per_scene
         if w.scripted or w.habit_track is not None:
             if j not in traced:
@@ -141,10 +145,15 @@ def run_encounter(scene: Scene, cfg: EncounterConfig = EncounterConfig(), progre
     out: dict = {"scene": scene.name, "trials": cfg.trials}
     runs: dict[str, list[WalkerRun]] = {}
     for j, mode in enumerate(modes):
-        report(0.3 + 0.7 * j / len(modes), f"running {cfg.trials} trials with predict = {mode}")
+        lo, width = 0.3 + 0.7 * j / len(modes), 0.7 / len(modes)
+
+        def step(frac: float, running: int, lo: float = lo, width: float = width, mode: str = mode) -> None:
+            report(lo + width * frac, f"predict = {mode}: {cfg.trials} trials, {running} robots running")
+
+        step(0.0, cfg.trials)
         ctrl = walker_controller_for(scene)(scene, mode, cfg.horizon, models if mode == "habit" else None,
                                             trials.walkers, trials.world, cfg.trials)
-        runs[mode] = run_worlds(scene, ctrl, trials.starts)
+        runs[mode] = run_worlds(scene, ctrl, trials.starts, progress=step)
         out[mode] = mode_summary(runs[mode])
     # a file walker has no habit to guess against (it walks its file): the accuracy is the generated walkers'
     gen = [k for k, w in enumerate(trials.walkers) if not w.scripted]

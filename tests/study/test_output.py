@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from ispace_viz.study.output import ROW_KEYS, flat_rows, plot_rows, write_rows
 
 
@@ -9,6 +11,7 @@ def _row(law: str, delta: float, reached: float) -> dict:
     return {"params": {"controller.law": law, "field.boundary_layer": delta, "obstacle.0.axes": [1.0, 0.5]},
             "scenes": 2, "starts": 10, "reached_share": reached, "entered_share": 0.0,
             "left_room_share": 0.0, "timeout_share": 1.0 - reached, "time_to_goal_median": None if reached == 0 else 9.5,
+            "detour_median": None if reached == 0 else 1.02, "detour_max": None if reached == 0 else 1.3,
             "min_clearance": 0.25}
 
 
@@ -25,6 +28,7 @@ def test_flat_rows_one_column_per_varied_key_then_the_outcomes(tmp_path):
     assert lines[1].startswith('saturated,0.0,"[1.0, 0.5]",2,10,0.5,')
 
 
+@pytest.mark.slow
 def test_plot_writes_the_figure_in_the_named_format(tmp_path):
     fig = plot_rows(str(tmp_path / "s.png"), "study", ROWS)
     plot_rows(str(tmp_path / "s.pdf"), "study", ROWS)

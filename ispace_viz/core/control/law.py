@@ -1,4 +1,4 @@
-"""Sliding-mode gradient tracking (paper eq 11–19, corrected in SPEC §5).
+"""Sliding-mode gradient tracking (paper eq 11–19, corrected in docs/maths.md §Sliding-mode tracking).
 
 The robot tracks the direction φ_ρ of the field ρ. The heading error is folded so the robot may
 drive backwards (eq 12, β = −1), the sliding surface is σ = β Δφ (eq 13), S is the rate of change
@@ -32,9 +32,11 @@ class ControllerParams:
         epsilon: ε, rad, width of the saturation boundary layer on σ.
         refold_margin: β is held while |Δφ| ≤ π/2 + this margin (rad); only a larger error
             refolds (so a robot never flips direction back and forth at |Δ| = π/2).
-        guard: the no-entry / no-stall guards of SPEC §9 (:mod:`ispace_viz.core.control.guard`): θ kept
+        guard: the no-entry / no-stall guards of docs/maths.md §From every start
+            (:mod:`ispace_viz.core.control.guard`): θ kept
             in [−π/2, π/2], the barrier condition ḋ ≥ −γ d on the active boundary, and the
-            saddle escape of the desired direction. False: the plain law of SPEC §5.
+            saddle escape of the desired direction. False: the plain law (docs/maths.md
+            §Sliding-mode tracking).
         barrier_rate: γ of the barrier condition, 1/s.
         escape_ratio: κ of the saddle escape (where |ρ|·|p − g| < κ), dimensionless.
     """
@@ -196,10 +198,12 @@ def speed_profile(dist_to_goal: Array, speed: float, slowdown_radius: float, min
 
 def reaching_time_bound(sigma0: float, wheelbase: float, v_min: float, params: ControllerParams,
                         sigma_reached: float) -> float:
-    """Upper bound on the time for |σ| to fall from |σ₀| to sigma_reached (SPEC §5, eq 20–22).
+    """Upper bound on the time for |σ| to fall from |σ₀| to sigma_reached (eq 20–22; docs/maths.md
+    §Sliding-mode tracking).
 
     With G = |v|√(S² + 1/L²) ≥ v_min/L, outside the boundary layer |σ|' ≤ −(v_min/L) sin θ₀, which
-    gives SPEC's |σ₀| L/(v_min sin θ₀). Inside the layer of the saturated law |σ|' ≤
+    gives the bound |σ₀| L/(v_min sin θ₀) (docs/maths.md §Sliding-mode tracking). Inside the layer
+    of the saturated law |σ|' ≤
     −(v_min/L) sin(θ₀|σ|/ε); integrating that to sigma_reached adds (L/v_min)(ε/θ₀)·ln of the
     ratio of tan(θ₀|σ|/(2ε)) at the two ends. For the ideal sign law ε → 0 and only the first
     term remains.
@@ -221,7 +225,8 @@ def reaching_time_bound(sigma0: float, wheelbase: float, v_min: float, params: C
 
 
 def overshoot_epsilon(params: ControllerParams, speed: float, wheelbase: float, dt: float) -> float:
-    """The smallest ε of the saturated law whose discrete loop does not overshoot: θ₀|v|dt/L (SPEC §5).
+    """The smallest ε of the saturated law whose discrete loop does not overshoot: θ₀|v|dt/L
+    (docs/maths.md §Sliding-mode tracking).
 
     Below it one step of dt can carry σ across the whole layer (the loop factor 1 − θ₀G dt/ε turns
     negative) and the law chatters. 0 for the paper's ideal sign law, which has no layer.

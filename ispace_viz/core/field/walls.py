@@ -127,7 +127,7 @@ def corner_field(z: Array, goal: complex, corner: complex) -> tuple[Array, Array
 
     W = log(z − g) + log(z − g_x) + log(z − g_y) + log(z − g_xy), with g mirrored across the
     vertical line, the horizontal line and the corner: both lines are streamlines, exact for the
-    quarter plane (SPEC §8). Kept to compare against the blend of the two walls' fields
+    quarter plane (docs/maths.md §Walls). Kept to compare against the blend of the two walls' fields
     (scripts/wall_corners.py); the field uses the blend.
     """
     gx = 2 * corner.real - goal.real + 1j * goal.imag

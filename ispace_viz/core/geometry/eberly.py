@@ -1,4 +1,4 @@
-"""Eberly's signed distance to ellipses, vectorized (SPEC §4), and the two-closest-zone search.
+"""Eberly's signed distance to ellipses, vectorized (docs/maths.md §Several zones), and the two-closest-zone search.
 
 In the ellipse's own frame the closest boundary point of p = (x₀, y₀) is
 (a²x₀/(t+a²), b²y₀/(t+b²)) where t is the root of
@@ -205,7 +205,7 @@ def signed_distance_local(local: Array, a: Array, b: Array) -> tuple[Array, Arra
 
 
 def two_closest(points: Array, ells: EllipseColumns) -> tuple[Array, Array, Array, Array, Array, Array]:
-    """The two closest of K ≥ 1 ellipses to each of N points (the closest-zone switch, SPEC §4).
+    """The two closest of K ≥ 1 ellipses to each of N points (the closest-zone switch, docs/maths.md §Several zones).
 
     Same distances as :func:`signed_distances`, but Eberly's iteration runs only for the zones
     that can be among the two closest: with r = |p − o| in the zone frame, every zone satisfies

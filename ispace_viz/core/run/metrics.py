@@ -45,7 +45,7 @@ def heading_total_variation(phi: Array) -> float:
 
 
 def reaching(traj: Trajectory, scene: Scene) -> tuple[float | None, float]:
-    """(measured reaching time or None, its bound) — SPEC §5."""
+    """(measured reaching time or None, its bound) — docs/maths.md §Sliding-mode tracking."""
     s = np.abs(traj.sigma)
     hit = np.nonzero(s <= REACHED_SIGMA)[0]
     t_r = None
