@@ -11,18 +11,19 @@ final poses, the time grid); a stepper owns its record and the running state.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
 from ispace_viz.core.control.robot import tricycle_step
 from ispace_viz.core.rules import NO_ZONE_CLEARANCE, RUNNING, end_code, recorded_clearance
-from ispace_viz.core.run.engine import Controls, controls_of, zone_data
+from ispace_viz.core.run.controls import Controls, controls_of, zone_data
 from ispace_viz.core.run.record import ColumnRecorder, LiveRecord, RowRecorder, Trajectory, final_row
 from ispace_viz.core.scalar.step import ScalarStep, end_code_scalar, tricycle_step_scalar
 
-if TYPE_CHECKING:
-    from ispace_viz.core.run.engine import Episode
+#: The episode that owns a stepper (:class:`ispace_viz.core.run.engine.Episode`; not imported: it imports
+#: this module).
+Episode = Any
 
 Array = np.ndarray
 
