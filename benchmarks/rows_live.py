@@ -79,26 +79,27 @@ def row_startup(quick: bool) -> Row:
 LIVE_SCALE, LIVE_DT_S = 10.0, 0.001
 LIVE_NEEDED = LIVE_SCALE / LIVE_DT_S
 
-# Runs in a subprocess: the real SandboxApp on a real viser server, its own loop thread pushing
+# Runs in a subprocess: the real live sandbox (a Session) on a real viser server, its own loop thread pushing
 # pose/trail/status/plots/scan as in the browser, one websocket client connected (the parent).
 _LIVE_DRIVER = r"""
 import json, sys, time
 from dataclasses import replace
-from ispace_viz.app.factory import build_app
+from ispace_viz.app.serve.factory import build_app
 app = build_app(sys.argv[1], port=0, test_mode=True, replay=False)
 def live(s):  # dt 1 ms; a slower robot and a long duration keep the run going through the window
     return replace(s, robot=replace(s.robot, speed=0.1), sim=replace(s.sim, dt=%(dt)r, duration=1e4))
-assert app.update_scene(live, restart=True)
-app.time_scale = %(scale)r
-app.show_scan = True
+assert app.live.update_scene(live, restart=True)
+app.live.time_scale = %(scale)r
+app.live.state.show_scan = True
 print("port", app.server.get_port(), flush=True)
 sys.stdin.readline()  # the parent's client is connected
 app.start()
-app.resume()
+app.live.resume()
 time.sleep(1.0)  # warm-up: caches, the first full pushes
 def read():
-    with app.lock:
-        return app.sim.t, time.perf_counter(), time.process_time(), app.clock.speed_ratio, app.play.playing
+    st = app.live.state
+    with st.lock:
+        return st.sim.t, time.perf_counter(), time.process_time(), st.clock.speed_ratio, st.play.playing
 t0, w0, c0, _, _ = read()
 time.sleep(float(sys.argv[2]))
 t1, w1, c1, ratio, playing = read()
@@ -112,9 +113,9 @@ print(json.dumps({"steps": (t1 - t0) / %(dt)r, "wall": w1 - w0, "cpu": c1 - c0, 
 def row_live_loop(quick: bool) -> Row:
     """The sandbox's real-time loop at time scale 10×, dt 1 ms: steps/s it sustains vs 10,000 needed."""
     row = Row(f"live loop headroom, time scale {LIVE_SCALE:g}×, dt {LIVE_DT_S * 1e3:g} ms",
-              "SandboxApp loop (steps + pushes + status + scan, 1 client)", f"{LIVE_NEEDED:,.0f} steps/s needed",
+              "LiveSandbox loop (steps + pushes + status + scan, 1 client)", f"{LIVE_NEEDED:,.0f} steps/s needed",
               "sustains ≥ 10,000 steps/s", unit="steps/s", higher_is_better=True)
-    reason = _missing("ispace_viz.app.factory", "issue 9, branch structure")
+    reason = _missing("ispace_viz.app.serve.factory", "issue 9, branch structure")
     if reason:
         return not_available(row, reason)
     import json

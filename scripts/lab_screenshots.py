@@ -27,8 +27,8 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=12.0, help="simulated seconds of the compare runs")
     args = ap.parse_args()
 
-    from ispace_viz.app.camera_views import top_view
-    from ispace_viz.app.factory import build_app
+    from ispace_viz.app.draw.camera import top_view
+    from ispace_viz.app.serve.factory import build_app
 
     app = build_app(None, test_mode=True)
     try:
@@ -36,15 +36,15 @@ def main() -> int:
         lab.map.grid.value = args.grid
         lab.map.headings.value = args.headings
         lab.map.start()
-        lab.map.wait(600)
+        lab.map.job.wait(600)
         print(lab.map.map.status_line())
-        app.view.wait_idle(30)
+        app.live.view.wait_idle(30)
         with connected_page(app.server) as page:
             page.get_by_text("Map", exact=True).first.click()  # open the folder: its status line shows
 
             def top() -> None:
                 cam = next(iter(app.server.get_clients().values())).camera
-                pos, look = top_view(app.scene.room, cam.fov, cam.aspect)
+                pos, look = top_view(app.live.scene.room, cam.fov, cam.aspect)
                 cam.position, cam.look_at = tuple(pos), tuple(look)
                 page.get_by_text("click a cell to start", exact=False).first.scroll_into_view_if_needed()
 
@@ -62,7 +62,6 @@ def main() -> int:
                             before=lambda: page.get_by_text("B: δ", exact=False).first.scroll_into_view_if_needed())
         print(f"saved {args.out_dir}/map.png and {args.out_dir}/compare.png")
     finally:
-        app.lab.stop()
         app.stop()
         app.server.stop()
     return 0

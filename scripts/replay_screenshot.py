@@ -25,13 +25,13 @@ def main() -> int:
     ap.add_argument("--overlay", action="store_true", help="overlay mode (one room)")
     args = ap.parse_args()
 
-    from ispace_viz.app.factory import build_app
+    from ispace_viz.app.serve.factory import build_app
 
     app = build_app(args.scene, test_mode=True)
     ctrl = app.replay
     try:
         ctrl.learn.start()
-        ctrl.learn.wait(600)
+        ctrl.learn.job.wait(600)
         if ctrl.runs is None:
             print(f"learning failed: {ctrl.learn.status.content}", file=sys.stderr)
             return 1

@@ -50,7 +50,7 @@ def _figure(message: str) -> str:
 
 
 def main(args: argparse.Namespace) -> int:
-    from ispace_viz.app.scenes_dir import find_scenes_dir
+    from ispace_viz.app.support.paths import find_scenes_dir
     from ispace_viz.figures.base import render
 
     names = selected(args.only)

@@ -15,7 +15,7 @@ import sys
 import time
 from pathlib import Path
 
-from ispace_viz.app.scenes_dir import DEFAULT_MAX_CLIENTS, DEFAULT_SCENE
+from ispace_viz.app.support.paths import DEFAULT_MAX_CLIENTS, DEFAULT_SCENE
 
 HELP = "open the live sandbox in the browser (the default command)"
 
@@ -111,8 +111,8 @@ def serve_urls(host: str, port: int) -> tuple[list[str], str | None]:
 
 def main(args: argparse.Namespace) -> int:
     # imported here: the CLI imports every command to build its parser, and `run` must not import viser
-    from ispace_viz.app.factory import build_app
-    from ispace_viz.app.replay_io import load_replay
+    from ispace_viz.app.replay.folders import load_replay
+    from ispace_viz.app.serve.factory import build_app
     from ispace_viz.learn.storage import ReplayLoadError
 
     result = None
@@ -125,26 +125,24 @@ def main(args: argparse.Namespace) -> int:
     scene = args.scene if args.scene is not None or result is None else Path(args.replay) / "scene.toml"
     if args.sessions == "per-client":
         return _serve_classroom(args, scene, result)
-    app = build_app(scene, args.host, args.port)
-    server = app.server
-    for w in app.loaded.warnings:
+    session = build_app(scene, args.host, args.port)
+    server = session.server
+    for w in session.live.loaded.warnings:
         print(f"warning: {w}", file=sys.stderr)
     if args.paused:
-        app.pause()
+        session.live.pause()
     if result is not None:  # opens the replay view (the live loop pauses until "Back to live sandbox")
-        app.replay.install(result, f"loaded from {args.replay}")
+        session.replay.install(result, f"loaded from {args.replay}")
         print(f"replay: {args.replay} (scene '{result.scene.name}')", flush=True)
-        if app.replay.stale:
-            print(f"warning: the replay does not match the live scene ({', '.join(app.replay.stale_parts)} "
+        if session.replay.stale:
+            print(f"warning: the replay does not match the live scene ({', '.join(session.replay.stale_parts)} "
                   "differ); it is shown marked stale", file=sys.stderr)
     urls = _announce_port(args, server, "")
-    print(f"ispace-viz sandbox: {'  '.join(urls)}  (scene '{app.scene.name}', Ctrl-C stops)", flush=True)
-    app.start()
+    print(f"ispace-viz sandbox: {'  '.join(urls)}  (scene '{session.live.scene.name}', Ctrl-C stops)", flush=True)
+    session.start()
 
     def stop() -> None:
-        app.replay.stop()
-        app.lab.stop()
-        app.stop()
+        session.stop()
         server.stop()
 
     return _serve_until_interrupted(stop)
@@ -176,11 +174,11 @@ def _serve_until_interrupted(stop) -> int:
 
 def _serve_classroom(args: argparse.Namespace, scene: str | Path | None, result) -> int:
     """``--sessions per-client``: one sandbox per browser, each started when it connects."""
-    from ispace_viz.app.factory import build_classroom
+    from ispace_viz.app.serve.factory import build_classroom
 
-    def on_session(app) -> None:
+    def on_session(session) -> None:
         if result is not None:
-            app.replay.install(result, f"loaded from {args.replay}")
+            session.replay.install(result, f"loaded from {args.replay}")
 
     def notify(line: str) -> None:
         print(line, flush=True)

@@ -1,10 +1,10 @@
-"""Fixtures for the sandbox tests: a real SandboxApp on a real ViserServer (port 0), paused."""
+"""Fixtures for the sandbox tests: a real session (build_app) on a real ViserServer (port 0), paused."""
 
 from __future__ import annotations
 
 import pytest
 
-from ispace_viz.app.factory import build_app
+from ispace_viz.app.serve.factory import build_app
 from tests.conftest import ROOT, scene_path
 
 
@@ -16,6 +16,5 @@ def make_app(name: str = "two_ellipses_passage"):
 def app():
     a = make_app()
     yield a
-    a.lab.stop()
     a.stop()
     a.server.stop()

@@ -1,7 +1,7 @@
 """Classroom mode on a real viser server, driven by raw websocket clients (viser's wire protocol).
 
 Each client is a "browser": it sends its camera first, then GUI updates, and keeps what the
-server sent it (GUI components, scene nodes, pose updates) — see benchmarks/ws_client.py.
+server sent it (GUI components, scene nodes, pose updates) — see tests/support/ws_client.py.
 """
 
 from __future__ import annotations
@@ -20,10 +20,10 @@ import weakref
 import numpy as np
 import pytest
 
-from benchmarks.ws_client import ARROWS_NODE, ROBOT_NODE, RawClient
-from ispace_viz.app.classroom import full_message
-from ispace_viz.app.factory import build_classroom
+from ispace_viz.app.serve.classroom import full_message
+from ispace_viz.app.serve.factory import build_classroom
 from tests.conftest import ROOT, scene_path
+from tests.support.ws_client import ARROWS_NODE, ROBOT_NODE, RawClient
 
 #: The slow tier (tests/conftest.py): a classroom server, websocket clients, `ispace-viz serve` in a subprocess.
 pytestmark = pytest.mark.slow
@@ -117,7 +117,7 @@ def test_a_slider_changes_only_its_own_sandbox(closing):
     assert a.wait_for(lambda c: not np.array_equal(np.array(c.node(ARROWS_NODE)["props"]["points"]), a_arrows), 10)
     time.sleep(0.5)  # anything that leaked would have arrived by now
 
-    sessions = {cid: app.scene.obstacles[0].a for cid, app in room.sessions.items()}
+    sessions = {cid: app.live.scene.obstacles[0].a for cid, app in room.sessions.items()}
     assert sorted(sessions.values()) == pytest.approx([1.2, 1.5])
     assert q_line(b) == b_q
     assert len(b.node_updates.get(ARROWS_NODE, ())) == b_updates, "the other client got new arrows"
@@ -255,16 +255,16 @@ def test_learn_and_replay_stay_in_their_own_sandbox(closing):
     app_a.replay.install(result, "learned in a test")  # what a finished Learn does in A's sandbox
     assert a.wait_for(lambda c: any(n.startswith("/replay/room2") for n in c.nodes), 10)
     assert a.wait_for(lambda c: (c.node("/live") or {}).get("visible") is False, 10)
-    assert app_a.replay.showing and not app_a.playing
+    assert app_a.replay.showing and not app_a.live.playing
     time.sleep(0.3)
     assert not [n for n in b.nodes if n.startswith("/replay")], "B got A's replay rooms"
     assert (b.node("/live") or {}).get("visible") is not False
     app_b = room.session(b.client_id)
-    assert app_b.playing and app_b.replay.runs is None
+    assert app_b.live.playing and app_b.replay.runs is None
     assert b.wait_for(lambda c: len(c.poses) > b_poses + 10, 5), "B's robot stopped"
     a.click("Back to live sandbox")
     assert a.wait_for(lambda c: (c.node("/live") or {}).get("visible") is True, 10)
-    assert app_a.playing
+    assert app_a.live.playing
 
 
 def test_the_lab_folders_stay_in_their_own_sandbox(closing):

@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ispace_viz.app.encounter_data import interpolate_rows
-from ispace_viz.app.encounter_panel import BUTTON_LABEL
+from ispace_viz.app.replay.encounter_data import interpolate_rows
+from ispace_viz.app.replay.encounter_panel import BUTTON_LABEL
 from tests.app.conftest import make_app
 from tests.browser.conftest import wait_for_canvas
 from tests.browser.test_replay_browser import canvas_shot, floor_segments, wait_for
@@ -47,7 +47,7 @@ def test_encounter_replay_shows_three_lanes_with_walkers_and_the_timeline_moves_
         button.scroll_into_view_if_needed()
         button.click()
         assert wait_for(lambda: ctrl.encounter.running or ctrl.runs is not None, 10), "the click never arrived"
-        assert ctrl.encounter.wait(timeout=120) and ctrl.encounter.last_error is None, ctrl.encounter.last_error
+        assert ctrl.encounter.job.wait(timeout=120) and ctrl.encounter.job.last_error is None, ctrl.encounter.job.last_error
         assert wait_for(lambda: ctrl.showing, 10) and [k for k, _ in ctrl.runs.lanes] == LANES
         page.get_by_text("Timeline", exact=True).first.wait_for(timeout=10000)
 
