@@ -119,12 +119,18 @@ def main(argv: list[str] | None = None) -> int:
         if args.record:
             print(f"{name}: recorded", flush=True)
             return
+        if not (args.baseline / name).is_file():
+            print(f"{name}: new (no baseline)", flush=True)
+            return
         results.append((name, diff_json(json.loads(text), json.loads((args.baseline / name).read_text()), args.tol)))
         print(f"{name}: {'equal' if not results[-1][1] else 'DIFFERS'}", flush=True)
 
     def check_npz(name: str, skip: tuple[str, ...] = ()) -> None:
         if args.record:
             print(f"{name}: recorded", flush=True)
+            return
+        if not (args.baseline / name).is_file():
+            print(f"{name}: new (no baseline)", flush=True)
             return
         results.append((name, diff_npz(work / name, args.baseline / name, args.tol, skip)))
         print(f"{name}: {'equal' if not results[-1][1] else 'DIFFERS'}", flush=True)
