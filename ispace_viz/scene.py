@@ -22,6 +22,7 @@ import numpy as np
 from ispace_viz.core.control.law import LAWS, ControllerParams
 from ispace_viz.core.field.navigation import build_field
 from ispace_viz.core.field.walls import WALL_NAMES, ellipse_line_gaps, room_walls
+from ispace_viz.core.field.zones import raised_q
 from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, inside
 from ispace_viz.core.geometry.gaps import overlap_message
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
@@ -42,15 +43,16 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "sim": ("dt", "duration"),
     # LearnConfig fields a scene may set: the one list (learn.results.SCENE_KEYS, the learn CLI's options)
     "learn": ("teacher", "starts", "Z", "J", "r_max", "noise", "ridge", "seed"),
-    "walker": ("start", "goal", "speed", "habit", "axes", "radius"),
-    "space": ("predict", "horizon"),
+    "walker": ("start", "goal", "waypoints", "speed", "habit", "axes", "radius", "reactive", "trajectory", "agent",
+               "habit_trace"),
+    "space": ("predict", "horizon", "observe_seconds", "navigation"),
 }
 #: Limits on the time grid: dt ≥ MIN_DT_S and at most MAX_STEPS steps per run.
 MIN_DT_S = 1e-5
 MAX_STEPS = 10_000_000
 
 REQUIRED = {"": ("room", "robot", "goal"), "room": ("size",), "robot": ("start",), "goal": ("position",),
-            "obstacle": ("center", "axes"), "walker": ("start", "goal")}
+            "obstacle": ("center", "axes")}  # a walker needs start + goal (or waypoints), or a trajectory
 
 
 @dataclass(frozen=True)
@@ -81,13 +83,19 @@ def name_and_description(fail: Callable[[str, str], SceneError], data: dict, def
     return name, desc
 
 
-def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedScene:
+def parse_scene(data: dict, source: str, default_name: str = "scene",
+                base_dir: str | Path | None = None) -> LoadedScene:
     """Validate raw TOML tables and build the scene.
+
+    ``base_dir``: where a walker's relative ``trajectory`` path starts (default: the folder of
+    ``source``).
 
     Raises:
         SceneError: the first problem; its ``problems`` holds every problem of the file (the
             checks that do not depend on a bad key all run).
     """
+    if base_dir is None:
+        base_dir = Path(source).parent
     ck = Checker(source, SCHEMA, REQUIRED)
     if not isinstance(data, dict):
         raise ck.fail("", "not a TOML document")
@@ -169,7 +177,7 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
     if ck.ok("robot.min_speed", "robot.speed") and robot.min_speed > robot.speed:
         ck.report("robot.min_speed", f"must not exceed robot.speed ({robot.min_speed:g} > {robot.speed:g} m/s)")
     ck.table(data, "learn")  # checked for unknown keys; the learner validates its values
-    walkers = parse_walkers(ck, data, MIN_LENGTH_M)
+    walkers = parse_walkers(ck, data, MIN_LENGTH_M, base_dir)
     space = parse_space(ck, data)
 
     warnings = _check_placement(ck, robot, goal, tol, obstacles, walls, (W, D))
@@ -179,6 +187,9 @@ def parse_scene(data: dict, source: str, default_name: str = "scene") -> LoadedS
                       wall_margin=walls.margin)
     for i, j in fld.overlapping:
         raise ck.fail(f"obstacle[{j}]", overlap_message(i, j, "obstacle"))
+    for k in raised_q(fld.zones, q):
+        warnings.append(f"{source}: field.q: {q:g} raised to {fld.q[k]:.3f} for obstacle[{k}], its equivalent-point "
+                        "value (below it the field flows into the zone: docs/maths.md §One zone's field)")
     if fld.clamped:
         what = "zones and wall lines" if walls.enabled else "zones"
         asked, got = distinct_digits(fcfg.boundary_layer, fld.boundary_layer)
@@ -315,12 +326,13 @@ def load_scene(path: str | Path, overrides: list[str] | None = None) -> LoadedSc
     return loads_scene(read_source(path), str(path), overrides, default_name=Path(path).stem)
 
 
-def loads_scene(text: str, source: str, overrides: list[str] | None = None, default_name: str = "scene") -> LoadedScene:
+def loads_scene(text: str, source: str, overrides: list[str] | None = None, default_name: str = "scene",
+                base_dir: str | Path | None = None) -> LoadedScene:
     """Validate a scene given as TOML text (an upload, a string in a test)."""
     data = parse_toml(text, source)
     if overrides:
         data = apply_overrides(data, overrides)
-    return parse_scene(data, source, default_name)
+    return parse_scene(data, source, default_name, base_dir)
 
 
 def parse_toml(text: str, source: str) -> dict:
@@ -362,10 +374,25 @@ def scene_to_toml(scene: Scene) -> str:
               f"barrier_rate = {num(c.barrier_rate)}", "", "[sim]", f"dt = {num(scene.sim.dt)}",
               f"duration = {num(scene.sim.duration)}", ""]
     for w in scene.walkers:
-        lines += ["[[walker]]", f"start = {pair(w.start)}", f"goal = {pair(w.goal)}", f"speed = {num(w.speed)}",
-                  f'habit = "{w.habit}"', f"axes = {pair(w.axes)}", f"radius = {num(w.radius)}", ""]
+        lines += ["[[walker]]"]
+        if w.track is not None:  # written as the file it came from (absolute: the TOML may move)
+            lines += [f"trajectory = {_toml_str(str(Path(w.track.source).resolve()))}"]
+            if w.track.agent is not None:
+                lines += [f"agent = {_toml_str(w.track.agent)}"]
+        else:
+            route = (f"goal = {pair(w.goal)}" if not w.via else
+                     "waypoints = [" + ", ".join(pair(q) for q in w.route) + "]")
+            lines += [f"start = {pair(w.start)}", route, f"speed = {num(w.speed)}", f'habit = "{w.habit}"',
+                      f"reactive = {'true' if w.reactive else 'false'}"]
+        if w.habit_track is not None:  # one agent key picks the rows of both files
+            lines += [f"habit_trace = {_toml_str(str(Path(w.habit_track.source).resolve()))}"]
+            if w.habit_track.agent is not None and w.track is None:
+                lines += [f"agent = {_toml_str(w.habit_track.agent)}"]
+        lines += [f"axes = {pair(w.axes)}", f"radius = {num(w.radius)}", ""]
     if scene.walkers:
-        lines += ["[space]", f'predict = "{scene.space.predict}"', f"horizon = {num(scene.space.horizon)}", ""]
+        lines += ["[space]", f'predict = "{scene.space.predict}"', f"horizon = {num(scene.space.horizon)}",
+                  f"observe_seconds = {num(scene.space.observe_seconds)}",
+                  f'navigation = "{scene.space.navigation}"', ""]
     return "\n".join(lines)
 
 

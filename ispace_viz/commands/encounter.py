@@ -64,12 +64,22 @@ def format_report(out: dict, seed: int) -> str:
     heads = ["predict", "collisions", "robot\nreached", "min distance m\nmedian / min", "time to goal s\nmedian",
              "walkers\nreached"]
     title = f"{out['scene']}: {out['trials']} trials, horizon {out['horizon']:g} s (seed {seed})"
-    return "\n".join([title, "", table(heads, rows), "", *format_guesses(out)])
+    crowd = []  # the crowd-navigation metrics (docs/maths.md "Crowds")
+    for mode in ("none", "default", "habit"):
+        c = out[mode]["crowd"]
+        cpu = None if c.get("cpu_per_sim_second") is None else 1e3 * c["cpu_per_sim_second"]
+        crowd.append([mode, f"{100 * c['success_rate']:.0f}%", _fmt(c["time_to_goal_mean"], ".1f"),
+                      f"{100 * c['discomfort_mean']:.1f}%", _fmt(c["path_length_mean"], ".2f"), _fmt(cpu, ".1f")])
+    crowd_heads = ["predict", "success", "time to goal s\nmean (successes)", "discomfort\n(< 0.2 m)", "path m\nmean",
+                   "CPU ms per\nsimulated s"]
+    return "\n".join([title, "", table(heads, rows), "", table(crowd_heads, crowd), "", *format_guesses(out)])
 
 
 def format_guesses(out: dict) -> list[str]:
     """The learned-habit guesses as sentences: how many walkers of each true habit were guessed as what."""
     guesses: dict[str, dict[str, int]] = out["habit_guesses"]
+    if out["habit_accuracy"] is None:  # only walkers from files: no habit to guess
+        return ["the walkers come from files: no habit to guess (predict = habit learned from their traces)"]
     total = sum(sum(g.values()) for g in guesses.values())
     right = sum(g.get(habit, 0) for habit, g in guesses.items())
     lines = [f"learned habit = true habit for {right} of {total} walkers ({100 * out['habit_accuracy']:.0f}%)"]
