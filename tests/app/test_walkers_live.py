@@ -38,9 +38,12 @@ def fig4():
 
 
 def _ready(app) -> bool:
-    """The observation phase the scene's predict = habit needs is done (the run no longer holds)."""
+    """The observation phase the scene's predict = habit needs is done (the run no longer holds) and
+    its thread has ended: it applies what it learned after ``observing`` clears, and a second
+    observation asked for meanwhile is refused."""
     with app.live.state.lock:
-        return not app.live.walkers.pending(app.live.state.sim) and not app.live.walkers.observing
+        done = not app.live.walkers.pending(app.live.state.sim) and not app.live.walkers.observing
+    return done and not app.live.walkers.job.running
 
 
 def _node_xy(app, i=0) -> np.ndarray:
