@@ -60,7 +60,7 @@ class Scenario:
             ws.append(WalkerConfig(start=tr.start, goal=tr.end, speed=1.0, axes=proto.axes, radius=proto.radius,
                                    reactive=False, track=tr, habit_track=habit))
         # every controller at the same 10 Hz control rate (IR-SIM's and the DWA's step); the sliding
-        # law's ε widened for it (ε ≥ θ₀|v|dt/L with margin, SPEC §5)
+        # law's ε widened for it (ε ≥ θ₀|v|dt/L with margin, docs/maths.md "Sliding-mode tracking")
         ctl = replace(base.controller, epsilon=max(base.controller.epsilon, CONTROL_EPSILON))
         return replace(base, walkers=tuple(ws), sim=replace(base.sim, dt=CONTROL_DT_S), controller=ctl)
 
