@@ -4,8 +4,8 @@ Walkers that do not yield defeat a field rebuilt from their current zones: they 
 behind or from the side, where the field has nothing to say (docs/maths.md, "Crowds"). The
 :class:`CrowdController` keeps the robot's *static* field (room walls and static zones, built once,
 its guard unchanged — docs/maths.md "From every start: no entry, no stall": no entry into a static
-zone, no leaving the room) and lets the space choose, every step, the direction ψ and the speed |v| the sliding-mode law tracks (|v| is a free
-input of the law):
+zone, no leaving the room) and lets the space choose, every step, the direction ψ and the speed |v|
+the sliding-mode law tracks (|v| is a free input of the law):
 
 1. the walkers' paths predicted over the horizon (``[space] predict``: ``none`` = they stay where
    they are, ``default`` = the traffic rule, ``habit`` = the learned models; the space's 10 Hz
