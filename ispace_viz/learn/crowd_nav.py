@@ -61,6 +61,10 @@ COMMIT_SHARE = 0.8
 #: ROLL_LATE_S to the horizon (a near conflict needs the fine grid, a far one is uncertain anyway).
 ROLL_DT_S = 0.1
 ROLL_LATE_S = 0.25
+#: The crowd's predictions are refreshed this often, s, and rolled forward at this step, s (the
+#: traffic-rule roll-out is most of the cost per simulated second; the path in between is linear).
+CROWD_PREDICT_S = 0.25
+CROWD_ROLL_S = 0.5
 
 
 def roll_times() -> Array:
@@ -68,10 +72,6 @@ def roll_times() -> Array:
     near = ROLL_DT_S * np.arange(1, int(round(1.0 / ROLL_DT_S)) + 1)
     late = np.arange(1.0 + ROLL_LATE_S, SAFETY_HORIZON_S + 1e-9, ROLL_LATE_S)
     return np.concatenate([near, late])
-#: The crowd's predictions are refreshed this often, s, and rolled forward at this step, s (the
-#: traffic-rule roll-out is most of the cost per simulated second; the path in between is linear).
-CROWD_PREDICT_S = 0.25
-CROWD_ROLL_S = 0.5
 
 
 def candidate_set(phi_ref: float, phi: float, speed: float, prev_psi: float | None = None) -> tuple[Array, Array]:
