@@ -203,3 +203,45 @@ class Track:
         h = self._headings
         k = int(np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(h) - 1))
         return float(h[k])
+
+
+class TrackBank:
+    """Many tracks evaluated at one time in one vectorized call (the crowd's file walkers each step).
+
+    The same values as :meth:`Track.position`, :meth:`Track.heading` and :meth:`Track.velocity`
+    (checked against them in ``tests/core/test_walkers.py``), the tracks padded to one length.
+    """
+
+    def __init__(self, tracks: list[Track]) -> None:
+        self.n = len(tracks)
+        L = max((len(tr.t) for tr in tracks), default=1)
+        self.count = np.array([len(tr.t) for tr in tracks], dtype=int)
+        self.t = np.full((self.n, L), np.inf)
+        self.p = np.zeros((self.n, L, 2))
+        self.h = np.zeros((self.n, max(L - 1, 1)))
+        for i, tr in enumerate(tracks):
+            ts, p = tr.arrays
+            k = len(ts)
+            self.t[i, :k] = ts
+            self.p[i, :k] = p
+            self.p[i, k:] = p[-1]
+            h = tr._headings
+            self.h[i, :len(h)] = h
+            self.h[i, len(h):] = h[-1]
+        self.first = self.t[:, 0].copy()
+        self.last = self.t[np.arange(self.n), self.count - 1] if self.n else np.zeros(0)
+
+    def at(self, t: float) -> tuple[Array, Array, Array, Array]:
+        """Positions (n, 2), headings (n,), speeds (n,) and arrived flags (n,) at time t."""
+        rows = np.arange(self.n)
+        k = np.clip(np.sum(self.t <= t, axis=1) - 1, 0, np.maximum(self.count - 1, 0))
+        k1 = np.minimum(k + 1, self.count - 1)
+        t0, t1 = self.t[rows, k], self.t[rows, k1]
+        moving = (t >= self.first) & (t < self.last) & (k1 > k)
+        span = np.where(moving, t1 - t0, 1.0)
+        step = (self.p[rows, k1] - self.p[rows, k]) / span[:, None]
+        pos = np.where(moving[:, None], self.p[rows, k] + (t - t0)[:, None] * step, self.p[rows, k])
+        pos = np.where((t < self.first)[:, None], self.p[:, 0], pos)
+        seg = np.clip(k, 0, self.h.shape[1] - 1)
+        speed = np.where(moving, np.hypot(step[:, 0], step[:, 1]), 0.0)
+        return pos, self.h[rows, seg], speed, t >= self.last

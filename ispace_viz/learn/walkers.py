@@ -20,7 +20,7 @@ import numpy as np
 
 from ispace_viz.core.control.law import ControllerParams, sliding_surface, speed_profile, steering_angle
 from ispace_viz.core.control.robot import tricycle_step
-from ispace_viz.core.walkers import disc_zone_distances, walker_zone
+from ispace_viz.core.walkers import TrackBank, disc_zone_distances, walker_zone
 from ispace_viz.core.world import Scene, WalkerConfig
 from ispace_viz.learn.teachers import GuidingStyle, StyleParams
 
@@ -115,6 +115,7 @@ class Crowd:
         self.tracks = [w.track for w in self.configs]
         self._gen = np.flatnonzero(~self.scripted)
         self._file = np.flatnonzero(self.scripted)
+        self._bank = TrackBank([self.tracks[i] for i in self._file])
         self.nominal_speed = np.array([w.speed for w in self.configs], dtype=float)
         self.radius = np.array([w.radius for w in self.configs], dtype=float)
         self.axes = np.array([w.axes for w in self.configs], dtype=float).reshape(n, 2)
@@ -141,14 +142,14 @@ class Crowd:
 
         The space's goal of a file walker is its track's last point (it knows where each walker goes,
         as it knows a generated walker's goal); its speed for predictions the current one."""
-        for i in self._file:
-            tr = self.tracks[i]
-            self.x[i], self.y[i] = tr.position(t)
-            self.phi[i] = tr.heading(t)
-            vx, vy = tr.velocity(t)
-            self.v[i] = float(np.hypot(vx, vy))
-            self.speed[i] = self.v[i]
-            self.arrived[i] = t >= tr.t_end
+        if not self._file.size:
+            return
+        pos, heading, speed, arrived = self._bank.at(t)
+        f = self._file
+        self.x[f], self.y[f], self.phi[f] = pos[:, 0], pos[:, 1], heading
+        self.v[f] = speed
+        self.speed[f] = speed
+        self.arrived[f] = arrived
 
     @property
     def pos(self) -> Array:

@@ -96,3 +96,21 @@ def test_field_with_moving_zones_keeps_the_static_guarantees(seed):
     assert reached.all()
     pts = np.concatenate([paths[i, : lengths[i]] for i in range(len(seeds))])
     assert signed_distances(pts, ells)[0].min() > -1e-3
+
+
+def test_track_bank_equals_each_track():
+    from ispace_viz.core.walkers import Track, TrackBank
+
+    rng = np.random.default_rng(3)
+    tracks = [Track.of([0.0, 1.3, 2.0, 5.0], [[10, 1.0], [9.0, 1.0], [9.0, 1.7], [9.0, 1.7]]),
+              Track.of([0.5], [[2.0, 2.0]]),
+              Track.of([1.0, 2.0], [[0.0, 0.0], [1.0, 1.0]])]
+    tracks.append(Track.of(np.cumsum(rng.uniform(0.05, 0.4, 40)), rng.uniform(0, 5, (40, 2))))
+    bank = TrackBank(tracks)
+    for t in np.concatenate([[-1.0, 0.0, 0.5, 1.3, 2.0, 5.0, 20.0], rng.uniform(-1, 12, 200)]):
+        pos, heading, speed, arrived = bank.at(float(t))
+        for i, tr in enumerate(tracks):
+            assert np.allclose(pos[i], tr.position(float(t)), atol=1e-12, rtol=0)
+            assert heading[i] == pytest.approx(tr.heading(float(t)), abs=1e-12)
+            assert speed[i] == pytest.approx(np.hypot(*tr.velocity(float(t))), abs=1e-12)
+            assert arrived[i] == (t >= tr.t_end)
