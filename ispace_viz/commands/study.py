@@ -56,9 +56,9 @@ HEADS = {"scenes": "scenes", "starts": "starts", "reached_share": "reached", "en
          "detour_median": "detour\nmedian", "detour_max": "detour\nworst", "min_clearance": "min\nclearance m"}
 
 
-#: The table's outcome columns: :data:`ROW_KEYS` but the worst detour (in the JSON, CSV and figure;
-#: the table keeps to 100 columns with the median).
-TABLE_KEYS = tuple(k for k in ROW_KEYS if k != "detour_max")
+#: The table's outcome columns: :data:`ROW_KEYS` without the detours (they are in the JSON, CSV and
+#: figure; the table keeps to 100 columns).
+TABLE_KEYS = tuple(k for k in ROW_KEYS if not k.startswith("detour_"))
 
 
 def _param_head(key: str) -> str:

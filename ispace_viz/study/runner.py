@@ -106,8 +106,10 @@ def aggregate(params: list[dict[str, Any]], results: list[TaskResult]) -> list[d
             "left_room_share": _share(sum(r.left_room for r in rs), n),
             "timeout_share": _share(sum(r.timeout for r in rs), n),
             "time_to_goal_median": float(np.median(times)) if times.size else None,
-            "detour_median": float(np.median(det)) if det.size else None,
-            "detour_max": float(det.max()) if det.size else None,
+            # rounded to 1e-9: a path length sums every step, and the numpy and compiled kernels (one
+            # worker may load numba, another not) round its last bits differently
+            "detour_median": round(float(np.median(det)), 9) if det.size else None,
+            "detour_max": round(float(det.max()), 9) if det.size else None,
             "min_clearance": clear if np.isfinite(clear) else None,
         })
     return rows

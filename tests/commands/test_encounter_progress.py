@@ -31,7 +31,8 @@ def test_off_a_terminal_one_progress_line_per_stage_and_a_readable_report():
     assert "keep-left (1 walker): 1 guessed keep-left" in out
     assert max(map(len, out.splitlines())) <= WIDTH
     rows = [ln.split()[0] for ln in out.splitlines() if ln.split() and ln.split()[0] in ("none", "default", "habit")]
-    assert rows == ["none", "default", "habit"]
+    # one row per mode in each table (the encounter table, then the crowd-navigation metrics)
+    assert rows[:3] == ["none", "default", "habit"] and len(rows) % 3 == 0 and set(rows) == {"none", "default", "habit"}
 
 
 def test_on_a_terminal_a_bar_on_stderr_and_json_alone_on_stdout():
