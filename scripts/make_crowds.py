@@ -36,6 +36,10 @@ SPEED_MULTIPLIER = 1.3
 ARRIVED_M = 0.3
 #: The observation recording's seed is the trials' plus this.
 OBSERVE_SEED_OFFSET = 1000
+#: A walker's start keeps at least this centre distance from the robot's start, m (a body gap of
+#: 0.05 m for the robot's 0.3 m and the walker's 0.25 m): a walker that starts on the robot makes a
+#: trial no controller can pass. A draw that breaks it is drawn again (the others stay as they were).
+START_CLEAR_M = 0.6
 
 # PySocialForce 1.1.2 reads the pedestrians' step_width, agent_radius, tau and speed multiplier from
 # the top level of its config (PedState gets the whole config), the scene flags from [scene].
@@ -142,10 +146,14 @@ def streams(rng: np.random.Generator):
 
 def circle(rng: np.random.Generator):
     n = 16
-    ang = 2 * np.pi * (np.arange(n) + 0.5) / n + rng.uniform(-0.08, 0.08, n)
-    r = 3.0 + rng.uniform(-0.15, 0.15, n)
+    robot = (5.0, 0.6)  # the start of scenes/crowd_circle.toml
     c = np.array([5.0, 4.0])
-    s = c + np.column_stack([np.cos(ang), np.sin(ang)]) * r[:, None]
+    while True:
+        ang = 2 * np.pi * (np.arange(n) + 0.5) / n + rng.uniform(-0.08, 0.08, n)
+        r = 3.0 + rng.uniform(-0.15, 0.15, n)
+        s = c + np.column_stack([np.cos(ang), np.sin(ang)]) * r[:, None]
+        if all(clear_of(p, robot, START_CLEAR_M) for p in s):
+            break
     g = c - np.column_stack([np.cos(ang), np.sin(ang)]) * r[:, None]
     return s, g, rng.uniform(0.8, 1.2, n), (10.0, 8.0), 30.0
 

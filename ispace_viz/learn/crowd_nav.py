@@ -34,6 +34,7 @@ from ispace_viz.core.control.law import sliding_mode_law, speed_profile
 from ispace_viz.core.field.navigation import FieldSample, NavigationField
 from ispace_viz.core.run.engine import Controls
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.crowd_plan import CELL_M, WayMap, way_grid, way_map
 from ispace_viz.learn.space import WalkerController
 
 Array = np.ndarray
@@ -107,8 +108,8 @@ def roll_candidates(p0: Array, phi: float, psi: Array, s: Array, wheelbase: floa
 
 def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase: float, robot_radius: float,
                   walkers: Array, walker_radius: Array, room: tuple[float, float], wall_margin: float,
-                  prev_psi: float | None, goal_m: float = np.inf, moving: Array | None = None
-                  ) -> tuple[float, float, bool]:
+                  prev_psi: float | None, goal_m: float = np.inf, moving: Array | None = None,
+                  way: WayMap | None = None) -> tuple[float, float, bool]:
     """The space's choice (ψ rad, |v| m/s, safe) for one robot (see the module docstring).
 
     Args:
@@ -120,6 +121,8 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
         prev_psi: the previous choice (hysteresis), or None.
         goal_m: distance to the goal, m (no candidate drives further: the robot stops there).
         moving: (M,) False for a walker that stands (its margin does not grow); default all True.
+        way: the way around the standing crowd (:mod:`ispace_viz.learn.crowd_plan`), or None: a
+            candidate's progress is then how much it shortens that way, not its advance along φ_ρ.
     """
     times = roll_times()
     T = len(times)
@@ -159,8 +162,14 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
     safe = ~bad.any(axis=1) & inside
     # progress = how far the candidate gets along the field's direction within the horizon (turning
     # time included: a candidate that must first turn round gets less far)
-    u_ref = np.array([np.cos(phi_ref), np.sin(phi_ref)])
-    progress = (path[:, kp] - np.asarray(p0, dtype=float)) @ u_ref / times[kp]
+    if way is not None:
+        w0 = way.near(p0)
+        w1 = way.at(path[:, kp])
+        # into a blocked cell: the least progress (a candidate still, if nothing else is safe)
+        progress = np.where(np.isfinite(w1), (w0 - w1) / times[kp], -2.0 * speed)
+    else:
+        u_ref = np.array([np.cos(phi_ref), np.sin(phi_ref)])
+        progress = (path[:, kp] - np.asarray(p0, dtype=float)) @ u_ref / times[kp]
     if prev_psi is not None:  # a relative discount: any progress still beats waiting (no stall near the goal)
         change = np.abs(np.angle(np.exp(1j * (psi - prev_psi))))
         progress = np.where(progress > 0, progress * (1.0 - HYSTERESIS * change / np.pi), progress)
@@ -192,6 +201,11 @@ class CrowdController(WalkerController):
         self.static_field = scene.build_field()
         super().__init__(scene, *args, **kwargs)
         self._psi: list[float | None] = [None] * self.K
+        r = scene.robot
+        self._grid = way_grid(self.static_scene, r.radius)
+        none = np.zeros((0, 2))
+        self._open_way = way_map(self._grid, r.radius, none, np.zeros(0), none, np.zeros(0))
+        self._ways: dict[int, tuple[bytes, WayMap]] = {}
         self.safe_share = [0, 0]  # steps with a safe candidate, all steps (diagnostics)
 
     def _build(self, k: int, zones: list) -> NavigationField:
@@ -240,6 +254,24 @@ class CrowdController(WalkerController):
         p = (1 - f) * paths[:, i0].transpose(1, 0, 2) + f * paths[:, i1].transpose(1, 0, 2)
         return p + (now - self._pred_origin)[None]
 
+    def way(self, k: int, p0: Array) -> WayMap | None:
+        """World k's way map around its standing and arriving walkers (rebuilt when one arrives), or
+        None while they do not lengthen the robot's way from p0 (then the field leads)."""
+        c = self.crowd
+        mine = np.flatnonzero(c.world == k)
+        if not mine.size:
+            return None
+        key = c.arrived[mine].tobytes()
+        got = self._ways.get(k)
+        if got is None or got[0] != key:
+            st, mv = mine[c.arrived[mine]], mine[~c.arrived[mine]]
+            r = self.scene.robot
+            got = (key, way_map(self._grid, r.radius, c.pos[st], c.radius[st], c.final_goal[mv], c.radius[mv]))
+            self._ways[k] = got
+        w = got[1]
+        here = w.near(p0)
+        return w if np.isfinite(here) and here - self._open_way.near(p0) > 2 * CELL_M else None
+
     def __call__(self, t, x, y, phi, beta) -> Controls:
         ids = np.arange(self.K) if self.episode is None or np.ndim(t) else self.episode.running_ids
         if np.ndim(t) == 0:
@@ -253,14 +285,18 @@ class CrowdController(WalkerController):
         vmag = speed_profile(sc.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
         for i, k in enumerate(ids):
             mine = c.world == k
+            way = self.way(int(k), points[i])
             phi_ref = float(np.arctan2(rho[i, 1], rho[i, 0]))
+            down = None if way is None else way.descent(points[i])
+            phi_ref = phi_ref if down is None else down
             cols = np.flatnonzero(np.tile(mine, ahead.shape[1] // max(c.n, 1)))
             radii = np.tile(c.radius, ahead.shape[1] // max(c.n, 1))
             moving = np.tile(~c.arrived, ahead.shape[1] // max(c.n, 1))
             psi, s, safe = choose_motion(points[i], float(phi[i]), phi_ref, r.speed, r.wheelbase, r.radius,
                                          ahead[:, cols], radii[cols], sc.room,
                                          sc.walls.margin if sc.walls.enabled else 0.0, self._psi[k],
-                                         float(np.hypot(x[i] - sc.goal[0], y[i] - sc.goal[1])), moving[cols])
+                                         float(np.hypot(x[i] - sc.goal[0], y[i] - sc.goal[1])), moving[cols],
+                                         way)
             if np.ndim(t) == 0:
                 self._psi[k] = psi
                 self.safe_share[0] += int(safe)
