@@ -41,9 +41,14 @@ class Scenario:
     scene_file: str
     folder: str
     walkers: int
+    root: Path | None = None  # where the crowds are (default scenes/crowds)
+
+    @property
+    def path(self) -> Path:
+        return (self.root or CROWDS) / self.folder
 
     def trials(self) -> list[Path]:
-        return sorted((CROWDS / self.folder).glob("trial*.csv"))
+        return sorted(self.path.glob("trial*.csv"))
 
     def base(self) -> Scene:
         return load_scene(ROOT / "scenes" / self.scene_file).scene
@@ -53,7 +58,7 @@ class Scenario:
         base = base or self.base()
         proto = base.walkers[0] if base.walkers else WalkerConfig((0.0, 0.0), (1.0, 0.0))
         ws = []
-        observe = CROWDS / self.folder / "observe.csv"
+        observe = self.path / "observe.csv"
         for i in range(self.walkers):
             tr = read_track(trial, str(i))
             habit = read_track(observe, str(i)) if observe.exists() else None  # learned from another recording
@@ -75,6 +80,10 @@ SCENARIOS = (
     Scenario("streams", "two streams, 6 walkers", "crowd_streams.toml", "streams", 6),
     Scenario("circle", "circle crossing, 16 walkers", "crowd_circle.toml", "circle", 16),
 )
+#: The same scenarios on crowds the parameters were never tuned on (``scenes/crowds/heldout/``,
+#: ``python scripts/make_crowds.py --seed 7 --out scenes/crowds/heldout``).
+HELDOUT = tuple(Scenario(f"heldout {s.name}", f"{s.label}, held-out", s.scene_file, f"heldout/{s.folder}", s.walkers)
+                for s in SCENARIOS)
 
 
 @dataclass
@@ -223,13 +232,16 @@ def run_benchmark(scenarios: tuple[Scenario, ...] = SCENARIOS, trials: int | Non
         base = sc.base()
         files = sc.trials()[:trials] if trials else sc.trials()
         scenes = [sc.scene(f, base) for f in files]
-        out[sc.name] = {"label": sc.label, "trials": len(files), "controllers": {}}
-        for name, fn in controllers(irsim):
-            runs = []
-            for s in scenes:
-                runs.append(judge(s, fn(s)))
-            agg = aggregate(runs)
+        out[sc.name] = {"label": sc.label, "trials": len(files), "controllers": {}, "per_trial": {}}
+        ctrls = controllers(irsim)
+        runs: dict[str, list[CrowdMetrics]] = {name: [] for name, _ in ctrls}
+        for s in scenes:  # trial by trial, every controller in turn: their CPU times see the same load
+            for name, fn in ctrls:
+                runs[name].append(judge(s, fn(s)))
+        for name, _ in ctrls:
+            agg = aggregate(runs[name])
             out[sc.name]["controllers"][name] = agg
+            out[sc.name]["per_trial"][name] = [bool(m.success) for m in runs[name]]
             if log:
                 log(f"{sc.name:8s} {name:22s} success {agg['success_rate']:.0%}  collisions "
                     f"{agg['collision_rate']:.0%}  cpu {1e3 * (agg['cpu_per_sim_second'] or 0):.1f} ms/s")
@@ -254,3 +266,34 @@ def markdown_table(result: dict) -> str:
                 f(a["min_walker_distance_median"], ".2f"), f"{100 * a['discomfort_mean']:.1f}%",
                 f(a["path_length_mean"], ".2f"), f(cpu, ".1f")]) + " |")
     return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m benchmarks.crowd --crowds DIR``: the crowd table on any folder of crowds (made by
+    ``scripts/make_crowds.py --seed N --out DIR``), with each controller's successes trial by trial."""
+    import argparse
+
+    from benchmarks import irsim_peer
+
+    p = argparse.ArgumentParser(prog="python -m benchmarks.crowd", description=main.__doc__.splitlines()[0])
+    p.add_argument("--crowds", type=Path, default=CROWDS, help="folder with fig4/, streams/, circle/")
+    p.add_argument("--only", action="append", default=[], help="scenario (fig4, streams, circle; repeatable)")
+    p.add_argument("--trials", type=int, default=None, help="the first N trials only")
+    args = p.parse_args(argv)
+    scs = tuple(replace(s, root=args.crowds) for s in SCENARIOS if not args.only or s.name in args.only)
+    scs = tuple(s for s in scs if s.trials())
+    if not scs:
+        print(f"{args.crowds}: no trial*.csv under {', '.join(s.folder for s in SCENARIOS)}", file=sys.stderr)
+        return 2
+    res = run_benchmark(scs, args.trials, irsim=irsim_peer.available() is None,
+                        log=lambda m: print(m, file=sys.stderr, flush=True))
+    print(markdown_table(res))
+    for name, block in res.items():
+        print(f"\n{name}, successes by trial (1 = success):")
+        for ctrl, ok in block["per_trial"].items():
+            print(f"  {ctrl:22s} {''.join('1' if o else '.' for o in ok)}  {sum(ok)}/{len(ok)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

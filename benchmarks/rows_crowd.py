@@ -1,6 +1,7 @@
 """Rows on crowds (issue 21): the project against IR-SIM's robots and a DWA on the same replayed crowds.
 
-One row per scenario of :mod:`benchmarks.crowd` (``scenes/crowds/``): ours = the best ``predict``
+One row per scenario of :mod:`benchmarks.crowd` (``scenes/crowds/``, then the held-out crowds of
+``scenes/crowds/heldout/``): ours = the best ``predict``
 mode's success rate; baseline = the best peer's. The goal (issue 21): ≥ 90% success and at least as
 often as every peer, at ≤ 2× IR-SIM's CPU per simulated second. The full table (every controller,
 every metric) is in ``extra`` and printed after the rows (``python -m benchmarks --only crowd``).
@@ -18,7 +19,7 @@ def _row(name: str):
     def row_crowd(quick: bool) -> Row:
         from benchmarks import crowd, irsim_peer
 
-        sc = next(s for s in crowd.SCENARIOS if s.name == name)
+        sc = next(s for s in crowd.SCENARIOS + crowd.HELDOUT if s.name == name)
         row = Row(f"crowd: {sc.label}", "ours, best predict mode (success)", "best peer (success)",
                   "≥ 90% success, ≥ every peer, CPU ≤ 2× IR-SIM's", unit="%")
         if quick:  # 20 trials × 6 controllers do not fit a quick run; tests/benchmarks/test_crowd.py runs one trial
@@ -54,4 +55,4 @@ def _row(name: str):
     return row_crowd
 
 
-ROWS = [_row(n) for n in ("fig4", "streams", "circle")]
+ROWS = [_row(n) for n in ("fig4", "streams", "circle", "heldout fig4", "heldout streams", "heldout circle")]

@@ -91,11 +91,14 @@ def _file_walkers(scene, seconds: float = 12.0):
 
 def row_crowd_cost(quick: bool) -> Row:
     """CPU per simulated second of the robot among 20 walkers: crowd navigation (``[space] navigation =
-    "crowd"``, 10 Hz) against IR-SIM's social-force robot among the same replayed walkers."""
+    "crowd"``, 10 Hz, the whole engine episode: walkers, predictions, the way map, the choice, the law,
+    the record) against IR-SIM's social-force robot among the same replayed walkers (its whole
+    ``env.step`` with setting the walkers), the two interleaved run by run so both see the same load."""
     import time
 
     from benchmarks import crowd, irsim_peer
     from ispace_viz.learn.crowd_nav import CrowdController
+    from ispace_viz.learn.space import run_worlds
 
     base = _scene(20)
     scene = replace(base, sim=replace(base.sim, dt=crowd.CONTROL_DT_S, duration=4.0 if quick else 10.0),
@@ -104,28 +107,34 @@ def row_crowd_cost(quick: bool) -> Row:
     scene = replace(scene, walkers=_file_walkers(scene))
     row = Row("robot among 20 walkers, CPU per simulated s", "CrowdController (predict default, 10 Hz)",
               "IR-SIM sfm robot, same replayed walkers", "≤ 2× IR-SIM's social force")
+    r = scene.robot
+    start = np.array([[r.start[0], r.start[1], r.heading]])
 
-    def ours() -> None:
-        ctrl = CrowdController(scene)
-        r = scene.robot
-        x, y, phi, b = np.array([r.start[0]]), np.array([r.start[1]]), np.array([r.heading]), np.zeros(1)
-        t = 0.0
-        for _ in range(int(round(scene.sim.duration / scene.sim.dt))):
-            t += scene.sim.dt
-            ctrl(t, x, y, phi, b)
+    def ours() -> float:
+        c0 = time.process_time()
+        run = run_worlds(scene, CrowdController(scene), start)[0]
+        return (time.process_time() - c0) / max(float(run.walkers["t"][-1]), 1e-9)
 
-    st = measure(ours, repeats=1 if quick else 3, warmup=0)
-    sim_s = scene.sim.duration
-    row.ours_stat = Stat(st.median / sim_s, st.lo / sim_s, st.hi / sim_s, st.n, None, st.clock)
+    def irsim() -> float:
+        c0 = time.process_time()
+        out = crowd.run_irsim(scene, "sfm")
+        return (time.process_time() - c0) / max(out.end_time, 1e-9)
+
     reason = irsim_peer.available()
-    if reason is None:
-        vals = []
-        for _ in range(1 if quick else 3):
-            c0 = time.process_time()
-            out = crowd.run_irsim(scene, "sfm")
-            vals.append((time.process_time() - c0) / max(out.end_time, 1e-9))
-        row.baseline_stat = Stat.of(vals)
+    ours_s, peer_s = [], []
+    ours()  # warm-up (imports, the first way map)
+    for _ in range(1 if quick else 7):  # interleaved: one of ours, one of IR-SIM's, and again
+        ours_s.append(ours())
+        if reason is None:
+            peer_s.append(irsim())
+    row.ours_stat = Stat.of(ours_s)
+    row.ours_stat.clock = "cpu"
+    if peer_s:
+        row.baseline_stat = Stat.of(peer_s)
+        ratios = [a / b for a, b in zip(ours_s, peer_s, strict=True)]
         row.met = bool(row.ours_stat.median <= 2 * row.baseline_stat.median)
+        row.extra = {"ratio_median": float(np.median(ratios)), "ratio_lo": min(ratios), "ratio_hi": max(ratios),
+                     "ours_s": ours_s, "irsim_s": peer_s}
     field = WalkerController(scene)
     clock = {"t": 0.0}
 
@@ -135,8 +144,12 @@ def row_crowd_cost(quick: bool) -> Row:
             field(clock["t"], np.array([1.0]), np.array([1.8]), np.zeros(1), np.zeros(1))
 
     old = measure(field_second, repeats=1 if quick else 3, warmup=0)
-    row.detail = (f"field navigation (the walkers' zones rebuilt into the field every step) at the same 10 Hz: "
-                  f"{old.median * 1e3:.0f} ms per simulated s; IR-SIM's time includes setting its obstacles")
+    ratio = (f"ours / IR-SIM per run {row.extra['ratio_median']:.2f}× ({row.extra['ratio_lo']:.2f}–"
+             f"{row.extra['ratio_hi']:.2f}×), interleaved; " if peer_s else "")
+    row.detail = (f"{ratio}field navigation (the walkers' zones rebuilt into the field every step) at the same "
+                  f"10 Hz: {old.median * 1e3:.0f} ms per simulated s; IR-SIM's time includes setting its obstacles")
+    if reason is not None:
+        row.detail += f"; IR-SIM not available ({reason})"
     return row
 
 

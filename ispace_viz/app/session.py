@@ -56,7 +56,7 @@ class Session:
         self.replay = ReplayController(self.live, self.stage) if replay else None
         if self.replay is not None and replay_folder is not None:
             self.replay.path_text.value = replay_folder
-        self.lab = Lab(self.live, self.stage, self.live.panels.gate, self.live.state.record)
+        self.lab = Lab(self.live, self.stage, self.live.panels.gate, self.live.state.record, self.live.walkers.make)
         # After every scene change, in this order: the stage keeps a guest's room, the replay
         # checks staleness, the map marks itself stale.
         self.live.scene_listeners.append(self.stage.on_live_scene)

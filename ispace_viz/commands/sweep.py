@@ -1,9 +1,11 @@
 """``ispace-viz sweep``: batch rollouts from every free cell of an N×N grid × K headings.
 
 Each start runs the same sliding-mode law as ``ispace-viz run`` (all robots at once, vectorized:
-:func:`ispace_viz.core.run.batch.rollout`). The summary gives the share of starts that reach the
-goal and that enter a security zone, the smallest clearance and the throughput. ``--out map.npz``
-saves the per-start outcomes with the grid metadata (keys listed in :data:`MAP_KEYS`) for the GUI.
+:func:`ispace_viz.core.run.batch.rollout`); on a walker scene each start among its own walkers
+(:func:`ispace_viz.learn.walker_batch.walker_rollout`), with the touched / success shares. The
+summary gives the share of starts that reach the goal and that enter a security zone, the smallest
+clearance and the throughput. ``--out map.npz`` saves the per-start outcomes with the grid metadata
+(keys listed in :data:`MAP_KEYS`, and :data:`WALKER_MAP_KEYS` on a walker scene) for the GUI.
 """
 
 from __future__ import annotations
@@ -44,6 +46,11 @@ MAP_KEYS = {
     "dt": "s, time step",
     "scene_name": "str",
     "scene_toml": "str, the scene as run (ispace_viz.scene.scene_to_toml)",
+}
+#: What ``--out`` adds on a walker scene.
+WALKER_MAP_KEYS = {
+    "collided": "(M,) bool, the robot's body touched a walker's",
+    "min_walker_distance": "(M,) m, smallest robot-walker body distance (inf: no walker)",
 }
 
 
@@ -86,7 +93,17 @@ def summarize_sweep(scene: Scene, grid: StartGrid, res: BatchResult) -> dict:
         "robot_steps": int(res.robot_steps),
         "seconds": float(res.seconds),
         "robot_steps_per_second": res.robot_steps / res.seconds if res.seconds > 0 else None,
+        **(walker_summary(res, share) if scene.walkers else {}),
     }
+
+
+def walker_summary(res: BatchResult, share) -> dict:
+    """The keys a walker scene adds: the share of starts whose robot touched a walker, the smallest
+    body-to-body distance (each start among its own walkers), the share that succeeded (reached the
+    goal without touching one)."""
+    d = res.min_walker_distance[np.isfinite(res.min_walker_distance)]
+    return {"collided_share": share(res.collided), "success_share": share(res.reached & ~res.collided),
+            "min_walker_distance": float(d.min()) if d.size else None}
 
 
 def save_map(path: str, scene: Scene, grid: StartGrid, res: BatchResult) -> None:
@@ -111,6 +128,7 @@ def save_map(path: str, scene: Scene, grid: StartGrid, res: BatchResult) -> None
         free=grid.free, reached_map=reached_map, entered_map=entered_map, room=np.array(scene.room, float),
         goal=np.array(scene.goal, float), dt=np.array(scene.sim.dt), scene_name=np.array(scene.name),
         scene_toml=np.array(scene_to_toml(scene)),
+        **({"collided": res.collided, "min_walker_distance": res.min_walker_distance} if scene.walkers else {}),
     )
 
 
@@ -129,7 +147,15 @@ def main(args: argparse.Namespace) -> int:
     grid = start_grid(scene, args.grid, args.headings, field)
     total = len(grid.starts)
     with ProgressReporter("sweep", enabled=not args.quiet, every=0.1) as bar:
-        res = rollout(scene, grid.starts, field, progress=lambda frac, running: bar(frac, f"{running}/{total} running"))
+        def progress(frac: float, running: int) -> None:
+            bar(frac, f"{running}/{total} running")
+
+        if scene.walkers:  # every start among its own walkers, under the scene's [space] navigation
+            from ispace_viz.learn.walker_batch import walker_rollout
+
+            res = walker_rollout(scene, grid.starts, progress=progress)
+        else:
+            res = rollout(scene, grid.starts, field, progress=progress)
     summary = summarize_sweep(scene, grid, res)
     if args.out:
         save_map(args.out, scene, grid, res)
@@ -153,6 +179,9 @@ def main(args: argparse.Namespace) -> int:
     print(f"zone entered   {pct(s['entered_share'])}   min clearance {num(s['min_clearance'], 'm')}, "
           f"median {num(s['median_min_clearance'], 'm')}")
     print(f"time to goal   median {num(s['time_to_goal_median'], 's')}, max {num(s['time_to_goal_max'], 's')}")
+    if "collided_share" in s:
+        print(f"walkers        touched {pct(s['collided_share'])}, success {pct(s['success_share'])} "
+              f"(reached without touching one), min body distance {num(s['min_walker_distance'], 'm')}")
     dm, dx = s["detour_median"], s["detour_max"]
     print(f"detour         median {'-' if dm is None else f'{dm:.3f}'}, worst {'-' if dx is None else f'{dx:.3f}'}"
           "  (path length / straight line to the goal circle, starts that reached it)")

@@ -66,6 +66,8 @@ ROLL_LATE_S = 0.25
 #: traffic-rule roll-out is most of the cost per simulated second; the path in between is linear).
 CROWD_PREDICT_S = 0.25
 CROWD_ROLL_S = 0.5
+#: The way around the standing crowd (:mod:`ispace_viz.learn.crowd_plan`) is rebuilt at most this often, s.
+WAY_REFRESH_S = 0.5
 
 
 def roll_times() -> Array:
@@ -205,7 +207,8 @@ class CrowdController(WalkerController):
         self._grid = way_grid(self.static_scene, r.radius)
         none = np.zeros((0, 2))
         self._open_way = way_map(self._grid, r.radius, none, np.zeros(0), none, np.zeros(0))
-        self._ways: dict[int, tuple[bytes, WayMap]] = {}
+        self._ways: dict[int, tuple[bytes, WayMap, float]] = {}
+        self._mine = [np.flatnonzero(self.crowd.world == k) for k in range(self.K)]  # each world's walkers
         self.safe_share = [0, 0]  # steps with a safe candidate, all steps (diagnostics)
 
     def _build(self, k: int, zones: list) -> NavigationField:
@@ -258,19 +261,21 @@ class CrowdController(WalkerController):
         """World k's way map around its standing and arriving walkers (rebuilt when one arrives), or
         None while they do not lengthen the robot's way from p0 (then the field leads)."""
         c = self.crowd
-        mine = np.flatnonzero(c.world == k)
+        mine = self._mine[k]
         if not mine.size:
             return None
         key = c.arrived[mine].tobytes()
         got = self._ways.get(k)
-        if got is None or got[0] != key:
+        # rebuilt when someone arrived, at most every WAY_REFRESH_S (arrivals come in bursts; the
+        # candidates' own check sees a walker who has just stopped)
+        if got is None or (got[0] != key and c.t - got[2] >= WAY_REFRESH_S - 1e-9):
             st, mv = mine[c.arrived[mine]], mine[~c.arrived[mine]]
             r = self.scene.robot
-            got = (key, way_map(self._grid, r.radius, c.pos[st], c.radius[st], c.final_goal[mv], c.radius[mv]))
+            got = (key, way_map(self._grid, r.radius, c.pos[st], c.radius[st], c.final_goal[mv], c.radius[mv]), c.t)
             self._ways[k] = got
         w = got[1]
         here = w.near(p0)
-        return w if np.isfinite(here) and here - self._open_way.near(p0) > 2 * CELL_M else None
+        return w if np.isfinite(here) and here - float(self._open_way.at(p0)[0]) > 2 * CELL_M else None
 
     def __call__(self, t, x, y, phi, beta) -> Controls:
         ids = np.arange(self.K) if self.episode is None or np.ndim(t) else self.episode.running_ids
@@ -283,19 +288,19 @@ class CrowdController(WalkerController):
         c = self.crowd
         rho = sample.rho.copy()
         vmag = speed_profile(sc.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
+        hyp = ahead.shape[1] // max(c.n, 1)  # hypotheses per walker (columns of ahead: hypothesis-major)
         for i, k in enumerate(ids):
-            mine = c.world == k
+            mine = self._mine[k]
+            cols = (mine[None, :] + c.n * np.arange(hyp)[:, None]).ravel()
+            radii, moving = np.tile(c.radius[mine], hyp), np.tile(~c.arrived[mine], hyp)
             way = self.way(int(k), points[i])
             phi_ref = float(np.arctan2(rho[i, 1], rho[i, 0]))
             down = None if way is None else way.descent(points[i])
             phi_ref = phi_ref if down is None else down
-            cols = np.flatnonzero(np.tile(mine, ahead.shape[1] // max(c.n, 1)))
-            radii = np.tile(c.radius, ahead.shape[1] // max(c.n, 1))
-            moving = np.tile(~c.arrived, ahead.shape[1] // max(c.n, 1))
             psi, s, safe = choose_motion(points[i], float(phi[i]), phi_ref, r.speed, r.wheelbase, r.radius,
-                                         ahead[:, cols], radii[cols], sc.room,
+                                         ahead[:, cols], radii, sc.room,
                                          sc.walls.margin if sc.walls.enabled else 0.0, self._psi[k],
-                                         float(np.hypot(x[i] - sc.goal[0], y[i] - sc.goal[1])), moving[cols],
+                                         float(np.hypot(x[i] - sc.goal[0], y[i] - sc.goal[1])), moving,
                                          way)
             if np.ndim(t) == 0:
                 self._psi[k] = psi

@@ -101,7 +101,8 @@ class WayGrid:
         free: (N,) cells the robot's centre may occupy: inside the room by its radius (and the walls'
             margin) and outside every static security zone.
         shape: (ny, nx); h: cell size, m; goal: the goal's cell index.
-        a, b, length: (E,) every move between two free cells (both ways) and its length, m.
+        a, b, length: (E,) every move between two free cells (both ways, sorted by a then b) and its
+            length, m; indptr: (N + 1,) where each cell's moves start (the CSR layout of the graph).
     """
 
     centres: Array
@@ -112,6 +113,7 @@ class WayGrid:
     a: Array
     b: Array
     length: Array
+    indptr: Array
 
 
 def way_grid(scene: Scene, robot_radius: float, h: float = CELL_M) -> WayGrid:
@@ -136,8 +138,12 @@ def way_grid(scene: Scene, robot_radius: float, h: float = CELL_M) -> WayGrid:
         a.append(idx[sa][both])
         b.append(idx[sb][both])
         length.append(np.full(int(both.sum()), h * float(np.hypot(di, dj))))
-    return WayGrid(c.reshape(-1, 2), ok.reshape(-1), (ny, nx), h, int(idx[gj, gi]), np.concatenate(a),
-                   np.concatenate(b), np.concatenate(length))
+    a, b, length = np.concatenate(a), np.concatenate(b), np.concatenate(length)
+    order = np.lexsort((b, a))  # CSR order, so each map only fills in the weights
+    a, b, length = a[order], b[order], length[order]
+    indptr = np.searchsorted(a, np.arange(ny * nx + 1)).astype(np.int32)
+    return WayGrid(c.reshape(-1, 2), ok.reshape(-1), (ny, nx), h, int(idx[gj, gi]), a, b.astype(np.int32), length,
+                   indptr)
 
 
 def way_map(grid: WayGrid, robot_radius: float, standing: Array, standing_radius: Array, future: Array,
@@ -165,10 +171,10 @@ def way_map(grid: WayGrid, robot_radius: float, standing: Array, standing_radius
         else:
             weight[hit] = FUTURE_WEIGHT
     ok[grid.goal] = True
-    use = ok[grid.a] & ok[grid.b]
-    a, b = grid.a[use], grid.b[use]
+    half = np.where(ok, 0.5 * weight, np.inf)  # a move into or out of a blocked cell costs inf: no move
+    cost = grid.length * (half[grid.a] + half[grid.b])
     n = len(ok)
-    g = csr_matrix((grid.length[use] * 0.5 * (weight[a] + weight[b]), (a, b)), shape=(n, n))
+    g = csr_matrix((cost, grid.b, grid.indptr), shape=(n, n))
     way = dijkstra(g, directed=True, indices=grid.goal)
     return WayMap(np.where(ok, way, np.inf).reshape(grid.shape), grid.h)
 

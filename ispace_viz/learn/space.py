@@ -140,7 +140,7 @@ class WalkerController:
         robot's tracking and the record so far; the zones are predicted afresh at once (unless the
         walkers, the mode and the horizon are unchanged: then on the same tracking clock). A changed
         number of walkers or robots starts them over (a new controller)."""
-        new = WalkerController(scene, mode, horizon, models, worlds=self.K, keep_zones=self.keep_zones)
+        new = type(self)(scene, mode, horizon, models, worlds=self.K, keep_zones=self.keep_zones)
         if new.crowd.n != self.crowd.n:
             return new
         a, b = self.crowd, new.crowd

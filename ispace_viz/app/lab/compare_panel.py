@@ -24,12 +24,13 @@ from ispace_viz.app.draw import layers, meshes
 from ispace_viz.app.draw.camera import fit_cameras
 from ispace_viz.app.draw.colors import BAND_COLOR, EQ_LINE_COLOR
 from ispace_viz.app.draw.rooms import add_robot, add_room, polyline_segments, room_gap
+from ispace_viz.app.draw.walker_nodes import WalkerNodes
 from ispace_viz.app.lab.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, default_b, run_line, scenes_ab, show
 from ispace_viz.app.stage import LiveRoom, Show, Stage
 from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.gate import GuiGate
 from ispace_viz.app.support.jobs import Loop, RealTimeClock
-from ispace_viz.core.run.sim import Simulation
+from ispace_viz.core.run.sim import ControllerMaker, Simulation, sliding_maker
 
 log = logging.getLogger(__name__)
 
@@ -51,8 +52,11 @@ class ComparePanel:
         gate: the live panels' input gate (None: values are only clamped).
     """
 
-    def __init__(self, app: LiveRoom, stage: Stage, gate: GuiGate | None = None) -> None:
+    def __init__(self, app: LiveRoom, stage: Stage, gate: GuiGate | None = None,
+                 controllers: ControllerMaker = sliding_maker) -> None:
         self.app = app
+        self.controllers = controllers  # each room's controller: among walkers, its own walkers run
+        self._walkers: dict[str, WalkerNodes] = {}
         self.stage = stage
         self.target = app.target
         self.gate = gate
@@ -127,7 +131,8 @@ class ComparePanel:
         live = self.app.scene
         try:
             scene_a, scene_b = scenes_ab(live, self.param, b)
-            sims = {"A": Simulation(scene_a), "B": Simulation(scene_b)}
+            sims = {"A": Simulation(scene_a, controllers=self.controllers),
+                    "B": Simulation(scene_b, controllers=self.controllers)}
         except (ValueError, ArithmeticError) as e:
             self.line_a.content = f"⚠ cannot compare: {e}"
             return False
@@ -166,6 +171,7 @@ class ComparePanel:
                 self._root.remove()
                 self._root = None
             self._nodes = {}
+            self._walkers = {}
             self.showing = False
             self._show_buttons(False)
 
@@ -194,6 +200,7 @@ class ComparePanel:
         with self.target.atomic():
             if self._root is not None:
                 self._root.remove()
+            self._walkers = {}
             self._root = sc.add_frame("/compare", show_axes=False)
             for i, tag in enumerate(TAGS):
                 sim = self.sims[tag]
@@ -214,6 +221,9 @@ class ComparePanel:
                 trail = sc.add_line_segments(f"{base}/trail", polyline_segments(np.array([s.robot.start]), 0.04),
                                              COLORS[tag], thickness=3.0, thickness_units="screen")
                 self._nodes[tag] = (robot, front, trail)
+                if s.walkers:
+                    self._walkers[tag] = WalkerNodes(self.target, f"{base}/walkers")
+                    self._walkers[tag].build(s.walkers)
         self._fit()
         self._push(full=True)
 
@@ -227,6 +237,7 @@ class ComparePanel:
         record snapshots are taken; the copies are made outside it. The node writes hold the lock
         too (rooms are rebuilt under it: a removed handle is never written)."""
         records = {}
+        walkers: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         with self._lock:
             if not self._nodes:
                 return
@@ -235,6 +246,9 @@ class ComparePanel:
                 last = sim.last
                 theta = float(last.theta[0]) if last is not None else 0.0
                 poses[tag] = (float(sim.x[0]), float(sim.y[0]), float(sim.phi[0]), theta)
+                crowd = getattr(sim.controller, "crowd", None)
+                if crowd is not None and tag in self._walkers:
+                    walkers[tag] = (crowd.pos.copy(), crowd.phi.copy())
                 if full:
                     records[tag] = sim.live_record()
         trails = {}
@@ -253,6 +267,8 @@ class ComparePanel:
                 front.wxyz = meshes.yaw_wxyz(theta if np.isfinite(theta) else 0.0)
                 if tag in trails:
                     trail.points = polyline_segments(trails[tag][0], 0.04)
+                if tag in walkers:
+                    self._walkers[tag].update(*walkers[tag])
         if full:
             self._lines({tag: t for tag, (_, t) in trails.items()})
 

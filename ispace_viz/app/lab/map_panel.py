@@ -173,7 +173,8 @@ class MapPanel:
         rng = m.time_range()
         scale = (f"time to goal {rng[0]:.1f} s (yellow) → {rng[1]:.1f} s (dark blue)" if rng is not None
                  else "no cell reached the goal")
-        self.legend.content = (f"{scale} · grey: timeout · red: entered a zone · magenta: left the room  \n"
+        touched = " · orange: touched a walker" if m.scene.walkers else ""
+        self.legend.content = (f"{scale} · grey: timeout · red: entered a zone · magenta: left the room{touched}  \n"
                                "(a cell shows the worst of its headings)")
         self.legend.visible = True
 

@@ -3,7 +3,9 @@
 :func:`map_outcomes` runs :func:`ispace_viz.core.run.batch.rollout` from every start of
 :func:`ispace_viz.core.run.batch.start_grid` (free cell centres × K headings) and folds the K
 headings of each cell into one cell outcome, the worst of them, in this order:
-left the room > entered a security zone > timeout > reached the goal. A cell whose starts all
+touched a walker > left the room > entered a security zone > timeout > reached the goal. On a scene
+with walkers every start has its own walkers run (:func:`ispace_viz.learn.walker_batch.walker_rollout`:
+they start with the robot, under the scene's ``[space]`` navigation). A cell whose starts all
 reached the goal is coloured by its mean time to goal (:data:`TIME_STOPS`, short = yellow,
 long = dark blue); the other outcomes have their own colours (:data:`OUTCOME_COLORS`).
 :meth:`OutcomeMap.save_npz` writes the arrays behind the picture.
@@ -20,17 +22,19 @@ import numpy as np
 from ispace_viz.core.rules import END_REASONS, GOAL, LEFT_ROOM, TIMEOUT
 from ispace_viz.core.run.batch import BatchResult, rollout, start_grid
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.walker_batch import WalkerBatch, walker_rollout
 
 Array = np.ndarray
 
 #: Cell outcomes (index = cell code); "none" = no start in the cell (inside a zone or at the goal).
-CELL_OUTCOMES = ("none", "reached", "timeout", "entered", "left_room")
-NONE, REACHED, TIMED_OUT, ENTERED, LEFT = range(5)
+CELL_OUTCOMES = ("none", "reached", "timeout", "entered", "left_room", "collided")
+NONE, REACHED, TIMED_OUT, ENTERED, LEFT, COLLIDED = range(6)
 #: Colours (RGB) of the outcomes that are not a time to goal.
 OUTCOME_COLORS: dict[str, tuple[int, int, int]] = {
     "timeout": (150, 150, 150),    # grey: still driving when the duration ran out
     "entered": (220, 30, 30),      # red: a start whose run crossed into a security zone
     "left_room": (200, 40, 200),   # magenta: drove out through a wall
+    "collided": (255, 140, 0),     # orange: among walkers, the robot's body touched a walker's
 }
 #: Time-to-goal colour scale (viridis stops, reversed: short = yellow, long = dark blue).
 TIME_STOPS = np.array([(253, 231, 37), (94, 201, 98), (33, 145, 140), (59, 82, 139), (68, 1, 84)], float)
@@ -78,10 +82,13 @@ class OutcomeMap:
         """Fractions of the starts that reached the goal, entered a zone, left the room, timed out."""
         r = self.result
         m = max(len(r), 1)
-        return {"reached": float(np.count_nonzero(r.reached)) / m,
+        out = {"reached": float(np.count_nonzero(r.reached)) / m,
                 "entered": float(np.count_nonzero(r.entered_zone)) / m,
                 "left_room": float(np.count_nonzero(r.end_code == LEFT_ROOM)) / m,
                 "timeout": float(np.count_nonzero(r.end_code == TIMEOUT)) / m}
+        if isinstance(r, WalkerBatch):
+            out["collided"] = float(np.count_nonzero(r.collided)) / m
+        return out
 
     def status_line(self) -> str:
         """"N starts: X% reached, Y% entered, Z% left the room" (and the timeouts, if any), then the detour
@@ -91,6 +98,8 @@ class OutcomeMap:
                 f"{100 * s['left_room']:.0f}% left the room")
         if s["timeout"] > 0:
             line += f", {100 * s['timeout']:.0f}% timed out"
+        if "collided" in s:
+            line += f", {100 * s['collided']:.0f}% touched a walker"
         det = self.result.detour(self.scene)[self.result.reached]
         det = det[np.isfinite(det)]
         if det.size:
@@ -110,7 +119,7 @@ class OutcomeMap:
             lo, hi = rng
             reached = self.cell == REACHED
             out[reached] = time_colors(self.cell_time[reached], lo, hi)
-        for code, name in ((TIMED_OUT, "timeout"), (ENTERED, "entered"), (LEFT, "left_room")):
+        for code, name in ((TIMED_OUT, "timeout"), (ENTERED, "entered"), (LEFT, "left_room"), (COLLIDED, "collided")):
             out[self.cell == code] = OUTCOME_COLORS[name]
         return out
 
@@ -130,7 +139,9 @@ class OutcomeMap:
                  free=self.free, index=self.index, starts=r.starts, reached=r.reached, end_code=r.end_code,
                  end_reasons=np.array(END_REASONS), time=r.time, steps=r.steps,
                  min_clearance=r.min_clearance, entered_zone=r.entered_zone, final=r.final, cell=self.cell,
-                 cell_outcomes=np.array(CELL_OUTCOMES), cell_time=self.cell_time)
+                 cell_outcomes=np.array(CELL_OUTCOMES), cell_time=self.cell_time,
+                 **({"collided": r.collided, "min_walker_distance": r.min_walker_distance}
+                    if isinstance(r, WalkerBatch) else {}))
         return buf.getvalue()
 
 
@@ -148,6 +159,8 @@ def fold_cells(n: int, index: Array, result: BatchResult) -> tuple[Array, Array]
     per_start = np.where(result.end_code == LEFT_ROOM, LEFT,
                          np.where(result.entered_zone, ENTERED,
                                   np.where(result.end_code == GOAL, REACHED, TIMED_OUT)))
+    if isinstance(result, WalkerBatch):
+        per_start = np.where(result.collided, COLLIDED, per_start)
     cell = np.zeros((n, n), np.int64)
     np.maximum.at(cell, (index[:, 0], index[:, 1]), per_start)
     tsum = np.zeros((n, n))
@@ -160,11 +173,16 @@ def fold_cells(n: int, index: Array, result: BatchResult) -> tuple[Array, Array]
 
 
 def map_outcomes(scene: Scene, n: int, k: int,
-                 progress: Callable[[float, int], None] | None = None) -> OutcomeMap:
-    """Sweep the scene from an n×n grid × k headings (raises :class:`MapCancelled` from ``progress``)."""
+                 progress: Callable[[float, int], None] | None = None, models: list | None = None) -> OutcomeMap:
+    """Sweep the scene from an n×n grid × k headings (raises :class:`MapCancelled` from ``progress``);
+    among walkers each start with its own walkers (``models``: their learned habits, for ``predict =
+    "habit"``; observed first if None)."""
     field = scene.build_field()
     grid = start_grid(scene, n, k, field)
-    result = rollout(scene, grid.starts, field=field, progress=progress)
+    if scene.walkers:
+        result: BatchResult = walker_rollout(scene, grid.starts, models, progress=progress)
+    else:
+        result = rollout(scene, grid.starts, field=field, progress=progress)
     cell, cell_time = fold_cells(n, grid.index, result)
     return OutcomeMap(scene, grid.xs, grid.ys, grid.headings, grid.free, grid.index, result, cell, cell_time)
 

@@ -5,7 +5,8 @@
 - :meth:`LiveWalkers.make` is the :data:`~ispace_viz.core.run.sim.ControllerMaker` of the live
   :class:`~ispace_viz.core.run.sim.Simulation`: the sliding-mode law for a scene without walkers, else
   the :class:`~ispace_viz.learn.space.WalkerController` (the engine controller that moves the walkers
-  and rebuilds the robot's field from their zones every step) — a new one at a reset, one that
+  and rebuilds the robot's field from their zones every step), or for ``[space] navigation = "crowd"``
+  the :class:`~ispace_viz.learn.crowd_nav.CrowdController` — a new one at a reset, one that
   carries on from the walkers' current state after a parameter change. One engine: the same
   controller as ``ispace-viz run``.
 - The observation phase (:func:`~ispace_viz.learn.habits.observe_walker`) runs in a background
@@ -38,6 +39,7 @@ from ispace_viz.core.geometry.ellipse import SecurityEllipse
 from ispace_viz.core.run.engine import Controller
 from ispace_viz.core.run.sim import Simulation, SlidingController
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.crowd_nav import walker_controller_for
 from ispace_viz.learn.habits import Observation, ObserveConfig, observe_walker
 from ispace_viz.learn.space import WalkerController
 
@@ -139,9 +141,10 @@ class LiveWalkers:
         if mode == "habit" and models is None:
             mode = "none"
             self.observe(scene)
-        if isinstance(previous, WalkerController):
+        make = walker_controller_for(scene)  # the scene's [space] navigation: field or crowd
+        if type(previous) is make:
             return previous.continued(scene, mode, None, models)
-        return WalkerController(scene, mode, None, models)
+        return make(scene, mode, None, models)
 
     def observations(self, scene: Scene) -> list[Observation | None]:
         return [self.memo.get(scene, i) for i in range(len(scene.walkers))]
