@@ -22,7 +22,7 @@ import numpy as np
 from ispace_viz.core.control.law import LAWS, ControllerParams
 from ispace_viz.core.field.navigation import build_field
 from ispace_viz.core.field.walls import WALL_NAMES, ellipse_line_gaps, room_walls
-from ispace_viz.core.field.zones import raised_q
+from ispace_viz.core.field.zones import q_bound_notes
 from ispace_viz.core.geometry.ellipse import EllipseArrays, SecurityEllipse, inside
 from ispace_viz.core.geometry.gaps import overlap_message
 from ispace_viz.core.world import FieldConfig, RobotConfig, Scene, SimConfig, WallConfig
@@ -187,9 +187,9 @@ def parse_scene(data: dict, source: str, default_name: str = "scene",
                       wall_margin=walls.margin)
     for i, j in fld.overlapping:
         raise ck.fail(f"obstacle[{j}]", overlap_message(i, j, "obstacle"))
-    for k in raised_q(fld.zones, q):
-        warnings.append(f"{source}: field.q: {q:g} raised to {fld.q[k]:.3f} for obstacle[{k}], its equivalent-point "
-                        "value (below it the field flows into the zone: docs/maths.md §One zone's field)")
+    for verb, ks, why in q_bound_notes(fld.q, q):
+        which = ", ".join(f"obstacle[{k}] ({fld.q[k]:.3f})" for k in ks)
+        warnings.append(f"{source}: field.q: {q:g} {verb} for {which} ({why}: docs/maths.md §One zone's field)")
     if fld.clamped:
         what = "zones and wall lines" if walls.enabled else "zones"
         asked, got = distinct_digits(fcfg.boundary_layer, fld.boundary_layer)

@@ -45,9 +45,12 @@ def test_sliders_change_the_simulation_and_the_handles(app):
     assert np.abs(arrows1 - arrows0).max() > 1e-3
 
     app.live.panels.field.q_mode.value = "manual"
-    app.live.panels.sliders["q"].value = 0.7
-    assert app.live.state.sim.field.q == pytest.approx((0.7, 0.7))
+    app.live.panels.sliders["q"].value = 0.25  # between both zones' equivalent-point q and their upper bound
+    assert app.live.state.sim.field.q == pytest.approx((0.25, 0.25))
     assert np.abs(app.live.view.arrows.points - arrows1).max() > 1e-3
+    app.live.panels.sliders["q"].value = 0.7  # above the bound: lowered per zone, and the status says so
+    assert all(q < 0.7 for q in app.live.state.sim.field.q)
+    assert poll_until(lambda: "q 0.700 lowered for" in app.live.panels.status.content, 10)
     app.live.panels.field.q_mode.value = "auto"
     assert app.live.state.sim.scene.field.q is None and app.live.state.sim.field.q[0] != pytest.approx(0.7)
 

@@ -201,8 +201,9 @@ def test_q_auto_per_zone_and_manual_q():
     f = sc.build_field()
     assert len(f.q) == len(sc.obstacles) and all(0 < q < 1 for q in f.q)
     assert len(set(np.round(f.q, 6))) > 1
-    manual = build_field(sc.obstacles, sc.goal, q=0.4)
-    assert manual.q == tuple(max(0.4, q) for q in f.q) and 0.4 in manual.q
+    manual = build_field(sc.obstacles, sc.goal, q=0.2)  # the open plane: only zone–zone gaps bound q above
+    capped = build_field(sc.obstacles, sc.goal, q=0.99).q
+    assert manual.q == tuple(min(max(0.2, q), cap) for q, cap in zip(f.q, capped, strict=True)) and 0.2 in manual.q
     assert len(EllipseArrays.of(sc.obstacles)) == len(sc.obstacles)
 
 

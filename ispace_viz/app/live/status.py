@@ -16,6 +16,7 @@ import numpy as np
 from ispace_viz.core.control.law import integration_substeps, overshoot_epsilon
 from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.field.walls import WALL_NAMES
+from ispace_viz.core.field.zones import q_bound_notes
 from ispace_viz.core.geometry.ellipse import inside
 from ispace_viz.core.rules import zone_clearance
 from ispace_viz.core.run.sim import Simulation, Trajectory, reaching
@@ -216,11 +217,11 @@ def format_status(s: Snapshot) -> str:
     if s.q and s.q_auto:
         lines.append("q (auto): " + ", ".join(f"{boundary_label(k, s.n_zones, s.n_walkers)} = {q:.3f}"
                                               for k, q in enumerate(s.q)))
-    elif s.q and s.q_requested is not None and any(q > s.q_requested for q in s.q):
-        lines.append(f"q {s.q_requested:.3f} raised to the equivalent-point value for "
-                     + ", ".join(f"{boundary_label(k, s.n_zones, s.n_walkers)} ({q:.3f})"
-                                 for k, q in enumerate(s.q) if q > s.q_requested)
-                     + " — below it the field flows into the zone (docs/maths.md §One zone's field)")
+    elif s.q:
+        for verb, ks, why in q_bound_notes(s.q, s.q_requested):
+            lines.append(f"q {s.q_requested:.3f} {verb} for "
+                         + ", ".join(f"{boundary_label(k, s.n_zones, s.n_walkers)} ({s.q[k]:.3f})" for k in ks)
+                         + f" — {why} (docs/maths.md §One zone's field)")
     for w in warnings_of(s):
         lines.append(f"⚠ {w}")
     return "  \n".join(lines)

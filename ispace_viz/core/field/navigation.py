@@ -253,6 +253,24 @@ def _guard_goal(fs: FieldSample, z: Array, goal: complex) -> FieldSample:
     return fs
 
 
+def back_gaps(ellipses: tuple[SecurityEllipse, ...], goal: tuple[float, float], walls: RoomWalls | None) -> Array:
+    """(K,) m from each zone's back point (its saddle at the equivalent-point q, the side away from the
+    goal) to the nearest other boundary: another zone or a wall's margin line (+inf: none).
+
+    The free space a manual q may give the zone's saddle (:func:`zone_params`)."""
+    K = len(ellipses)
+    if K == 0:
+        return np.zeros(0)
+    zp = zone_params(ellipses, goal, None)
+    back = np.array([zone_saddle(zp, k) for k in range(K)])
+    d, _ = signed_distances(back, EllipseArrays.of(ellipses))  # (K, K)
+    d[np.arange(K), np.arange(K)] = np.inf
+    gap = d.min(axis=1)
+    if walls is not None:
+        gap = np.minimum(gap, walls.distances(back).min(axis=1))
+    return np.maximum(gap, 0.0)
+
+
 def build_field(
     ellipses: tuple[SecurityEllipse, ...] | list[SecurityEllipse],
     goal: tuple[float, float],
@@ -275,12 +293,11 @@ def build_field(
     """
     ellipses = tuple(ellipses)
     goal = (float(goal[0]), float(goal[1]))
-    zp = zone_params(ellipses, goal, q)
+    walls = room_walls(room, wall_margin, goal) if room is not None else None
+    zp = zone_params(ellipses, goal, q, None if q is None else back_gaps(ellipses, goal, walls))
     min_gap, overlapping = zone_gaps(ellipses)  # sampled zone–zone gaps (core/gaps.py)
-    walls = None
     wall_overlaps: list[tuple[int, int]] = []
-    if room is not None:
-        walls = room_walls(room, wall_margin, goal)
+    if walls is not None:
         W, D = walls.room
         min_gap = min(min_gap, W - 2 * walls.margin, D - 2 * walls.margin)
         if ellipses:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ispace_viz.core.backend import kernels
+from ispace_viz.core.geometry.eberly import signed_distance_local
 from ispace_viz.core.geometry.ellipse import SecurityEllipse
 
 Array = np.ndarray
@@ -49,14 +50,26 @@ class ZoneParams:
         return ZoneParams(*(getattr(self, f)[k] for f in ("center", "rot", "c", "r0", "zeta_goal", "q")))
 
 
-def zone_params(ellipses: tuple[SecurityEllipse, ...], goal: tuple[float, float], q: float | None) -> ZoneParams:
+#: Share of the free space behind a zone that a manual q may give its saddle (docs/maths.md §One
+#: zone's field, "A manual q"): above it the zone's backward flow reaches a neighbour's cell and
+#: the blend has stable zeros (cluttered_room at q = 0.99: 4 stable nodes, 56% of starts arrive).
+SADDLE_SHARE = 0.5
+
+
+def zone_params(ellipses: tuple[SecurityEllipse, ...], goal: tuple[float, float], q: float | None,
+                room_gap: Array | None = None) -> ZoneParams:
     """Constants of each zone's field; q=None means equivalent point placement per zone.
 
-    A manual q below a zone's equivalent-point value is raised to it for that zone: below it the
-    field flows into the zone on its far side (docs/maths.md §One zone's field), where no steering
-    can both follow the field and stay out — robots stalled there at q = 0.01 (22% of hard starts).
-    Above it the saddle leaves the boundary and the zone only repels more. :func:`raised_q` names
-    the zones where this happened.
+    A manual q is kept between two per-zone bounds (docs/maths.md §One zone's field):
+    - below a zone's equivalent-point value it is raised to it: below it the field flows into the
+      zone on its far side, where no steering can both follow the field and stay out — robots
+      stalled there at q = 0.01 (22% of hard starts);
+    - above it the saddle leaves the boundary into the free space behind the zone, and is kept
+      within :data:`SADDLE_SHARE` of the gap from the zone's back point to the nearest other
+      boundary (``room_gap``, (K,) m, see :func:`back_gaps`; None: no upper bound): further out the
+      zone's flow away from the goal meets a neighbour's field in their blend and traps robots.
+
+    :func:`raised_q` and :func:`lowered_q` name the zones where a bound acted.
     """
     center = np.array([complex(*e.center) for e in ellipses], dtype=complex)
     rot = np.exp(-1j * np.array([e.angle for e in ellipses], dtype=float))
@@ -65,8 +78,41 @@ def zone_params(ellipses: tuple[SecurityEllipse, ...], goal: tuple[float, float]
     w_goal = rot * (complex(*goal) - center)
     zeta_goal, _ = joukowski_zeta(w_goal, c)
     q_eq = equivalent_point_q(r0, zeta_goal)
-    qs = q_eq if q is None else np.maximum(float(q), q_eq)
+    if q is None:
+        qs = q_eq
+    else:
+        qs = np.maximum(float(q), q_eq)
+        if room_gap is not None:
+            a = np.array([e.a for e in ellipses], dtype=float)
+            b = np.array([e.b for e in ellipses], dtype=float)
+            gap = np.asarray(room_gap, float)
+            finite = np.isfinite(gap)
+            cap = np.ones_like(qs)
+            cap[finite] = saddle_q(zeta_goal[finite], c[finite], r0[finite], a[finite], b[finite],
+                                   SADDLE_SHARE * gap[finite])
+            qs = np.minimum(qs, cap)
     return ZoneParams(center, rot, c, r0, zeta_goal, qs)
+
+
+def saddle_q(zeta_goal: Array, c: Array, r0: Array, a: Array, b: Array, clearance: Array) -> Array:
+    """Per zone, the q whose saddle lies ``clearance`` m outside the zone (≥ the equivalent-point q).
+
+    The saddle ζ* = −q ζ_g/(1 − q) runs out along the ray opposite ζ_g as q grows; at |ζ*| = t its
+    distance from the ellipse grows with t, so t is found by bisection on [r₀, r₀ + a + clearance]
+    (|w| ≥ t − c²/4t ≥ t − r₀ bounds the distance from below), and q = t/(t + |ζ_g|).
+    """
+    u = -zeta_goal / np.abs(zeta_goal)
+    target = np.maximum(np.asarray(clearance, float), 0.0)
+    lo, hi = r0.astype(float).copy(), r0 + a + target
+    for _ in range(60):
+        t = 0.5 * (lo + hi)
+        zeta = t * u
+        w = zeta + c * c / (4.0 * zeta)
+        d, _ = signed_distance_local(np.stack([w.real, w.imag], -1), a, b)
+        out = d > target
+        hi = np.where(out, t, hi)
+        lo = np.where(out, lo, t)
+    return lo / (lo + np.abs(zeta_goal))
 
 
 def raised_q(zp: ZoneParams, q: float | None) -> tuple[int, ...]:
@@ -74,6 +120,26 @@ def raised_q(zp: ZoneParams, q: float | None) -> tuple[int, ...]:
     if q is None:
         return ()
     return tuple(int(k) for k in np.flatnonzero(zp.q > float(q)))
+
+
+def lowered_q(zp: ZoneParams, q: float | None) -> tuple[int, ...]:
+    """The zones whose manual q was lowered to keep the saddle near the zone (() for q = None)."""
+    if q is None:
+        return ()
+    return tuple(int(k) for k in np.flatnonzero(zp.q < float(q)))
+
+
+def q_bound_notes(q_used: Array, q: float | None) -> list[tuple[str, tuple[int, ...], str]]:
+    """(verb, zones, why) for each bound of :func:`zone_params` that acted on a manual q, from the
+    (K,) q the zones use (the loader's warning and the GUI's status say the same)."""
+    if q is None:
+        return []
+    q_used = np.asarray(q_used, dtype=float)
+    notes = [("raised", tuple(int(k) for k in np.flatnonzero(q_used > q)),
+              "its equivalent-point value; below it the field flows into the zone"),
+             ("lowered", tuple(int(k) for k in np.flatnonzero(q_used < q)),
+              "higher, its saddle leaves the near half of the free space behind the zone and traps robots")]
+    return [n for n in notes if n[1]]
 
 
 def zone_field(z: Array, zp: ZoneParams) -> tuple[Array, Array, Array]:
