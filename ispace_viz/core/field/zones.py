@@ -94,25 +94,37 @@ def zone_params(ellipses: tuple[SecurityEllipse, ...], goal: tuple[float, float]
     return ZoneParams(center, rot, c, r0, zeta_goal, qs)
 
 
+#: Grid points per bracketing pass of :func:`saddle_q`.
+_SADDLE_GRID = 128
+
+
 def saddle_q(zeta_goal: Array, c: Array, r0: Array, a: Array, b: Array, clearance: Array) -> Array:
     """Per zone, the q whose saddle lies ``clearance`` m outside the zone (≥ the equivalent-point q).
 
     The saddle ζ* = −q ζ_g/(1 − q) runs out along the ray opposite ζ_g as q grows; at |ζ*| = t its
-    distance from the ellipse grows with t, so t is found by bisection on [r₀, r₀ + a + clearance]
-    (|w| ≥ t − c²/4t ≥ t − r₀ bounds the distance from below), and q = t/(t + |ζ_g|).
+    distance from the ellipse grows with t. The root t lies in [r₀, r₀ + a + clearance]
+    (|w| ≥ t − c²/4t ≥ t − r₀ bounds the distance from below); it is bracketed on a grid of that
+    interval, the bracket gridded again and the root interpolated linearly (two vectorized
+    distance calls: ~1e-9 m), and q = t/(t + |ζ_g|).
     """
-    u = -zeta_goal / np.abs(zeta_goal)
-    target = np.maximum(np.asarray(clearance, float), 0.0)
-    lo, hi = r0.astype(float).copy(), r0 + a + target
-    for _ in range(60):
-        t = 0.5 * (lo + hi)
+    u = (-zeta_goal / np.abs(zeta_goal))[:, None]
+    target = np.maximum(np.asarray(clearance, float), 0.0)[:, None]
+    lo, hi = r0.astype(float)[:, None], (r0 + a + target[:, 0])[:, None]
+    steps = np.linspace(0.0, 1.0, _SADDLE_GRID)[None, :]
+    K = np.arange(len(r0))
+    for _ in range(2):
+        t = lo + (hi - lo) * steps
         zeta = t * u
-        w = zeta + c * c / (4.0 * zeta)
-        d, _ = signed_distance_local(np.stack([w.real, w.imag], -1), a, b)
-        out = d > target
-        hi = np.where(out, t, hi)
-        lo = np.where(out, lo, t)
-    return lo / (lo + np.abs(zeta_goal))
+        w = zeta + (c * c)[:, None] / (4.0 * zeta)
+        d, _ = signed_distance_local(np.stack([w.real, w.imag], -1), a[:, None], b[:, None])
+        d -= target
+        i = np.clip((d <= 0).sum(axis=1) - 1, 0, _SADDLE_GRID - 2)  # d grows with t: last point below
+        d0, d1 = d[K, i], d[K, i + 1]
+        t0, t1 = t[K, i], t[K, i + 1]
+        lo, hi = t0[:, None], t1[:, None]
+    frac = np.where(d1 > d0, -d0 / np.where(d1 > d0, d1 - d0, 1.0), 0.0)
+    root = t0 + np.clip(frac, 0.0, 1.0) * (t1 - t0)
+    return root / (root + np.abs(zeta_goal))
 
 
 def raised_q(zp: ZoneParams, q: float | None) -> tuple[int, ...]:
