@@ -50,9 +50,9 @@ class ZoneParams:
         return ZoneParams(*(getattr(self, f)[k] for f in ("center", "rot", "c", "r0", "zeta_goal", "q")))
 
 
-#: Share of the free space behind a zone that a manual q may give its saddle (docs/maths.md §One
-#: zone's field, "A manual q"): above it the zone's backward flow reaches a neighbour's cell and
-#: the blend has stable zeros (cluttered_room at q = 0.99: 4 stable nodes, 56% of starts arrive).
+#: Share of the free space behind a zone that a manual q may give its saddle: above it the zone's
+#: backward flow reaches a neighbour's cell and the blend has stable zeros (cluttered_room at
+#: q = 0.99: 4 stable nodes, 56% of starts arrived). See docs/maths.md §One zone's field.
 SADDLE_SHARE = 0.5
 
 
