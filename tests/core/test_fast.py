@@ -260,10 +260,13 @@ def test_scalar_field_at_junctions_and_walls_equals_the_kernel(name, monkeypatch
     pts = np.concatenate([grid[rng.permutation(np.flatnonzero(junction))[:500]], grid[rng.choice(near_wall, 300)],
                           grid[rng.choice(len(grid), 300)]])
     calls = []
-    distance = fast_field._zone_distance
-    monkeypatch.setattr(fast_field, "_zone_distance", lambda *a: calls.append(1) or distance(*a))
+    distance = fast_field.zone_distance
+    monkeypatch.setattr(fast_field, "zone_distance", lambda *a: calls.append(1) or distance(*a))
     sf = ScalarField.of(field)
-    got = [sf.evaluate(float(a), float(b)) for a, b in pts]
+    n_junction = min(500, int(junction.sum()))
+    got = [sf.evaluate(float(a), float(b)) for a, b in pts[:n_junction]]
+    calls.clear()  # a junction point measures its near zones again (junction_sample): count the others
+    got += [sf.evaluate(float(a), float(b)) for a, b in pts[n_junction:]]
     ref = field.evaluate(pts)
     _close([(g.rho_x, g.rho_y) for g in got], ref.rho, "rho")
     _close([((g.j00, g.j01), (g.j10, g.j11)) for g in got], ref.jac, "J")
@@ -274,4 +277,4 @@ def test_scalar_field_at_junctions_and_walls_equals_the_kernel(name, monkeypatch
     _close([(g.n2x, g.n2y) for g in got], ref.normal2, "normal2")
     assert [g.k1 for g in got] == list(ref.k1) and [g.k2 for g in got] == list(ref.k2)
     assert junction.sum() >= 100 and np.count_nonzero((ref.lam > 0) & (ref.lam < 1)) >= 300
-    assert len(calls) < 0.8 * K * len(pts)  # the bounds skipped zones (the result is the same)
+    assert len(calls) < 0.8 * K * (len(pts) - n_junction)  # the bounds skipped zones (the result is the same)

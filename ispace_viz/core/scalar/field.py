@@ -1,12 +1,20 @@
 """Scalar twin of the navigation field at one point, on Python floats (see :mod:`ispace_viz.core.scalar.step`).
 
 :class:`ScalarField` holds a built :class:`~ispace_viz.core.field.navigation.NavigationField`'s constants as
-Python scalars; :meth:`ScalarField.evaluate` is the twin of ``NavigationField.evaluate`` at one
+tables of Python scalars; :func:`field_sample` is the twin of ``NavigationField.evaluate`` at one
 point (Eberly's distance, the Joukowski field and Jacobian, the blend, the junction blend, walls),
 :func:`closest_local_scalar` the twin of ``eberly._closest_local``. The formulas at one point are
-the element functions of :mod:`ispace_viz.core.scalar.elements` (the compiled kernels call the same
-functions); here they are selected, pruned and summed. Tested one to one against the vectorized
-functions in tests/core/test_fast.py.
+the element functions of :mod:`ispace_viz.core.scalar.elements`; here they are selected, pruned and
+summed. Tested one to one against the vectorized functions in tests/core/test_fast.py.
+
+The functions of :data:`STEP_FUNCTIONS` are pure functions of floats and of the field's tables, read
+only as ``table[k][i]``: Python passes tuples of tuples (:class:`ScalarField`), and the compiled
+rollout (:mod:`ispace_viz.core.run.compiled`) passes the same tables as numpy arrays
+(:meth:`ScalarField.arrays`) to these very functions compiled by numba: one step, two ways to run it.
+A division by zero (a focal point, a circle's centre, the goal) raises ``ZeroDivisionError`` in
+Python, which :class:`ScalarField` turns into :class:`FastPathUnavailable`; compiled,
+:func:`boundary_field` gives NaN there instead, which the inside-a-zone and goal rules replace as the
+numpy reference replaces its inf/nan.
 """
 
 from __future__ import annotations
@@ -14,6 +22,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
+
+import numpy as np
 
 from ispace_viz.core.field.navigation import GOAL_GUARD_M, NavigationField
 from ispace_viz.core.geometry.eberly import NEWTON_STOP
@@ -29,7 +39,7 @@ from ispace_viz.core.scalar.elements import (
 )
 
 _INF = math.inf
-#: Rounding allowance of the distance bounds that skip zones and boundaries (m; see evaluate).
+#: Rounding allowance of the distance bounds that skip zones and boundaries (m; see field_sample).
 PRUNE_MARGIN_M = 1e-9
 
 
@@ -57,6 +67,7 @@ class ScalarSample(NamedTuple):
     n2x: float = 0.0
     n2y: float = 0.0
 
+
 def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[float, float]:
     """Eberly's closest boundary point for x0, y0 ≥ 0 (scalar twin of eberly._closest_local:
     :func:`ispace_viz.core.scalar.elements.closest_local` with NEWTON_STOP)."""
@@ -65,9 +76,202 @@ def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[floa
     except ZeroDivisionError as e:
         raise FastPathUnavailable("ellipse centre") from e
 
+
+def zone_distance(zones, k: int, dx: float, dy: float) -> tuple[float, float, float]:
+    """Signed distance and world outward normal of the point (dx, dy) from zone k's centre
+    (``zones[k]`` = (cx, cy, a, b, cos γ, sin γ); the one-zone ``geometry.signed_distances``)."""
+    zone = zones[k]
+    a, b, co, si = zone[2], zone[3], zone[4], zone[5]
+    lx = co * dx + si * dy
+    ly = -si * dx + co * dy
+    x0, y0 = abs(lx), abs(ly)
+    xc, yc = closest_local(x0, y0, a, b, NEWTON_STOP)
+    qa, qb = x0 / a, y0 / b
+    dist = math.hypot(x0 - xc, y0 - yc)
+    d = -dist if qa * qa + qb * qb < 1.0 else dist
+    nx, ny = xc / (a * a), yc / (b * b)
+    norm = math.hypot(nx, ny)
+    if not norm > 0:
+        norm = 1.0
+    nx = (-nx if lx < 0 else nx) / norm
+    ny = (-ny if ly < 0 else ny) / norm
+    return d, co * nx - si * ny, si * nx + co * ny
+
+
+def boundary_distance(k: int, px: float, py: float, zones, walls) -> float:
+    """Signed distance of (px, py) to boundary k: zone k < K, else wall line k − K
+    (one column of ``NavigationField.boundary_distances``)."""
+    K = len(zones)
+    if k < K:
+        return zone_distance(zones, k, px - zones[k][0], py - zones[k][1])[0]
+    w = walls[k - K]
+    return w[0] * px + w[1] * py - w[2]
+
+
+def boundary_field_exact(k: int, z: complex, goal: complex, fields) -> tuple[complex, complex]:
+    """F, F′ of boundary k at z: zone k's field (``fields[k]`` = (o, e^{−iγ}, c, ζ_g, q)) or, for
+    k ≥ K, a wall's, the goal's sink (``NavigationField._boundary_derivatives``); raises
+    ZeroDivisionError at a focal point, a circle's centre or the goal."""
+    if k < len(fields):
+        f = fields[k]
+        F, dF, _, _ = zone_field(z, f[0], f[1], f[2].real, f[3], f[4].real)
+        return F, dF
+    return wall_field(z, goal)
+
+
+def boundary_field(k: int, z: complex, goal: complex, fields) -> tuple[complex, complex]:
+    """:func:`boundary_field_exact` (compiled: NaN where Python raises ZeroDivisionError)."""
+    return boundary_field_exact(k, z, goal, fields)
+
+
+def _ranked(d: float, nx: float, ny: float, k: int, d1: float, d2: float, d3: float, k1: int, k2: int,
+            n1x: float, n1y: float, n2x: float, n2y: float) -> tuple:
+    """The three smallest distances (with the two closest boundaries and normals) after boundary k."""
+    if d < d1:
+        return d, d1, d2, k, k1, nx, ny, n1x, n1y
+    if d < d2:
+        return d1, d, d2, k1, k, n1x, n1y, nx, ny
+    if d < d3:
+        return d1, d2, d, k1, k2, n1x, n1y, n2x, n2y
+    return d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y
+
+
+def junction_sample(px: float, py: float, goal: complex, delta: float, zones, fields, walls, dmin: float,
+                    k2: int) -> tuple[float, float, float, float, float, float, float]:
+    """The symmetric blend over every boundary (twin of core.junction.junction_blend): (ρ, J, λ).
+
+    Only the *live* boundaries (d < d_min + δ) get a weight, and a factor s((d_j − d_k)/δ) of a
+    live weight differs from 1 (its s′ from 0) only if d_j < d_min + 2δ: the others multiply by
+    exactly 1 and add exactly 0, so they are left out (the same floating-point result, far fewer
+    operations). A zone whose bound |p − o| − a already exceeds that reach is not measured.
+    """
+    z = complex(px, py)
+    K, nw = len(zones), len(walls)
+    reach = dmin + 2.0 * delta + PRUNE_MARGIN_M
+    near = []  # (d, n_x, n_y, index) of the boundaries within the reach, in index order
+    for k in range(K):
+        dx, dy = px - zones[k][0], py - zones[k][1]
+        if math.sqrt(dx * dx + dy * dy) - zones[k][2] <= reach + PRUNE_MARGIN_M:
+            d, nx, ny = zone_distance(zones, k, dx, dy)
+            if d < reach:
+                near.append((d, nx, ny, k))
+    for i in range(nw):
+        w = walls[i]
+        d = w[0] * px + w[1] * py - w[2]
+        if d < reach:
+            near.append((d, w[0], w[1], K + i))
+    cut = dmin + delta
+    live = []  # (w_k, ∇w_k, k) of the live boundaries
+    W = gWx = gWy = 0.0
+    for dk, nkx, nky, k in near:
+        if not dk < cut:
+            continue
+        wk, gx, gy = 1.0, 0.0, 0.0
+        for dj, njx, njy, j in near:
+            if j != k:
+                wk, gx, gy = junction_factor(wk, gx, gy, dj, dk, njx - nkx, njy - nky, delta)
+        live.append((wk, gx, gy, k))
+        W += wk
+        gWx += gx
+        gWy += gy
+    rx = ry = j00 = j01 = j10 = j11 = 0.0
+    lam = 0.0
+    for wk, g0, g1, k in live:
+        if not wk > 0:
+            continue
+        wt, gwx, gwy = junction_weight(wk, g0, g1, W, gWx, gWy)
+        F, dF = boundary_field(k, z, goal, fields)
+        tx, ty, t00, t01, t10, t11 = junction_term(F, dF, wt, gwx, gwy)
+        rx += tx
+        ry += ty
+        j00 += t00
+        j01 += t01
+        j10 += t10
+        j11 += t11
+        if k == k2:
+            lam = wt
+    return rx, ry, j00, j01, j10, j11, lam
+
+
+def field_sample(px: float, py: float, goal: complex, delta: float, zones, fields, walls) -> tuple:
+    """Blended ρ, J and switching data at one point, the fields of :class:`ScalarSample` in order
+    (twin of NavigationField.evaluate).
+
+    Eberly's iteration runs only for the zones that can matter: with r = |p − o|, every zone
+    has r − a ≤ d ≤ r − b, and the walls' distances are exact, so U₁ ≤ U₂, the two smallest
+    of the walls' distances and the zones' r − b, bound d₁ and d₂ from above. A zone with
+    r − a > max(U₂, U₁ + 2δ) can be neither of the two closest nor within δ of the second
+    (the junction test) nor within 2δ of the closest (the junction's weights): it is skipped,
+    and the sample is the same, bit for bit.
+    """
+    z = complex(px, py)
+    K, nw = len(zones), len(walls)
+    if K == 0 and nw == 0:
+        u = z - goal
+        if abs(u) < GOAL_GUARD_M:
+            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0, 0.0, 0.0
+        F, dF = -1.0 / u, 1.0 / (u * u)  # the goal's own sink: the open plane's field (navigation._goal_only)
+        return (F.real, -F.imag, dF.real, -dF.imag, -dF.imag, -dF.real, _INF, _INF, -1, -1, 0.0, False,
+                0.0, 0.0, 0.0, 0.0)
+    blend = delta > 0 and K + nw >= 2
+    d1 = d2 = d3 = _INF
+    k1 = k2 = -1
+    n1x = n1y = n2x = n2y = 0.0
+    reach = _INF  # every zone is measured unless the bounds below rule it out
+    if K > 1 or (K and nw):
+        u1 = u2 = _INF
+        for i in range(nw):
+            d = walls[i][0] * px + walls[i][1] * py - walls[i][2]
+            if d < u1:
+                u1, u2 = d, u1
+            elif d < u2:
+                u2 = d
+        for k in range(K):
+            dx, dy = px - zones[k][0], py - zones[k][1]
+            d = math.sqrt(dx * dx + dy * dy) - zones[k][3]
+            if d < u1:
+                u1, u2 = d, u1
+            elif d < u2:
+                u2 = d
+        reach = u1 + 2.0 * delta if blend else u2
+        if u2 > reach:
+            reach = u2
+        reach += PRUNE_MARGIN_M
+    for k in range(K):  # zones, then walls: index order (ties go to the lower index)
+        dx, dy = px - zones[k][0], py - zones[k][1]
+        if K > 1 or nw:
+            if not math.sqrt(dx * dx + dy * dy) - zones[k][2] <= reach:
+                continue
+        d, nx, ny = zone_distance(zones, k, dx, dy)
+        d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, nx, ny, k, d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y)
+    for i in range(nw):
+        w = walls[i]
+        d = w[0] * px + w[1] * py - w[2]
+        d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, w[0], w[1], K + i, d1, d2, d3, k1, k2, n1x, n1y,
+                                                        n2x, n2y)
+    F1, dF1 = boundary_field(k1, z, goal, fields)
+    rx, ry, j00, j01, j10, j11 = rho_jacobian(F1, dF1)
+    lam = 0.0
+    if blend:
+        uu = (d1 - d2) / delta
+        if uu > -1.0 and d3 - d2 < delta:
+            rx, ry, j00, j01, j10, j11, lam = junction_sample(px, py, goal, delta, zones, fields, walls, d1, k2)
+        elif uu > -1.0:
+            F2, dF2 = boundary_field(k2, z, goal, fields)
+            rx, ry, j00, j01, j10, j11, lam = blend_pair(F1, dF1, F2, dF2, uu, delta, n1x - n2x, n1y - n2y)
+    ins = d1 < 0
+    if ins:
+        rx, ry = n1x, n1y
+        j00 = j01 = j10 = j11 = 0.0
+        lam = 0.0
+    if abs(z - goal) < GOAL_GUARD_M:
+        rx = ry = j00 = j01 = j10 = j11 = 0.0
+    return rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1x, n1y, n2x, n2y
+
+
 @dataclass(frozen=True)
 class ScalarField:
-    """Per-zone constants of a :class:`NavigationField` as Python scalars (rebuilt per field)."""
+    """Per-zone constants of a :class:`NavigationField` as tables of Python scalars (rebuilt per field)."""
 
     goal: complex
     delta: float
@@ -94,194 +298,45 @@ class ScalarField:
         saddles = tuple((float(x), float(y)) for x, y in field.saddles())
         return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, walls, saddles)
 
+    def arrays(self) -> tuple[complex, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(goal, δ, zones (K, 6), fields (K, 5) complex, walls (nw, 3), saddles (K, 2)): the same tables
+        as numpy arrays, for the compiled step (each value the same float)."""
+        K = len(self.zones)
+        return (self.goal, self.delta, np.array(self.zones, float).reshape(K, 6),
+                np.array(self.fields, complex).reshape(K, 5), np.array(self.walls, float).reshape(-1, 3),
+                np.array(self.saddles, float).reshape(K, 2))
+
     def signed_distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
         """Signed distance to zone k and the world outward normal (twin of geometry.signed_distances)."""
         zone = self.zones[k]
-        return _zone_distance(zone, px - zone[0], py - zone[1])
+        return self._exact(zone_distance, self.zones, k, px - zone[0], py - zone[1])
 
     def boundary_distances(self, px: float, py: float) -> list[float]:
         """Signed distances to every boundary, zones then walls (twin of NavigationField.boundary_distances)."""
-        out = [self.signed_distance(k, px, py)[0] for k in range(len(self.zones))]
-        out.extend(wx * px + wy * py - wc for wx, wy, wc in self.walls)
-        return out
+        return [self._exact(boundary_distance, k, px, py, self.zones, self.walls)
+                for k in range(len(self.zones) + len(self.walls))]
 
     def zone_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
         """F and F' of zone k's own field at z (twin of field._zone_derivatives: elements.zone_field)."""
-        center, rot, c, zg, q = self.fields[k]  # (a call with *fields costs ~0.1 µs more)
-        try:
-            F, dF, _, _ = zone_field(z, center, rot, c, zg, q)
-        except ZeroDivisionError as e:
-            raise FastPathUnavailable("focal point or goal image") from e
-        return F, dF
+        return self._exact(boundary_field_exact, k, z, self.goal, self.fields)
 
     def boundary_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
         """F, F' of boundary k: zone k < K or wall k − K (twin of NavigationField._boundary_derivatives)."""
-        if k < len(self.zones):
-            center, rot, c, zg, q = self.fields[k]
-            try:
-                F, dF, _, _ = zone_field(z, center, rot, c, zg, q)
-            except ZeroDivisionError as e:
-                raise FastPathUnavailable("focal point or goal image") from e
-            return F, dF
-        try:
-            return wall_field(z, self.goal)
-        except ZeroDivisionError as e:
-            raise FastPathUnavailable("goal") from e
-
-    def _junction(self, z: complex, every: list, k2: int) -> tuple[float, ...]:
-        """The symmetric blend over every boundary (twin of core.junction.junction_blend).
-
-        ``every``: (d, n_x, n_y, index) of the boundaries whose distance is known, in index order
-        (at least all within 2δ of the closest, see :meth:`evaluate`). Only the *live* boundaries
-        (d < d_min + δ) get a weight, and a factor s((d_j − d_k)/δ) of a live weight differs from
-        1 (its s' from 0) only if d_j < d_min + 2δ: the others multiply by exactly 1 and add
-        exactly 0, so they are left out (the same floating-point result, far fewer operations).
-        """
-        delta = self.delta
-        dmin = _INF
-        for e in every:
-            if e[0] < dmin:
-                dmin = e[0]
-        reach = dmin + 2.0 * delta + PRUNE_MARGIN_M
-        near = [e for e in every if e[0] < reach]
-        cut = dmin + delta
-        w, grad, live = [], [], []
-        for dk, nkx, nky, k in near:
-            if not dk < cut:
-                continue
-            wk, gx, gy = 1.0, 0.0, 0.0
-            for dj, njx, njy, j in near:
-                if j != k:
-                    wk, gx, gy = junction_factor(wk, gx, gy, dj, dk, njx - nkx, njy - nky, delta)
-            w.append(wk)
-            grad.append((gx, gy))
-            live.append(k)
-        W = sum(w)
-        gWx, gWy = sum(g[0] for g in grad), sum(g[1] for g in grad)
-        rx = ry = j00 = j01 = j10 = j11 = 0.0
-        lam = 0.0
-        for wk, (g0, g1), k in zip(w, grad, live, strict=True):
-            if not wk > 0:
-                continue
-            wt, gwx, gwy = junction_weight(wk, g0, g1, W, gWx, gWy)
-            F, dF = self.boundary_derivatives(k, z)
-            tx, ty, t00, t01, t10, t11 = junction_term(F, dF, wt, gwx, gwy)
-            rx += tx
-            ry += ty
-            j00 += t00
-            j01 += t01
-            j10 += t10
-            j11 += t11
-            if k == k2:
-                lam = wt
-        return rx, ry, j00, j01, j10, j11, lam
+        return self._exact(boundary_field_exact, k, z, self.goal, self.fields)
 
     def evaluate(self, px: float, py: float) -> ScalarSample:
-        """Blended ρ, J and switching data at one point (twin of NavigationField.evaluate).
+        """Blended ρ, J and switching data at one point (:func:`field_sample`; twin of NavigationField.evaluate)."""
+        return ScalarSample(*self._exact(field_sample, px, py, self.goal, self.delta, self.zones, self.fields,
+                                         self.walls))
 
-        Eberly's iteration runs only for the zones that can matter: with r = |p − o|, every zone
-        has r − a ≤ d ≤ r − b, and the walls' distances are exact, so U₁ ≤ U₂, the two smallest
-        of the walls' distances and the zones' r − b, bound d₁ and d₂ from above. A zone with
-        r − a > max(U₂, U₁ + 2δ) can be neither of the two closest nor within δ of the second
-        (the junction test) nor within 2δ of the closest (the junction's weights): it is skipped,
-        and the sample is the same, bit for bit.
-        """
-        z = complex(px, py)
-        zones, walls = self.zones, self.walls
-        K = len(zones)
-        if K == 0 and not walls:
-            u = z - self.goal
-            if abs(u) < GOAL_GUARD_M:
-                return ScalarSample(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
-            F, dF = -1.0 / u, 1.0 / (u * u)
-            return ScalarSample(F.real, -F.imag, dF.real, -dF.imag, -dF.imag, -dF.real,
-                                _INF, _INF, -1, -1, 0.0, False, 0.0, 0.0)
-        delta = self.delta
-        blend = delta > 0 and K + len(walls) >= 2
-        # (d, n_x, n_y, index) of the walls (their normals are the gradients of their distances)
-        wall_e = [(wx * px + wy * py - wc, wx, wy, K + i) for i, (wx, wy, wc) in enumerate(walls)]
-        every = []  # (d, n_x, n_y, index) of every boundary computed, in index order
-        if K > 1 or (K and walls):
-            u1 = u2 = _INF
-            for d, _, _, _ in wall_e:
-                if d < u1:
-                    u1, u2 = d, u1
-                elif d < u2:
-                    u2 = d
-            rel = []
-            for zone in zones:
-                dx, dy = px - zone[0], py - zone[1]
-                r = math.sqrt(dx * dx + dy * dy)
-                rel.append((dx, dy, r))
-                d = r - zone[3]
-                if d < u1:
-                    u1, u2 = d, u1
-                elif d < u2:
-                    u2 = d
-            reach = u1 + 2.0 * delta if blend else u2
-            if u2 > reach:
-                reach = u2
-            reach += PRUNE_MARGIN_M
-            for k in range(K):
-                zone = zones[k]
-                dx, dy, r = rel[k]
-                if r - zone[2] <= reach:
-                    every.append((*_zone_distance(zone, dx, dy), k))
-        elif K:
-            zone = zones[0]
-            every.append((*_zone_distance(zone, px - zone[0], py - zone[1]), 0))
-        every += wall_e
-        d1 = d2 = d3 = _INF
-        k1 = k2 = -1
-        n1x = n1y = n2x = n2y = 0.0
-        for d, nx, ny, k in every:
-            if d < d1:
-                d3 = d2
-                d2, k2, n2x, n2y = d1, k1, n1x, n1y
-                d1, k1, n1x, n1y = d, k, nx, ny
-            elif d < d2:
-                d3 = d2
-                d2, k2, n2x, n2y = d, k, nx, ny
-            elif d < d3:
-                d3 = d
-        F1, dF1 = self.boundary_derivatives(k1, z)
-        rx, ry, j00, j01, j10, j11 = rho_jacobian(F1, dF1)
-        lam = 0.0
-        if blend:
-            uu = (d1 - d2) / delta
-            if uu > -1.0 and d3 - d2 < delta:
-                rx, ry, j00, j01, j10, j11, lam = self._junction(z, every, k2)
-            elif uu > -1.0:
-                F2, dF2 = self.boundary_derivatives(k2, z)
-                rx, ry, j00, j01, j10, j11, lam = blend_pair(F1, dF1, F2, dF2, uu, delta, n1x - n2x, n1y - n2y)
-        ins = d1 < 0
-        if ins:
-            rx, ry = n1x, n1y
-            j00 = j01 = j10 = j11 = 0.0
-            lam = 0.0
-        if abs(z - self.goal) < GOAL_GUARD_M:
-            rx = ry = j00 = j01 = j10 = j11 = 0.0
-        return ScalarSample(rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1x, n1y, n2x, n2y)
+    @staticmethod
+    def _exact(fn, *args):
+        try:
+            return fn(*args)
+        except ZeroDivisionError as e:
+            raise FastPathUnavailable("a focal point, an ellipse centre or the goal") from e
 
 
-def _zone_distance(zone: tuple[float, ...], dx: float, dy: float) -> tuple[float, float, float]:
-    """Signed distance and world outward normal of the point at (dx, dy) from a zone's centre
-    (``zone`` = (cx, cy, a, b, cos γ, sin γ); :meth:`ScalarField.signed_distance`)."""
-    _, _, a, b, co, si = zone
-    lx = co * dx + si * dy
-    ly = -si * dx + co * dy
-    x0, y0 = abs(lx), abs(ly)
-    try:
-        xc, yc = closest_local(x0, y0, a, b, NEWTON_STOP)
-    except ZeroDivisionError as e:
-        raise FastPathUnavailable("ellipse centre") from e
-    qa, qb = x0 / a, y0 / b
-    dist = math.hypot(x0 - xc, y0 - yc)
-    d = -dist if qa * qa + qb * qb < 1.0 else dist
-    nx, ny = xc / (a * a), yc / (b * b)
-    norm = math.hypot(nx, ny)
-    if not norm > 0:
-        norm = 1.0
-    nx = (-nx if lx < 0 else nx) / norm
-    ny = (-ny if ly < 0 else ny) / norm
-    return d, co * nx - si * ny, si * nx + co * ny
+#: The field's functions the compiled step calls (:mod:`ispace_viz.core.run.compiled` compiles them;
+#: :func:`boundary_field` gets its compiled form there).
+STEP_FUNCTIONS = (zone_distance, boundary_distance, boundary_field_exact, _ranked, junction_sample, field_sample)

@@ -1,9 +1,9 @@
-"""Scalar twins of the steering guards (docs/maths.md §From every start) for the one live robot, on Python floats.
+"""Scalar twins of the steering guards (docs/maths.md §From every start) for one robot, on Python floats.
 
 Each function mirrors one of :mod:`ispace_viz.core.control.guard`, formula for formula (with
 :func:`ispace_viz.core.control.guard.escape_frame` inlined into the escape), and is tested against it in
-tests/core/test_fast.py. The field constants (goal, saddles) come from
-:class:`ispace_viz.core.scalar.step.ScalarField`; the sample is its ``ScalarSample``.
+tests/core/test_fast.py. The field's tables (zones, walls, saddles) are :class:`~ispace_viz.core.scalar.field.ScalarField`'s,
+read as ``table[k][i]`` (tuples in Python, arrays in the compiled step).
 """
 
 from __future__ import annotations
@@ -11,12 +11,16 @@ from __future__ import annotations
 import cmath
 import math
 
+from ispace_viz.core.scalar.field import PRUNE_MARGIN_M, boundary_distance
+from ispace_viz.core.scalar.robot import tricycle_step_scalar
+
 _HALF_PI = 0.5 * math.pi
 
 
 def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, phi: float, v: float, rate: float,
                             d2: float = math.inf, n2x: float = 0.0, n2y: float = 0.0) -> float:
-    """Twin of :func:`ispace_viz.core.control.guard.barrier_steering` for one robot and its two closest boundaries."""
+    """Twin of :func:`ispace_viz.core.control.guard.barrier_steering` for one robot and its two closest boundaries
+    (d2 = +inf, n₂ = 0: a second boundary that asks nothing)."""
     ex, ey = math.cos(phi), math.sin(phi)
     approach = -v * (nx * ex + ny * ey)
     allowed = rate * max(d, 0.0)
@@ -32,30 +36,42 @@ def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, phi: f
     return away * math.acos(min(max(cmax, 0.0), 1.0))
 
 
-def verify_step_scalar(sf, theta: float, x: float, y: float, phi: float, v: float, h: float, rate: float,
-                       d1: float, n1x: float, n1y: float, arc) -> float:
-    """Twin of :func:`ispace_viz.core.control.guard.verify_step` for one robot (``sf`` a ScalarField; ``arc(θ)``
-    the end point (x, y) of the step with steering θ: the exact arc of ``fast.tricycle_step_scalar``)."""
+def verify_step_scalar(theta: float, x: float, y: float, phi: float, v: float, wheelbase: float, h: float,
+                       rate: float, d1: float, n1x: float, n1y: float, zones, walls) -> float:
+    """Twin of :func:`ispace_viz.core.control.guard.verify_step` for one robot: the exact arc of
+    (v, θ) over h (:func:`tricycle_step_scalar`) checked against every boundary within reach.
+
+    A zone whose bound |p − o| − a is already beyond the reach |v|h (with the rounding allowance
+    ``PRUNE_MARGIN_M``) cannot be within it (d ≥ |p − o| − a), so its distance is not computed (the
+    same result).
+    """
     reach = abs(v) * h
     if not d1 < reach:
         return theta
-    x1, y1 = arc(theta)
+    x1, y1, _ = tricycle_step_scalar(x, y, phi, v, theta, wheelbase, h)
     keep = 1.0 - rate * h
-    for d0, d_end in zip(sf.boundary_distances(x, y), sf.boundary_distances(x1, y1), strict=True):
-        if d0 < reach and d_end < keep * d0:
+    K = len(zones)
+    for k in range(K + len(walls)):
+        if k < K:
+            dx, dy = x - zones[k][0], y - zones[k][1]
+            if not math.sqrt(dx * dx + dy * dy) - zones[k][2] < reach + PRUNE_MARGIN_M:
+                continue
+        d0 = boundary_distance(k, x, y, zones, walls)
+        if d0 < reach and boundary_distance(k, x1, y1, zones, walls) < keep * d0:
             ex, ey = math.cos(phi), math.sin(phi)
             return (1.0 if n1y * ex - n1x * ey >= 0 else -1.0) * _HALF_PI
     return theta
 
 
-def saddle_escape_scalar(sf, s, px: float, py: float, ratio: float) -> tuple[float, ...]:
+def saddle_escape_scalar(px: float, py: float, goal: complex, rx: float, ry: float, j00: float, j01: float,
+                         j10: float, j11: float, lam: float, n1x: float, n1y: float, n2x: float, n2y: float,
+                         k1: int, k2: int, saddles, ratio: float) -> tuple[float, float, float, float, float, float]:
     """Twin of :func:`ispace_viz.core.control.guard.saddle_escape` with ``escape_frame``, for one point.
 
-    Returns (ρ_x, ρ_y, J00, J01, J10, J11) of the guarded direction field ρ_des.
+    Args: the point, the goal, the sample's ρ, J, λ, normals and boundaries, the (K, 2) saddles of
+    the zones and κ. Returns (ρ_x, ρ_y, J00, J01, J10, J11) of the guarded direction field ρ_des.
     """
-    rx, ry = s.rho_x, s.rho_y
-    j00, j01, j10, j11 = s.j00, s.j01, s.j10, s.j11
-    dx, dy = px - sf.goal.real, py - sf.goal.imag
+    dx, dy = px - goal.real, py - goal.imag
     rg = math.hypot(dx, dy)
     mag = math.hypot(rx, ry)
     ua = 1.0 - 2.0 * (mag * rg) / ratio
@@ -64,20 +80,19 @@ def saddle_escape_scalar(sf, s, px: float, py: float, ratio: float) -> tuple[flo
     uc = min(max(ua, -1.0), 1.0)
     mu = 0.5 + (3.0 * uc - uc * uc * uc) / 4.0
     dmu = 0.75 * (1.0 - uc * uc) if abs(ua) < 1.0 else 0.0
-    lam = s.lam
     om = 1.0 - lam
-    nbx, nby = om * s.n1x + lam * s.n2x, om * s.n1y + lam * s.n2y
-    c1, c2 = complex(s.n1x, s.n1y), complex(s.n2x, s.n2y)
+    nbx, nby = om * n1x + lam * n2x, om * n1y + lam * n2y
+    c1, c2 = complex(n1x, n1y), complex(n2x, n2y)
     axis = cmath.sqrt(-(om * c1 * c1 + lam * c2 * c2))
     alen = abs(axis)
     if alen > 1e-12:
         axis = axis / alen
     tx, ty = axis.real, axis.imag
-    K = len(sf.zones)
-    is1 = 0 <= s.k1 < K
-    is2 = 0 <= s.k2 < K
-    kz = s.k1 if is1 else (s.k2 if is2 else 0)
-    refx, refy = sf.saddles[kz] if K else (0.0, 0.0)
+    K = len(saddles)
+    is1 = 0 <= k1 < K
+    is2 = 0 <= k2 < K
+    kz = k1 if is1 else (k2 if is2 else 0)
+    refx, refy = (saddles[kz][0], saddles[kz][1]) if K else (0.0, 0.0)
     tau = om * is1 + lam * is2
     side = 1.0 if (px - refx) * tx + (py - refy) * ty >= 0 else -1.0
     nrm = math.sqrt(1.0 + tau * tau)
@@ -94,3 +109,7 @@ def saddle_escape_scalar(sf, s, px: float, py: float, ratio: float) -> tuple[flo
     gcx = k * grx - k3 * dx
     gcy = k * gry - k3 * dy
     return (rx + c * ux, ry + c * uy, j00 + ux * gcx, j01 + ux * gcy, j10 + uy * gcx, j11 + uy * gcy)
+
+
+#: The guards the compiled step calls (:mod:`ispace_viz.core.run.compiled`).
+STEP_FUNCTIONS = (barrier_steering_scalar, verify_step_scalar, saddle_escape_scalar)

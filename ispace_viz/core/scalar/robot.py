@@ -1,0 +1,34 @@
+"""Scalar twins of the tricycle's kinematics and of the angle wrap (Python floats; docs/maths.md §Robot)."""
+
+from __future__ import annotations
+
+import math
+
+from ispace_viz.core.control.robot import STRAIGHT_EPS
+
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+
+
+def wrap_scalar(angle: float) -> float:
+    """Map an angle to (−π, π] exactly like :func:`ispace_viz.core.control.robot.wrap`."""
+    a = (angle + _PI) % _TWO_PI - _PI
+    return a + _TWO_PI if a <= -_PI else a
+
+
+def tricycle_step_scalar(x: float, y: float, phi: float, v: float, theta: float, wheelbase: float,
+                         dt: float) -> tuple[float, float, float]:
+    """Exact constant-(v, θ) arc over dt (twin of :func:`ispace_viz.core.control.robot.tricycle_step`;
+    docs/maths.md §Robot)."""
+    u = v * math.cos(theta)
+    omega = v * math.sin(theta) / wheelbase
+    dphi = omega * dt
+    phi1 = phi + dphi
+    if abs(dphi) < STRAIGHT_EPS:
+        return x + u * dt * math.cos(phi), y + u * dt * math.sin(phi), phi1
+    r = u / omega
+    return x + r * (math.sin(phi1) - math.sin(phi)), y - r * (math.cos(phi1) - math.cos(phi)), phi1
+
+
+#: The functions the compiled step calls (:mod:`ispace_viz.core.run.compiled`).
+STEP_FUNCTIONS = (wrap_scalar, tricycle_step_scalar)
