@@ -14,7 +14,10 @@ A controller maps time t and the state arrays (x, y, φ, β) of N robots to thei
 :func:`ispace_viz.learn.rollout.steer_to`). Moving zones (walkers) belong in a controller: it is
 given t every step and reports the field sample (hence the clearance) it steered by. A controller
 may carry a scalar twin, ``controller.scalar(t, x, y, phi, beta) -> ScalarStep`` (:mod:`.fast`):
-a one-robot episode then runs on Python floats (~15× numpy's speed at N = 1), same rules.
+a one-robot episode then runs on Python floats (~15× numpy's speed at N = 1), same rules; and a
+compiled twin, ``controller.compiled`` (:class:`~ispace_viz.core.run.compiled.StepTables`): a
+many-robot episode that keeps outcomes or paths then runs that same step compiled
+(:mod:`ispace_viz.core.run.compiled`), same rules.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ import numpy as np
 from ispace_viz.core.field.walls import room_walls
 from ispace_viz.core.geometry.ellipse import EllipseArrays
 from ispace_viz.core.rules import END_REASONS, RUNNING, EpisodeRules
+from ispace_viz.core.run import compiled
 from ispace_viz.core.run.controls import Controller, Controls, controls_of, zone_data  # noqa: F401 (re-exported)
 from ispace_viz.core.run.record import LiveRecord, Trajectory
 from ispace_viz.core.run.steppers import ScalarStepper, VectorStepper
@@ -84,7 +88,12 @@ class Episode:
         self._stepper = None
         self.set_scene(scene, controller)
         self.scalar = n == 1 and getattr(controller, "scalar", None) is not None
-        self._stepper = ScalarStepper(self) if self.scalar else VectorStepper(self)
+        if self.scalar:
+            self._stepper = ScalarStepper(self)
+        elif compiled.usable(controller, record, n * self.rules.max_steps):
+            self._stepper = compiled.CompiledStepper(self)
+        else:
+            self._stepper = VectorStepper(self)
 
     # ---- state ------------------------------------------------------------------------------
     @property

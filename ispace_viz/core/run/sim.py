@@ -17,6 +17,7 @@ import numpy as np
 from ispace_viz.core.control.law import integration_substeps, sliding_mode_law, speed_profile
 from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.rules import max_steps_of
+from ispace_viz.core.run.compiled import StepTables
 from ispace_viz.core.run.engine import Controller, Controls, Episode
 from ispace_viz.core.run.metrics import heading_total_variation, reaching, run_metrics, summarize, switch_count
 from ispace_viz.core.run.record import LiveRecord, Trajectory
@@ -89,6 +90,11 @@ class SlidingController:
     @cached_property
     def _twins(self) -> tuple[ScalarField, ScalarController]:
         return ScalarField.of(self.field), ScalarController.of(self.scene)
+
+    @cached_property
+    def compiled(self) -> StepTables:
+        """The scalar twin's constants as the compiled rollout reads them (:mod:`ispace_viz.core.run.compiled`)."""
+        return StepTables.of(*self._twins)
 
     def scalar(self, t: float, x: float, y: float, phi: float, beta: float) -> ScalarStep:
         sf, ctl = self._twins

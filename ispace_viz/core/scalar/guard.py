@@ -2,8 +2,9 @@
 
 Each function mirrors one of :mod:`ispace_viz.core.control.guard`, formula for formula (with
 :func:`ispace_viz.core.control.guard.escape_frame` inlined into the escape), and is tested against it in
-tests/core/test_fast.py. The field's tables (zones, walls, saddles) are :class:`~ispace_viz.core.scalar.field.ScalarField`'s,
-read as ``table[k][i]`` (tuples in Python, arrays in the compiled step).
+tests/core/test_fast.py. The field's tables (zones, walls, saddles) are those of
+:class:`~ispace_viz.core.scalar.field.ScalarField`, read as ``table[k][i]`` (tuples in Python, arrays in
+the compiled step).
 """
 
 from __future__ import annotations

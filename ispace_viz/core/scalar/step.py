@@ -51,7 +51,7 @@ from ispace_viz.core.scalar.field import (  # noqa: F401 - re-exported: the fiel
     field_sample,
 )
 from ispace_viz.core.scalar.guard import barrier_steering_scalar, saddle_escape_scalar, verify_step_scalar
-from ispace_viz.core.scalar.robot import tricycle_step_scalar, wrap_scalar
+from ispace_viz.core.scalar.robot import tricycle_step_scalar, wrap_scalar  # noqa: F401 - re-exported
 from ispace_viz.core.world import Scene
 
 _PI = math.pi

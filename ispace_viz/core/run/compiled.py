@@ -1,0 +1,206 @@
+"""The compiled rollout: many robots stepped by the scalar twins' step, compiled (one nogil kernel).
+
+"One transition, transformed": the step of :mod:`ispace_viz.core.scalar.step` (the field at the
+robot, the sliding-mode law and its guards, the exact arc, the run rules) is a set of pure functions
+over floats and the field's tables. The live robot runs them in Python on tuples; here numba
+compiles the same functions (:mod:`ispace_viz.core.run._numba_rollout`) into one kernel that loops
+robots × steps × integration steps with the GIL released, on every core (robots interleaved over
+the threads of :mod:`ispace_viz.core.backend.parallel`; each robot is independent, so no result
+depends on the number of threads). The numpy engine (:class:`~ispace_viz.core.run.steppers.VectorStepper`)
+stays the reference it is tested against (tests/core/test_compiled.py) and the fallback: without
+numba, with ``ISPACE_VIZ_KERNELS=numpy`` or inside ``kernels.numpy_only()``, and for records this
+stepper does not keep (per-step trajectories) or controllers without a compiled twin (walkers,
+learned guides).
+
+numba compiles the kernel once per machine and caches it on disk (``cache=True``). Its cache is
+keyed to the kernel's own file only (numba issue 1833), so :func:`_module` drops the cached kernel
+when any source of the step (:data:`STEP_SOURCES`) changed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import threading
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ispace_viz.core.backend import kernels, parallel
+from ispace_viz.core.rules import RUNNING, EpisodeRules
+from ispace_viz.core.scalar.field import ScalarField
+from ispace_viz.core.scalar.step import ScalarController
+
+Array = np.ndarray
+
+#: The episode that owns a stepper (:class:`ispace_viz.core.run.engine.Episode`; not imported: it imports
+#: this module).
+Episode = Any
+
+#: Robots below this run on one thread (a thread hand-off costs more than their steps).
+SPLIT_ROBOTS = 16
+
+_CORE = Path(__file__).resolve().parents[1]
+#: Every file whose code or constants the compiled step contains (the cache check of :func:`_module`).
+STEP_SOURCES = tuple(_CORE / p for p in (
+    "run/_numba_rollout.py", "scalar/elements.py", "scalar/field.py", "scalar/guard.py", "scalar/robot.py",
+    "scalar/step.py", "backend/_numba_elements.py", "rules.py", "control/robot.py", "field/navigation.py",
+    "geometry/eberly.py"))
+
+_lock = threading.Lock()
+_loaded: dict[str, object] = {}
+
+
+def _module():
+    """The numba module (imported, and its cache checked against :data:`STEP_SOURCES`, on first use)."""
+    if "mod" not in _loaded:
+        with _lock:
+            if "mod" not in _loaded:
+                _drop_stale_cache()
+                from ispace_viz.core.run import _numba_rollout
+
+                _loaded["mod"] = _numba_rollout
+    return _loaded["mod"]
+
+
+def _drop_stale_cache() -> None:
+    digest = hashlib.sha256()
+    for path in STEP_SOURCES:
+        digest.update(path.read_bytes())
+    cache = _CORE / "run" / "__pycache__"
+    stamp = cache / "_numba_rollout.sources"
+    want = digest.hexdigest()
+    try:
+        if stamp.exists() and stamp.read_text() == want:
+            return
+        for old in cache.glob("_numba_rollout.*.nb[ic]"):
+            old.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(want)
+    except OSError:  # a read-only install: numba then compiles in memory (its own cache check)
+        pass
+
+
+class StepTables(NamedTuple):
+    """The step's constants as the compiled kernel reads them: the field's tables as arrays
+    (:meth:`ScalarField.arrays`) and the controller's as a float array (:attr:`ScalarController.table`)."""
+
+    goal: complex
+    delta: float
+    zones: Array  # (K, 6)
+    fields: Array  # (K, 5) complex
+    walls: Array  # (nw, 3)
+    saddles: Array  # (K, 2)
+    ctl: Array  # (14,)
+
+    @staticmethod
+    def of(sf: ScalarField, ctl: ScalarController) -> StepTables:
+        return StepTables(*sf.arrays(), np.array(ctl.table, dtype=float))
+
+    def field_args(self) -> tuple:
+        return self.goal, self.delta, self.zones, self.fields, self.walls
+
+
+def usable(controller: object, record: str, work: int) -> bool:
+    """Whether an episode steps on the compiled kernel: a controller with a compiled twin
+    (``controller.compiled``), a record this stepper keeps, and work the compiled kernels take
+    (:func:`ispace_viz.core.backend.kernels.use_for`: numba importable and not switched off)."""
+    return record in ("outcome", "paths") and hasattr(controller, "compiled") and kernels.use_for(work)
+
+
+def controls(tables: StepTables, x: Array, y: Array, phi: Array, beta: Array) -> Array:
+    """(N, 23) the compiled step's controls at N states: θ, v, σ, β, φ_ρ, S, then the field sample
+    (ρ, J, d₁, d₂, k₁, k₂, λ, inside, n₁, n₂) as in ``_numba_rollout.controls_kernel``."""
+    out = np.empty((len(x), 23))
+    f = np.ascontiguousarray
+    _module().controls_kernel(f(x, float), f(y, float), f(phi, float), f(beta, float), *tables.field_args(),
+                              tables.saddles, tables.ctl, out)
+    return out
+
+
+def clearance(tables: StepTables, x: Array, y: Array) -> Array:
+    """(N,) d₁ of the compiled field at N points."""
+    out = np.empty(len(x))
+    _module().clearance_kernel(np.ascontiguousarray(x, float), np.ascontiguousarray(y, float), *tables.field_args(),
+                               out)
+    return out
+
+
+class CompiledStepper:
+    """N robots on the compiled step: the engine's rules, record and time grid, in one kernel per stretch
+    of steps between progress calls (see the module docstring)."""
+
+    def __init__(self, ep: Episode) -> None:
+        self.ep = ep
+        n = ep.n
+        self._x, self._y, self._phi = (np.ascontiguousarray(ep.starts[:, i]) for i in range(3))
+        self._beta = np.zeros(n)
+        self._minc = np.full(n, np.inf)  # smallest d₁ of the states controlled so far
+        self._paths = None
+        if ep.record == "paths":
+            self._paths = np.empty((ep.rules.max_steps + 1, n, 3))
+            self._paths[0] = ep.starts
+
+    def running_ids(self) -> Array:
+        return np.flatnonzero(self.ep.end_code == RUNNING)
+
+    def pose(self) -> Array:
+        return np.stack([self._x, self._y, self._phi], -1)
+
+    def betas(self) -> Array:
+        return self._beta.copy()
+
+    def last(self) -> None:
+        return None  # kept for one-robot episodes, which run on the scalar stepper
+
+    def advance(self, n_steps: int) -> int:
+        ep = self.ep
+        tables: StepTables = ep.controller.compiled
+        rules: EpisodeRules = ep.rules
+        rule_args = np.array([rules.goal_x, rules.goal_y, rules.tolerance, rules.width, rules.depth, rules.t_end])
+        nsub = int(ep.substeps)
+        mod = _module()
+        paths = self._paths if self._paths is not None else np.empty((1, 1, 3))
+        taken = 0
+        while taken < n_steps and np.any(ep.end_code == RUNNING):
+            ep._tick()
+            chunk = min(n_steps - taken, ep.progress_every - ep.steps_taken % ep.progress_every)
+            before = ep.steps.copy()
+            n = ep.n
+            stride = min(parallel.workers(), n) if n >= SPLIT_ROBOTS else 1
+            args = (chunk, float(ep._t0), int(ep._k), int(ep.steps_taken), float(rules.dt), nsub, rule_args,
+                    *tables.field_args(), tables.saddles, tables.ctl, self._x, self._y, self._phi, self._beta,
+                    ep.end_code, ep.steps, ep.end_time, ep.path_length, self._minc, paths, self._paths is not None)
+            parts = parallel.map_chunks(lambda j, _: mod.rollout_kernel(j, stride, *args),
+                                        [(j, j + 1) for j in range(stride)])
+            ran = int(np.max(ep.steps - before))
+            ep._k += ran
+            ep.steps_taken += ran
+            ep.robot_steps += int(sum(parts))
+            taken += ran
+        ep.final[:] = self.pose()
+        ep.final_beta[:] = self._beta
+        return taken
+
+    def final_controls(self):
+        ep = self.ep
+        pose = self.pose()
+        return ep.controller(ep.end_time.copy(), pose[:, 0], pose[:, 1], pose[:, 2], self.betas())
+
+    def live_record(self):
+        raise ValueError("live_record is a one-robot episode's record (it runs on the scalar stepper)")
+
+    def trajectories(self):
+        raise ValueError("trajectories need record='trajectory' (the numpy stepper keeps it)")
+
+    def paths(self) -> Array | None:
+        if self._paths is None:
+            return None
+        ep = self.ep
+        out = self._paths[: ep.steps_taken + 1]
+        after = np.arange(out.shape[0])[:, None] > ep.steps[None, :]  # rows after a robot's end: its final pose
+        return np.where(after[..., None], self.pose()[None], out)
+
+    def min_clearance(self) -> Array:
+        tables: StepTables = self.ep.controller.compiled
+        return np.minimum(self._minc, clearance(tables, self._x, self._y))
