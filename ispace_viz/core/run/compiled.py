@@ -171,7 +171,7 @@ class CompiledStepper:
             args = (chunk, float(ep._t0), int(ep._k), int(ep.steps_taken), float(rules.dt), nsub, rule_args,
                     *tables.field_args(), tables.saddles, tables.ctl, self._x, self._y, self._phi, self._beta,
                     ep.end_code, ep.steps, ep.end_time, ep.path_length, self._minc, paths, self._paths is not None)
-            parts = parallel.map_chunks(lambda j, _: mod.rollout_kernel(j, stride, *args),
+            parts = parallel.map_chunks(lambda j, _, stride=stride, args=args: mod.rollout_kernel(j, stride, *args),
                                         [(j, j + 1) for j in range(stride)])
             ran = int(np.max(ep.steps - before))
             ep._k += ran
