@@ -34,6 +34,7 @@ from ispace_viz.core.scalar.elements import (
     junction_term,
     junction_weight,
     rho_jacobian,
+    signed_distance_local,
     wall_field,
     zone_field,
 )
@@ -79,22 +80,11 @@ def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[floa
 
 def zone_distance(zones, k: int, dx: float, dy: float) -> tuple[float, float, float]:
     """Signed distance and world outward normal of the point (dx, dy) from zone k's centre
-    (``zones[k]`` = (cx, cy, a, b, cos γ, sin γ); the one-zone ``geometry.signed_distances``)."""
+    (``zones[k]`` = (cx, cy, a, b, cos γ, sin γ)): the one-zone ``geometry.signed_distances``, whose
+    per-element form is :func:`~ispace_viz.core.scalar.elements.signed_distance_local` (bit for bit)."""
     zone = zones[k]
-    a, b, co, si = zone[2], zone[3], zone[4], zone[5]
-    lx = co * dx + si * dy
-    ly = -si * dx + co * dy
-    x0, y0 = abs(lx), abs(ly)
-    xc, yc = closest_local(x0, y0, a, b, NEWTON_STOP)
-    qa, qb = x0 / a, y0 / b
-    dist = math.hypot(x0 - xc, y0 - yc)
-    d = -dist if qa * qa + qb * qb < 1.0 else dist
-    nx, ny = xc / (a * a), yc / (b * b)
-    norm = math.hypot(nx, ny)
-    if not norm > 0:
-        norm = 1.0
-    nx = (-nx if lx < 0 else nx) / norm
-    ny = (-ny if ly < 0 else ny) / norm
+    co, si = zone[4], zone[5]
+    d, nx, ny = signed_distance_local(co * dx + si * dy, co * dy - si * dx, zone[2], zone[3], NEWTON_STOP)
     return d, co * nx - si * ny, si * nx + co * ny
 
 

@@ -1,0 +1,174 @@
+"""The compiled step equals the numpy engine: per step from identical states, and over whole rollouts."""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from ispace_viz.core.backend import kernels, parallel
+from ispace_viz.core.rules import RUNNING
+from ispace_viz.core.run import compiled
+from ispace_viz.core.run.batch import rollout, start_grid
+from ispace_viz.core.run.engine import Cancelled, Episode
+from ispace_viz.core.run.sim import SlidingController, control_step
+from ispace_viz.core.run.steppers import VectorStepper
+from ispace_viz.core.world import WallConfig
+from ispace_viz.scene import load_scene
+from tests.conftest import PATH_ATOL, SCENES, scene_path
+from tests.core.hard_starts import hard_starts, random_scene
+from tests.core.test_fast import _close, _poses
+
+pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed (numpy path only)")
+
+#: Shipped scenes without walkers (a walker scene's robot steps among moving zones: numpy engine).
+STATIC = [p for p in SCENES if not load_scene(p).scene.walkers]
+RANDOM_SEEDS = (3, 4, 12, 21)
+
+
+def _compiled_controls(scene, field, x, y, phi, beta):
+    return compiled.controls(SlidingController(scene, field).compiled, x, y, phi, beta)
+
+
+@pytest.mark.parametrize("walls,guard", [(True, True), (True, False), (False, True)],
+                         ids=["walls-guard", "walls-plain", "open-guard"])
+@pytest.mark.parametrize("path", STATIC, ids=[p.stem for p in STATIC])
+def test_compiled_step_equals_control_step(path, walls, guard):
+    """From the same states (random poses, every zone's band, inside, saddles, along the walls; both laws)
+    the compiled controls and field sample are the numpy reference's to 1e-12, indices and flags exactly."""
+    scene = load_scene(path).scene
+    scene = replace(scene, walls=WallConfig(enabled=walls), controller=replace(scene.controller, guard=guard))
+    for law in ("saturated", "paper"):
+        sc = replace(scene, controller=replace(scene.controller, law=law))
+        field = sc.build_field()
+        x, y, phi, beta = _poses(sc, 300, seed=len(path.stem) + 1)
+        got = _compiled_controls(sc, field, x, y, phi, beta)
+        ref = control_step(sc, field, x, y, phi, beta)
+        s = ref.sample
+        for j, (name, want) in enumerate((("theta", ref.theta), ("v", ref.v), ("sigma", ref.sigma),
+                                          ("beta", ref.beta), ("phi_rho", ref.phi_rho), ("S", ref.S))):
+            _close(got[:, j], want, name)
+        _close(got[:, 6:8], s.rho, "rho")
+        _close(got[:, 8:12].reshape(-1, 2, 2), s.jac, "J")
+        _close(got[:, 12], s.d1, "d1")
+        _close(got[:, 13], s.d2, "d2")
+        np.testing.assert_array_equal(got[:, 14], s.k1)
+        np.testing.assert_array_equal(got[:, 15], s.k2)
+        _close(got[:, 16], s.lam, "lambda")
+        np.testing.assert_array_equal(got[:, 17].astype(bool), s.inside)
+        _close(got[:, 18:20], s.normal1, "normal1")
+        assert np.isfinite(got[:, :22][:, np.r_[0:12, 16:22]]).all()  # no NaN leaves the step (inside a zone too)
+        if sc.obstacles:
+            assert s.inside.any()  # the poses reach the push-out rule, where the zone's field divides by zero
+
+
+def _assert_same_rollout(got, ref, what: str) -> None:
+    np.testing.assert_array_equal(got.end_code, ref.end_code, err_msg=f"{what}: end codes")
+    np.testing.assert_array_equal(got.steps, ref.steps, err_msg=f"{what}: steps")
+    np.testing.assert_array_equal(got.time, ref.time, err_msg=f"{what}: time")
+    assert got.robot_steps == ref.robot_steps
+    np.testing.assert_allclose(got.paths, ref.paths, rtol=0, atol=PATH_ATOL, err_msg=f"{what}: paths")
+    np.testing.assert_allclose(got.final, ref.final, rtol=0, atol=PATH_ATOL, err_msg=f"{what}: final")
+    np.testing.assert_allclose(got.min_clearance, ref.min_clearance, rtol=0, atol=PATH_ATOL, err_msg=f"{what}: clearance")
+    np.testing.assert_allclose(got.path_length, ref.path_length, rtol=0, atol=1e-6, err_msg=f"{what}: length")
+
+
+def _rollouts(scene, starts):
+    field = scene.build_field()
+    got = rollout(scene, starts, field, record_paths=True)
+    with kernels.numpy_only():
+        ref = rollout(scene, starts, field, record_paths=True)
+    return got, ref
+
+
+def test_rollout_runs_on_the_compiled_stepper_and_numpy_only_on_the_reference():
+    scene = load_scene(scene_path("two_ellipses_passage")).scene
+    ctl = SlidingController(scene)
+    starts = start_grid(scene, 4, 2).starts
+    assert isinstance(Episode(scene, ctl, starts, "outcome")._stepper, compiled.CompiledStepper)
+    assert isinstance(Episode(scene, ctl, starts, "trajectory")._stepper, VectorStepper)
+    with kernels.numpy_only():
+        assert isinstance(Episode(scene, ctl, starts, "outcome")._stepper, VectorStepper)
+
+
+@pytest.mark.parametrize("name", ["two_ellipses_passage", "cluttered_room"])
+def test_compiled_rollout_equals_the_numpy_rollout(name):
+    """Short runs from a grid (the numpy engine is slow at this size): same outcomes, paths within PATH_ATOL."""
+    scene = load_scene(scene_path(name)).scene
+    scene = replace(scene, sim=replace(scene.sim, duration=6.0))
+    starts = start_grid(scene, 4, 2).starts
+    got, ref = _rollouts(scene, starts)
+    _assert_same_rollout(got, ref, name)
+    assert {1, 2} <= set(got.end_code.tolist())  # some reached the goal within 6 s, some ran out of time
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", STATIC, ids=[p.stem for p in STATIC])
+def test_compiled_rollout_equals_numpy_on_every_shipped_scene(path):
+    """Whole runs from a 4×4 grid × 2 headings until each robot ends: the same end, step for step."""
+    scene = load_scene(path).scene
+    got, ref = _rollouts(scene, start_grid(scene, 4, 2).starts)
+    _assert_same_rollout(got, ref, path.stem)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", RANDOM_SEEDS)
+def test_compiled_rollout_equals_numpy_in_random_rooms(seed):
+    scene = random_scene(seed)
+    got, ref = _rollouts(scene, start_grid(scene, 4, 2).starts)
+    _assert_same_rollout(got, ref, scene.name)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["cluttered_room", "corridor", "random_12"])
+def test_compiled_rollout_equals_the_scalar_twin_from_hard_starts(name):
+    """From the hard starts (grazing zones, on saddle axes, facing walls) the compiled rollout is the live
+    robot's scalar twin run start by start: the same functions, so the same steps and paths within
+    PATH_ATOL (math.hypot rounds differently compiled: 1e-9 after thousands of steps). (Against the numpy
+    engine some of these starts part by 1e-4 after a discrete choice taken either way at a tie — the
+    barrier, the exact-step check, β — and the scalar twin parts from numpy there just the same.)"""
+    from ispace_viz.core.run.sim import run
+
+    scene = random_scene(12) if name.startswith("random") else load_scene(scene_path(name)).scene
+    field = scene.build_field()
+    starts = hard_starts(scene, field, 0, 1, small=True)
+    kernels.use_for(kernels.MIN_POINTS)
+    got = rollout(scene, starts, field, record_paths=True)
+    for i, (x, y, h) in enumerate(starts):
+        tr = run(scene.with_start(x, y, h), field)
+        assert got.steps[i] == len(tr) - 1 and got.end_reason[i] == tr.end_reason
+        for j, col in enumerate((tr.x, tr.y, tr.phi)):
+            np.testing.assert_allclose(got.paths[: len(tr), i, j], col, rtol=0, atol=PATH_ATOL)
+        assert got.time[i] == tr.t[-1]
+
+
+def test_compiled_rollout_is_the_same_on_one_thread_and_two():
+    scene = load_scene(scene_path("cluttered_room")).scene
+    scene = replace(scene, sim=replace(scene.sim, duration=4.0))
+    starts = start_grid(scene, 8, 3).starts
+    field = scene.build_field()
+    with parallel.threads(1):
+        one = rollout(scene, starts, field, record_paths=True)
+    with parallel.threads(2):
+        two = rollout(scene, starts, field, record_paths=True)
+    for name in ("final", "end_code", "time", "steps", "min_clearance", "path_length", "paths"):
+        np.testing.assert_array_equal(getattr(two, name), getattr(one, name), err_msg=name)
+
+
+def test_compiled_rollout_reports_progress_and_cancels():
+    scene = load_scene(scene_path("two_ellipses_passage")).scene
+    starts = start_grid(scene, 6, 2).starts
+    calls = []
+    rollout(scene, starts, progress=lambda frac, running: calls.append((frac, running)), progress_every=100)
+    fracs = [f for f, _ in calls]
+    assert len(calls) >= 5 and fracs == sorted(fracs) and calls[-1] == (1.0, 0)
+    assert calls[0][1] == len(starts)  # none ends within its first 100 steps
+    cancel = threading.Event()
+    ep = Episode(scene, SlidingController(scene), starts, "outcome", cancel=cancel)
+    assert ep.advance(120) == 120 and ep.running == len(starts)
+    cancel.set()
+    with pytest.raises(Cancelled):
+        ep.advance(100)
+    assert np.all(ep.end_code == RUNNING) and ep.steps_taken == 150  # stopped at the next check, every 50 steps
