@@ -87,10 +87,10 @@ class StepTables(NamedTuple):
 
     goal: complex
     delta: float
-    zones: Array  # (K, 6)
-    fields: Array  # (K, 5) complex
-    walls: Array  # (nw, 3)
-    saddles: Array  # (K, 2)
+    zones: Array  # (6K,)
+    fields: Array  # (5K,) complex
+    walls: Array  # (3·nw,)
+    saddles: Array  # (2K,)
     ctl: Array  # (14,)
 
     @staticmethod

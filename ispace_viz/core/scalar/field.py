@@ -7,10 +7,11 @@ point (Eberly's distance, the Joukowski field and Jacobian, the blend, the junct
 the element functions of :mod:`ispace_viz.core.scalar.elements`; here they are selected, pruned and
 summed. Tested one to one against the vectorized functions in tests/core/test_fast.py.
 
-The functions of :data:`STEP_FUNCTIONS` are pure functions of floats and of the field's tables, read
-only as ``table[k][i]``: Python passes tuples of tuples (:class:`ScalarField`), and the compiled
-rollout (:mod:`ispace_viz.core.run.compiled`) passes the same tables as numpy arrays
+The functions of :data:`STEP_FUNCTIONS` are pure functions of floats and of the field's tables, flat
+(zone k's i-th value at ``zones[6k + i]``): Python passes tuples (:class:`ScalarField`), and the
+compiled rollout (:mod:`ispace_viz.core.run.compiled`) passes the same tables as 1-D numpy arrays
 (:meth:`ScalarField.arrays`) to these very functions compiled by numba: one step, two ways to run it.
+(Flat, because a row of a 2-D array is a view that numba reference-counts at every access.)
 A division by zero (a focal point, a circle's centre, the goal) raises ``ZeroDivisionError`` in
 Python, which :class:`ScalarField` turns into :class:`FastPathUnavailable`; compiled,
 :func:`boundary_field` gives NaN there instead, which the inside-a-zone and goal rules replace as the
@@ -80,31 +81,31 @@ def closest_local_scalar(x0: float, y0: float, a: float, b: float) -> tuple[floa
 
 def zone_distance(zones, k: int, dx: float, dy: float) -> tuple[float, float, float]:
     """Signed distance and world outward normal of the point (dx, dy) from zone k's centre
-    (``zones[k]`` = (cx, cy, a, b, cos γ, sin γ)): the one-zone ``geometry.signed_distances``, whose
+    (``zones[6k:6k+6]`` = (cx, cy, a, b, cos γ, sin γ)): the one-zone ``geometry.signed_distances``, whose
     per-element form is :func:`~ispace_viz.core.scalar.elements.signed_distance_local` (bit for bit)."""
-    zone = zones[k]
-    co, si = zone[4], zone[5]
-    d, nx, ny = signed_distance_local(co * dx + si * dy, co * dy - si * dx, zone[2], zone[3], NEWTON_STOP)
+    co, si = zones[6 * k + 4], zones[6 * k + 5]
+    d, nx, ny = signed_distance_local(co * dx + si * dy, co * dy - si * dx, zones[6 * k + 2], zones[6 * k + 3],
+                                      NEWTON_STOP)
     return d, co * nx - si * ny, si * nx + co * ny
 
 
 def boundary_distance(k: int, px: float, py: float, zones, walls) -> float:
     """Signed distance of (px, py) to boundary k: zone k < K, else wall line k − K
     (one column of ``NavigationField.boundary_distances``)."""
-    K = len(zones)
+    K = len(zones) // 6
     if k < K:
-        return zone_distance(zones, k, px - zones[k][0], py - zones[k][1])[0]
-    w = walls[k - K]
-    return w[0] * px + w[1] * py - w[2]
+        return zone_distance(zones, k, px - zones[6 * k], py - zones[6 * k + 1])[0]
+    i = 3 * (k - K)
+    return walls[i] * px + walls[i + 1] * py - walls[i + 2]
 
 
 def boundary_field_exact(k: int, z: complex, goal: complex, fields) -> tuple[complex, complex]:
-    """F, F′ of boundary k at z: zone k's field (``fields[k]`` = (o, e^{−iγ}, c, ζ_g, q)) or, for
+    """F, F′ of boundary k at z: zone k's field (``fields[5k:5k+5]`` = (o, e^{−iγ}, c, ζ_g, q)) or, for
     k ≥ K, a wall's, the goal's sink (``NavigationField._boundary_derivatives``); raises
     ZeroDivisionError at a focal point, a circle's centre or the goal."""
-    if k < len(fields):
-        f = fields[k]
-        F, dF, _, _ = zone_field(z, f[0], f[1], f[2].real, f[3], f[4].real)
+    if k < len(fields) // 5:
+        i = 5 * k
+        F, dF, _, _ = zone_field(z, fields[i], fields[i + 1], fields[i + 2].real, fields[i + 3], fields[i + 4].real)
         return F, dF
     return wall_field(z, goal)
 
@@ -136,20 +137,20 @@ def junction_sample(px: float, py: float, goal: complex, delta: float, zones, fi
     operations). A zone whose bound |p − o| − a already exceeds that reach is not measured.
     """
     z = complex(px, py)
-    K, nw = len(zones), len(walls)
+    K, nw = len(zones) // 6, len(walls) // 3
     reach = dmin + 2.0 * delta + PRUNE_MARGIN_M
     near = []  # (d, n_x, n_y, index) of the boundaries within the reach, in index order
     for k in range(K):
-        dx, dy = px - zones[k][0], py - zones[k][1]
-        if math.sqrt(dx * dx + dy * dy) - zones[k][2] <= reach + PRUNE_MARGIN_M:
+        dx, dy = px - zones[6 * k], py - zones[6 * k + 1]
+        if math.sqrt(dx * dx + dy * dy) - zones[6 * k + 2] <= reach + PRUNE_MARGIN_M:
             d, nx, ny = zone_distance(zones, k, dx, dy)
             if d < reach:
                 near.append((d, nx, ny, k))
     for i in range(nw):
-        w = walls[i]
-        d = w[0] * px + w[1] * py - w[2]
+        wx, wy = walls[3 * i], walls[3 * i + 1]
+        d = wx * px + wy * py - walls[3 * i + 2]
         if d < reach:
-            near.append((d, w[0], w[1], K + i))
+            near.append((d, wx, wy, K + i))
     cut = dmin + delta
     live = []  # (w_k, ∇w_k, k) of the live boundaries
     W = gWx = gWy = 0.0
@@ -195,7 +196,7 @@ def field_sample(px: float, py: float, goal: complex, delta: float, zones, field
     and the sample is the same, bit for bit.
     """
     z = complex(px, py)
-    K, nw = len(zones), len(walls)
+    K, nw = len(zones) // 6, len(walls) // 3
     if K == 0 and nw == 0:
         u = z - goal
         if abs(u) < GOAL_GUARD_M:
@@ -211,14 +212,14 @@ def field_sample(px: float, py: float, goal: complex, delta: float, zones, field
     if K > 1 or (K and nw):
         u1 = u2 = _INF
         for i in range(nw):
-            d = walls[i][0] * px + walls[i][1] * py - walls[i][2]
+            d = walls[3 * i] * px + walls[3 * i + 1] * py - walls[3 * i + 2]
             if d < u1:
                 u1, u2 = d, u1
             elif d < u2:
                 u2 = d
         for k in range(K):
-            dx, dy = px - zones[k][0], py - zones[k][1]
-            d = math.sqrt(dx * dx + dy * dy) - zones[k][3]
+            dx, dy = px - zones[6 * k], py - zones[6 * k + 1]
+            d = math.sqrt(dx * dx + dy * dy) - zones[6 * k + 3]
             if d < u1:
                 u1, u2 = d, u1
             elif d < u2:
@@ -228,17 +229,16 @@ def field_sample(px: float, py: float, goal: complex, delta: float, zones, field
             reach = u2
         reach += PRUNE_MARGIN_M
     for k in range(K):  # zones, then walls: index order (ties go to the lower index)
-        dx, dy = px - zones[k][0], py - zones[k][1]
+        dx, dy = px - zones[6 * k], py - zones[6 * k + 1]
         if K > 1 or nw:
-            if not math.sqrt(dx * dx + dy * dy) - zones[k][2] <= reach:
+            if not math.sqrt(dx * dx + dy * dy) - zones[6 * k + 2] <= reach:
                 continue
         d, nx, ny = zone_distance(zones, k, dx, dy)
         d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, nx, ny, k, d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y)
     for i in range(nw):
-        w = walls[i]
-        d = w[0] * px + w[1] * py - w[2]
-        d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, w[0], w[1], K + i, d1, d2, d3, k1, k2, n1x, n1y,
-                                                        n2x, n2y)
+        wx, wy = walls[3 * i], walls[3 * i + 1]
+        d = wx * px + wy * py - walls[3 * i + 2]
+        d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, wx, wy, K + i, d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y)
     F1, dF1 = boundary_field(k1, z, goal, fields)
     rx, ry, j00, j01, j10, j11 = rho_jacobian(F1, dF1)
     lam = 0.0
@@ -261,50 +261,47 @@ def field_sample(px: float, py: float, goal: complex, delta: float, zones, field
 
 @dataclass(frozen=True)
 class ScalarField:
-    """Per-zone constants of a :class:`NavigationField` as tables of Python scalars (rebuilt per field)."""
+    """A :class:`NavigationField`'s constants as flat tables of Python scalars (rebuilt per field)."""
 
     goal: complex
     delta: float
-    zones: tuple[tuple[float, ...], ...]  # (cx, cy, a, b, cos, sin) per zone
-    fields: tuple[tuple[complex, complex, float, complex, float], ...]  # (center, rot, c, ζ_g, q)
-    walls: tuple[tuple[float, float, float], ...] = ()  # (n_x, n_y, c) per margin line
-    saddles: tuple[tuple[float, float], ...] = ()  # the zones' stagnation points (the saddle escape)
+    zones: tuple[float, ...]  # (cx, cy, a, b, cos γ, sin γ) per zone, 6K values
+    fields: tuple[complex | float, ...]  # (o, e^{−iγ}, c, ζ_g, q) per zone, 5K values
+    walls: tuple[float, ...] = ()  # (n_x, n_y, c) per margin line
+    saddles: tuple[float, ...] = ()  # (x, y) of each zone's stagnation point (the saddle escape)
 
     @staticmethod
     def of(field: NavigationField) -> ScalarField:
         e, zp = field.arrays, field.zones
-        zones = tuple(
-            (float(e.cx[k]), float(e.cy[k]), float(e.a[k]), float(e.b[k]), float(e.cos[k]), float(e.sin[k]))
-            for k in range(len(e))
-        )
-        fields = tuple(
-            (complex(zp.center[k]), complex(zp.rot[k]), float(zp.c[k]), complex(zp.zeta_goal[k]), float(zp.q[k]))
-            for k in range(len(zones))
-        )
+        zones = tuple(float(v[k]) for k in range(len(e)) for v in (e.cx, e.cy, e.a, e.b, e.cos, e.sin))
+        fields = tuple(f(v[k]) for k in range(len(e)) for f, v in ((complex, zp.center), (complex, zp.rot),
+                                                                   (float, zp.c), (complex, zp.zeta_goal),
+                                                                   (float, zp.q)))
         walls = ()
         if field.walls is not None:
             w = field.walls
-            walls = tuple((float(w.normal[i, 0]), float(w.normal[i, 1]), float(w.offset[i])) for i in range(len(w)))
-        saddles = tuple((float(x), float(y)) for x, y in field.saddles())
+            walls = tuple(float(v) for i in range(len(w)) for v in (w.normal[i, 0], w.normal[i, 1], w.offset[i]))
+        saddles = tuple(float(c) for p in field.saddles() for c in p)
         return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, walls, saddles)
 
+    @property
+    def n_zones(self) -> int:
+        return len(self.zones) // 6
+
     def arrays(self) -> tuple[complex, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(goal, δ, zones (K, 6), fields (K, 5) complex, walls (nw, 3), saddles (K, 2)): the same tables
-        as numpy arrays, for the compiled step (each value the same float)."""
-        K = len(self.zones)
-        return (self.goal, self.delta, np.array(self.zones, float).reshape(K, 6),
-                np.array(self.fields, complex).reshape(K, 5), np.array(self.walls, float).reshape(-1, 3),
-                np.array(self.saddles, float).reshape(K, 2))
+        """(goal, δ, zones, fields (complex), walls, saddles): the same flat tables as 1-D numpy arrays,
+        for the compiled step (each value the same float)."""
+        return (self.goal, self.delta, np.array(self.zones, float), np.array(self.fields, complex),
+                np.array(self.walls, float), np.array(self.saddles, float))
 
     def signed_distance(self, k: int, px: float, py: float) -> tuple[float, float, float]:
         """Signed distance to zone k and the world outward normal (twin of geometry.signed_distances)."""
-        zone = self.zones[k]
-        return self._exact(zone_distance, self.zones, k, px - zone[0], py - zone[1])
+        return self._exact(zone_distance, self.zones, k, px - self.zones[6 * k], py - self.zones[6 * k + 1])
 
     def boundary_distances(self, px: float, py: float) -> list[float]:
         """Signed distances to every boundary, zones then walls (twin of NavigationField.boundary_distances)."""
         return [self._exact(boundary_distance, k, px, py, self.zones, self.walls)
-                for k in range(len(self.zones) + len(self.walls))]
+                for k in range(self.n_zones + len(self.walls) // 3)]
 
     def zone_derivatives(self, k: int, z: complex) -> tuple[complex, complex]:
         """F and F' of zone k's own field at z (twin of field._zone_derivatives: elements.zone_field)."""

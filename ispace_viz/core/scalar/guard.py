@@ -3,8 +3,8 @@
 Each function mirrors one of :mod:`ispace_viz.core.control.guard`, formula for formula (with
 :func:`ispace_viz.core.control.guard.escape_frame` inlined into the escape), and is tested against it in
 tests/core/test_fast.py. The field's tables (zones, walls, saddles) are those of
-:class:`~ispace_viz.core.scalar.field.ScalarField`, read as ``table[k][i]`` (tuples in Python, arrays in
-the compiled step).
+:class:`~ispace_viz.core.scalar.field.ScalarField`, flat (zone k's i-th value at ``table[m·k + i]``;
+tuples in Python, 1-D arrays in the compiled step).
 """
 
 from __future__ import annotations
@@ -51,11 +51,11 @@ def verify_step_scalar(theta: float, x: float, y: float, phi: float, v: float, w
         return theta
     x1, y1, _ = tricycle_step_scalar(x, y, phi, v, theta, wheelbase, h)
     keep = 1.0 - rate * h
-    K = len(zones)
-    for k in range(K + len(walls)):
+    K = len(zones) // 6
+    for k in range(K + len(walls) // 3):
         if k < K:
-            dx, dy = x - zones[k][0], y - zones[k][1]
-            if not math.sqrt(dx * dx + dy * dy) - zones[k][2] < reach + PRUNE_MARGIN_M:
+            dx, dy = x - zones[6 * k], y - zones[6 * k + 1]
+            if not math.sqrt(dx * dx + dy * dy) - zones[6 * k + 2] < reach + PRUNE_MARGIN_M:
                 continue
         d0 = boundary_distance(k, x, y, zones, walls)
         if d0 < reach and boundary_distance(k, x1, y1, zones, walls) < keep * d0:
@@ -69,8 +69,8 @@ def saddle_escape_scalar(px: float, py: float, goal: complex, rx: float, ry: flo
                          k1: int, k2: int, saddles, ratio: float) -> tuple[float, float, float, float, float, float]:
     """Twin of :func:`ispace_viz.core.control.guard.saddle_escape` with ``escape_frame``, for one point.
 
-    Args: the point, the goal, the sample's ρ, J, λ, normals and boundaries, the (K, 2) saddles of
-    the zones and κ. Returns (ρ_x, ρ_y, J00, J01, J10, J11) of the guarded direction field ρ_des.
+    Args: the point, the goal, the sample's ρ, J, λ, normals and boundaries, the zones' saddles
+    (x₀, y₀, x₁, …) and κ. Returns (ρ_x, ρ_y, J00, J01, J10, J11) of the guarded direction field ρ_des.
     """
     dx, dy = px - goal.real, py - goal.imag
     rg = math.hypot(dx, dy)
@@ -89,11 +89,11 @@ def saddle_escape_scalar(px: float, py: float, goal: complex, rx: float, ry: flo
     if alen > 1e-12:
         axis = axis / alen
     tx, ty = axis.real, axis.imag
-    K = len(saddles)
+    K = len(saddles) // 2
     is1 = 0 <= k1 < K
     is2 = 0 <= k2 < K
     kz = k1 if is1 else (k2 if is2 else 0)
-    refx, refy = (saddles[kz][0], saddles[kz][1]) if K else (0.0, 0.0)
+    refx, refy = (saddles[2 * kz], saddles[2 * kz + 1]) if K else (0.0, 0.0)
     tau = om * is1 + lam * is2
     side = 1.0 if (px - refx) * tx + (py - refy) * ty >= 0 else -1.0
     nrm = math.sqrt(1.0 + tau * tau)
