@@ -125,10 +125,10 @@ def test_compiled_rollout_equals_numpy_in_random_rooms(seed):
 @pytest.mark.parametrize("name", ["cluttered_room", "corridor", "random_12"])
 def test_compiled_rollout_equals_the_scalar_twin_from_hard_starts(name):
     """From the hard starts (grazing zones, on saddle axes, facing walls) the compiled rollout is the live
-    robot's scalar twin run start by start: the same functions, so the same steps and paths within
-    PATH_ATOL (math.hypot rounds differently compiled: 1e-9 after thousands of steps). (Against the numpy
-    engine some of these starts part by 1e-4 after a discrete choice taken either way at a tie — the
-    barrier, the exact-step check, β — and the scalar twin parts from numpy there just the same.)"""
+    robot's scalar twin run start by start, bit for bit: the same functions, compiled. (Against the numpy
+    engine some of these starts part by 1e-4 after a discrete choice taken either way at a near tie — the
+    barrier, the exact-step check, β — where a last-bit difference decides; the scalar twin parts from numpy
+    there just the same, which is why the numpy comparisons above use grid starts.)"""
     from ispace_viz.core.run.sim import run
 
     scene = random_scene(12) if name.startswith("random") else load_scene(scene_path(name)).scene
@@ -140,7 +140,7 @@ def test_compiled_rollout_equals_the_scalar_twin_from_hard_starts(name):
         tr = run(scene.with_start(x, y, h), field)
         assert got.steps[i] == len(tr) - 1 and got.end_reason[i] == tr.end_reason
         for j, col in enumerate((tr.x, tr.y, tr.phi)):
-            np.testing.assert_allclose(got.paths[: len(tr), i, j], col, rtol=0, atol=PATH_ATOL)
+            np.testing.assert_array_equal(got.paths[: len(tr), i, j], col)
         assert got.time[i] == tr.t[-1]
 
 

@@ -89,9 +89,7 @@ def signed_distance_local(lx: float, ly: float, a: float, b: float, newton_stop:
     """Signed distance (negative inside) and the unit outward normal at the closest boundary point,
     in the ellipse's frame: the per-element ``eberly._signed_distance_parts_numpy`` (bit for bit).
 
-    The compiled kernels' distance. The scalar twin (``scalar.field._zone_distance``) takes the
-    same closest point but finishes with ``math.hypot`` (correctly rounded) where numpy takes
-    √(Δx² + Δy²), so the two differ in the last bit: one closest point, two finishes.
+    The compiled kernels' distance, and the scalar twin's (``scalar.field.zone_distance``).
     """
     x0 = abs(lx)
     y0 = abs(ly)

@@ -13,16 +13,15 @@ import cmath
 import math
 
 from ispace_viz.core.scalar.field import PRUNE_MARGIN_M, boundary_distance
-from ispace_viz.core.scalar.robot import tricycle_step_scalar
+from ispace_viz.core.scalar.robot import hypot_c, tricycle_step_scalar
 
 _HALF_PI = 0.5 * math.pi
 
 
-def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, phi: float, v: float, rate: float,
-                            d2: float = math.inf, n2x: float = 0.0, n2y: float = 0.0) -> float:
+def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, ex: float, ey: float, v: float,
+                            rate: float, d2: float = math.inf, n2x: float = 0.0, n2y: float = 0.0) -> float:
     """Twin of :func:`ispace_viz.core.control.guard.barrier_steering` for one robot and its two closest boundaries
-    (d2 = +inf, n₂ = 0: a second boundary that asks nothing)."""
-    ex, ey = math.cos(phi), math.sin(phi)
+    (d2 = +inf, n₂ = 0: a second boundary that asks nothing); (ex, ey) = (cos φ, sin φ) of the heading."""
     approach = -v * (nx * ex + ny * ey)
     allowed = rate * max(d, 0.0)
     cmax = allowed / approach if approach > 0 else math.inf
@@ -37,10 +36,11 @@ def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, phi: f
     return away * math.acos(min(max(cmax, 0.0), 1.0))
 
 
-def verify_step_scalar(theta: float, x: float, y: float, phi: float, v: float, wheelbase: float, h: float,
-                       rate: float, d1: float, n1x: float, n1y: float, zones, walls) -> float:
+def verify_step_scalar(theta: float, x: float, y: float, phi: float, ex: float, ey: float, v: float, wheelbase: float,
+                       h: float, rate: float, d1: float, n1x: float, n1y: float, zones, walls) -> float:
     """Twin of :func:`ispace_viz.core.control.guard.verify_step` for one robot: the exact arc of
-    (v, θ) over h (:func:`tricycle_step_scalar`) checked against every boundary within reach.
+    (v, θ) over h (:func:`tricycle_step_scalar`) checked against every boundary within reach
+    ((ex, ey) = (cos φ, sin φ)).
 
     A zone whose bound |p − o| − a is already beyond the reach |v|h (with the rounding allowance
     ``PRUNE_MARGIN_M``) cannot be within it (d ≥ |p − o| − a), so its distance is not computed (the
@@ -59,7 +59,6 @@ def verify_step_scalar(theta: float, x: float, y: float, phi: float, v: float, w
                 continue
         d0 = boundary_distance(k, x, y, zones, walls)
         if d0 < reach and boundary_distance(k, x1, y1, zones, walls) < keep * d0:
-            ex, ey = math.cos(phi), math.sin(phi)
             return (1.0 if n1y * ex - n1x * ey >= 0 else -1.0) * _HALF_PI
     return theta
 
@@ -73,8 +72,8 @@ def saddle_escape_scalar(px: float, py: float, goal: complex, rx: float, ry: flo
     (x₀, y₀, x₁, …) and κ. Returns (ρ_x, ρ_y, J00, J01, J10, J11) of the guarded direction field ρ_des.
     """
     dx, dy = px - goal.real, py - goal.imag
-    rg = math.hypot(dx, dy)
-    mag = math.hypot(rx, ry)
+    rg = hypot_c(dx, dy)
+    mag = hypot_c(rx, ry)
     ua = 1.0 - 2.0 * (mag * rg) / ratio
     if not (ua > -1.0 and rg > 0):
         return rx, ry, j00, j01, j10, j11

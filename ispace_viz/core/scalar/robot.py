@@ -1,4 +1,4 @@
-"""Scalar twins of the tricycle's kinematics and of the angle wrap (Python floats; docs/maths.md §Robot)."""
+"""Scalar twins of the tricycle's kinematics, the angle wrap and np.hypot (Python floats; docs/maths.md §Robot)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,13 @@ from ispace_viz.core.control.robot import STRAIGHT_EPS
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
+
+
+def hypot_c(x: float, y: float) -> float:
+    """√(x² + y²) as the C library's hypot computes it: numpy's ``np.hypot`` (the vectorized reference),
+    CPython's ``abs(complex)`` and numba's ``math.hypot`` and ``abs`` all call it, while CPython's own
+    ``math.hypot`` rounds differently in the last bit (so the step would not be the same compiled)."""
+    return abs(complex(x, y))
 
 
 def wrap_scalar(angle: float) -> float:
@@ -31,4 +38,4 @@ def tricycle_step_scalar(x: float, y: float, phi: float, v: float, theta: float,
 
 
 #: The functions the compiled step calls (:mod:`ispace_viz.core.run.compiled`).
-STEP_FUNCTIONS = (wrap_scalar, tricycle_step_scalar)
+STEP_FUNCTIONS = (hypot_c, wrap_scalar, tricycle_step_scalar)

@@ -51,7 +51,7 @@ from ispace_viz.core.scalar.field import (  # noqa: F401 - re-exported: the fiel
     field_sample,
 )
 from ispace_viz.core.scalar.guard import barrier_steering_scalar, saddle_escape_scalar, verify_step_scalar
-from ispace_viz.core.scalar.robot import tricycle_step_scalar, wrap_scalar  # noqa: F401 - re-exported
+from ispace_viz.core.scalar.robot import hypot_c, tricycle_step_scalar, wrap_scalar  # noqa: F401 - re-exported
 from ispace_viz.core.world import Scene
 
 _PI = math.pi
@@ -159,7 +159,8 @@ def control_at(x: float, y: float, phi: float, beta_prev: float, goal: complex, 
     den = r2 if r2 > 0 else _INF
     gx = (rx * j10 - ry * j00) / den
     gy = (rx * j11 - ry * j01) / den
-    S = gx * math.cos(phi) + gy * math.sin(phi)
+    ex, ey = math.cos(phi), math.sin(phi)
+    S = gx * ex + gy * ey
     L = ctl[C_WHEELBASE]
     if ctl[C_PAPER]:
         sw = _sign(sigma)
@@ -173,7 +174,7 @@ def control_at(x: float, y: float, phi: float, beta_prev: float, goal: complex, 
     if slowdown <= 0:
         vmag = speed
     else:
-        dist = math.hypot(x - ctl[C_GOAL_X], y - ctl[C_GOAL_Y])
+        dist = hypot_c(x - ctl[C_GOAL_X], y - ctl[C_GOAL_Y])
         frac = dist / slowdown
         frac = 0.0 if 0.0 > frac else (1.0 if 1.0 < frac else frac)
         floor = speed if speed < ctl[C_MIN_SPEED] else ctl[C_MIN_SPEED]
@@ -185,10 +186,10 @@ def control_at(x: float, y: float, phi: float, beta_prev: float, goal: complex, 
         theta = -_HALF_PI if -_HALF_PI > theta else (_HALF_PI if _HALF_PI < theta else theta)
         if k1 >= 0:
             rate = ctl[C_RATE]
-            theta = barrier_steering_scalar(theta, d1, n1x, n1y, phi, v, rate, d2, n2x, n2y)
+            theta = barrier_steering_scalar(theta, d1, n1x, n1y, ex, ey, v, rate, d2, n2x, n2y)
             h = ctl[C_STEP]
             if h > 0:
-                theta = verify_step_scalar(theta, x, y, phi, v, L, h, rate, d1, n1x, n1y, zones, walls)
+                theta = verify_step_scalar(theta, x, y, phi, ex, ey, v, L, h, rate, d1, n1x, n1y, zones, walls)
     return theta, v, sigma, beta, phi_rho, S, s
 
 
@@ -200,7 +201,7 @@ def end_code_scalar(rules: EpisodeRules, x: float, y: float, t: float) -> int:
 def end_code_at(x: float, y: float, t: float, goal_x: float, goal_y: float, tolerance: float, width: float,
                 depth: float, t_end: float) -> int:
     """The run rules after a step to (x, y) at time t: goal, else left the room, else timeout, else running."""
-    if math.hypot(x - goal_x, y - goal_y) <= tolerance:
+    if hypot_c(x - goal_x, y - goal_y) <= tolerance:
         return GOAL
     if not (0.0 <= x <= width and 0.0 <= y <= depth):
         return LEFT_ROOM
