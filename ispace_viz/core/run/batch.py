@@ -2,8 +2,10 @@
 
 :func:`rollout` is an :class:`~ispace_viz.core.run.engine.Episode` of N robots under the sliding-mode
 law: the same run rules, time grid and maths as the single-robot run (one robot runs on the scalar
-twins, exactly as :class:`~ispace_viz.core.run.sim.Simulation`). The engine keeps the state arrays
-compact (only running robots), so a robot that stopped costs nothing.
+twins, exactly as :class:`~ispace_viz.core.run.sim.Simulation`). With numba the robots run on that
+same step compiled (:mod:`ispace_viz.core.run.compiled`, both cores); without it (or in
+``kernels.numpy_only()``) on the numpy engine, which keeps the state arrays compact (only running
+robots), so a robot that stopped costs nothing on either.
 """
 
 from __future__ import annotations

@@ -81,6 +81,21 @@ def _drop_stale_cache() -> None:
         pass
 
 
+def preload() -> bool:
+    """Load (or on a fresh install compile, ~10 s of CPU) the compiled rollout now, e.g. on a background
+    thread at start-up, so that the first sweep or Map does not wait for it. False without numba."""
+    if not kernels.enabled():
+        return False
+    e, z = np.empty(0), np.empty(0, complex)
+    tables = StepTables(0j, 0.0, e, z, e, e, np.zeros(14))
+    n = np.empty(0)
+    _module().rollout_kernel(0, 1, 0, 0.0, 0, 0, 0.01, 1, np.zeros(6), *tables.field_args(), tables.saddles, tables.ctl,
+                             n, n, n, n, np.empty(0, np.int8), np.empty(0, np.int64), n, n, n, np.empty((1, 1, 3)),
+                             False)
+    clearance(tables, n, n)
+    return True
+
+
 class StepTables(NamedTuple):
     """The step's constants as the compiled kernel reads them: the field's tables as arrays
     (:meth:`ScalarField.arrays`) and the controller's as a float array (:attr:`ScalarController.table`)."""

@@ -75,7 +75,8 @@ class SlidingController:
     """The sliding-mode law (eq 11–19) on a scene's harmonic field, as an engine controller.
 
     Calling it is :func:`control_step`; :meth:`scalar` is its one-robot twin on Python floats
-    (a non-generic pose falls back to :func:`control_step` for that step).
+    (a non-generic pose falls back to :func:`control_step` for that step), and :attr:`compiled`
+    the twin's constants for the compiled rollout of many robots (:mod:`ispace_viz.core.run.compiled`).
     """
 
     def __init__(self, scene: Scene, field: NavigationField | None = None) -> None:

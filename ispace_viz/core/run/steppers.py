@@ -1,8 +1,9 @@
-"""How an :class:`~ispace_viz.core.run.engine.Episode` steps its robots: one interface, two steppers.
+"""How an :class:`~ispace_viz.core.run.engine.Episode` steps its robots: one interface, three steppers.
 
 :class:`ScalarStepper` runs one robot whose controller has a scalar twin on Python floats (~15×
 numpy's speed at N = 1); :class:`VectorStepper` runs any number of robots on arrays, keeping only
-the running ones. Both take ``ep.substeps`` integration steps per step of dt (docs/maths.md,
+the running ones (the reference); :class:`ispace_viz.core.run.compiled.CompiledStepper` runs many
+robots on the scalar twin's step compiled. Both take ``ep.substeps`` integration steps per step of dt (docs/maths.md,
 "Discrete time"), record one row per dt, count every integration step's clearance and path
 length, and end robots by the same rules. The episode owns the shared state (end codes, times,
 final poses, the time grid); a stepper owns its record and the running state.
