@@ -26,7 +26,10 @@ WORKER = r"""
 import json, sys, time
 from dataclasses import replace
 from benchmarks.scenes import shipped
-from ispace_viz.core.run.batch import rollout, start_grid
+try:
+    from ispace_viz.core.run.batch import rollout, start_grid
+except ImportError:  # checkouts before the core's subpackages (6c555df)
+    from ispace_viz.core.batch import rollout, start_grid
 from ispace_viz.scene import load_scene
 
 def batch_job():
@@ -44,7 +47,10 @@ def map_sweep_job():
     return go
 
 def map_gui_job():
-    from ispace_viz.app.lab.outcome_map import map_outcomes
+    try:
+        from ispace_viz.app.lab.outcome_map import map_outcomes
+    except ImportError:
+        from ispace_viz.app.outcome_map import map_outcomes
     scene = load_scene("scenes/two_ellipses_passage.toml").scene
     return lambda: map_outcomes(scene, 12, 4).result.robot_steps
 

@@ -88,7 +88,8 @@ def test_rollout_runs_on_the_compiled_stepper_and_numpy_only_on_the_reference():
     ctl = SlidingController(scene)
     starts = start_grid(scene, 4, 2).starts
     assert isinstance(Episode(scene, ctl, starts, "outcome")._stepper, compiled.CompiledStepper)
-    assert isinstance(Episode(scene, ctl, starts, "trajectory")._stepper, VectorStepper)
+    assert isinstance(Episode(scene, ctl, starts, "trajectory")._stepper, compiled.CompiledStepper)
+    assert isinstance(Episode(scene, lambda *a: ctl(*a), starts, "outcome")._stepper, VectorStepper)  # no twin
     with kernels.numpy_only():
         assert isinstance(Episode(scene, ctl, starts, "outcome")._stepper, VectorStepper)
 
@@ -172,3 +173,33 @@ def test_compiled_rollout_reports_progress_and_cancels():
     with pytest.raises(Cancelled):
         ep.advance(100)
     assert np.all(ep.end_code == RUNNING) and ep.steps_taken == 150  # stopped at the next check, every 50 steps
+
+
+def test_compiled_trajectories_are_the_scalar_twins_records():
+    """Several robots recording every column (the learner's sliding-mode teacher runs this way): each
+    Trajectory is the one-robot scalar run's record, row for row and bit for bit, its final row too."""
+    from ispace_viz.core.run.engine import run_episodes
+    from ispace_viz.core.run.record import Trajectory
+    from ispace_viz.core.run.sim import run
+
+    scene = load_scene(scene_path("cluttered_room")).scene
+    scene = replace(scene, sim=replace(scene.sim, duration=8.0))
+    field = scene.build_field()
+    starts = start_grid(scene, 3, 2, field).starts
+    kernels.use_for(kernels.MIN_POINTS)
+    ctl = SlidingController(scene, field)
+    assert isinstance(Episode(scene, ctl, starts, "trajectory")._stepper, compiled.CompiledStepper)
+    got = run_episodes(scene, ctl, starts)
+    for (x, y, h), tr in zip(starts, got, strict=True):
+        want = run(scene.with_start(x, y, h), field)
+        assert tr.end_reason == want.end_reason and len(tr) == len(want)
+        for k in Trajectory.ARRAYS:
+            np.testing.assert_array_equal(getattr(tr, k), getattr(want, k), err_msg=k)
+    assert {t.end_reason for t in got} == {"goal", "timeout"}
+    with kernels.numpy_only():  # and the numpy engine's records agree with them
+        ref = run_episodes(scene, ctl, starts)
+    for tr, rt in zip(got, ref, strict=True):
+        assert len(tr) == len(rt) and tr.end_reason == rt.end_reason
+        for k in ("x", "y", "phi", "clearance"):
+            np.testing.assert_allclose(getattr(tr, k), getattr(rt, k), rtol=0, atol=PATH_ATOL, err_msg=k)
+        np.testing.assert_array_equal(tr.zone1, rt.zone1)

@@ -17,7 +17,7 @@ import numba
 from numba.extending import overload, register_jitable
 
 from ispace_viz.core.backend import _numba_elements  # noqa: F401 - registers the element functions with numba
-from ispace_viz.core.rules import RUNNING
+from ispace_viz.core.rules import NO_ZONE_CLEARANCE, RUNNING
 from ispace_viz.core.scalar import field as _field
 from ispace_viz.core.scalar import guard as _guard
 from ispace_viz.core.scalar import robot as _robot
@@ -47,7 +47,7 @@ def _boundary_field_compiled(k, z, goal, fields):
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, delta, zones, fields, walls, saddles,
-                   ctl, x, y, phi, beta, code, steps, end_time, plen, minc, paths, record_paths):
+                   ctl, x, y, phi, beta, code, steps, end_time, plen, minc, paths, record_paths, rows, record_rows):
     """Advance robots first, first + stride, … by up to n_steps steps of dt each (in place).
 
     Each step is the engine's (steppers.VectorStepper): the controls at the recorded state
@@ -55,8 +55,10 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
     after the first with its own controls; the smallest d₁ of every state controlled so far goes
     into ``minc``, the length of every arc into ``plen``; after the step the run rules
     (:func:`end_code_at`) at t = t0 + k·dt. ``rules``: (goal x, goal y, tolerance, W, D, t_end).
-    Rows s0 + 1, … of ``paths`` (T+1, N, 3) get the poses when ``record_paths``. Returns the
-    robot-steps taken.
+    Rows s0 + 1, … of ``paths`` (T+1, N, 3) get the poses when ``record_paths``; rows 0, … of
+    ``rows`` (n_steps, N, 14) the record's columns (``Trajectory.ARRAYS``: t, pose, θ, v, σ, β, φ_ρ,
+    S, clearance, zone1, zone2, λ of the state the step starts from) when ``record_rows``. Returns
+    the robot-steps taken.
     """
     L = ctl[C_WHEELBASE]
     h = dt / nsub
@@ -75,6 +77,12 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
             d1 = st[6][6]
             if d1 < mc:
                 mc = d1
+            if record_rows:
+                row = rows[taken, i]
+                row[0], row[1], row[2], row[3] = t0 + k * dt, xi, yi, pi
+                row[4], row[5], row[6], row[7], row[8], row[9] = st[0], st[1], st[2], st[3], st[4], st[5]
+                row[10] = d1 if math.isfinite(d1) else NO_ZONE_CLEARANCE
+                row[11], row[12], row[13] = st[6][8], st[6][9], st[6][10]
             bi = st[3]
             x1, y1, pi = tricycle_step_scalar(xi, yi, pi, st[1], st[0], L, h)
             pl += math.hypot(x1 - xi, y1 - yi)

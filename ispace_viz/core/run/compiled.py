@@ -8,9 +8,9 @@ robots × steps × integration steps with the GIL released, on every core (robot
 the threads of :mod:`ispace_viz.core.backend.parallel`; each robot is independent, so no result
 depends on the number of threads). The numpy engine (:class:`~ispace_viz.core.run.steppers.VectorStepper`)
 stays the reference it is tested against (tests/core/test_compiled.py) and the fallback: without
-numba, with ``ISPACE_VIZ_KERNELS=numpy`` or inside ``kernels.numpy_only()``, and for records this
-stepper does not keep (per-step trajectories) or controllers without a compiled twin (walkers,
-learned guides).
+numba, with ``ISPACE_VIZ_KERNELS=numpy`` or inside ``kernels.numpy_only()``, for small work (a few
+robots for a short time: :func:`~ispace_viz.core.backend.kernels.use_for`) and for controllers
+without a compiled twin (walkers, learned guides, the teachers' styles).
 
 numba compiles the kernel once per machine and caches it on disk (``cache=True``). Its cache is
 keyed to the kernel's own file only (numba issue 1833), so :func:`_module` drops the cached kernel
@@ -27,7 +27,10 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ispace_viz.core.backend import kernels, parallel
+from ispace_viz.core.field.navigation import FieldSample
 from ispace_viz.core.rules import RUNNING, EpisodeRules
+from ispace_viz.core.run.controls import Controls
+from ispace_viz.core.run.record import Trajectory, final_row
 from ispace_viz.core.scalar.field import ScalarField
 from ispace_viz.core.scalar.step import ScalarController
 
@@ -36,6 +39,9 @@ Array = np.ndarray
 #: The episode that owns a stepper (:class:`ispace_viz.core.run.engine.Episode`; not imported: it imports
 #: this module).
 Episode = Any
+
+#: The records this stepper keeps (every one of the engine's).
+RECORDS = ("trajectory", "paths", "outcome")
 
 #: Robots below this run on one thread (a thread hand-off costs more than their steps).
 SPLIT_ROBOTS = 16
@@ -91,7 +97,7 @@ def preload() -> bool:
     n = np.empty(0)
     _module().rollout_kernel(0, 1, 0, 0.0, 0, 0, 0.01, 1, np.zeros(6), *tables.field_args(), tables.saddles, tables.ctl,
                              n, n, n, n, np.empty(0, np.int8), np.empty(0, np.int64), n, n, n, np.empty((1, 1, 3)),
-                             False)
+                             False, np.empty((1, 1, 14)), False)
     clearance(tables, n, n)
     return True
 
@@ -118,9 +124,9 @@ class StepTables(NamedTuple):
 
 def usable(controller: object, record: str, work: int) -> bool:
     """Whether an episode steps on the compiled kernel: a controller with a compiled twin
-    (``controller.compiled``), a record this stepper keeps, and work the compiled kernels take
+    (``controller.compiled``), any record, and work the compiled kernels take
     (:func:`ispace_viz.core.backend.kernels.use_for`: numba importable and not switched off)."""
-    return record in ("outcome", "paths") and hasattr(controller, "compiled") and kernels.use_for(work)
+    return record in RECORDS and hasattr(controller, "compiled") and kernels.use_for(work)
 
 
 def controls(tables: StepTables, x: Array, y: Array, phi: Array, beta: Array) -> Array:
@@ -131,6 +137,15 @@ def controls(tables: StepTables, x: Array, y: Array, phi: Array, beta: Array) ->
     _module().controls_kernel(f(x, float), f(y, float), f(phi, float), f(beta, float), *tables.field_args(),
                               tables.saddles, tables.ctl, out)
     return out
+
+
+def controls_of_table(out: Array) -> Controls:
+    """The engine's :class:`Controls` (with the field sample) of :func:`controls`'s rows."""
+    k1, k2 = out[:, 14].astype(np.intp), out[:, 15].astype(np.intp)
+    sample = FieldSample(out[:, 6:8].copy(), out[:, 8:12].reshape(-1, 2, 2).copy(), out[:, 12].copy(),
+                         out[:, 13].copy(), k1, k2, out[:, 16].copy(), out[:, 17] != 0, out[:, 18:20].copy(),
+                         out[:, 20:22].copy())
+    return Controls(*(out[:, j].copy() for j in range(6)), out[:, 16].copy(), sample)
 
 
 def clearance(tables: StepTables, x: Array, y: Array) -> Array:
@@ -152,6 +167,7 @@ class CompiledStepper:
         self._beta = np.zeros(n)
         self._minc = np.full(n, np.inf)  # smallest d₁ of the states controlled so far
         self._paths = None
+        self._rows: list[tuple[Array, Array]] = []  # (rows (chunk, N, 14), each robot's steps in it) per stretch
         if ep.record == "paths":
             self._paths = np.empty((ep.rules.max_steps + 1, n, 3))
             self._paths[0] = ep.starts
@@ -176,19 +192,24 @@ class CompiledStepper:
         nsub = int(ep.substeps)
         mod = _module()
         paths = self._paths if self._paths is not None else np.empty((1, 1, 3))
+        keep_rows = ep.record == "trajectory"
         taken = 0
         while taken < n_steps and np.any(ep.end_code == RUNNING):
             ep._tick()
             chunk = min(n_steps - taken, ep.progress_every - ep.steps_taken % ep.progress_every)
             before = ep.steps.copy()
             n = ep.n
+            rows = np.empty((chunk, n, 14) if keep_rows else (1, 1, 14))
             stride = min(parallel.workers(), n) if n >= SPLIT_ROBOTS else 1
             args = (chunk, float(ep._t0), int(ep._k), int(ep.steps_taken), float(rules.dt), nsub, rule_args,
                     *tables.field_args(), tables.saddles, tables.ctl, self._x, self._y, self._phi, self._beta,
-                    ep.end_code, ep.steps, ep.end_time, ep.path_length, self._minc, paths, self._paths is not None)
+                    ep.end_code, ep.steps, ep.end_time, ep.path_length, self._minc, paths, self._paths is not None,
+                    rows, keep_rows)
             parts = parallel.map_chunks(lambda j, _, stride=stride, args=args: mod.rollout_kernel(j, stride, *args),
                                         [(j, j + 1) for j in range(stride)])
             ran = int(np.max(ep.steps - before))
+            if keep_rows:
+                self._rows.append((rows, ep.steps - before))
             ep._k += ran
             ep.steps_taken += ran
             ep.robot_steps += int(sum(parts))
@@ -205,8 +226,20 @@ class CompiledStepper:
     def live_record(self):
         raise ValueError("live_record is a one-robot episode's record (it runs on the scalar stepper)")
 
-    def trajectories(self):
-        raise ValueError("trajectories need record='trajectory' (the numpy stepper keeps it)")
+    def trajectories(self) -> list[Trajectory]:
+        ep = self.ep
+        if ep.record != "trajectory":
+            raise ValueError("trajectories need record='trajectory'")
+        pose = self.pose()
+        fin = controls_of_table(controls(ep.controller.compiled, self._x, self._y, self._phi, self._beta))
+        out = []
+        for i in range(ep.n):
+            steps = np.concatenate([rows[:m[i], i] for rows, m in self._rows] + [np.zeros((0, 14))])
+            row = final_row(float(ep.end_time[i]), pose[i], fin, i)
+            d = {k: np.append(steps[:, j], row[k]) for j, k in enumerate(Trajectory.ARRAYS)}
+            d["zone1"], d["zone2"] = d["zone1"].astype(int), d["zone2"].astype(int)
+            out.append(Trajectory.from_dict(d, ep.end_reason(i)))
+        return out
 
     def paths(self) -> Array | None:
         if self._paths is None:
