@@ -21,7 +21,7 @@ from tests.conftest import PATH_ATOL, SCENES, scene_path
 from tests.core.hard_starts import hard_starts, random_scene
 from tests.core.test_fast import _close, _poses
 
-pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="numba not installed (numpy path only)")
+pytestmark = pytest.mark.skipif(not kernels.enabled(), reason="compiled kernels off (numba missing or ISPACE_VIZ_KERNELS=numpy)")
 
 #: Shipped scenes without walkers (a walker scene's robot steps among moving zones: numpy engine).
 STATIC = [p for p in SCENES if not load_scene(p).scene.walkers]
