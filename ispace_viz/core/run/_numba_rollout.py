@@ -23,7 +23,7 @@ from ispace_viz.core.scalar import guard as _guard
 from ispace_viz.core.scalar import robot as _robot
 from ispace_viz.core.scalar import step as _step
 from ispace_viz.core.scalar.field import boundary_field_exact, field_sample
-from ispace_viz.core.scalar.robot import tricycle_step_scalar
+from ispace_viz.core.scalar.robot import arc_step
 from ispace_viz.core.scalar.step import C_WHEELBASE, control_at, end_code_at
 
 for _fn in (*_field.STEP_FUNCTIONS, *_guard.STEP_FUNCTIONS, *_robot.STEP_FUNCTIONS, *_step.STEP_FUNCTIONS):
@@ -51,7 +51,8 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
     """Advance robots first, first + stride, … by up to n_steps steps of dt each (in place).
 
     Each step is the engine's (steppers.VectorStepper): the controls at the recorded state
-    (:func:`control_at`), then ``nsub`` integration steps of h = dt/nsub along the exact arc, each
+    (:func:`control_at`), then ``nsub`` integration steps of h = dt/nsub along the exact arc
+    (:func:`arc_step`, the scalar twin's tricycle_step_scalar), each
     after the first with its own controls; the smallest d₁ of every state controlled so far goes
     into ``minc``, the length of every arc into ``plen``; after the step the run rules
     (:func:`end_code_at`) at t = t0 + k·dt. ``rules``: (goal x, goal y, tolerance, W, D, t_end).
@@ -69,11 +70,12 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
             continue
         xi, yi, pi, bi = x[i], y[i], phi[i], beta[i]
         mc, pl = minc[i], plen[i]
+        ci, si = math.cos(pi), math.sin(pi)  # carried from arc to arc (the same values as recomputed)
         k = k0
         c = RUNNING
         taken = 0
         while taken < n_steps and c == RUNNING:
-            st = control_at(xi, yi, pi, bi, goal, delta, zones, fields, walls, saddles, ctl)
+            st = control_at(xi, yi, pi, ci, si, bi, goal, delta, zones, fields, walls, saddles, ctl)
             d1 = st[6][6]
             if d1 < mc:
                 mc = d1
@@ -84,16 +86,16 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
                 row[10] = d1 if math.isfinite(d1) else NO_ZONE_CLEARANCE
                 row[11], row[12], row[13] = st[6][8], st[6][9], st[6][10]
             bi = st[3]
-            x1, y1, pi = tricycle_step_scalar(xi, yi, pi, st[1], st[0], L, h)
+            x1, y1, pi, ci, si = arc_step(xi, yi, pi, ci, si, st[1], st[0], L, h)
             pl += math.hypot(x1 - xi, y1 - yi)
             xi, yi = x1, y1
             for _ in range(1, nsub):
-                sj = control_at(xi, yi, pi, bi, goal, delta, zones, fields, walls, saddles, ctl)
+                sj = control_at(xi, yi, pi, ci, si, bi, goal, delta, zones, fields, walls, saddles, ctl)
                 d1 = sj[6][6]
                 if d1 < mc:
                     mc = d1
                 bi = sj[3]
-                x1, y1, pi = tricycle_step_scalar(xi, yi, pi, sj[1], sj[0], L, h)
+                x1, y1, pi, ci, si = arc_step(xi, yi, pi, ci, si, sj[1], sj[0], L, h)
                 pl += math.hypot(x1 - xi, y1 - yi)
                 xi, yi = x1, y1
             k += 1
@@ -125,7 +127,8 @@ def controls_kernel(x, y, phi, beta, goal, delta, zones, fields, walls, saddles,
     """The step's controls and field sample at N states: out (N, 23) = (θ, v, σ, β, φ_ρ, S, the 16 values
     of the sample, 0) per row (:func:`control_at`; the per-step equivalence tests read it)."""
     for i in range(x.shape[0]):
-        st = control_at(x[i], y[i], phi[i], beta[i], goal, delta, zones, fields, walls, saddles, ctl)
+        st = control_at(x[i], y[i], phi[i], math.cos(phi[i]), math.sin(phi[i]), beta[i], goal, delta, zones, fields,
+                        walls, saddles, ctl)
         out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4], out[i, 5] = st[0], st[1], st[2], st[3], st[4], st[5]
         s = st[6]
         out[i, 6], out[i, 7], out[i, 8], out[i, 9], out[i, 10], out[i, 11] = s[0], s[1], s[2], s[3], s[4], s[5]

@@ -13,7 +13,7 @@ import cmath
 import math
 
 from ispace_viz.core.scalar.field import PRUNE_MARGIN_M, boundary_distance
-from ispace_viz.core.scalar.robot import hypot_c, tricycle_step_scalar
+from ispace_viz.core.scalar.robot import arc_step, hypot_c
 
 _HALF_PI = 0.5 * math.pi
 
@@ -39,7 +39,7 @@ def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, ex: fl
 def verify_step_scalar(theta: float, x: float, y: float, phi: float, ex: float, ey: float, v: float, wheelbase: float,
                        h: float, rate: float, d1: float, n1x: float, n1y: float, zones, walls) -> float:
     """Twin of :func:`ispace_viz.core.control.guard.verify_step` for one robot: the exact arc of
-    (v, θ) over h (:func:`tricycle_step_scalar`) checked against every boundary within reach
+    (v, θ) over h (:func:`~ispace_viz.core.scalar.robot.arc_step`) checked against every boundary within reach
     ((ex, ey) = (cos φ, sin φ)).
 
     A zone whose bound |p − o| − a is already beyond the reach |v|h (with the rounding allowance
@@ -49,7 +49,7 @@ def verify_step_scalar(theta: float, x: float, y: float, phi: float, ex: float, 
     reach = abs(v) * h
     if not d1 < reach:
         return theta
-    x1, y1, _ = tricycle_step_scalar(x, y, phi, v, theta, wheelbase, h)
+    x1, y1, _, _, _ = arc_step(x, y, phi, ex, ey, v, theta, wheelbase, h)
     keep = 1.0 - rate * h
     K = len(zones) // 6
     for k in range(K + len(walls) // 3):

@@ -27,15 +27,24 @@ def tricycle_step_scalar(x: float, y: float, phi: float, v: float, theta: float,
                          dt: float) -> tuple[float, float, float]:
     """Exact constant-(v, θ) arc over dt (twin of :func:`ispace_viz.core.control.robot.tricycle_step`;
     docs/maths.md §Robot)."""
+    x1, y1, phi1, _, _ = arc_step(x, y, phi, math.cos(phi), math.sin(phi), v, theta, wheelbase, dt)
+    return x1, y1, phi1
+
+
+def arc_step(x: float, y: float, phi: float, cos_phi: float, sin_phi: float, v: float, theta: float,
+             wheelbase: float, dt: float) -> tuple[float, float, float, float, float]:
+    """:func:`tricycle_step_scalar` given cos φ and sin φ, returning cos φ₁ and sin φ₁ too:
+    (x₁, y₁, φ₁, cos φ₁, sin φ₁) (the compiled rollout carries them into the next step)."""
     u = v * math.cos(theta)
     omega = v * math.sin(theta) / wheelbase
     dphi = omega * dt
     phi1 = phi + dphi
+    c1, s1 = math.cos(phi1), math.sin(phi1)
     if abs(dphi) < STRAIGHT_EPS:
-        return x + u * dt * math.cos(phi), y + u * dt * math.sin(phi), phi1
+        return x + u * dt * cos_phi, y + u * dt * sin_phi, phi1, c1, s1
     r = u / omega
-    return x + r * (math.sin(phi1) - math.sin(phi)), y - r * (math.cos(phi1) - math.cos(phi)), phi1
+    return x + r * (s1 - sin_phi), y - r * (c1 - cos_phi), phi1, c1, s1
 
 
 #: The functions the compiled step calls (:mod:`ispace_viz.core.run.compiled`).
-STEP_FUNCTIONS = (hypot_c, wrap_scalar, tricycle_step_scalar)
+STEP_FUNCTIONS = (hypot_c, wrap_scalar, tricycle_step_scalar, arc_step)

@@ -114,8 +114,9 @@ class ScalarController:
     def control_step(self, sf: ScalarField, x: float, y: float, phi: float, beta_prev: float) -> ScalarStep:
         """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose (:func:`control_at`)."""
         try:
-            th, v, sigma, beta, phi_rho, S, s = control_at(x, y, phi, beta_prev, sf.goal, sf.delta, sf.zones,
-                                                           sf.fields, sf.walls, sf.saddles, self.table)
+            th, v, sigma, beta, phi_rho, S, s = control_at(x, y, phi, math.cos(phi), math.sin(phi), beta_prev,
+                                                           sf.goal, sf.delta, sf.zones, sf.fields, sf.walls,
+                                                           sf.saddles, self.table)
         except ZeroDivisionError as e:
             raise FastPathUnavailable("a focal point, an ellipse centre or the goal") from e
         return ScalarStep(th, v, sigma, beta, phi_rho, S, ScalarSample(*s))
@@ -126,10 +127,10 @@ class ScalarController:
  C_GUARD, C_RATE, C_ESCAPE, C_STEP) = range(14)
 
 
-def control_at(x: float, y: float, phi: float, beta_prev: float, goal: complex, delta: float, zones, fields_,
-               walls, saddles, ctl) -> tuple:
-    """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose:
-    (θ, v, σ, β, φ_ρ, S, the field sample's values).
+def control_at(x: float, y: float, phi: float, ex: float, ey: float, beta_prev: float, goal: complex, delta: float,
+               zones, fields_, walls, saddles, ctl) -> tuple:
+    """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose, (ex, ey) =
+    (cos φ, sin φ): (θ, v, σ, β, φ_ρ, S, the field sample's values).
 
     Twin of :func:`ispace_viz.core.run.sim.control_step` (fold, sliding_surface,
     path_curvature_term, steering_angle and speed_profile written inline, in their order; the
@@ -159,7 +160,6 @@ def control_at(x: float, y: float, phi: float, beta_prev: float, goal: complex, 
     den = r2 if r2 > 0 else _INF
     gx = (rx * j10 - ry * j00) / den
     gy = (rx * j11 - ry * j01) / den
-    ex, ey = math.cos(phi), math.sin(phi)
     S = gx * ex + gy * ey
     L = ctl[C_WHEELBASE]
     if ctl[C_PAPER]:
