@@ -17,6 +17,7 @@ import numpy as np
 from ispace_viz.core.control.law import integration_substeps, sliding_mode_law, speed_profile
 from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.rules import max_steps_of
+from ispace_viz.core.run.compiled import StepTables
 from ispace_viz.core.run.engine import Controller, Controls, Episode
 from ispace_viz.core.run.metrics import heading_total_variation, reaching, run_metrics, summarize, switch_count
 from ispace_viz.core.run.record import LiveRecord, Trajectory
@@ -74,7 +75,8 @@ class SlidingController:
     """The sliding-mode law (eq 11–19) on a scene's harmonic field, as an engine controller.
 
     Calling it is :func:`control_step`; :meth:`scalar` is its one-robot twin on Python floats
-    (a non-generic pose falls back to :func:`control_step` for that step).
+    (a non-generic pose falls back to :func:`control_step` for that step), and :attr:`compiled`
+    the twin's constants for the compiled rollout of many robots (:mod:`ispace_viz.core.run.compiled`).
     """
 
     def __init__(self, scene: Scene, field: NavigationField | None = None) -> None:
@@ -89,6 +91,11 @@ class SlidingController:
     @cached_property
     def _twins(self) -> tuple[ScalarField, ScalarController]:
         return ScalarField.of(self.field), ScalarController.of(self.scene)
+
+    @cached_property
+    def compiled(self) -> StepTables:
+        """The scalar twin's constants as the compiled rollout reads them (:mod:`ispace_viz.core.run.compiled`)."""
+        return StepTables.of(*self._twins)
 
     def scalar(self, t: float, x: float, y: float, phi: float, beta: float) -> ScalarStep:
         sf, ctl = self._twins
