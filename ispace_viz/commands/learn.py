@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import replace
 from pathlib import Path
 
+from ispace_viz.api.learning import learn_config, learn_on
 from ispace_viz.commands.progress import ProgressReporter
 from ispace_viz.commands.tables import table, wrap
 from ispace_viz.jsonout import dumps
-from ispace_viz.learn.models import DEFAULT_MODELS, KINDS, LABELS, parse_models
-from ispace_viz.learn.pipeline import SCENE_KEYS, LearnConfig, config_from_scene, learn_scene, learn_styles
+from ispace_viz.learn.models import DEFAULT_MODELS, KINDS, LABELS
+from ispace_viz.learn.pipeline import SCENE_KEYS, LearnConfig, learn_styles
 from ispace_viz.learn.storage import save_result
 from ispace_viz.learn.teachers import TEACHERS
 from ispace_viz.scene import SceneError, load_scene
@@ -65,22 +65,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def build_config(args: argparse.Namespace, raw: dict, source: str) -> LearnConfig:
-    """Scene [learn] defaults, then the command-line options; bad values → SceneError."""
-    cfg = LearnConfig(**config_from_scene(raw.get("learn", {}), source))
+    """Scene [learn] defaults, then the command-line options; bad values → SceneError naming the option."""
     given = {f: getattr(args, opt) for opt, f in OPTIONS.items() if getattr(args, opt, None) is not None}
     if given.get("teacher") == "all":
         del given["teacher"]
     if args.safety:
         given["safety"] = True
     if getattr(args, "models", None) is not None:
-        try:
-            given["models"] = parse_models(args.models)
-        except ValueError as e:
-            raise SceneError("--models", "", str(e)) from None
-    cfg = replace(cfg, **given)
-    for key, msg in cfg.problems():
-        raise SceneError("--" + key.replace("_", "-"), "", msg)
-    return cfg
+        given["models"] = args.models
+    return learn_config(raw, source, given, name=lambda key: "--" + key.replace("_", "-"))
 
 
 def _f(v, fmt: str) -> str:
@@ -149,11 +142,9 @@ def main(args: argparse.Namespace) -> int:
     if args.teacher == "all":
         return _main_all(args, loaded.scene, cfg, line)
     try:
-        result = learn_scene(loaded.scene, cfg, progress=line)
-    except ValueError as e:
+        result = learn_on(loaded.scene, cfg, progress=line)  # the API's learning, as iv.learn
+    finally:
         line.close()
-        raise SceneError(loaded.scene.source, "", str(e)) from None
-    line.close()
     if args.out:
         try:
             save_result(result, args.out)

@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from pathlib import Path
 
-from ispace_viz.core.run.sim import run, summarize
+from ispace_viz.api.runs import run
 from ispace_viz.jsonout import dumps
 from ispace_viz.scene import SceneError, load_scene
 
@@ -41,24 +40,11 @@ def main(args: argparse.Namespace) -> int:
     for w in loaded.warnings:
         print(f"warning: {w}", file=sys.stderr)
     scene = loaded.scene
-    field = scene.build_field()
-    t0 = time.perf_counter()
-    extra: dict = {}
-    if scene.walkers:  # the robot among walkers: the field is rebuilt from their zones every step
-        from ispace_viz.learn.crowd_nav import walker_controller_for
-        from ispace_viz.learn.space import run_scene_walkers
-
-        traj, extra = run_scene_walkers(scene, make=walker_controller_for(scene))
-    else:
-        traj = run(scene, field)
-    wall = time.perf_counter() - t0
-    summary = summarize(traj, scene, field)
-    summary.update(extra)
-    summary["wall_seconds"] = wall
-    summary["steps_per_second"] = summary["steps"] / wall if wall > 0 else None
+    result = run(loaded)  # the API's run: the same code path as a notebook's iv.run(scene)
+    summary = result.summary
     if args.out:
         try:
-            traj.save(args.out)
+            result.save(args.out)
         except OSError as e:
             raise SceneError("--out", str(args.out), f"cannot write ({e.strerror or e})") from None
     if args.json:
@@ -78,11 +64,11 @@ def main(args: argparse.Namespace) -> int:
     else:
         print(f"reaching       {rt}  (bound {s['reaching_time_bound']:.3f} s, docs/maths.md §Sliding-mode tracking)")
     print(f"q              {', '.join(f'{q:.4f}' for q in s['q']) or '-'}   δ used {s['boundary_layer_used']:.3g} m")
-    if extra:
+    if "walkers" in s:  # the robot ran among walkers (learn.space.run_scene_walkers' keys)
         w = ", ".join(f"{'reached' if x['reached_goal'] else 'not reached'} / {x['min_distance']:.2f} m"
-                      for x in extra["walkers"])
-        print(f"walkers        predict {extra['predict']}: {'COLLISION' if extra['collision'] else 'no collision'}, "
-              f"min body distance {extra['min_distance']:.2f} m; each: {w}")
+                      for x in s["walkers"])
+        print(f"walkers        predict {s['predict']}: {'COLLISION' if s['collision'] else 'no collision'}, "
+              f"min body distance {s['min_distance']:.2f} m; each: {w}")
     print(f"speed          {s['steps_per_second']:.0f} steps/s")
     if args.out:
         print(f"saved          {args.out}")
