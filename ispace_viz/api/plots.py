@@ -87,7 +87,7 @@ def plot_sweep(result: SweepResult, ax: Any = None) -> Any:
     W, D = result.scene.scene.room
     img = ax.imshow(np.ma.masked_invalid(times.T), origin="lower", extent=(0, W, 0, D), cmap="viridis_r",
                     interpolation="nearest", zorder=0)
-    ax.figure.colorbar(img, ax=ax, shrink=0.8, label="median time to goal of the cell's headings (s)")
+    ax.figure.colorbar(img, ax=ax, shrink=0.8, label="median time to goal (s)")
     dx, dy = W / n, D / n
     for bad, color in ((np.nan_to_num(reached, nan=1.0) < 1, "black"), (np.nan_to_num(entered) > 0, "#dc2626")):
         for i, j in zip(*np.nonzero(bad), strict=True):
