@@ -183,8 +183,50 @@ def test_the_cited_headings_exist():
 @pytest.mark.slow
 def test_the_readme_numbers_come_from_the_docs_command():
     """A sample of the README's generated blocks equals a fresh run (scripts/docs_numbers.py --check;
-    timing lines aside): the `run` example and Compare's A/B lines."""
+    timing lines aside): the `run` example, Compare's A/B lines, the Map's line and the Python API example."""
     res = subprocess.run([sys.executable, "scripts/docs_numbers.py", "--check", "--only", "run", "--only",
-                          "compare-lines", "--only", "map-line"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+                          "compare-lines", "--only", "map-line", "--only", "python-api"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=900)
     assert res.returncode == 0, res.stdout + res.stderr
-    assert res.stdout.count(": same") == 3
+    assert res.stdout.count(": same") == 4
+
+
+def _docs_numbers():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("docs_numbers", ROOT / "scripts" / "docs_numbers.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_readme_python_api_example_is_the_code_the_docs_command_runs():
+    dn = _docs_numbers()
+    block = dn.blocks_in((ROOT / "README.md").read_text(encoding="utf-8"))["python-api"]
+    code = block.split("```python\n", 1)[1].split("```", 1)[0]
+    assert code == dn.API_EXAMPLE and "iv.run(" in code and "prints" in block
+
+
+#: Generated README blocks that state a wall-clock time (each must say on what machine, under what load).
+TIMED_BLOCKS = ("run", "learn-time", "figures-time", "gui-learn", "fast-tier", "full-suite")
+
+
+def test_every_generated_timing_states_the_machine_and_the_load():
+    dn = _docs_numbers()
+    blocks = dn.blocks_in((ROOT / "README.md").read_text(encoding="utf-8"))
+    assert set(TIMED_BLOCKS) <= set(blocks) and set(TIMED_BLOCKS) <= {b.name for b in dn.BLOCKS}
+    for name in TIMED_BLOCKS:
+        assert "load average" in blocks[name] and re.search(r"\b\d+[-‑]core|\b\d+ cores", blocks[name]), name
+    timed = dn._timed("-c", "print('ok')")
+    note = timed.measured_on()
+    assert timed.out == "ok\n" and "UTC on " in note and f"{__import__('os').cpu_count()} cores, " in note
+    assert "load average" in note and dn.TIMING.search(note)  # --check never compares a timing note
+
+
+def test_the_app_docs_have_the_glossary_the_gui_links_to():
+    text = (ROOT / "docs" / "app.md").read_text(encoding="utf-8")
+    assert "Glossary" in _headings("docs/app.md")
+    glossary = text.split("## Glossary", 1)[1].split("\n## ", 1)[0]
+    for symbol in ("σ", "β", "λ", "k₁", "δ", "ε", "θ₀", "q", "γ", "reaching time and its bound"):
+        assert re.search(r"^- \*\*[^*]*" + re.escape(symbol), glossary, re.M), symbol
+    assert "0.000 s" in glossary and "When it applies" in glossary

@@ -65,7 +65,8 @@ class RunResult:
 
     def __repr__(self) -> str:
         s = self.summary
-        end = (f"reached the goal at {s['time_to_goal']:.2f} s" if s["reached_goal"] else s["end_reason"])
+        end = (f"reached the goal at {s['time_to_goal']:.2f} s" if s["reached_goal"]
+               else f"{s['end_reason']} at {s['duration']:.2f} s")
         return (f"RunResult({s['scene']}: {end}, {s['switch_count']} switches, "
                 f"min clearance {s['min_clearance']:.3f} m)")
 
