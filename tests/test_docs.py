@@ -194,10 +194,11 @@ def test_the_readme_numbers_come_from_the_docs_command():
 def _docs_numbers():
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("docs_numbers", ROOT / "scripts" / "docs_numbers.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    if "docs_numbers" not in sys.modules:  # its dataclasses look their module up there
+        spec = importlib.util.spec_from_file_location("docs_numbers", ROOT / "scripts" / "docs_numbers.py")
+        sys.modules["docs_numbers"] = mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    return sys.modules["docs_numbers"]
 
 
 def test_the_readme_python_api_example_is_the_code_the_docs_command_runs():
