@@ -12,15 +12,25 @@ from ispace_viz.core.run.record import Trajectory
 from tests.conftest import run_cli, scene_path
 
 PASSAGE = scene_path("two_ellipses_passage")
-#: Keys of the summary that are wall-clock measurements (differ run to run).
-WALL = ("wall_seconds", "steps_per_second")
+#: Keys of the summary that are wall-clock measurements (differ run to run), at any depth.
+WALL = ("wall_seconds", "steps_per_second", "cpu_per_sim_second")
 
 
-def _same(a: dict, b: dict) -> None:
-    assert set(a) == set(b)
-    for k in a:
-        if k not in WALL:
-            assert a[k] == pytest.approx(b[k], rel=1e-12, abs=1e-12) if isinstance(a[k], float) else a[k] == b[k], k
+def _same(a, b, tol: float = 1e-12, key: str = "") -> None:
+    """Equal summaries, wall-clock keys aside; floats to ``tol`` (relative and absolute)."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and set(a) == set(b), key
+        for k in a:
+            if k not in WALL:
+                _same(a[k], b[k], tol, f"{key}.{k}")
+    elif isinstance(a, list):
+        assert isinstance(b, list) and len(a) == len(b), key
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _same(x, y, tol, f"{key}[{i}]")
+    elif isinstance(a, float):
+        assert a == pytest.approx(b, rel=tol, abs=tol), key
+    else:
+        assert a == b, key
 
 
 def test_the_boundary_layer_claim_through_the_api():
@@ -57,5 +67,7 @@ def test_a_walker_scene_runs_among_its_walkers_as_the_command_does():
     api = iv.run(path).summary
     cli = run_cli("run", str(path), "--json")
     assert cli.returncode == 0, cli.stderr
-    _same(api, json.loads(cli.stdout))
+    # measured: heading_tv and min_walker_distance ~1e-14 apart between this process and a fresh one
+    # (rounding in the walkers' vectorized step; not traced further), so equal to 1e-9, not bit for bit
+    _same(api, json.loads(cli.stdout), tol=1e-9)
     assert api["walkers"] and "collision" in api
