@@ -72,3 +72,39 @@ def test_sweep_and_learn_prints_what_sweep_and_learn_json_say(tmp_path):
         assert got[1] == f"{m[kind]['test_angle_error_deg']:.2f}" and got[2] == f"{m[kind]['mean_deviation']:.3f}"
         assert got[3] == ("reached" if m[kind]["reached_goal"] else "missed")
     assert float(printed["vfb"].split("teacher ")[1].split(" m")[0]) < float(printed["pbg"].split("teacher ")[1].split(" m")[0])
+
+
+def _notebook_as_script(path) -> str:
+    """The notebook's code cells as one script that prints each cell's last expression, as Jupyter shows it."""
+    import ast
+
+    out = []
+    for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]:
+        if cell["cell_type"] != "code":
+            continue
+        tree = ast.parse("".join(cell["source"]))
+        if tree.body and isinstance(tree.body[-1], ast.Expr):  # shown unless None, as Jupyter does
+            show = ast.parse("_shown = None\nif _shown is not None:\n    print(repr(_shown))").body
+            show[0].value = tree.body[-1].value
+            tree.body[-1:] = show
+        out.append(ast.unparse(ast.fix_missing_locations(tree)))
+    return "\n\n".join(out)
+
+
+def test_the_notebook_runs_top_to_bottom_and_stores_no_stale_outputs():
+    nb = ROOT / "examples" / "03_notebook.ipynb"
+    cells = json.loads(nb.read_text(encoding="utf-8"))["cells"]
+    assert all(c["outputs"] == [] and c["execution_count"] is None for c in cells if c["cell_type"] == "code")
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), "MPLBACKEND": "Agg"}
+    res = subprocess.run([sys.executable, "-c", _notebook_as_script(nb)], capture_output=True, text=True,
+                         timeout=600, cwd=str(ROOT), env=env)
+    assert res.returncode == 0, res.stderr
+    shown = res.stdout.splitlines()
+    s = _cli_json("run", str(scene_path("two_ellipses_passage")))
+    assert shown[0].startswith("RunResult(two_ellipses_passage: reached the goal at") and \
+        f"{s['switch_count']} switches" in shown[0]
+    both = eval(shown[1], {"__builtins__": {}})  # noqa: S307  (a dict of numbers the notebook displayed)
+    assert both["reached_goal"] == (True, False) and both["switch_count"][0] == s["switch_count"]
+    assert shown[2].startswith("SweepResult(two_ellipses_passage: ") and "entered" in shown[2]
+    devs = eval(shown[3], {"__builtins__": {}})  # noqa: S307
+    assert set(devs) == {"pbg", "vfb"} and devs["vfb"] < devs["pbg"]
