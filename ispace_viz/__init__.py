@@ -48,6 +48,8 @@ class _Package(types.ModuleType):
 
     @learn.setter
     def learn(self, module: types.ModuleType) -> None:  # the import system binding the subpackage
+        if not (isinstance(module, types.ModuleType) and module.__name__ == f"{__name__}.learn"):
+            raise AttributeError(f"{__name__}.learn is the learn subpackage and cannot be replaced")
         module.__class__ = _LearnPackage
 
 

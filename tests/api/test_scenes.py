@@ -84,6 +84,9 @@ def test_learn_is_the_learn_subpackage_and_calling_it_learns():
     assert {"load_scene", "run", "sweep", "learn"} <= set(dir(iv))
     with pytest.raises(SceneError, match="^Z: must be an integer"):
         iv.learn(PASSAGE, Z=1)
+    with pytest.raises(AttributeError, match="cannot be replaced"):
+        iv.learn = len
+    assert callable(iv.learn) and iv.learn.__name__ == "ispace_viz.learn"
     with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
         iv.no_such_name  # noqa: B018
 
