@@ -53,10 +53,13 @@ class Session:
         self.live = LiveSandbox(target, loaded, scenes_dir, test_mode=test_mode, start_on_connect=start_on_connect,
                                 loop=loop, cache=cache)
         self.stage = Stage(self.live)
-        self.replay = ReplayController(self.live, self.stage) if replay else None
+        tabs = self.live.tabs
+        with tabs.learn:
+            self.replay = ReplayController(self.live, self.stage) if replay else None
         if self.replay is not None and replay_folder is not None:
             self.replay.path_text.value = replay_folder
-        self.lab = Lab(self.live, self.stage, self.live.panels.gate, self.live.state.record)
+        with tabs.lab:
+            self.lab = Lab(self.live, self.stage, self.live.panels.gate, self.live.state.record)
         # After every scene change, in this order: the stage keeps a guest's room, the replay
         # checks staleness, the map marks itself stale.
         self.live.scene_listeners.append(self.stage.on_live_scene)

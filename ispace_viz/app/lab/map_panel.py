@@ -69,7 +69,7 @@ class MapPanel:
         self._cells: viser.ImageHandle | None = None
         self._lock = threading.RLock()
         gui = self.target.gui
-        with gui.add_folder("Map", expand_by_default=False):
+        with gui.add_folder("Map"):
             self.grid = GRID.slider(gui)
             self.headings = HEADINGS.slider(gui)
             self.run_button = gui.add_button("Map outcomes", icon=viser.Icon.MAP,

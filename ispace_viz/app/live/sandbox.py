@@ -29,6 +29,7 @@ from ispace_viz.app.live.scene_files import read_upload, refusal, scene_file
 from ispace_viz.app.live.state import Changed, LiveState
 from ispace_viz.app.live.view import LiveView
 from ispace_viz.app.panels.panels import Panels
+from ispace_viz.app.panels.tabs import Tabs
 from ispace_viz.app.support.jobs import Loop
 from ispace_viz.app.walkers.live import LiveWalkers
 from ispace_viz.app.walkers.panel import WalkersPanel
@@ -83,8 +84,11 @@ class LiveSandbox:
         frame_camera(self.target, loaded.scene)
         self.view = LiveView(self.target, cache)
         self.gizmos = Gizmos(self.target, lambda change: self.update_scene(change, source="drag"))
-        self.panels = Panels(self, layer_visible=dict(self.view.visible))
-        self.walkers_panel = WalkersPanel(self, self.walkers, self.panels.obstacles.folder)
+        self.tabs = Tabs(self.target.gui)  # the session's features build their folders in the other tabs
+        with self.tabs.live:
+            self.panels = Panels(self, layer_visible=dict(self.view.visible))
+        with self.tabs.walkers:
+            self.walkers_panel = WalkersPanel(self, self.walkers)
         self.scene_listeners.append(self.walkers_panel.sync)
         self.pusher = Pusher(self.state, self.target, self.view, self.walkers, self.panels)
         field, version = self.state.sim.live_field, self.state.version

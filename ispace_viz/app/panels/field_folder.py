@@ -39,7 +39,7 @@ class FieldFolder:
             self.color_mode = gui.add_dropdown("Arrow colour", COLOR_MODES, initial_value="magnitude",
                                                hint="magnitude: log10 |ρ| (1/m); zone: closest zone, blended by λ")
         self.q_mode.on_update(mute.guard(lambda _: self._set_q_mode()))
-        self.sliders["q"].disabled = scene.field.q is None
+        self.sliders["q"].visible = scene.field.q is not None  # auto: the q used is in the info line
         self.density.on_update(mute.guard(lambda _: self._set_density()))
         self.color_mode.on_update(mute.guard(lambda _: self._set_color_mode()))
 
@@ -48,7 +48,7 @@ class FieldFolder:
                             lambda: "auto" if self.app.scene.field.q is None else "manual") is None:
             return
         manual = self.q_mode.value == "manual"
-        self.sliders["q"].disabled = not manual
+        self.sliders["q"].visible = manual
         q = float(self.sliders["q"].value) if manual else None
         self.app.update_scene(lambda s: P.with_field_config(s, q=q))
 
@@ -65,7 +65,7 @@ class FieldFolder:
     def sync(self, scene: Scene) -> None:
         """q mode from a newly loaded scene (call muted)."""
         self.q_mode.value = "auto" if scene.field.q is None else "manual"
-        self.sliders["q"].disabled = scene.field.q is None
+        self.sliders["q"].visible = scene.field.q is not None
 
     def show_info(self, q: tuple[float, ...], auto: bool, delta_used: float, clamped: bool) -> None:
         """The q each zone uses (auto: equivalent point placement) and the δ actually used."""

@@ -45,15 +45,16 @@ class ObstaclesFolder:
         self.mute = mute
         scene = app.scene
         self.sliders: dict[str, viser.GuiSliderHandle] = {}
-        with gui.add_folder("Obstacles") as self.folder:
-            self.zone_pick = gui.add_dropdown("Zone", zone_names(scene), hint="the zone the sliders edit")
+        with gui.add_folder("Obstacles", expand_by_default=False) as self.folder:
+            self.zone_pick = gui.add_dropdown("Zone", zone_names(scene), hint="the zone the sliders edit",
+                                              visible=bool(scene.obstacles))
             for zp in P.ZONE_PARAMS:
                 h = zp.slider(gui, zp.get(scene.obstacles[0]) if scene.obstacles else zp.lo,
-                              disabled=not scene.obstacles)
+                              visible=bool(scene.obstacles))
                 h.on_update(mute.guard(lambda _, zp=zp, h=h: self._set_zone_param(zp, h)))
                 self.sliders[zp.key] = h
             self.add_zone = gui.add_button("Add zone", icon=viser.Icon.PLUS)
-            self.remove_zone = gui.add_button("Remove zone", icon=viser.Icon.TRASH, disabled=not scene.obstacles)
+            self.remove_zone = gui.add_button("Remove zone", icon=viser.Icon.TRASH, visible=bool(scene.obstacles))
         self.zone_pick.on_update(mute.guard(lambda _: self._pick_zone()))
         self.add_zone.on_click(lambda _: self._add_zone())
         self.remove_zone.on_click(lambda _: self._remove_zone())
@@ -99,7 +100,8 @@ class ObstaclesFolder:
             names = zone_names(scene)
             self.zone_pick.options = names
             self.zone_pick.value = names[min(select, len(names) - 1)]
-            self.remove_zone.disabled = not scene.obstacles
+            self.remove_zone.visible = bool(scene.obstacles)
+            self.zone_pick.visible = bool(scene.obstacles)
         self.sync_zone_sliders(scene)
 
     def sync_zone_sliders(self, scene: Scene) -> None:
@@ -107,8 +109,8 @@ class ObstaclesFolder:
         with self.mute():
             for zp in P.ZONE_PARAMS:
                 h = self.sliders[zp.key]
-                h.disabled = k is None or k >= len(scene.obstacles)
-                if not h.disabled:
+                h.visible = k is not None and k < len(scene.obstacles)  # no zone: nothing for a, b, γ to edit
+                if h.visible:
                     h.value = zp.clip(zp.get(scene.obstacles[k]))
 
     def sync_values(self, scene: Scene) -> None:

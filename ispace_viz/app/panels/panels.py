@@ -60,7 +60,7 @@ class Panels:
         self.obstacles = ObstaclesFolder(*args)
         self.robot = RobotFolder(*args)
         self.view = ViewFolder(*args)
-        with gui.add_folder("Plots", expand_by_default=not app.test_mode):
+        with gui.add_folder("Plots", expand_by_default=False):
             self.plots = Plots(gui)
         self.sliders: dict[str, viser.GuiSliderHandle] = {**self.simulation.sliders, **self.field.sliders,
                                                           **self.obstacles.sliders, **self.robot.sliders}

@@ -21,7 +21,7 @@ class RobotFolder:
         self.app = app
         self.gate = gate
         scene = app.scene
-        with gui.add_folder("Robot & controller"):
+        with gui.add_folder("Robot & controller", expand_by_default=False):
             self.law = gui.add_dropdown("Law", ("saturated", "paper"), initial_value=scene.controller.law,
                                         hint="saturated: θ₀·sat(σ/ε); paper: the ideal θ₀·sign σ (chatters, stalls)")
             self.sliders = scene_sliders(gui, app, gate, mute, P.ROBOT_PARAMS)

@@ -18,7 +18,7 @@ class ViewFolder:
     def __init__(self, gui: viser.GuiApi, app: SandboxControls, gate: GuiGate, mute: Mute) -> None:
         self.app = app
         self.gate = gate
-        with gui.add_folder("View"):
+        with gui.add_folder("View", expand_by_default=False):
             self.show = {"trail": layer_checkbox(gui, app, gate, mute, "trail", "Show trail", True)}
             self.show_gizmos = gui.add_checkbox("Show drag gizmos", True,
                                                 hint="gizmos on the goal, the start pose and each zone centre")

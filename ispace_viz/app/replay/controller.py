@@ -85,8 +85,9 @@ class ReplayController:
         self.learn = LearnPanel(self.target.gui, self._live_scene, self._on_learned, learn_defaults(loaded.raw),
                                 order=order)
         self._build_gui()
-        self.encounter = EncounterPanel(self.target.gui, self.learn.folder, self._live_scene,
+        self.encounter = EncounterPanel(self.target.gui, self._live_scene,
                                         lambda rep, wall: self.install(rep, f"recorded in the GUI in {wall:.2f} s"))
+        self._build_io()
         self.encounter.scene_changed(app.scene)
         stage.register(Show.REPLAY, self)
 
@@ -114,13 +115,8 @@ class ReplayController:
                 (np.zeros(2), np.zeros(2), np.zeros(2)),
                 ({"label": "t (s)"}, {"label": "PBG (m)", "stroke": _hex(COLORS["pbg"]), "width": 2},
                  {"label": "VFB (m)", "stroke": _hex(COLORS["vfb"]), "width": 2}),
-                title="Distance to the teacher path (m)", aspect=1.6)
-        # In the always-visible Learn folder: a saved replay can be loaded before anything is learned.
-        with self.learn.folder, gui.add_folder("Save / load a replay", expand_by_default=False):
-            self.path_text = gui.add_text("Replay folder", "replays/latest", hint="a folder path on the server")
-            self.save_button = gui.add_button("Save replay", icon=viser.Icon.DEVICE_FLOPPY)
-            self.load_button = gui.add_button("Load replay", icon=viser.Icon.FOLDER_OPEN)
-            self.io_md = gui.add_markdown("")
+                title="Distance to the teacher path (m)", aspect=1.6,
+                scales={"x": {"time": False, "auto": True}})  # seconds, not dates
         self.timeline.on_update(lambda _: self._on_timeline())
         self.play_button.on_click(lambda _: self.play())
         self.pause_button.on_click(lambda _: self.pause())
@@ -128,6 +124,15 @@ class ReplayController:
         self.back_button.on_click(lambda _: self.back_to_live())
         self.show_button.on_click(lambda _: self.show_replay())
         self.relearn_button.on_click(lambda _: self.learn.start())
+
+    def _build_io(self) -> None:
+        """Always shown, last in the tab: a saved replay can be loaded before anything is learned."""
+        gui = self.target.gui
+        with gui.add_folder("Save / load a replay", expand_by_default=False):
+            self.path_text = gui.add_text("Replay folder", "replays/latest", hint="a folder path on the server")
+            self.save_button = gui.add_button("Save replay", icon=viser.Icon.DEVICE_FLOPPY)
+            self.load_button = gui.add_button("Load replay", icon=viser.Icon.FOLDER_OPEN)
+            self.io_md = gui.add_markdown("")
         self.save_button.on_click(lambda _: self.save(self.path_text.value))
         self.load_button.on_click(lambda _: self.load(self.path_text.value))
 

@@ -1,13 +1,14 @@
 """The "Encounter replay" controls: record the live walker scene under predict none / default / habit.
 
-One button, "Replay encounter (none / default / habit)", in the Learn & replay folder: it takes
+One button, "Replay encounter (none / default / habit)", in its own folder of the Learn & replay
+tab: it takes
 the live scene as it is at the click and, in a worker thread (the live loop keeps running),
 observes its walkers and runs the encounter once per predict mode
 (:func:`~ispace_viz.learn.encounter_replay.record_encounter`), then hands the result to the replay
 view, which opens with the three lanes. Trial −1 is the scene's own starts; trial k ≥ 0 is the
 k-th randomised variant of ``ispace-viz encounter --seed S`` (the same situation, the same
-observation). Cancel stops it; nothing changes. On a scene without walkers the button is disabled
-and says why.
+observation). Cancel stops it; nothing changes. On a scene without walkers the folder is hidden
+(nothing in it could act on that scene).
 """
 
 from __future__ import annotations
@@ -42,19 +43,18 @@ class EncounterPanel:
     """The encounter controls inside ``folder`` (see the module docstring).
 
     Args:
-        gui: the GUI API (the server's or one client's).
-        folder: the folder to add them to (the Learn & replay folder).
+        gui: the GUI API (the server's or one client's); the folder goes into its current container.
         get_scene: a snapshot of the live scene (called at the click).
         on_result: called in the worker thread with the recorded encounter and the wall time, s.
     """
 
-    def __init__(self, gui: viser.GuiApi, folder, get_scene: Callable[[], Scene],
+    def __init__(self, gui: viser.GuiApi, get_scene: Callable[[], Scene],
                  on_result: Callable[[EncounterReplay, float], None]) -> None:
         self._get_scene = get_scene
         self._on_result = on_result
         self.job = Job("ispace-encounter")
         self._has_walkers = False
-        with folder, gui.add_folder("Encounter replay", expand_by_default=True):
+        with gui.add_folder("Encounter replay", expand_by_default=True, visible=False) as self.folder:
             self.trial = TRIAL.number_box(gui, max=GUI_TRIALS - 1)
             self.seed = ENCOUNTER_SEED.number_box(gui)
             self.button = gui.add_button(BUTTON_LABEL, icon=viser.Icon.WALK,
@@ -66,8 +66,10 @@ class EncounterPanel:
         self.cancel_button.on_click(lambda _: self.job.cancel())
 
     def scene_changed(self, scene: Scene) -> None:
-        """Enable the button on a walker scene; say why not otherwise."""
+        """Show the folder on a walker scene, hide it otherwise (a running recording keeps it shown
+        until it ends)."""
         self._has_walkers = bool(scene.walkers)
+        self.folder.visible = self._has_walkers or self.job.running
         if not self.job.running:
             self.button.disabled = not self._has_walkers
             if not self._has_walkers:
@@ -117,5 +119,6 @@ class EncounterPanel:
             self.status.content = f"**Encounter failed:** {self.job.last_error}"
         finally:
             self.progress.visible = False
+            self.folder.visible = self._has_walkers
             self.button.disabled = not self._has_walkers
             self.cancel_button.disabled = True

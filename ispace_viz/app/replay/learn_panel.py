@@ -94,16 +94,18 @@ class LearnPanel:
         with self.folder:
             self.teacher = gui.add_dropdown("Teacher", TEACHERS, initial_value=cfg.teacher if cfg.teacher in TEACHERS
                                             else TEACHERS[0], hint="the guiding style the Intelligent Space traces")
-            self.sliders: dict[str, viser.GuiSliderHandle] = {}
-            for p in LEARN_PARAMS:
-                self.sliders[p.key] = p.slider(gui, getattr(cfg, p.key))
-            self.ridge = RIDGE.number_box(gui, cfg.ridge)
-            self.seed = SEED.number_box(gui, cfg.seed)
             self.learn_button = gui.add_button("Learn", icon=viser.Icon.BRAIN,
                                                hint="trace the teacher, fit PBG and VFB, replay both")
             self.cancel_button = gui.add_button("Cancel", disabled=True, color="red")
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
             self.status = gui.add_markdown("Learn the live scene's behaviour, then scrub the replays.")
+            # collapsed: the Timeline that opens after Learn is then right under the button
+            with gui.add_folder("Learner settings", expand_by_default=False):
+                self.sliders: dict[str, viser.GuiSliderHandle] = {}
+                for p in LEARN_PARAMS:
+                    self.sliders[p.key] = p.slider(gui, getattr(cfg, p.key))
+                self.ridge = RIDGE.number_box(gui, cfg.ridge)
+                self.seed = SEED.number_box(gui, cfg.seed)
         self.learn_button.on_click(lambda _: self.start())
         self.cancel_button.on_click(lambda _: self.job.cancel())
 

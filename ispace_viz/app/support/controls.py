@@ -46,8 +46,9 @@ class Control:
     put: Callable[..., Any] | None = None
 
     def clip(self, v: float) -> float:
-        """``v`` held to the range."""
-        return float(min(max(float(v), self.lo), self.hi))
+        """``v`` held to the range, to 12 significant digits: a degree converted from radians
+        (11.500000000000004) shows as 11.5, not as "11.5000000" cut off in a narrow number box."""
+        return float(f"{min(max(float(v), self.lo), self.hi):.12g}")
 
     def verdict(self, raw: Any) -> Verdict:
         """The gate's verdict on a value sent for this control (pure: nothing is written back)."""

@@ -25,6 +25,10 @@ from ispace_viz.app.walkers.live import LiveWalkers
 from ispace_viz.core.world import HABITS, PREDICT_MODES, Scene
 from ispace_viz.learn.habits import Observation
 
+#: The Walkers tab on a scene without walkers.
+NO_WALKERS = ("This scene has no walkers. Load one with `[[walker]]` tables (e.g. *fig4_two_walkers*) to set "
+              "their habits and the space's prediction here.")
+
 
 def with_walker(scene: Scene, i: int, **kw: Any) -> Scene:
     """The scene with walker i's table changed (``habit``, ``speed``, …)."""
@@ -67,18 +71,17 @@ class WalkersPanel:
     Args:
         app: the sandbox.
         walkers: its live walkers (observation phase, learned habits).
-        after: a folder this one is placed right after (the Obstacles folder), or None.
     """
 
-    def __init__(self, app: SandboxControls, walkers: LiveWalkers, after: Any = None) -> None:
+    def __init__(self, app: SandboxControls, walkers: LiveWalkers) -> None:
         self.app = app
         self.walkers = walkers
         self.mute = Mute()
         self.gate = GuiGate(self.mute, self._note)
         gui = app.target.gui
         sc = app.scene
-        order = None if after is None else float(after.order) + 0.5
-        self.folder = gui.add_folder("Walkers", order=order, visible=bool(sc.walkers))
+        self.none_note = gui.add_markdown(NO_WALKERS, visible=not sc.walkers)
+        self.folder = gui.add_folder("Walkers", visible=bool(sc.walkers))
         with self.folder:
             self.predict = gui.add_dropdown(
                 "Predict", PREDICT_MODES, initial_value=sc.space.predict,
@@ -153,6 +156,7 @@ class WalkersPanel:
         """Show the scene's walkers and what the space learned (the sandbox calls it after every change)."""
         with self.mute():
             self.folder.visible = bool(scene.walkers)
+            self.none_note.visible = not scene.walkers
             names = _names(scene)
             if tuple(self.pick.options) != names:
                 self.pick.options = names
