@@ -20,6 +20,7 @@ from ispace_viz.app.live.field_cache import SHARED, FieldCache
 from ispace_viz.app.live.sandbox import LiveSandbox
 from ispace_viz.app.replay.controller import ReplayController
 from ispace_viz.app.stage import Stage
+from ispace_viz.core.world import Scene
 from ispace_viz.scene import LoadedScene
 
 
@@ -60,12 +61,32 @@ class Session:
             self.replay.path_text.value = replay_folder
         with tabs.lab:
             self.lab = Lab(self.live, self.stage, self.live.panels.gate, self.live.state.record)
+        self.live.new_scene_listeners.append(self.on_new_scene)
         # After every scene change, in this order: the stage keeps a guest's room, the replay
         # checks staleness, the map marks itself stale.
         self.live.scene_listeners.append(self.stage.on_live_scene)
         if self.replay is not None:
             self.live.scene_listeners.append(self.replay.on_scene_changed)
         self.live.scene_listeners.append(self.lab.map.on_scene_changed)
+
+    def on_new_scene(self, scene: Scene) -> None:
+        """What another scene invalidates, all of it here (the live sandbox has already rebuilt its
+        own room, folders and gizmos from the new scene; the Obstacles folder lists its zones):
+
+        * the stage: a compare or replay showing leaves, the live room shows the new scene;
+        * the Map: its cells, colour bar and any sweep running are of the old scene — removed,
+          cancelled; the status names the new scene (Export's Download map then has nothing to give
+          rather than the old scene's file);
+        * the Compare: the A:/B: lines and B's value belong to the old scene — cleared, B's default
+          for the new one;
+        * the replay keeps its runs (they can still be shown and saved) but is marked as recorded
+          on another scene, without drawing the new scene's zones into the old rooms.
+        """
+        self.stage.on_new_scene(scene)
+        self.lab.map.forget(scene)
+        self.lab.compare.forget(scene)
+        if self.replay is not None:
+            self.replay.on_scene_changed(scene)
 
     @property
     def target(self) -> Target:

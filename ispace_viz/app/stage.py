@@ -136,6 +136,15 @@ class Stage:
                 self.live.resume()
         self.showing = to
 
+    def on_new_scene(self, scene: Scene) -> None:
+        """Another scene was loaded: the guest showing (a compare or replay of the old one) leaves
+        and the live room shows, framed as the load framed it (the old camera is not restored)."""
+        with self._lock:
+            self._live_room = scene.room
+            if self.showing is not Show.LIVE:
+                self._saved_camera = None
+                self._move(Show.LIVE)
+
     def on_live_scene(self, scene: Scene) -> None:
         """Scene listener: while a guest shows, the live room stays hidden (a scene load rebuilds
         its nodes); a new room size (the load framed it) is the camera to come back to, and the

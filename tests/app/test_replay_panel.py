@@ -230,7 +230,10 @@ def test_cancel_stops_a_learn_and_changes_nothing(learned):
     assert "cancelled" in ctrl.learn.status.content and ctrl.result is current
 
 
-def test_a_replay_of_another_scene_is_flagged_and_the_live_view_stays_hidden(learned, tmp_path):
+def test_another_scene_ends_the_replay_show_and_flags_the_replay(learned, tmp_path):
+    """Loading another scene shows it (the replay of the old one leaves the room, kept and flagged
+    as recorded elsewhere, without the new scene's zones drawn into its rooms); loading the replay
+    folder shows it again."""
     app, ctrl, _ = learned
     d = tmp_path / "fig8"
     assert ctrl.save(str(d))
@@ -240,8 +243,11 @@ def test_a_replay_of_another_scene_is_flagged_and_the_live_view_stays_hidden(lea
     try:
         assert app.live.load_path(ROOT / "scenes" / "corridor.toml")
         assert ctrl.stale and {"room", "zones", "goal"} <= set(ctrl.stale_parts)
-        assert not app.live.view.root.visible  # the scene load rebuilt the live nodes; they stay hidden
+        assert app.live.view.root.visible and not ctrl.showing and ctrl.show_button.visible
+        assert "another scene" in ctrl.stale_md.content and "corridor" in ctrl.stale_md.content
+        assert not ctrl.view.live_outlines  # corridor's zones are not drawn into the old rooms
         assert ctrl.load(str(d))
+        assert ctrl.showing and not app.live.view.root.visible
         assert ctrl.stale and "different scene" in ctrl.io_md.content
         assert ctrl.runs.scene.name == "two_ellipses_passage"  # the rooms show the replay's own scene
     finally:

@@ -74,11 +74,13 @@ def scenes_ab(scene: Scene, param: Control, b_value: float | str) -> tuple[Scene
 OUTCOME_TEXT = {"goal": "reached the goal", "timeout": "timeout", "left_room": "left the room"}
 
 
-def run_line(tag: str, param: Control, scene: Scene, sim: Simulation, traj: Trajectory | None = None) -> str:
-    """``"A: δ = 0.3 m — reached the goal at 15.68 s · 4 switches · min clearance 0.493 m"``."""
+def run_line(tag: str, param: Control, scene: Scene, sim: Simulation, traj: Trajectory | None = None,
+             stopped: bool = False) -> str:
+    """``"A: δ = 0.3 m — reached the goal at 15.68 s · 4 switches · min clearance 0.493 m"``;
+    ``stopped``: the compare was left before this run ended ("stopped at 11.75 s")."""
     traj = traj if traj is not None else sim.trajectory()
-    state = OUTCOME_TEXT.get(sim.end_reason, "running")
-    when = f" at {sim.t:.2f} s" if sim.done else f", t = {sim.t:.2f} s"
+    state = OUTCOME_TEXT.get(sim.end_reason, "stopped" if stopped else "running")
+    when = f" at {sim.t:.2f} s" if sim.done or stopped else f", t = {sim.t:.2f} s"
     switches = switch_count(traj.sigma, scene.controller)
     c = float(traj.clearance.min()) if len(traj) else math.inf
     clear = "no zones" if not math.isfinite(c) or c >= 1e8 else f"{c:.3f} m"

@@ -30,6 +30,7 @@ from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.gate import GuiGate
 from ispace_viz.app.support.jobs import Loop, RealTimeClock
 from ispace_viz.core.run.sim import Simulation
+from ispace_viz.core.world import Scene
 
 log = logging.getLogger(__name__)
 
@@ -168,6 +169,18 @@ class ComparePanel:
             self._nodes = {}
             self.showing = False
             self._show_buttons(False)
+            if self.sims:  # the lines stay as the last compare's result, no longer "running"
+                self._lines(stopped=True)
+
+    def forget(self, scene: Scene) -> None:
+        """Another scene was loaded (the stage has already taken the room back): the A:/B: lines
+        and B's value were the old scene's — cleared, and B's default for the new one."""
+        self._halt()
+        with self._lock:
+            self.sims = {}
+            self.error = ""
+            self.line_a.content = self.line_b.content = ""
+        self._on_pick()
 
     def reframe(self) -> None:
         with self._lock:
@@ -256,10 +269,13 @@ class ComparePanel:
         if full:
             self._lines({tag: t for tag, (_, t) in trails.items()})
 
-    def _lines(self, trajs: dict | None = None) -> None:
+    def _lines(self, trajs: dict | None = None, stopped: bool = False) -> None:
         trajs = trajs or {}
         with self._lock:
-            texts = [run_line(tag, self.param, self.sims[tag].scene, self.sims[tag], trajs.get(tag)) for tag in TAGS]
+            if not self.sims:
+                return
+            texts = [run_line(tag, self.param, self.sims[tag].scene, self.sims[tag], trajs.get(tag), stopped)
+                     for tag in TAGS]
         if self.error:
             texts[1] += f"  \n⚠ stopped: {self.error}"
         self.line_a.content, self.line_b.content = texts

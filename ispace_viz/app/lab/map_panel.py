@@ -6,7 +6,8 @@ driving. The result is one coloured quad per free cell just above the floor (tim
 colour scale; timeout, entered and left-the-room in their own colours) and the status line
 "N starts: X% reached, Y% entered, Z% left the room". Clicking a cell moves the robot's start
 pose there (the robot starts over). Any scene change other than the start pose marks the map
-stale (dimmed, and the status says so) until it is mapped again. The Export folder downloads it.
+stale (dimmed, and the status says so) until it is mapped again; loading another scene removes it
+(:meth:`MapPanel.forget`). The Export folder downloads it.
 """
 
 from __future__ import annotations
@@ -65,8 +66,10 @@ class MapPanel:
         self.map: OutcomeMap | None = None
         self.stale = False
         self.error = ""
+        self._generation = 0  # +1 for every other scene: a sweep of an older one is dropped
         self.job = Job("ispace-viz-map", progress_interval_s=1.0 / PROGRESS_HZ)
         self._cells: viser.ImageHandle | None = None
+        self._root: viser.FrameHandle | None = None  # /live/map: everything the map draws is under it
         self._lock = threading.RLock()
         gui = self.target.gui
         with gui.add_folder("Map"):
@@ -76,9 +79,9 @@ class MapPanel:
                                              hint="run the live scene from every start (batch engine, background)")
             self.cancel_button = gui.add_button("Cancel", icon=viser.Icon.X, visible=False, color="red")
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
-            self.status = gui.add_markdown("No map yet: **Map outcomes** sweeps the live scene.")
+            self.status = gui.add_markdown(self._no_map(app.scene))
             self.legend = gui.add_markdown("", visible=False)
-            self.show = gui.add_checkbox("Show map", True, disabled=True)
+            self.show = gui.add_checkbox("Show map", True, visible=False)
         self.run_button.on_click(lambda _: self.start())
         self.cancel_button.on_click(lambda _: self.job.cancel())
         self.show.on_update(lambda _: self._on_show())
@@ -94,7 +97,11 @@ class MapPanel:
         """Start a sweep of the live scene in the background (False if one is running)."""
         return self.job.start(self._work, self._prepare)
 
-    def _prepare(self) -> tuple[Scene, int, int]:
+    @staticmethod
+    def _no_map(scene: Scene) -> str:
+        return f"No map of *{scene.name}* yet: **Map outcomes** sweeps the live scene."
+
+    def _prepare(self) -> tuple[Scene, int, int, int]:
         n = self._count(self.grid, GRID)
         k = self._count(self.headings, HEADINGS)
         scene = self.app.scene
@@ -103,10 +110,10 @@ class MapPanel:
         self.cancel_button.visible = True
         self.progress.value = 0.0
         self.progress.visible = True
-        self.status.content = f"Mapping {n}×{n} cells × {k} heading(s)…"
-        return scene, n, k
+        self.status.content = f"Mapping {n}×{n} cells × {k} heading(s) of *{scene.name}*…"
+        return scene, n, k, self._generation
 
-    def _work(self, scene: Scene, n: int, k: int) -> None:
+    def _work(self, scene: Scene, n: int, k: int, generation: int) -> None:
         def progress(fraction: float, running: int) -> None:
             if self.job.cancelled:
                 raise MapCancelled
@@ -117,6 +124,9 @@ class MapPanel:
         try:
             result = map_outcomes(scene, n, k, progress)
         except MapCancelled:
+            if generation != self._generation:  # another scene came: forget() has said so
+                self._done()
+                return
             self.status.content = ("Cancelled." + (" The map shown is the previous one." if self.map is not None
                                                    else ""))
             self._done()
@@ -129,6 +139,9 @@ class MapPanel:
             return
         wall = time.perf_counter() - t0
         with self._lock:
+            if generation != self._generation:  # mapped the scene before the one loaded since
+                self._done()
+                return
             self.map = result
             self.stale = not same_map_scene(result.scene, self.app.scene)
             self._paint()
@@ -148,13 +161,15 @@ class MapPanel:
             self._cells.remove()
             self._cells = None
         W, D = m.scene.room
+        if self._root is None:
+            self._root = self.target.scene.add_frame("/live/map", show_axes=False)
         # An unlit image lying on the floor shows the cell colours as they are (a lit mesh facing the
         # key light washes them out). Pixel row r is y, column c is x (viser's image plane).
         self._cells = self.target.scene.add_image(
             "/live/map/cells", map_image(m, self.stale), W, D, format="png", position=(W / 2, D / 2, MAP_Z),
             cast_shadow=False, receive_shadow=False, visible=self._wanted())
         self._cells.on_click(self._on_click)
-        self.show.disabled = False
+        self.show.visible = True
 
     def _wanted(self) -> bool:
         return bool(self.show.value) if isinstance(self.show.value, bool) else True
@@ -215,6 +230,22 @@ class MapPanel:
                 if self._cells is not None:
                     self._paint()
                 self._describe()
+
+    def forget(self, scene: Scene) -> None:
+        """Another scene was loaded: remove the old scene's map (cells, legend), cancel a sweep
+        still running on it, and say that the new scene has no map yet."""
+        with self._lock:
+            self._generation += 1
+            self.job.cancel()
+            if self._root is not None:
+                self._root.remove()  # the cells and the colour bar with it
+            self._root = self._cells = None
+            self.map = None
+            self.stale = False
+            self.error = ""
+            self.legend.visible = False
+            self.show.visible = False
+            self.status.content = self._no_map(scene)
 
     def stop(self) -> None:
         self.job.stop(10.0)

@@ -7,8 +7,9 @@ scale, and the view, panels, gizmos and walkers that map it onto handles
 (:class:`~ispace_viz.app.live.push.Pusher` sends a push). Every parameter change goes through
 :meth:`LiveSandbox.update_scene`: a new frozen Scene, a new field, and the robot continues from
 where it is. ``scene_listeners`` are called with the new Scene, outside the lock, after any
-change. Viser handles are written outside the state's lock (a push copies what it shows under
-the lock, then sends).
+change; ``new_scene_listeners`` before them when a load brings *another* scene (another name or
+file; a reload or a reset to the file is the same scene). Viser handles are written outside the
+state's lock (a push copies what it shows under the lock, then sends).
 """
 
 from __future__ import annotations
@@ -45,6 +46,11 @@ FULL_EVERY = 3
 FIELD_LAYERS = ("arrows", "streamlines", "equidistant", "saddles")
 
 
+def is_new_scene(old: Scene, new: Scene) -> bool:
+    """True when a load brings another scene (name or file differ), not the same one again."""
+    return (old.name, old.source) != (new.name, new.source)
+
+
 class LiveSandbox:
     """The sandbox on a running viser server.
 
@@ -71,6 +77,7 @@ class LiveSandbox:
         self.scenes_dir = Path(scenes_dir)
         self.test_mode = test_mode
         self.scene_listeners: list[Callable[[Scene], None]] = []
+        self.new_scene_listeners: list[Callable[[Scene], None]] = []
         self.walkers = LiveWalkers(self.target, lambda: self.update_scene(lambda s: s, source="walkers"),
                                    lambda: self.scene)
         self.state = LiveState(loaded, cache, self.walkers.make, self.walkers.pending,
@@ -283,6 +290,7 @@ class LiveSandbox:
 
     def load(self, loaded: LoadedScene) -> None:
         """Replace the scene (a file, an upload): the robot starts over, the view is rebuilt."""
+        old = self.scene
         field, version = self.state.load(loaded)
         frame_camera(self.target, loaded.scene)
         self.view.build(loaded.scene, field, version)
@@ -291,10 +299,12 @@ class LiveSandbox:
         self.panels.sync_from_scene(loaded.scene)
         self.panels.show_scene_message(loaded, "loaded")
         self.push(full=True)
+        if is_new_scene(old, loaded.scene):
+            self._notify(loaded.scene, self.new_scene_listeners)
         self._notify(loaded.scene)
 
-    def _notify(self, scene: Scene) -> None:
-        for fn in list(self.scene_listeners):
+    def _notify(self, scene: Scene, listeners: list[Callable[[Scene], None]] | None = None) -> None:
+        for fn in list(self.scene_listeners if listeners is None else listeners):
             try:
                 fn(scene)
             except Exception:

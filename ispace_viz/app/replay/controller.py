@@ -282,7 +282,15 @@ class ReplayController:
                 return
             self.stale_parts = changed_parts(self.fingerprint, scene_fingerprint(scene),
                                              parts=self.runs.fingerprint_parts)
-            if self.stale_parts:
+            recorded = self.runs.scene.name
+            if self.stale_parts and recorded != scene.name:
+                # another scene: its zones drawn into these rooms would mean nothing
+                self.stale_md.content = (f"**⚠ Replay of another scene:** these runs were recorded on *{recorded}*; "
+                                         f"the live scene is *{scene.name}*. "
+                                         + ("Replay encounter to record this one." if self._is_encounter
+                                            else "Learn to learn this one."))
+                self.view.set_stale(f"RECORDED ON {recorded} — the live scene is {scene.name}")
+            elif self.stale_parts:
                 what = ", ".join(self.stale_parts)
                 self.stale_md.content = (f"**⚠ Stale replay:** the live scene's {what} changed since these runs "
                                          "were recorded. The rooms show the scene they were recorded in (the "
