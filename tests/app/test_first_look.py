@@ -8,7 +8,8 @@ import logging
 import numpy as np
 import pytest
 
-from ispace_viz.app.draw.camera import front_view, top_view
+from ispace_viz.app.draw.camera import DEFAULT_FOV, front_view, top_view
+from ispace_viz.app.draw.legend import legends_far_edge_m
 from ispace_viz.app.live.play_state import Phase
 from ispace_viz.app.live.state import LOOP_DELAY_S
 from ispace_viz.app.serve.factory import build_app
@@ -91,7 +92,10 @@ def test_view_poses():
     for room in ((10.0, 8.0), (4.0, 12.0), (20.0, 3.0)):
         pos, look = top_view(room)
         W, D = room
-        assert pos[2] > max(W, D) * 0.5 and look[2] == 0.0 and 0 <= look[1] <= D
+        y0 = legends_far_edge_m(room)  # the legends lie in front of the room: the top view frames them too
+        half_h = pos[2] * np.tan(DEFAULT_FOV / 2)
+        assert pos[2] > max(W, D) * 0.5 and look[2] == 0.0 and y0 < look[1] < D
+        assert look[1] - half_h <= y0 and D <= look[1] + half_h  # room and legends in the picture
         assert np.hypot(*(pos[:2] - look[:2])) < 0.02 * pos[2]  # straight down (a 1% tilt)
         fpos, flook = front_view(room)
         assert fpos[1] < flook[1] and fpos[2] > 0  # from the front, above

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ispace_viz.app.draw.legend import legends_far_edge_m
 from ispace_viz.app.draw.target import Target
 from ispace_viz.core.world import Scene
 
@@ -22,26 +23,31 @@ DEFAULT_ASPECT = 1.6
 
 
 def front_view(room: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
-    """(position, look_at) of the default view: from the front, above, at an angle."""
+    """(position, look_at) of the default view: from the front, above, at an angle — the room, and
+    nearer the camera the layers legend lying in front of it."""
     W, D = room
-    look = np.array([W / 2 + 0.15 * W, D / 2 + 0.05 * D, 0.0])
-    pos = look + np.array([0.0, -0.9 * D - 0.1 * W, 0.65 * max(W, D) + 1.0])
+    look = np.array([W / 2 + 0.15 * W, D / 2 - 0.08 * D - 0.03 * W, 0.0])
+    pos = look + np.array([0.0, -0.9 * D - 0.1 * W, 0.7 * max(W, D) + 1.0])
     return pos, look
 
 
 def top_view(room: tuple[float, float], fov: float = DEFAULT_FOV,
              aspect: float = DEFAULT_ASPECT) -> tuple[np.ndarray, np.ndarray]:
-    """(position, look_at) straight above the room, high enough that the floor fills the free part
-    of the viewport (at most 80% of its height, 50% of its width). A 1% tilt towards −y keeps +z "up"
-    well defined for the orbit controls afterwards."""
+    """(position, look_at) straight above the room, high enough that the floor with its metre ticks
+    and the legend in front of it fills the free part of the viewport (at most 85% of its height,
+    55% of its width). A 1% tilt towards −y keeps +z "up" well defined for the orbit controls
+    afterwards."""
     W, D = room
     fov = fov if math.isfinite(fov) and 0.1 < fov < 3.0 else DEFAULT_FOV
     aspect = aspect if math.isfinite(aspect) and 0.2 < aspect < 5.0 else DEFAULT_ASPECT
     half = math.tan(fov / 2)
-    height = max(D / 0.8, W / (0.5 * aspect)) / (2 * half)
+    y0 = legends_far_edge_m(room)
+    x0 = -0.7  # the left wall's tick labels
+    depth, width = D - y0, W - x0
+    height = max(depth / 0.85, width / (0.55 * aspect)) / (2 * half)
     visible_w = 2 * height * half * aspect
-    # the room's centre at 30% of the viewport's width (the GUI panel covers the right third)
-    look = np.array([W / 2 + 0.2 * visible_w, D / 2, 0.0])
+    # the framed box's centre at 30% of the viewport's width (the GUI panel covers the right)
+    look = np.array([(x0 + W) / 2 + 0.2 * visible_w, (y0 + D) / 2, 0.0])
     return look + np.array([0.0, -0.01 * height, height]), look
 
 

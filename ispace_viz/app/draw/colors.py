@@ -15,6 +15,11 @@ EQ_LINE_COLOR = (215, 30, 40)
 BAND_COLOR = (240, 150, 150)
 STREAM_COLOR = (90, 90, 100)
 TRAIL_COLOR = (30, 110, 230)
+WALL_MARGIN_COLOR = (200, 90, 60)
+GOAL_COLOR = (40, 180, 70)
+SADDLE_COLOR = (200, 40, 200)
+SCAN_COLOR = (250, 170, 40)
+START_COLOR = (120, 120, 120)
 
 # ---- a room side by side (replay lanes, compare rooms) ----------------------------------------
 ROOM_ZONE = (220, 60, 60)

@@ -234,7 +234,7 @@ class LiveSandbox:
             with self.state.lock:
                 self.state.show_scan = bool(visible)
         self.view.set_layer_visible(key, visible)
-        if visible and key in FIELD_LAYERS:
+        if key in FIELD_LAYERS:  # shown: recomputed for this scene; either way the legend follows
             self.refresh_layers()
 
     def set_loop(self, on: bool) -> None:

@@ -15,15 +15,20 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-from ispace_viz.app.draw import layers, meshes
+from ispace_viz.app.draw import layers, legend, meshes
 from ispace_viz.app.draw.colors import (
     BAND_COLOR,
     EQ_LINE_COLOR,
+    GOAL_COLOR,
     OBSTACLE_COLOR,
     ROBOT_ALARM_COLOR,
     ROBOT_COLOR,
+    SADDLE_COLOR,
+    SCAN_COLOR,
+    START_COLOR,
     STREAM_COLOR,
     TRAIL_COLOR,
+    WALL_MARGIN_COLOR,
 )
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
@@ -90,18 +95,19 @@ class LiveView:
             # the walls' security margin (docs/maths.md §Walls): dashed lines ℓ, boundaries of the field
             # like the zones
             sc.add_line_segments("/live/room/wall_margin", _nonempty(layers.wall_margin_segments(field)),
-                                 (200, 90, 60), thickness=2.0, thickness_units="screen")
+                                 WALL_MARGIN_COLOR, thickness=2.0, thickness_units="screen")
             self.goal = sc.add_cylinder("/live/goal", radius=max(scene.goal_tolerance, 0.08), height=0.03,
-                                        color=(40, 180, 70), position=(*scene.goal, 0.015), cast_shadow=False)
-            sc.add_icosphere("/live/goal/flag", radius=0.07, color=(40, 180, 70), position=(0.0, 0.0, 0.25))
+                                        color=GOAL_COLOR, position=(*scene.goal, 0.015), cast_shadow=False)
+            sc.add_icosphere("/live/goal/flag", radius=0.07, color=GOAL_COLOR, position=(0.0, 0.0, 0.25))
             self._build_zones(scene, field)
             self._build_robot(scene)
             self.trail = sc.add_line_segments("/live/trail", np.zeros((1, 2, 3)), TRAIL_COLOR, thickness=2.5,
                                               thickness_units="screen", visible=self.visible["trail"])
-            self.scan = sc.add_line_segments("/live/scan", np.zeros((1, 2, 3)), (250, 170, 40),
+            self.scan = sc.add_line_segments("/live/scan", np.zeros((1, 2, 3)), SCAN_COLOR,
                                              thickness=1.0, thickness_units="screen", visible=self.visible["scan"])
-            self.start = sc.add_line_segments("/live/start", self._start_marker(scene), (120, 120, 120),
+            self.start = sc.add_line_segments("/live/start", self._start_marker(scene), START_COLOR,
                                               thickness=2.0, thickness_units="screen")
+            self._build_scale(scene)
             with self._send_lock:
                 self._sent_version = -1
             self.arrows = None
@@ -112,6 +118,35 @@ class LiveView:
                     old.remove()
                     setattr(self, name, None)
             self.request_slow(scene, field, version)
+
+    def _build_scale(self, scene: Scene) -> None:
+        """Metre ticks along the front and left walls (labels in the scene: they are in every
+        picture); the legend picture is (re)drawn with the slow layers."""
+        sc = self.target.scene
+        sc.add_frame("/live/scale", show_axes=False)
+        segs, labels = legend.tick_marks(scene.room)
+        sc.add_line_segments("/live/scale/ticks", segs, (60, 60, 70), thickness=2.0, thickness_units="screen")
+        for i, (text, at) in enumerate(labels):
+            sc.add_label(f"/live/scale/label{i}", text, position=at, font_size_mode="scene",
+                         font_scene_height=legend.TICK_TEXT_M, anchor="top-center" if at[1] < 0 and at[0] >= 0
+                         else "center-right")
+        self._legend_key = None
+        self.legend_rows: tuple[legend.Row, ...] = ()
+
+    def _send_legend(self, scene: Scene, field: NavigationField) -> None:
+        """The legend picture for the layers shown now (redrawn only when its rows change)."""
+        rows = legend.layer_rows(scene, field, self.visible, self.color_mode)
+        key = (rows, scene.room, scene.name)
+        if key == self._legend_key:
+            return
+        image = legend.legend_image(rows, f"Legend — {scene.name}")
+        x0, y_top, width = legend.legend_rects(scene.room)["layers"]
+        depth = width * image.shape[0] / image.shape[1]
+        with self.nodes:
+            self.target.scene.add_image("/live/legend", image, width, depth, format="png",
+                                        position=(x0 + width / 2, y_top - depth / 2, 0.004),
+                                        cast_shadow=False, receive_shadow=False)
+            self._legend_key, self.legend_rows = key, rows
 
     def _build_zones(self, scene: Scene, field: NavigationField) -> None:
         for z in self.zones:
@@ -125,7 +160,7 @@ class LiveView:
                                            thickness=3.0, thickness_units="screen")
             m = meshes.obstacle_mesh(zone)
             body = sc.add_mesh_simple(f"/live/zones/{k}/body", m.vertices, m.faces, color=OBSTACLE_COLOR)
-            saddle = sc.add_icosphere(f"/live/zones/{k}/saddle", radius=0.06, color=(200, 40, 200),
+            saddle = sc.add_icosphere(f"/live/zones/{k}/saddle", radius=0.06, color=SADDLE_COLOR,
                                       visible=self.visible["saddles"])
             label = sc.add_label(f"/live/zones/{k}/label", f"zone {k}", position=self._label_at(zone),
                                  anchor="bottom-center", font_screen_scale=0.8)
@@ -283,6 +318,8 @@ class LiveView:
                                                     thickness=3.0, thickness_units="screen")
                 self.band = sc.add_line_segments("/live/field/boundary_layer", _nonempty(band), BAND_COLOR,
                                                  thickness=1.5, thickness_units="screen")
+        if not self._slow.outdated(version):
+            self._send_legend(scene, field)
 
 
 def _nonempty(seg: np.ndarray) -> np.ndarray:

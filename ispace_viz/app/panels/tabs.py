@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import viser
 
-#: (attribute, tab label, icon), in the order the tabs show.
-TAB_SPECS: tuple[tuple[str, str, str], ...] = (
-    ("live", "Live", viser.Icon.PLAYER_PLAY),
-    ("learn", "Learn & replay", viser.Icon.BRAIN),
-    ("lab", "Lab", viser.Icon.FLASK),
-    ("walkers", "Walkers", viser.Icon.WALK),
+#: (attribute, tab label), in the order the tabs show (no icons: the four labels fit in one row).
+TAB_SPECS: tuple[tuple[str, str], ...] = (
+    ("live", "Live"),
+    ("learn", "Learn & replay"),
+    ("lab", "Lab"),
+    ("walkers", "Walkers"),
 )
 
 
@@ -38,10 +38,10 @@ class Tabs:
 
     def __init__(self, gui: viser.GuiApi) -> None:
         self.group = gui.add_tab_group()
-        for attr, label, icon in TAB_SPECS:
-            setattr(self, attr, self.group.add_tab(label, icon))
+        for attr, label in TAB_SPECS:
+            setattr(self, attr, self.group.add_tab(label))
 
     @staticmethod
     def labels() -> tuple[str, ...]:
         """The tab labels, in order (what a browser shows and a test clicks)."""
-        return tuple(label for _, label, _ in TAB_SPECS)
+        return tuple(label for _, label in TAB_SPECS)
