@@ -40,7 +40,7 @@ def main() -> int:
         print(lab.map.map.status_line())
         app.live.view.wait_idle(30)
         with connected_page(app.server) as page:
-            page.get_by_text("Map", exact=True).first.click()  # open the folder: its status line shows
+            page.get_by_role("tab", name="Lab").click()  # the Map folder is open in it: its status line shows
 
             def top() -> None:
                 cam = next(iter(app.server.get_clients().values())).camera
@@ -49,7 +49,7 @@ def main() -> int:
                 page.get_by_text("click a cell to start", exact=False).first.scroll_into_view_if_needed()
 
             settle_and_save(page, str(Path(args.out_dir) / "map.png"), 6.0, before=top)
-            page.get_by_text("Map", exact=True).first.click()
+            page.get_by_text("Map", exact=True).first.click()  # fold the Map, open the Compare
             page.get_by_text("Compare", exact=True).first.click()
             lab.compare.compare()
             lab.compare.stop()  # stop the lockstep thread; drive both runs to the same time here

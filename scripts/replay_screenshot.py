@@ -42,6 +42,7 @@ def main() -> int:
             ctrl.view.fit_cameras()
 
             def show_timeline() -> None:
+                page.get_by_role("tab", name="Learn & replay").click()
                 page.get_by_text("Timeline", exact=True).first.scroll_into_view_if_needed()
 
             settle_and_save(page, args.out, 5.0, before=show_timeline)  # let the scene and the plot settle

@@ -2,7 +2,8 @@
 
 **Compare** takes the room from the live sandbox (the stage pauses its loop and hides it, as for
 the replay view), lays out two rooms along x (the room builders and camera framing of
-:mod:`ispace_viz.app.draw`) and drives one robot in each, in lockstep from the same start pose,
+:mod:`ispace_viz.app.draw`), each with its own field's arrows and switching line, and drives one
+robot in each, in lockstep from the same start pose,
 in real time × the sandbox's time scale. Each room has a
 status line in the folder: ``A: …`` / ``B: …`` with outcome, time, switch count and minimum
 clearance. When both runs have ended they start over after :data:`RESTART_AFTER_S` (as the
@@ -41,6 +42,8 @@ LINES_HZ = 5.0
 RESTART_AFTER_S = 2.0
 MAX_CATCH_UP_S = 0.1
 TRAIL_POINTS = 600
+#: Field arrows per side in each room (fewer than the live view's 30: two rooms share the screen).
+ARROWS_PER_SIDE = 24
 
 
 class ComparePanel:
@@ -217,6 +220,9 @@ class ComparePanel:
                 W, D = s.room
                 sc.add_label(f"{base}/label", f"{tag}: {show(self.param, self.param.get(s))}",
                              position=(W / 2, D + 0.25, 0.05), anchor="bottom-center", font_screen_scale=1.4)
+                # each room's own field: where B's arrows differ from A's is why B drives otherwise
+                arrows, colors = layers.compute_arrow_segments(sim.field, s.room, ARROWS_PER_SIDE)
+                sc.add_line_segments(f"{base}/arrows", arrows, colors, thickness=1.3, thickness_units="screen")
                 line, band = layers.equidistant_line_segments(sim.field, s.room)
                 if line.shape[0]:
                     sc.add_line_segments(f"{base}/equidistant", line, EQ_LINE_COLOR, thickness=2.5,

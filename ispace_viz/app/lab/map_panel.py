@@ -20,7 +20,15 @@ from typing import Any
 import numpy as np
 import viser
 
-from ispace_viz.app.lab.outcome_map import MapCancelled, OutcomeMap, map_outcomes, same_map_scene
+from ispace_viz.app.draw import legend
+from ispace_viz.app.lab.outcome_map import (
+    OUTCOME_COLORS,
+    TIME_STOPS,
+    MapCancelled,
+    OutcomeMap,
+    map_outcomes,
+    same_map_scene,
+)
 from ispace_viz.app.stage import LiveRoom
 from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.gate import GuiGate
@@ -51,6 +59,21 @@ def map_image(m: OutcomeMap, stale: bool = False, px_per_cell: int | None = None
     return np.dstack([rgb, alpha]).astype(np.uint8)
 
 
+def map_legend_rows(m: OutcomeMap) -> tuple[legend.Row, ...]:
+    """The map's colour bar (time to goal, s, over the range of this map) and its other colours."""
+    rng = m.time_range()
+    stops = tuple(tuple(int(c) for c in s) for s in TIME_STOPS)
+    if rng is not None:
+        lo, hi = rng
+        bar = legend.Row("bar", "time to goal (s), mean of a cell's headings", stops,
+                         (f"{lo:.1f}", f"{(lo + hi) / 2:.1f}", f"{hi:.1f}"))
+    else:
+        bar = legend.Row("swatch", "no start reached the goal", stops[:1])
+    names = {"timeout": "timeout (still driving at the duration)", "entered": "entered a security zone",
+             "left_room": "left the room"}
+    return (bar, *(legend.Row("swatch", names[k], (OUTCOME_COLORS[k],)) for k in ("timeout", "entered", "left_room")))
+
+
 class MapPanel:
     """The Map folder, its worker and the painted cells (under ``/live/map``).
 
@@ -70,6 +93,7 @@ class MapPanel:
         self.job = Job("ispace-viz-map", progress_interval_s=1.0 / PROGRESS_HZ)
         self._cells: viser.ImageHandle | None = None
         self._root: viser.FrameHandle | None = None  # /live/map: everything the map draws is under it
+        self.legend_node: viser.ImageHandle | None = None  # the colour bar on the floor, in every picture
         self._lock = threading.RLock()
         gui = self.target.gui
         with gui.add_folder("Map"):
@@ -169,6 +193,14 @@ class MapPanel:
             "/live/map/cells", map_image(m, self.stale), W, D, format="png", position=(W / 2, D / 2, MAP_Z),
             cast_shadow=False, receive_shadow=False, visible=self._wanted())
         self._cells.on_click(self._on_click)
+        rows = map_legend_rows(m)
+        stale = " — STALE: the scene changed" if self.stale else ""
+        image = legend.legend_image(rows, f"Outcome map of {m.scene.name}: a cell shows its worst heading{stale}")
+        x0, y_top, width = legend.legend_rects(m.scene.room)["map"]
+        depth = width * image.shape[0] / image.shape[1]
+        self.legend_node = self.target.scene.add_image(
+            "/live/map/legend", image, width, depth, format="png", position=(x0 + width / 2, y_top - depth / 2, 0.004),
+            cast_shadow=False, receive_shadow=False, visible=self._wanted())
         self.show.visible = True
 
     def _wanted(self) -> bool:
@@ -194,7 +226,7 @@ class MapPanel:
 
     def _on_show(self) -> None:
         if self._cells is not None:
-            self._cells.visible = self._wanted()
+            self._cells.visible = self.legend_node.visible = self._wanted()
 
     # ---- clicks and staleness --------------------------------------------------------------
     def _on_click(self, event: Any) -> None:
@@ -239,7 +271,7 @@ class MapPanel:
             self.job.cancel()
             if self._root is not None:
                 self._root.remove()  # the cells and the colour bar with it
-            self._root = self._cells = None
+            self._root = self._cells = self.legend_node = None
             self.map = None
             self.stale = False
             self.error = ""
