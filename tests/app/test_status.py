@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ispace_viz.app.live.status import Snapshot, format_status, take_snapshot
+from ispace_viz.app.live.status import Snapshot, format_status, reaching_line, take_snapshot
 from ispace_viz.app.support.jobs import Coalescer
 from ispace_viz.core.run.sim import Simulation
 from ispace_viz.scene import load_scene
@@ -18,8 +18,26 @@ def test_status_of_a_real_run_has_every_field():
     sim.step(300)
     text = format_status(take_snapshot(sim, sim.trajectory(), True, "", 1.0))
     for part in ("**running**", "t **3.00 s**", "σ", "β 1 (forward)", "active zone: k₁ =", "clearance **",
-                 "reaching |σ| ≤ 1°:", "bound", "q (auto): zone 0 ="):
+                 "reaching: none", "already on the sliding surface", "q (auto): zone 0 =", "Glossary in docs/app.md"):
         assert part in text, part
+
+
+def test_the_reaching_line_says_when_its_bound_applies():
+    """0 s means the start was on the surface; a reaching phase by one zone's field is within its
+    bound; a run over its bound says the bound does not apply, and why."""
+    sc = load_scene(scene_path("two_ellipses_passage")).scene
+    sim = Simulation(sc.with_start(*sc.robot.start, math.radians(90)))  # heading across the field
+    sim.step(400)
+    snap = take_snapshot(sim, sim.trajectory(), True, "", 1.0)
+    assert snap.reaching_time is not None and 0 < snap.reaching_time <= snap.reaching_bound
+    assert not snap.reaching_switched
+    line = reaching_line(snap)
+    assert f"took {snap.reaching_time:.3f} s, within its bound {snap.reaching_bound:.3f} s" in line
+    over = dataclasses.replace(snap, reaching_time=snap.reaching_bound + 0.5)
+    assert "does **not apply**" in reaching_line(over) and "barrier" in reaching_line(over)
+    mixed = dataclasses.replace(over, reaching_switched=True)
+    assert "does **not apply**" in reaching_line(mixed) and "blended" in reaching_line(mixed)
+    assert "not yet" in reaching_line(dataclasses.replace(snap, reaching_time=None))
 
 
 def test_status_never_prints_nan_and_warns():

@@ -62,6 +62,7 @@ class Snapshot:
     wall_margin: float | None = None  # m, None when the field knows no walls (the open plane)
     wall_overlaps: tuple[tuple[int, int], ...] = ()  # (zone, wall) reaching past a margin line
     n_walkers: int = 0  # the last n_walkers of the K zones are walkers' (moving) zones
+    reaching_switched: bool = False  # before |σ| ≤ 1°: k₁ changed or λ > 0 (σ's reference moved)
 
 
 def zones_containing(point: tuple[float, float], field: NavigationField) -> tuple[int, ...]:
@@ -103,6 +104,9 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
     f = live.field
     static = live.static if live.static is not None else f
     t_r, bound = reaching(traj, sc) if len(traj) else (None, float("nan"))
+    upto = int(np.searchsorted(traj.t, t_r, side="right")) if t_r is not None else len(traj)
+    k1s, lams = traj.zone1[:upto], traj.lam[:upto]
+    switched = bool(len(k1s) and (np.any(k1s != k1s[0]) or np.any(np.nan_to_num(lams) > 0.005)))
 
     def last(a: np.ndarray) -> float:
         return float(a[-1]) if len(a) else float("nan")
@@ -124,6 +128,7 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
         substeps=integration_substeps(sc.controller, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt), dt=sc.sim.dt,
         n_zones=len(f.ellipses), wall_margin=None if f.walls is None else f.walls.margin,
         wall_overlaps=f.wall_overlaps, n_walkers=len(f.ellipses) - len(static.ellipses),
+        reaching_switched=switched,
     )
 
 
@@ -181,6 +186,33 @@ def state_line(s: Snapshot) -> str:
     return "**running**" + slow
 
 
+#: Where the Status's symbols are explained (a section of the repository's docs/app.md).
+GLOSSARY = "σ, β, θ, λ, k₁, k₂, q, δ: see the Glossary in docs/app.md"
+BOUND_REF = "eq 20–22, docs/maths.md §Sliding-mode tracking"
+
+
+def reaching_line(s: Snapshot) -> str:
+    """The reaching phase in words: the measured time for |σ| to fall to 1°, its bound, and
+    whether the bound applies (it is a promise while σ's reference — one zone's field, outside the
+    boundary layer — stays the same and the barrier is idle; docs/maths.md)."""
+    bound = _num(s.reaching_bound, ".3f", " s")
+    if s.reaching_time is None:
+        return (f"reaching |σ| ≤ 1°: not yet · bound {bound} while the robot follows one zone's field "
+                f"outside its boundary layer ({BOUND_REF})")
+    if s.reaching_time == 0.0:
+        return "reaching: none — |σ| ≤ 1° from the start (already on the sliding surface, so 0 s)"
+    t = f"{s.reaching_time:.3f} s"
+    if math.isfinite(s.reaching_bound) and s.reaching_time <= s.reaching_bound + 1e-9:
+        if s.reaching_switched:
+            return (f"reaching |σ| ≤ 1° took {t}, within {bound} — a bound not promised here (the closest "
+                    f"boundary changed or was blended, λ > 0, on the way; {BOUND_REF})")
+        return f"reaching |σ| ≤ 1° took {t}, within its bound {bound} ({BOUND_REF})"
+    why = ("the closest boundary changed or was blended (λ > 0) before |σ| fell to 1°" if s.reaching_switched
+           else "the barrier or the θ clip steered before |σ| fell to 1° (docs/maths.md §The reaching bound "
+                "with the barrier)")
+    return f"reaching |σ| ≤ 1° took {t}; the bound {bound} does **not apply** to this run: {why}"
+
+
 def format_status(s: Snapshot) -> str:
     """Markdown of the status folder: state, t, σ, β, zones, clearance, reaching time vs bound."""
     direction = "forward" if s.beta > 0 else ("backward" if s.beta < 0 else "–")
@@ -192,7 +224,6 @@ def format_status(s: Snapshot) -> str:
         elif s.k2 >= 0:
             zones += f" (next: {boundary_label(s.k2, s.n_zones, s.n_walkers)})"
     clearance = "no zones" if zone_clearance(s.clearance) is None else f"{s.clearance:.3f} m"
-    rt = "not yet" if s.reaching_time is None else f"{s.reaching_time:.3f} s"
     lines = [
         state_line(s),
         f"t **{s.t:.2f} s** · σ **{_num(math.degrees(s.sigma) if math.isfinite(s.sigma) else None, '+.2f', '°')}**"
@@ -200,7 +231,7 @@ def format_status(s: Snapshot) -> str:
         f" · θ {_num(math.degrees(s.theta), '+.1f', '°')}"
         f" · |v| {_num(abs(s.v), '.2f', ' m/s')}",
         f"active zone: {zones} · clearance **{clearance}**",
-        f"reaching |σ| ≤ 1°: {rt} (bound {_num(s.reaching_bound, '.3f', ' s')}, docs/maths.md §Sliding-mode tracking)",
+        reaching_line(s),
     ]
     if s.substeps > 1:
         why = (f"θ₀|v|dt/L = {s.epsilon_needed:.3g} rad > ε/2" if s.epsilon_needed > s.epsilon / 2
@@ -223,4 +254,5 @@ def format_status(s: Snapshot) -> str:
                      + " — below it the field flows into the zone (docs/maths.md §One zone's field)")
     for w in warnings_of(s):
         lines.append(f"⚠ {w}")
+    lines.append(f"*{GLOSSARY}*")
     return "  \n".join(lines)

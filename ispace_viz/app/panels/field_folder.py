@@ -71,7 +71,8 @@ class FieldFolder:
         """The q each zone uses (auto: equivalent point placement) and the δ actually used."""
         qs = ", ".join(f"zone {k}: {v:.3f}" for k, v in enumerate(q)) or "no zones"
         mode = "auto (equivalent point)" if auto else "manual"
-        note = " (clamped to 95% of the smallest gap)" if clamped else ""
-        text = f"q {mode}: {qs}  \nδ used: {delta_used:.3f} m{note}"
+        delta = (f"⚠ **δ clamped: {delta_used:.3f} m used** (95% of the smallest gap)" if clamped
+                 else f"δ used: {delta_used:.3f} m")
+        text = f"q {mode}: {qs}  \n{delta}"
         if self.info.content != text:
             self.info.content = text
