@@ -53,3 +53,17 @@ SIZED_CANVAS_JS = "() => [...document.querySelectorAll('canvas')].some(c => c.wi
 def wait_for_canvas(page, timeout_ms: float = 60000) -> None:
     """Block until the page shows a canvas with a size (the 3D view)."""
     page.wait_for_function(SIZED_CANVAS_JS, timeout=timeout_ms)
+
+
+def open_tab(page, label: str) -> None:
+    """Click one of the GUI panel's tabs (Live, Learn & replay, Lab, Walkers) and wait for it."""
+    tab = page.get_by_role("tab", name=label, exact=True)
+    tab.click()
+    page.wait_for_function("(l) => [...document.querySelectorAll('[role=tab]')].some("
+                           "t => t.innerText.trim() === l && t.getAttribute('aria-selected') === 'true')", arg=label)
+
+
+def open_folder(page, tab: str, folder: str) -> None:
+    """Open a folder that starts collapsed (click its title) in its tab."""
+    open_tab(page, tab)
+    page.get_by_text(folder, exact=True).first.click()

@@ -10,7 +10,7 @@ import pytest
 from ispace_viz.app.replay.encounter_data import interpolate_rows
 from ispace_viz.app.replay.encounter_panel import BUTTON_LABEL
 from tests.app.conftest import make_app
-from tests.browser.conftest import wait_for_canvas
+from tests.browser.conftest import open_tab, wait_for_canvas
 from tests.browser.test_replay_browser import canvas_shot, floor_segments, wait_for
 
 pytestmark = pytest.mark.browser
@@ -43,6 +43,7 @@ def test_encounter_replay_shows_three_lanes_with_walkers_and_the_timeline_moves_
         page.goto(f"http://127.0.0.1:{app.server.get_port()}")
         assert wait_for(lambda: len(app.server.get_clients()) == 1), "the page never connected"
         wait_for_canvas(page)
+        open_tab(page, "Learn & replay")
         button = page.get_by_role("button", name=BUTTON_LABEL)
         button.scroll_into_view_if_needed()
         button.click()

@@ -13,7 +13,7 @@ import pytest
 
 from ispace_viz.core.run.sim import run
 from tests.app.conftest import make_app
-from tests.browser.conftest import wait_for_canvas
+from tests.browser.conftest import open_tab, wait_for_canvas
 from tests.browser.test_sandbox_browser import _projector
 from tests.conftest import poll_until
 
@@ -42,7 +42,10 @@ def _close(page, app):
 
 
 def _expand(page, folder: str) -> None:
-    page.get_by_text(folder, exact=True).first.click()
+    """Show a Lab folder: the Map is open in the Lab tab, Compare and Export start folded."""
+    open_tab(page, "Lab")
+    if folder != "Map":
+        page.get_by_text(folder, exact=True).first.click()
 
 
 def _button(page, handle):
@@ -88,6 +91,8 @@ def _type_hostile_values(page, app, caplog, capfd) -> None:
     from ispace_viz.app.live.play_state import Phase
 
     capfd.readouterr()
+    for folder in ("Obstacles", "Robot & controller"):  # folded at first: their boxes are typed into
+        page.get_by_text(folder, exact=True).first.click()
     with caplog.at_level(logging.WARNING):
         for find, typed, used in HOSTILE:
             h = find(app)
@@ -142,6 +147,7 @@ def test_first_look_views_and_hostile_values_while_playing(browser_context, capl
         assert app.live.panels.simulation.loop.value is True
 
         # Top view: the page's camera looks straight down; Reset view: back to the default view
+        page.get_by_text("View", exact=True).first.click()  # the View folder starts folded
         cam = next(iter(app.server.get_clients().values())).camera
         _button(page, app.live.panels.view.top_view).click()
         W, D = app.live.scene.room

@@ -13,7 +13,7 @@ import pytest
 
 from ispace_viz.app.replay.data import RUNS
 from tests.app.conftest import make_app
-from tests.browser.conftest import wait_for_canvas
+from tests.browser.conftest import open_tab, wait_for_canvas
 from tests.conftest import poll_until
 
 pytestmark = pytest.mark.browser
@@ -76,6 +76,7 @@ def test_learn_then_three_rooms_and_the_timeline_moves_the_robots(browser_contex
         page.goto(f"http://127.0.0.1:{app.server.get_port()}")
         assert wait_for(lambda: len(app.server.get_clients()) == 1), "the page never connected"
         wait_for_canvas(page)
+        open_tab(page, "Learn & replay")
         learn = page.get_by_role("button", name="Learn", exact=True)
         learn.scroll_into_view_if_needed()
         learn.click()

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from tests.app.conftest import make_app
-from tests.browser.conftest import wait_for_canvas
+from tests.browser.conftest import open_tab, wait_for_canvas
 from tests.conftest import poll_until
 
 pytestmark = pytest.mark.browser
@@ -37,13 +37,15 @@ def test_walkers_in_chromium(browser_context):
         page.goto(f"http://127.0.0.1:{app.server.get_port()}")
         assert wait_for(lambda: len(app.server.get_clients()) == 1), "the page never connected"
         wait_for_canvas(page)
-        assert page.get_by_text("Walkers", exact=True).first.is_visible()
+        open_tab(page, "Walkers")
+        assert page.get_by_text("Walkers", exact=True).nth(1).is_visible()  # the tab, then its folder
         assert page.get_by_text("Observe walkers", exact=True).count() >= 1
         habit = page.locator(f"[id='{app.live.walkers_panel.habit._impl.uuid}']")
         assert habit.input_value() == "keep-left"
         # predict = habit: the space observed the walker by itself; its guess is shown in the folder
         page.get_by_text("the space's guess", exact=False).first.wait_for(timeout=60000)
         assert "keep-left" in page.get_by_text("the space's guess", exact=False).first.inner_text()
+        open_tab(page, "Live")  # the Status folder
 
         page.get_by_text("paused", exact=True).first.wait_for(timeout=10000)
         time.sleep(1.0)
