@@ -1,8 +1,7 @@
 """Colours (RGB, 0–255) of what the sandbox draws, shared by the live view and the rooms side by side.
 
-The replay's lane colours live with the replay view (:mod:`ispace_viz.app.replay.view`), the
-walkers' habit colours with their nodes (:mod:`ispace_viz.app.draw.walker_nodes`) and the field's
-zone palette and colour map with the layers (:mod:`ispace_viz.app.draw.layers`).
+The replay's lane colours live with the replay view (:mod:`ispace_viz.app.replay.view`) and the
+field's zone palette and colour map with the layers (:mod:`ispace_viz.app.draw.layers`).
 """
 
 from __future__ import annotations
@@ -20,6 +19,14 @@ GOAL_COLOR = (40, 180, 70)
 SADDLE_COLOR = (200, 40, 200)
 SCAN_COLOR = (250, 170, 40)
 START_COLOR = (120, 120, 120)
+
+#: Colour of each walker habit (body, ellipse, predicted zone; the legend's swatches).
+HABIT_COLORS: dict[str, tuple[int, int, int]] = {
+    "keep-left": (220, 90, 40),
+    "keep-right": (40, 120, 220),
+    "far": (150, 70, 190),
+    "close": (30, 160, 110),
+}
 
 # ---- a room side by side (replay lanes, compare rooms) ----------------------------------------
 ROOM_ZONE = (220, 60, 60)

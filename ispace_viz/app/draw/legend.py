@@ -21,6 +21,7 @@ from ispace_viz.app.draw.colors import (
     BAND_COLOR,
     EQ_LINE_COLOR,
     GOAL_COLOR,
+    HABIT_COLORS,
     SADDLE_COLOR,
     STREAM_COLOR,
     TRAIL_COLOR,
@@ -149,6 +150,11 @@ def layer_rows(scene: Scene, field: NavigationField, visible: dict[str, bool], c
         rows.append(Row("outline", "security ellipses, zone 0, 1, … (grey: obstacle)", palette[:K]))
         if visible.get("saddles", False):
             rows.append(Row("dot", "saddle point of a zone's field", (SADDLE_COLOR,)))
+    habits = tuple(dict.fromkeys(w.habit for w in scene.walkers if w.habit in HABIT_COLORS))
+    if scene.walkers:
+        named = ", ".join(habits or ("from a file",))
+        rows.append(Row("swatch", f"walkers by habit: {named} (ellipse moves along)",
+                        tuple(HABIT_COLORS[h] for h in habits) or ((120, 120, 120),)))
     rows.append(Row("swatch", "goal", (GOAL_COLOR,)))
     rows.append(Row("line", "robot's trail (the robot is red inside a zone)", (TRAIL_COLOR,)))
     return tuple(rows)

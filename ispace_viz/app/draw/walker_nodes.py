@@ -27,6 +27,7 @@ import numpy as np
 import viser
 
 from ispace_viz.app.draw import meshes
+from ispace_viz.app.draw.colors import HABIT_COLORS
 from ispace_viz.app.draw.target import Target
 from ispace_viz.core.geometry.ellipse import SecurityEllipse
 from ispace_viz.core.walkers import walker_zone
@@ -34,13 +35,6 @@ from ispace_viz.core.world import WalkerConfig
 
 Array = np.ndarray
 
-#: Colour of each habit (body, ellipse, predicted zone), RGB.
-HABIT_COLORS: dict[str, tuple[int, int, int]] = {
-    "keep-left": (220, 90, 40),
-    "keep-right": (40, 120, 220),
-    "far": (150, 70, 190),
-    "close": (30, 160, 110),
-}
 #: Height of a walker's body cylinder, m (the obstacles are 0.4 m; a person reads taller).
 BODY_HEIGHT_M = 0.9
 #: Heights of the floor outlines, m (the static zones' outlines are at 0.03).
