@@ -142,7 +142,12 @@ def layer_rows(scene: Scene, field: NavigationField, visible: dict[str, bool], c
     if visible.get("equidistant", False) and field.n_boundaries >= 2:
         which = "zone–zone, zone–wall, corners" if field.walls is not None else "between zones"
         rows.append(Row("line", f"switching lines σ_eq = 0 ({which})", (EQ_LINE_COLOR,)))
-        if field.boundary_layer > 0:
+        if scene.walkers and scene.field.boundary_layer > 0:
+            # the field among walkers is rebuilt as they move and δ narrows near them: the legend
+            # says so once instead of being redrawn with every new width
+            rows.append(Row("band", f"boundary layer: d₂ − d₁ < δ ≤ {scene.field.boundary_layer:.2f} m "
+                                    "(narrower near walkers)", (BAND_COLOR,)))
+        elif field.boundary_layer > 0:
             rows.append(Row("band", f"boundary layer: d₂ − d₁ < δ = {field.boundary_layer:.2f} m", (BAND_COLOR,)))
     if field.walls is not None:
         rows.append(Row("dashed", f"wall margin ℓ, {field.walls.margin:.2f} m inside the walls", (WALL_MARGIN_COLOR,)))
