@@ -71,8 +71,8 @@ def test_every_tab_fits_in_two_screens_of_panel(browser_context):
         for tab in ("Live", "Learn & replay", "Lab", "Walkers"):
             open_tab(page, tab)
             time.sleep(0.5)
-            content, visible, _ = _panel(page)
-            assert visible > 500, f"{tab}: the panel shows only {visible} px"
+            content, visible, _ = _panel(page)  # a short tab's panel is only as tall as its content
+            assert content <= visible + 1 or visible > 600, f"{tab}: a {visible} px panel scrolls"
             assert content <= 2 * visible, f"{tab}: {content} px of content in a {visible} px panel"
     finally:
         _close(page, app)
@@ -170,9 +170,10 @@ def test_the_view_carries_metre_ticks_and_a_legend_in_its_picture(browser_contex
         legend.visible = True
         for t in ticks:
             t.visible = True
+        # the text, samples and colour bars are what differ (the card is nearly the floor's colour)
         changed = np.abs(shown - hidden).max(-1) > 40
-        assert changed.mean() > 0.02, f"legend and ticks change only {changed.mean():.1%} of the picture"
-        rows = np.flatnonzero(changed.any(1))
-        assert rows.size and rows.max() > 0.6 * changed.shape[0]  # the legend lies in front of the room: low
+        assert changed.sum() > 3000, f"legend and ticks change only {changed.sum()} pixels of the picture"
+        low = changed[int(0.55 * changed.shape[0]):].sum()  # the legend lies in front of the room: low
+        assert low > 0.5 * changed.sum(), "the legend is not drawn in front of the room"
     finally:
         _close(page, app)
