@@ -89,3 +89,11 @@ def test_walker_controls_show_only_on_a_walker_scene(app):
     assert not walkers.folder.visible and walkers.none_note.visible and not encounter.folder.visible
     assert app.live.load_path(scene_path("fig4_two_walkers"))
     assert walkers.folder.visible and not walkers.none_note.visible and encounter.folder.visible
+
+
+def test_every_chart_counts_seconds_not_dates(app):
+    """uPlot reads x as a date unless told otherwise: the live plots and the replay's distance plot
+    count seconds."""
+    charts = [*app.live.panels.plots.handles.values(), app.replay.plot]
+    assert charts and all(c.scales["x"]["time"] is False for c in charts)
+    assert all(c.series[0]["label"] == "t (s)" for c in charts)

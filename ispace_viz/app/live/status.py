@@ -208,8 +208,8 @@ def reaching_line(s: Snapshot) -> str:
                     f"boundary changed or was blended, λ > 0, on the way; {BOUND_REF})")
         return f"reaching |σ| ≤ 1° took {t}, within its bound {bound} ({BOUND_REF})"
     why = ("the closest boundary changed or was blended (λ > 0) before |σ| fell to 1°" if s.reaching_switched
-           else "the barrier or the θ clip steered before |σ| fell to 1° (docs/maths.md §The reaching bound "
-                "with the barrier)")
+           else "the barrier or the θ clip steered before |σ| fell to 1° (docs/maths.md §From every start, "
+                "'The reaching bound with the barrier')")
     return f"reaching |σ| ≤ 1° took {t}; the bound {bound} does **not apply** to this run: {why}"
 
 
