@@ -234,7 +234,9 @@ def legend_image(rows: tuple[Row, ...], title: str, columns: int = 2, width_px: 
     canvas.draw()
     # viser's image plane puts pixel row 0 at its −y edge: flipped, the title is the edge nearest
     # the room and the text reads upright from the front and from above
-    return np.ascontiguousarray(np.asarray(canvas.buffer_rgba(), dtype=np.uint8)[::-1])
+    out = np.ascontiguousarray(np.asarray(canvas.buffer_rgba(), dtype=np.uint8)[::-1])
+    out.setflags(write=False)  # cached and shared by every session
+    return out
 
 
 EQ_LINE_COLOR_F = tuple(c / 255 for c in EQ_LINE_COLOR)
