@@ -145,8 +145,8 @@ def layer_rows(scene: Scene, field: NavigationField, visible: dict[str, bool], c
         if scene.walkers and scene.field.boundary_layer > 0:
             # the field among walkers is rebuilt as they move and δ narrows near them: the legend
             # says so once instead of being redrawn with every new width
-            rows.append(Row("band", f"boundary layer: d₂ − d₁ < δ ≤ {scene.field.boundary_layer:.2f} m "
-                                    "(narrower near walkers)", (BAND_COLOR,)))
+            rows.append(Row("band", f"boundary layer d₂ − d₁ < δ ≤ {scene.field.boundary_layer:.2f} m "
+                                    "(less by walkers)", (BAND_COLOR,)))
         elif field.boundary_layer > 0:
             rows.append(Row("band", f"boundary layer: d₂ − d₁ < δ = {field.boundary_layer:.2f} m", (BAND_COLOR,)))
     if field.walls is not None:
