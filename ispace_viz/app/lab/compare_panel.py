@@ -2,7 +2,8 @@
 
 **Compare** takes the room from the live sandbox (the stage pauses its loop and hides it, as for
 the replay view), lays out two rooms along x (the room builders and camera framing of
-:mod:`ispace_viz.app.draw`) and drives one robot in each, in lockstep from the same start pose,
+:mod:`ispace_viz.app.draw`), each with its own field's arrows and switching line, and drives one
+robot in each, in lockstep from the same start pose,
 in real time × the sandbox's time scale. Each room has a
 status line in the folder: ``A: …`` / ``B: …`` with outcome, time, switch count and minimum
 clearance. When both runs have ended they start over after :data:`RESTART_AFTER_S` (as the
@@ -30,6 +31,7 @@ from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.gate import GuiGate
 from ispace_viz.app.support.jobs import Loop, RealTimeClock
 from ispace_viz.core.run.sim import Simulation
+from ispace_viz.core.world import Scene
 
 log = logging.getLogger(__name__)
 
@@ -40,6 +42,8 @@ LINES_HZ = 5.0
 RESTART_AFTER_S = 2.0
 MAX_CATCH_UP_S = 0.1
 TRAIL_POINTS = 600
+#: Field arrows per side in each room (fewer than the live view's 30: two rooms share the screen).
+ARROWS_PER_SIDE = 24
 
 
 class ComparePanel:
@@ -168,6 +172,18 @@ class ComparePanel:
             self._nodes = {}
             self.showing = False
             self._show_buttons(False)
+            if self.sims:  # the lines stay as the last compare's result, no longer "running"
+                self._lines(stopped=True)
+
+    def forget(self, scene: Scene) -> None:
+        """Another scene was loaded (the stage has already taken the room back): the A:/B: lines
+        and B's value were the old scene's — cleared, and B's default for the new one."""
+        self._halt()
+        with self._lock:
+            self.sims = {}
+            self.error = ""
+            self.line_a.content = self.line_b.content = ""
+        self._on_pick()
 
     def reframe(self) -> None:
         with self._lock:
@@ -204,6 +220,9 @@ class ComparePanel:
                 W, D = s.room
                 sc.add_label(f"{base}/label", f"{tag}: {show(self.param, self.param.get(s))}",
                              position=(W / 2, D + 0.25, 0.05), anchor="bottom-center", font_screen_scale=1.4)
+                # each room's own field: where B's arrows differ from A's is why B drives otherwise
+                arrows, colors = layers.compute_arrow_segments(sim.field, s.room, ARROWS_PER_SIDE)
+                sc.add_line_segments(f"{base}/arrows", arrows, colors, thickness=1.3, thickness_units="screen")
                 line, band = layers.equidistant_line_segments(sim.field, s.room)
                 if line.shape[0]:
                     sc.add_line_segments(f"{base}/equidistant", line, EQ_LINE_COLOR, thickness=2.5,
@@ -256,10 +275,13 @@ class ComparePanel:
         if full:
             self._lines({tag: t for tag, (_, t) in trails.items()})
 
-    def _lines(self, trajs: dict | None = None) -> None:
+    def _lines(self, trajs: dict | None = None, stopped: bool = False) -> None:
         trajs = trajs or {}
         with self._lock:
-            texts = [run_line(tag, self.param, self.sims[tag].scene, self.sims[tag], trajs.get(tag)) for tag in TAGS]
+            if not self.sims:
+                return
+            texts = [run_line(tag, self.param, self.sims[tag].scene, self.sims[tag], trajs.get(tag), stopped)
+                     for tag in TAGS]
         if self.error:
             texts[1] += f"  \n⚠ stopped: {self.error}"
         self.line_a.content, self.line_b.content = texts

@@ -7,8 +7,9 @@ scale, and the view, panels, gizmos and walkers that map it onto handles
 (:class:`~ispace_viz.app.live.push.Pusher` sends a push). Every parameter change goes through
 :meth:`LiveSandbox.update_scene`: a new frozen Scene, a new field, and the robot continues from
 where it is. ``scene_listeners`` are called with the new Scene, outside the lock, after any
-change. Viser handles are written outside the state's lock (a push copies what it shows under
-the lock, then sends).
+change; ``new_scene_listeners`` before them when a load brings *another* scene (another name or
+file; a reload or a reset to the file is the same scene). Viser handles are written outside the
+state's lock (a push copies what it shows under the lock, then sends).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from ispace_viz.app.live.scene_files import read_upload, refusal, scene_file
 from ispace_viz.app.live.state import Changed, LiveState
 from ispace_viz.app.live.view import LiveView
 from ispace_viz.app.panels.panels import Panels
+from ispace_viz.app.panels.tabs import Tabs
 from ispace_viz.app.support.jobs import Loop
 from ispace_viz.app.walkers.live import LiveWalkers
 from ispace_viz.app.walkers.panel import WalkersPanel
@@ -42,6 +44,11 @@ POSE_HZ = 30.0
 FULL_EVERY = 3
 #: The field layers a shown layer needs recomputed.
 FIELD_LAYERS = ("arrows", "streamlines", "equidistant", "saddles")
+
+
+def is_new_scene(old: Scene, new: Scene) -> bool:
+    """True when a load brings another scene (name or file differ), not the same one again."""
+    return (old.name, old.source) != (new.name, new.source)
 
 
 class LiveSandbox:
@@ -70,6 +77,7 @@ class LiveSandbox:
         self.scenes_dir = Path(scenes_dir)
         self.test_mode = test_mode
         self.scene_listeners: list[Callable[[Scene], None]] = []
+        self.new_scene_listeners: list[Callable[[Scene], None]] = []
         self.walkers = LiveWalkers(self.target, lambda: self.update_scene(lambda s: s, source="walkers"),
                                    lambda: self.scene)
         self.state = LiveState(loaded, cache, self.walkers.make, self.walkers.pending,
@@ -83,8 +91,11 @@ class LiveSandbox:
         frame_camera(self.target, loaded.scene)
         self.view = LiveView(self.target, cache)
         self.gizmos = Gizmos(self.target, lambda change: self.update_scene(change, source="drag"))
-        self.panels = Panels(self, layer_visible=dict(self.view.visible))
-        self.walkers_panel = WalkersPanel(self, self.walkers, self.panels.obstacles.folder)
+        self.tabs = Tabs(self.target.gui)  # the session's features build their folders in the other tabs
+        with self.tabs.live:
+            self.panels = Panels(self, layer_visible=dict(self.view.visible))
+        with self.tabs.walkers:
+            self.walkers_panel = WalkersPanel(self, self.walkers)
         self.scene_listeners.append(self.walkers_panel.sync)
         self.pusher = Pusher(self.state, self.target, self.view, self.walkers, self.panels)
         field, version = self.state.sim.live_field, self.state.version
@@ -223,7 +234,7 @@ class LiveSandbox:
             with self.state.lock:
                 self.state.show_scan = bool(visible)
         self.view.set_layer_visible(key, visible)
-        if visible and key in FIELD_LAYERS:
+        if key in FIELD_LAYERS:  # shown: recomputed for this scene; either way the legend follows
             self.refresh_layers()
 
     def set_loop(self, on: bool) -> None:
@@ -279,6 +290,7 @@ class LiveSandbox:
 
     def load(self, loaded: LoadedScene) -> None:
         """Replace the scene (a file, an upload): the robot starts over, the view is rebuilt."""
+        old = self.scene
         field, version = self.state.load(loaded)
         frame_camera(self.target, loaded.scene)
         self.view.build(loaded.scene, field, version)
@@ -287,10 +299,12 @@ class LiveSandbox:
         self.panels.sync_from_scene(loaded.scene)
         self.panels.show_scene_message(loaded, "loaded")
         self.push(full=True)
+        if is_new_scene(old, loaded.scene):
+            self._notify(loaded.scene, self.new_scene_listeners)
         self._notify(loaded.scene)
 
-    def _notify(self, scene: Scene) -> None:
-        for fn in list(self.scene_listeners):
+    def _notify(self, scene: Scene, listeners: list[Callable[[Scene], None]] | None = None) -> None:
+        for fn in list(self.scene_listeners if listeners is None else listeners):
             try:
                 fn(scene)
             except Exception:
