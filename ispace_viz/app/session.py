@@ -14,6 +14,7 @@ from pathlib import Path
 
 import viser
 
+from ispace_viz.app.draw.icons import read_icons_once
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.lab.bench import Lab
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
@@ -50,6 +51,7 @@ class Session:
     def __init__(self, target: Target | viser.ViserServer, loaded: LoadedScene, scenes_dir: Path,
                  test_mode: bool = False, start_on_connect: bool | None = None, loop: bool | None = None,
                  cache: FieldCache = SHARED, replay: bool = True, replay_folder: str | None = None) -> None:
+        read_icons_once()  # one archive read for every button's icon (viser opens it per icon)
         self.live = LiveSandbox(target, loaded, scenes_dir, test_mode=test_mode, start_on_connect=start_on_connect,
                                 loop=loop, cache=cache)
         self.stage = Stage(self.live)

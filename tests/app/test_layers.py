@@ -115,8 +115,7 @@ def test_gradient_lines_reach_goal_without_entering(scene):
 
 def test_meshes_have_the_scene_sizes(scene):
     z = SecurityEllipse.make((3.0, 2.0), (1.0, 0.5), np.pi / 6)
-    m = meshes.obstacle_mesh(z)
-    assert m.is_watertight
+    m = _closed(meshes.obstacle_mesh(z))
     np.testing.assert_allclose(m.volume, np.pi * z.body_a * z.body_b * meshes.OBSTACLE_HEIGHT_M, rtol=0.01)
     outline = meshes.ellipse_outline_segments(z)
     d, _ = signed_distances(outline[:, 0, :2].astype(float), EllipseArrays.of([z]))
@@ -125,6 +124,30 @@ def test_meshes_have_the_scene_sizes(scene):
     np.testing.assert_allclose(floor.bounds[:, :2], [[0, 0], list(scene.room)])
     assert meshes.wall_mesh(scene.room).bounds[1, 2] == pytest.approx(meshes.WALL_HEIGHT_M)
     assert meshes.wxyz_yaw(meshes.yaw_wxyz(2.0)) == pytest.approx(2.0)
+
+
+def _closed(m: meshes.Mesh):
+    """The mesh checked by an independent library: closed, consistently wound, outward (volume > 0)."""
+    import trimesh
+
+    t = trimesh.Trimesh(m.vertices, m.faces, process=False)
+    assert t.is_watertight and t.is_winding_consistent and t.volume > 0
+    return t
+
+
+def test_numpy_meshes_are_closed_outward_solids_of_their_size():
+    np.testing.assert_allclose(_closed(meshes.box((1.0, 2.0, 3.0), (2.0, 4.0, 6.0))).volume, 6.0)
+    np.testing.assert_allclose(_closed(meshes.cylinder(0.5, 2.0, 400)).volume, np.pi * 0.25 * 2.0, rtol=1e-3)
+    walls = _closed(meshes.wall_mesh((5.0, 4.0)))
+    t = meshes.WALL_THICKNESS_M
+    np.testing.assert_allclose(walls.volume, meshes.WALL_HEIGHT_M * ((5 + 2 * t) * (4 + 2 * t) - 5 * 4))
+    parts = meshes.robot_parts(0.5)
+    for part in parts.values():
+        assert part.bounds[0, 2] >= 0.0  # on the floor, not below it
+        _closed(part)
+    front = parts["front_wheel"].bounds  # a wheel stands upright: its axle along y, its diameter in x and z
+    assert front[1, 0] - front[0, 0] == pytest.approx(front[1, 2] - front[0, 2])
+    assert front[1, 1] - front[0, 1] < 0.5 * (front[1, 0] - front[0, 0])
 
 
 def test_scan_lines_stop_at_bodies_and_walls(scene):

@@ -1,13 +1,16 @@
-"""Meshes and outlines of the room, the security zones and the tricycle (pure trimesh/numpy).
+"""Meshes and outlines of the room, the security zones and the tricycle (pure numpy).
 
-Lengths in m, the floor is z = 0, z up. Meshes are returned as trimesh objects; the viser
-layer sends their vertices and faces with ``add_mesh_simple`` so their colour stays mutable.
+Lengths in m, the floor is z = 0, z up. Meshes are :class:`Mesh` (vertices and outward-wound
+triangles, closed); the viser layer sends their vertices and faces with ``add_mesh_simple`` so
+their colour stays mutable. Boxes and cylinders are all the sandbox draws, so they are built here
+with numpy: importing a mesh library for them cost ~1 s of the sandbox's start-up (measured, issue 23).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
-import trimesh
 
 from ispace_viz.core.geometry.ellipse import SecurityEllipse
 from ispace_viz.core.world import Scene
@@ -20,14 +23,72 @@ WALL_THICKNESS_M = 0.08
 OBSTACLE_HEIGHT_M = 0.4
 
 
-def floor_mesh(room: tuple[float, float], thickness_m: float = 0.02) -> trimesh.Trimesh:
+@dataclass(frozen=True)
+class Mesh:
+    """A closed triangle mesh: vertices (V, 3) float64 in m, faces (F, 3) int32, counter-clockwise
+    seen from outside (outward normals)."""
+
+    vertices: Array
+    faces: Array
+
+    @property
+    def bounds(self) -> Array:
+        """(2, 3): the lowest and the highest corner of the axis-aligned bounding box, m."""
+        return np.stack([self.vertices.min(axis=0), self.vertices.max(axis=0)])
+
+    def moved(self, offset: tuple[float, float, float]) -> Mesh:
+        """The same mesh translated by offset (m)."""
+        return Mesh(self.vertices + np.asarray(offset, float), self.faces)
+
+
+#: The 12 outward triangles of a box whose corner k has coordinates (k & 4, k & 2, k & 1) → (x, y, z).
+_BOX_FACES = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+                       [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]], np.int32)
+
+
+def box(lo: tuple[float, float, float], hi: tuple[float, float, float]) -> Mesh:
+    """The axis-aligned box [lo, hi] (m): 8 corners, 12 triangles."""
+    lo_, hi_ = np.asarray(lo, float), np.asarray(hi, float)
+    k = np.arange(8)
+    pick = np.stack([(k >> 2) & 1, (k >> 1) & 1, k & 1], -1).astype(bool)
+    return Mesh(np.where(pick, hi_, lo_), _BOX_FACES.copy())
+
+
+def cylinder(radius_m: float, height_m: float, sections: int) -> Mesh:
+    """A closed cylinder about +z from z = −h/2 to h/2: two rings of ``sections`` vertices and the
+    two cap centres (2 · sections + 2 vertices, 4 · sections triangles)."""
+    n = int(sections)
+    a = 2.0 * np.pi * np.arange(n) / n
+    ring = np.stack([radius_m * np.cos(a), radius_m * np.sin(a)], -1)
+    h = 0.5 * float(height_m)
+    v = np.concatenate([np.column_stack([ring, np.full(n, -h)]), np.column_stack([ring, np.full(n, h)]),
+                        [[0.0, 0.0, -h], [0.0, 0.0, h]]])
+    i = np.arange(n)
+    j = (i + 1) % n
+    bottom, top = 2 * n, 2 * n + 1
+    faces = np.concatenate([
+        np.stack([i, j, n + j], -1), np.stack([i, n + j, n + i], -1),  # the side, outward
+        np.stack([np.full(n, bottom), j, i], -1),  # the bottom cap, facing −z
+        np.stack([np.full(n, top), n + i, n + j], -1),  # the top cap, facing +z
+    ]).astype(np.int32)
+    return Mesh(v, faces)
+
+
+def concatenate(parts: list[Mesh]) -> Mesh:
+    """One mesh of several (their faces re-indexed)."""
+    offsets = np.cumsum([0] + [len(p.vertices) for p in parts[:-1]])
+    return Mesh(np.concatenate([p.vertices for p in parts]),
+                np.concatenate([p.faces + o for p, o in zip(parts, offsets, strict=True)]).astype(np.int32))
+
+
+def floor_mesh(room: tuple[float, float], thickness_m: float = 0.02) -> Mesh:
     """The floor [0, W] × [0, D] as a thin slab whose top face is z = 0."""
     W, D = room
-    return trimesh.creation.box(bounds=[[0.0, 0.0, -thickness_m], [W, D, 0.0]])
+    return box((0.0, 0.0, -thickness_m), (W, D, 0.0))
 
 
 def wall_mesh(room: tuple[float, float], height_m: float = WALL_HEIGHT_M,
-              thickness_m: float = WALL_THICKNESS_M) -> trimesh.Trimesh:
+              thickness_m: float = WALL_THICKNESS_M) -> Mesh:
     """Four low walls just outside the floor rectangle (the inside faces are the room's edges)."""
     W, D = room
     t = thickness_m
@@ -37,13 +98,13 @@ def wall_mesh(room: tuple[float, float], height_m: float = WALL_HEIGHT_M,
         [[-t, 0, 0], [0, D, height_m]],
         [[W, 0, 0], [W + t, D, height_m]],
     ]
-    return trimesh.util.concatenate([trimesh.creation.box(bounds=b) for b in boxes])
+    return concatenate([box(*b) for b in boxes])
 
 
-def obstacle_mesh(zone: SecurityEllipse, height_m: float = OBSTACLE_HEIGHT_M, sections: int = 48) -> trimesh.Trimesh:
+def obstacle_mesh(zone: SecurityEllipse, height_m: float = OBSTACLE_HEIGHT_M, sections: int = 48) -> Mesh:
     """The physical obstacle inside a zone: an elliptical cylinder of semi-axes body_a, body_b."""
-    m = trimesh.creation.cylinder(radius=1.0, height=height_m, sections=sections)
-    v = np.asarray(m.vertices, float).copy()
+    m = cylinder(1.0, height_m, sections)
+    v = m.vertices.copy()
     v[:, 0] *= zone.body_a
     v[:, 1] *= zone.body_b
     v[:, 2] += 0.5 * height_m
@@ -51,7 +112,7 @@ def obstacle_mesh(zone: SecurityEllipse, height_m: float = OBSTACLE_HEIGHT_M, se
     x, y = v[:, 0].copy(), v[:, 1].copy()
     v[:, 0] = c * x - s * y + zone.center[0]
     v[:, 1] = s * x + c * y + zone.center[1]
-    return trimesh.Trimesh(vertices=v, faces=m.faces, process=False)
+    return Mesh(v, m.faces)
 
 
 def closed_outline_segments(points_2d: Array, z: float) -> Array:
@@ -68,7 +129,7 @@ def ellipse_outline_segments(zone: SecurityEllipse, z: float = 0.03, n: int = 96
     return closed_outline_segments(zone.outline(n), z)
 
 
-def robot_parts(wheelbase_m: float) -> dict[str, trimesh.Trimesh]:
+def robot_parts(wheelbase_m: float) -> dict[str, Mesh]:
     """Tricycle parts in the robot frame (origin = rear-axle centre, +x forward, paper Fig 2).
 
     Returns:
@@ -78,16 +139,16 @@ def robot_parts(wheelbase_m: float) -> dict[str, trimesh.Trimesh]:
     L = float(wheelbase_m)
     width = max(0.5 * L, 0.18)
     r = max(0.18 * L, 0.05)
-    body = trimesh.creation.box(bounds=[[-0.25 * L, -0.5 * width, r], [1.2 * L, 0.5 * width, r + 0.35 * L]])
-    wheel_rot = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
-    wheels = []
-    for side in (-1.0, 1.0):
-        w = trimesh.creation.cylinder(radius=r, height=0.3 * r + 0.02, sections=20, transform=wheel_rot)
-        w.apply_translation([0.0, side * (0.5 * width + 0.3 * r), r])
-        wheels.append(w)
-    front = trimesh.creation.cylinder(radius=r, height=0.3 * r + 0.02, sections=20, transform=wheel_rot)
-    front.apply_translation([0.0, 0.0, r])
-    return {"body": body, "rear_wheels": trimesh.util.concatenate(wheels), "front_wheel": front}
+    body = box((-0.25 * L, -0.5 * width, r), (1.2 * L, 0.5 * width, r + 0.35 * L))
+    wheel = _axle_along_y(cylinder(r, 0.3 * r + 0.02, 20))
+    wheels = [wheel.moved((0.0, side * (0.5 * width + 0.3 * r), r)) for side in (-1.0, 1.0)]
+    return {"body": body, "rear_wheels": concatenate(wheels), "front_wheel": wheel.moved((0.0, 0.0, r))}
+
+
+def _axle_along_y(m: Mesh) -> Mesh:
+    """A mesh about +z turned by +90° about x (its axis along −y; a proper rotation keeps the winding)."""
+    x, y, z = m.vertices.T
+    return Mesh(np.stack([x, -z, y], -1), m.faces)
 
 
 def yaw_wxyz(angle_rad: float) -> tuple[float, float, float, float]:
