@@ -186,6 +186,8 @@ def fmt_value(v: float | None, unit: str) -> str:
         return "-"
     if unit == "MB":
         return f"{v:.0f} MB"
+    if unit.startswith("%"):
+        return f"{v:.1f} {unit}"
     if unit != "s":
         return f"{v:,.0f} {unit}"
     if v >= 1:

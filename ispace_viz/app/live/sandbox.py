@@ -40,6 +40,10 @@ log = logging.getLogger(__name__)
 #: Robot pose updates per second at most; trail, status and plots every FULL_EVERY-th push.
 POSE_HZ = 30.0
 FULL_EVERY = 3
+#: The loop's shortest wait while playing and its wait while paused, s (paused, it only watches
+#: for Loop's restart and for a push it owes).
+MIN_TICK_S = 0.002
+PAUSED_TICK_S = 0.05
 #: The field layers a shown layer needs recomputed.
 FIELD_LAYERS = ("arrows", "streamlines", "equidistant", "saddles")
 
@@ -174,7 +178,12 @@ class LiveSandbox:
                 self.push(full=True)
             except Exception as e2:
                 self.state.errors.report(e2)
-        return 0.004 if playing else 0.02
+        if not playing:
+            return PAUSED_TICK_S
+        # Wake when the next pose push is due, not sooner: the clock owes whole steps for the wall
+        # time that passed, so the run is the same, and a session costs ≤ POSE_HZ wake-ups a second
+        # (at 250 a second the wake-ups alone were ~1.5% of a core per session; issue 23).
+        return min(max(self._next_push - time.perf_counter(), MIN_TICK_S), 1.0 / POSE_HZ)
 
     def push(self, full: bool = False) -> None:
         """Send the robot pose (and with ``full`` the trail, status, plots, scan) in one batch."""

@@ -27,6 +27,7 @@ from ispace_viz.app.draw.colors import (
 )
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
+from ispace_viz.app.live.trail import Trail
 from ispace_viz.app.support.jobs import NewestOnly
 from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.world import Scene
@@ -73,6 +74,7 @@ class LiveView:
         self.eq_line: viser.LineSegmentsHandle | None = None
         self.band: viser.LineSegmentsHandle | None = None
         self.last_reached: np.ndarray = np.zeros(0, bool)
+        self.trail: Trail | None = None
 
     # ---- building -------------------------------------------------------------------------
     def build(self, scene: Scene, field: NavigationField, version: int) -> None:
@@ -96,8 +98,9 @@ class LiveView:
             sc.add_icosphere("/live/goal/flag", radius=0.07, color=(40, 180, 70), position=(0.0, 0.0, 0.25))
             self._build_zones(scene, field)
             self._build_robot(scene)
-            self.trail = sc.add_line_segments("/live/trail", np.zeros((1, 2, 3)), TRAIL_COLOR, thickness=2.5,
-                                              thickness_units="screen", visible=self.visible["trail"])
+            if self.trail is not None:
+                self.trail.remove()
+            self.trail = Trail(sc, "/live/trail", TRAIL_COLOR, self.visible["trail"])
             self.scan = sc.add_line_segments("/live/scan", np.zeros((1, 2, 3)), (250, 170, 40),
                                              thickness=1.0, thickness_units="screen", visible=self.visible["scan"])
             self.start = sc.add_line_segments("/live/start", self._start_marker(scene), (120, 120, 120),
@@ -221,16 +224,9 @@ class LiveView:
             self.robot_body.color = ROBOT_ALARM_COLOR if inside_zone else ROBOT_COLOR
 
     def update_trail(self, xs: np.ndarray, ys: np.ndarray) -> None:
-        """The path driven so far (down-sampled to ≤ 1500 segments)."""
-        if len(xs) < 2:
-            seg = np.zeros((1, 2, 3), np.float32)
-        else:
-            stride = max(1, int(np.ceil((len(xs) - 1) / 1500)))
-            idx = np.unique(np.r_[np.arange(0, len(xs), stride), len(xs) - 1])
-            p = np.stack([xs[idx], ys[idx]], -1)
-            seg = np.full((len(idx) - 1, 2, 3), 0.025, np.float32)
-            seg[:, 0, :2], seg[:, 1, :2] = p[:-1], p[1:]
-        self.trail.points = seg
+        """The path driven so far (≤ 1500 segments; only its newest part is sent, see
+        :class:`~ispace_viz.app.live.trail.Trail`)."""
+        self.trail.update(xs, ys)
 
     def update_scan(self, seg: np.ndarray | None) -> None:
         if seg is not None:
