@@ -67,6 +67,47 @@ def measure(fn: Callable[[], object], repeats: int, number: int = 1, warmup: int
     return st
 
 
+def measure_interleaved(fns: dict[str, Callable[[], object]], repeats: int, number: int | dict[str, int] = 1,
+                        warmup: int = 1, clock: str | None = None) -> dict[str, Stat]:
+    """Seconds per call of each fn, their repeats interleaved: A B, B A, A B, … (every fn once per
+    round, the order reversed every other round), so a change of machine load during the row hits
+    ours and its baseline alike and a steady drift does not favour the one timed first.
+
+    Args:
+        fns: name → the call to time (ours, the baseline, variants).
+        repeats: rounds; each fn gets one timing of ``number`` calls per round.
+        number: calls per timing (one for all, or per name).
+        warmup: untimed calls of each fn first.
+        clock: as in :func:`measure`.
+
+    Returns:
+        name → :class:`Stat` on ``clock`` (``.other``: the other clock).
+    """
+    names = list(fns)
+    per = {k: (number[k] if isinstance(number, dict) else number) for k in names}
+    for k in names:
+        for _ in range(warmup):
+            fns[k]()
+    cpu: dict[str, list[float]] = {k: [] for k in names}
+    wall: dict[str, list[float]] = {k: [] for k in names}
+    for r in range(repeats):
+        for k in (names if r % 2 == 0 else names[::-1]):
+            fn, m = fns[k], per[k]
+            c0, t0 = time.process_time(), time.perf_counter()
+            for _ in range(m):
+                fn()
+            wall[k].append((time.perf_counter() - t0) / m)
+            cpu[k].append((time.process_time() - c0) / m)
+    out = {}
+    use = clock or CLOCK
+    for k in names:
+        main, other = (cpu[k], wall[k]) if use == "cpu" else (wall[k], cpu[k])
+        st = Stat.of(main)
+        st.clock, st.other = use, Stat.of(other)
+        out[k] = st
+    return out
+
+
 @dataclass
 class Row:
     """One line of the table (the ``--json`` row object is :meth:`as_json`).
@@ -266,4 +307,5 @@ def report(rows: list[Row]) -> dict:
     return {"rows": [r.as_json() for r in rows], "machine": machine(), "versions": versions()}
 
 
-__all__ = ["Stat", "Row", "measure", "not_available", "run_row", "machine", "versions", "table", "report", "asdict"]
+__all__ = ["Stat", "Row", "measure", "measure_interleaved", "not_available", "run_row", "machine", "versions", "table",
+           "report", "asdict"]

@@ -18,7 +18,7 @@ from dataclasses import replace
 import numpy as np
 
 from benchmarks import irsim_peer
-from benchmarks.harness import Row, Stat, measure, not_available
+from benchmarks.harness import Row, Stat, measure, measure_interleaved, not_available
 from benchmarks.scenes import ROOT, SCAN_POSE, five_obstacle_scene, shipped
 
 
@@ -46,12 +46,14 @@ def row_scan(quick: bool) -> Row:
     scene = five_obstacle_scene()
     pose = np.array([SCAN_POSE])
     reps, number = (3, 20) if quick else (9, 200)
-    row.ours_stat = measure(lambda: range_scan(pose, scene, 200, 3.0, 2 * np.pi), repeats=reps, number=number)
     reason = irsim_peer.available()
     if reason:
+        row.ours_stat = measure(lambda: range_scan(pose, scene, 200, 3.0, 2 * np.pi), repeats=reps, number=number)
         return not_available(row, reason)
     sensor, scan = irsim_peer.lidar(200)
-    row.baseline_stat = measure(scan, repeats=reps, number=max(5, number // 10))
+    st = measure_interleaved({"ours": lambda: range_scan(pose, scene, 200, 3.0, 2 * np.pi), "irsim": scan},
+                             repeats=reps, number={"ours": number, "irsim": max(5, number // 10)})
+    row.ours_stat, row.baseline_stat = st["ours"], st["irsim"]
     # Same world, same beams: the two scans must agree (IR-SIM draws circles as polygons).
     ours = range_scan(pose, scene, 200, 3.0, 2 * np.pi)[0]
     theirs = np.asarray(scan(), dtype=float)
@@ -174,6 +176,20 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def settle(pid: int, timeout_s: float = 60.0, window_s: float = 0.5, busy: float = 0.05) -> float:
+    """Wait until a server process is idle (< ``busy`` of a core over ``window_s``): its start-up
+    work, including warming the compiled kernels in the background, is done. The seconds waited."""
+    from benchmarks.classroom_clients import cpu_s
+
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < timeout_s:
+        c0, w0 = cpu_s(pid), time.perf_counter()
+        time.sleep(window_s)
+        if (cpu_s(pid) - c0) / (time.perf_counter() - w0) < busy:
+            break
+    return time.perf_counter() - t0
+
+
 def _rss_mb(pid: int) -> tuple[float, float]:
     vals = {}
     with open(f"/proc/{pid}/status", encoding="utf-8") as f:
@@ -200,6 +216,7 @@ def row_memory(quick: bool) -> Row:
         if line is None:
             return not_available(row, f"serve did not print its URL: {proc.stderr.read().strip()[:200]}")
         url_port = int(line.split("http://", 1)[1].split(":", 1)[1].split()[0].strip("/"))
+        settle(proc.pid)  # RSS once the kernels are warm (the steady state)
         clients = _connect_client(url_port, seconds=1.0 if quick else 3.0)
         samples = []
         for _ in range(3 if quick else 6):

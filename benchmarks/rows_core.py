@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 
 from benchmarks import irsim_peer
-from benchmarks.harness import Row, Stat, measure, not_available
+from benchmarks.harness import Row, Stat, measure, measure_interleaved, not_available
 from benchmarks.loop_baseline import loop_field, loop_zone_fields
 from benchmarks.scenes import shipped, three_zone_scene
 from ispace_viz.core.backend import kernels, parallel
@@ -46,12 +46,17 @@ def row_field(quick: bool) -> Row:
               f"NavigationField.evaluate ({kernels_label()}, {parallel.workers()} threads)",
               "per-point Python loop (benchmarks/loop_baseline.py)", "≥ 100× and ≥ 10 M point·ellipse/s")
     reps = 3 if quick else 9
-    row.ours_stat = measure(lambda: field.evaluate(pts), repeats=reps, clock="wall")
-    with parallel.threads(1):
-        one = measure(lambda: field.evaluate(pts), repeats=reps, clock="wall")
-        with kernels.numpy_only():
-            plain = measure(lambda: field.evaluate(pts), repeats=reps, clock="wall")
-            same = _same_sample(field.evaluate(pts), field.evaluate(pts))
+
+    def one_thread() -> None:
+        with parallel.threads(1):
+            field.evaluate(pts)
+
+    def numpy_path() -> None:
+        with parallel.threads(1), kernels.numpy_only():
+            field.evaluate(pts)
+
+    with parallel.threads(1), kernels.numpy_only():
+        same = _same_sample(field.evaluate(pts), field.evaluate(pts))
     with kernels.numpy_only(), parallel.threads(1):
         ref = field.evaluate(pts)
     fast = field.evaluate(pts)
@@ -64,8 +69,10 @@ def row_field(quick: bool) -> Row:
     err = max(float(np.abs(rho - got.rho).max()), float(np.abs(jac - got.jac).max()))
     if not (err < 1e-8 and same):
         return not_available(row, f"loop baseline disagrees with evaluate by {err:.3g}")
-    loop = measure(lambda: loop_field(field, sub, scene.field.q), repeats=3 if quick else 5, warmup=0, clock="wall")
-    row.baseline_stat = _scaled(loop, len(pts) / m)
+    st = measure_interleaved({"ours": lambda: field.evaluate(pts), "one": one_thread, "numpy": numpy_path,
+                              "loop": lambda: loop_field(field, sub, scene.field.q)}, repeats=reps, clock="wall")
+    row.ours_stat, one, plain = st["ours"], st["one"], st["numpy"]
+    row.baseline_stat = _scaled(st["loop"], len(pts) / m)
     rate = len(pts) * K / row.ours_stat.median
     row.met = bool(row.ratio >= 100 and rate >= 1e7)
     cpu_ours, cpu_loop = row.ours_stat.other.median, row.baseline_stat.other.median
@@ -104,7 +111,6 @@ def row_zone_fields(quick: bool) -> Row:
         F, dF, _, _ = _zone_derivatives(z, field.zones)
         return rho_and_jacobian(F, dF)
 
-    row.ours_stat = measure(ours, repeats=3 if quick else 9)
     m = 150 if quick else 3000
     idx = np.random.default_rng(1).choice(len(pts), m, replace=False)
     rho, jac = loop_zone_fields(field, pts[idx], scene.field.q)
@@ -113,8 +119,10 @@ def row_zone_fields(quick: bool) -> Row:
     err = max(float(np.abs(rho - r_ours[idx])[ok].max()), float(np.abs(jac - j_ours[idx])[ok].max()))
     if not err < 1e-8:
         return not_available(row, f"loop baseline disagrees by {err:.3g}")
-    loop = measure(lambda: loop_zone_fields(field, pts[idx], scene.field.q), repeats=3 if quick else 5, warmup=0)
-    row.baseline_stat = _scaled(loop, len(pts) / m)
+    st = measure_interleaved({"ours": ours, "loop": lambda: loop_zone_fields(field, pts[idx], scene.field.q)},
+                             repeats=3 if quick else 7)
+    row.ours_stat = st["ours"]
+    row.baseline_stat = _scaled(st["loop"], len(pts) / m)
     rate = len(pts) * K / row.ours_stat.median
     row.detail = (f"{rate / 1e6:.1f} M point·ellipse/s; no closest-zone switching (compare the row above); "
                   f"loop timed on {m} points and scaled; agree to {err:.1e}")
@@ -139,12 +147,13 @@ def row_step(quick: bool) -> Row:
     row = Row("one controller + kinematics step, 3 zones", "Simulation.step (scalar fast path)",
               "IR-SIM acker env.step(), 3 obstacles, display off", "≤ 1/5 of its time")
     reps, number = (3, 100) if quick else (9, 500)
-    row.ours_stat = measure(_single_stepper(scene), repeats=reps, number=number)
     reason = irsim_peer.available()
     if reason:
+        row.ours_stat = measure(_single_stepper(scene), repeats=reps, number=number)
         return not_available(row, reason)
     _, step = irsim_peer.step_env()
-    row.baseline_stat = measure(step, repeats=reps, number=number, warmup=5)
+    st = measure_interleaved({"ours": _single_stepper(scene), "irsim": step}, repeats=reps, number=number, warmup=5)
+    row.ours_stat, row.baseline_stat = st["ours"], st["irsim"]
     row.met = bool(row.ratio >= 5)
     row.detail = f"ours {1 / row.ours_stat.median:,.0f} steps/s, IR-SIM {1 / row.baseline_stat.median:,.0f} steps/s"
     return row
@@ -157,7 +166,6 @@ def row_fast_path(quick: bool) -> Row:
     row = Row("single-robot step, 6 zones: fast path vs kernel", "Simulation.step (scalar fast path)",
               "control_step + tricycle_step, N = 1", "- (informational)")
     reps, number = (3, 100) if quick else (9, 500)
-    row.ours_stat = measure(_single_stepper(scene), repeats=reps, number=number)
     r = scene.robot
     state = {"x": np.array([r.start[0]]), "y": np.array([r.start[1]]), "phi": np.array([r.heading]),
              "beta": np.zeros(1)}
@@ -168,7 +176,8 @@ def row_fast_path(quick: bool) -> Row:
         state["x"], state["y"], state["phi"] = tricycle_step(state["x"], state["y"], state["phi"], res.v, res.theta,
                                                              r.wheelbase, scene.sim.dt)
 
-    row.baseline_stat = measure(kernel_step, repeats=reps, number=number)
+    st = measure_interleaved({"ours": _single_stepper(scene), "kernel": kernel_step}, repeats=reps, number=number)
+    row.ours_stat, row.baseline_stat = st["ours"], st["kernel"]
     row.detail = (f"fast path {1 / row.ours_stat.median:,.0f} steps/s, kernel {1 / row.baseline_stat.median:,.0f} "
                   "steps/s")
     return row
@@ -190,10 +199,6 @@ def row_batch(quick: bool) -> Row:
     def batch() -> None:
         last["res"] = rollout(scene, starts, field)
 
-    row.ours_stat = measure(batch, repeats=1 if quick else 3, warmup=0 if not quick else 1, clock="wall")
-    with parallel.threads(1):
-        one = measure(batch, repeats=1, warmup=0, clock="wall")
-    robot_steps = last["res"].robot_steps
     m = 3 if quick else 12
     sample = starts[np.linspace(0, n - 1, m).astype(int)]
 
@@ -204,8 +209,16 @@ def row_batch(quick: bool) -> Row:
             steps += sim.step(10**9)
         last["single_steps"] = steps
 
-    per = measure(singles, repeats=1 if quick else 3, warmup=0, clock="wall")
-    row.baseline_stat = _scaled(per, robot_steps / last["single_steps"])
+    def batch_one_thread() -> None:
+        with parallel.threads(1):
+            batch()
+
+    st = measure_interleaved({"ours": batch, "singles": singles}, repeats=1 if quick else 3, warmup=1 if quick else 0,
+                             clock="wall")
+    one = measure(batch_one_thread, repeats=1, warmup=0, clock="wall")
+    robot_steps = last["res"].robot_steps
+    row.ours_stat = st["ours"]
+    row.baseline_stat = _scaled(st["singles"], robot_steps / last["single_steps"])
     rate = robot_steps / row.ours_stat.median
     row.met = bool(rate >= 1e6)
     cpu_ours, cpu_loop = row.ours_stat.other.median, row.baseline_stat.other.median

@@ -15,26 +15,44 @@ from benchmarks.harness import Row, Stat, not_available
 from benchmarks.rows_app import _free_port, _missing, stop_process
 from benchmarks.scenes import ROOT
 
-#: Start-up limit, s: the wait for a local tool's page (a notebook, a viser example) that does not
-#: make a user switch away; the floor (Python + viser's own start) is measured in the same run.
-STARTUP_LIMIT_S = 3.0
+#: Start-up limit, s (issue 23): from the command to a page a browser can open.
+STARTUP_LIMIT_S = 1.5
 
 
-def _seconds_to_url(cmd: list[str], timeout_s: float = 120.0) -> float | None:
-    """Wall seconds from spawning cmd to its first stdout line with the sandbox URL (None: never)."""
+def _seconds_to_ready(cmd: list[str], port: int, timeout_s: float = 120.0) -> tuple[float, float] | None:
+    """Wall seconds from spawning cmd to (its stdout line with the sandbox URL, the server's first
+    HTTP answer on ``port``); None if either never came."""
+    import http.client
+    import threading
+
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env,
                             cwd=str(ROOT))
-    try:
-        deadline = t0 + timeout_s
+    got: dict[str, float] = {}
+
+    def read_url() -> None:
         for line in proc.stdout:
             if "http://" in line and "sandbox" in line:
-                return time.perf_counter() - t0
-            if time.perf_counter() > deadline:
-                break
-        return None
+                got["url"] = time.perf_counter() - t0
+                return
+
+    reader = threading.Thread(target=read_url, daemon=True)
+    reader.start()
+    try:
+        deadline = t0 + timeout_s
+        while "http" not in got and time.perf_counter() < deadline and proc.poll() is None:
+            try:
+                c = http.client.HTTPConnection("127.0.0.1", port, timeout=1.0)
+                c.request("GET", "/")
+                if c.getresponse().status == 200:
+                    got["http"] = time.perf_counter() - t0
+                c.close()
+            except OSError:
+                time.sleep(0.01)  # not listening yet
+        reader.join(max(0.0, deadline - time.perf_counter()))
+        return (got["url"], got["http"]) if "url" in got and "http" in got else None
     finally:
         stop_process(proc)
 
@@ -43,35 +61,41 @@ _FLOOR = (
     "import sys, viser\n"
     "s = viser.ViserServer(host='127.0.0.1', port=int(sys.argv[1]), verbose=False)\n"
     "print(f'floor sandbox: http://127.0.0.1:{s.get_port()}', flush=True)\n"
-    "s.stop()\n"
+    "import time; time.sleep(60)\n"
 )
 
 
 def row_startup(quick: bool) -> Row:
-    """``ispace-viz serve SCENE`` from process start to the printed URL (wall clock, a subprocess)."""
-    row = Row("ispace-viz start-up to the URL line", "ispace-viz serve scenes/cluttered_room.toml",
-              f"limit {STARTUP_LIMIT_S:g} s", f"≤ {STARTUP_LIMIT_S:g} s")
+    """``ispace-viz`` (the default scene) from process start until its URL is printed and the server
+    answers HTTP (the later of the two; wall clock, a subprocess), interleaved with the floor."""
+    row = Row("ispace-viz start-up to the URL", "python -m ispace_viz serve (default scene): URL printed and HTTP "
+              "answered", f"limit {STARTUP_LIMIT_S:g} s", f"≤ {STARTUP_LIMIT_S:g} s")
     reason = _missing("ispace_viz.commands.serve", "issue 3, branch app")
     if reason:
         return not_available(row, reason)
-    ours, floor = [], []
-    for _ in range(2 if quick else 5):  # interleaved: the floor and ours see the same load
-        t = _seconds_to_url([sys.executable, "-c", _FLOOR, str(_free_port())])
-        if t is not None:
-            floor.append(t)
-        t = _seconds_to_url([sys.executable, "-m", "ispace_viz", "serve", str(ROOT / "scenes" / "cluttered_room.toml"),
-                             "--port", str(_free_port())])
-        if t is None:
-            return not_available(row, "serve did not print its URL within 120 s")
-        ours.append(t)
+    ours, url, http, floor = [], [], [], []
+    for k in range(2 if quick else 7):  # interleaved: the floor and ours see the same load
+        runs = [("floor", [sys.executable, "-c", _FLOOR]), ("ours", [sys.executable, "-m", "ispace_viz", "serve"])]
+        for name, cmd in (runs if k % 2 == 0 else runs[::-1]):
+            port = _free_port()
+            t = _seconds_to_ready([*cmd, *(["--port"] if name == "ours" else []), str(port)], port)
+            if t is None:
+                return not_available(row, f"{name}: no URL line or no HTTP answer within 120 s")
+            if name == "floor":
+                floor.append(max(t))
+            else:
+                url.append(t[0])
+                http.append(t[1])
+                ours.append(max(t))
     row.ours_stat = Stat.of(ours)
     row.ours_stat.clock = "wall"
     row.baseline_stat = Stat(STARTUP_LIMIT_S, STARTUP_LIMIT_S, STARTUP_LIMIT_S, 1)
     row.met = bool(row.ours_stat.median <= STARTUP_LIMIT_S)
-    fl = Stat.of(floor) if floor else None
-    row.detail = ("wall clock, process start → URL line; floor (python + import viser + ViserServer) "
-                  + (f"{fl.median:.2f} s" if fl else "not measured") + "; ratio = limit / ours")
-    row.extra = {"floor_s": fl.median if fl else None}
+    fl, u, h = Stat.of(floor), Stat.of(url), Stat.of(http)
+    row.detail = (f"wall clock; URL line {u.median:.2f} s ({u.lo:.2f}–{u.hi:.2f}), HTTP answer {h.median:.2f} s "
+                  f"({h.lo:.2f}–{h.hi:.2f}); floor (python + import viser + ViserServer, HTTP answered) "
+                  f"{fl.median:.2f} s ({fl.lo:.2f}–{fl.hi:.2f}); ratio = limit / ours")
+    row.extra = {"floor_s": fl.median, "url_s": u.median, "http_s": h.median, "runs": {"ours": ours, "floor": floor}}
     return row
 
 
@@ -173,6 +197,6 @@ def row_live_loop(quick: bool) -> Row:
 
 
 ROWS = [row_startup, row_live_loop]
-for _fn, _name, _goal in [(row_startup, "ispace-viz start-up to the URL line", f"≤ {STARTUP_LIMIT_S:g} s"),
+for _fn, _name, _goal in [(row_startup, "ispace-viz start-up to the URL", f"≤ {STARTUP_LIMIT_S:g} s"),
                           (row_live_loop, "live loop headroom", "sustains ≥ 10,000 steps/s")]:
     _fn.row_name, _fn.row_goal = _name, _goal

@@ -30,7 +30,7 @@ import subprocess
 import sys
 
 from benchmarks.harness import Row, Stat, not_available
-from benchmarks.rows_app import _free_port, _url_line, stop_process
+from benchmarks.rows_app import _free_port, _url_line, settle, stop_process
 from benchmarks.scenes import ROOT
 
 GOAL_RATIO = 0.9
@@ -66,6 +66,7 @@ def run_sessions(n: int, window_s: float, moves: int) -> dict:
         line = _url_line(proc, timeout_s=90.0)
         if line is None:
             return {"error": f"serve did not print its URL: {proc.stderr.read().strip()[:200]}"}
+        settle(proc.pid)  # start-up work (the kernels' warm-up) is not a session's cost
         clients = subprocess.run([sys.executable, "-m", "benchmarks.classroom_clients", "--port", str(port),
                                   "--pid", str(proc.pid), "--sessions", str(n), "--window", str(window_s),
                                   "--moves", str(moves)], capture_output=True, text=True, env=env, cwd=str(ROOT),

@@ -14,7 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from benchmarks.harness import Row, Stat, measure
+from benchmarks.harness import Row, Stat, measure, measure_interleaved
 from benchmarks.scenes import shipped
 from ispace_viz.core.world import HABITS, WalkerConfig
 from ispace_viz.learn.space import WalkerController
@@ -51,14 +51,14 @@ def _row(n: int):
             ctrl(state["t"], state["x"], state["y"], state["phi"], state["beta"])
 
         steps = 4 if quick else 50
-        row.ours_stat = measure(lambda: [step() for _ in range(steps)], repeats=2 if quick else 7, warmup=0)
-        row.ours_stat = Stat(row.ours_stat.median / steps, row.ours_stat.lo / steps, row.ours_stat.hi / steps,
-                             row.ours_stat.n, None, row.ours_stat.clock)
+        static = WalkerController(replace(scene, walkers=()))
+        st = measure_interleaved({"ours": lambda: [step() for _ in range(steps)],
+                                  "static": lambda: static(0.0, state["x"], state["y"], state["phi"], state["beta"])},
+                                 repeats=2 if quick else 7, number={"ours": 1, "static": 20}, warmup=0)
+        ours, base = st["ours"], st["static"]
+        row.ours_stat = Stat(ours.median / steps, ours.lo / steps, ours.hi / steps, ours.n, None, ours.clock)
         row.baseline_stat = Stat(dt, dt, dt, 1)
         row.met = bool(row.ours_stat.median <= dt)
-        static = WalkerController(replace(scene, walkers=()))
-        base = measure(lambda: static(0.0, state["x"], state["y"], state["phi"], state["beta"]),
-                       repeats=3 if quick else 7, number=20)
         row.detail = (f"per step incl. the 10 Hz prediction; the robot alone on the static field "
                       f"{base.median * 1e3:.2f} ms; ratio = dt / ours")
         row.extra = {"walkers": n, "static_step_s": base.median}

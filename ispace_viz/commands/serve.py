@@ -113,6 +113,7 @@ def main(args: argparse.Namespace) -> int:
     # imported here: the CLI imports every command to build its parser, and `run` must not import viser
     from ispace_viz.app.replay.folders import load_replay
     from ispace_viz.app.serve.factory import build_app
+    from ispace_viz.app.serve.warm import start_warmup
     from ispace_viz.learn.storage import ReplayLoadError
 
     result = None
@@ -140,8 +141,10 @@ def main(args: argparse.Namespace) -> int:
     urls = _announce_port(args, server, "")
     print(f"ispace-viz sandbox: {'  '.join(urls)}  (scene '{session.live.scene.name}', Ctrl-C stops)", flush=True)
     session.start()
+    warmup = start_warmup(session.live.scene)  # the compiled kernels, off the critical path
 
     def stop() -> None:
+        warmup.stop(timeout=5.0)
         session.stop()
         server.stop()
 
@@ -175,6 +178,7 @@ def _serve_until_interrupted(stop) -> int:
 def _serve_classroom(args: argparse.Namespace, scene: str | Path | None, result) -> int:
     """``--sessions per-client``: one sandbox per browser, each started when it connects."""
     from ispace_viz.app.serve.factory import build_classroom
+    from ispace_viz.app.serve.warm import start_warmup
 
     def on_session(session) -> None:
         if result is not None:
@@ -192,8 +196,10 @@ def _serve_classroom(args: argparse.Namespace, scene: str | Path | None, result)
                                         "this machine)")
     print(f"ispace-viz sandbox: {'  '.join(urls)}  (per-client: one sandbox per browser, at most "
           f"{args.max_clients}; scene '{classroom.loaded.scene.name}', Ctrl-C stops)", flush=True)
+    warmup = start_warmup(classroom.loaded.scene)
 
     def stop() -> None:
+        warmup.stop(timeout=5.0)
         classroom.stop()
         server.stop()
 

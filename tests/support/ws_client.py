@@ -89,6 +89,7 @@ class RawClient:
         self.bytes = 0
         self.poses: list[tuple[float, tuple[float, float, float]]] = []  # (receive time, position)
         self.node_updates: dict[str, list[float]] = {}  # name → receive times of prop updates
+        self.gui_updates: Counter[str] = Counter()  # uuid → GuiUpdateMessages received for it
         self.closed = False
         self._thread = threading.Thread(target=self._run, name="raw-viser-client", daemon=True)
         self._thread.start()
@@ -195,6 +196,7 @@ class RawClient:
             self.gui[m["uuid"]] = {"type": kind, "value": m.get("value"), "props": dict(m["props"]),
                                    "container_uuid": m.get("container_uuid")}
         elif kind == "GuiUpdateMessage":
+            self.gui_updates[m["uuid"]] += 1
             c = self.gui.get(m["uuid"])
             if c is not None:
                 for k, v in m["updates"].items():
