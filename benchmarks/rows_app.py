@@ -176,17 +176,19 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def settle(pid: int, timeout_s: float = 60.0, window_s: float = 0.5, busy: float = 0.05) -> float:
-    """Wait until a server process is idle (< ``busy`` of a core over ``window_s``): its start-up
-    work, including warming the compiled kernels in the background, is done. The seconds waited."""
+def settle(pid: int, timeout_s: float = 90.0, window_s: float = 0.5, quiet_windows: int = 4,
+           busy: float = 0.05) -> float:
+    """Wait until a server process has been idle (< ``busy`` of a core) for ``quiet_windows``
+    windows of ``window_s`` in a row — longer than serve's wait before it warms the kernels, so the
+    start-up work including that warm-up is done. The seconds waited."""
     from benchmarks.classroom_clients import cpu_s
 
     t0 = time.perf_counter()
-    while time.perf_counter() - t0 < timeout_s:
+    quiet = 0
+    while quiet < quiet_windows and time.perf_counter() - t0 < timeout_s:
         c0, w0 = cpu_s(pid), time.perf_counter()
         time.sleep(window_s)
-        if (cpu_s(pid) - c0) / (time.perf_counter() - w0) < busy:
-            break
+        quiet = quiet + 1 if (cpu_s(pid) - c0) / (time.perf_counter() - w0) < busy else 0
     return time.perf_counter() - t0
 
 

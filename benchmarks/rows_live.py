@@ -19,9 +19,10 @@ from benchmarks.scenes import ROOT
 STARTUP_LIMIT_S = 1.5
 
 
-def _seconds_to_ready(cmd: list[str], port: int, timeout_s: float = 120.0) -> tuple[float, float] | None:
+def _seconds_to_ready(cmd: list[str], port: int, timeout_s: float = 120.0) -> tuple[float, float, float] | None:
     """Wall seconds from spawning cmd to (its stdout line with the sandbox URL, the server's first
-    HTTP answer on ``port``); None if either never came."""
+    HTTP answer on ``port``) and the CPU seconds it had used at its URL line; None if either never
+    came."""
     import http.client
     import threading
 
@@ -33,9 +34,12 @@ def _seconds_to_ready(cmd: list[str], port: int, timeout_s: float = 120.0) -> tu
     got: dict[str, float] = {}
 
     def read_url() -> None:
+        from benchmarks.classroom_clients import cpu_s
+
         for line in proc.stdout:
             if "http://" in line and "sandbox" in line:
                 got["url"] = time.perf_counter() - t0
+                got["cpu"] = cpu_s(proc.pid)  # what the start took, whatever the machine's load
                 return
 
     reader = threading.Thread(target=read_url, daemon=True)
@@ -52,7 +56,7 @@ def _seconds_to_ready(cmd: list[str], port: int, timeout_s: float = 120.0) -> tu
             except OSError:
                 time.sleep(0.01)  # not listening yet
         reader.join(max(0.0, deadline - time.perf_counter()))
-        return (got["url"], got["http"]) if "url" in got and "http" in got else None
+        return (got["url"], got["http"], got["cpu"]) if "url" in got and "http" in got else None
     finally:
         stop_process(proc)
 
@@ -73,7 +77,7 @@ def row_startup(quick: bool) -> Row:
     reason = _missing("ispace_viz.commands.serve", "issue 3, branch app")
     if reason:
         return not_available(row, reason)
-    ours, url, http, floor = [], [], [], []
+    ours, url, http, floor, cpu, floor_cpu = [], [], [], [], [], []
     for k in range(2 if quick else 7):  # interleaved: the floor and ours see the same load
         runs = [("floor", [sys.executable, "-c", _FLOOR]), ("ours", [sys.executable, "-m", "ispace_viz", "serve"])]
         for name, cmd in (runs if k % 2 == 0 else runs[::-1]):
@@ -82,20 +86,24 @@ def row_startup(quick: bool) -> Row:
             if t is None:
                 return not_available(row, f"{name}: no URL line or no HTTP answer within 120 s")
             if name == "floor":
-                floor.append(max(t))
+                floor.append(max(t[:2]))
+                floor_cpu.append(t[2])
             else:
                 url.append(t[0])
                 http.append(t[1])
-                ours.append(max(t))
+                cpu.append(t[2])
+                ours.append(max(t[:2]))
     row.ours_stat = Stat.of(ours)
     row.ours_stat.clock = "wall"
     row.baseline_stat = Stat(STARTUP_LIMIT_S, STARTUP_LIMIT_S, STARTUP_LIMIT_S, 1)
     row.met = bool(row.ours_stat.median <= STARTUP_LIMIT_S)
-    fl, u, h = Stat.of(floor), Stat.of(url), Stat.of(http)
+    fl, u, h, c, fc = Stat.of(floor), Stat.of(url), Stat.of(http), Stat.of(cpu), Stat.of(floor_cpu)
     row.detail = (f"wall clock; URL line {u.median:.2f} s ({u.lo:.2f}–{u.hi:.2f}), HTTP answer {h.median:.2f} s "
-                  f"({h.lo:.2f}–{h.hi:.2f}); floor (python + import viser + ViserServer, HTTP answered) "
-                  f"{fl.median:.2f} s ({fl.lo:.2f}–{fl.hi:.2f}); ratio = limit / ours")
-    row.extra = {"floor_s": fl.median, "url_s": u.median, "http_s": h.median, "runs": {"ours": ours, "floor": floor}}
+                  f"({h.lo:.2f}–{h.hi:.2f}); CPU time to the URL {c.median:.2f} s ({c.lo:.2f}–{c.hi:.2f}); "
+                  f"floor (python + import viser + ViserServer, HTTP answered) {fl.median:.2f} s "
+                  f"({fl.lo:.2f}–{fl.hi:.2f}), CPU {fc.median:.2f} s; ratio = limit / ours")
+    row.extra = {"floor_s": fl.median, "url_s": u.median, "http_s": h.median, "cpu_to_url_s": c.median,
+                 "floor_cpu_s": fc.median, "runs": {"ours": ours, "floor": floor}}
     return row
 
 

@@ -65,7 +65,7 @@ def row_map_gui(quick: bool) -> Row:
     except ModuleNotFoundError as e:
         return not_available(row, f"{e.name} is not importable")
     scene = load_scene(ROOT / "scenes" / DEFAULT_SCENE).scene
-    repeats = 1 if quick else 4
+    repeats, cells = (1, 4) if quick else (4, 12)  # quick: a 4×4×4 map (the rows cannot rot)
     port = _free_port()
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "serve", "--port", str(port), "--paused"],
@@ -79,6 +79,9 @@ def row_map_gui(quick: bool) -> Row:
         if not client.wait_for(lambda c: _has_status(c), timeout=60.0):
             return not_available(row, "the Map folder did not arrive within 60 s")
         status = _status_uuid(client)
+        if cells != 12:
+            client.set_value("Grid (cells per side)", cells)
+            time.sleep(1.0)  # the value reaches the server (the map's status line below says which grid ran)
         first = _press_map(client, status, timeout_s=300.0)
         if first is None:
             return not_available(row, "the first map did not finish within 300 s")
@@ -93,10 +96,12 @@ def row_map_gui(quick: bool) -> Row:
                     gui.append(t)
                 else:
                     t0 = time.perf_counter()
-                    m = map_outcomes(scene, 12, 4)
+                    m = map_outcomes(scene, cells, 4)
                     headless.append(time.perf_counter() - t0)
                     starts = len(m.result.outcome) if hasattr(m.result, "outcome") else None
         text = client.gui[status]["props"].get("_markdown", "")
+        if f"{cells}×{cells} cells × 4 heading" not in text:
+            return not_available(row, f"the map ran another grid than {cells}×{cells}×4: {text[:120]}")
     finally:
         if client is not None:
             client.close()
@@ -104,6 +109,8 @@ def row_map_gui(quick: bool) -> Row:
     row.ours_stat, row.baseline_stat = Stat.of(gui), Stat.of(headless)
     row.ours_stat.clock = row.baseline_stat.clock = "wall"
     row.met = bool(row.ours_stat.median <= LIMIT_S) if not quick else None
+    if quick:
+        row.goal = "- (quick: a 4×4×4 map)"
     line = text.split("  \n")[0].strip("*")
     row.detail = (f"first press {first:.2f} s (pressed {waited:.1f} s after the URL, the kernels warmed in the "
                   f"background); GUI {statistics.median(gui):.2f} s vs headless "

@@ -13,7 +13,8 @@ from tests.conftest import ROOT
 ROW_PREFIXES = (
     "field ρ + J", "zone fields ρ + J", "one controller + kinematics step", "200-beam range scan", "batch rollouts",
     "slider change → 50×50 arrows", "fit PBG + VFB", "server memory", "single-robot step",
-    "ispace-viz start-up to the URL line", "live loop headroom",
+    "ispace-viz start-up to the URL", "live loop headroom", "Map outcomes 12×12×4",
+    "classroom load: 20 per-client sessions", "classroom load: 40 per-client sessions",
     "robot step among 1 walker", "robot step among 5 walkers", "robot step among 20 walkers",
 )
 

@@ -3,17 +3,17 @@
 The first large piece of work in a process (the Map's sweep, Compare, Learn) imports numba and
 loads every compiled kernel it calls from numba's disk cache (compiling it on a checkout's first
 run): measured here ~2.5 s on top of a 12×12×4 map the first time (issue 23). ``ispace-viz serve``
-starts :func:`start_warmup` after its URL is printed: a background thread, at the lowest CPU
-priority, that waits a moment (the first page load goes first), then runs a tiny outcome map of
-the scene, which takes the same kernels the lab's sweeps take. A press meanwhile waits for the
-kernels' load lock and goes on from there; a machine without numba warms nothing.
+starts :func:`start_warmup` after its URL is printed: a background thread that waits a moment (the
+first page load goes first), then runs a tiny outcome map of the scene, which takes the same
+kernels the lab's sweeps take. (Not at a lower OS priority: on a busy machine a nice-19 thread
+was starved for many seconds, and the GIL, not the core, is what it shares with the live loop.)
+A press meanwhile waits for the kernels' load lock and goes on from there; a machine without
+numba warms nothing.
 """
 
 from __future__ import annotations
 
 import logging
-import os
-import threading
 import time
 from dataclasses import replace
 
@@ -45,10 +45,6 @@ def start_warmup(scene: Scene, delay_s: float = WARM_DELAY_S) -> Job:
     job = Job("ispace-viz-warm")
 
     def task() -> None:
-        try:  # the lowest priority for this thread only (Linux: a thread is a task with its own nice)
-            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
-        except (AttributeError, OSError):
-            pass
         if job.cancel_event.wait(delay_s):
             return
         t0 = time.perf_counter()
