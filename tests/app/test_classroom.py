@@ -151,7 +151,10 @@ def test_connect_and_leave_30_times_leaves_nothing_behind(closing):
     for _ in range(32):
         room.server._thread_executor.submit(everyone.wait, 10)
     everyone.wait(10)
-    for _ in range(3):
+    # glibc's per-thread arenas then grow to a plateau over the first ~20 sessions (measured, RSS
+    # after every 6 cycles of 3: 91, 99, 101, 104, 106, 107 MB; the same plateau with sessions that
+    # build slower, only reached sooner): start counting once it is reached.
+    for _ in range(8):
         cycle(3, early_leaver=True)
     gc.collect()
     threads0, rss0 = threading.active_count(), rss_mb()
