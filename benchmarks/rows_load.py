@@ -10,7 +10,8 @@ for ``window`` seconds:
 
 * each loop's **real-time ratio** = simulated time / wall time, from the ``t`` its Status line
   shows at the start and the end of the window (as the student sees it);
-* **pose pushes per second** per client (robot position messages received);
+* **pose pushes per second** per client (robot position messages received; ≥ 24 of the loop's 30
+  required: a saturated server keeps real time by pushing less);
 * the **server's CPU per playing session** = the server process's CPU time / wall time / N
   (every thread: loops, pushes, viser's event loop and its msgpack + zstd encoding);
 * **server RSS** (VmRSS, sampled; VmHWM peak);
@@ -34,6 +35,10 @@ from benchmarks.rows_app import _free_port, _url_line, settle, stop_process
 from benchmarks.scenes import ROOT
 
 GOAL_RATIO = 0.9
+#: Pose pushes per second every client must still get (80% of the loop's 30 Hz): a saturated
+#: server keeps its loops at real time by stepping in bigger chunks and pushing less, so the loops'
+#: ratio alone would pass it, and its CPU per session would then be capped at 1 core / N.
+GOAL_PUSHES_PER_S = 24.0
 #: Share of one core a playing session may cost the server (issue 23: 40 sessions on one core).
 GOAL_CORE_PER_SESSION = 0.025
 LIMIT_MB = 1536.0
@@ -84,8 +89,8 @@ def run_sessions(n: int, window_s: float, moves: int) -> dict:
 
 def _row(largest: int):
     name = f"classroom load: {largest} per-client sessions"
-    goal = (f"server on one core: every loop ≥ {GOAL_RATIO:g}× real time, ≤ {100 * GOAL_CORE_PER_SESSION:g}% of a "
-            "core per session, ≤ 1.5 GB")
+    goal = (f"server on one core: every loop ≥ {GOAL_RATIO:g}× real time, ≥ {GOAL_PUSHES_PER_S:g} pose pushes/s "
+            f"per client, ≤ {100 * GOAL_CORE_PER_SESSION:g}% of a core per session, ≤ 1.5 GB")
 
     def row_load(quick: bool) -> Row:
         """N per-client sessions on one pinned server: real-time ratio, CPU per session, RSS, slider latency."""
@@ -113,7 +118,8 @@ def _row(largest: int):
         row.ours_stat = Stat(per[-1], min(per), max(per), 1)
         row.baseline_stat = Stat(100 * GOAL_CORE_PER_SESSION, 100 * GOAL_CORE_PER_SESSION,
                                  100 * GOAL_CORE_PER_SESSION, 1)
-        row.met = bool(all(r["ratio_min"] >= GOAL_RATIO for r in results)
+        row.met = bool(all(r["ratio_min"] >= GOAL_RATIO and r["pushes_per_s_min"] >= GOAL_PUSHES_PER_S
+                           for r in results)
                        and last["cores_per_session"] <= GOAL_CORE_PER_SESSION
                        and last["peak_mb"] <= LIMIT_MB and all(r["arrow_updates_seen_by_others"] == 0 for r in results))
         if quick:
