@@ -28,6 +28,7 @@ IDENT = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*$")
 
 def _modules() -> dict[str, object]:
     mods = {name: importlib.import_module(name) for name in ("ispace_viz", "tests.conftest", "benchmarks.slider_timing",
+                                                         "benchmarks.harness",
                                                          "tests.support.ws_client")}
     for info in pkgutil.walk_packages(ispace_viz.__path__, "ispace_viz."):
         if not info.name.endswith("__main__"):  # running it would parse pytest's argv
