@@ -23,7 +23,7 @@ def test_quick_benchmarks_report_every_row():
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     r = subprocess.run([sys.executable, "-m", "benchmarks", "--quick", "--json"], capture_output=True, text=True,
-                       cwd=str(ROOT), env=env, timeout=240)
+                       cwd=str(ROOT), env=env, timeout=600)  # the Map and classroom rows start servers
     assert r.returncode == 0, r.stderr[-2000:]
 
     def reject(c):
