@@ -17,7 +17,7 @@ import viser
 Array = np.ndarray
 
 #: Segments per frozen piece, and of the whole trail at most.
-PIECE_SEGMENTS = 200
+PIECE_SEGMENTS = 50
 MAX_SEGMENTS = 1500
 #: Height of the trail above the floor, m.
 TRAIL_Z_M = 0.025
