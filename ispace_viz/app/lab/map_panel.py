@@ -6,7 +6,8 @@ driving. The result is one coloured quad per free cell just above the floor (tim
 colour scale; timeout, entered and left-the-room in their own colours) and the status line
 "N starts: X% reached, Y% entered, Z% left the room". Clicking a cell moves the robot's start
 pose there (the robot starts over). Any scene change other than the start pose marks the map
-stale (dimmed, and the status says so) until it is mapped again. The Export folder downloads it.
+stale (dimmed, and the status says so) until it is mapped again; loading another scene removes it
+(:meth:`MapPanel.forget`). The Export folder downloads it.
 """
 
 from __future__ import annotations
@@ -19,7 +20,15 @@ from typing import Any
 import numpy as np
 import viser
 
-from ispace_viz.app.lab.outcome_map import MapCancelled, OutcomeMap, map_outcomes, same_map_scene
+from ispace_viz.app.draw import legend
+from ispace_viz.app.lab.outcome_map import (
+    OUTCOME_COLORS,
+    TIME_STOPS,
+    MapCancelled,
+    OutcomeMap,
+    map_outcomes,
+    same_map_scene,
+)
 from ispace_viz.app.stage import LiveRoom
 from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.gate import GuiGate
@@ -50,6 +59,21 @@ def map_image(m: OutcomeMap, stale: bool = False, px_per_cell: int | None = None
     return np.dstack([rgb, alpha]).astype(np.uint8)
 
 
+def map_legend_rows(m: OutcomeMap) -> tuple[legend.Row, ...]:
+    """The map's colour bar (time to goal, s, over the range of this map) and its other colours."""
+    rng = m.time_range()
+    stops = tuple(tuple(int(c) for c in s) for s in TIME_STOPS)
+    if rng is not None:
+        lo, hi = rng
+        bar = legend.Row("bar", "time to goal (s), mean of a cell's headings", stops,
+                         (f"{lo:.1f}", f"{(lo + hi) / 2:.1f}", f"{hi:.1f}"))
+    else:
+        bar = legend.Row("swatch", "no start reached the goal", stops[:1])
+    names = {"timeout": "timeout (still driving at the duration)", "entered": "entered a security zone",
+             "left_room": "left the room"}
+    return (bar, *(legend.Row("swatch", names[k], (OUTCOME_COLORS[k],)) for k in ("timeout", "entered", "left_room")))
+
+
 class MapPanel:
     """The Map folder, its worker and the painted cells (under ``/live/map``).
 
@@ -65,20 +89,23 @@ class MapPanel:
         self.map: OutcomeMap | None = None
         self.stale = False
         self.error = ""
+        self._generation = 0  # +1 for every other scene: a sweep of an older one is dropped
         self.job = Job("ispace-viz-map", progress_interval_s=1.0 / PROGRESS_HZ)
         self._cells: viser.ImageHandle | None = None
+        self._root: viser.FrameHandle | None = None  # /live/map: everything the map draws is under it
+        self.legend_node: viser.ImageHandle | None = None  # the colour bar on the floor, in every picture
         self._lock = threading.RLock()
         gui = self.target.gui
-        with gui.add_folder("Map", expand_by_default=False):
+        with gui.add_folder("Map"):
             self.grid = GRID.slider(gui)
             self.headings = HEADINGS.slider(gui)
             self.run_button = gui.add_button("Map outcomes", icon=viser.Icon.MAP,
                                              hint="run the live scene from every start (batch engine, background)")
             self.cancel_button = gui.add_button("Cancel", icon=viser.Icon.X, visible=False, color="red")
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
-            self.status = gui.add_markdown("No map yet: **Map outcomes** sweeps the live scene.")
+            self.status = gui.add_markdown(self._no_map(app.scene))
             self.legend = gui.add_markdown("", visible=False)
-            self.show = gui.add_checkbox("Show map", True, disabled=True)
+            self.show = gui.add_checkbox("Show map", True, visible=False)
         self.run_button.on_click(lambda _: self.start())
         self.cancel_button.on_click(lambda _: self.job.cancel())
         self.show.on_update(lambda _: self._on_show())
@@ -94,7 +121,11 @@ class MapPanel:
         """Start a sweep of the live scene in the background (False if one is running)."""
         return self.job.start(self._work, self._prepare)
 
-    def _prepare(self) -> tuple[Scene, int, int]:
+    @staticmethod
+    def _no_map(scene: Scene) -> str:
+        return f"No map of *{scene.name}* yet: **Map outcomes** sweeps the live scene."
+
+    def _prepare(self) -> tuple[Scene, int, int, int]:
         n = self._count(self.grid, GRID)
         k = self._count(self.headings, HEADINGS)
         scene = self.app.scene
@@ -103,10 +134,10 @@ class MapPanel:
         self.cancel_button.visible = True
         self.progress.value = 0.0
         self.progress.visible = True
-        self.status.content = f"Mapping {n}×{n} cells × {k} heading(s)…"
-        return scene, n, k
+        self.status.content = f"Mapping {n}×{n} cells × {k} heading(s) of *{scene.name}*…"
+        return scene, n, k, self._generation
 
-    def _work(self, scene: Scene, n: int, k: int) -> None:
+    def _work(self, scene: Scene, n: int, k: int, generation: int) -> None:
         def progress(fraction: float, running: int) -> None:
             if self.job.cancelled:
                 raise MapCancelled
@@ -117,6 +148,9 @@ class MapPanel:
         try:
             result = map_outcomes(scene, n, k, progress)
         except MapCancelled:
+            if generation != self._generation:  # another scene came: forget() has said so
+                self._done()
+                return
             self.status.content = ("Cancelled." + (" The map shown is the previous one." if self.map is not None
                                                    else ""))
             self._done()
@@ -129,6 +163,9 @@ class MapPanel:
             return
         wall = time.perf_counter() - t0
         with self._lock:
+            if generation != self._generation:  # mapped the scene before the one loaded since
+                self._done()
+                return
             self.map = result
             self.stale = not same_map_scene(result.scene, self.app.scene)
             self._paint()
@@ -148,13 +185,23 @@ class MapPanel:
             self._cells.remove()
             self._cells = None
         W, D = m.scene.room
+        if self._root is None:
+            self._root = self.target.scene.add_frame("/live/map", show_axes=False)
         # An unlit image lying on the floor shows the cell colours as they are (a lit mesh facing the
         # key light washes them out). Pixel row r is y, column c is x (viser's image plane).
         self._cells = self.target.scene.add_image(
             "/live/map/cells", map_image(m, self.stale), W, D, format="png", position=(W / 2, D / 2, MAP_Z),
             cast_shadow=False, receive_shadow=False, visible=self._wanted())
         self._cells.on_click(self._on_click)
-        self.show.disabled = False
+        rows = map_legend_rows(m)
+        stale = " — STALE: the scene changed" if self.stale else ""
+        image = legend.legend_image(rows, f"Outcome map of {m.scene.name}: a cell shows its worst heading{stale}")
+        x0, y_top, width = legend.legend_rects(m.scene.room)["map"]
+        depth = width * image.shape[0] / image.shape[1]
+        self.legend_node = self.target.scene.add_image(
+            "/live/map/legend", image, width, depth, format="png", position=(x0 + width / 2, y_top - depth / 2, 0.004),
+            cast_shadow=False, receive_shadow=False, visible=self._wanted())
+        self.show.visible = True
 
     def _wanted(self) -> bool:
         return bool(self.show.value) if isinstance(self.show.value, bool) else True
@@ -179,7 +226,7 @@ class MapPanel:
 
     def _on_show(self) -> None:
         if self._cells is not None:
-            self._cells.visible = self._wanted()
+            self._cells.visible = self.legend_node.visible = self._wanted()
 
     # ---- clicks and staleness --------------------------------------------------------------
     def _on_click(self, event: Any) -> None:
@@ -215,6 +262,22 @@ class MapPanel:
                 if self._cells is not None:
                     self._paint()
                 self._describe()
+
+    def forget(self, scene: Scene) -> None:
+        """Another scene was loaded: remove the old scene's map (cells, legend), cancel a sweep
+        still running on it, and say that the new scene has no map yet."""
+        with self._lock:
+            self._generation += 1
+            self.job.cancel()
+            if self._root is not None:
+                self._root.remove()  # the cells and the colour bar with it
+            self._root = self._cells = self.legend_node = None
+            self.map = None
+            self.stale = False
+            self.error = ""
+            self.legend.visible = False
+            self.show.visible = False
+            self.status.content = self._no_map(scene)
 
     def stop(self) -> None:
         self.job.stop(10.0)
