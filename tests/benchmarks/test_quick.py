@@ -13,7 +13,8 @@ from tests.conftest import ROOT
 ROW_PREFIXES = (
     "field ρ + J", "zone fields ρ + J", "one controller + kinematics step", "200-beam range scan", "batch rollouts",
     "slider change → 50×50 arrows", "fit PBG + VFB", "server memory", "single-robot step",
-    "ispace-viz start-up to the URL line", "live loop headroom",
+    "ispace-viz start-up to the URL", "live loop headroom", "Map outcomes 12×12×4",
+    "classroom load: 20 per-client sessions", "classroom load: 40 per-client sessions",
     "robot step among 1 walker", "robot step among 5 walkers", "robot step among 20 walkers",
 )
 
@@ -22,7 +23,7 @@ def test_quick_benchmarks_report_every_row():
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     r = subprocess.run([sys.executable, "-m", "benchmarks", "--quick", "--json"], capture_output=True, text=True,
-                       cwd=str(ROOT), env=env, timeout=240)
+                       cwd=str(ROOT), env=env, timeout=600)  # the Map and classroom rows start servers
     assert r.returncode == 0, r.stderr[-2000:]
 
     def reject(c):
