@@ -21,8 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from ispace_viz.core.geometry.ellipse import EllipseArrays, inside
 from ispace_viz.core.world import Scene
@@ -174,6 +172,9 @@ def way_map(grid: WayGrid, robot_radius: float, standing: Array, standing_radius
     half = np.where(ok, 0.5 * weight, np.inf)  # a move into or out of a blocked cell costs inf: no move
     cost = grid.length * (half[grid.a] + half[grid.b])
     n = len(ok)
+    from scipy.sparse import csr_matrix  # scipy only when a crowd is planned (serve starts without it)
+    from scipy.sparse.csgraph import dijkstra
+
     g = csr_matrix((cost, grid.b, grid.indptr), shape=(n, n))
     way = dijkstra(g, directed=True, indices=grid.goal)
     return WayMap(np.where(ok, way, np.inf).reshape(grid.shape), grid.h)
