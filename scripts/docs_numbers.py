@@ -202,6 +202,26 @@ def _figures_time() -> str:
     return f"{run.seconds:.0f} s wall clock, measured {run.measured_on()}"
 
 
+def _encounter() -> str:
+    """The Fig 4 encounter table (``encounter scenes/fig4_two_walkers.toml --trials 40``, seed 0)."""
+    run = _timed("-m", "ispace_viz", "encounter", "scenes/fig4_two_walkers.toml", "--trials", "40", "--json",
+                 "--quiet")
+    d = json.loads(run.out)
+    names = {"none": "none", "default": "default (traffic rule)", "habit": "habit (learned)"}
+    rows = ["| predict | collisions | robot reached | walkers reached | min body distance m (median / min) "
+            "| time to goal s (median) |", "|---|---|---|---|---|---|"]
+    for key, label in names.items():
+        m = d[key]
+        rows.append(f"| {label} | {m['collisions']} / {d['trials']} | {100 * m['robot_reached_share']:.0f}% "
+                    f"| {100 * m['walkers_reached_share']:.0f}% | {m['min_distance_median']:.2f} / "
+                    f"{m['min_distance_min']:.2f} | {m['time_to_goal_median']:.1f} |")
+    guessed = d["habit_accuracy"]
+    rows.append("")
+    rows.append(f"Learned habit = true habit in {round(guessed * d['trials'])} / {d['trials']} trials; "
+                f"{run.seconds:.0f} s wall clock, measured {run.measured_on()}.")
+    return "\n".join(rows)
+
+
 def _pytest(*args: str) -> tuple[str, Timed]:
     """A pytest run of this checkout: its summary ("641 passed, 232 deselected") and its timing."""
     run = _timed("-m", "pytest", "-q", "-p", "no:cacheprovider", *args)
@@ -241,6 +261,7 @@ BLOCKS = (
     Block("figures-time", _figures_time, "how long `ispace-viz figures` took, on what machine, under what load"),
     Block("wall-sweeps", _wall_sweeps, "the walls against the open plane, every shipped scene"),
     Block("compare-lines", _compare_lines, "Compare's A/B lines, Fig 8b against Fig 8a"),
+    Block("encounter", _encounter, "the Fig 4 encounter table, 40 trials per predict mode"),
     Block("gui-learn", _gui_learn, "Learn in the GUI: how long on three scenes, machine and load"),
     Block("fast-tier", _fast_tier, "the fast test tier: how many tests, how long, machine and load"),
     Block("full-suite", _full_suite, "the whole test suite (~20–35 min): how many tests, how long", on_request=True),
