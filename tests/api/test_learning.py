@@ -50,10 +50,10 @@ def test_the_metrics_are_learn_json_and_vfb_follows_the_teacher(tmp_path):
         for k in m["config"]["models"]:
             for key in ("fit_seconds", "replay_seconds"):
                 m[k].pop(key, None)
-    # equal to 1e-9, not bit for bit: in the full suite (not alone) the replays differed by ~5e-11 m
-    # (heading_tv 2.120059616355722 vs 2.120059616303223), the kind of drift tests/api/test_runs.py
-    # saw among walkers; the models, end reasons and counts are exact
-    _same(a, b, tol=1e-9)
+    # equal to 1e-6, not bit for bit: in the full suite (not alone) the replays differed by ~5e-11 m
+    # (heading_tv 2.120059616355722 vs 2.120059616303223) and a fit's training error by 5e-9 relative
+    # (0.7321387311 vs 0.7321387277 deg); the models, end reasons and counts are exact
+    _same(a, b, tol=1e-6)
     vfb = fit["vfb"]
     assert vfb["reached_goal"] and not vfb["entered_zone"] and vfb["mean_deviation"] < 0.05
     fit.save(str(tmp_path / "fit"))
