@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import argparse
 import ipaddress
+import signal
 import socket
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -163,7 +165,14 @@ def _announce_port(args: argparse.Namespace, server, warning_suffix: str) -> lis
 
 
 def _serve_until_interrupted(stop) -> int:
-    """Serve until Ctrl-C, then ``stop()`` everything and say so."""
+    """Serve until Ctrl-C, then ``stop()`` everything and say so.
+
+    Ctrl-C is made to raise KeyboardInterrupt even when the process was started with SIGINT ignored
+    (a shell's background job inherits that, and Python then installs no handler): measured, such a
+    server never stopped on Ctrl-C.
+    """
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         while True:
             time.sleep(0.5)
