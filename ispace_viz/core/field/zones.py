@@ -69,7 +69,7 @@ def zone_params(ellipses: tuple[SecurityEllipse, ...], goal: tuple[float, float]
       boundary (``room_gap``, (K,) m, see :func:`back_gaps`; None: no upper bound): further out the
       zone's flow away from the goal meets a neighbour's field in their blend and traps robots.
 
-    :func:`raised_q` and :func:`lowered_q` name the zones where a bound acted.
+    :func:`q_bound_notes` names the zones where a bound acted.
     """
     center = np.array([complex(*e.center) for e in ellipses], dtype=complex)
     rot = np.exp(-1j * np.array([e.angle for e in ellipses], dtype=float))
@@ -125,20 +125,6 @@ def saddle_q(zeta_goal: Array, c: Array, r0: Array, a: Array, b: Array, clearanc
     frac = np.where(d1 > d0, -d0 / np.where(d1 > d0, d1 - d0, 1.0), 0.0)
     root = t0 + np.clip(frac, 0.0, 1.0) * (t1 - t0)
     return root / (root + np.abs(zeta_goal))
-
-
-def raised_q(zp: ZoneParams, q: float | None) -> tuple[int, ...]:
-    """The zones whose manual q was raised to their equivalent-point value (() for q = None)."""
-    if q is None:
-        return ()
-    return tuple(int(k) for k in np.flatnonzero(zp.q > float(q)))
-
-
-def lowered_q(zp: ZoneParams, q: float | None) -> tuple[int, ...]:
-    """The zones whose manual q was lowered to keep the saddle near the zone (() for q = None)."""
-    if q is None:
-        return ()
-    return tuple(int(k) for k in np.flatnonzero(zp.q < float(q)))
 
 
 def q_bound_notes(q_used: Array, q: float | None) -> list[tuple[str, tuple[int, ...], str]]:
