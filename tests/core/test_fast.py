@@ -136,6 +136,25 @@ def test_scalar_kinematics_and_wrap_equal_vectorized():
     assert all(-math.pi < wrap_scalar(a) <= math.pi for a in angles)
 
 
+def test_wrap_scalar_is_bitwise_the_vectorized_wrap_at_its_branch_edges():
+    """wrap_scalar writes Python's floored remainder out for |angle + π| < 4π: the same bits as
+    numpy's wrap at every edge of those branches (one ulp either side), at −0.0, far out and at inf/NaN."""
+    edges = []
+    for k in (-6, -4, -2, -1, 0, 1, 2, 3, 4, 6):
+        base = k * math.pi - math.pi  # angle + π = kπ
+        for ulps in range(-3, 4):
+            a = base
+            for _ in range(abs(ulps)):
+                a = math.nextafter(a, math.inf if ulps > 0 else -math.inf)
+            edges.append(a)
+    edges += [0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 123456.789, -98765.4321, math.inf, -math.inf, math.nan]
+    angles = np.array(edges)
+    got = np.array([wrap_scalar(float(a)) for a in angles])
+    ref = wrap(angles)
+    assert np.array_equal(got.view(np.int64)[np.isfinite(ref)], ref.view(np.int64)[np.isfinite(ref)])
+    assert np.array_equal(np.isnan(got), np.isnan(ref))
+
+
 def test_simulation_last_matches_kernel_at_recorded_pose():
     """`Simulation.last` (built from the fast path) is what control_step gives at that pose."""
     scene = load_scene(SCENES[0]).scene

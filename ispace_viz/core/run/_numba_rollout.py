@@ -26,8 +26,13 @@ from ispace_viz.core.scalar.field import boundary_field_exact, field_sample
 from ispace_viz.core.scalar.robot import arc_step
 from ispace_viz.core.scalar.step import C_WHEELBASE, control_at, end_code_at
 
+# Compiled without numba's reference counting (``_nrt=False``): each call of a function that takes the
+# field's tables would otherwise increment and decrement every array's count, an atomic operation on
+# a cache line the threads share (measured: 30% of a one-thread rollout's time, and the threads'
+# poor scaling). Only junction_sample allocates (its lists of near and live boundaries), so it keeps
+# the runtime; numba passes a caller's flags on to its callees unless they say otherwise.
 for _fn in (*_field.STEP_FUNCTIONS, *_guard.STEP_FUNCTIONS, *_robot.STEP_FUNCTIONS, *_step.STEP_FUNCTIONS):
-    register_jitable(error_model="numpy")(_fn)
+    register_jitable(error_model="numpy", _nrt=_fn is _field.junction_sample)(_fn)
 
 _NAN_C = complex(math.nan, math.nan)
 

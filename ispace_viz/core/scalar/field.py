@@ -254,7 +254,8 @@ def field_sample(px: float, py: float, goal: complex, delta: float, zones, field
         rx, ry = n1x, n1y
         j00 = j01 = j10 = j11 = 0.0
         lam = 0.0
-    if abs(z - goal) < GOAL_GUARD_M:
+    # |z − goal| ≥ max of its coordinates' sizes: only a point that close measures it (the same test)
+    if abs(px - goal.real) < GOAL_GUARD_M and abs(py - goal.imag) < GOAL_GUARD_M and abs(z - goal) < GOAL_GUARD_M:
         rx = ry = j00 = j01 = j10 = j11 = 0.0
     return rx, ry, j00, j01, j10, j11, d1, d2, k1, k2, lam, ins, n1x, n1y, n2x, n2y
 

@@ -72,6 +72,13 @@ def saddle_escape_scalar(px: float, py: float, goal: complex, rx: float, ry: flo
     (x₀, y₀, x₁, …) and κ. Returns (ρ_x, ρ_y, J00, J01, J10, J11) of the guarded direction field ρ_des.
     """
     dx, dy = px - goal.real, py - goal.imag
+    if ratio > 0:
+        # Lower bounds of rg and |ρ| (hypot ≥ the larger coordinate size; rounding is monotone): where
+        # they already give u ≤ −1 the exact u does too, and the field is returned without two hypot calls.
+        r0, r1 = abs(dx), abs(dy)
+        m0, m1 = abs(rx), abs(ry)
+        if 1.0 - 2.0 * ((m0 if m0 > m1 else m1) * (r0 if r0 > r1 else r1)) / ratio <= -1.0:
+            return rx, ry, j00, j01, j10, j11
     rg = hypot_c(dx, dy)
     mag = hypot_c(rx, ry)
     ua = 1.0 - 2.0 * (mag * rg) / ratio

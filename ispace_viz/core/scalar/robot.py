@@ -8,6 +8,7 @@ from ispace_viz.core.control.robot import STRAIGHT_EPS
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
+_FOUR_PI = 4.0 * math.pi
 
 
 def hypot_c(x: float, y: float) -> float:
@@ -18,8 +19,22 @@ def hypot_c(x: float, y: float) -> float:
 
 
 def wrap_scalar(angle: float) -> float:
-    """Map an angle to (−π, π] exactly like :func:`ispace_viz.core.control.robot.wrap`."""
-    a = (angle + _PI) % _TWO_PI - _PI
+    """Map an angle to (−π, π] exactly like :func:`ispace_viz.core.control.robot.wrap`.
+
+    ``s % 2π`` is Python's (and numpy's) floored remainder: fmod(s, 2π), plus 2π where the signs
+    differ. For |s| < 4π that is s itself, s − 2π (exact: Sterbenz) or s + 2π, written out here so
+    that the compiled step makes no library call for it (measured: 4% of a rollout); the same bits.
+    """
+    s = angle + _PI
+    if 0.0 <= s < _TWO_PI:
+        m = s
+    elif _TWO_PI <= s < _FOUR_PI:
+        m = s - _TWO_PI
+    elif -_TWO_PI < s < 0.0:
+        m = s + _TWO_PI
+    else:
+        m = s % _TWO_PI
+    a = m - _PI
     return a + _TWO_PI if a <= -_PI else a
 
 

@@ -174,9 +174,12 @@ def control_at(x: float, y: float, phi: float, ex: float, ey: float, beta_prev: 
     if slowdown <= 0:
         vmag = speed
     else:
-        dist = hypot_c(x - ctl[C_GOAL_X], y - ctl[C_GOAL_Y])
-        frac = dist / slowdown
-        frac = 0.0 if 0.0 > frac else (1.0 if 1.0 < frac else frac)
+        dx, dy = x - ctl[C_GOAL_X], y - ctl[C_GOAL_Y]
+        if abs(dx) >= slowdown or abs(dy) >= slowdown:  # hypot ≥ max(|dx|, |dy|): the clip gives 1
+            frac = 1.0
+        else:
+            frac = hypot_c(dx, dy) / slowdown
+            frac = 0.0 if 0.0 > frac else (1.0 if 1.0 < frac else frac)
         floor = speed if speed < ctl[C_MIN_SPEED] else ctl[C_MIN_SPEED]
         vmag = speed * frac
         if floor > vmag:
@@ -201,7 +204,9 @@ def end_code_scalar(rules: EpisodeRules, x: float, y: float, t: float) -> int:
 def end_code_at(x: float, y: float, t: float, goal_x: float, goal_y: float, tolerance: float, width: float,
                 depth: float, t_end: float) -> int:
     """The run rules after a step to (x, y) at time t: goal, else left the room, else timeout, else running."""
-    if hypot_c(x - goal_x, y - goal_y) <= tolerance:
+    dx, dy = x - goal_x, y - goal_y
+    # hypot ≥ max(|dx|, |dy|): a coordinate beyond the tolerance decides without the library call
+    if abs(dx) <= tolerance and abs(dy) <= tolerance and hypot_c(dx, dy) <= tolerance:
         return GOAL
     if not (0.0 <= x <= width and 0.0 <= y <= depth):
         return LEFT_ROOM
