@@ -150,7 +150,8 @@ def test_wrap_scalar_is_bitwise_the_vectorized_wrap_at_its_branch_edges():
     edges += [0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 123456.789, -98765.4321, math.inf, -math.inf, math.nan]
     angles = np.array(edges)
     got = np.array([wrap_scalar(float(a)) for a in angles])
-    ref = wrap(angles)
+    with np.errstate(invalid="ignore"):  # inf and NaN wrap to NaN
+        ref = wrap(angles)
     assert np.array_equal(got.view(np.int64)[np.isfinite(ref)], ref.view(np.int64)[np.isfinite(ref)])
     assert np.array_equal(np.isnan(got), np.isnan(ref))
 

@@ -95,21 +95,28 @@ def test_zone_derivatives_kernel_equals_scalar_path_bits_and_numpy(path):
     assert checked > 0.9 * len(range(0, len(pts), 13)) * len(field.ellipses)
 
 
-@pytest.mark.parametrize("name", ["cluttered_room", "paper_fig9", "two_ellipses_passage", "single_ellipse"])
-def test_field_with_kernels_equals_numpy_field(name):
-    """The blended field over a grid with and without the compiled kernels.
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
+def test_field_with_kernels_equals_numpy_field(path):
+    """The blended field (NavigationField.evaluate: the compiled field sample, one pass) over a grid
+    and around every zone's boundary, with and without the compiled kernels.
 
     The switching data (distances, zones, normals, λ) is bit-identical; ρ and J agree to 1e-12.
     """
-    scene = load_scene(next(p for p in SCENES if p.stem == name)).scene
+    scene = load_scene(path).scene
     field = scene.build_field()
     W, D = scene.room
     X, Y = np.meshgrid(np.linspace(0, W, 90), np.linspace(0, D, 90))
-    pts = np.stack([X.ravel(), Y.ravel()], -1)
+    pts = [np.stack([X.ravel(), Y.ravel()], -1)]
+    for e in scene.obstacles:  # inside, on and just outside every boundary
+        c = np.array(e.center)
+        pts += [c + s * (e.outline(40, scale=1.0) - c) for s in (0.5, 0.999, 1.0 + 1e-9, 1.02, 1.3)]
+    pts = np.concatenate(pts)
+    kernels.enabled()
     fast = field.evaluate(pts)
+    assert "field" in kernels._state  # the one-pass compiled field served this evaluation
     with kernels.numpy_only():
         ref = field.evaluate(pts)
-    for f in ("d1", "d2", "k1", "k2", "lam", "inside", "normal1"):
+    for f in ("d1", "d2", "k1", "k2", "lam", "inside", "normal1", "normal2"):
         np.testing.assert_array_equal(getattr(fast, f), getattr(ref, f), err_msg=f)
     _close(fast.rho, ref.rho, "rho")
     _close(fast.jac, ref.jac, "jac")

@@ -20,10 +20,12 @@ the numpy path everywhere.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import math
 import os
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
+from pathlib import Path
 
 import numpy as np
 
@@ -63,6 +65,60 @@ def _load() -> bool:
     _state["mod"] = _numba_kernels
     _state["blend"] = _numba_junction
     return True
+
+
+def drop_stale_cache(module: Path, sources: Iterable[Path]) -> None:
+    """Delete numba's cached code of ``module`` if any of ``sources`` changed since it was cached.
+
+    numba keys a kernel's cache to the kernel's own file only (numba issue 1833), but a kernel
+    contains the code and constants of every function it calls: the digest of those files is kept
+    beside the cache (``<stem>.sources``) and a mismatch drops the cache before the module is imported.
+    """
+    digest = hashlib.sha256()
+    for path in sources:
+        digest.update(Path(path).read_bytes())
+    cache = module.parent / "__pycache__"
+    stamp = cache / f"{module.stem}.sources"
+    want = digest.hexdigest()
+    try:
+        if stamp.exists() and stamp.read_text() == want:
+            return
+        for old in cache.glob(f"{module.stem}.*.nb[ic]"):
+            old.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(want)
+    except OSError:  # a read-only install: numba then compiles in memory (its own cache check)
+        pass
+
+
+_SCALAR = Path(__file__).resolve().parents[1] / "scalar"
+#: The files whose code the compiled field sample contains (:func:`field_samples`' cache check).
+FIELD_SOURCES = (Path(__file__).with_name("_numba_field.py"), Path(__file__).with_name("_numba_elements.py"),
+                 _SCALAR / "field.py", _SCALAR / "elements.py")
+
+
+def _field_module():
+    if "field" not in _state:
+        with _lock:
+            if "field" not in _state:
+                drop_stale_cache(FIELD_SOURCES[0], FIELD_SOURCES)
+                from ispace_viz.core.backend import _numba_field
+
+                _state["field"] = _numba_field
+    return _state["field"]
+
+
+def field_samples(tables: tuple, p: Array, out: tuple) -> None:
+    """The compiled field sample (:func:`ispace_viz.core.scalar.field.field_sample`) at (N, 2) points,
+    into ``out`` = the arrays of a FieldSample (ρ, J, d₁, d₂, k₁, k₂, λ, inside, n₁, n₂), split over
+    the cores like every kernel here. ``tables``: (goal, δ, zones, fields, walls) as
+    ``ScalarField.arrays()`` gives them."""
+    if not enabled():
+        raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    mod = _field_module()
+    p = np.ascontiguousarray(p, dtype=float)
+    px, py = p[:, 0].copy(), p[:, 1].copy()
+    _launch(p.shape[0], lambda s: mod.sample_kernel(s.start, s.stop, px, py, *tables, *out))
 
 
 def use_for(points: int) -> bool:

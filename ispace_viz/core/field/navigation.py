@@ -38,6 +38,8 @@ from ispace_viz.core.geometry.ellipse import (
     two_closest_of,
 )
 from ispace_viz.core.geometry.gaps import zone_gaps
+from ispace_viz.core.scalar.elements import GOAL_GUARD_M as _GOAL_GUARD_M
+from ispace_viz.core.scalar.field import ScalarField
 
 __all__ = [  # the zone maths and the blend's smoothstep, re-exported where callers found them
     "EVAL_BLOCK", "GOAL_GUARD_M", "FieldSample", "NavigationField", "ZoneParams", "_zone_derivatives",
@@ -50,8 +52,8 @@ Array = np.ndarray
 #: Points per block of :meth:`NavigationField.evaluate` (keeps the (N, K) temporaries in cache).
 EVAL_BLOCK = 8192
 
-#: Points closer than this to the goal get ρ = 0, J = 0 (ρ is singular there; never evaluated).
-GOAL_GUARD_M = 1e-9
+#: Points closer than this to the goal get ρ = 0, J = 0 (:data:`ispace_viz.core.scalar.elements.GOAL_GUARD_M`).
+GOAL_GUARD_M = _GOAL_GUARD_M
 
 
 @dataclass(frozen=True)
@@ -173,12 +175,22 @@ class NavigationField:
             distances: optional ``signed_distances(points, self.arrays)`` computed earlier for the
                 same points and zones (a fixed display grid reuses it while only q or δ change).
 
-        Large inputs are evaluated in near-equal blocks of at most EVAL_BLOCK points, which keeps
-        the (N, K) work arrays in the CPU cache (measured ~20% faster on a 200×200 grid) and runs
-        the blocks on both cores (:func:`ispace_viz.core.backend.parallel.map_chunks`). The blocks depend
-        only on N, so the result does not depend on the number of threads.
+        Where the compiled kernels serve the work (:func:`ispace_viz.core.backend.kernels.use_for`:
+        large work, or any once numba is loaded), every point is the compiled
+        :func:`ispace_viz.core.scalar.field.field_sample` — the field of the compiled robot step —
+        on both cores, in one pass (tested against this numpy path, tests/core/test_fast.py).
+        Otherwise large inputs are evaluated in near-equal blocks of at most EVAL_BLOCK points, which
+        keeps the (N, K) work arrays in the CPU cache (measured ~20% faster on a 200×200 grid) and
+        runs the blocks on both cores (:func:`ispace_viz.core.backend.parallel.map_chunks`). No result
+        depends on the number of threads.
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
+        if distances is None and p.shape[0] and kernels.use_for(p.shape[0]):
+            n = p.shape[0]
+            out = FieldSample(np.empty((n, 2)), np.empty((n, 2, 2)), np.empty(n), np.empty(n), np.empty(n, np.intp),
+                              np.empty(n, np.intp), np.empty(n), np.empty(n, bool), np.empty((n, 2)), np.empty((n, 2)))
+            kernels.field_samples(self._compiled_tables, p, tuple(getattr(out, name) for name in _SAMPLE_FIELDS))
+            return out
         if p.shape[0] > EVAL_BLOCK:
             kernels.use_for(p.shape[0])  # large work loads the compiled kernels for its blocks
 
@@ -194,6 +206,11 @@ class NavigationField:
             parallel.map_chunks(block, parallel.chunk_bounds(n, EVAL_BLOCK))
             return out
         return self._evaluate(p, distances)
+
+    @cached_property
+    def _compiled_tables(self) -> tuple:
+        """(goal, δ, zones, fields, walls): this field's tables as the compiled field sample reads them."""
+        return ScalarField.of(self, saddles=False).arrays()[:5]
 
     def _evaluate(self, p: Array, distances: tuple[Array, Array] | None = None) -> FieldSample:
         n = p.shape[0]

@@ -19,6 +19,7 @@ from typing import Protocol
 import numpy as np
 
 from ispace_viz.core.backend import kernels
+from ispace_viz.core.scalar.elements import NEWTON_STOP as _NEWTON_STOP
 
 Array = np.ndarray
 
@@ -38,10 +39,8 @@ class EllipseColumns(Protocol):
 
     def __len__(self) -> int: ...
 
-#: Newton stops right after a step below this fraction of t + a² (> 0): convergence is quadratic, so
-#: the error left after such a step is ~1e-16 relative (measured: ≤ 1e-13 against iterating to a
-#: 1e-15 step), and the last, merely confirming iteration is saved.
-NEWTON_STOP = 1e-8
+#: Newton's stopping rule (:data:`ispace_viz.core.scalar.elements.NEWTON_STOP`, the one constant).
+NEWTON_STOP = _NEWTON_STOP
 
 
 def _closest_local(x0: Array, y0: Array, a: Array, b: Array, iterations: int = 40) -> tuple[Array, Array]:

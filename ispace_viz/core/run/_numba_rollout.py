@@ -3,10 +3,10 @@
 Nothing here is arithmetic of its own: the step is the scalar twins' pure functions
 (:data:`ispace_viz.core.scalar.field.STEP_FUNCTIONS`, ``…guard``, ``…robot``, ``…step``) compiled
 by numba (``register_jitable``, ``error_model="numpy"``, no fastmath, as the element functions of
-:mod:`ispace_viz.core.backend._numba_elements`), with one compiled form of its own:
-:func:`~ispace_viz.core.scalar.field.boundary_field` catches the ZeroDivisionError of a focal
-point, a circle's centre or the goal and gives NaN, where numpy gives inf/nan (replaced by the
-inside-a-zone and goal rules in both). The kernels are loops: robots × steps × integration steps.
+:mod:`ispace_viz.core.backend._numba_elements`); the field's, with the compiled form of
+``boundary_field``, are registered by :mod:`ispace_viz.core.backend._numba_field` (the compiled
+``NavigationField.evaluate`` of large work runs the same field). The kernels are loops: robots ×
+steps × integration steps.
 """
 
 from __future__ import annotations
@@ -14,40 +14,21 @@ from __future__ import annotations
 import math
 
 import numba
-from numba.extending import overload, register_jitable
+from numba.extending import register_jitable
 
-from ispace_viz.core.backend import _numba_elements  # noqa: F401 - registers the element functions with numba
+from ispace_viz.core.backend import _numba_field  # noqa: F401 - registers the field's functions with numba
 from ispace_viz.core.rules import NO_ZONE_CLEARANCE, RUNNING
-from ispace_viz.core.scalar import field as _field
 from ispace_viz.core.scalar import guard as _guard
 from ispace_viz.core.scalar import robot as _robot
 from ispace_viz.core.scalar import step as _step
-from ispace_viz.core.scalar.field import boundary_field_exact, field_sample
+from ispace_viz.core.scalar.field import field_sample
 from ispace_viz.core.scalar.robot import arc_step
 from ispace_viz.core.scalar.step import C_WHEELBASE, control_at, end_code_at
 
-# Compiled without numba's reference counting (``_nrt=False``): each call of a function that takes the
-# field's tables would otherwise increment and decrement every array's count, an atomic operation on
-# a cache line the threads share (measured: 30% of a one-thread rollout's time, and the threads'
-# poor scaling). Only junction_sample allocates (its lists of near and live boundaries), so it keeps
-# the runtime; numba passes a caller's flags on to its callees unless they say otherwise.
-for _fn in (*_field.STEP_FUNCTIONS, *_guard.STEP_FUNCTIONS, *_robot.STEP_FUNCTIONS, *_step.STEP_FUNCTIONS):
-    register_jitable(error_model="numpy", _nrt=_fn is _field.junction_sample)(_fn)
-
-_NAN_C = complex(math.nan, math.nan)
-
-
-@overload(_field.boundary_field, jit_options={"error_model": "numpy"})
-def _boundary_field_compiled(k, z, goal, fields):
-    """The compiled boundary_field: NaN where the field divides by zero (Python raises there)."""
-
-    def impl(k, z, goal, fields):
-        try:
-            return boundary_field_exact(k, z, goal, fields)
-        except Exception:
-            return _NAN_C, _NAN_C
-
-    return impl
+# The guards, the arc and the step without numba's reference counting, as the field's functions
+# (:mod:`ispace_viz.core.backend._numba_field`, which registers those).
+for _fn in (*_guard.STEP_FUNCTIONS, *_robot.STEP_FUNCTIONS, *_step.STEP_FUNCTIONS):
+    register_jitable(error_model="numpy", _nrt=False)(_fn)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")

@@ -19,7 +19,6 @@ when any source of the step (:data:`STEP_SOURCES`) changed.
 
 from __future__ import annotations
 
-import hashlib
 import threading
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -50,8 +49,7 @@ _CORE = Path(__file__).resolve().parents[1]
 #: Every file whose code or constants the compiled step contains (the cache check of :func:`_module`).
 STEP_SOURCES = tuple(_CORE / p for p in (
     "run/_numba_rollout.py", "scalar/elements.py", "scalar/field.py", "scalar/guard.py", "scalar/robot.py",
-    "scalar/step.py", "backend/_numba_elements.py", "rules.py", "control/robot.py", "field/navigation.py",
-    "geometry/eberly.py"))
+    "scalar/step.py", "backend/_numba_elements.py", "backend/_numba_field.py", "rules.py", "control/robot.py"))
 
 _lock = threading.Lock()
 _loaded: dict[str, object] = {}
@@ -62,29 +60,11 @@ def _module():
     if "mod" not in _loaded:
         with _lock:
             if "mod" not in _loaded:
-                _drop_stale_cache()
+                kernels.drop_stale_cache(_CORE / "run" / "_numba_rollout.py", STEP_SOURCES)
                 from ispace_viz.core.run import _numba_rollout
 
                 _loaded["mod"] = _numba_rollout
     return _loaded["mod"]
-
-
-def _drop_stale_cache() -> None:
-    digest = hashlib.sha256()
-    for path in STEP_SOURCES:
-        digest.update(path.read_bytes())
-    cache = _CORE / "run" / "__pycache__"
-    stamp = cache / "_numba_rollout.sources"
-    want = digest.hexdigest()
-    try:
-        if stamp.exists() and stamp.read_text() == want:
-            return
-        for old in cache.glob("_numba_rollout.*.nb[ic]"):
-            old.unlink(missing_ok=True)
-        cache.mkdir(exist_ok=True)
-        stamp.write_text(want)
-    except OSError:  # a read-only install: numba then compiles in memory (its own cache check)
-        pass
 
 
 def preload() -> bool:

@@ -30,8 +30,17 @@ import cmath
 import math
 
 #: Newton's iteration cap in :func:`closest_local` (eberly._closest_local's; its stopping rule
-#: NEWTON_STOP is passed in, so that this module imports nothing of the package).
+#: NEWTON_STOP is passed in, as the vectorized code passes it).
 NEWTON_ITERATIONS = 40
+
+#: Newton stops right after a step below this fraction of t + a² (> 0): convergence is quadratic, so
+#: the error left after such a step is ~1e-16 relative (measured: ≤ 1e-13 against iterating to a
+#: 1e-15 step), and the last, merely confirming iteration is saved. (Defined here, beside the
+#: iteration, so that the vectorized and the scalar code read one constant.)
+NEWTON_STOP = 1e-8
+
+#: Points closer than this to the goal get ρ = 0, J = 0 (ρ is singular there; never evaluated).
+GOAL_GUARD_M = 1e-9
 
 
 def closest_local(x0: float, y0: float, a: float, b: float, newton_stop: float) -> tuple[float, float]:

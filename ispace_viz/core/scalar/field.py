@@ -1,6 +1,6 @@
 """Scalar twin of the navigation field at one point, on Python floats (see :mod:`ispace_viz.core.scalar.step`).
 
-:class:`ScalarField` holds a built :class:`~ispace_viz.core.field.navigation.NavigationField`'s constants as
+:class:`ScalarField` holds a built ``NavigationField``'s constants as
 tables of Python scalars; :func:`field_sample` is the twin of ``NavigationField.evaluate`` at one
 point (Eberly's distance, the Joukowski field and Jacobian, the blend, the junction blend, walls),
 :func:`closest_local_scalar` the twin of ``eberly._closest_local``. The formulas at one point are
@@ -22,13 +22,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from ispace_viz.core.field.navigation import GOAL_GUARD_M, NavigationField
-from ispace_viz.core.geometry.eberly import NEWTON_STOP
 from ispace_viz.core.scalar.elements import (
+    GOAL_GUARD_M,
+    NEWTON_STOP,
     blend_pair,
     closest_local,
     junction_factor,
@@ -272,7 +272,11 @@ class ScalarField:
     saddles: tuple[float, ...] = ()  # (x, y) of each zone's stagnation point (the saddle escape)
 
     @staticmethod
-    def of(field: NavigationField) -> ScalarField:
+    def of(field: Any, saddles: bool = True) -> ScalarField:
+        """The tables of a built :class:`~ispace_viz.core.field.navigation.NavigationField` (read by its
+        attributes: this module sits below the field package, which evaluates large work with the
+        compiled :func:`field_sample`); ``saddles=False`` leaves the saddle escape's table empty (the
+        field alone does not need it)."""
         e, zp = field.arrays, field.zones
         zones = tuple(float(v[k]) for k in range(len(e)) for v in (e.cx, e.cy, e.a, e.b, e.cos, e.sin))
         fields = tuple(f(v[k]) for k in range(len(e)) for f, v in ((complex, zp.center), (complex, zp.rot),
@@ -282,8 +286,8 @@ class ScalarField:
         if field.walls is not None:
             w = field.walls
             walls = tuple(float(v) for i in range(len(w)) for v in (w.normal[i, 0], w.normal[i, 1], w.offset[i]))
-        saddles = tuple(float(c) for p in field.saddles() for c in p)
-        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, walls, saddles)
+        points = tuple(float(c) for p in field.saddles() for c in p) if saddles else ()
+        return ScalarField(complex(*field.goal), float(field.boundary_layer), zones, fields, walls, points)
 
     @property
     def n_zones(self) -> int:
