@@ -17,6 +17,8 @@ import logging
 import time
 from dataclasses import replace
 
+import numpy as np
+
 from ispace_viz.app.support.jobs import Job
 from ispace_viz.core.world import Scene
 
@@ -35,6 +37,9 @@ def warm(scene: Scene) -> bool:
         return False
     from ispace_viz.app.lab.outcome_map import map_outcomes
 
+    # the field first: once numba is loaded every evaluation (the sandbox's arrows too) takes the
+    # compiled field sample, so it is the first kernel to have in memory
+    scene.build_field().evaluate(np.array([scene.goal], dtype=float) + 0.5)
     map_outcomes(replace(scene, sim=replace(scene.sim, duration=min(scene.sim.duration, 1.0))), 4, 1)
     return True
 
