@@ -35,49 +35,69 @@ def _limit(seconds_or_mb: float) -> Stat:
 
 
 def row_scan(quick: bool) -> Row:
-    """One 200-beam scan among 5 obstacles: our range_scan vs IR-SIM's lidar2d."""
-    row = Row("200-beam range scan, 5 obstacles", "learn.scan.range_scan (one pose: scan_one)",
-              "IR-SIM lidar2d, 200 beams", "≥ 20× faster")
+    """One 200-beam scan among 5 obstacles: our range_scan (compiled, as the live robot's once the
+    server has warmed its kernels) vs IR-SIM's lidar2d, with the numpy paths beside it."""
+    row = Row("200-beam range scan, 5 obstacles", "learn.scan.range_scan (one pose, compiled)",
+              "IR-SIM lidar2d, 200 beams", "≥ 30× faster")
     reason = _missing("ispace_viz.learn.scan", "issue 4, branch learn")
     if reason:
         return not_available(row, reason)
-    from ispace_viz.learn.scan import range_scan, range_scan_batched
+    from ispace_viz.core.backend import kernels
+    from ispace_viz.learn.scan import range_scan, range_scan_batched, range_scan_compiled, scan_one
 
     scene = five_obstacle_scene()
     pose = np.array([SCAN_POSE])
+    compiled = kernels.enabled()
+    if compiled:  # numba and the scan kernel loaded, as the server's warm-up loads them (not timed)
+        range_scan_compiled(pose, scene, 200, 3.0, 2 * np.pi)
+    else:
+        row.ours = "learn.scan.range_scan (one pose, numpy: numba not available)"
+
+    def ours() -> object:
+        return range_scan(pose, scene, 200, 3.0, 2 * np.pi)
+
+    def ours_numpy() -> object:
+        return scan_one(*SCAN_POSE, scene, 200, 3.0, 2 * np.pi)
+
     reps, number = (3, 20) if quick else (9, 200)
     reason = irsim_peer.available()
     if reason:
-        row.ours_stat = measure(lambda: range_scan(pose, scene, 200, 3.0, 2 * np.pi), repeats=reps, number=number)
+        row.ours_stat = measure(ours, repeats=reps, number=number)
         return not_available(row, reason)
     sensor, scan = irsim_peer.lidar(200)
-    st = measure_interleaved({"ours": lambda: range_scan(pose, scene, 200, 3.0, 2 * np.pi), "irsim": scan},
-                             repeats=reps, number={"ours": number, "irsim": max(5, number // 10)})
+    st = measure_interleaved({"ours": ours, "numpy": ours_numpy, "irsim": scan}, repeats=reps,
+                             number={"ours": number, "numpy": number, "irsim": max(5, number // 10)})
     row.ours_stat, row.baseline_stat = st["ours"], st["irsim"]
     # Same world, same beams: the two scans must agree (IR-SIM draws circles as polygons).
-    ours = range_scan(pose, scene, 200, 3.0, 2 * np.pi)[0]
+    mine = np.asarray(ours())[0]
     theirs = np.asarray(scan(), dtype=float)
     ang_ours = SCAN_POSE[2] + np.linspace(0, 2 * np.pi, 200, endpoint=False)
     ang_theirs = SCAN_POSE[2] + np.asarray(sensor.angle_list, dtype=float)
     theirs_on_ours = np.interp(np.mod(ang_ours, 2 * np.pi), *_sorted_periodic(ang_theirs, theirs))
-    hit = (ours < 3.0) & (theirs_on_ours < 3.0)
-    diff = float(np.median(np.abs(ours[hit] - theirs_on_ours[hit]))) if hit.any() else float("nan")
-    # How the learner uses the scanner: many poses in one call (here 1,000 jittered copies).
+    hit = (mine < 3.0) & (theirs_on_ours < 3.0)
+    diff = float(np.median(np.abs(mine[hit] - theirs_on_ours[hit]))) if hit.any() else float("nan")
+    # How the learner uses the scanner: many poses in one call (here 1,000 jittered copies), the
+    # compiled path on both cores and the numpy reference.
     many = pose + np.random.default_rng(0).normal(0.0, 0.05, (1000, 3))
-    batched = measure(lambda: range_scan(many, scene, 200, 3.0, 2 * np.pi), repeats=3, number=1)
-    per_pose = batched.median / len(many)
-    # The batched path for the same single pose (what one scan cost before scan_one), and agreement.
-    one_batched = measure(lambda: range_scan_batched(pose, scene, 200, 3.0, 2 * np.pi), repeats=reps,
-                          number=number // 2)
-    agree = float(np.abs(range_scan_batched(many, scene, 200, 3.0, 2 * np.pi)
-                         - np.array([range_scan(p[None], scene, 200, 3.0, 2 * np.pi)[0] for p in many])).max())
-    row.met = bool(row.ratio >= 20)
+    batched = measure(lambda: range_scan(many, scene, 200, 3.0, 2 * np.pi), repeats=3 if quick else 7, number=1)
+    batched_np = measure(lambda: range_scan_batched(many, scene, 200, 3.0, 2 * np.pi), repeats=3, number=1)
+    per_pose, per_pose_np = batched.median / len(many), batched_np.median / len(many)
+    ref = range_scan_batched(many, scene, 200, 3.0, 2 * np.pi)
+    agree = float(max(np.abs(range_scan(many, scene, 200, 3.0, 2 * np.pi) - ref).max(),
+                      np.abs(np.array([range_scan(p[None], scene, 200, 3.0, 2 * np.pi)[0] for p in many]) - ref).max()))
+    agree_one = float(np.abs(np.array([scan_one(*p, scene, 200, 3.0, 2 * np.pi) for p in many]) - ref).max())
+    numpy_one = st["numpy"].median
+    row.met = bool(row.ratio >= 30)
     row.detail = (f"{int(hit.sum())} beams hit in both, median range difference {diff * 1e3:.1f} mm; "
-                  f"one pose via the batched path {one_batched.median * 1e6:.1f} µs; scan_one = batched to "
-                  f"{agree:.0e} m on 1,000 poses; batched over 1,000 poses {per_pose * 1e6:.1f} µs per scan "
-                  f"({row.baseline_stat.median / per_pose:.0f}× IR-SIM)")
-    row.extra = {"median_range_difference_m": diff, "beams_hit": int(hit.sum()), "batched_per_scan_s": per_pose,
-                 "one_pose_batched_s": one_batched.median, "single_vs_batched_max_abs_m": agree}
+                  f"numpy scan_one (before numba loads) {numpy_one * 1e6:.1f} µs "
+                  f"({row.baseline_stat.median / numpy_one:.0f}× IR-SIM); compiled = numpy batched to "
+                  f"{agree:.0e} m, scan_one to {agree_one:.0e} m on 1,000 poses; batched over 1,000 poses "
+                  f"{per_pose * 1e6:.1f} µs per scan ({row.baseline_stat.median / per_pose:.0f}× IR-SIM; "
+                  f"numpy {per_pose_np * 1e6:.1f} µs)")
+    row.extra = {"median_range_difference_m": diff, "beams_hit": int(hit.sum()), "compiled": compiled,
+                 "numpy_one_pose_s": numpy_one, "batched_per_scan_s": per_pose,
+                 "batched_numpy_per_scan_s": per_pose_np, "compiled_vs_numpy_max_abs_m": agree,
+                 "scan_one_vs_batched_max_abs_m": agree_one}
     return row
 
 

@@ -15,13 +15,16 @@ whose cost, not the arithmetic, is most of a 200-beam scan's time).
 from __future__ import annotations
 
 import functools
+import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
 
-from ispace_viz.core.backend import parallel
+from ispace_viz.core.backend import kernels, parallel
 from ispace_viz.core.geometry.ellipse import EllipseArrays, ray_ellipse_distance
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.scan_elements import PARALLEL_EPS, SEGMENT_SLACK
 
 Array = np.ndarray
 
@@ -83,10 +86,10 @@ def ray_segment_distance(origins: Array, directions: Array, segments: Array) -> 
     # Solve o + t u = a + s e  ⇔  t u − s e = a − o  (Cramer's rule on the 2×2 system).
     den = u[..., 0] * (-e[:, 1]) - u[..., 1] * (-e[:, 0])
     r = a - o
-    safe = np.where(np.abs(den) > 1e-15, den, 1.0)
+    safe = np.where(np.abs(den) > PARALLEL_EPS, den, 1.0)
     t = (r[..., 0] * (-e[:, 1]) - r[..., 1] * (-e[:, 0])) / safe
     s = (u[..., 0] * r[..., 1] - u[..., 1] * r[..., 0]) / safe
-    hit = (np.abs(den) > 1e-15) & (t >= 0) & (s >= -1e-12) & (s <= 1 + 1e-12)
+    hit = (np.abs(den) > PARALLEL_EPS) & (t >= 0) & (s >= -SEGMENT_SLACK) & (s <= 1 + SEGMENT_SLACK)
     return np.where(hit, t, np.inf)
 
 
@@ -119,10 +122,15 @@ def range_scan(poses: Array, scene: Scene, Z: int = 16, r_max: float = 3.0, fov_
 
     Returns:
         (P, Z) distances in [0, r_max], m. A pose inside an obstacle body scans 0 on every line.
-        One pose inside the room goes through :func:`scan_one` (equal to the batched path to
-        ~1e-15 m, tested), many poses through :func:`range_scan_batched`.
+        Once numba is loaded (or for work of at least ``kernels.MIN_POINTS`` rays, which loads it)
+        every scan is :func:`range_scan_compiled`; without it one pose inside the room goes through
+        :func:`scan_one`, many poses through :func:`range_scan_batched` (the three agree to 1e-12 m,
+        tests/learn/test_scan.py and test_scan_compiled.py).
     """
     poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    mod = _compiled(poses.shape[0] * int(Z))
+    if mod is not None:
+        return _scan_compiled(mod, poses, scene, Z, r_max, fov_rad)
     if poses.shape[0] == 1:
         x, y, h = (float(v) for v in poses[0])
         W, D = scene.room
@@ -246,3 +254,97 @@ def scan_one(x: float, y: float, heading: float, scene: Scene, Z: int = 16, r_ma
         np.divide(bound, u, out=t[K:])
         # The nearest valid root of every line, clipped to r_max (NaN and t < 0 are not valid).
         return t.min(axis=0, where=t >= 0.0, initial=r_max)
+
+
+#: A compiled scan of at least this many rays is split over the cores, one chunk of poses per thread.
+SPLIT_RAYS = 8192
+
+_compiled_lock = threading.Lock()
+_compiled_state: dict[str, object] = {}
+
+
+def _compiled(rays: int):
+    """The compiled scanner's module if work of this many rays goes compiled, else None.
+
+    The choice is the compiled kernels' (:func:`ispace_viz.core.backend.kernels.use_for`): large
+    work loads numba, and once it is loaded every scan is compiled, so a live robot's scan is
+    compiled once the server's warm-up (or any large work) has loaded numba and numpy before.
+    """
+    return _module() if kernels.use_for(rays) else None
+
+
+def _module():
+    """:mod:`ispace_viz.learn._numba_scan` (imported on first use), or None without the compiled kernels."""
+    if not kernels.enabled():
+        return None
+    if "mod" not in _compiled_state:
+        with _compiled_lock:
+            if "mod" not in _compiled_state:
+                try:
+                    from ispace_viz.learn import _numba_scan
+                except ImportError:  # numba importable for the kernels but not here: numpy
+                    _numba_scan = None
+                _compiled_state["mod"] = _numba_scan
+    return _compiled_state["mod"]
+
+
+@functools.lru_cache(maxsize=64)
+def _body_table(obstacles: tuple) -> Array:
+    """(K, 6) rows [c_x, c_y, a, b, cos γ, sin γ] of these zones' bodies, for the compiled kernel."""
+    e = EllipseArrays.of(obstacles, body=True)
+    table = np.ascontiguousarray(np.stack([e.cx, e.cy, e.a, e.b, e.cos, e.sin], -1).reshape(-1, 6))
+    table.setflags(write=False)
+    return table
+
+
+@functools.lru_cache(maxsize=64)
+def _wall_table(room: tuple[float, float]) -> Array:
+    """(4, 4) rows [start_x, start_y, e_x, e_y] of :func:`room_walls` (e = end − start), for the compiled kernel."""
+    w = room_walls(room)
+    table = np.ascontiguousarray(np.concatenate([w[:, 0, :], w[:, 1, :] - w[:, 0, :]], axis=1))
+    table.setflags(write=False)
+    return table
+
+
+def range_scan_compiled(poses: Array, scene: Scene, Z: int = 16, r_max: float = 3.0,
+                        fov_rad: float = FULL_CIRCLE) -> Array:
+    """:func:`range_scan` by the compiled kernel (:mod:`ispace_viz.learn._numba_scan`), (P, Z) distances, m.
+
+    The element functions of :mod:`ispace_viz.learn.scan_elements` in a loop over poses × rays ×
+    (bodies + walls): equal to :func:`range_scan_batched` and :func:`scan_one` to 1e-12 m (a pose
+    outside the room meets the four wall segments, one inside the room's box, pose by pose). Work
+    of at least :data:`SPLIT_RAYS` rays runs in one chunk of poses per core (``nogil``; every pose
+    on its own, so no result depends on the split). Raises RuntimeError without numba.
+    """
+    mod = _module()
+    if mod is None:
+        raise RuntimeError("the compiled scan is not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
+    return _scan_compiled(mod, np.asarray(poses, dtype=float).reshape(-1, 3), scene, Z, r_max, fov_rad)
+
+
+def _scan_compiled(mod, poses: Array, scene: Scene, Z: int, r_max: float, fov_rad: float) -> Array:
+    poses = np.ascontiguousarray(poses)
+    psi = _scan_angles(int(Z), float(fov_rad))
+    bodies = _bodies_of(scene.obstacles)
+    walls = _wall_table(scene.room)
+    W, D = float(scene.room[0]), float(scene.room[1])
+    r_max = float(r_max)
+    P = poses.shape[0]
+    out = np.empty((P, psi.shape[0]))
+    if P < 2 or P * psi.shape[0] < SPLIT_RAYS or parallel.workers() <= 1:
+        mod.scan_kernel(poses, psi, bodies, W, D, walls, r_max, out)
+        return out
+    parallel.map_chunks(lambda i, j: mod.scan_kernel(poses[i:j], psi, bodies, W, D, walls, r_max, out[i:j]),
+                        parallel.chunk_bounds(P, math.ceil(P / parallel.workers())))
+    return out
+
+
+def _bodies_of(obstacles: tuple) -> Array:
+    """:func:`_body_table`, with the last scene's obstacles remembered by identity (hashing the tuple
+    of zones costs ~1.5 µs, a sixth of a 200-beam scan; the memo holds the tuple, so its id stays its own)."""
+    last = _compiled_state.get("bodies")
+    if last is not None and last[0] is obstacles:
+        return last[1]
+    table = _body_table(obstacles)
+    _compiled_state["bodies"] = (obstacles, table)
+    return table

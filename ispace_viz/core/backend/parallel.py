@@ -12,6 +12,7 @@ arrays; the numpy glue between them runs one thread at a time (measured in docs/
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import threading
@@ -37,6 +38,12 @@ def workers() -> int:
             return max(1, int(env))
         except ValueError:
             pass
+    return _cpus()
+
+
+@functools.cache
+def _cpus() -> int:
+    """The machine's cores (os.cpu_count reads /sys on every call: ~10 µs, more than a small kernel)."""
     return max(1, os.cpu_count() or 1)
 
 
