@@ -259,6 +259,11 @@ def scan_one(x: float, y: float, heading: float, scene: Scene, Z: int = 16, r_ma
 #: A compiled scan of at least this many rays is split over the cores, one chunk of poses per thread.
 SPLIT_RAYS = 8192
 
+#: A scan of fewer rays (the live robot's 16 or 200 lines) does not load the compiled kernel: the
+#: first call in a process loads it from numba's cache, ~15 ms, or ~2 s as the first numba call
+#: of all (numba's typing registries), measured here; see :func:`_compiled`.
+SMALL_RAYS = 4096
+
 _compiled_lock = threading.Lock()
 _compiled_state: dict[str, object] = {}
 
@@ -266,11 +271,25 @@ _compiled_state: dict[str, object] = {}
 def _compiled(rays: int):
     """The compiled scanner's module if work of this many rays goes compiled, else None.
 
-    The choice is the compiled kernels' (:func:`ispace_viz.core.backend.kernels.use_for`): large
-    work loads numba, and once it is loaded every scan is compiled, so a live robot's scan is
-    compiled once the server's warm-up (or any large work) has loaded numba and numpy before.
+    The choice is the compiled kernels' (:func:`ispace_viz.core.backend.kernels.use_for`: large
+    work loads numba, and once it is loaded every scan is compiled), with one refinement: a scan
+    of fewer than :data:`SMALL_RAYS` rays (the live robot's) never loads the scan kernel itself; it
+    stays on numpy until the kernel has run once (the server's warm-up, :func:`warm_compiled`, or a
+    learner's scan), so the live loop never waits for numba's cache or compiler lock.
     """
-    return _module() if kernels.use_for(rays) else None
+    if not kernels.use_for(rays) or (rays < SMALL_RAYS and "ready" not in _compiled_state):
+        return None
+    return _module()
+
+
+def warm_compiled(scene: Scene) -> bool:
+    """Load the compiled scan (one 16-line scan of ``scene``); False without numba. From then on
+    every :func:`range_scan` in the process is compiled."""
+    if _module() is None:
+        return False
+    W, D = scene.room
+    range_scan_compiled(np.array([[W / 2, D / 2, 0.0]]), scene, 16)
+    return True
 
 
 def _module():
@@ -333,9 +352,10 @@ def _scan_compiled(mod, poses: Array, scene: Scene, Z: int, r_max: float, fov_ra
     out = np.empty((P, psi.shape[0]))
     if P < 2 or P * psi.shape[0] < SPLIT_RAYS or parallel.workers() <= 1:
         mod.scan_kernel(poses, psi, bodies, W, D, walls, r_max, out)
-        return out
-    parallel.map_chunks(lambda i, j: mod.scan_kernel(poses[i:j], psi, bodies, W, D, walls, r_max, out[i:j]),
-                        parallel.chunk_bounds(P, math.ceil(P / parallel.workers())))
+    else:
+        parallel.map_chunks(lambda i, j: mod.scan_kernel(poses[i:j], psi, bodies, W, D, walls, r_max, out[i:j]),
+                            parallel.chunk_bounds(P, math.ceil(P / parallel.workers())))
+    _compiled_state["ready"] = True
     return out
 
 

@@ -25,6 +25,9 @@ def test_the_warm_up_loads_the_kernels_every_size_then_takes(scene):
     assert job.last_error is None
     assert job.last_seconds is not None and math.isfinite(job.last_seconds) and job.last_seconds > 0
     assert kernels.enabled() and kernels.use_for(1)  # loaded: the next sweep does not wait for numba
+    from ispace_viz.learn import scan
+
+    assert scan._compiled(16) is not None  # and the live robot's scan lines are the compiled scan's
 
 
 def test_stopping_before_the_delay_cancels_the_warm_up(scene):

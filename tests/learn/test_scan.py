@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ispace_viz.core.backend import kernels
 from ispace_viz.core.geometry.ellipse import EllipseArrays, inside
 from ispace_viz.learn.scan import (
     range_scan,
@@ -116,10 +117,13 @@ def test_single_pose_scan_equals_batched(name):
         assert got.shape == ref.shape == (n, Z)
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
         assert np.all(got[8] == 0.0)  # inside a body
-        # range_scan of one pose inside the room is scan_one; outside it is the batched path.
-        np.testing.assert_array_equal(range_scan(poses[20:21], scene, Z, 3.0, fov)[0], got[20])
+        # Without the compiled scan (tests/learn/test_scan_compiled.py), range_scan of one pose
+        # inside the room is scan_one; outside it is the batched path.
+        with kernels.numpy_only():
+            np.testing.assert_array_equal(range_scan(poses[20:21], scene, Z, 3.0, fov)[0], got[20])
     out = np.array([[-0.5, D / 2, 0.3]])
-    np.testing.assert_array_equal(range_scan(out, scene, 16), range_scan_batched(out, scene, 16))
+    with kernels.numpy_only():
+        np.testing.assert_array_equal(range_scan(out, scene, 16), range_scan_batched(out, scene, 16))
 
 
 def test_scan_one_without_obstacles_sees_the_walls():

@@ -5,7 +5,8 @@ loads every compiled kernel it calls from numba's disk cache (compiling it on a 
 run): measured here ~2.5 s on top of a 12×12×4 map the first time (issue 23). ``ispace-viz serve``
 starts :func:`start_warmup` after its URL is printed: a background thread that waits a moment (the
 first page load goes first), then runs a tiny outcome map of the scene, which takes the same
-kernels the lab's sweeps take. (Not at a lower OS priority: on a busy machine a nice-19 thread
+kernels the lab's sweeps take, and one compiled range scan (until then the live robot's scan lines
+are numpy's, ``learn.scan._compiled``). (Not at a lower OS priority: on a busy machine a nice-19 thread
 was starved for many seconds, and the GIL, not the core, is what it shares with the live loop.)
 A press meanwhile waits for the kernels' load lock and goes on from there; a machine without
 numba warms nothing.
@@ -28,14 +29,17 @@ WARM_DELAY_S = 1.0
 
 def warm(scene: Scene) -> bool:
     """Import the compiled kernels and run every one the Map uses once on a 4×4×1 sweep of a
-    1 s run of ``scene``; False when numba is not available (nothing to warm)."""
+    1 s run of ``scene``, then the compiled range scan once (the live robot's scan switches to it);
+    False when numba is not available (nothing to warm)."""
     from ispace_viz.core.backend import kernels
 
     if not kernels.enabled():
         return False
     from ispace_viz.app.lab.outcome_map import map_outcomes
+    from ispace_viz.learn.scan import warm_compiled
 
     map_outcomes(replace(scene, sim=replace(scene.sim, duration=min(scene.sim.duration, 1.0))), 4, 1)
+    warm_compiled(scene)  # the live robot's scan lines are compiled from here on
     return True
 
 
