@@ -12,6 +12,7 @@ import pytest
 
 from ispace_viz.core.backend import kernels, parallel
 from ispace_viz.core.geometry.ellipse import EllipseArrays, ray_ellipse_distance
+from ispace_viz.learn import scan
 from ispace_viz.learn.scan import (
     range_scan,
     range_scan_batched,
@@ -99,6 +100,7 @@ def test_range_scan_dispatch_follows_the_kernels():
         np.testing.assert_array_equal(range_scan(pose, scene, 200)[0], scan_one(*pose[0], scene, 200))
         with pytest.raises(RuntimeError, match="compiled scan is not available"):
             range_scan_compiled(pose, scene, 200)
+        assert scan.warm_compiled(scene) is False
 
 
 def test_element_functions_are_the_numpy_closed_forms():
