@@ -10,6 +10,10 @@ One pose (the live robot's scan) takes :func:`scan_one`: the same closed forms w
 obstacle's quadratic precomputed as coefficients (:class:`ScanCoefficients`), so that all rays ×
 obstacles and the room's walls are one pass of ~25 numpy calls (the batched path makes ~40 calls
 whose cost, not the arithmetic, is most of a 200-beam scan's time).
+
+These numpy paths are the reference. Once numba is loaded :func:`range_scan` runs
+:func:`range_scan_compiled`: the same closed forms, per ray and body, written once in
+:mod:`ispace_viz.learn.scan_elements` and compiled (:mod:`ispace_viz.learn._numba_scan`).
 """
 
 from __future__ import annotations
