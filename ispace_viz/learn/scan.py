@@ -22,6 +22,7 @@ import functools
 import math
 import threading
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 
@@ -264,7 +265,7 @@ def scan_one(x: float, y: float, heading: float, scene: Scene, Z: int = 16, r_ma
 SPLIT_RAYS = 8192
 
 #: A scan of fewer rays (the live robot's 16 or 200 lines) does not load the compiled kernel: the
-#: first call in a process loads it from numba's cache, ~15 ms, or ~2 s as the first numba call
+#: first call in a process loads it from numba's cache, ~15 ms, or ~1–2 s as the first numba call
 #: of all (numba's typing registries), measured here; see :func:`_compiled`.
 SMALL_RAYS = 4096
 
@@ -272,7 +273,7 @@ _compiled_lock = threading.Lock()
 _compiled_state: dict[str, object] = {}
 
 
-def _compiled(rays: int):
+def _compiled(rays: int) -> ModuleType | None:
     """The compiled scanner's module if work of this many rays goes compiled, else None.
 
     The choice is the compiled kernels' (:func:`ispace_viz.core.backend.kernels.use_for`: large
@@ -296,7 +297,7 @@ def warm_compiled(scene: Scene) -> bool:
     return True
 
 
-def _module():
+def _module() -> ModuleType | None:
     """:mod:`ispace_viz.learn._numba_scan` (imported on first use), or None without the compiled kernels."""
     if not kernels.enabled():
         return None
@@ -345,7 +346,8 @@ def range_scan_compiled(poses: Array, scene: Scene, Z: int = 16, r_max: float = 
     return _scan_compiled(mod, np.asarray(poses, dtype=float).reshape(-1, 3), scene, Z, r_max, fov_rad)
 
 
-def _scan_compiled(mod, poses: Array, scene: Scene, Z: int, r_max: float, fov_rad: float) -> Array:
+def _scan_compiled(mod: ModuleType, poses: Array, scene: Scene, Z: int, r_max: float, fov_rad: float) -> Array:
+    """:func:`range_scan_compiled` on (P, 3) float poses with ``mod`` loaded: (P, Z) distances, m."""
     poses = np.ascontiguousarray(poses)
     psi = _scan_angles(int(Z), float(fov_rad))
     bodies = _bodies_of(scene.obstacles)
