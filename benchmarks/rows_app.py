@@ -6,6 +6,7 @@ Each imports the module it measures when it runs; a module that is not there mak
 
 from __future__ import annotations
 
+import math
 import os
 import queue
 import socket
@@ -43,6 +44,7 @@ def row_scan(quick: bool) -> Row:
     if reason:
         return not_available(row, reason)
     from ispace_viz.core.backend import kernels
+    from ispace_viz.learn import scan as scan_module
     from ispace_viz.learn.scan import range_scan, range_scan_batched, range_scan_compiled, scan_one
 
     scene = five_obstacle_scene()
@@ -82,6 +84,8 @@ def row_scan(quick: bool) -> Row:
     batched = measure(lambda: range_scan(many, scene, 200, 3.0, 2 * np.pi), repeats=3 if quick else 7, number=1)
     batched_np = measure(lambda: range_scan_batched(many, scene, 200, 3.0, 2 * np.pi), repeats=3, number=1)
     per_pose, per_pose_np = batched.median / len(many), batched_np.median / len(many)
+    speedup = _two_threads(lambda pp: range_scan(pp, scene, 200, 3.0, 2 * np.pi), many,
+                           math.ceil(scan_module.SPLIT_RAYS / 200), 3 if quick else 9) if compiled else {}
     ref = range_scan_batched(many, scene, 200, 3.0, 2 * np.pi)
     agree = float(max(np.abs(range_scan(many, scene, 200, 3.0, 2 * np.pi) - ref).max(),
                       np.abs(np.array([range_scan(p[None], scene, 200, 3.0, 2 * np.pi)[0] for p in many]) - ref).max()))
@@ -93,12 +97,32 @@ def row_scan(quick: bool) -> Row:
                   f"({row.baseline_stat.median / numpy_one:.0f}× IR-SIM); compiled = numpy batched to "
                   f"{agree:.0e} m, scan_one to {agree_one:.0e} m on 1,000 poses; batched over 1,000 poses "
                   f"{per_pose * 1e6:.1f} µs per scan ({row.baseline_stat.median / per_pose:.0f}× IR-SIM; "
-                  f"numpy {per_pose_np * 1e6:.1f} µs)")
+                  f"numpy {per_pose_np * 1e6:.1f} µs)"
+                  + (f"; 2 threads / 1 thread (wall): 1,000 poses {speedup['poses_1000']:.2f}×, "
+                     f"{speedup['split_poses']} poses (the split limit) {speedup['split']:.2f}×" if speedup else ""))
     row.extra = {"median_range_difference_m": diff, "beams_hit": int(hit.sum()), "compiled": compiled,
                  "numpy_one_pose_s": numpy_one, "batched_per_scan_s": per_pose,
                  "batched_numpy_per_scan_s": per_pose_np, "compiled_vs_numpy_max_abs_m": agree,
-                 "scan_one_vs_batched_max_abs_m": agree_one}
+                 "scan_one_vs_batched_max_abs_m": agree_one, "two_threads_speedup": speedup}
     return row
+
+
+def _two_threads(scan_fn, many: np.ndarray, split_poses: int, repeats: int) -> dict:
+    """Wall-clock speed-up of 2 threads over 1 for the compiled scan of all ``many`` poses and of
+    the first ``split_poses`` (the smallest scan that is split over the cores), interleaved."""
+    from ispace_viz.core.backend import parallel
+
+    def on(n: int, poses: np.ndarray):
+        def call() -> object:
+            with parallel.threads(n):
+                return scan_fn(poses)
+        return call
+
+    out: dict = {"split_poses": split_poses}
+    for key, poses, number in (("poses_1000", many, 1), ("split", many[:split_poses], 5)):
+        st = measure_interleaved({"1": on(1, poses), "2": on(2, poses)}, repeats=repeats, number=number, clock="wall")
+        out[key] = st["1"].median / st["2"].median
+    return out
 
 
 def _sorted_periodic(angles: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

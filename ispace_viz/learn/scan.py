@@ -261,8 +261,10 @@ def scan_one(x: float, y: float, heading: float, scene: Scene, Z: int = 16, r_ma
         return t.min(axis=0, where=t >= 0.0, initial=r_max)
 
 
-#: A compiled scan of at least this many rays is split over the cores, one chunk of poses per thread.
-SPLIT_RAYS = 8192
+#: A compiled scan of at least this many rays is split over the cores, one chunk of poses per thread
+#: (~1 ms of work). Measured at load ~1 (scripts/scan_threads.py, wall clock): 2 threads ~1.0× at
+#: 8,000–16,000 rays, 1.06–1.47× at 32,000, 1.3–1.7× at 64,000–200,000 (docs/bench.md).
+SPLIT_RAYS = 32_768
 
 #: A scan of fewer rays (the live robot's 16 or 200 lines) does not load the compiled kernel: the
 #: first call in a process loads it from numba's cache, ~15 ms, or ~1–2 s as the first numba call
