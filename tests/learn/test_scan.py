@@ -10,6 +10,7 @@ from ispace_viz.core.geometry.ellipse import EllipseArrays, inside
 from ispace_viz.learn.scan import (
     range_scan,
     range_scan_batched,
+    range_scan_compiled,
     ray_room_distance,
     ray_segment_distance,
     room_walls,
@@ -64,6 +65,9 @@ def test_scan_matches_ray_marching(fov_deg):
     assert got.shape == (len(poses), Z)
     assert np.max(np.abs(got - ref)) < 1e-6, np.max(np.abs(got - ref))
     assert np.any(got < r_max) and np.any(got == r_max)  # both hits and clipped lines occur
+    if kernels.enabled():  # the compiled scan sees the same map
+        compiled = range_scan_compiled(poses, scene, Z, r_max, np.deg2rad(fov_deg))
+        assert np.max(np.abs(compiled - ref)) < 1e-6, np.max(np.abs(compiled - ref))
 
 
 def test_scan_geometry_and_edge_cases():
