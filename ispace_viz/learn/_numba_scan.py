@@ -5,9 +5,9 @@ kernel is a loop over poses × rays; the arithmetic of each ray and body is the 
 of :mod:`ispace_viz.learn.scan_elements`, registered here with numba (``register_jitable``,
 ``error_model="numpy"``, no fastmath), so the numpy scanner's closed forms are written once.
 
-numba's cache (``cache=True``) is keyed to this file: a change to scan_elements.py alone does not
-invalidate the cached kernel (numba issue 1833). After editing it, delete this package's
-``__pycache__/_numba_scan*.nbi``/``*.nbc``; the equivalence tests run on a fresh cache in CI.
+numba's cache (``cache=True``) is keyed to this file only (numba issue 1833): the scanner drops
+the cached kernel when scan_elements.py changed (:func:`ispace_viz.core.backend.kernels.drop_stale_cache`,
+called before this module is imported).
 """
 
 from __future__ import annotations

@@ -22,6 +22,7 @@ import functools
 import math
 import threading
 from dataclasses import dataclass
+from pathlib import Path
 from types import ModuleType
 
 import numpy as np
@@ -306,6 +307,8 @@ def _module() -> ModuleType | None:
     if "mod" not in _compiled_state:
         with _compiled_lock:
             if "mod" not in _compiled_state:
+                here = Path(__file__).resolve().parent  # numba's cache check sees only _numba_scan.py
+                kernels.drop_stale_cache(here / "_numba_scan.py", (here / "_numba_scan.py", here / "scan_elements.py"))
                 try:
                     from ispace_viz.learn import _numba_scan
                 except ImportError:  # numba importable for the kernels but not here: numpy
