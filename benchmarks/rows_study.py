@@ -5,6 +5,14 @@ wall-clock times are measured interleaved (in process, 1 worker, 2 workers, then
 order) so that a change of machine load hits all three alike. The cluster's times include
 starting it, as a user of ``ispace-viz study`` pays it. Wall time, not CPU time: the work runs in
 the worker processes.
+
+What the row asks (issue 23). It used to ask for 2 workers to beat the process, when a process
+ran its sweeps on one core. Since the compiled step, one process runs its kernels on both cores
+(kernel threads) and the embedded cluster's workers one thread each (ISPACE_VIZ_THREADS=1), so
+on one machine both use the same cores: the cluster can at best match the process. It is there
+for machines the process cannot reach, so the row now asks what it costs on one machine and
+whether its workers add up: 2 workers ≥ 0.9× in process (cluster start included) and ≥ 1.6× one
+worker, on a study of ~15 s in process.
 """
 
 from __future__ import annotations
@@ -15,11 +23,11 @@ from benchmarks.harness import Row, Stat, not_available
 from ispace_viz.study import loads_study, run_study, study_tasks
 
 NAME = "study throughput, embedded Dask cluster"
-GOAL = "2 workers faster than in process on a ~1 min study"
+GOAL = "2 workers ≥ 0.9× in process and ≥ 1.6× 1 worker, on a ~15 s study"
 
 
 def _study_text(quick: bool) -> str:
-    count, grid, headings, duration = (1, 3, 1, 4.0) if quick else (24, 10, 2, 45.0)
+    count, grid, headings, duration = (1, 3, 1, 4.0) if quick else (24, 20, 4, 45.0)
     return f"""
 name = "bench_study"
 [family]
@@ -62,16 +70,19 @@ def row_study(quick: bool, rounds: int | None = None) -> Row:
         stats[k] = Stat.of(v)
         stats[k].clock = "wall"
     row.ours_stat, row.baseline_stat = stats["2 workers"], stats["local"]
-    row.met = bool(row.ratio > 1.0) if not quick else None
+    scaling = stats["1 worker"].median / stats["2 workers"].median
+    row.met = bool(row.ratio >= 0.9 and scaling >= 1.6) if not quick else None
     if quick:
         row.goal = "- (quick: too small a study to decide)"
     rate = {k: steps / s.median for k, s in stats.items()}
     load = os.getloadavg()[0]
     row.detail = (f"{steps:,} robot-steps; robot-steps/s: in process {rate['local']:,.0f}, 1 worker "
                   f"{rate['1 worker']:,.0f}, 2 workers {rate['2 workers']:,.0f} (wall, incl. cluster start); "
+                  f"2 workers {scaling:.2f}× 1 worker; in process {stats['local'].median:.1f} s; "
                   f"load {load:.1f} on {os.cpu_count()} cores")
     row.extra = {"robot_steps": steps, "tasks": len(built.tasks), "robot_steps_per_s": rate,
                  "seconds": {k: v for k, v in times.items()}, "one_worker_s": stats["1 worker"].median,
+                 "two_vs_one_worker": scaling,
                  "load_average_1min": load}
     return row
 

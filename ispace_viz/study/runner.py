@@ -4,7 +4,9 @@ Three schedulers, the same tasks and the same rows:
 
 - ``"local"``: every task in this process, one after the other (no Dask).
 - None (the default): an embedded ``distributed.LocalCluster`` of N single-threaded worker
-  processes (N = the cores this process may use).
+  processes (N = the cores this process may use), each running its compiled kernels on one thread
+  (``ISPACE_VIZ_THREADS=1`` in the workers: N workers × 1 thread use the N cores, as one process
+  uses them with its kernels' N threads; N workers of N threads each would oversubscribe them).
 - ``"tcp://host:port"``: an existing Dask cluster (``dask scheduler`` + ``dask worker`` on other
   hosts, or a dask-jobqueue cluster); its workers need ispace_viz installed.
 
@@ -34,6 +36,8 @@ from ispace_viz.study.tasks import StudyTasks, TaskResult, run_task, study_tasks
 OnResult = Callable[[int, int, TaskResult], None]
 #: Seconds to wait for a scheduler to answer, and for its first worker(s).
 CONNECT_TIMEOUT_S = 10.0
+#: The embedded cluster's workers run their kernels on one thread each (see the module docstring).
+WORKER_THREADS_ENV = "ISPACE_VIZ_THREADS"
 WORKER_TIMEOUT_S = 60.0
 
 
@@ -134,7 +138,8 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[tuple[An
     if scheduler is None:
         n = workers or default_workers()
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+                          silence_logs=logging.ERROR, env={WORKER_THREADS_ENV: "1"}) as cluster, \
+                Client(cluster) as client:
             yield client, "dask LocalCluster", n
         return
     try:

@@ -65,3 +65,17 @@ def test_killing_a_worker_mid_study_still_gives_the_full_identical_rows():
     assert res.tasks == local.tasks == 6
     assert res.rows == local.rows  # every task re-run elsewhere: the full, identical result
     assert res.robot_steps == local.robot_steps
+
+
+def test_embedded_cluster_workers_run_their_kernels_on_one_thread_each():
+    """N single-threaded workers use the N cores: each worker's compiled kernels take one thread
+    (ISPACE_VIZ_THREADS=1 in the workers), not N each; this process keeps its own setting."""
+    from ispace_viz.core.backend import parallel
+    from ispace_viz.study.runner import dask_client
+
+    before = parallel.workers()
+    with dask_client(None, 2) as (client, engine, n):
+        threads = client.run(parallel.workers)
+    assert engine == "dask LocalCluster" and n == 2
+    assert sorted(threads.values()) == [1, 1]
+    assert parallel.workers() == before
