@@ -56,12 +56,13 @@ class ScalarStepper:
 
     def advance(self, n_steps: int) -> int:
         ep = self.ep
-        if ep.end_code[0] != RUNNING:
+        if ep.end_code.item() != RUNNING:
             return 0
-        rules, dt, L = ep.rules, ep.rules.dt, ep.scene.robot.wheelbase
+        rules = ep.rules
+        dt, L = rules.dt, ep.scene.robot.wheelbase
         control, append = ep.controller.scalar, self._rec.append_row
-        x, y, phi = ep.final[0].tolist()
-        beta = float(ep.final_beta[0])
+        x, y, phi = ep.final.ravel().tolist()
+        beta = ep.final_beta.item()
         t0, k = ep._t0, ep._k
         t = t0 + k * dt
         code = RUNNING
@@ -73,7 +74,7 @@ class ScalarStepper:
         nsub = ep.substeps
         h = dt / nsub
         hypot = math.hypot
-        plen = float(ep.path_length[0])
+        plen = ep.path_length.item()
         inner_min = math.inf  # smallest d₁ at the integration steps between recorded rows
         try:
             while taken < n_steps and code == RUNNING:
@@ -107,7 +108,8 @@ class ScalarStepper:
                 self._inner_min = inner_min
             if taken:
                 ep._k = k
-                ep.final[0] = (x, y, phi)
+                final = ep.final
+                final[0, 0], final[0, 1], final[0, 2] = x, y, phi
                 ep.final_beta[0] = beta
                 ep.steps[0] += taken
                 ep.robot_steps += taken
