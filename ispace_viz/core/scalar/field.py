@@ -234,11 +234,14 @@ def field_sample(px: float, py: float, goal: complex, delta: float, zones, field
             if not math.sqrt(dx * dx + dy * dy) - zones[6 * k + 2] <= reach:
                 continue
         d, nx, ny = zone_distance(zones, k, dx, dy)
-        d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, nx, ny, k, d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y)
+        if d < d3:  # (_ranked keeps everything otherwise; a test here spares Python the call)
+            d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, nx, ny, k, d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y)
     for i in range(nw):
         wx, wy = walls[3 * i], walls[3 * i + 1]
         d = wx * px + wy * py - walls[3 * i + 2]
-        d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, wx, wy, K + i, d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y)
+        if d < d3:
+            d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, wx, wy, K + i, d1, d2, d3, k1, k2, n1x, n1y, n2x,
+                                                             n2y)
     F1, dF1 = boundary_field(k1, z, goal, fields)
     rx, ry, j00, j01, j10, j11 = rho_jacobian(F1, dF1)
     lam = 0.0
