@@ -74,10 +74,17 @@ def test_encounter_replay_shows_three_lanes_with_walkers_and_the_timeline_moves_
         assert wait_for(lambda: float(handle.value) > 0.3 * ctrl.runs.duration_s), "slider value never arrived"
         t = float(handle.value)
         assert wait_for(lambda: abs(ctrl.view.t_s - t) < 1e-9)
-        for key in LANES:  # on the server: each lane's walker at its recorded position at t
-            lane = ctrl.result.lanes[key]
-            node = ctrl.view.walkers[key]._nodes[0]
-            assert np.allclose(node.frame.position[:2], interpolate_rows(lane.t, lane.pos, t)[0], atol=1e-6)
+
+        def walkers_at_t() -> bool:  # on the server: each lane's walker at its recorded position at t
+            for key in LANES:
+                lane = ctrl.result.lanes[key]
+                node = ctrl.view.walkers[key]._nodes[0]
+                if not np.allclose(node.frame.position[:2], interpolate_rows(lane.t, lane.pos, t)[0], atol=1e-6):
+                    return False
+            return True
+
+        # the view's time and its walkers are set one after the other by the timeline's callback
+        assert wait_for(walkers_at_t), "a walker is not at its recorded position at the timeline's t"
         img = canvas_shot(page, tmp_path / "encounter_t.png")
         segs = floor_segments(img, min_rows=FLOOR_ROWS)
         assert len(segs) == 3
