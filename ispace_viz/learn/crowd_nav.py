@@ -13,7 +13,8 @@ the sliding-mode law tracks (|v| is a free input of the law):
    does not count on being avoided;
 2. candidate motions — directions around the field's φ_ρ and the robot's heading (forwards or, the
    tricycle's fold of eq 12, backwards), each at a few speeds, and waiting (|v| = 0) — rolled
-   forward for :data:`SAFETY_HORIZON_S` with the time the tricycle needs to turn to them;
+   forward over the look-ahead (:func:`look_ahead_s`: at least :data:`SAFETY_HORIZON_S`, and at least
+   the time the tricycle needs to leave a walker's way) with the time it needs to turn to them;
 3. each candidate's body-to-body gap to every predicted walker over that horizon: a candidate is
    *safe* if the gap stays above :data:`MARGIN_M`; among the safe ones the robot takes the one that
    progresses most along the field (with a little hysteresis), and when none is safe the least bad:
@@ -28,6 +29,8 @@ turned to ψ (S = 0: the chosen direction is piecewise constant).
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from ispace_viz.core.control.law import sliding_mode_law, speed_profile
@@ -39,9 +42,10 @@ from ispace_viz.learn.space import WalkerController
 
 Array = np.ndarray
 
-#: How far ahead candidate motions are checked against the predicted walkers that move, s, and how
-#: far along its direction against those that stand (their place is certain: a direction into one is
-#: no way out, however long the turn to it takes), m.
+#: The shortest look-ahead of the candidate motions against the predicted walkers that move, s
+#: (:func:`look_ahead_s`), and how far along its direction a candidate is checked against those that
+#: stand (their place is certain: a direction into one is no way out, however long the turn to it
+#: takes), m.
 SAFETY_HORIZON_S = 1.5
 STANDING_LOOK_M = 1.0
 #: Body-to-body gap a safe candidate keeps from every predicted walker, m, and its growth with the
@@ -70,10 +74,33 @@ CROWD_ROLL_S = 0.5
 WAY_REFRESH_S = 0.5
 
 
-def roll_times() -> Array:
-    """The roll-out times (T,), s."""
+def look_ahead_s(speed: float, wheelbase: float, robot_radius: float, predicting: bool = True) -> float:
+    """How far ahead the candidate motions are checked against the walkers that move, s.
+
+    A choice can only avoid what it sees coming in time to get out of the way: a quarter turn on the
+    spot at |v|/L, then the robot's own diameter sideways at |v| — (π/2·L + 2r)/|v|. Shorter than
+    that, a head-on walker shows a conflict only when the only motion that is still safe over the
+    look-ahead is straight back along its path (a walker faster than the robot then catches it, or
+    stops where the robot backs to). At least :data:`SAFETY_HORIZON_S`, rounded up to the late
+    roll-out grid (:data:`ROLL_LATE_S`): at |v| 1 m/s, L 0.5 m, r 0.3 m that is 1.5 s; at 0.5 m/s 3 s.
+    Without predictions (``predicting`` False: ``predict = "none"``, the walkers taken to stand where
+    they are now) it stays :data:`SAFETY_HORIZON_S`: looking further at a frozen crowd only trusts
+    it longer.
+
+    Args:
+        speed: the robot's top speed |v|, m/s; wheelbase: L, m; robot_radius: r, m.
+        predicting: whether the walkers' motion is predicted.
+    """
+    if not predicting or speed <= 0:
+        return SAFETY_HORIZON_S
+    leave = (0.5 * np.pi * wheelbase + 2.0 * robot_radius) / speed
+    return max(SAFETY_HORIZON_S, float(np.ceil(leave / ROLL_LATE_S - 1e-9)) * ROLL_LATE_S)
+
+
+def roll_times(horizon_s: float = SAFETY_HORIZON_S) -> Array:
+    """The roll-out times (T,) up to horizon_s (a multiple of :data:`ROLL_LATE_S`, ≥ 1 s), s."""
     near = ROLL_DT_S * np.arange(1, int(round(1.0 / ROLL_DT_S)) + 1)
-    late = np.arange(1.0 + ROLL_LATE_S, SAFETY_HORIZON_S + 1e-9, ROLL_LATE_S)
+    late = np.arange(1.0 + ROLL_LATE_S, horizon_s + 1e-9, ROLL_LATE_S)
     return np.concatenate([near, late])
 
 
@@ -111,12 +138,12 @@ def roll_candidates(p0: Array, phi: float, psi: Array, s: Array, wheelbase: floa
 def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase: float, robot_radius: float,
                   walkers: Array, walker_radius: Array, room: tuple[float, float], wall_margin: float,
                   prev_psi: float | None, goal_m: float = np.inf, moving: Array | None = None,
-                  way: WayMap | None = None) -> tuple[float, float, bool]:
+                  way: WayMap | None = None, horizon_s: float = SAFETY_HORIZON_S) -> tuple[float, float, bool]:
     """The space's choice (ψ rad, |v| m/s, safe) for one robot (see the module docstring).
 
     Args:
         p0: (2,) robot position; phi: heading; phi_ref: the static field's direction φ_ρ, rad.
-        walkers: (T, M, 2) predicted walker positions at the roll-out times :func:`roll_times` (a
+        walkers: (T, M, 2) predicted walker positions at the roll-out times ``roll_times(horizon_s)`` (a
             walker may appear several times: one column per hypothesis of where it goes).
         walker_radius: (M,) body radii, m.
         room, wall_margin: the room (W, D) and its walls' margin, m (a candidate must stay inside).
@@ -125,8 +152,9 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
         moving: (M,) False for a walker that stands (its margin does not grow); default all True.
         way: the way around the standing crowd (:mod:`ispace_viz.learn.crowd_plan`), or None: a
             candidate's progress is then how much it shortens that way, not its advance along φ_ρ.
+        horizon_s: the look-ahead against the moving walkers, s (:func:`look_ahead_s`).
     """
-    times = roll_times()
+    times = roll_times(horizon_s)
     T = len(times)
     if moving is None:
         moving = np.ones(walkers.shape[1], bool)
@@ -157,7 +185,7 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
         g = np.full(path.shape[:2], np.inf)
     W, D = room
     m = wall_margin
-    kp = int(np.searchsorted(times, SAFETY_HORIZON_S - 1e-9))  # the last step of the moving walkers' horizon
+    kp = len(times) - 1  # the last step of the moving walkers' horizon
     short = path[:, :kp + 1]  # the room's walls over the short horizon (the guard keeps the robot in anyway)
     inside = ((short[..., 0] >= m) & (short[..., 0] <= W - m) & (short[..., 1] >= m) & (short[..., 1] <= D - m)).all(1)
     bad = g < MARGIN_M
@@ -211,6 +239,12 @@ class CrowdController(WalkerController):
         self._mine = [np.flatnonzero(self.crowd.world == k) for k in range(self.K)]  # each world's walkers
         self.safe_share = [0, 0]  # steps with a safe candidate, all steps (diagnostics)
 
+    @cached_property
+    def look_s(self) -> float:
+        """The look-ahead against the moving walkers, s (:func:`look_ahead_s` of the robot and the mode)."""
+        r = self.scene.robot
+        return look_ahead_s(r.speed, r.wheelbase, r.radius, self.predictor is not None)
+
     def _build(self, k: int, zones: list) -> NavigationField:
         if k == 0:
             self.record.zones = ()
@@ -227,19 +261,19 @@ class CrowdController(WalkerController):
             none = np.zeros((0, 2))
             self.record.paths = predict_paths(self.predictor, c.pos, c.goal, c.speed, c.radius, c.world, c.arrived,
                                               none, none, np.zeros(0), np.zeros(0, int),
-                                              SAFETY_HORIZON_S, CROWD_ROLL_S)
+                                              self.look_s, CROWD_ROLL_S)
             self._pred_origin = c.pos.copy()
             self._pred_t = c.t
         return []
 
     def predicted(self) -> Array:
-        """(T, H·W, 2) walker positions at the roll-out times (:func:`roll_times`) under H hypotheses: the
+        """(T, H·W, 2) walker positions at the roll-out times (``roll_times(look_s)``) under H hypotheses: the
         latest prediction (moved with the walkers since it was made) and the tracker's constant
         velocity; ``none``: one, where they are now."""
         c = self.crowd
         now = c.pos
         paths = self.record.paths
-        times = roll_times()
+        times = roll_times(self.look_s)
         if self.predictor is None or paths is None:
             return np.broadcast_to(now, (len(times), c.n, 2))
         stand = c.arrived[None, :, None]
@@ -301,7 +335,7 @@ class CrowdController(WalkerController):
                                          ahead[:, cols], radii, sc.room,
                                          sc.walls.margin if sc.walls.enabled else 0.0, self._psi[k],
                                          float(np.hypot(x[i] - sc.goal[0], y[i] - sc.goal[1])), moving,
-                                         way)
+                                         way, self.look_s)
             if np.ndim(t) == 0:
                 self._psi[k] = psi
                 self.safe_share[0] += int(safe)
@@ -325,5 +359,6 @@ def walker_controller_for(scene: Scene) -> type[WalkerController]:
 
 
 __all__ = ["CrowdController", "walker_controller_for", "MARGIN_M", "SAFETY_HORIZON_S", "candidate_set", "choose_motion",
+           "look_ahead_s", "roll_times",
            "folded_turn",
            "roll_candidates"]

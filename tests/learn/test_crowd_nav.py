@@ -11,8 +11,10 @@ from ispace_viz.core.walkers import Track
 from ispace_viz.core.world import WalkerConfig
 from ispace_viz.learn.crowd_nav import (
     MARGIN_M,
+    SAFETY_HORIZON_S,
     CrowdController,
     choose_motion,
+    look_ahead_s,
     roll_candidates,
     roll_times,
     walker_controller_for,
@@ -132,3 +134,61 @@ def test_track_walker_config_is_hashable_and_comparable():
     a = WalkerConfig(tr.start, tr.end, track=tr, reactive=False)
     assert a == WalkerConfig(tr.start, tr.end, track=Track.of([0.0, 1.0], [[1.0, 1.0], [2.0, 1.0]]), reactive=False)
     assert hash(a) == hash(replace(a))
+
+
+@pytest.mark.parametrize("speed, wheelbase, radius", [(0.5, 0.5, 0.3), (1.0, 0.5, 0.3), (0.3, 0.8, 0.25), (2.0, 0.5, 0.3)])
+def test_the_look_ahead_covers_getting_out_of_a_walkers_way(speed, wheelbase, radius):
+    h = look_ahead_s(speed, wheelbase, radius)
+    assert h >= (0.5 * np.pi * wheelbase + 2 * radius) / speed - 1e-9  # a quarter turn, then a body width
+    assert h >= SAFETY_HORIZON_S and roll_times(h)[-1] == pytest.approx(h)
+    assert look_ahead_s(speed, wheelbase, radius, predicting=False) == SAFETY_HORIZON_S
+
+
+def _head_on_scene(tmp_path, predict: str):
+    """Paper Fig 4's corridor: a slow robot (0.5 m/s) and a faster walker (0.6 m/s) from a file, head-on,
+    walking to where the robot starts (it never yields)."""
+    rows = ["id,t,x,y"]
+    a, b = np.array([10.8, 1.8]), np.array([1.3, 1.75])
+    n = int(np.hypot(*(b - a)) / 0.6 / 0.2)
+    for k in range(n + 1):
+        p = a + (b - a) * k / n
+        rows.append(f"0,{0.2 * k:.1f},{p[0]:.4f},{p[1]:.4f}")
+    (tmp_path / "w.csv").write_text("\n".join(rows) + "\n", encoding="utf-8")
+    text = f"""
+[room]
+size = [12.0, 3.6]
+[robot]
+start = [1.0, 1.8]
+speed = 0.5
+wheelbase = 0.5
+radius = 0.3
+[goal]
+position = [11.0, 1.8]
+tolerance = 0.15
+[[walker]]
+trajectory = "w.csv"
+agent = 0
+axes = [0.6, 0.4]
+radius = 0.25
+[controller]
+epsilon = 0.4
+[sim]
+dt = 0.1
+duration = 40.0
+[space]
+predict = "{predict}"
+navigation = "crowd"
+"""
+    (tmp_path / "s.toml").write_text(text, encoding="utf-8")
+    return load_scene(tmp_path / "s.toml").scene
+
+
+def test_a_slow_robot_steps_out_of_a_faster_head_on_walkers_way(tmp_path):
+    """Backing away along the walker's path only delays the conflict (it walks faster, to where the
+    robot started): the robot leaves its way in time and gets past, and the static guarantee holds."""
+    scene = _head_on_scene(tmp_path, "default")
+    run = run_with_walkers(scene, make=CrowdController)
+    tr = run.trajectory
+    assert run.metrics.success and run.min_distance > MARGIN_M
+    assert (np.maximum.accumulate(tr.x) - tr.x).max() < 0.2  # it does not back away along the corridor
+    assert tr.clearance.min() >= 0 and (tr.y >= 0.3).all() and (tr.y <= 3.3).all()
