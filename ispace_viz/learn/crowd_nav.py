@@ -29,13 +29,14 @@ turned to ψ (S = 0: the chosen direction is piecewise constant).
 
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
 from ispace_viz.core.control.law import sliding_mode_law, speed_profile
 from ispace_viz.core.field.navigation import FieldSample, NavigationField
 from ispace_viz.core.run.engine import Controls
+from ispace_viz.core.scalar.field import FastPathUnavailable, ScalarField
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.crowd_plan import CELL_M, WayMap, way_grid, way_map
 from ispace_viz.learn.space import WalkerController
@@ -98,10 +99,18 @@ def look_ahead_s(speed: float, wheelbase: float, robot_radius: float, predicting
 
 
 def roll_times(horizon_s: float = SAFETY_HORIZON_S) -> Array:
-    """The roll-out times (T,) up to horizon_s (a multiple of :data:`ROLL_LATE_S`, ≥ 1 s), s."""
+    """The roll-out times (T,) up to horizon_s (a multiple of :data:`ROLL_LATE_S`, ≥ 1 s), s (read-only:
+    one array per horizon, made once)."""
+    return _roll_times(float(horizon_s))
+
+
+@lru_cache(maxsize=16)
+def _roll_times(horizon_s: float) -> Array:
     near = ROLL_DT_S * np.arange(1, int(round(1.0 / ROLL_DT_S)) + 1)
     late = np.arange(1.0 + ROLL_LATE_S, horizon_s + 1e-9, ROLL_LATE_S)
-    return np.concatenate([near, late])
+    out = np.concatenate([near, late])
+    out.flags.writeable = False
+    return out
 
 
 def candidate_set(phi_ref: float, phi: float, speed: float, prev_psi: float | None = None) -> tuple[Array, Array]:
@@ -206,7 +215,7 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
     if safe.any():
         j = int(np.argmax(np.where(safe, progress, -np.inf)))
         if prev_psi is not None:  # keep the previous direction while it is safe and nearly as good
-            same = safe & (np.abs(np.angle(np.exp(1j * (psi - prev_psi)))) < 1e-9) & (s > 0)
+            same = safe & (change < 1e-9) & (s > 0)
             if same.any():
                 k = int(np.argmax(np.where(same, progress, -np.inf)))
                 if progress[k] >= COMMIT_SHARE * progress[j] and progress[k] > 0:
@@ -229,6 +238,7 @@ class CrowdController(WalkerController):
 
     def __init__(self, scene: Scene, *args, **kwargs) -> None:
         self.static_field = scene.build_field()
+        self._scalar_field = ScalarField.of(self.static_field)
         super().__init__(scene, *args, **kwargs)
         self._psi: list[float | None] = [None] * self.K
         r = scene.robot
@@ -238,6 +248,20 @@ class CrowdController(WalkerController):
         self._ways: dict[int, tuple[bytes, WayMap, float]] = {}
         self._mine = [np.flatnonzero(self.crowd.world == k) for k in range(self.K)]  # each world's walkers
         self.safe_share = [0, 0]  # steps with a safe candidate, all steps (diagnostics)
+
+    def sample(self, points: Array) -> FieldSample:
+        """The static field at points (N, 2): one robot's on the field's scalar twin (numpy costs ~10×
+        at N = 1; a point the twin cannot do falls back to the vectorized evaluation)."""
+        if len(points) != 1:
+            return self.static_field.evaluate(points)
+        try:
+            s = self._scalar_field.evaluate(float(points[0, 0]), float(points[0, 1]))
+        except FastPathUnavailable:
+            return self.static_field.evaluate(points)
+        return FieldSample(np.array([[s.rho_x, s.rho_y]]), np.array([[[s.j00, s.j01], [s.j10, s.j11]]]),
+                           np.array([s.d1]), np.array([s.d2]), np.array([s.k1], np.intp), np.array([s.k2], np.intp),
+                           np.array([s.lam]), np.array([s.inside]), np.array([[s.n1x, s.n1y]]),
+                           np.array([[s.n2x, s.n2y]]))
 
     @cached_property
     def look_s(self) -> float:
@@ -317,7 +341,7 @@ class CrowdController(WalkerController):
             self._advance(float(t), ids, x, y)
         sc, r = self.scene, self.scene.robot
         points = np.stack([x, y], -1)
-        sample = self.static_field.evaluate(points)
+        sample = self.sample(points)
         ahead = self.predicted()
         c = self.crowd
         rho = sample.rho.copy()

@@ -87,9 +87,17 @@ def traffic_rule_predictor(scene: Scene) -> Predictor:
     styles = habit_styles(scene, ("keep-right",))
 
     def predict(points: Array, goals: Array, agents: AgentsAt) -> Array:
-        return habit_vectors(styles, ["keep-right"] * len(points), points, goals, agents.view(points))
+        return habit_vectors(styles, ["keep-right"] * len(points), points, goals, _view(agents, points))
 
     return predict
+
+
+def _view(agents: AgentsAt, points: Array) -> tuple[Array, Array]:
+    """``agents.view(points)``, without measuring anything when there is nobody to see."""
+    if len(agents.pos) == 0 or agents.pos.shape[-2:] == (0, 2):
+        n = len(points)
+        return np.zeros((n, 0)), np.zeros((n, 0, 2))
+    return agents.view(points)
 
 
 def style_predictor(scene: Scene, style: str) -> Predictor:
@@ -97,7 +105,7 @@ def style_predictor(scene: Scene, style: str) -> Predictor:
     styles = habit_styles(scene, (style,))
 
     def predict(points: Array, goals: Array, agents: AgentsAt) -> Array:
-        return habit_vectors(styles, [style] * len(points), points, goals, agents.view(points))
+        return habit_vectors(styles, [style] * len(points), points, goals, _view(agents, points))
 
     return predict
 
@@ -198,23 +206,42 @@ def predict_paths(predictors: list[Predictor] | Predictor, pos: Array, goals: Ar
     groups: dict[int, list[int]] = {}
     for i, f in enumerate(preds):
         groups.setdefault(id(f), []).append(i)
-    order = [(preds[g[0]], np.array(g)) for g in groups.values()]
     op = np.asarray(others_pos, dtype=float).reshape(-1, 2).copy()
     all_radius = np.concatenate([radius, others_radius])
     all_world = np.concatenate([world, others_world])
+    order = [(preds[g[0]], np.array(g), *_seen_columns(np.array(g), all_world)) for g in groups.values()]
     stand = np.asarray(arrived, dtype=bool).copy()
     for k in range(1, steps + 1):
+        if stand.all():  # nobody walks on: the rest of every path is where it stands
+            out[:, k:] = p[:, None]
+            break
         agents_pos = np.concatenate([p, op])
         u = np.zeros((n, 2))
-        for f, idx in order:
-            ag = AgentsAt(agents_pos, all_radius, all_world, idx, world[idx], radius[idx])
-            u[idx] = f(p[idx], goals[idx], ag)
+        for f, idx, cols, own in order:
+            walking = ~stand[idx]  # a standing walker's direction is not used (it stays)
+            rows, own_rows = idx[walking], own[walking]
+            if rows.size:
+                ag = AgentsAt(agents_pos[cols], all_radius[cols], all_world[cols], own_rows, world[rows], radius[rows])
+                u[rows] = f(p[rows], goals[rows], ag)
         step = np.where(stand[:, None], 0.0, speed[:, None] * dt * u)
         p = p + step
         stand |= np.hypot(*(goals - p).T) <= WALKER_GOAL_TOLERANCE_M
         op = op + dt * np.asarray(others_vel, dtype=float).reshape(-1, 2)
         out[:, k] = p
     return out
+
+
+def _seen_columns(idx: Array, all_world: Array) -> tuple[Array, Array]:
+    """The agents (columns of walkers then others) some walker of idx can see (its world, not
+    itself), and each walker's own column among them (−1: not among them). An agent nobody sees adds
+    nothing to any prediction (its distance is :data:`~ispace_viz.learn.walkers._UNSEEN_M`): leaving
+    it out gives the same directions."""
+    m = np.arange(len(all_world))
+    seen = (all_world[None, :] == all_world[idx][:, None]) & (m[None, :] != idx[:, None])
+    cols = np.flatnonzero(seen.any(axis=0))
+    where = np.full(len(all_world), -1)
+    where[cols] = np.arange(len(cols))
+    return cols, where[idx]
 
 
 def predicted_zones(paths: Array, axes: Array, radius: Array, heading: Array) -> list:
