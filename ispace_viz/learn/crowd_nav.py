@@ -117,11 +117,14 @@ def candidate_set(phi_ref: float, phi: float, speed: float, prev_psi: float | No
     """Directions (C,) rad and speeds (C,) m/s: every offset around φ_ρ, the heading and its reverse,
     the previous choice, at every speed share, and waiting (speed 0, last)."""
     extra = [phi, phi + np.pi] + ([] if prev_psi is None else [prev_psi])
-    dirs = np.concatenate([phi_ref + np.radians(OFFSETS_DEG), extra])
-    shares = np.asarray(SPEED_SHARES)
-    psi = np.concatenate([np.repeat(dirs, len(shares)), [phi]])
-    s = np.concatenate([np.tile(shares * speed, len(dirs)), [0.0]])
+    dirs = np.concatenate([phi_ref + _OFFSETS_RAD, extra])
+    psi = np.concatenate([np.repeat(dirs, len(_SHARES)), [phi]])
+    s = np.concatenate([np.broadcast_to(_SHARES * speed, (len(dirs), len(_SHARES))).ravel(), [0.0]])
     return psi, s
+
+
+_OFFSETS_RAD = np.radians(OFFSETS_DEG)
+_SHARES = np.asarray(SPEED_SHARES)
 
 
 def folded_turn(psi: Array, phi: float) -> Array:
@@ -333,7 +336,8 @@ class CrowdController(WalkerController):
             self._ways[k] = got
         w = got[1]
         here = w.near(p0)
-        return w if np.isfinite(here) and here - float(self._open_way.at(p0)[0]) > 2 * CELL_M else None
+        longer = here - self._open_way.at_point(float(p0[0]), float(p0[1]))
+        return w if np.isfinite(here) and longer > 2 * CELL_M else None
 
     def __call__(self, t, x, y, phi, beta) -> Controls:
         ids = np.arange(self.K) if self.episode is None or np.ndim(t) else self.episode.running_ids

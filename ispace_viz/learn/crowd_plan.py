@@ -18,6 +18,7 @@ motions by how much they shorten this way.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,12 +66,18 @@ class WayMap:
         w[ok] = self.way[j[ok], i[ok]]
         return w
 
+    def at_point(self, x: float, y: float) -> float:
+        """:meth:`at` of one point (x, y), m, on Python floats (the same cell and value)."""
+        i, j = math.floor(x / self.h), math.floor(y / self.h)
+        ny, nx = self.way.shape
+        return float(self.way[j, i]) if 0 <= i < nx and 0 <= j < ny else math.inf
+
     def near(self, point: Array, reach_m: float = 0.3) -> float:
         """The way length at a point, m, or where its cell is blocked (the robot closer to a standing
         walker than the way keeps), the shortest way from a free cell within reach_m plus the distance
         to it (inf if none)."""
         p = np.asarray(point, dtype=float).reshape(2)
-        w = float(self.at(p)[0])
+        w = self.at_point(float(p[0]), float(p[1]))
         if np.isfinite(w):
             return w
         r = np.arange(self.h, reach_m + 1e-9, self.h)

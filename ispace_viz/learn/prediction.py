@@ -211,6 +211,8 @@ def predict_paths(predictors: list[Predictor] | Predictor, pos: Array, goals: Ar
     all_world = np.concatenate([world, others_world])
     order = [(preds[g[0]], np.array(g), *_seen_columns(np.array(g), all_world)) for g in groups.values()]
     stand = np.asarray(arrived, dtype=bool).copy()
+    ov = dt * np.asarray(others_vel, dtype=float).reshape(-1, 2)
+    stride = speed[:, None] * dt
     for k in range(1, steps + 1):
         if stand.all():  # nobody walks on: the rest of every path is where it stands
             out[:, k:] = p[:, None]
@@ -223,10 +225,10 @@ def predict_paths(predictors: list[Predictor] | Predictor, pos: Array, goals: Ar
             if rows.size:
                 ag = AgentsAt(agents_pos[cols], all_radius[cols], all_world[cols], own_rows, world[rows], radius[rows])
                 u[rows] = f(p[rows], goals[rows], ag)
-        step = np.where(stand[:, None], 0.0, speed[:, None] * dt * u)
-        p = p + step
-        stand |= np.hypot(*(goals - p).T) <= WALKER_GOAL_TOLERANCE_M
-        op = op + dt * np.asarray(others_vel, dtype=float).reshape(-1, 2)
+        p = p + np.where(stand[:, None], 0.0, stride * u)
+        gx, gy = goals[:, 0] - p[:, 0], goals[:, 1] - p[:, 1]
+        stand |= np.hypot(gx, gy) <= WALKER_GOAL_TOLERANCE_M
+        op = op + ov
         out[:, k] = p
     return out
 
