@@ -249,6 +249,7 @@ class CrowdController(WalkerController):
         none = np.zeros((0, 2))
         self._open_way = way_map(self._grid, r.radius, none, np.zeros(0), none, np.zeros(0))
         self._ways: dict[int, tuple[bytes, WayMap, float]] = {}
+        self._cols: dict[tuple, tuple[Array, Array, Array]] = {}
         self._mine = [np.flatnonzero(self.crowd.world == k) for k in range(self.K)]  # each world's walkers
         self.safe_share = [0, 0]  # steps with a safe candidate, all steps (diagnostics)
 
@@ -318,6 +319,18 @@ class CrowdController(WalkerController):
         p = (1 - f) * paths[:, i0].transpose(1, 0, 2) + f * paths[:, i1].transpose(1, 0, 2)
         return p + (now - self._pred_origin)[None]
 
+    def _columns(self, k: int, hyp: int) -> tuple[Array, Array, Array]:
+        """World k's columns of :meth:`predicted` (H hypotheses), their radii and which move (made
+        again only when one of its walkers arrives)."""
+        c = self.crowd
+        mine = self._mine[k]
+        key = (k, hyp, c.arrived[mine].tobytes())
+        got = self._cols.get(key)
+        if got is None:
+            cols = (mine[None, :] + c.n * np.arange(hyp)[:, None]).ravel()
+            got = self._cols[key] = (cols, np.tile(c.radius[mine], hyp), np.tile(~c.arrived[mine], hyp))
+        return got
+
     def way(self, k: int, p0: Array) -> WayMap | None:
         """World k's way map around its standing and arriving walkers (rebuilt when one arrives), or
         None while they do not lengthen the robot's way from p0 (then the field leads)."""
@@ -352,9 +365,7 @@ class CrowdController(WalkerController):
         vmag = speed_profile(sc.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
         hyp = ahead.shape[1] // max(c.n, 1)  # hypotheses per walker (columns of ahead: hypothesis-major)
         for i, k in enumerate(ids):
-            mine = self._mine[k]
-            cols = (mine[None, :] + c.n * np.arange(hyp)[:, None]).ravel()
-            radii, moving = np.tile(c.radius[mine], hyp), np.tile(~c.arrived[mine], hyp)
+            cols, radii, moving = self._columns(int(k), hyp)
             way = self.way(int(k), points[i])
             phi_ref = float(np.arctan2(rho[i, 1], rho[i, 0]))
             down = None if way is None else way.descent(points[i])
