@@ -230,18 +230,26 @@ class TrackBank:
             self.h[i, len(h):] = h[-1]
         self.first = self.t[:, 0].copy()
         self.last = self.t[np.arange(self.n), self.count - 1] if self.n else np.zeros(0)
+        # per sample k (flat over tracks × L): the segment k → k+1 made once — its velocity (m/s) and
+        # speed, whether there is one, and the heading held on it (the last one after the end)
+        self._row0 = np.arange(self.n) * L
+        self._kmax = np.maximum(self.count - 1, 0)
+        nxt = np.minimum(np.arange(L)[None, :] + 1, (self.count - 1)[:, None]) if self.n else np.zeros((0, L), int)
+        has = nxt > np.arange(L)[None, :]
+        span = np.where(has, np.take_along_axis(self.t, nxt, 1) - self.t, 1.0)
+        vel = (np.take_along_axis(self.p, nxt[..., None], 1) - self.p) / span[..., None]
+        self._flat_t, self._flat_p = self.t.reshape(-1), self.p.reshape(-1, 2)
+        self._flat_v, self._flat_has = vel.reshape(-1, 2), has.reshape(-1)
+        self._flat_speed = np.hypot(vel[..., 0], vel[..., 1]).reshape(-1)
+        self._flat_h = self.h[:, np.minimum(np.arange(L), self.h.shape[1] - 1)].reshape(-1)
 
     def at(self, t: float) -> tuple[Array, Array, Array, Array]:
         """Positions (n, 2), headings (n,), speeds (n,) and arrived flags (n,) at time t."""
-        rows = np.arange(self.n)
-        k = np.clip(np.sum(self.t <= t, axis=1) - 1, 0, np.maximum(self.count - 1, 0))
-        k1 = np.minimum(k + 1, self.count - 1)
-        t0, t1 = self.t[rows, k], self.t[rows, k1]
-        moving = (t >= self.first) & (t < self.last) & (k1 > k)
-        span = np.where(moving, t1 - t0, 1.0)
-        step = (self.p[rows, k1] - self.p[rows, k]) / span[:, None]
-        pos = np.where(moving[:, None], self.p[rows, k] + (t - t0)[:, None] * step, self.p[rows, k])
+        k = np.clip(np.sum(self.t <= t, axis=1) - 1, 0, self._kmax)
+        i = self._row0 + k
+        moving = (t >= self.first) & (t < self.last) & self._flat_has[i]
+        p0 = self._flat_p[i]
+        pos = np.where(moving[:, None], p0 + (t - self._flat_t[i])[:, None] * self._flat_v[i], p0)
         pos = np.where((t < self.first)[:, None], self.p[:, 0], pos)
-        seg = np.clip(k, 0, self.h.shape[1] - 1)
-        speed = np.where(moving, np.hypot(step[:, 0], step[:, 1]), 0.0)
-        return pos, self.h[rows, seg], speed, t >= self.last
+        speed = np.where(moving, self._flat_speed[i], 0.0)
+        return pos, self._flat_h[i], speed, t >= self.last

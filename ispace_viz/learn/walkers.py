@@ -85,6 +85,10 @@ def habit_styles(scene: Scene, habits: set[str] | tuple[str, ...]) -> dict[str, 
 def habit_vectors(styles: dict[str, GuidingStyle], habits: list[str] | tuple[str, ...], points: Array, goals: Array,
                   agents: tuple[Array, Array]) -> Array:
     """Unit desired directions (N, 2) of walkers with the given habits at points, seeing agents."""
+    if len(styles) == 1 and len(habits):
+        (name, style), = styles.items()
+        if all(h == name for h in habits):  # one habit for all (a predictor): no selection to make
+            return style.vectors(points, goals, agents, AGENT_PARAMS)
     out = np.zeros((len(habits), 2))
     h = np.asarray(habits)
     for name, style in styles.items():
