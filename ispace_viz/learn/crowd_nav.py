@@ -78,15 +78,12 @@ WAY_REFRESH_S = 0.5
 def look_ahead_s(speed: float, wheelbase: float, robot_radius: float, predicting: bool = True) -> float:
     """How far ahead the candidate motions are checked against the walkers that move, s.
 
-    A choice can only avoid what it sees coming in time to get out of the way: a quarter turn on the
-    spot at |v|/L, then the robot's own diameter sideways at |v| — (π/2·L + 2r)/|v|. Shorter than
-    that, a head-on walker shows a conflict only when the only motion that is still safe over the
-    look-ahead is straight back along its path (a walker faster than the robot then catches it, or
-    stops where the robot backs to). At least :data:`SAFETY_HORIZON_S`, rounded up to the late
-    roll-out grid (:data:`ROLL_LATE_S`): at |v| 1 m/s, L 0.5 m, r 0.3 m that is 1.5 s; at 0.5 m/s 3 s.
-    Without predictions (``predicting`` False: ``predict = "none"``, the walkers taken to stand where
-    they are now) it stays :data:`SAFETY_HORIZON_S`: looking further at a frozen crowd only trusts
-    it longer.
+    Long enough to get out of a walker's way: a quarter turn on the spot at |v|/L, then the robot's
+    diameter sideways at |v|, (π/2·L + 2r)/|v| (shorter, a head-on walker shows a conflict only when
+    the one safe motion left is straight back along its path, where a faster walker catches it). At
+    least :data:`SAFETY_HORIZON_S`, rounded up to :data:`ROLL_LATE_S` (|v| 1 m/s, L 0.5, r 0.3: 1.5 s;
+    0.5 m/s: 3 s). Without predictions (``predicting`` False, ``predict = "none"``: the walkers stand
+    where they are) :data:`SAFETY_HORIZON_S` — a frozen crowd is not trusted for longer.
 
     Args:
         speed: the robot's top speed |v|, m/s; wheelbase: L, m; robot_radius: r, m.
@@ -320,8 +317,7 @@ class CrowdController(WalkerController):
         return p + (now - self._pred_origin)[None]
 
     def _columns(self, k: int, hyp: int) -> tuple[Array, Array, Array]:
-        """World k's columns of :meth:`predicted` (H hypotheses), their radii and which move (made
-        again only when one of its walkers arrives)."""
+        """World k's columns of :meth:`predicted` (H hypotheses), radii and which move (once per arrival)."""
         c = self.crowd
         mine = self._mine[k]
         key = (k, hyp, c.arrived[mine].tobytes())
@@ -398,6 +394,4 @@ def walker_controller_for(scene: Scene) -> type[WalkerController]:
 
 
 __all__ = ["CrowdController", "walker_controller_for", "MARGIN_M", "SAFETY_HORIZON_S", "candidate_set", "choose_motion",
-           "look_ahead_s", "roll_times",
-           "folded_turn",
-           "roll_candidates"]
+           "folded_turn", "look_ahead_s", "roll_candidates", "roll_times"]
