@@ -192,3 +192,18 @@ def test_a_slow_robot_steps_out_of_a_faster_head_on_walkers_way(tmp_path):
     assert run.metrics.success and run.min_distance > MARGIN_M
     assert (np.maximum.accumulate(tr.x) - tr.x).max() < 0.2  # it does not back away along the corridor
     assert tr.clearance.min() >= 0 and (tr.y >= 0.3).all() and (tr.y <= 3.3).all()
+
+
+def test_one_robots_static_field_is_the_vectorized_field(tmp_path):
+    """The crowd controller samples one robot's static field on the field's scalar twin: the same
+    sample as the vectorized evaluation, walls and a static zone included."""
+    ctrl = CrowdController(_crowd_scene(tmp_path), "none")
+    rng = np.random.default_rng(5)
+    pts = np.column_stack([rng.uniform(0.31, 11.69, 300), rng.uniform(0.31, 3.29, 300)])
+    ref = ctrl.static_field.evaluate(pts)
+    for i in range(len(pts)):
+        got = ctrl.sample(pts[i:i + 1])
+        for name in ("rho", "jac", "d1", "d2", "lam", "normal1", "normal2"):
+            a, b = getattr(got, name)[0], getattr(ref, name)[i]
+            assert np.allclose(a, b, rtol=0, atol=1e-12) or (np.isinf(a).all() and np.isinf(b).all()), name
+        assert (got.k1[0], got.k2[0], got.inside[0]) == (ref.k1[i], ref.k2[i], ref.inside[i])
