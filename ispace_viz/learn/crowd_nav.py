@@ -140,8 +140,15 @@ def roll_candidates(p0: Array, phi: float, psi: Array, s: Array, wheelbase: floa
     rate = (turn_speed if turn_speed else np.maximum(s, 1e-9)) / wheelbase
     tau = np.where(s > 0, turn / rate, 0.0)
     run = np.minimum(np.maximum(times[None, :] - tau[:, None], 0.0) * s[:, None], stop_m)  # (C, T) driven
-    u = np.stack([np.cos(psi), np.sin(psi)], -1)
-    return p0[None, None, :] + run[..., None] * u[:, None, :]
+    return p0[None, None, :] + run[..., None] * _unit_vectors(psi)[:, None, :]
+
+
+def _unit_vectors(psi: Array) -> Array:
+    """(C, 2) unit vectors of the directions psi (C,), rad."""
+    u = np.empty((len(psi), 2))
+    np.cos(psi, out=u[:, 0])
+    np.sin(psi, out=u[:, 1])
+    return u
 
 
 def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase: float, robot_radius: float,
@@ -183,7 +190,7 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
             # a standing walker is a fixed obstacle: check the candidate's straight segment (as far as
             # STANDING_LOOK_M or the goal), whatever the time it takes to get there, with a small margin
             look = np.linspace(0.0, min(STANDING_LOOK_M, goal_m), 16)
-            u = np.stack([np.cos(psi), np.sin(psi)], -1)
+            u = _unit_vectors(psi)
             seg = np.asarray(p0, dtype=float)[None, None, :] + look[None, :, None] * u[:, None, :]  # (C, L, 2)
             st = walkers[0, ~mv[0, 0]]
             d = np.hypot(seg[:, :, None, 0] - st[None, None, :, 0], seg[:, :, None, 1] - st[None, None, :, 1])
@@ -310,9 +317,10 @@ class CrowdController(WalkerController):
         now = c.pos
         paths = self.record.paths
         q = (c.t - self._pred_t + times) / CROWD_ROLL_S
-        i0 = np.clip(np.floor(q).astype(int), 0, paths.shape[1] - 1)
-        i1 = np.clip(i0 + 1, 0, paths.shape[1] - 1)
-        f = (q - np.floor(q))[:, None, None]
+        fq, last = np.floor(q), paths.shape[1] - 1
+        i0 = np.minimum(np.maximum(fq.astype(int), 0), last)
+        i1 = np.minimum(i0 + 1, last)
+        f = (q - fq)[:, None, None]
         p = (1 - f) * paths[:, i0].transpose(1, 0, 2) + f * paths[:, i1].transpose(1, 0, 2)
         return p + (now - self._pred_origin)[None]
 
