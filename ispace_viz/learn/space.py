@@ -189,10 +189,11 @@ class WalkerController:
         while self.crowd.t < t - 1e-9:
             self.crowd.step(self.scene.sim.dt, robots)
         c = self.crowd
-        gap = np.hypot(*(c.pos - self._robot[c.world]).T) - c.radius - rr[c.world]
+        pos = c.pos  # a new array (the walkers' x and y stacked)
+        gap = np.hypot(*(pos - self._robot[c.world]).T) - c.radius - rr[c.world]
         r = self.record
         r.t.append(t)
-        r.pos.append(c.pos.copy())
+        r.pos.append(pos)
         r.heading.append(c.phi.copy())
         r.robot.append(self._robot.copy())
         r.gap.append(gap)

@@ -73,7 +73,10 @@ def _unit(v: Array) -> Array:
 
 def _perp(n: Array) -> Array:
     """n turned by +90° (anticlockwise)."""
-    return np.stack([-n[..., 1], n[..., 0]], -1)
+    out = np.empty(np.shape(n))
+    np.negative(n[..., 1], out=out[..., 0])
+    out[..., 1] = n[..., 0]
+    return out
 
 
 def _smoothstep(u: Array) -> Array:
