@@ -29,7 +29,7 @@ turned to ψ (S = 0: the chosen direction is piecewise constant).
 
 from __future__ import annotations
 
-from functools import cached_property, lru_cache
+from functools import cached_property
 
 import numpy as np
 
@@ -38,16 +38,22 @@ from ispace_viz.core.field.navigation import FieldSample, NavigationField
 from ispace_viz.core.run.engine import Controls
 from ispace_viz.core.scalar.field import FastPathUnavailable, ScalarField
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.crowd_motion import (
+    SAFETY_HORIZON_S,
+    candidate_set,
+    folded_turn,
+    look_ahead_s,
+    roll_candidates,
+    roll_times,
+    unit_vectors,
+)
 from ispace_viz.learn.crowd_plan import CELL_M, WayMap, way_grid, way_map
 from ispace_viz.learn.space import WalkerController
 
 Array = np.ndarray
 
-#: The shortest look-ahead of the candidate motions against the predicted walkers that move, s
-#: (:func:`look_ahead_s`), and how far along its direction a candidate is checked against those that
-#: stand (their place is certain: a direction into one is no way out, however long the turn to it
-#: takes), m.
-SAFETY_HORIZON_S = 1.5
+#: How far along its direction a candidate is checked against the walkers that stand (their place is
+#: certain: a direction into one is no way out, however long the turn to it takes), m.
 STANDING_LOOK_M = 1.0
 #: Body-to-body gap a safe candidate keeps from every predicted walker, m, and its growth with the
 #: look-ahead time (the predictions' uncertainty), m/s.
@@ -55,18 +61,10 @@ MARGIN_M = 0.2
 MARGIN_GROWTH = 0.1
 #: The gap kept from a walker that stands (arrived, or at the end of its file), m.
 STANDING_MARGIN_M = 0.05
-#: Candidate directions relative to the field's direction φ_ρ, deg (and the heading, its reverse).
-OFFSETS_DEG = (0, 15, -15, 30, -30, 50, -50, 75, -75, 100, -100, 135, -135, 180)
-#: Candidate speeds as shares of the robot's |v| (0 = wait is added once).
-SPEED_SHARES = (1.0, 0.6, 0.3)
 #: Share of its progress a candidate loses for turning the chosen direction round by π (hysteresis),
 #: and the share of the best progress for which the previous direction, still safe, is kept.
 HYSTERESIS = 0.3
 COMMIT_SHARE = 0.8
-#: Sample period of the candidate roll-outs, s: every ROLL_DT_S for the first second, then every
-#: ROLL_LATE_S to the horizon (a near conflict needs the fine grid, a far one is uncertain anyway).
-ROLL_DT_S = 0.1
-ROLL_LATE_S = 0.25
 #: The crowd's predictions are refreshed this often, s, and rolled forward at this step, s (the
 #: traffic-rule roll-out is most of the cost per simulated second; the path in between is linear).
 CROWD_PREDICT_S = 0.25
@@ -75,86 +73,12 @@ CROWD_ROLL_S = 0.5
 WAY_REFRESH_S = 0.5
 
 
-def look_ahead_s(speed: float, wheelbase: float, robot_radius: float, predicting: bool = True) -> float:
-    """How far ahead the candidate motions are checked against the walkers that move, s.
-
-    Long enough to get out of a walker's way: a quarter turn on the spot at |v|/L, then the robot's
-    diameter sideways at |v|, (π/2·L + 2r)/|v| (shorter, a head-on walker shows a conflict only when
-    the one safe motion left is straight back along its path, where a faster walker catches it). At
-    least :data:`SAFETY_HORIZON_S`, rounded up to :data:`ROLL_LATE_S` (|v| 1 m/s, L 0.5, r 0.3: 1.5 s;
-    0.5 m/s: 3 s). Without predictions (``predicting`` False, ``predict = "none"``: the walkers stand
-    where they are) :data:`SAFETY_HORIZON_S` — a frozen crowd is not trusted for longer.
-
-    Args:
-        speed: the robot's top speed |v|, m/s; wheelbase: L, m; robot_radius: r, m.
-        predicting: whether the walkers' motion is predicted.
-    """
-    if not predicting or speed <= 0:
-        return SAFETY_HORIZON_S
-    leave = (0.5 * np.pi * wheelbase + 2.0 * robot_radius) / speed
-    return max(SAFETY_HORIZON_S, float(np.ceil(leave / ROLL_LATE_S - 1e-9)) * ROLL_LATE_S)
-
-
-def roll_times(horizon_s: float = SAFETY_HORIZON_S) -> Array:
-    """The roll-out times (T,) up to horizon_s (a multiple of :data:`ROLL_LATE_S`, ≥ 1 s), s (read-only:
-    one array per horizon, made once)."""
-    return _roll_times(float(horizon_s))
-
-
-@lru_cache(maxsize=16)
-def _roll_times(horizon_s: float) -> Array:
-    near = ROLL_DT_S * np.arange(1, int(round(1.0 / ROLL_DT_S)) + 1)
-    late = np.arange(1.0 + ROLL_LATE_S, horizon_s + 1e-9, ROLL_LATE_S)
-    out = np.concatenate([near, late])
-    out.flags.writeable = False
-    return out
-
-
-def candidate_set(phi_ref: float, phi: float, speed: float, prev_psi: float | None = None) -> tuple[Array, Array]:
-    """Directions (C,) rad and speeds (C,) m/s: every offset around φ_ρ, the heading and its reverse,
-    the previous choice, at every speed share, and waiting (speed 0, last)."""
-    extra = [phi, phi + np.pi] + ([] if prev_psi is None else [prev_psi])
-    dirs = np.concatenate([phi_ref + _OFFSETS_RAD, extra])
-    psi = np.concatenate([np.repeat(dirs, len(_SHARES)), [phi]])
-    s = np.concatenate([np.broadcast_to(_SHARES * speed, (len(dirs), len(_SHARES))).ravel(), [0.0]])
-    return psi, s
-
-
-_OFFSETS_RAD = np.radians(OFFSETS_DEG)
-_SHARES = np.asarray(SPEED_SHARES)
-
-
-def folded_turn(psi: Array, phi: float) -> Array:
-    """How far the tricycle turns to drive along ψ, rad: the heading error folded as eq 12 does
-    (backwards if ψ is behind)."""
-    d = np.abs(np.angle(np.exp(1j * (np.asarray(psi) - phi))))
-    return np.where(d > np.pi / 2, np.pi - d, d)
-
-
-def roll_candidates(p0: Array, phi: float, psi: Array, s: Array, wheelbase: float, times: Array,
-                    stop_m: float = np.inf, turn_speed: float | None = None) -> Array:
-    """Robot positions (C, T, 2) of each candidate at the times (T,): it turns to ψ on the spot at
-    turn_speed/L rad/s (θ = ±π/2: the controller turns at the full speed), then drives straight at s,
-    at most stop_m (it stops at its goal)."""
-    turn = folded_turn(psi, phi)
-    rate = (turn_speed if turn_speed else np.maximum(s, 1e-9)) / wheelbase
-    tau = np.where(s > 0, turn / rate, 0.0)
-    run = np.minimum(np.maximum(times[None, :] - tau[:, None], 0.0) * s[:, None], stop_m)  # (C, T) driven
-    return p0[None, None, :] + run[..., None] * _unit_vectors(psi)[:, None, :]
-
-
-def _unit_vectors(psi: Array) -> Array:
-    """(C, 2) unit vectors of the directions psi (C,), rad."""
-    u = np.empty((len(psi), 2))
-    np.cos(psi, out=u[:, 0])
-    np.sin(psi, out=u[:, 1])
-    return u
-
 
 def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase: float, robot_radius: float,
                   walkers: Array, walker_radius: Array, room: tuple[float, float], wall_margin: float,
                   prev_psi: float | None, goal_m: float = np.inf, moving: Array | None = None,
-                  way: WayMap | None = None, horizon_s: float = SAFETY_HORIZON_S) -> tuple[float, float, bool]:
+                  way: WayMap | None = None, horizon_s: float = SAFETY_HORIZON_S,
+                  walker_speed: Array | None = None) -> tuple[float, float, bool]:
     """The space's choice (ψ rad, |v| m/s, safe) for one robot (see the module docstring).
 
     Args:
@@ -169,14 +93,19 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
         way: the way around the standing crowd (:mod:`ispace_viz.learn.crowd_plan`), or None: a
             candidate's progress is then how much it shortens that way, not its advance along φ_ρ.
         horizon_s: the look-ahead against the moving walkers, s (:func:`look_ahead_s`).
+        walker_speed: (M,) the fastest each column moves over the roll-out times, m/s (default 2).
     """
     times = roll_times(horizon_s)
     T = len(times)
     if moving is None:
         moving = np.ones(walkers.shape[1], bool)
-    # only walkers that can come near within the horizon matter (both at up to 2 m/s)
-    reach = np.hypot(*(walkers[0] - np.asarray(p0, dtype=float)).T) <= (speed + 2.0) * times[-1] + 1.0
-    walkers, walker_radius, moving = walkers[:, reach], np.asarray(walker_radius)[reach], np.asarray(moving)[reach]
+    # only walkers that can come within the margins matter: one that moves at most walker_speed from
+    # where it is at the first roll-out time, one that stands within the straight look of a candidate
+    vw = 2.0 if walker_speed is None else np.asarray(walker_speed, dtype=float)
+    near = np.where(moving, (speed + vw + MARGIN_GROWTH) * times[-1] + MARGIN_M, STANDING_LOOK_M + STANDING_MARGIN_M)
+    walker_radius = np.asarray(walker_radius, dtype=float)
+    reach = np.hypot(*(walkers[0] - np.asarray(p0, dtype=float)).T) <= near + robot_radius + walker_radius
+    walkers, walker_radius, moving = walkers[:, reach], walker_radius[reach], np.asarray(moving)[reach]
     psi, s = candidate_set(phi_ref, phi, speed, prev_psi)
     path = roll_candidates(np.asarray(p0, dtype=float), phi, psi, s, wheelbase, times, goal_m, speed)  # (C, T, 2)
     if walkers.shape[1]:
@@ -190,7 +119,7 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
             # a standing walker is a fixed obstacle: check the candidate's straight segment (as far as
             # STANDING_LOOK_M or the goal), whatever the time it takes to get there, with a small margin
             look = np.linspace(0.0, min(STANDING_LOOK_M, goal_m), 16)
-            u = _unit_vectors(psi)
+            u = unit_vectors(psi)
             seg = np.asarray(p0, dtype=float)[None, None, :] + look[None, :, None] * u[:, None, :]  # (C, L, 2)
             st = walkers[0, ~mv[0, 0]]
             d = np.hypot(seg[:, :, None, 0] - st[None, None, :, 0], seg[:, :, None, 1] - st[None, None, :, 1])
@@ -295,6 +224,7 @@ class CrowdController(WalkerController):
                                               none, none, np.zeros(0), np.zeros(0, int),
                                               self.look_s, CROWD_ROLL_S)
             self._pred_origin = c.pos.copy()
+            self._pred_speed = c.speed.copy()  # each predicted path moves at most this, m/s
             self._pred_t = c.t
         return []
 
@@ -307,9 +237,12 @@ class CrowdController(WalkerController):
         paths = self.record.paths
         times = roll_times(self.look_s)
         if self.predictor is None or paths is None:
+            self._ahead_speed = np.zeros(c.n)
             return np.broadcast_to(now, (len(times), c.n, 2))
         stand = c.arrived[None, :, None]
-        straight = now[None] + np.where(stand, 0.0, c.velocity[None] * times[:, None, None])  # the tracker's
+        vel = c.velocity
+        straight = now[None] + np.where(stand, 0.0, vel[None] * times[:, None, None])  # the tracker's
+        self._ahead_speed = np.concatenate([self._pred_speed, np.where(c.arrived, 0.0, np.hypot(*vel.T))])
         return np.concatenate([self._model_ahead(times), straight], axis=1)
 
     def _model_ahead(self, times: Array) -> Array:
@@ -378,7 +311,7 @@ class CrowdController(WalkerController):
                                          ahead[:, cols], radii, sc.room,
                                          sc.walls.margin if sc.walls.enabled else 0.0, self._psi[k],
                                          float(np.hypot(x[i] - sc.goal[0], y[i] - sc.goal[1])), moving,
-                                         way, self.look_s)
+                                         way, self.look_s, self._ahead_speed[cols])
             if np.ndim(t) == 0:
                 self._psi[k] = psi
                 self.safe_share[0] += int(safe)

@@ -207,3 +207,24 @@ def test_one_robots_static_field_is_the_vectorized_field(tmp_path):
             a, b = getattr(got, name)[0], getattr(ref, name)[i]
             assert np.allclose(a, b, rtol=0, atol=1e-12) or (np.isinf(a).all() and np.isinf(b).all()), name
         assert (got.k1[0], got.k2[0], got.inside[0]) == (ref.k1[i], ref.k2[i], ref.inside[i])
+
+
+def test_walkers_too_far_to_come_near_change_no_choice():
+    """Given how fast each walker moves, those that cannot come within the margins over the look-ahead
+    are left out: the choice is the one made with every walker counted (up to 2 m/s)."""
+    rng = np.random.default_rng(11)
+    h = look_ahead_s(0.5, 0.5, 0.3)
+    times = roll_times(h)
+    for _ in range(150):
+        p0 = rng.uniform([1.0, 0.5], [11.0, 3.1])
+        m = int(rng.integers(1, 5))
+        speed = rng.uniform(0.0, 1.2, m)
+        heading = rng.uniform(-np.pi, np.pi, m)
+        start = rng.uniform([0.3, 0.3], [11.7, 3.3], (m, 2))
+        vel = speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
+        walkers = start[None] + (times - times[0])[:, None, None] * vel[None]
+        moving = rng.random(m) > 0.2
+        walkers = np.where(moving[None, :, None], walkers, start[None])
+        args = (p0, rng.uniform(-np.pi, np.pi), 0.0, 0.5, 0.5, 0.3, walkers, np.full(m, 0.25), ROOM, 0.3,
+                rng.uniform(-1, 1), 8.0, moving, None, h)
+        assert choose_motion(*args, walker_speed=speed) == choose_motion(*args)
