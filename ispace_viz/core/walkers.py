@@ -245,7 +245,7 @@ class TrackBank:
 
     def at(self, t: float) -> tuple[Array, Array, Array, Array]:
         """Positions (n, 2), headings (n,), speeds (n,) and arrived flags (n,) at time t."""
-        k = np.clip(np.sum(self.t <= t, axis=1) - 1, 0, self._kmax)
+        k = np.minimum(np.maximum(np.sum(self.t <= t, axis=1) - 1, 0), self._kmax)
         i = self._row0 + k
         moving = (t >= self.first) & (t < self.last) & self._flat_has[i]
         p0 = self._flat_p[i]

@@ -71,6 +71,11 @@ def _unit(v: Array) -> Array:
     return v / np.where(n > 1e-12, n, 1.0)[..., None]
 
 
+#: The room walls' normals into the room (x = 0, x = W, y = 0, y = D).
+_WALL_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+_WALL_NORMALS.flags.writeable = False
+
+
 def _perp(n: Array) -> Array:
     """n turned by +90° (anticlockwise)."""
     out = np.empty(np.shape(n))
@@ -127,8 +132,11 @@ class GuidingStyle:
         """The room walls' push (N, 2): a short-range push, or the traffic rule for keep-right/left."""
         sp = self.params
         W, D = self.scene.room
-        d = np.stack([p[:, 0], W - p[:, 0], p[:, 1], D - p[:, 1]], -1)
-        n = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+        d = np.empty((len(p), 4))  # to the walls x = 0, x = W, y = 0, y = D
+        d[:, 0], d[:, 2] = p[:, 0], p[:, 1]
+        np.subtract(W, p[:, 0], out=d[:, 1])
+        np.subtract(D, p[:, 1], out=d[:, 3])
+        n = _WALL_NORMALS
         if self.name in TRAFFIC_HAND:
             nn = np.broadcast_to(n, (p.shape[0], 4, 2))
             return traffic_push(d, nn, eg, TRAFFIC_HAND[self.name], sp.wall_gain, sp.wall_range_m, sp.near_swirl,
