@@ -243,6 +243,11 @@ class TrackBank:
         self._flat_speed = np.hypot(vel[..., 0], vel[..., 1]).reshape(-1)
         self._flat_h = self.h[:, np.minimum(np.arange(L), self.h.shape[1] - 1)].reshape(-1)
 
+    @property
+    def top_speed(self) -> Array:
+        """(n,) the fastest each track moves (its fastest segment), m/s."""
+        return self._flat_speed.reshape(self.n, -1).max(axis=1, initial=0.0)
+
     def at(self, t: float) -> tuple[Array, Array, Array, Array]:
         """Positions (n, 2), headings (n,), speeds (n,) and arrived flags (n,) at time t."""
         k = np.minimum(np.maximum(np.sum(self.t <= t, axis=1) - 1, 0), self._kmax)

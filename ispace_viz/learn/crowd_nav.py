@@ -39,6 +39,7 @@ from ispace_viz.core.run.engine import Controls
 from ispace_viz.core.scalar.field import FastPathUnavailable, ScalarField
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.crowd_motion import (
+    ROLL_DT_S,
     SAFETY_HORIZON_S,
     candidate_set,
     folded_turn,
@@ -175,6 +176,7 @@ class CrowdController(WalkerController):
     def __init__(self, scene: Scene, *args, **kwargs) -> None:
         self.static_field = scene.build_field()
         self._scalar_field = ScalarField.of(self.static_field)
+        self._top: Array | None = None  # the walkers' top speeds (made when first needed)
         super().__init__(scene, *args, **kwargs)
         self._psi: list[float | None] = [None] * self.K
         r = scene.robot
@@ -220,13 +222,27 @@ class CrowdController(WalkerController):
             # the robot is left out of the predictions: it must not count on being avoided (a walker that
             # walks into a robot is still a collision; file walkers and reactive = false ones never yield)
             none = np.zeros((0, 2))
-            self.record.paths = predict_paths(self.predictor, c.pos, c.goal, c.speed, c.radius, c.world, c.arrived,
-                                              none, none, np.zeros(0), np.zeros(0, int),
-                                              self.look_s, CROWD_ROLL_S)
+            far = self._all_far()
+            self.record.paths = None if far else predict_paths(
+                self.predictor, c.pos, c.goal, c.speed, c.radius, c.world, c.arrived, none, none, np.zeros(0),
+                np.zeros(0, int), self.look_s, CROWD_ROLL_S)
             self._pred_origin = c.pos.copy()
             self._pred_speed = c.speed.copy()  # each predicted path moves at most this, m/s
             self._pred_t = c.t
         return []
+
+    def _all_far(self) -> bool:
+        """Whether every walker is too far from its world's robot to matter to the choice until the next
+        prediction: further than both can close, at their top speeds, over the look-ahead and the time
+        to the next prediction (:func:`choose_motion` would leave every one of them out; then nothing
+        is predicted, and the choice is the same)."""
+        c, r = self.crowd, self.scene.robot
+        if self._top is None:
+            self._top = c.top_speed()
+        until = CROWD_PREDICT_S + self.scene.sim.dt + ROLL_DT_S
+        need = ((r.speed + self._top + MARGIN_GROWTH) * self.look_s + MARGIN_M + r.radius + c.radius
+                + (r.speed + 2.0 * self._top) * until)
+        return bool((np.hypot(*(c.pos - self._robot[c.world]).T) > need).all())
 
     def predicted(self) -> Array:
         """(T, H·W, 2) walker positions at the roll-out times (``roll_times(look_s)``) under H hypotheses: the

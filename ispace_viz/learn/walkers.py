@@ -155,6 +155,13 @@ class Crowd:
         self.speed[f] = speed
         self.arrived[f] = arrived
 
+    def top_speed(self) -> Array:
+        """(W,) the fastest each walker walks, m/s: a generated one its speed, a file walker its track's
+        fastest segment."""
+        top = self.nominal_speed.copy()
+        top[self._file] = self._bank.top_speed
+        return top
+
     @property
     def pos(self) -> Array:
         """(W, 2) current positions, m."""

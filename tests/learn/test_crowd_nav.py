@@ -228,3 +228,16 @@ def test_walkers_too_far_to_come_near_change_no_choice():
         args = (p0, rng.uniform(-np.pi, np.pi), 0.0, 0.5, 0.5, 0.3, walkers, np.full(m, 0.25), ROOM, 0.3,
                 rng.uniform(-1, 1), 8.0, moving, None, h)
         assert choose_motion(*args, walker_speed=speed) == choose_motion(*args)
+
+
+def test_predicting_only_when_a_walker_can_come_near_changes_nothing(tmp_path, monkeypatch):
+    """While every walker is too far to matter, nothing is predicted: the run is the same."""
+    scene = _head_on_scene(tmp_path, "default")
+    skipped = []
+    far = CrowdController._all_far
+    monkeypatch.setattr(CrowdController, "_all_far", lambda self: skipped.append(far(self)) or skipped[-1])
+    lean = run_with_walkers(scene, make=CrowdController).trajectory
+    monkeypatch.setattr(CrowdController, "_all_far", lambda self: False)
+    full = run_with_walkers(scene, make=CrowdController).trajectory
+    assert 0.1 < np.mean(skipped) < 0.9  # it skipped some predictions, not all
+    assert np.array_equal(np.column_stack([lean.x, lean.y, lean.phi]), np.column_stack([full.x, full.y, full.phi]))
