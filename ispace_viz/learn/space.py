@@ -121,6 +121,7 @@ class WalkerController:
         self.record = WalkerRecord()
         self._pred_t = -np.inf
         self._pred_origin = self.crowd.pos.copy()
+        self._pred_speed = self.crowd.speed.copy()  # the walkers' speeds the latest prediction used, m/s
         self._pred_zones: list[SecurityEllipse] = []
         r = scene.robot
         self._robot = np.tile(np.array(r.start, dtype=float), (self.K, 1))
@@ -154,6 +155,7 @@ class WalkerController:
         new.episode = self.episode
         if (new.mode, new.horizon, b.configs) == (self.mode, self.horizon, a.configs):  # same predictions
             new._pred_t, new._pred_origin, new._pred_zones = self._pred_t, self._pred_origin, self._pred_zones
+            new._pred_speed = self._pred_speed
         else:
             new._pred_t = -np.inf
         zones = new.zones()

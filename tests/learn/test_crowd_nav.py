@@ -241,3 +241,16 @@ def test_predicting_only_when_a_walker_can_come_near_changes_nothing(tmp_path, m
     full = run_with_walkers(scene, make=CrowdController).trajectory
     assert 0.1 < np.mean(skipped) < 0.9  # it skipped some predictions, not all
     assert np.array_equal(np.column_stack([lean.x, lean.y, lean.phi]), np.column_stack([full.x, full.y, full.phi]))
+
+
+def test_a_continued_controller_keeps_the_prediction_it_carries_on_with(tmp_path):
+    """A scene change that keeps the walkers and the mode carries on with the latest prediction, and
+    with the walkers' speeds it was made at (what bounds which walkers can come near)."""
+    scene = _crowd_scene(tmp_path)
+    ctrl = CrowdController(scene, "default")
+    for k in range(1, 121):  # 12 s: the walkers' speeds have changed since the start
+        ctrl.advance_to(0.1 * k, np.array([1.0 + 0.02 * k]), np.array([1.8]))
+    new = ctrl.continued(scene)
+    assert np.array_equal(new.predicted(), ctrl.predicted())
+    assert np.array_equal(new._pred_speed, ctrl._pred_speed)
+    assert not np.array_equal(new._pred_speed, CrowdController(scene, "default")._pred_speed)
