@@ -13,7 +13,8 @@ the sliding-mode law tracks (|v| is a free input of the law):
    does not count on being avoided;
 2. candidate motions — directions around the field's φ_ρ and the robot's heading (forwards or, the
    tricycle's fold of eq 12, backwards), each at a few speeds, and waiting (|v| = 0) — rolled
-   forward for :data:`SAFETY_HORIZON_S` with the time the tricycle needs to turn to them;
+   forward over the look-ahead (:func:`look_ahead_s`: at least :data:`SAFETY_HORIZON_S`, and at least
+   the time the tricycle needs to leave a walker's way) with the time it needs to turn to them;
 3. each candidate's body-to-body gap to every predicted walker over that horizon: a candidate is
    *safe* if the gap stays above :data:`MARGIN_M`; among the safe ones the robot takes the one that
    progresses most along the field (with a little hysteresis), and when none is safe the least bad:
@@ -28,21 +29,32 @@ turned to ψ (S = 0: the chosen direction is piecewise constant).
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from ispace_viz.core.control.law import sliding_mode_law, speed_profile
 from ispace_viz.core.field.navigation import FieldSample, NavigationField
 from ispace_viz.core.run.engine import Controls
+from ispace_viz.core.scalar.field import FastPathUnavailable, ScalarField
 from ispace_viz.core.world import Scene
+from ispace_viz.learn.crowd_motion import (
+    ROLL_DT_S,
+    SAFETY_HORIZON_S,
+    candidate_set,
+    folded_turn,
+    look_ahead_s,
+    roll_candidates,
+    roll_times,
+    unit_vectors,
+)
 from ispace_viz.learn.crowd_plan import CELL_M, WayMap, way_grid, way_map
 from ispace_viz.learn.space import WalkerController
 
 Array = np.ndarray
 
-#: How far ahead candidate motions are checked against the predicted walkers that move, s, and how
-#: far along its direction against those that stand (their place is certain: a direction into one is
-#: no way out, however long the turn to it takes), m.
-SAFETY_HORIZON_S = 1.5
+#: How far along its direction a candidate is checked against the walkers that stand (their place is
+#: certain: a direction into one is no way out, however long the turn to it takes), m.
 STANDING_LOOK_M = 1.0
 #: Body-to-body gap a safe candidate keeps from every predicted walker, m, and its growth with the
 #: look-ahead time (the predictions' uncertainty), m/s.
@@ -50,18 +62,10 @@ MARGIN_M = 0.2
 MARGIN_GROWTH = 0.1
 #: The gap kept from a walker that stands (arrived, or at the end of its file), m.
 STANDING_MARGIN_M = 0.05
-#: Candidate directions relative to the field's direction φ_ρ, deg (and the heading, its reverse).
-OFFSETS_DEG = (0, 15, -15, 30, -30, 50, -50, 75, -75, 100, -100, 135, -135, 180)
-#: Candidate speeds as shares of the robot's |v| (0 = wait is added once).
-SPEED_SHARES = (1.0, 0.6, 0.3)
 #: Share of its progress a candidate loses for turning the chosen direction round by π (hysteresis),
 #: and the share of the best progress for which the previous direction, still safe, is kept.
 HYSTERESIS = 0.3
 COMMIT_SHARE = 0.8
-#: Sample period of the candidate roll-outs, s: every ROLL_DT_S for the first second, then every
-#: ROLL_LATE_S to the horizon (a near conflict needs the fine grid, a far one is uncertain anyway).
-ROLL_DT_S = 0.1
-ROLL_LATE_S = 0.25
 #: The crowd's predictions are refreshed this often, s, and rolled forward at this step, s (the
 #: traffic-rule roll-out is most of the cost per simulated second; the path in between is linear).
 CROWD_PREDICT_S = 0.25
@@ -70,53 +74,17 @@ CROWD_ROLL_S = 0.5
 WAY_REFRESH_S = 0.5
 
 
-def roll_times() -> Array:
-    """The roll-out times (T,), s."""
-    near = ROLL_DT_S * np.arange(1, int(round(1.0 / ROLL_DT_S)) + 1)
-    late = np.arange(1.0 + ROLL_LATE_S, SAFETY_HORIZON_S + 1e-9, ROLL_LATE_S)
-    return np.concatenate([near, late])
-
-
-def candidate_set(phi_ref: float, phi: float, speed: float, prev_psi: float | None = None) -> tuple[Array, Array]:
-    """Directions (C,) rad and speeds (C,) m/s: every offset around φ_ρ, the heading and its reverse,
-    the previous choice, at every speed share, and waiting (speed 0, last)."""
-    extra = [phi, phi + np.pi] + ([] if prev_psi is None else [prev_psi])
-    dirs = np.concatenate([phi_ref + np.radians(OFFSETS_DEG), extra])
-    shares = np.asarray(SPEED_SHARES)
-    psi = np.concatenate([np.repeat(dirs, len(shares)), [phi]])
-    s = np.concatenate([np.tile(shares * speed, len(dirs)), [0.0]])
-    return psi, s
-
-
-def folded_turn(psi: Array, phi: float) -> Array:
-    """How far the tricycle turns to drive along ψ, rad: the heading error folded as eq 12 does
-    (backwards if ψ is behind)."""
-    d = np.abs(np.angle(np.exp(1j * (np.asarray(psi) - phi))))
-    return np.where(d > np.pi / 2, np.pi - d, d)
-
-
-def roll_candidates(p0: Array, phi: float, psi: Array, s: Array, wheelbase: float, times: Array,
-                    stop_m: float = np.inf, turn_speed: float | None = None) -> Array:
-    """Robot positions (C, T, 2) of each candidate at the times (T,): it turns to ψ on the spot at
-    turn_speed/L rad/s (θ = ±π/2: the controller turns at the full speed), then drives straight at s,
-    at most stop_m (it stops at its goal)."""
-    turn = folded_turn(psi, phi)
-    rate = (turn_speed if turn_speed else np.maximum(s, 1e-9)) / wheelbase
-    tau = np.where(s > 0, turn / rate, 0.0)
-    run = np.minimum(np.maximum(times[None, :] - tau[:, None], 0.0) * s[:, None], stop_m)  # (C, T) driven
-    u = np.stack([np.cos(psi), np.sin(psi)], -1)
-    return p0[None, None, :] + run[..., None] * u[:, None, :]
-
 
 def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase: float, robot_radius: float,
                   walkers: Array, walker_radius: Array, room: tuple[float, float], wall_margin: float,
                   prev_psi: float | None, goal_m: float = np.inf, moving: Array | None = None,
-                  way: WayMap | None = None) -> tuple[float, float, bool]:
+                  way: WayMap | None = None, horizon_s: float = SAFETY_HORIZON_S,
+                  walker_speed: Array | None = None) -> tuple[float, float, bool]:
     """The space's choice (ψ rad, |v| m/s, safe) for one robot (see the module docstring).
 
     Args:
         p0: (2,) robot position; phi: heading; phi_ref: the static field's direction φ_ρ, rad.
-        walkers: (T, M, 2) predicted walker positions at the roll-out times :func:`roll_times` (a
+        walkers: (T, M, 2) predicted walker positions at the roll-out times ``roll_times(horizon_s)`` (a
             walker may appear several times: one column per hypothesis of where it goes).
         walker_radius: (M,) body radii, m.
         room, wall_margin: the room (W, D) and its walls' margin, m (a candidate must stay inside).
@@ -125,14 +93,20 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
         moving: (M,) False for a walker that stands (its margin does not grow); default all True.
         way: the way around the standing crowd (:mod:`ispace_viz.learn.crowd_plan`), or None: a
             candidate's progress is then how much it shortens that way, not its advance along φ_ρ.
+        horizon_s: the look-ahead against the moving walkers, s (:func:`look_ahead_s`).
+        walker_speed: (M,) the fastest each column moves over the roll-out times, m/s (default 2).
     """
-    times = roll_times()
+    times = roll_times(horizon_s)
     T = len(times)
     if moving is None:
         moving = np.ones(walkers.shape[1], bool)
-    # only walkers that can come near within the horizon matter (both at up to 2 m/s)
-    reach = np.hypot(*(walkers[0] - np.asarray(p0, dtype=float)).T) <= (speed + 2.0) * times[-1] + 1.0
-    walkers, walker_radius, moving = walkers[:, reach], np.asarray(walker_radius)[reach], np.asarray(moving)[reach]
+    # only walkers that can come within the margins matter: one that moves at most walker_speed from
+    # where it is at the first roll-out time, one that stands within the straight look of a candidate
+    vw = 2.0 if walker_speed is None else np.asarray(walker_speed, dtype=float)
+    near = np.where(moving, (speed + vw + MARGIN_GROWTH) * times[-1] + MARGIN_M, STANDING_LOOK_M + STANDING_MARGIN_M)
+    walker_radius = np.asarray(walker_radius, dtype=float)
+    reach = np.hypot(*(walkers[0] - np.asarray(p0, dtype=float)).T) <= near + robot_radius + walker_radius
+    walkers, walker_radius, moving = walkers[:, reach], walker_radius[reach], np.asarray(moving)[reach]
     psi, s = candidate_set(phi_ref, phi, speed, prev_psi)
     path = roll_candidates(np.asarray(p0, dtype=float), phi, psi, s, wheelbase, times, goal_m, speed)  # (C, T, 2)
     if walkers.shape[1]:
@@ -146,7 +120,7 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
             # a standing walker is a fixed obstacle: check the candidate's straight segment (as far as
             # STANDING_LOOK_M or the goal), whatever the time it takes to get there, with a small margin
             look = np.linspace(0.0, min(STANDING_LOOK_M, goal_m), 16)
-            u = np.stack([np.cos(psi), np.sin(psi)], -1)
+            u = unit_vectors(psi)
             seg = np.asarray(p0, dtype=float)[None, None, :] + look[None, :, None] * u[:, None, :]  # (C, L, 2)
             st = walkers[0, ~mv[0, 0]]
             d = np.hypot(seg[:, :, None, 0] - st[None, None, :, 0], seg[:, :, None, 1] - st[None, None, :, 1])
@@ -157,7 +131,7 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
         g = np.full(path.shape[:2], np.inf)
     W, D = room
     m = wall_margin
-    kp = int(np.searchsorted(times, SAFETY_HORIZON_S - 1e-9))  # the last step of the moving walkers' horizon
+    kp = len(times) - 1  # the last step of the moving walkers' horizon
     short = path[:, :kp + 1]  # the room's walls over the short horizon (the guard keeps the robot in anyway)
     inside = ((short[..., 0] >= m) & (short[..., 0] <= W - m) & (short[..., 1] >= m) & (short[..., 1] <= D - m)).all(1)
     bad = g < MARGIN_M
@@ -178,7 +152,7 @@ def choose_motion(p0: Array, phi: float, phi_ref: float, speed: float, wheelbase
     if safe.any():
         j = int(np.argmax(np.where(safe, progress, -np.inf)))
         if prev_psi is not None:  # keep the previous direction while it is safe and nearly as good
-            same = safe & (np.abs(np.angle(np.exp(1j * (psi - prev_psi)))) < 1e-9) & (s > 0)
+            same = safe & (change < 1e-9) & (s > 0)
             if same.any():
                 k = int(np.argmax(np.where(same, progress, -np.inf)))
                 if progress[k] >= COMMIT_SHARE * progress[j] and progress[k] > 0:
@@ -201,6 +175,8 @@ class CrowdController(WalkerController):
 
     def __init__(self, scene: Scene, *args, **kwargs) -> None:
         self.static_field = scene.build_field()
+        self._scalar_field = ScalarField.of(self.static_field)
+        self._top: Array | None = None  # the walkers' top speeds (made when first needed)
         super().__init__(scene, *args, **kwargs)
         self._psi: list[float | None] = [None] * self.K
         r = scene.robot
@@ -208,8 +184,29 @@ class CrowdController(WalkerController):
         none = np.zeros((0, 2))
         self._open_way = way_map(self._grid, r.radius, none, np.zeros(0), none, np.zeros(0))
         self._ways: dict[int, tuple[bytes, WayMap, float]] = {}
+        self._cols: dict[tuple, tuple[Array, Array, Array]] = {}
         self._mine = [np.flatnonzero(self.crowd.world == k) for k in range(self.K)]  # each world's walkers
         self.safe_share = [0, 0]  # steps with a safe candidate, all steps (diagnostics)
+
+    def sample(self, points: Array) -> FieldSample:
+        """The static field at points (N, 2): one robot's on the field's scalar twin (numpy costs ~10×
+        at N = 1; a point the twin cannot do falls back to the vectorized evaluation)."""
+        if len(points) != 1:
+            return self.static_field.evaluate(points)
+        try:
+            s = self._scalar_field.evaluate(float(points[0, 0]), float(points[0, 1]))
+        except FastPathUnavailable:
+            return self.static_field.evaluate(points)
+        return FieldSample(np.array([[s.rho_x, s.rho_y]]), np.array([[[s.j00, s.j01], [s.j10, s.j11]]]),
+                           np.array([s.d1]), np.array([s.d2]), np.array([s.k1], np.intp), np.array([s.k2], np.intp),
+                           np.array([s.lam]), np.array([s.inside]), np.array([[s.n1x, s.n1y]]),
+                           np.array([[s.n2x, s.n2y]]))
+
+    @cached_property
+    def look_s(self) -> float:
+        """The look-ahead against the moving walkers, s (:func:`look_ahead_s` of the robot and the mode)."""
+        r = self.scene.robot
+        return look_ahead_s(r.speed, r.wheelbase, r.radius, self.predictor is not None)
 
     def _build(self, k: int, zones: list) -> NavigationField:
         if k == 0:
@@ -225,25 +222,43 @@ class CrowdController(WalkerController):
             # the robot is left out of the predictions: it must not count on being avoided (a walker that
             # walks into a robot is still a collision; file walkers and reactive = false ones never yield)
             none = np.zeros((0, 2))
-            self.record.paths = predict_paths(self.predictor, c.pos, c.goal, c.speed, c.radius, c.world, c.arrived,
-                                              none, none, np.zeros(0), np.zeros(0, int),
-                                              SAFETY_HORIZON_S, CROWD_ROLL_S)
+            far = self._all_far()
+            self.record.paths = None if far else predict_paths(
+                self.predictor, c.pos, c.goal, c.speed, c.radius, c.world, c.arrived, none, none, np.zeros(0),
+                np.zeros(0, int), self.look_s, CROWD_ROLL_S)
             self._pred_origin = c.pos.copy()
+            self._pred_speed = c.speed.copy()  # each predicted path moves at most this, m/s
             self._pred_t = c.t
         return []
 
+    def _all_far(self) -> bool:
+        """Whether every walker is too far from its world's robot to matter to the choice until the next
+        prediction: further than both can close, at their top speeds, over the look-ahead and the time
+        to the next prediction (:func:`choose_motion` would leave every one of them out; then nothing
+        is predicted, and the choice is the same)."""
+        c, r = self.crowd, self.scene.robot
+        if self._top is None:
+            self._top = c.top_speed()
+        until = CROWD_PREDICT_S + self.scene.sim.dt + ROLL_DT_S
+        need = ((r.speed + self._top + MARGIN_GROWTH) * self.look_s + MARGIN_M + r.radius + c.radius
+                + (r.speed + 2.0 * self._top) * until)
+        return bool((np.hypot(*(c.pos - self._robot[c.world]).T) > need).all())
+
     def predicted(self) -> Array:
-        """(T, H·W, 2) walker positions at the roll-out times (:func:`roll_times`) under H hypotheses: the
+        """(T, H·W, 2) walker positions at the roll-out times (``roll_times(look_s)``) under H hypotheses: the
         latest prediction (moved with the walkers since it was made) and the tracker's constant
         velocity; ``none``: one, where they are now."""
         c = self.crowd
         now = c.pos
         paths = self.record.paths
-        times = roll_times()
+        times = roll_times(self.look_s)
         if self.predictor is None or paths is None:
+            self._ahead_speed = np.zeros(c.n)
             return np.broadcast_to(now, (len(times), c.n, 2))
         stand = c.arrived[None, :, None]
-        straight = now[None] + np.where(stand, 0.0, c.velocity[None] * times[:, None, None])  # the tracker's
+        vel = c.velocity
+        straight = now[None] + np.where(stand, 0.0, vel[None] * times[:, None, None])  # the tracker's
+        self._ahead_speed = np.concatenate([self._pred_speed, np.where(c.arrived, 0.0, np.hypot(*vel.T))])
         return np.concatenate([self._model_ahead(times), straight], axis=1)
 
     def _model_ahead(self, times: Array) -> Array:
@@ -251,11 +266,23 @@ class CrowdController(WalkerController):
         now = c.pos
         paths = self.record.paths
         q = (c.t - self._pred_t + times) / CROWD_ROLL_S
-        i0 = np.clip(np.floor(q).astype(int), 0, paths.shape[1] - 1)
-        i1 = np.clip(i0 + 1, 0, paths.shape[1] - 1)
-        f = (q - np.floor(q))[:, None, None]
+        fq, last = np.floor(q), paths.shape[1] - 1
+        i0 = np.minimum(np.maximum(fq.astype(int), 0), last)
+        i1 = np.minimum(i0 + 1, last)
+        f = (q - fq)[:, None, None]
         p = (1 - f) * paths[:, i0].transpose(1, 0, 2) + f * paths[:, i1].transpose(1, 0, 2)
         return p + (now - self._pred_origin)[None]
+
+    def _columns(self, k: int, hyp: int) -> tuple[Array, Array, Array]:
+        """World k's columns of :meth:`predicted` (H hypotheses), radii and which move (once per arrival)."""
+        c = self.crowd
+        mine = self._mine[k]
+        key = (k, hyp, c.arrived[mine].tobytes())
+        got = self._cols.get(key)
+        if got is None:
+            cols = (mine[None, :] + c.n * np.arange(hyp)[:, None]).ravel()
+            got = self._cols[key] = (cols, np.tile(c.radius[mine], hyp), np.tile(~c.arrived[mine], hyp))
+        return got
 
     def way(self, k: int, p0: Array) -> WayMap | None:
         """World k's way map around its standing and arriving walkers (rebuilt when one arrives), or
@@ -275,7 +302,8 @@ class CrowdController(WalkerController):
             self._ways[k] = got
         w = got[1]
         here = w.near(p0)
-        return w if np.isfinite(here) and here - float(self._open_way.at(p0)[0]) > 2 * CELL_M else None
+        longer = here - self._open_way.at_point(float(p0[0]), float(p0[1]))
+        return w if np.isfinite(here) and longer > 2 * CELL_M else None
 
     def __call__(self, t, x, y, phi, beta) -> Controls:
         ids = np.arange(self.K) if self.episode is None or np.ndim(t) else self.episode.running_ids
@@ -283,16 +311,14 @@ class CrowdController(WalkerController):
             self._advance(float(t), ids, x, y)
         sc, r = self.scene, self.scene.robot
         points = np.stack([x, y], -1)
-        sample = self.static_field.evaluate(points)
+        sample = self.sample(points)
         ahead = self.predicted()
         c = self.crowd
         rho = sample.rho.copy()
         vmag = speed_profile(sc.goal_distance(x, y), r.speed, r.slowdown_radius, r.min_speed)
         hyp = ahead.shape[1] // max(c.n, 1)  # hypotheses per walker (columns of ahead: hypothesis-major)
         for i, k in enumerate(ids):
-            mine = self._mine[k]
-            cols = (mine[None, :] + c.n * np.arange(hyp)[:, None]).ravel()
-            radii, moving = np.tile(c.radius[mine], hyp), np.tile(~c.arrived[mine], hyp)
+            cols, radii, moving = self._columns(int(k), hyp)
             way = self.way(int(k), points[i])
             phi_ref = float(np.arctan2(rho[i, 1], rho[i, 0]))
             down = None if way is None else way.descent(points[i])
@@ -301,7 +327,7 @@ class CrowdController(WalkerController):
                                          ahead[:, cols], radii, sc.room,
                                          sc.walls.margin if sc.walls.enabled else 0.0, self._psi[k],
                                          float(np.hypot(x[i] - sc.goal[0], y[i] - sc.goal[1])), moving,
-                                         way)
+                                         way, self.look_s, self._ahead_speed[cols])
             if np.ndim(t) == 0:
                 self._psi[k] = psi
                 self.safe_share[0] += int(safe)
@@ -325,5 +351,4 @@ def walker_controller_for(scene: Scene) -> type[WalkerController]:
 
 
 __all__ = ["CrowdController", "walker_controller_for", "MARGIN_M", "SAFETY_HORIZON_S", "candidate_set", "choose_motion",
-           "folded_turn",
-           "roll_candidates"]
+           "folded_turn", "look_ahead_s", "roll_candidates", "roll_times"]

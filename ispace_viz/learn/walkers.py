@@ -85,6 +85,10 @@ def habit_styles(scene: Scene, habits: set[str] | tuple[str, ...]) -> dict[str, 
 def habit_vectors(styles: dict[str, GuidingStyle], habits: list[str] | tuple[str, ...], points: Array, goals: Array,
                   agents: tuple[Array, Array]) -> Array:
     """Unit desired directions (N, 2) of walkers with the given habits at points, seeing agents."""
+    if len(styles) == 1 and len(habits):
+        (name, style), = styles.items()
+        if all(h == name for h in habits):  # one habit for all (a predictor): no selection to make
+            return style.vectors(points, goals, agents, AGENT_PARAMS)
     out = np.zeros((len(habits), 2))
     h = np.asarray(habits)
     for name, style in styles.items():
@@ -150,6 +154,13 @@ class Crowd:
         self.v[f] = speed
         self.speed[f] = speed
         self.arrived[f] = arrived
+
+    def top_speed(self) -> Array:
+        """(W,) the fastest each walker walks, m/s: a generated one its speed, a file walker its track's
+        fastest segment."""
+        top = self.nominal_speed.copy()
+        top[self._file] = self._bank.top_speed
+        return top
 
     @property
     def pos(self) -> Array:
