@@ -222,26 +222,32 @@ def _encounter() -> str:
     return "\n".join(rows)
 
 
-def _pytest(*args: str) -> tuple[str, Timed]:
-    """A pytest run of this checkout: its summary ("641 passed, 232 deselected") and its timing."""
+def _pytest(*args: str) -> tuple[str, Timed, dict[str, int]]:
+    """A pytest run of this checkout: "N of the M tests", its timing and its counts by outcome."""
     run = _timed("-m", "pytest", "-q", "-p", "no:cacheprovider", *args)
     last = [ln for ln in run.out.splitlines() if re.search(r"\d+ (passed|failed)", ln)][-1]
     counts = {k: int(n) for n, k in re.findall(r"(\d+) (passed|failed|skipped|deselected|xfailed|xpassed|errors?)",
                                                  last)}
     ran = sum(v for k, v in counts.items() if k != "deselected")
     total = ran + counts.get("deselected", 0)
-    return f"{ran} of the {total} tests", run
+    return f"{ran} of the {total} tests", run, counts
+
+
+def _outcomes(counts: dict[str, int]) -> str:
+    """"1033 passed, 6 skipped, 1 xfailed" (deselected left out)."""
+    return ", ".join(f"{n} {k}" for k, n in counts.items() if k != "deselected")
 
 
 def _fast_tier() -> str:
-    counts, run = _pytest("-m", "not slow")
+    counts, run, _ = _pytest("-m", "not slow")
     return f"{counts} in {run.seconds:.0f} s (measured {run.measured_on()})"
 
 
 def _full_suite() -> str:
-    counts, run = _pytest()
+    counts, run, by = _pytest()
     total = counts.split(" of the ")[1]
-    return f"{total} in {run.seconds:.0f} s ({run.seconds / 60:.0f} min; measured {run.measured_on()})"
+    return (f"{total} in {run.seconds:.0f} s ({run.seconds / 60:.0f} min; {_outcomes(by)}; "
+            f"measured {run.measured_on()})")
 
 
 @dataclass(frozen=True)
