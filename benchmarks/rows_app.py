@@ -236,18 +236,10 @@ def settle(pid: int, timeout_s: float = 90.0, window_s: float = 0.5, quiet_windo
     return time.perf_counter() - t0
 
 
-def _rss_mb(pid: int) -> tuple[float, float]:
-    vals = {}
-    with open(f"/proc/{pid}/status", encoding="utf-8") as f:
-        for line in f:
-            if line.startswith(("VmRSS:", "VmHWM:")):
-                key, v = line.split(":", 1)
-                vals[key] = int(v.split()[0]) / 1024
-    return vals["VmRSS"], vals["VmHWM"]
-
-
 def row_memory(quick: bool) -> Row:
     """RSS of a real ``ispace-viz serve`` process serving one scene to one connected client."""
+    from benchmarks.classroom_clients import rss_mb
+
     row = Row("server memory, one scene", "ispace-viz serve (RSS, one client)", "limit 300 MB", "≤ 300 MB", unit="MB")
     reason = _missing("ispace_viz.commands.serve", "issue 3, branch app")
     if reason:
@@ -267,8 +259,8 @@ def row_memory(quick: bool) -> Row:
         samples = []
         for _ in range(3 if quick else 6):
             time.sleep(0.3)
-            samples.append(_rss_mb(proc.pid)[0])
-        peak = _rss_mb(proc.pid)[1]
+            samples.append(rss_mb(proc.pid)[0])
+        peak = rss_mb(proc.pid)[1]
         row.ours_stat = Stat.of(samples)
         row.baseline_stat = _limit(300.0)
         row.met = bool(row.ours_stat.median <= 300.0)
