@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import functools
 import math
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
@@ -272,7 +271,6 @@ SPLIT_RAYS = 32_768
 #: of all (numba's typing registries), measured here; see :func:`_compiled`.
 SMALL_RAYS = 4096
 
-_compiled_lock = threading.Lock()
 _compiled_state: dict[str, object] = {}
 
 
@@ -300,21 +298,24 @@ def warm_compiled(scene: Scene) -> bool:
     return True
 
 
+_HERE = Path(__file__).resolve().parent
+#: The files whose code the compiled scan contains (numba's own cache check sees only the first).
+SCAN_SOURCES = (_HERE / "_numba_scan.py", _HERE / "scan_elements.py")
+
+
+def _import_scan() -> ModuleType | None:
+    try:
+        from ispace_viz.learn import _numba_scan
+    except ImportError:  # numba importable for the kernels but not here: numpy
+        return None
+    return _numba_scan
+
+
 def _module() -> ModuleType | None:
     """:mod:`ispace_viz.learn._numba_scan` (imported on first use), or None without the compiled kernels."""
     if not kernels.enabled():
         return None
-    if "mod" not in _compiled_state:
-        with _compiled_lock:
-            if "mod" not in _compiled_state:
-                here = Path(__file__).resolve().parent  # numba's cache check sees only _numba_scan.py
-                kernels.drop_stale_cache(here / "_numba_scan.py", (here / "_numba_scan.py", here / "scan_elements.py"))
-                try:
-                    from ispace_viz.learn import _numba_scan
-                except ImportError:  # numba importable for the kernels but not here: numpy
-                    _numba_scan = None
-                _compiled_state["mod"] = _numba_scan
-    return _compiled_state["mod"]
+    return kernels.compiled_module(_import_scan, SCAN_SOURCES)
 
 
 @functools.lru_cache(maxsize=64)

@@ -113,7 +113,7 @@ def test_field_with_kernels_equals_numpy_field(path):
     pts = np.concatenate(pts)
     kernels.enabled()
     fast = field.evaluate(pts)
-    assert "field" in kernels._state  # the one-pass compiled field served this evaluation
+    assert kernels._import_field in kernels._loaded  # the one-pass compiled field served this evaluation
     with kernels.numpy_only():
         ref = field.evaluate(pts)
     for f in ("d1", "d2", "k1", "k2", "lam", "inside", "normal1", "normal2"):

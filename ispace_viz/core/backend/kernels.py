@@ -26,6 +26,7 @@ import os
 import threading
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 
@@ -91,21 +92,32 @@ def drop_stale_cache(module: Path, sources: Iterable[Path]) -> None:
         pass
 
 
+_loaded: dict[Callable[[], ModuleType | None], ModuleType | None] = {}
+_load_lock = threading.Lock()
+
+
+def compiled_module(load: Callable[[], ModuleType | None], sources: tuple[Path, ...]) -> ModuleType | None:
+    """The numba module that ``load`` imports (its file ``sources[0]``), imported once per process,
+    its cache first checked against every file of ``sources`` (:func:`drop_stale_cache`); ``load``'s
+    None (a module that cannot be imported) is kept too."""
+    if load not in _loaded:
+        with _load_lock:
+            if load not in _loaded:
+                drop_stale_cache(sources[0], sources)
+                _loaded[load] = load()
+    return _loaded[load]
+
+
 _SCALAR = Path(__file__).resolve().parents[1] / "scalar"
 #: The files whose code the compiled field sample contains (:func:`field_samples`' cache check).
 FIELD_SOURCES = (Path(__file__).with_name("_numba_field.py"), Path(__file__).with_name("_numba_elements.py"),
                  _SCALAR / "field.py", _SCALAR / "elements.py")
 
 
-def _field_module():
-    if "field" not in _state:
-        with _lock:
-            if "field" not in _state:
-                drop_stale_cache(FIELD_SOURCES[0], FIELD_SOURCES)
-                from ispace_viz.core.backend import _numba_field
+def _import_field() -> ModuleType:
+    from ispace_viz.core.backend import _numba_field
 
-                _state["field"] = _numba_field
-    return _state["field"]
+    return _numba_field
 
 
 def field_samples(tables: tuple, p: Array, out: tuple) -> None:
@@ -115,7 +127,7 @@ def field_samples(tables: tuple, p: Array, out: tuple) -> None:
     ``ScalarField.arrays()`` gives them."""
     if not enabled():
         raise RuntimeError("compiled kernels are not available (numba missing or ISPACE_VIZ_KERNELS=numpy)")
-    mod = _field_module()
+    mod = compiled_module(_import_field, FIELD_SOURCES)
     p = np.ascontiguousarray(p, dtype=float)
     px, py = p[:, 0].copy(), p[:, 1].copy()
     _launch(p.shape[0], lambda s: mod.sample_kernel(s.start, s.stop, px, py, *tables, *out))

@@ -178,7 +178,7 @@ class NavigationField:
         Where the compiled kernels serve the work (:func:`ispace_viz.core.backend.kernels.use_for`:
         large work, or any once numba is loaded), every point is the compiled
         :func:`ispace_viz.core.scalar.field.field_sample` — the field of the compiled robot step —
-        on both cores, in one pass (tested against this numpy path, tests/core/test_fast.py).
+        on both cores, in one pass (tested against this numpy path, tests/core/test_kernels.py).
         Otherwise large inputs are evaluated in near-equal blocks of at most EVAL_BLOCK points, which
         keeps the (N, K) work arrays in the CPU cache (measured ~20% faster on a 200×200 grid) and
         runs the blocks on both cores (:func:`ispace_viz.core.backend.parallel.map_chunks`). No result

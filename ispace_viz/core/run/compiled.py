@@ -19,8 +19,8 @@ when any source of the step (:data:`STEP_SOURCES`) changed.
 
 from __future__ import annotations
 
-import threading
 from pathlib import Path
+from types import ModuleType
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -51,20 +51,15 @@ STEP_SOURCES = tuple(_CORE / p for p in (
     "run/_numba_rollout.py", "scalar/elements.py", "scalar/field.py", "scalar/guard.py", "scalar/robot.py",
     "scalar/step.py", "backend/_numba_elements.py", "backend/_numba_field.py", "rules.py", "control/robot.py"))
 
-_lock = threading.Lock()
-_loaded: dict[str, object] = {}
+def _import_rollout() -> ModuleType:
+    from ispace_viz.core.run import _numba_rollout
+
+    return _numba_rollout
 
 
-def _module():
+def _module() -> ModuleType:
     """The numba module (imported, and its cache checked against :data:`STEP_SOURCES`, on first use)."""
-    if "mod" not in _loaded:
-        with _lock:
-            if "mod" not in _loaded:
-                kernels.drop_stale_cache(_CORE / "run" / "_numba_rollout.py", STEP_SOURCES)
-                from ispace_viz.core.run import _numba_rollout
-
-                _loaded["mod"] = _numba_rollout
-    return _loaded["mod"]
+    return kernels.compiled_module(_import_rollout, STEP_SOURCES)
 
 
 def preload() -> bool:
