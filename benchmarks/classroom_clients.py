@@ -69,6 +69,18 @@ def press(client, label: str, becomes: str, timeout_s: float = 20.0) -> None:
         raise RuntimeError(f"pressing {label!r} did not show {becomes!r} within {timeout_s:g} s")
 
 
+def _quiet(pid: int, timeout_s: float, busy: float = 0.15, window_s: float = 0.5) -> float:
+    """Wait until the process has used < ``busy`` of a core over two windows in a row (at most
+    ``timeout_s``); the seconds waited."""
+    t0 = time.perf_counter()
+    calm = 0
+    while calm < 2 and time.perf_counter() - t0 < timeout_s:
+        c0, w0 = cpu_s(pid), time.perf_counter()
+        time.sleep(window_s)
+        calm = calm + 1 if (cpu_s(pid) - c0) / (time.perf_counter() - w0) < busy else 0
+    return time.perf_counter() - t0
+
+
 def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves: int) -> dict:
     """Connect n raw clients, wait for their sessions, reset all, measure one window.
 
@@ -76,7 +88,8 @@ def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves:
     pose messages each client receives per second, the server's RSS and CPU (its process, every
     thread), and the probe client's slider → new arrows latency (a new γ each move); the other
     clients must receive no arrow update. Before Reset, ``idle_cores`` is the server's CPU over
-    one second with every session paused (Pause pressed in each).
+    two seconds with every session paused (Pause pressed in each) once the server is quiet after
+    the sessions' set-up (``setup_s``: from the first connection until then).
     """
     from tests.support.ws_client import ARROWS_NODE, RawClient
 
@@ -91,7 +104,10 @@ def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves:
         connect_s = time.perf_counter() - t_connect
         for c in clients:  # every session paused: what sessions cost that do not play
             press(c, "Pause", "Play")
-        time.sleep(1.0)
+        # The sessions' set-up (scene, field layers, legend sent to each) may still be running after
+        # their first Status line: wait until the server is quiet, and report how long that took
+        # (a class that joins at once waits that long for its pictures; the loops are not its cost).
+        setup_s = connect_s + _quiet(pid, timeout_s=30.0 + n)
         w0, c0 = time.perf_counter(), cpu_s(pid)
         time.sleep(2.0)
         idle = (cpu_s(pid) - c0) / (time.perf_counter() - w0)
@@ -130,7 +146,7 @@ def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves:
                      for c, a0 in zip(others, others_arrows0, strict=True))
         cores = cpu / wall
         return {
-            "n": n, "connect_s": connect_s, "window_s": wall,
+            "n": n, "connect_s": connect_s, "setup_s": setup_s, "window_s": wall,
             "ratio_min": min(ratios), "ratio_median": statistics.median(ratios),
             "pushes_per_s_min": min(pushes), "pushes_per_s_median": statistics.median(pushes),
             "rss_mb": statistics.median(rss), "peak_mb": rss_mb(pid)[1],

@@ -2,7 +2,8 @@
 
 A real server subprocess, pinned to one core (``os.sched_setaffinity`` before it starts, so
 every thread it makes stays there), and the N raw websocket clients in a second, light process
-pinned to the other core (:mod:`benchmarks.classroom_clients`): a class's browsers run on their
+pinned to the other core (:mod:`benchmarks.classroom_clients`), where every thread of the benchmark
+process itself waits meanwhile (what earlier rows left running must not take the server's core): a class's browsers run on their
 own machines, so the clients must not take the server's core. A fresh server per N. After all N
 sessions are up, every session is paused for a moment (the server's idle CPU), then every client
 presses Play and Reset (all robots start together, none reaches the goal inside the window) and
@@ -25,11 +26,14 @@ On a machine with one core nothing is pinned (the detail says so).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import subprocess
 import sys
+import time
 
+from benchmarks.classroom_clients import cpu_s
 from benchmarks.harness import Row, Stat, not_available
 from benchmarks.rows_app import _free_port, _url_line, settle, stop_process
 from benchmarks.scenes import ROOT
@@ -60,9 +64,44 @@ def _pinned(cpus: set[int] | None):
     return lambda: os.sched_setaffinity(0, cpus)
 
 
+@contextlib.contextmanager
+def _this_process_on(cpus: set[int] | None):
+    """Every thread of this (the benchmark's) process on ``cpus`` inside the block, then back: what
+    earlier rows leave running here (e.g. the threads a Dask client starts) stays off the server's core."""
+    if cpus is None:
+        yield
+        return
+    tids = [int(t) for t in os.listdir("/proc/self/task")] if os.path.isdir("/proc/self/task") else [0]
+    before = {}
+    for tid in tids:
+        try:
+            before[tid] = os.sched_getaffinity(tid)
+            os.sched_setaffinity(tid, cpus)
+        except OSError:  # a thread that ended meanwhile
+            pass
+    try:
+        yield
+    finally:
+        for tid, was in before.items():
+            try:
+                os.sched_setaffinity(tid, was)
+            except OSError:
+                pass
+
+
 def run_sessions(n: int, window_s: float, moves: int) -> dict:
     """One server (pinned), one client process (pinned elsewhere) with n sessions: the measurement."""
     server_cpus, client_cpus = cores()
+    with _this_process_on(client_cpus):
+        c0, w0 = cpu_s(os.getpid()), time.perf_counter()
+        out = _run_sessions(n, window_s, moves, server_cpus, client_cpus)
+        if "error" not in out:
+            out["bench_process_cores"] = (cpu_s(os.getpid()) - c0) / (time.perf_counter() - w0)
+        return out
+
+
+def _run_sessions(n: int, window_s: float, moves: int, server_cpus: set[int] | None,
+                  client_cpus: set[int] | None) -> dict:
     port = _free_port()
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "serve", "--sessions", "per-client",
@@ -130,14 +169,15 @@ def _row(largest: int):
         for r in results:
             slider = ("-" if r["slider_ms_median"] is None
                       else f"{r['slider_ms_median']:.0f} ms (max {r['slider_ms_max']:.0f})")
-            parts.append(f"N={r['n']}: real-time ratio min {r['ratio_min']:.2f} (median {r['ratio_median']:.2f}), "
+            parts.append(f"N={r['n']}: set up in {r['setup_s']:.1f} s, real-time ratio min {r['ratio_min']:.2f} (median {r['ratio_median']:.2f}), "
                          f"server {r['server_cpu_cores']:.2f} cores = {100 * r['cores_per_session']:.1f}% per session "
                          f"(all paused {r['idle_cores']:.2f}), "
                          f"{r['pushes_per_s_median']:.1f} pose pushes/s per client (min {r['pushes_per_s_min']:.1f}), "
                          f"{r['rss_mb']:.0f} MB (peak {r['peak_mb']:.0f}), slider→arrows {slider}, "
                          f"others' arrow updates {r['arrow_updates_seen_by_others']}")
-        pin = (f"server pinned to core {last['server_cores']}, clients to {last['client_cores']} "
-               f"(clients used {last['client_cpu_cores']:.2f} cores)" if last.get("server_cores")
+        pin = (f"server pinned to core {last['server_cores']}, clients and this process to {last['client_cores']} "
+               f"(clients used {last['client_cpu_cores']:.2f} cores, this process "
+               f"{last.get('bench_process_cores', 0.0):.2f})" if last.get("server_cores")
                else "not pinned (fewer than 2 cores)")
         row.detail = "; ".join(parts) + f"; {pin}; load average {os.getloadavg()[0]:.1f}"
         row.extra = {"sessions": results}

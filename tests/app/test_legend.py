@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -85,6 +86,19 @@ def test_the_picture_draws_the_rows():
         assert (np.abs(rgb - stop).max(1) < 12).sum() > 20
     fewer = legend.legend_image(rows[1:], "Legend")
     assert fewer.shape != img.shape or not np.array_equal(fewer, img)
+
+
+def test_sessions_that_ask_at_once_share_one_drawing():
+    """A class joining together: eight threads ask for the same new legend; it is drawn once and every
+    session gets that one read-only picture."""
+    sc, f = _scene_field()
+    rows = legend.layer_rows(sc, f, ALL, "magnitude")
+    title = "Legend — drawn once for everyone"
+    misses = legend._legend_image.cache_info().misses
+    with ThreadPoolExecutor(8) as pool:
+        images = list(pool.map(lambda _: legend.legend_image(rows, title), range(8)))
+    assert legend._legend_image.cache_info().misses == misses + 1
+    assert all(im is images[0] for im in images) and not images[0].flags.writeable
 
 
 @pytest.mark.parametrize("box", [(21.8, 8.0), (33.6, 8.0), (10.0, 8.0), (25.6, 3.6)])

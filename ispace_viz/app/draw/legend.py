@@ -12,6 +12,7 @@ beside it (the Map folder builds its rows; :func:`legend_rects` places both).
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -169,10 +170,23 @@ def _image_height(rows: int, columns: int) -> int:
     return _HEAD_PX + _ROW_PX * max(1, math.ceil(rows / columns)) + 12
 
 
-@lru_cache(maxsize=32)
+_RENDER_LOCK = threading.Lock()
+
+
 def legend_image(rows: tuple[Row, ...], title: str, columns: int = 2, width_px: int = LEGEND_PX) -> Array:
     """The legend as an RGBA picture (H, width_px, 4) uint8: a title, then the rows in ``columns``
-    columns (column by column), each a sample and its text, on a light translucent card."""
+    columns (column by column), each a sample and its text, on a light translucent card.
+
+    Drawn once per distinct legend (cached) and one at a time: sessions that open together (a class
+    joining) wait for the first drawing instead of each drawing it (measured: 20 sessions joining at
+    once kept the server's core busy ~6 s after their first Status line, mostly drawing this picture).
+    The picture is shared: read-only."""
+    with _RENDER_LOCK:
+        return _legend_image(rows, title, columns, width_px)
+
+
+@lru_cache(maxsize=32)
+def _legend_image(rows: tuple[Row, ...], title: str, columns: int, width_px: int) -> Array:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.patches import Ellipse, FancyBboxPatch, Rectangle
