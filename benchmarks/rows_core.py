@@ -183,6 +183,11 @@ def row_fast_path(quick: bool) -> Row:
     return row
 
 
+#: Issue 23: a batch of 10,000 robots at ≥ 5 M robot-steps/s on the 2-core machine (issue 13 asked 1 M).
+BATCH_RATE = 5e6
+BATCH_GOAL = "≥ 5 M robot-steps/s"
+
+
 def row_batch(quick: bool) -> Row:
     """10,000 robots at once (sweep engine) vs our single-robot loop run 10,000 times."""
     scene = shipped("cluttered_room")
@@ -193,7 +198,7 @@ def row_batch(quick: bool) -> Row:
     n = min(500 if quick else 10_000, len(grid.starts))
     starts = grid.starts[:n]
     row = Row(f"batch rollouts, {n:,} robots", "core.batch.rollout (sweep engine)",
-              f"Simulation run × {n:,}", "≥ 1 M robot-steps/s")
+              f"Simulation run × {n:,}", BATCH_GOAL)
     last = {}
 
     def batch() -> None:
@@ -213,14 +218,16 @@ def row_batch(quick: bool) -> Row:
         with parallel.threads(1):
             batch()
 
-    st = measure_interleaved({"ours": batch, "singles": singles}, repeats=1 if quick else 3, warmup=1 if quick else 0,
+    # one untimed call of each first (the first batch in a process pays one-off costs a steady stream of
+    # sweeps does not: allocator growth, the kernels' first calls), then interleaved repeats
+    st = measure_interleaved({"ours": batch, "singles": singles}, repeats=1 if quick else 5, warmup=1,
                              clock="wall")
     one = measure(batch_one_thread, repeats=1, warmup=0, clock="wall")
     robot_steps = last["res"].robot_steps
     row.ours_stat = st["ours"]
     row.baseline_stat = _scaled(st["singles"], robot_steps / last["single_steps"])
     rate = robot_steps / row.ours_stat.median
-    row.met = bool(rate >= 1e6)
+    row.met = bool(rate >= BATCH_RATE)
     cpu_ours, cpu_loop = row.ours_stat.other.median, row.baseline_stat.other.median
     row.detail = (f"{rate / 1e6:.2f} M robot-steps/s ({robot_steps:,} robot-steps, {duration:g} s simulated); "
                   f"wall clock, {parallel.workers()} threads; "
@@ -235,5 +242,5 @@ for _fn, _name, _goal in [(row_field, "field ρ + J", "≥ 100× and ≥ 10 M po
                           (row_zone_fields, "zone fields ρ + J", "-"),
                           (row_step, "one controller + kinematics step, 3 zones", "≤ 1/5 of its time"),
                           (row_fast_path, "single-robot step: fast path vs kernel", "-"),
-                          (row_batch, "batch rollouts", "≥ 1 M robot-steps/s")]:
+                          (row_batch, "batch rollouts", BATCH_GOAL)]:
     _fn.row_name, _fn.row_goal = _name, _goal
