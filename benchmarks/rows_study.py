@@ -46,14 +46,14 @@ headings = {headings}
 
 def row_study(quick: bool, rounds: int | None = None) -> Row:
     """Rounds of (in process, 1 worker, 2 workers), every second round in reverse order (default:
-    1 quick, 2 full)."""
+    1 quick, 3 full: a median of three)."""
     study = loads_study(_study_text(quick), "benchmarks/rows_study.py")
     built = study_tasks(study)
     row = Row(f"{NAME}: {len(built.tasks)} sweeps, 2 workers vs in process", "embedded LocalCluster, 2 workers",
               "in process (--scheduler local)", GOAL)
     configs = {"local": ("local", None), "1 worker": (None, 1), "2 workers": (None, 2)}
     base = ["local", "1 worker", "2 workers"]
-    rounds = rounds if rounds is not None else (1 if quick else 2)
+    rounds = rounds if rounds is not None else (1 if quick else 3)
     order = [name for r in range(rounds) for name in (base if r % 2 == 0 else base[::-1])]
     times: dict[str, list[float]] = {k: [] for k in configs}
     rows, steps = None, None
