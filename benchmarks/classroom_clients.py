@@ -47,15 +47,16 @@ def rss_mb(pid: int) -> tuple[float, float]:
     return vals["VmRSS"], vals["VmHWM"]
 
 
-def press(client, label: str, becomes: str, timeout_s: float = 20.0) -> None:
-    """Click the button labelled ``label`` and wait until a button labelled ``becomes`` shows
-    (Play / Pause is one button whose label follows the state; a session that has just started
-    may not show its new label yet)."""
+def press(client, label: str, becomes: str, timeout_s: float = 20.0, folder: str = "Simulation") -> None:
+    """Click the button labelled ``label`` in ``folder`` and wait until that folder's button shows
+    ``becomes`` (Play / Pause is one button whose label follows the state; the Replay folder has a
+    Play and a Pause of its own). A click the session did not take (one sent while the session was
+    still being set up) is repeated, as a student would, up to three times."""
 
     def shown(name: str):
         def has(c) -> bool:
             try:
-                c.uuid(name, "GuiButtonMessage")
+                c.uuid(name, "GuiButtonMessage", folder)
             except KeyError:
                 return False
             return True
@@ -63,10 +64,14 @@ def press(client, label: str, becomes: str, timeout_s: float = 20.0) -> None:
         return has
 
     if not client.wait_for(shown(label), timeout=timeout_s):
-        raise RuntimeError(f"no {label!r} button within {timeout_s:g} s")
-    client.click(label)
-    if not client.wait_for(shown(becomes), timeout=timeout_s):
-        raise RuntimeError(f"pressing {label!r} did not show {becomes!r} within {timeout_s:g} s")
+        raise RuntimeError(f"no {label!r} button in {folder!r} within {timeout_s:g} s")
+    for _ in range(3):
+        client.click(label, folder)
+        if client.wait_for(shown(becomes), timeout=timeout_s / 3):
+            return
+        if not shown(label)(client):
+            break
+    raise RuntimeError(f"pressing {label!r} did not show {becomes!r} within {timeout_s:g} s")
 
 
 def _quiet(pid: int, timeout_s: float, busy: float = 0.15, window_s: float = 0.5) -> float:
@@ -113,7 +118,7 @@ def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves:
         idle = (cpu_s(pid) - c0) / (time.perf_counter() - w0)
         for c in clients:  # all robots start together from their start poses
             press(c, "Play", "Pause")
-            c.click("Reset")
+            c.click("Reset", "Simulation")
         time.sleep(1.0)
         probe, others = clients[0], clients[1:]
         t0 = time.perf_counter()

@@ -104,9 +104,10 @@ class RawClient:
         """What moving a slider (typing a number) does in a browser: a GuiUpdateMessage."""
         self.send({"type": "GuiUpdateMessage", "uuid": self.uuid(label), "updates": {"value": value}})
 
-    def click(self, label: str) -> None:
-        """A button press (a GuiUpdateMessage with value True, as viser's client sends)."""
-        uid = self.uuid(label, "GuiButtonMessage")
+    def click(self, label: str, folder: str | None = None) -> None:
+        """A button press (a GuiUpdateMessage with value True, as viser's client sends); ``folder``: the
+        button inside that folder (two panels may each have a "Play")."""
+        uid = self.uuid(label, "GuiButtonMessage", folder)
         self.send({"type": "GuiUpdateMessage", "uuid": uid, "updates": {"value": True}})
 
     def close(self) -> None:
@@ -117,13 +118,18 @@ class RawClient:
             self._thread.join(timeout=5.0)
 
     # ---- what was received -------------------------------------------------------------------
-    def uuid(self, label: str, kind: str | None = None) -> str:
-        """The first GUI element with this label (and message type, e.g. "GuiButtonMessage")."""
+    def uuid(self, label: str, kind: str | None = None, folder: str | None = None) -> str:
+        """The first GUI element with this label (and message type, e.g. "GuiButtonMessage"; and directly
+        inside a folder of that label)."""
         with self.lock:
+            inside = None if folder is None else {u for u, c in self.gui.items() if c["type"] == "GuiFolderMessage"
+                                                  and c["props"].get("label") == folder}
             for uid, c in self.gui.items():
-                if c["props"].get("label") == label and (kind is None or c["type"] == kind):
+                if (c["props"].get("label") == label and (kind is None or c["type"] == kind)
+                        and (inside is None or c.get("container_uuid") in inside)):
                     return uid
-        raise KeyError(f"no GUI element labelled {label!r}")
+        where = "" if folder is None else f" in the {folder!r} folder"
+        raise KeyError(f"no GUI element labelled {label!r}{where}")
 
     def value(self, label: str) -> Any:
         uid = self.uuid(label)
