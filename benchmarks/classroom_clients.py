@@ -50,8 +50,7 @@ def rss_mb(pid: int) -> tuple[float, float]:
 def press(client, label: str, becomes: str, timeout_s: float = 20.0, folder: str = "Simulation") -> None:
     """Click the button labelled ``label`` in ``folder`` and wait until that folder's button shows
     ``becomes`` (Play / Pause is one button whose label follows the state; the Replay folder has a
-    Play and a Pause of its own). A click the session did not take (one sent while the session was
-    still being set up) is repeated, as a student would, up to three times."""
+    Play and a Pause of its own, so a label found elsewhere would confirm nothing)."""
 
     def shown(name: str):
         def has(c) -> bool:
@@ -65,13 +64,9 @@ def press(client, label: str, becomes: str, timeout_s: float = 20.0, folder: str
 
     if not client.wait_for(shown(label), timeout=timeout_s):
         raise RuntimeError(f"no {label!r} button in {folder!r} within {timeout_s:g} s")
-    for _ in range(3):
-        client.click(label, folder)
-        if client.wait_for(shown(becomes), timeout=timeout_s / 3):
-            return
-        if not shown(label)(client):
-            break
-    raise RuntimeError(f"pressing {label!r} did not show {becomes!r} within {timeout_s:g} s")
+    client.click(label, folder)
+    if not client.wait_for(shown(becomes), timeout=timeout_s):
+        raise RuntimeError(f"pressing {label!r} did not show {becomes!r} within {timeout_s:g} s")
 
 
 def _quiet(pid: int, timeout_s: float, busy: float = 0.15, window_s: float = 0.5) -> float:
@@ -92,9 +87,9 @@ def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves:
     In the window: each loop's real-time ratio (the Δt its Status shows / wall time), the robot
     pose messages each client receives per second, the server's RSS and CPU (its process, every
     thread), and the probe client's slider → new arrows latency (a new γ each move); the other
-    clients must receive no arrow update. Before Reset, ``idle_cores`` is the server's CPU over
-    two seconds with every session paused (Pause pressed in each) once the server is quiet after
-    the sessions' set-up (``setup_s``: from the first connection until then).
+    clients must receive no arrow update. The server runs with ``--paused``: before Play,
+    ``idle_cores`` is its CPU over two seconds with every session paused, once it is quiet after the
+    sessions' set-up (``setup_s``: from the first connection until then).
     """
     from tests.support.ws_client import ARROWS_NODE, RawClient
 
@@ -107,18 +102,16 @@ def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves:
             if not c.wait_for(lambda c: status_t(c) is not None, timeout=60.0 + 5.0 * n):
                 raise RuntimeError(f"a session did not start within {60 + 5 * n} s")
         connect_s = time.perf_counter() - t_connect
-        for c in clients:  # every session paused: what sessions cost that do not play
-            press(c, "Pause", "Play")
-        # The sessions' set-up (scene, field layers, legend sent to each) may still be running after
-        # their first Status line: wait until the server is quiet, and report how long that took
-        # (a class that joins at once waits that long for its pictures; the loops are not its cost).
+        # The sessions start paused (the server runs with --paused). Their set-up (scene, field
+        # layers, legend sent to each) may still be running after their first Status line: wait
+        # until the server is quiet, and report how long that took (a class that joins at once
+        # waits that long for its pictures; the loops are not its cost).
         setup_s = connect_s + _quiet(pid, timeout_s=30.0 + n)
         w0, c0 = time.perf_counter(), cpu_s(pid)
         time.sleep(2.0)
         idle = (cpu_s(pid) - c0) / (time.perf_counter() - w0)
-        for c in clients:  # all robots start together from their start poses
+        for c in clients:  # all robots start together from their start poses (paused there until now)
             press(c, "Play", "Pause")
-            c.click("Reset", "Simulation")
         time.sleep(1.0)
         probe, others = clients[0], clients[1:]
         t0 = time.perf_counter()

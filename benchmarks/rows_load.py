@@ -3,10 +3,11 @@
 A real server subprocess, pinned to one core (``os.sched_setaffinity`` before it starts, so
 every thread it makes stays there), and the N raw websocket clients in a second, light process
 pinned to the other core (:mod:`benchmarks.classroom_clients`), where every thread of the benchmark
-process itself waits meanwhile (what earlier rows left running must not take the server's core): a class's browsers run on their
-own machines, so the clients must not take the server's core. A fresh server per N. After all N
-sessions are up, every session is paused for a moment (the server's idle CPU), then every client
-presses Play and Reset (all robots start together, none reaches the goal inside the window) and
+process itself waits meanwhile: a class's browsers run on their own machines, so neither the
+clients nor what earlier rows left running here may take the server's core. A fresh server per N,
+started ``--paused``. After all N sessions are up and the server is quiet (their set-up sent), the
+server's CPU with every session paused, then every client presses Play (all robots start together
+from their start poses, none reaches the goal inside the window) and
 for ``window`` seconds:
 
 * each loop's **real-time ratio** = simulated time / wall time, from the ``t`` its Status line
@@ -104,7 +105,7 @@ def _run_sessions(n: int, window_s: float, moves: int, server_cpus: set[int] | N
                   client_cpus: set[int] | None) -> dict:
     port = _free_port()
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "serve", "--sessions", "per-client",
+    proc = subprocess.Popen([sys.executable, "-m", "ispace_viz", "serve", "--sessions", "per-client", "--paused",
                              "--port", str(port), "--max-clients", str(max(24, n))],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=str(ROOT),
                             preexec_fn=_pinned(server_cpus))

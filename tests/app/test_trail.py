@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import viser
 
+from ispace_viz.app.draw.meshes import strided_rows
 from ispace_viz.app.live.trail import MAX_SEGMENTS, PIECE_SEGMENTS, Trail
 
 
@@ -67,3 +68,14 @@ def test_a_new_run_starts_a_new_trail(server):
     _continuous_from_to(trail.points, other_x, other_y)
     trail.visible = False
     assert not trail.group.visible
+
+
+@pytest.mark.parametrize("start", [0, 1, 7])
+def test_strided_rows_are_every_stride_th_row_and_the_last_once(start):
+    """The rows a trail's tail and a plot draw: start, start + k, … below n, then n − 1 if the stride
+    skipped it; never a row twice, never one out of order, none at or past n."""
+    for n in range(0, 60):
+        for k in range(1, 9):
+            rows = strided_rows(start, n, k)
+            want = sorted(set(range(start, n, k)) | ({n - 1} if n > start else set()))
+            assert rows.tolist() == want, (start, n, k)

@@ -177,3 +177,14 @@ def scan_segments(x: float, y: float, heading: float, scene: Scene, Z: int = 16,
     seg[:, 0, :2] = (x, y)
     seg[:, 1, :2] = np.array([x, y]) + dist[:, None] * dirs
     return seg
+
+
+def strided_rows(start: int, n: int, stride: int) -> np.ndarray:
+    """Rows start, start + stride, … below n, and the last row n − 1 (once): the record rows a trail or
+    a plot draws (a stride keeps a long record to a bounded number of points). Empty for n ≤ start.
+    (Written out: ``np.unique`` of the same rows took ~50 µs a call, at 10 pushes a second per session.)"""
+    if n <= start:
+        return np.zeros(0, int)
+    rows = np.arange(start, n, max(1, int(stride)))
+    return rows if rows[-1] == n - 1 else np.append(rows, n - 1)
+

@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 import viser
 
+from ispace_viz.app.draw.meshes import strided_rows
+
 Array = np.ndarray
 
 #: Segments per frozen piece, and of the whole trail at most.
@@ -94,7 +96,7 @@ class Trail:
             self.pieces.append(self._segments(str(len(self.pieces)), trail_segments(xs[rows], ys[rows])))
             self._frozen += span
             self._mark = (float(xs[self._frozen]), float(ys[self._frozen]))
-        rows = np.unique(np.r_[np.arange(self._frozen, n, stride), n - 1]) if n else np.zeros(0, int)
+        rows = strided_rows(self._frozen, n, stride)
         self.tail.points = trail_segments(xs[rows], ys[rows])
 
     def remove(self) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import viser
 
+from ispace_viz.app.draw.meshes import strided_rows
 from ispace_viz.core.run.sim import Trajectory
 
 #: Points sent per plot at most (the record is down-sampled by a stride).
@@ -12,8 +13,7 @@ MAX_POINTS = 600
 
 
 def _downsample(n: int) -> np.ndarray:
-    stride = max(1, int(np.ceil(n / MAX_POINTS)))
-    return np.unique(np.r_[np.arange(0, n, stride), n - 1]) if n else np.zeros(0, int)
+    return strided_rows(0, n, -(-n // MAX_POINTS))
 
 
 class Plots:
