@@ -170,7 +170,8 @@ def _row(largest: int):
         for r in results:
             slider = ("-" if r["slider_ms_median"] is None
                       else f"{r['slider_ms_median']:.0f} ms (max {r['slider_ms_max']:.0f})")
-            parts.append(f"N={r['n']}: set up in {r['setup_s']:.1f} s, real-time ratio min {r['ratio_min']:.2f} (median {r['ratio_median']:.2f}), "
+            parts.append(f"N={r['n']}: set up in {r['setup_s']:.1f} s, "
+                         f"real-time ratio min {r['ratio_min']:.2f} (median {r['ratio_median']:.2f}), "
                          f"server {r['server_cpu_cores']:.2f} cores = {100 * r['cores_per_session']:.1f}% per session "
                          f"(all paused {r['idle_cores']:.2f}), "
                          f"{r['pushes_per_s_median']:.1f} pose pushes/s per client (min {r['pushes_per_s_min']:.1f}), "
