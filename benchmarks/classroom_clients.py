@@ -69,20 +69,24 @@ def press(client, label: str, becomes: str, timeout_s: float = 20.0, folder: str
         raise RuntimeError(f"pressing {label!r} did not show {becomes!r} within {timeout_s:g} s")
 
 
-def _quiet(pid: int, timeout_s: float, busy: float = 0.15, window_s: float = 0.5) -> float:
-    """Wait until the process has used < ``busy`` of a core over two windows in a row (at most
-    ``timeout_s``); the seconds waited."""
+def settle(pid: int, timeout_s: float = 90.0, window_s: float = 0.5, quiet_windows: int = 4,
+           busy: float = 0.05) -> float:
+    """Wait until a server process has been idle (< ``busy`` of a core) for ``quiet_windows``
+    windows of ``window_s`` in a row (at most ``timeout_s``) — by default longer than serve's wait
+    before it warms the kernels, so the start-up work including that warm-up is done. The seconds
+    waited."""
     t0 = time.perf_counter()
-    calm = 0
-    while calm < 2 and time.perf_counter() - t0 < timeout_s:
+    quiet = 0
+    while quiet < quiet_windows and time.perf_counter() - t0 < timeout_s:
         c0, w0 = cpu_s(pid), time.perf_counter()
         time.sleep(window_s)
-        calm = calm + 1 if (cpu_s(pid) - c0) / (time.perf_counter() - w0) < busy else 0
+        quiet = quiet + 1 if (cpu_s(pid) - c0) / (time.perf_counter() - w0) < busy else 0
     return time.perf_counter() - t0
 
 
 def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves: int) -> dict:
-    """Connect n raw clients, wait for their sessions, reset all, measure one window.
+    """Connect n raw clients, wait for their sessions and the server to be quiet, press Play in each, measure
+    one window.
 
     In the window: each loop's real-time ratio (the Δt its Status shows / wall time), the robot
     pose messages each client receives per second, the server's RSS and CPU (its process, every
@@ -106,7 +110,7 @@ def measure_sessions(port: int, pid: int, n: int, window_s: float, slider_moves:
         # layers, legend sent to each) may still be running after their first Status line: wait
         # until the server is quiet, and report how long that took (a class that joins at once
         # waits that long for its pictures; the loops are not its cost).
-        setup_s = connect_s + _quiet(pid, timeout_s=30.0 + n)
+        setup_s = connect_s + settle(pid, timeout_s=30.0 + n, quiet_windows=2, busy=0.15)
         w0, c0 = time.perf_counter(), cpu_s(pid)
         time.sleep(2.0)
         idle = (cpu_s(pid) - c0) / (time.perf_counter() - w0)

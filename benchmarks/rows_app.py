@@ -19,6 +19,7 @@ from dataclasses import replace
 import numpy as np
 
 from benchmarks import irsim_peer
+from benchmarks.classroom_clients import settle
 from benchmarks.harness import Row, Stat, measure, measure_interleaved, not_available
 from benchmarks.scenes import ROOT, SCAN_POSE, five_obstacle_scene, shipped
 
@@ -218,22 +219,6 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-def settle(pid: int, timeout_s: float = 90.0, window_s: float = 0.5, quiet_windows: int = 4,
-           busy: float = 0.05) -> float:
-    """Wait until a server process has been idle (< ``busy`` of a core) for ``quiet_windows``
-    windows of ``window_s`` in a row — longer than serve's wait before it warms the kernels, so the
-    start-up work including that warm-up is done. The seconds waited."""
-    from benchmarks.classroom_clients import cpu_s
-
-    t0 = time.perf_counter()
-    quiet = 0
-    while quiet < quiet_windows and time.perf_counter() - t0 < timeout_s:
-        c0, w0 = cpu_s(pid), time.perf_counter()
-        time.sleep(window_s)
-        quiet = quiet + 1 if (cpu_s(pid) - c0) / (time.perf_counter() - w0) < busy else 0
-    return time.perf_counter() - t0
 
 
 def row_memory(quick: bool) -> Row:

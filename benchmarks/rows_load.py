@@ -34,9 +34,9 @@ import subprocess
 import sys
 import time
 
-from benchmarks.classroom_clients import cpu_s
+from benchmarks.classroom_clients import cpu_s, settle
 from benchmarks.harness import Row, Stat, not_available
-from benchmarks.rows_app import _free_port, _url_line, settle, stop_process
+from benchmarks.rows_app import _free_port, _url_line, stop_process
 from benchmarks.scenes import ROOT
 
 GOAL_RATIO = 0.9

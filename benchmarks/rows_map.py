@@ -16,8 +16,9 @@ import subprocess
 import sys
 import time
 
+from benchmarks.classroom_clients import settle
 from benchmarks.harness import Row, Stat, not_available
-from benchmarks.rows_app import _free_port, _url_line, settle, stop_process
+from benchmarks.rows_app import _free_port, _url_line, stop_process
 from benchmarks.scenes import ROOT
 
 #: Issue 23: Map outcomes 12×12×4 on the default scene within a second, in the GUI and headless.

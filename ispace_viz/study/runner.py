@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from ispace_viz.core.backend import parallel
 from ispace_viz.scene import SceneError
 from ispace_viz.study.spec import Study
 from ispace_viz.study.tasks import StudyTasks, TaskResult, run_task, study_tasks
@@ -36,8 +37,6 @@ from ispace_viz.study.tasks import StudyTasks, TaskResult, run_task, study_tasks
 OnResult = Callable[[int, int, TaskResult], None]
 #: Seconds to wait for a scheduler to answer, and for its first worker(s).
 CONNECT_TIMEOUT_S = 10.0
-#: The embedded cluster's workers run their kernels on one thread each (see the module docstring).
-WORKER_THREADS_ENV = "ISPACE_VIZ_THREADS"
 WORKER_TIMEOUT_S = 60.0
 
 
@@ -138,7 +137,7 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[tuple[An
     if scheduler is None:
         n = workers or default_workers()
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=logging.ERROR, env={WORKER_THREADS_ENV: "1"}) as cluster, \
+                          silence_logs=logging.ERROR, env={parallel.THREADS_ENV: "1"}) as cluster, \
                 Client(cluster) as client:
             yield client, "dask LocalCluster", n
         return

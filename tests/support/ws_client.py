@@ -122,14 +122,17 @@ class RawClient:
         """The first GUI element with this label (and message type, e.g. "GuiButtonMessage"; and directly
         inside a folder of that label)."""
         with self.lock:
-            inside = None if folder is None else {u for u, c in self.gui.items() if c["type"] == "GuiFolderMessage"
-                                                  and c["props"].get("label") == folder}
+            inside = None if folder is None else self._folders(folder)
             for uid, c in self.gui.items():
                 if (c["props"].get("label") == label and (kind is None or c["type"] == kind)
                         and (inside is None or c.get("container_uuid") in inside)):
                     return uid
         where = "" if folder is None else f" in the {folder!r} folder"
         raise KeyError(f"no GUI element labelled {label!r}{where}")
+
+    def _folders(self, label: str) -> set[str]:
+        """The uuids of the folders with this label (call holding :attr:`lock`)."""
+        return {u for u, c in self.gui.items() if c["type"] == "GuiFolderMessage" and c["props"].get("label") == label}
 
     def value(self, label: str) -> Any:
         uid = self.uuid(label)
@@ -139,8 +142,7 @@ class RawClient:
     def markdown_in(self, folder_label: str) -> list[str]:
         """The text of the markdown elements directly inside a folder."""
         with self.lock:
-            folders = [u for u, c in self.gui.items() if c["type"] == "GuiFolderMessage"
-                       and c["props"].get("label") == folder_label]
+            folders = self._folders(folder_label)
             return [c["props"].get("_markdown", "") for c in self.gui.values()
                     if c["type"] == "GuiMarkdownMessage" and c.get("container_uuid") in folders]
 

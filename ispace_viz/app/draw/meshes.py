@@ -187,4 +187,3 @@ def strided_rows(start: int, n: int, stride: int) -> np.ndarray:
         return np.zeros(0, int)
     rows = np.arange(start, n, max(1, int(stride)))
     return rows if rows[-1] == n - 1 else np.append(rows, n - 1)
-

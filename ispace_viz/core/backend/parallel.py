@@ -22,6 +22,9 @@ from typing import TypeVar
 
 T = TypeVar("T")
 
+#: The environment variable that sets the threads of chunked work (``1``: the calling thread only).
+THREADS_ENV = "ISPACE_VIZ_THREADS"
+
 _lock = threading.Lock()
 _pool: ThreadPoolExecutor | None = None
 _local = threading.local()
@@ -32,7 +35,7 @@ def workers() -> int:
     """Threads used for chunked work: :func:`threads` override, ``ISPACE_VIZ_THREADS``, or the cores."""
     if _override:
         return _override[-1]
-    env = os.environ.get("ISPACE_VIZ_THREADS", "")
+    env = os.environ.get(THREADS_ENV, "")
     if env.strip():
         try:
             return max(1, int(env))
