@@ -1,5 +1,6 @@
-"""What one push of the live sandbox sends: the robot's pose, and with ``full`` the trail, the
-Status folder, the field info, the plots, the scan lines and the walkers — in one batch.
+"""What one push of the live sandbox sends: the robot's pose and the walkers; with ``trail`` also the
+trail and the scan lines; with ``full`` also the Status folder, the field info and the plots — in
+one batch.
 
 :meth:`Pusher.push` copies under the state's lock only the pose, the last controls and (full) the
 record's O(1) snapshot (``Simulation.live_record``); the record's copy, the status text, the scan
@@ -30,32 +31,44 @@ class Pusher:
         self.walkers = walkers
         self.panels = panels
 
-    def push(self, full: bool = False) -> None:
-        """Send the robot pose (and with ``full`` the trail, status, plots, scan) in one batch."""
+    def push(self, full: bool = False, trail: bool = False) -> None:
+        """Send the robot pose and the walkers; with ``trail`` the trail and scan too; with ``full``
+        (which implies ``trail``) the status, field info and plots too — in one batch.
+
+        A trail push reads only the record's x, y columns and the pose (``LiveRecord.path``); a full
+        push copies the whole record and recomputes the final row's controls (the status and the
+        plots show them), ~5× the cost — the live loop sends it half as often (issue 23).
+        """
         st = self.state
+        trail = trail or full
         with st.lock:
             sim = st.sim
             live = LiveCopy.of(sim)
             last = sim.last
             theta = float(last.theta[0]) if last is not None else 0.0
             inside = bool(last is not None and last.sample.d1[0] < 0)
-            if full:
+            if trail:
                 record = sim.live_record()  # O(1): views of the written rows; copied below, outside
+            if full:
                 playing, error, speed_ratio = st.play.playing, st.play.error, st.clock.speed_ratio
             show_scan = st.show_scan
             walkers = self.walkers.copy(sim)
         x, y, phi, scene = live.x, live.y, live.phi, live.scene
         if full:
             traj = record.trajectory()
+            xs, ys = traj.x, traj.y
             snap = take_snapshot(live, traj, playing, error, speed_ratio)
             inside = bool(np.isfinite(snap.clearance) and snap.clearance < 0)
-        scan = meshes.scan_segments(x, y, phi, scene) if full and show_scan else None
+        elif trail:
+            xs, ys = record.path()
+        scan = meshes.scan_segments(x, y, phi, scene) if trail and show_scan else None
         with self.view.nodes, self.target.atomic():  # nodes first: a scene load may be rebuilding them
             self.view.update_robot(x, y, phi, theta, inside)
             self.walkers.draw(walkers)
-            if full:
-                self.view.update_trail(traj.x, traj.y)
+            if trail:
+                self.view.update_trail(xs, ys)
                 self.view.update_scan(scan)
+            if full:
                 self.panels.set_status("  \n".join([format_status(snap), *status_lines(walkers)]))
                 self.panels.show_field_info(snap.q, snap.q_auto, snap.delta_used, snap.clamped)
                 self.panels.plots.update(traj, float(np.hypot(*scene.room)))

@@ -39,9 +39,12 @@ from ispace_viz.scene import LoadedScene, SceneError, load_scene
 
 log = logging.getLogger(__name__)
 
-#: Robot pose updates per second at most; trail, status and plots every FULL_EVERY-th push.
+#: Robot pose updates per second at most; the trail (and scan) every TRAIL_EVERY-th push, the
+#: status and plots every FULL_EVERY-th (10 and 5 a second: a full push costs ~5 pose pushes, and
+#: the status text and plots read as well at 5 a second; issue 23).
 POSE_HZ = 30.0
-FULL_EVERY = 3
+TRAIL_EVERY = 3
+FULL_EVERY = 6
 #: The loop's shortest wait while playing and its wait while paused, s (paused, it only watches
 #: for Loop's restart and for a push it owes).
 MIN_TICK_S = 0.002
@@ -176,7 +179,7 @@ class LiveSandbox:
             # paused and unchanged: nothing to send (GUI changes push by themselves)
             if now >= self._next_push and (playing or owes):
                 self._pushes += 1
-                self.push(full=self._pushes % FULL_EVERY == 0 or owes)
+                self.push(full=self._pushes % FULL_EVERY == 0 or owes, trail=self._pushes % TRAIL_EVERY == 0)
                 self._next_push = now + 1.0 / POSE_HZ
             elif owes:
                 self.state.owe_push()  # not yet: the next push is full
@@ -196,9 +199,10 @@ class LiveSandbox:
         # (at 250 a second the wake-ups alone were ~1.5% of a core per session; issue 23).
         return min(max(self._next_push - time.perf_counter(), MIN_TICK_S), 1.0 / POSE_HZ)
 
-    def push(self, full: bool = False) -> None:
-        """Send the robot pose (and with ``full`` the trail, status, plots, scan) in one batch."""
-        self.pusher.push(full)
+    def push(self, full: bool = False, trail: bool = False) -> None:
+        """Send the robot pose (with ``trail`` the trail and scan, with ``full`` also the status and
+        plots) in one batch."""
+        self.pusher.push(full, trail)
 
     # ---- play ---------------------------------------------------------------------------------
     def pause(self) -> None:

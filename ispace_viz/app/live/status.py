@@ -97,6 +97,27 @@ class LiveCopy:
                         float(sim.phi[0]), sim.end_reason, sim.field)
 
 
+_CONSTANTS: dict[tuple[int, int], tuple[Scene, NavigationField, tuple]] = {}
+
+
+def _scene_constants(sc: Scene, static: NavigationField) -> tuple:
+    """(goal_inside, start_inside, ε needed, substeps) of a scene and its static field: the same for
+    every status update of a run, so computed once per (scene, field) pair (identity; the entry
+    holds both, so an id is not reused while cached)."""
+    key = (id(sc), id(static))
+    hit = _CONSTANTS.get(key)
+    if hit is not None and hit[0] is sc and hit[1] is static:
+        return hit[2]
+    c = sc.controller
+    out = (zones_containing(sc.goal, static), zones_containing(sc.robot.start, static),
+           overshoot_epsilon(c, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt),
+           integration_substeps(c, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt))
+    if len(_CONSTANTS) >= 64:  # scenes a server has moved on from
+        _CONSTANTS.clear()
+    _CONSTANTS[key] = (sc, static, out)
+    return out
+
+
 def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, error: str,
                   speed_ratio: float) -> Snapshot:
     """The status values of a run: from a :class:`LiveCopy` (or a Simulation nobody else steps)."""
@@ -112,6 +133,8 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
     def last(a: np.ndarray) -> float:
         return float(a[-1]) if len(a) else float("nan")
 
+    goal_inside, start_inside, epsilon_needed, substeps = _scene_constants(sc, static)
+
     return Snapshot(
         t=live.t, x=live.x, y=live.y, phi=live.phi, theta=last(traj.theta),
         # the last row holds the controls the law *would* apply; a robot at its goal has stopped
@@ -122,11 +145,8 @@ def take_snapshot(sim: Simulation | LiveCopy, traj: Trajectory, playing: bool, e
         q=f.q, q_auto=sc.field.q is None, q_requested=sc.field.q, delta_used=f.boundary_layer,
         delta_requested=f.boundary_layer_requested,
         clamped=f.clamped, min_gap=f.min_gap, overlapping=f.overlapping,
-        goal_inside=zones_containing(sc.goal, static), start_inside=zones_containing(sc.robot.start, static),
-        speed_ratio=float(speed_ratio),
-        epsilon_needed=overshoot_epsilon(sc.controller, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt),
-        epsilon=sc.controller.epsilon,
-        substeps=integration_substeps(sc.controller, sc.robot.speed, sc.robot.wheelbase, sc.sim.dt), dt=sc.sim.dt,
+        goal_inside=goal_inside, start_inside=start_inside, speed_ratio=float(speed_ratio),
+        epsilon_needed=epsilon_needed, epsilon=sc.controller.epsilon, substeps=substeps, dt=sc.sim.dt,
         n_zones=len(f.ellipses), wall_margin=None if f.walls is None else f.walls.margin,
         wall_overlaps=f.wall_overlaps, n_walkers=len(f.ellipses) - len(static.ellipses),
         reaching_switched=switched,

@@ -3,10 +3,12 @@
 The whole trail used to be re-sent with every full push (10 a second, up to 1,500 segments, each
 time encoded and compressed by viser): ~0.9% of a core per playing session (measured, issue 23).
 Here the record is drawn at a fixed stride of rows; every :data:`PIECE_SEGMENTS` segments become
-a piece that is sent once, and only the tail since the last piece is re-sent. When the run gets
-so long that the trail would pass :data:`MAX_SEGMENTS`, the stride doubles and the pieces are
-drawn again (a few times per run at most). A new run (reset, Loop, a new scene) is recognised by
-its rows no longer matching the last piece's end, and starts a new trail.
+a piece that is sent once, and only the tail since the last piece is re-sent (in viser a new node
+and its removal cost ~0.55 ms, a tail of 25–150 segments 45–60 µs: a piece is 150 segments, 1.5 s
+of a run at dt = 0.01 s). When the run gets so long that the trail would pass
+:data:`MAX_SEGMENTS`, the stride doubles and the pieces are drawn again (a few times per run at
+most). A new run (reset, Loop, a new scene) is recognised by its rows no longer matching the last
+piece's end, and starts a new trail.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from ispace_viz.app.draw.meshes import strided_rows
 Array = np.ndarray
 
 #: Segments per frozen piece, and of the whole trail at most.
-PIECE_SEGMENTS = 50
+PIECE_SEGMENTS = 150
 MAX_SEGMENTS = 1500
 #: Height of the trail above the floor, m.
 TRAIL_Z_M = 0.025

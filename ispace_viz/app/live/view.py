@@ -9,6 +9,7 @@ always works on the newest field only, so dragging stays live.
 from __future__ import annotations
 
 import logging
+import math
 import threading
 from dataclasses import dataclass
 
@@ -38,6 +39,11 @@ from ispace_viz.core.field.navigation import NavigationField
 from ispace_viz.core.world import Scene
 
 log = logging.getLogger(__name__)
+
+#: The robot's pose is re-sent when it moved more than this (m) or turned more than this (rad, 0.06°;
+#: the front wheel likewise): at the sandbox's zoom that is under a tenth of a pixel.
+POSE_STEP_M = 1e-4
+TURN_STEP_RAD = 1e-3
 
 LAYERS = ("arrows", "streamlines", "equidistant", "saddles", "trail", "scan")
 
@@ -184,6 +190,7 @@ class LiveView:
         sc.add_mesh_simple("/live/robot/front/wheel", f.vertices, f.faces, color=(30, 30, 30))
         self._robot_wheelbase = scene.robot.wheelbase
         self._alarm = False
+        self._sent_pose = [*scene.robot.start, scene.robot.heading, 0.0]  # x, y, φ, θ the browser shows
 
     @staticmethod
     def _label_at(zone) -> tuple[float, float, float]:
@@ -251,9 +258,20 @@ class LiveView:
     def update_robot(self, x: float, y: float, phi: float, theta: float, inside_zone: bool) -> None:
         """Pose of the tricycle (θ turns the front wheel); red while inside a security ellipse.
         Call it (and :meth:`update_trail`, :meth:`update_scan`) holding :attr:`nodes`."""
-        self.robot.position = (x, y, 0.0)
-        self.robot.wxyz = meshes.yaw_wxyz(phi)
-        self.front.wxyz = meshes.yaw_wxyz(theta if np.isfinite(theta) else 0.0)
+        # A part is sent only when it moved by more than the eye can see (POSE_STEP_M, TURN_STEP_RAD
+        # from what the browser shows): viser's own check costs more than the comparison, and a
+        # robot driving straight or stopped sends nothing (issue 23).
+        sent = self._sent_pose
+        if abs(x - sent[0]) > POSE_STEP_M or abs(y - sent[1]) > POSE_STEP_M:
+            self.robot.position = (x, y, 0.0)
+            sent[0], sent[1] = x, y
+        if abs(math.remainder(phi - sent[2], math.tau)) > TURN_STEP_RAD:
+            self.robot.wxyz = meshes.yaw_wxyz(phi)
+            sent[2] = phi
+        theta = theta if math.isfinite(theta) else 0.0
+        if abs(theta - sent[3]) > TURN_STEP_RAD:
+            self.front.wxyz = meshes.yaw_wxyz(theta)
+            sent[3] = theta
         if inside_zone != self._alarm:
             self._alarm = inside_zone
             self.robot_body.color = ROBOT_ALARM_COLOR if inside_zone else ROBOT_COLOR

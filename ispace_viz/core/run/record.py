@@ -172,6 +172,11 @@ class LiveRecord:
     law: Callable[[float, float, float, float, float], Any]
     end_reason: str
 
+    def path(self) -> tuple[np.ndarray, np.ndarray]:
+        """The (x, y) columns of :meth:`trajectory` — the recorded rows and the current pose — without
+        the final row's controls (what the live trail draws between the status updates)."""
+        return np.append(self.columns["x"], self.pose[0]), np.append(self.columns["y"], self.pose[1])
+
     def trajectory(self) -> Trajectory:
         row = final_row(self.t, self.pose, self.law(self.t, *self.pose, self.beta), 0)
         return Trajectory.from_dict({k: np.append(self.columns[k], row[k]) for k in Trajectory.ARRAYS},
