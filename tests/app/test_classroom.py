@@ -22,17 +22,19 @@ import pytest
 
 from ispace_viz.app.serve.classroom import full_message
 from ispace_viz.app.serve.factory import build_classroom
+from ispace_viz.app.support.jobs import LIVE_TICKER
 from tests.conftest import ROOT, scene_path
 from tests.support.ws_client import ARROWS_NODE, ROBOT_NODE, RawClient
 
 #: The slow tier (tests/conftest.py): a classroom server, websocket clients, `ispace-viz serve` in a subprocess.
 pytestmark = pytest.mark.slow
 
-#: Every thread a session starts is named "ispace…" (loop, layers, learn, replay, map, compare).
+#: Every thread a session starts is named "ispace…" (layers, learn, replay, map, compare).
 SESSION_THREADS = ("ispace",)
-#: ...except the process-wide pool of core.parallel, made once on first use and shared by every
-#: session and kernel call (a fixed number of threads; the active-thread count check bounds it).
-SHARED_POOL = "ispace-chunks"
+#: ...except the process-wide ones, made once on first use and shared by every session: the pool of
+#: core.parallel (a fixed number of threads; the active-thread count check bounds it) and the one
+#: thread that runs every session's live loop (app.support.jobs.LIVE_TICKER).
+SHARED_POOL = ("ispace-chunks", LIVE_TICKER.name)
 
 
 def make_classroom(max_clients: int = 24, playing: bool = True, **kwargs):

@@ -4,6 +4,7 @@ its rate, the status and plots at theirs; and what each shows is the run as it i
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -11,7 +12,8 @@ from ispace_viz.app.live import sandbox
 from ispace_viz.app.live.status import _scene_constants, take_snapshot, zones_containing
 from ispace_viz.app.live.view import POSE_STEP_M, TURN_STEP_RAD
 from ispace_viz.core.control.law import integration_substeps, overshoot_epsilon
-from tests.conftest import scene_path
+from tests.app.conftest import make_app
+from tests.conftest import poll_until, scene_path
 
 
 def _step(app, n: int) -> None:
@@ -124,3 +126,24 @@ def test_the_scene_constants_of_the_status_are_the_scenes(app):
         traj = live.state.sim.live_record().trajectory()
         snap = take_snapshot(live.state.sim, traj, False, "", 1.0)
     assert snap.substeps == 16 and snap.dt == 0.05
+
+
+def test_a_session_whose_locks_are_busy_does_not_stall_the_others(app):
+    """Every session's tick runs on one thread: one whose state or nodes another thread holds (a scene
+    load) is passed over — the other sessions' robots drive on — and catches up once they are free."""
+    other = make_app("corridor")
+    try:
+        for a in (app, other):
+            a.start()
+            a.live.resume()
+        assert poll_until(lambda: app.live.state.sim.t > 0.2 and other.live.state.sim.t > 0.2, 10)
+        for lock in (app.live.state.lock, app.live.view.nodes):
+            with lock:
+                t_app, t_other = app.live.state.sim.t, other.live.state.sim.t
+                time.sleep(0.5)
+                assert other.live.state.sim.t - t_other > 0.3  # ~0.5 s of its run went on meanwhile
+                assert app.live.state.sim.t == t_app
+            assert poll_until(lambda t_app=t_app: app.live.state.sim.t > t_app + 0.05, 5)
+    finally:
+        other.stop()
+        other.server.stop()

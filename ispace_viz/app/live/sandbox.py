@@ -31,7 +31,7 @@ from ispace_viz.app.live.state import Changed, LiveState
 from ispace_viz.app.live.view import LiveView
 from ispace_viz.app.panels.panels import Panels
 from ispace_viz.app.panels.tabs import Tabs
-from ispace_viz.app.support.jobs import Loop
+from ispace_viz.app.support.jobs import SharedLoop
 from ispace_viz.app.walkers.live import LiveWalkers
 from ispace_viz.app.walkers.panel import WalkersPanel
 from ispace_viz.core.world import Scene
@@ -90,7 +90,7 @@ class LiveSandbox:
         self.state = LiveState(loaded, cache, self.walkers.make, self.walkers.pending,
                                start_on_connect=(not test_mode) if start_on_connect is None else bool(start_on_connect),
                                loop=(not test_mode) if loop is None else bool(loop))
-        self.thread = Loop("ispace-viz-loop", self._loop_tick)  # the real-time loop
+        self.thread = SharedLoop("ispace-viz-loop", self._loop_tick)  # the real-time loop (one thread for all sessions)
 
         scene_api = self.target.scene
         scene_api.set_up_direction("+z")
@@ -169,8 +169,23 @@ class LiveSandbox:
         self.walkers.stop()
         self.view.stop()
 
+    def _locks_free(self) -> bool:
+        """Neither the state's lock nor the view's nodes are held by another thread now (a scene
+        load, a slider's new field): the shared loop thread does not wait for one session's work."""
+        for lock in (self.state.lock, self.view.nodes):
+            if not lock.acquire(blocking=False):
+                return False
+            lock.release()
+        return True
+
     def _loop_tick(self) -> float:
-        """One pass of the real-time loop (its thread only); the seconds until the next one."""
+        """One pass of the real-time loop (the loops' thread); the seconds until the next one.
+
+        Every session's tick runs on one thread (:class:`~ispace_viz.app.support.jobs.SharedLoop`):
+        while this session's locks are busy the tick comes back in MIN_TICK_S instead of waiting
+        (its clock counts the wall time since the last tick that ran, up to its catch-up window)."""
+        if not self._locks_free():
+            return MIN_TICK_S
         playing = False
         now = time.perf_counter()
         elapsed, self._last_tick = now - self._last_tick, now
