@@ -22,7 +22,7 @@ from ispace_viz.core.scalar import guard as _guard
 from ispace_viz.core.scalar import robot as _robot
 from ispace_viz.core.scalar import step as _step
 from ispace_viz.core.scalar.field import field_sample
-from ispace_viz.core.scalar.robot import arc_step
+from ispace_viz.core.scalar.robot import arc_step, chord_length
 from ispace_viz.core.scalar.step import C_WHEELBASE, control_at, end_code_at
 
 # The guards, the arc and the step without numba's reference counting, as the field's functions
@@ -73,7 +73,7 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
                 row[11], row[12], row[13] = st[6][8], st[6][9], st[6][10]
             bi = st[3]
             x1, y1, pi, ci, si = arc_step(xi, yi, pi, ci, si, st[1], st[0], L, h)
-            pl += math.hypot(x1 - xi, y1 - yi)
+            pl += chord_length(x1 - xi, y1 - yi)
             xi, yi = x1, y1
             for _ in range(1, nsub):
                 sj = control_at(xi, yi, pi, ci, si, bi, goal, delta, zones, fields, walls, saddles, ctl)
@@ -82,7 +82,7 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
                     mc = d1
                 bi = sj[3]
                 x1, y1, pi, ci, si = arc_step(xi, yi, pi, ci, si, sj[1], sj[0], L, h)
-                pl += math.hypot(x1 - xi, y1 - yi)
+                pl += chord_length(x1 - xi, y1 - yi)
                 xi, yi = x1, y1
             k += 1
             taken += 1

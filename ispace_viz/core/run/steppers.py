@@ -20,6 +20,7 @@ from ispace_viz.core.control.robot import tricycle_step
 from ispace_viz.core.rules import NO_ZONE_CLEARANCE, RUNNING, end_code, recorded_clearance
 from ispace_viz.core.run.controls import Controls, controls_of, zone_data
 from ispace_viz.core.run.record import ColumnRecorder, LiveRecord, RowRecorder, Trajectory, final_row
+from ispace_viz.core.scalar.robot import chord_length
 from ispace_viz.core.scalar.step import ScalarStep, end_code_scalar, tricycle_step_scalar
 
 #: The episode that owns a stepper (:class:`ispace_viz.core.run.engine.Episode`; not imported: it imports
@@ -73,7 +74,6 @@ class ScalarStepper:
         base = ep.steps_taken
         nsub = ep.substeps
         h = dt / nsub
-        hypot = math.hypot
         plen = ep.path_length.item()
         inner_min = math.inf  # smallest d₁ at the integration steps between recorded rows
         try:
@@ -87,7 +87,7 @@ class ScalarStepper:
                         s.d1 if isfinite(s.d1) else NO_ZONE_CLEARANCE, s.k1, s.k2, s.lam))
                 beta = st.beta
                 x1, y1, phi = tricycle_step_scalar(x, y, phi, st.v, st.theta, L, h)
-                plen += hypot(x1 - x, y1 - y)
+                plen += chord_length(x1 - x, y1 - y)
                 x, y = x1, y1
                 for j in range(1, nsub):
                     sj = control(t + j * h, x, y, phi, beta)
@@ -95,7 +95,7 @@ class ScalarStepper:
                         inner_min = sj.sample.d1
                     beta = sj.beta
                     x1, y1, phi = tricycle_step_scalar(x, y, phi, sj.v, sj.theta, L, h)
-                    plen += hypot(x1 - x, y1 - y)
+                    plen += chord_length(x1 - x, y1 - y)
                     x, y = x1, y1
                 k += 1
                 t = t0 + k * dt
@@ -213,7 +213,8 @@ class VectorStepper:
             nsub = ep.substeps
             h = dt / nsub
             x1, y1, phi = tricycle_step(x, y, phi, c.v, c.theta, L, h)
-            plen = np.hypot(x1 - x, y1 - y)
+            dx, dy = x1 - x, y1 - y
+            plen = np.sqrt(dx * dx + dy * dy)  # scalar.robot.chord_length on arrays
             x, y = x1, y1
             for j in range(1, nsub):
                 cj = ep.controller(t + j * h, x, y, phi, beta)
@@ -221,7 +222,8 @@ class VectorStepper:
                     np.minimum(self._mc, cj.sample.d1, out=self._mc)
                 beta = cj.beta
                 x1, y1, phi = tricycle_step(x, y, phi, cj.v, cj.theta, L, h)
-                plen += np.hypot(x1 - x, y1 - y)
+                dx, dy = x1 - x, y1 - y
+                plen += np.sqrt(dx * dx + dy * dy)
                 x, y = x1, y1
             ep.path_length[ids] += plen
             ep._k += 1

@@ -30,7 +30,7 @@ def barrier_steering_scalar(theta: float, d: float, nx: float, ny: float, ex: fl
     cmax2 = allowed2 / approach2 if approach2 > 0 else math.inf
     if cmax2 < cmax:
         cmax, nx, ny = cmax2, n2x, n2y
-    if not math.cos(theta) > cmax:
+    if cmax >= 1.0 or not math.cos(theta) > cmax:  # cos θ ≤ 1: no bound below 1, no cos to compute
         return theta
     away = 1.0 if ny * ex - nx * ey >= 0 else -1.0
     return away * math.acos(min(max(cmax, 0.0), 1.0))

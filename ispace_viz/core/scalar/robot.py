@@ -18,6 +18,14 @@ def hypot_c(x: float, y: float) -> float:
     return abs(complex(x, y))
 
 
+def chord_length(dx: float, dy: float) -> float:
+    """√(dx² + dy²) of one integration step's displacement: the path length's increment in every
+    engine (the vectorized stepper writes the same expression on arrays, so the bits agree). A step
+    is millimetres, far from where hypot's scaling matters, and libm's hypot cost ~7% of a compiled
+    rollout (measured with perf, issue 23)."""
+    return math.sqrt(dx * dx + dy * dy)
+
+
 def wrap_scalar(angle: float) -> float:
     """Map an angle to (−π, π] exactly like :func:`ispace_viz.core.control.robot.wrap`.
 
@@ -62,4 +70,4 @@ def arc_step(x: float, y: float, phi: float, cos_phi: float, sin_phi: float, v: 
 
 
 #: The functions the compiled step calls (:mod:`ispace_viz.core.run.compiled`).
-STEP_FUNCTIONS = (hypot_c, wrap_scalar, tricycle_step_scalar, arc_step)
+STEP_FUNCTIONS = (hypot_c, chord_length, wrap_scalar, tricycle_step_scalar, arc_step)
