@@ -203,3 +203,81 @@ def test_compiled_trajectories_are_the_scalar_twins_records():
         for k in ("x", "y", "phi", "clearance"):
             np.testing.assert_allclose(getattr(tr, k), getattr(rt, k), rtol=0, atol=PATH_ATOL, err_msg=k)
         np.testing.assert_array_equal(tr.zone1, rt.zone1)
+
+
+def _one_robot_run(scene, chunks: tuple[int, ...], warm: bool):
+    """A Simulation stepped in chunks (cycling through ``chunks``) to its end, with the compiled
+    one-robot path on (``warm``) or off; (trajectory, path length, min clearance, compiled steps)."""
+    from ispace_viz.core.run.sim import Simulation, max_steps_of
+    from ispace_viz.core.run.steppers import ScalarStepper
+
+    on_compiled = []
+    orig = ScalarStepper._advance_compiled
+
+    def spy(self, n):
+        got = orig(self, n)
+        on_compiled.append(got)
+        return got
+
+    was = compiled._WARM.is_set()
+    (compiled._WARM.set if warm else compiled._WARM.clear)()
+    ScalarStepper._advance_compiled = spy
+    try:
+        sim = Simulation(scene)
+        left, i = max_steps_of(scene), 0
+        while not sim.done and left > 0:
+            left -= max(sim.step(chunks[i % len(chunks)]), 1)
+            i += 1
+        ep = sim.episode
+        return sim.trajectory(), ep.path_length.copy(), ep._stepper.min_clearance(), sum(on_compiled), sim.last
+    finally:
+        ScalarStepper._advance_compiled = orig
+        (compiled._WARM.set if was else compiled._WARM.clear)()
+
+
+@pytest.mark.parametrize("path", STATIC, ids=[p.stem for p in STATIC])
+def test_the_one_robot_run_on_the_compiled_step_is_the_python_twins(path):
+    """Once the compiled rollout is loaded, a one-robot run (the live loop, `run`, a replay) steps on it
+    but its last step of each call: the record, path length, clearance, end and last controls are the
+    Python twin's, bit for bit, stepped in the live loop's chunks or all at once."""
+    from ispace_viz.core.run.record import Trajectory
+
+    assert compiled.preload()
+    scene = load_scene(path).scene
+    want, plen, minc, none, last = _one_robot_run(scene, (3, 4), warm=False)
+    assert none == 0
+    for chunks in ((3, 4), (10**6,)):
+        got, plen2, minc2, used, last2 = _one_robot_run(scene, chunks, warm=True)
+        assert used >= 0.6 * len(want)  # the compiled step took all but the last step of each call
+        assert got.end_reason == want.end_reason and len(got) == len(want)
+        for k in Trajectory.ARRAYS:
+            np.testing.assert_array_equal(getattr(got, k), getattr(want, k), err_msg=k)
+        np.testing.assert_array_equal(plen2, plen)
+        np.testing.assert_array_equal(minc2, minc)
+        assert float(last2.theta[0]) == float(last.theta[0]) and float(last2.sample.d1[0]) == float(last.sample.d1[0])
+
+
+@pytest.mark.parametrize("name", ["cluttered_room", "corridor", "reverse_start"])
+def test_the_one_robot_compiled_path_carries_beta_through_the_fold_hysteresis(name):
+    """Starts whose heading is just past the fold (|φ_ρ − φ| = π/2 + half the refold margin): the robot
+    backs off (β = −1) and holds it while |held| stays within the margin, where a fresh fold would
+    pick β = +1 — so each call's last (Python) step must get the compiled block's β. Stepped in the
+    live loop's chunks, every run is the Python twin's bit for bit."""
+    from ispace_viz.core.run.record import Trajectory
+
+    assert compiled.preload()
+    scene = load_scene(scene_path(name)).scene
+    field = scene.build_field()
+    starts = start_grid(scene, 4, 1, field).starts
+    phi_rho = control_step(scene, field, starts[:, 0], starts[:, 1], starts[:, 2], np.zeros(len(starts))).phi_rho
+    reversed_runs = 0
+    for (x, y, _), pr in zip(starts, phi_rho, strict=True):
+        h = float(pr) + 0.5 * np.pi + 0.5 * scene.controller.refold_margin
+        sc = replace(scene.with_start(x, y, h), sim=replace(scene.sim, duration=4.0))
+        want = _one_robot_run(sc, (3, 4), warm=False)[0]
+        got = _one_robot_run(sc, (3, 4), warm=True)[0]
+        reversed_runs += bool(want.beta[0] < 0)
+        assert len(got) == len(want) and got.end_reason == want.end_reason
+        for k in Trajectory.ARRAYS:
+            np.testing.assert_array_equal(getattr(got, k), getattr(want, k), err_msg=k)
+    assert reversed_runs >= len(starts) // 2  # most of them start backing off

@@ -19,6 +19,7 @@ when any source of the step (:data:`STEP_SOURCES`) changed.
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 from types import ModuleType
 from typing import Any, NamedTuple
@@ -62,6 +63,18 @@ def _module() -> ModuleType:
     return kernels.compiled_module(_import_rollout, STEP_SOURCES)
 
 
+#: Set once this process has called the rollout kernel (:func:`preload`, or a batch): from then on
+#: the one-robot stepper runs on it too (:func:`warm`), never waiting for numba's load or compile.
+_WARM = threading.Event()
+
+
+def warm() -> ModuleType | None:
+    """The compiled rollout module if it has run in this process and the kernels are on, else None."""
+    if _WARM.is_set() and kernels.use_for(1):
+        return _module()
+    return None
+
+
 def preload() -> bool:
     """Load (or on a fresh install compile, ~10 s of CPU) the compiled rollout now, e.g. on a background
     thread at start-up, so that the first sweep or Map does not wait for it. False without numba."""
@@ -74,6 +87,7 @@ def preload() -> bool:
                              n, n, n, n, np.empty(0, np.int8), np.empty(0, np.int64), n, n, n, np.empty((1, 1, 3)),
                              False, np.empty((1, 1, 14)), False)
     clearance(tables, n, n)
+    _WARM.set()
     return True
 
 
@@ -131,6 +145,35 @@ def clearance(tables: StepTables, x: Array, y: Array) -> Array:
     return out
 
 
+def rule_args(rules: EpisodeRules) -> Array:
+    """The run rules as the kernel reads them: (goal x, goal y, tolerance, W, D, t_end)."""
+    return np.array([rules.goal_x, rules.goal_y, rules.tolerance, rules.width, rules.depth, rules.t_end])
+
+
+def advance_one(mod: ModuleType, ep: Episode, tables: StepTables, n_steps: int, beta: float,
+                minc: Array) -> tuple[int, Array, float]:
+    """Up to ``n_steps`` steps of a one-robot episode on the compiled rollout (in this thread, the GIL
+    released): the episode's end code, steps, end time and path length are updated in place, its
+    pose and β are returned with the rows. Returns (steps taken, rows (taken, 14), β after).
+
+    The rows are the scalar twin's (:class:`~ispace_viz.core.run.steppers.ScalarStepper`), bit for bit
+    (tests/core/test_compiled.py); ``minc`` (1,) takes the smallest d₁ of every state controlled.
+    """
+    rules: EpisodeRules = ep.rules
+    x, y, phi = (np.array([float(v)]) for v in ep.final[0])
+    b = np.array([float(beta)])
+    rows = np.empty((n_steps, 1, 14))
+    taken = mod.rollout_kernel(0, 1, int(n_steps), float(ep._t0), int(ep._k), int(ep.steps_taken), float(rules.dt),
+                               int(ep.substeps), rule_args(rules), *tables.field_args(), tables.saddles, tables.ctl,
+                               x, y, phi, b, ep.end_code, ep.steps, ep.end_time, ep.path_length, minc,
+                               _NO_PATHS, False, rows, True)
+    ep.final[0, 0], ep.final[0, 1], ep.final[0, 2] = x[0], y[0], phi[0]
+    return int(taken), rows[:taken, 0], float(b[0])
+
+
+_NO_PATHS = np.empty((1, 1, 3))
+
+
 class CompiledStepper:
     """N robots on the compiled step: the engine's rules, record and time grid, in one kernel per stretch
     of steps between progress calls (see the module docstring)."""
@@ -163,7 +206,7 @@ class CompiledStepper:
         ep = self.ep
         tables: StepTables = ep.controller.compiled
         rules: EpisodeRules = ep.rules
-        rule_args = np.array([rules.goal_x, rules.goal_y, rules.tolerance, rules.width, rules.depth, rules.t_end])
+        rules_arr = rule_args(rules)
         nsub = int(ep.substeps)
         mod = _module()
         paths = self._paths if self._paths is not None else np.empty((1, 1, 3))
@@ -176,7 +219,7 @@ class CompiledStepper:
             n = ep.n
             rows = np.empty((chunk, n, 14) if keep_rows else (1, 1, 14))
             stride = min(parallel.workers(), n) if n >= SPLIT_ROBOTS else 1
-            args = (chunk, float(ep._t0), int(ep._k), int(ep.steps_taken), float(rules.dt), nsub, rule_args,
+            args = (chunk, float(ep._t0), int(ep._k), int(ep.steps_taken), float(rules.dt), nsub, rules_arr,
                     *tables.field_args(), tables.saddles, tables.ctl, self._x, self._y, self._phi, self._beta,
                     ep.end_code, ep.steps, ep.end_time, ep.path_length, self._minc, paths, self._paths is not None,
                     rows, keep_rows)
@@ -189,6 +232,7 @@ class CompiledStepper:
             ep.steps_taken += ran
             ep.robot_steps += int(sum(parts))
             taken += ran
+            _WARM.set()
         ep.final[:] = self.pose()
         ep.final_beta[:] = self._beta
         return taken

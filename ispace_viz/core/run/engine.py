@@ -17,7 +17,8 @@ may carry a scalar twin, ``controller.scalar(t, x, y, phi, beta) -> ScalarStep``
 a one-robot episode then runs on Python floats (~15× numpy's speed at N = 1), same rules; and a
 compiled twin, ``controller.compiled`` (:class:`~ispace_viz.core.run.compiled.StepTables`): a
 many-robot episode that keeps outcomes or paths then runs that same step compiled
-(:mod:`ispace_viz.core.run.compiled`), same rules.
+(:mod:`ispace_viz.core.run.compiled`), same rules, and so does a one-robot episode once the compiled
+rollout has run in the process (all but the last step of each call; the same rows bit for bit).
 """
 
 from __future__ import annotations
@@ -54,8 +55,9 @@ class Episode:
 
     The state that belongs to every episode (end codes, times, final poses, the time grid, the
     scene and its rules) lives here; how the robots are stepped and recorded is a *stepper*
-    (:mod:`ispace_viz.core.run.steppers`): one robot with a scalar twin runs on Python floats, any
-    other episode on arrays. Both take the same integration substeps and apply the same rules.
+    (:mod:`ispace_viz.core.run.steppers`): one robot with a scalar twin runs on Python floats (or its
+    compiled twin, the same bits), any other episode on arrays. Both take the same integration
+    substeps and apply the same rules.
 
     Args:
         scene: robot, goal, room and time grid (the scene's own start pose is not used).

@@ -94,12 +94,23 @@ class RowRecorder:
         if len(pending) >= self.BLOCK:
             self._flush()
 
+    def append_block(self, block: Array) -> None:
+        """Append the rows of an (m, 14) float block (the compiled rollout's, columns in the order of
+        ``Trajectory.ARRAYS``): they wait as rows too (a few rows a call from the live loop)."""
+        pending = self._pending
+        pending.extend(block.tolist())
+        if len(pending) >= self.BLOCK:
+            self._flush()
+
     def _flush(self) -> None:
         pending = self._pending
         if not pending:
             return
-        n, m = self.n, len(pending)
-        block = np.array(pending, dtype=float).reshape(m, len(self._order))
+        self._write(np.array(pending, dtype=float).reshape(len(pending), len(self._order)))
+        pending.clear()
+
+    def _write(self, block: Array) -> None:
+        n, m = self.n, len(block)
         cap = len(self._order[0])
         if n + m > cap:
             new = max(n + m, 2 * cap)
@@ -111,7 +122,6 @@ class RowRecorder:
         for j, arr in enumerate(self._order):
             arr[n:n + m] = block[:, j]
         self.n = n + m
-        pending.clear()
 
     def view(self) -> dict[str, Array]:
         self._flush()

@@ -110,8 +110,9 @@ class Simulation:
     """A live single-robot run: owns scene, field and state, steps at fixed dt.
 
     A parameter change calls :meth:`set_scene`; the robot continues from where it is unless
-    ``restart`` is set. Steps run on the engine's scalar path (the sliding law's scalar twin), or
-    on its vector path for a controller without one (walkers: ``controllers`` gives it).
+    ``restart`` is set. Steps run on the engine's scalar path (the sliding law's scalar twin, on
+    its compiled form once that is loaded), or on its vector path for a controller without one
+    (walkers: ``controllers`` gives it).
     """
 
     def __init__(self, scene: Scene, field: NavigationField | None = None,

@@ -1,10 +1,12 @@
 """How an :class:`~ispace_viz.core.run.engine.Episode` steps its robots: one interface, three steppers.
 
 :class:`ScalarStepper` runs one robot whose controller has a scalar twin on Python floats (~15×
-numpy's speed at N = 1); :class:`VectorStepper` runs any number of robots on arrays, keeping only
-the running ones (the reference); :class:`ispace_viz.core.run.compiled.CompiledStepper` runs many
-robots on the scalar twin's step compiled. Both take ``ep.substeps`` integration steps per step of dt (docs/maths.md,
-"Discrete time"), record one row per dt, count every integration step's clearance and path
+numpy's speed at N = 1), and once the compiled rollout has run in the process, all but the last
+step of each call on it (the same rows bit for bit; ~1 µs a step and ~10 µs a call instead of
+~30 µs a step); :class:`VectorStepper` runs any number of robots on arrays, keeping only the
+running ones (the reference); :class:`ispace_viz.core.run.compiled.CompiledStepper` runs many
+robots on the scalar twin's step compiled. All take ``ep.substeps`` integration steps per step of
+dt (docs/maths.md, "Discrete time"), record one row per dt, count every integration step's clearance and path
 length, and end robots by the same rules. The episode owns the shared state (end codes, times,
 final poses, the time grid); a stepper owns its record and the running state.
 """
@@ -18,6 +20,7 @@ import numpy as np
 
 from ispace_viz.core.control.robot import tricycle_step
 from ispace_viz.core.rules import NO_ZONE_CLEARANCE, RUNNING, end_code, recorded_clearance
+from ispace_viz.core.run import compiled
 from ispace_viz.core.run.controls import Controls, controls_of, zone_data
 from ispace_viz.core.run.record import ColumnRecorder, LiveRecord, RowRecorder, Trajectory, final_row
 from ispace_viz.core.scalar.robot import chord_length
@@ -31,7 +34,8 @@ Array = np.ndarray
 
 
 class ScalarStepper:
-    """One robot on its controller's scalar twin (``controller.scalar``): rows on Python floats."""
+    """One robot on its controller's scalar twin (``controller.scalar``): rows on Python floats, or
+    (:meth:`_advance_compiled`) the same rows from the twin's compiled step."""
 
     def __init__(self, ep: Episode) -> None:
         self.ep = ep
@@ -59,6 +63,46 @@ class ScalarStepper:
         ep = self.ep
         if ep.end_code.item() != RUNNING:
             return 0
+        done = self._advance_compiled(n_steps - 1) if n_steps > 1 else 0
+        return done + self._advance_python(n_steps - done)
+
+    def _advance_compiled(self, n_steps: int) -> int:
+        """The first ``n_steps`` steps on the compiled rollout, when this process has it loaded
+        (:func:`~ispace_viz.core.run.compiled.warm`; never waiting for numba), the controller has its
+        tables and no cancel or progress is asked for: the same rows bit for bit, ~30× less time a
+        step. The last step of each call stays in Python (:meth:`_advance_python`), so :meth:`last`
+        holds its controls as always; a run that ends inside the block is taken back and run again to
+        the step before its end (once a run), and Python takes the step that ends it. Returns the
+        steps taken (0: none, Python steps them)."""
+        ep = self.ep
+        if ep.cancel is not None or ep.progress is not None:
+            return 0
+        mod = compiled.warm()
+        tables = getattr(ep.controller, "compiled", None) if mod is not None else None
+        if tables is None:
+            return 0
+        before = (ep.steps.item(), ep.end_time.item(), ep.path_length.item(), *ep.final[0].tolist())
+        beta0 = ep.final_beta.item()
+        minc = np.array([math.inf])
+        taken, rows, beta = compiled.advance_one(mod, ep, tables, n_steps, beta0, minc)
+        if ep.end_code.item() != RUNNING:  # it ended at its last step: to the step before, Python takes the last
+            ep.end_code[0] = RUNNING
+            ep.steps[0], ep.end_time[0], ep.path_length[0], ep.final[0, 0], ep.final[0, 1], ep.final[0, 2] = before
+            if taken <= 1:
+                return 0
+            minc[0] = math.inf
+            taken, rows, beta = compiled.advance_one(mod, ep, tables, taken - 1, beta0, minc)
+        self._rec.append_block(rows)
+        ep.final_beta[0] = beta
+        ep._k += taken
+        ep.steps_taken += taken
+        ep.robot_steps += taken
+        if minc[0] < self._inner_min:
+            self._inner_min = float(minc[0])
+        return taken
+
+    def _advance_python(self, n_steps: int) -> int:
+        ep = self.ep
         rules = ep.rules
         dt, L = rules.dt, ep.scene.robot.wheelbase
         control, append = ep.controller.scalar, self._rec.append_row
