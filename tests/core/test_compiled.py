@@ -236,17 +236,19 @@ def _one_robot_run(scene, chunks: tuple[int, ...], warm: bool):
 
 
 @pytest.mark.parametrize("path", STATIC, ids=[p.stem for p in STATIC])
-def test_the_one_robot_run_on_the_compiled_step_is_the_python_twins(path):
+def test_the_one_robot_run_on_the_compiled_step_is_the_python_twins(path, monkeypatch):
     """Once the compiled rollout is loaded, a one-robot run (the live loop, `run`, a replay) steps on it
     but its last step of each call: the record, path length, clearance, end and last controls are the
     Python twin's, bit for bit, stepped in the live loop's chunks or all at once."""
+    from ispace_viz.core.run import steppers
     from ispace_viz.core.run.record import Trajectory
 
     assert compiled.preload()
     scene = load_scene(path).scene
     want, plen, minc, none, last = _one_robot_run(scene, (3, 4), warm=False)
     assert none == 0
-    for chunks in ((3, 4), (10**6,)):
+    for chunks, block in (((3, 4), steppers.COMPILED_BLOCK), ((10**9,), steppers.COMPILED_BLOCK), ((10**9,), 97)):
+        monkeypatch.setattr(steppers, "COMPILED_BLOCK", block)  # "to the end" in one call, in blocks of 97 steps
         got, plen2, minc2, used, last2 = _one_robot_run(scene, chunks, warm=True)
         assert used >= 0.6 * len(want)  # the compiled step took all but the last step of each call
         assert got.end_reason == want.end_reason and len(got) == len(want)

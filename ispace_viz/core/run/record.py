@@ -96,8 +96,13 @@ class RowRecorder:
 
     def append_block(self, block: Array) -> None:
         """Append the rows of an (m, 14) float block (the compiled rollout's, columns in the order of
-        ``Trajectory.ARRAYS``): they wait as rows too (a few rows a call from the live loop)."""
+        ``Trajectory.ARRAYS``): a few rows (the live loop's calls) wait as rows too, a long stretch
+        goes into the columns at once."""
         pending = self._pending
+        if len(block) >= self.BLOCK:  # a long stretch: straight into the columns
+            self._flush()
+            self._write(np.asarray(block, dtype=float))
+            return
         pending.extend(block.tolist())
         if len(pending) >= self.BLOCK:
             self._flush()

@@ -32,6 +32,9 @@ Episode = Any
 
 Array = np.ndarray
 
+#: Steps of one compiled call of a one-robot episode at most (its rows buffer: 4096 × 14 floats).
+COMPILED_BLOCK = 4096
+
 
 class ScalarStepper:
     """One robot on its controller's scalar twin (``controller.scalar``): rows on Python floats, or
@@ -81,6 +84,22 @@ class ScalarStepper:
         tables = getattr(ep.controller, "compiled", None) if mod is not None else None
         if tables is None:
             return 0
+        # in blocks of at most COMPILED_BLOCK steps, and never more than the run has left (a
+        # `step(10**9)` asks for "to the end"): the rows buffer stays small
+        left = min(n_steps, max(ep.rules.max_steps - ep.steps_taken, 1))
+        total = 0
+        while left > 0:
+            m = min(left, COMPILED_BLOCK)
+            taken = self._compiled_block(mod, tables, m)
+            total += taken
+            if taken < m:  # the run ends at its next step (or could not start here): Python takes it
+                break
+            left -= m
+        return total
+
+    def _compiled_block(self, mod, tables, n_steps: int) -> int:
+        """One call of the compiled rollout for up to ``n_steps`` steps; see :meth:`_advance_compiled`."""
+        ep = self.ep
         before = (ep.steps.item(), ep.end_time.item(), ep.path_length.item(), *ep.final[0].tolist())
         beta0 = ep.final_beta.item()
         minc = np.array([math.inf])
