@@ -214,8 +214,8 @@ def _one_robot_run(scene, chunks: tuple[int, ...], warm: bool):
     on_compiled = []
     orig = ScalarStepper._advance_compiled
 
-    def spy(self, n):
-        got = orig(self, n)
+    def spy(self, mod, tables, n):
+        got = orig(self, mod, tables, n)
         on_compiled.append(got)
         return got
 
@@ -225,11 +225,15 @@ def _one_robot_run(scene, chunks: tuple[int, ...], warm: bool):
     try:
         sim = Simulation(scene)
         left, i = max_steps_of(scene), 0
+        lasts = []  # the last step's controls after every call (Simulation.last, what the pose push reads)
         while not sim.done and left > 0:
             left -= max(sim.step(chunks[i % len(chunks)]), 1)
             i += 1
+            c = sim.last
+            lasts.append((float(c.theta[0]), float(c.v[0]), float(c.sigma[0]), float(c.beta[0]), float(c.phi_rho[0]),
+                          float(c.S[0]), float(c.sample.d1[0]), float(c.sample.rho[0, 0]), float(c.sample.jac[0, 1, 0])))
         ep = sim.episode
-        return sim.trajectory(), ep.path_length.copy(), ep._stepper.min_clearance(), sum(on_compiled), sim.last
+        return sim.trajectory(), ep.path_length.copy(), ep._stepper.min_clearance(), sum(on_compiled), lasts
     finally:
         ScalarStepper._advance_compiled = orig
         (compiled._WARM.set if was else compiled._WARM.clear)()
@@ -237,9 +241,10 @@ def _one_robot_run(scene, chunks: tuple[int, ...], warm: bool):
 
 @pytest.mark.parametrize("path", STATIC, ids=[p.stem for p in STATIC])
 def test_the_one_robot_run_on_the_compiled_step_is_the_python_twins(path, monkeypatch):
-    """Once the compiled rollout is loaded, a one-robot run (the live loop, `run`, a replay) steps on it
-    but its last step of each call: the record, path length, clearance, end and last controls are the
-    Python twin's, bit for bit, stepped in the live loop's chunks or all at once."""
+    """Once the compiled rollout is loaded, a one-robot run (the live loop, `run`, a replay) steps on it:
+    the record, path length, clearance, end and last controls (computed when asked, from the last
+    step's starting state) are the Python twin's, bit for bit, stepped in the live loop's chunks, one
+    step at a time, all at once, and all at once in blocks of 97 steps."""
     from ispace_viz.core.run import steppers
     from ispace_viz.core.run.record import Trajectory
 
@@ -247,16 +252,20 @@ def test_the_one_robot_run_on_the_compiled_step_is_the_python_twins(path, monkey
     scene = load_scene(path).scene
     want, plen, minc, none, last = _one_robot_run(scene, (3, 4), warm=False)
     assert none == 0
-    for chunks, block in (((3, 4), steppers.COMPILED_BLOCK), ((10**9,), steppers.COMPILED_BLOCK), ((10**9,), 97)):
+    for chunks, block in (((3, 4), steppers.COMPILED_BLOCK), ((1,), steppers.COMPILED_BLOCK),
+                          ((10**9,), steppers.COMPILED_BLOCK), ((10**9,), 97)):
         monkeypatch.setattr(steppers, "COMPILED_BLOCK", block)  # "to the end" in one call, in blocks of 97 steps
         got, plen2, minc2, used, last2 = _one_robot_run(scene, chunks, warm=True)
-        assert used >= 0.6 * len(want)  # the compiled step took all but the last step of each call
+        assert used >= len(want) - 1  # the compiled step took every step (the final row is not a step)
         assert got.end_reason == want.end_reason and len(got) == len(want)
         for k in Trajectory.ARRAYS:
             np.testing.assert_array_equal(getattr(got, k), getattr(want, k), err_msg=k)
         np.testing.assert_array_equal(plen2, plen)
         np.testing.assert_array_equal(minc2, minc)
-        assert float(last2.theta[0]) == float(last.theta[0]) and float(last2.sample.d1[0]) == float(last.sample.d1[0])
+        if chunks == (3, 4):
+            assert last2 == last  # the last step's controls after every call, bit for bit
+        else:
+            assert last2[-1] == last[-1]
 
 
 @pytest.mark.parametrize("name", ["cluttered_room", "corridor", "reverse_start"])
@@ -276,8 +285,9 @@ def test_the_one_robot_compiled_path_carries_beta_through_the_fold_hysteresis(na
     for (x, y, _), pr in zip(starts, phi_rho, strict=True):
         h = float(pr) + 0.5 * np.pi + 0.5 * scene.controller.refold_margin
         sc = replace(scene.with_start(x, y, h), sim=replace(scene.sim, duration=4.0))
-        want = _one_robot_run(sc, (3, 4), warm=False)[0]
-        got = _one_robot_run(sc, (3, 4), warm=True)[0]
+        want, *_, want_last = _one_robot_run(sc, (1, 3, 4), warm=False)
+        got, *_, got_last = _one_robot_run(sc, (1, 3, 4), warm=True)
+        assert got_last == want_last
         reversed_runs += bool(want.beta[0] < 0)
         assert len(got) == len(want) and got.end_reason == want.end_reason
         for k in Trajectory.ARRAYS:

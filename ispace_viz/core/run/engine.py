@@ -18,7 +18,7 @@ a one-robot episode then runs on Python floats (~15× numpy's speed at N = 1), s
 compiled twin, ``controller.compiled`` (:class:`~ispace_viz.core.run.compiled.StepTables`): a
 many-robot episode that keeps outcomes or paths then runs that same step compiled
 (:mod:`ispace_viz.core.run.compiled`), same rules, and so does a one-robot episode once the compiled
-rollout has run in the process (all but the last step of each call; the same rows bit for bit).
+rollout has run in the process (the same rows, and last controls, bit for bit).
 """
 
 from __future__ import annotations

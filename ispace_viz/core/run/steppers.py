@@ -1,11 +1,11 @@
 """How an :class:`~ispace_viz.core.run.engine.Episode` steps its robots: one interface, three steppers.
 
 :class:`ScalarStepper` runs one robot whose controller has a scalar twin on Python floats (~15×
-numpy's speed at N = 1), and once the compiled rollout has run in the process, all but the last
-step of each call on it (the same rows bit for bit; ~1 µs a step and ~10 µs a call instead of
-~30 µs a step); :class:`VectorStepper` runs any number of robots on arrays, keeping only the
-running ones (the reference); :class:`ispace_viz.core.run.compiled.CompiledStepper` runs many
-robots on the scalar twin's step compiled. All take ``ep.substeps`` integration steps per step of
+numpy's speed at N = 1), and once the compiled rollout has run in the process, on that (the same
+rows bit for bit; ~1 µs a step and a few µs a call instead of ~20–30 µs a step);
+:class:`VectorStepper` runs any number of robots on arrays, keeping only the running ones (the
+reference); :class:`ispace_viz.core.run.compiled.CompiledStepper` runs many robots on the scalar
+twin's step compiled. All take ``ep.substeps`` integration steps per step of
 dt (docs/maths.md, "Discrete time"), record one row per dt, count every integration step's clearance and path
 length, and end robots by the same rules. The episode owns the shared state (end codes, times,
 final poses, the time grid); a stepper owns its record and the running state.
@@ -36,6 +36,20 @@ Array = np.ndarray
 COMPILED_BLOCK = 4096
 
 
+class _Deferred:
+    """The controls of a step taken compiled, computed when asked: its controller's twin at the state
+    the step started from (the same function and inputs as the Python step: the same values)."""
+
+    __slots__ = ("controller", "state")
+
+    def __init__(self, controller: Any, t: float, x: float, y: float, phi: float, beta: float) -> None:
+        self.controller = controller
+        self.state = (t, x, y, phi, beta)
+
+    def controls(self) -> ScalarStep:
+        return self.controller.scalar(*self.state)
+
+
 class ScalarStepper:
     """One robot on its controller's scalar twin (``controller.scalar``): rows on Python floats, or
     (:meth:`_advance_compiled`) the same rows from the twin's compiled step."""
@@ -58,6 +72,8 @@ class ScalarStepper:
     def last(self) -> Controls | None:
         if self._last is None:
             return None
+        if isinstance(self._last, _Deferred):
+            self._last = self._last.controls()
         if not isinstance(self._last, Controls):
             self._last = controls_of(self._last)
         return self._last
@@ -66,51 +82,70 @@ class ScalarStepper:
         ep = self.ep
         if ep.end_code.item() != RUNNING:
             return 0
-        done = self._advance_compiled(n_steps - 1) if n_steps > 1 else 0
-        return done + self._advance_python(n_steps - done)
+        on = self._compiled_on()
+        if on is None:
+            return self._advance_python(n_steps)
+        return self._advance_compiled(*on, n_steps)
 
-    def _advance_compiled(self, n_steps: int) -> int:
-        """The first ``n_steps`` steps on the compiled rollout, when this process has it loaded
+    def _compiled_on(self) -> tuple | None:
+        """(module, tables) when this episode steps on the compiled rollout: the process has it loaded
         (:func:`~ispace_viz.core.run.compiled.warm`; never waiting for numba), the controller has its
-        tables and no cancel or progress is asked for: the same rows bit for bit, ~30× less time a
-        step. The last step of each call stays in Python (:meth:`_advance_python`), so :meth:`last`
-        holds its controls as always; a run that ends inside the block is taken back and run again to
-        the step before its end (once a run), and Python takes the step that ends it. Returns the
-        steps taken (0: none, Python steps them)."""
+        tables and no cancel or progress is asked for; else None (the Python twin steps it)."""
         ep = self.ep
         if ep.cancel is not None or ep.progress is not None:
-            return 0
+            return None
         mod = compiled.warm()
         tables = getattr(ep.controller, "compiled", None) if mod is not None else None
-        if tables is None:
-            return 0
-        # in blocks of at most COMPILED_BLOCK steps, and never more than the run has left (a
-        # `step(10**9)` asks for "to the end"): the rows buffer stays small
-        left = min(n_steps, max(ep.rules.max_steps - ep.steps_taken, 1))
+        return None if tables is None else (mod, tables)
+
+    def _advance_compiled(self, mod, tables, n_steps: int) -> int:
+        """``n_steps`` steps on the compiled rollout: the Python twin's rows, path length, clearance
+        and end bit for bit, ~1 µs a step and a few µs a call instead of ~30 µs a step.
+
+        All but the last step run in blocks of at most COMPILED_BLOCK steps, never past the run's
+        last step (a ``step(10**9)`` asks for "to the end"; a block in which the run ends is run
+        again to the step before its end, once a run); the last step is a call of its own, so its
+        starting state is known and :meth:`last` computes its controls (with the twin, the same
+        values) only when asked. Past the run's step limit without an end, Python goes on.
+        """
+        ep = self.ep
+        left = min(n_steps - 1, max(ep.rules.max_steps - ep.steps_taken - 1, 0))
         total = 0
         while left > 0:
             m = min(left, COMPILED_BLOCK)
-            taken = self._compiled_block(mod, tables, m)
+            taken = self._compiled_block(mod, tables, m, may_end=False)
             total += taken
-            if taken < m:  # the run ends at its next step (or could not start here): Python takes it
+            if taken < m:  # the run ends at its next step: the last call takes it
                 break
             left -= m
+        t = ep._t0 + ep._k * ep.rules.dt
+        x, y, phi = ep.final[0].tolist()
+        beta = ep.final_beta.item()
+        if self._compiled_block(mod, tables, 1, may_end=True):
+            total += 1
+            self._last = _Deferred(ep.controller, t, x, y, phi, beta)
+        if total < n_steps and ep.end_code.item() == RUNNING:  # past the step limit, not ended: Python goes on
+            total += self._advance_python(n_steps - total)
         return total
 
-    def _compiled_block(self, mod, tables, n_steps: int) -> int:
-        """One call of the compiled rollout for up to ``n_steps`` steps; see :meth:`_advance_compiled`."""
+    def _compiled_block(self, mod, tables, n_steps: int, may_end: bool) -> int:
+        """One call of the compiled rollout for up to ``n_steps`` steps (see :meth:`_advance_compiled`);
+        unless ``may_end``, a run that ends in it is taken back to the step before its end."""
         ep = self.ep
-        before = (ep.steps.item(), ep.end_time.item(), ep.path_length.item(), *ep.final[0].tolist())
+        if not may_end:
+            before = (ep.steps.item(), ep.end_time.item(), ep.path_length.item(), *ep.final[0].tolist())
         beta0 = ep.final_beta.item()
         minc = np.array([math.inf])
         taken, rows, beta = compiled.advance_one(mod, ep, tables, n_steps, beta0, minc)
-        if ep.end_code.item() != RUNNING:  # it ended at its last step: to the step before, Python takes the last
+        if not may_end and ep.end_code.item() != RUNNING:
             ep.end_code[0] = RUNNING
             ep.steps[0], ep.end_time[0], ep.path_length[0], ep.final[0, 0], ep.final[0, 1], ep.final[0, 2] = before
             if taken <= 1:
                 return 0
             minc[0] = math.inf
             taken, rows, beta = compiled.advance_one(mod, ep, tables, taken - 1, beta0, minc)
+        if not taken:
+            return 0
         self._rec.append_block(rows)
         ep.final_beta[0] = beta
         ep._k += taken
