@@ -12,6 +12,7 @@ from benchmarks.loop_baseline import loop_field, loop_zone_fields
 from benchmarks.scenes import shipped, three_zone_scene
 from ispace_viz.core.backend import kernels, parallel
 from ispace_viz.core.control.robot import tricycle_step
+from ispace_viz.core.run import compiled
 from ispace_viz.core.run.batch import rollout, start_grid
 from ispace_viz.core.run.sim import Simulation, control_step
 
@@ -141,26 +142,50 @@ def _single_stepper(scene):
     return step
 
 
+def _python_twin_stepper(scene, number: int):
+    """``number`` steps of Simulation.step(1) on the Python twin (the compiled rollout switched off
+    for them, as in a process that has not loaded it)."""
+    step = _single_stepper(scene)
+
+    def steps() -> None:
+        with kernels.numpy_only():
+            for _ in range(number):
+                step()
+
+    return steps
+
+
 def row_step(quick: bool) -> Row:
-    """One controller + kinematics step with 3 zones: ours vs IR-SIM's acker env.step()."""
+    """One controller + kinematics step with 3 zones: ours vs IR-SIM's acker env.step().
+
+    Ours is ``Simulation.step(1)`` as the server and any process that has run a batch take it: on
+    the compiled rollout (loaded first); the Python twin's step, what a fresh process takes until
+    then, is timed in the same rounds and given in the detail."""
     scene = three_zone_scene()
-    row = Row("one controller + kinematics step, 3 zones", "Simulation.step (scalar fast path)",
+    row = Row("one controller + kinematics step, 3 zones", "Simulation.step (compiled one-robot step)",
               "IR-SIM acker env.step(), 3 obstacles, display off", "≤ 1/5 of its time")
     reps, number = (3, 100) if quick else (9, 500)
+    compiled.preload()
     reason = irsim_peer.available()
     if reason:
         row.ours_stat = measure(_single_stepper(scene), repeats=reps, number=number)
         return not_available(row, reason)
     _, step = irsim_peer.step_env()
-    st = measure_interleaved({"ours": _single_stepper(scene), "irsim": step}, repeats=reps, number=number, warmup=5)
+    st = measure_interleaved({"ours": _single_stepper(scene), "twin": _python_twin_stepper(scene, number),
+                              "irsim": step}, repeats=reps, number={"ours": number, "twin": 1, "irsim": number},
+                             warmup=5)
     row.ours_stat, row.baseline_stat = st["ours"], st["irsim"]
+    twin = _scaled(st["twin"], 1.0 / number)
     row.met = bool(row.ratio >= 5)
-    row.detail = f"ours {1 / row.ours_stat.median:,.0f} steps/s, IR-SIM {1 / row.baseline_stat.median:,.0f} steps/s"
+    row.detail = (f"ours {1 / row.ours_stat.median:,.0f} steps/s, IR-SIM {1 / row.baseline_stat.median:,.0f} steps/s; "
+                  f"the Python twin (a process without the compiled rollout loaded) {1 / twin.median:,.0f} steps/s, "
+                  f"{row.baseline_stat.median / twin.median:.1f}× IR-SIM")
+    row.extra = {"python_twin_s": twin.median}
     return row
 
 
 def row_fast_path(quick: bool) -> Row:
-    """The single robot's step: scalar fast path vs the vectorized kernel called with N = 1."""
+    """The single robot's step: the scalar fast path (the Python twin) vs the vectorized kernel called with N = 1."""
     scene = shipped("cluttered_room")
     field = scene.build_field()
     row = Row("single-robot step, 6 zones: fast path vs kernel", "Simulation.step (scalar fast path)",
@@ -176,8 +201,9 @@ def row_fast_path(quick: bool) -> Row:
         state["x"], state["y"], state["phi"] = tricycle_step(state["x"], state["y"], state["phi"], res.v, res.theta,
                                                              r.wheelbase, scene.sim.dt)
 
-    st = measure_interleaved({"ours": _single_stepper(scene), "kernel": kernel_step}, repeats=reps, number=number)
-    row.ours_stat, row.baseline_stat = st["ours"], st["kernel"]
+    st = measure_interleaved({"ours": _python_twin_stepper(scene, number), "kernel": kernel_step}, repeats=reps,
+                             number={"ours": 1, "kernel": number})
+    row.ours_stat, row.baseline_stat = _scaled(st["ours"], 1.0 / number), st["kernel"]
     row.detail = (f"fast path {1 / row.ours_stat.median:,.0f} steps/s, kernel {1 / row.baseline_stat.median:,.0f} "
                   "steps/s")
     return row
