@@ -229,7 +229,9 @@ def _one_robot_run(scene, chunks: tuple[int, ...], warm: bool):
         while not sim.done and left > 0:
             left -= max(sim.step(chunks[i % len(chunks)]), 1)
             i += 1
-            c = sim.last
+            steer, c = sim.last_steering, sim.last  # the cheap read first: it must not need the controls
+            assert steer[0] == float(c.theta[0]) and (steer[1] < 0) == (c.sample.d1[0] < 0)
+            assert steer[1] == float(c.sample.d1[0]) or not np.isfinite(c.sample.d1[0])
             lasts.append((float(c.theta[0]), float(c.v[0]), float(c.sigma[0]), float(c.beta[0]), float(c.phi_rho[0]),
                           float(c.S[0]), float(c.sample.d1[0]), float(c.sample.rho[0, 0]), float(c.sample.jac[0, 1, 0])))
         ep = sim.episode

@@ -262,8 +262,8 @@ class ComparePanel:
                 return
             poses = {}
             for tag, sim in self.sims.items():
-                last = sim.last
-                theta = float(last.theta[0]) if last is not None else 0.0
+                steer = sim.last_steering
+                theta = steer[0] if steer is not None else 0.0
                 poses[tag] = (float(sim.x[0]), float(sim.y[0]), float(sim.phi[0]), theta)
                 crowd = getattr(sim.controller, "crowd", None)
                 if crowd is not None and tag in self._walkers:

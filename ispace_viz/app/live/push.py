@@ -44,9 +44,9 @@ class Pusher:
         with st.lock:
             sim = st.sim
             live = LiveCopy.of(sim)
-            last = sim.last
-            theta = float(last.theta[0]) if last is not None else 0.0
-            inside = bool(last is not None and last.sample.d1[0] < 0)
+            steer = sim.last_steering  # (θ, d₁) of the last step
+            theta = steer[0] if steer is not None else 0.0
+            inside = bool(steer is not None and steer[1] < 0)
             if trail:
                 record = sim.live_record()  # O(1): views of the written rows; copied below, outside
             if full:

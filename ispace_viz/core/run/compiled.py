@@ -199,6 +199,9 @@ class CompiledStepper:
     def betas(self) -> Array:
         return self._beta.copy()
 
+    def last_steering(self) -> None:
+        return None  # as last(): kept for one-robot episodes
+
     def last(self) -> None:
         return None  # kept for one-robot episodes, which run on the scalar stepper
 

@@ -142,6 +142,14 @@ class Episode:
             raise AttributeError("last is kept for one-robot episodes only")
         return self._stepper.last()
 
+    @property
+    def last_steering(self) -> tuple[float, float] | None:
+        """(θ, d₁) of the latest step of a one-robot episode (None before the first): what the live
+        view draws (the front wheel, the alarm colour), read without building the step's controls."""
+        if self.n != 1:
+            raise AttributeError("last_steering is kept for one-robot episodes only")
+        return self._stepper.last_steering()
+
     # ---- stepping ---------------------------------------------------------------------------
     def _tick(self) -> None:
         """Cancel check and progress call before a step (every ``progress_every`` steps)."""

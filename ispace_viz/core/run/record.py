@@ -107,6 +107,12 @@ class RowRecorder:
         if len(pending) >= self.BLOCK:
             self._flush()
 
+    def last_row(self) -> tuple | list:
+        """The last row appended (Trajectory.ARRAYS order); at least one row must be there."""
+        if self._pending:
+            return self._pending[-1]
+        return tuple(a[self.n - 1] for a in self._order)
+
     def _flush(self) -> None:
         pending = self._pending
         if not pending:

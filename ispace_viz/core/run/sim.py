@@ -189,6 +189,11 @@ class Simulation:
         return self.episode.last
 
     @property
+    def last_steering(self) -> tuple[float, float] | None:
+        """(θ, d₁) of the latest step (None before the first): ``last``'s θ and d₁, cheaper."""
+        return self.episode.last_steering
+
+    @property
     def end_reason(self) -> str:
         return self.episode.end_reason(0)
 

@@ -78,6 +78,20 @@ class ScalarStepper:
             self._last = controls_of(self._last)
         return self._last
 
+    def last_steering(self) -> tuple[float, float] | None:
+        """(θ, d₁) of the last step: a compiled step's from its recorded row (its θ and clearance
+        columns hold the same values; d₁ beyond every zone is recorded as NO_ZONE_CLEARANCE, also
+        ≥ 0), without computing its controls (the pose push reads this 30 times a second)."""
+        last = self._last
+        if last is None:
+            return None
+        if isinstance(last, _Deferred):
+            row = self._rec.last_row()
+            return float(row[4]), float(row[10])
+        if isinstance(last, Controls):
+            return float(last.theta[0]), float(last.sample.d1[0])
+        return float(last.theta), float(last.sample.d1)
+
     def advance(self, n_steps: int) -> int:
         ep = self.ep
         if ep.end_code.item() != RUNNING:
@@ -280,6 +294,10 @@ class VectorStepper:
 
     def last(self) -> Controls | None:
         return self._last_vec
+
+    def last_steering(self) -> tuple[float, float] | None:
+        c = self._last_vec
+        return None if c is None else (float(c.theta[0]), float(c.sample.d1[0]))
 
     def advance(self, n_steps: int) -> int:
         ep = self.ep
