@@ -22,7 +22,7 @@ import pytest
 
 from ispace_viz.app.serve.classroom import full_message
 from ispace_viz.app.serve.factory import build_classroom
-from ispace_viz.app.support.jobs import LIVE_TICKER
+from ispace_viz.app.support.loops import LIVE_TICKER
 from tests.conftest import ROOT, scene_path
 from tests.support.ws_client import ARROWS_NODE, ROBOT_NODE, RawClient
 
@@ -33,7 +33,7 @@ pytestmark = pytest.mark.slow
 SESSION_THREADS = ("ispace",)
 #: ...except the process-wide ones, made once on first use and shared by every session: the pool of
 #: core.parallel (a fixed number of threads; the active-thread count check bounds it) and the one
-#: thread that runs every session's live loop (app.support.jobs.LIVE_TICKER).
+#: thread that runs every session's live loop (app.support.loops.LIVE_TICKER).
 SHARED_POOL = ("ispace-chunks", LIVE_TICKER.name)
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import threading
 import time
 
-from ispace_viz.app.support.jobs import Job, Loop, NewestOnly, SharedLoop, Ticker
+from ispace_viz.app.support.jobs import Job, NewestOnly
+from ispace_viz.app.support.loops import Loop, SharedLoop, Ticker
 from tests.conftest import poll_until
 
 

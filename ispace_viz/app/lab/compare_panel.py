@@ -30,7 +30,8 @@ from ispace_viz.app.lab.compare import COMPARE_PARAMS, PARAMS_BY_LABEL, default_
 from ispace_viz.app.stage import LiveRoom, Show, Stage
 from ispace_viz.app.support.controls import Control
 from ispace_viz.app.support.gate import GuiGate
-from ispace_viz.app.support.jobs import Loop, RealTimeClock
+from ispace_viz.app.support.jobs import RealTimeClock
+from ispace_viz.app.support.loops import Loop
 from ispace_viz.core.run.sim import ControllerMaker, Simulation, sliding_maker
 from ispace_viz.core.world import Scene
 

@@ -31,7 +31,7 @@ from ispace_viz.app.live.state import Changed, LiveState
 from ispace_viz.app.live.view import LiveView
 from ispace_viz.app.panels.panels import Panels
 from ispace_viz.app.panels.tabs import Tabs
-from ispace_viz.app.support.jobs import SharedLoop
+from ispace_viz.app.support.loops import SharedLoop
 from ispace_viz.app.walkers.live import LiveWalkers
 from ispace_viz.app.walkers.panel import WalkersPanel
 from ispace_viz.core.world import Scene
@@ -181,7 +181,7 @@ class LiveSandbox:
     def _loop_tick(self) -> float:
         """One pass of the real-time loop (the loops' thread); the seconds until the next one.
 
-        Every session's tick runs on one thread (:class:`~ispace_viz.app.support.jobs.SharedLoop`):
+        Every session's tick runs on one thread (:class:`~ispace_viz.app.support.loops.SharedLoop`):
         while this session's locks are busy the tick comes back in MIN_TICK_S instead of waiting
         (its clock counts the wall time since the last tick that ran, up to its catch-up window)."""
         if not self._locks_free():

@@ -41,7 +41,7 @@ from ispace_viz.app.replay.view import COLOR_NAMES, COLORS, ReplayView
 from ispace_viz.app.stage import LiveRoom, Show, Stage
 from ispace_viz.app.support import gate
 from ispace_viz.app.support.controls import Control
-from ispace_viz.app.support.jobs import Loop
+from ispace_viz.app.support.loops import Loop
 from ispace_viz.app.support.paths import replay_dir
 from ispace_viz.core.world import Scene
 from ispace_viz.learn.encounter_replay import EncounterReplay

@@ -3,7 +3,7 @@
 :class:`Classroom` listens to viser's client connect / disconnect events. Each browser that
 connects (viser counts it after its first camera message) gets its own
 :class:`~ispace_viz.app.session.Session` — own simulation, live loop (ticked on the one thread
-all sessions share, :data:`~ispace_viz.app.support.jobs.LIVE_TICKER`), GUI, 3D view,
+all sessions share, :data:`~ispace_viz.app.support.loops.LIVE_TICKER`), GUI, 3D view,
 Learn & replay panel and lab folders (Map, Compare, Export) — built on that client's
 ``client.gui`` / ``client.scene`` (a :class:`~ispace_viz.app.draw.target.Target` with the client),
 so nothing one student does reaches another. When the browser leaves, its session's threads

@@ -15,9 +15,10 @@ from ispace_viz.app.support.gate import number as number
 from ispace_viz.app.support.gate import upload_size as upload_size
 from ispace_viz.app.support.jobs import Coalescer as Coalescer
 from ispace_viz.app.support.jobs import Job as Job
-from ispace_viz.app.support.jobs import Loop as Loop
 from ispace_viz.app.support.jobs import NewestOnly as NewestOnly
 from ispace_viz.app.support.jobs import RealTimeClock as RealTimeClock
+from ispace_viz.app.support.loops import Loop as Loop
+from ispace_viz.app.support.loops import SharedLoop as SharedLoop
 from ispace_viz.app.support.muting import Mute as Mute
 from ispace_viz.app.support.paths import DEFAULT_MAX_CLIENTS as DEFAULT_MAX_CLIENTS
 from ispace_viz.app.support.paths import DEFAULT_SCENE as DEFAULT_SCENE
