@@ -101,21 +101,23 @@ def test_a_shared_loop_ends_by_its_tick_or_its_fault_and_the_others_go_on():
 
 def test_stop_waits_for_a_running_tick():
     ticker = Ticker("test-ticker-3")
-    inside, release, done = threading.Event(), threading.Event(), []
+    inside, release, order = threading.Event(), threading.Event(), []
 
     def slow_tick() -> float:
         inside.set()
         release.wait(5)
-        done.append(1)
+        order.append("tick ended")
         return 0.001
 
     loop = SharedLoop("slow", slow_tick, ticker)
     loop.start()
     assert inside.wait(5)
-    threading.Timer(0.2, release.set).start()
-    t0 = time.perf_counter()
+    threading.Timer(0.2, release.set).start()  # the tick is still running when stop() is called
     loop.stop()
-    assert done and time.perf_counter() - t0 >= 0.15  # returned only after the tick ended
+    order.append("stop returned")
+    assert order == ["tick ended", "stop returned"]  # stop() returned only after the tick ended
+    time.sleep(0.05)
+    assert order == ["tick ended", "stop returned"]  # and no tick ran after it
 
 
 def test_newest_only_drops_what_a_newer_request_replaced():
