@@ -150,6 +150,17 @@ def rule_args(rules: EpisodeRules) -> Array:
     return np.array([rules.goal_x, rules.goal_y, rules.tolerance, rules.width, rules.depth, rules.t_end])
 
 
+def kernel_args(ep: Episode, tables: StepTables, n_steps: int, x: Array, y: Array, phi: Array, beta: Array,
+                minc: Array, paths: Array, record_paths: bool, rows: Array, record_rows: bool) -> tuple:
+    """``rollout_kernel``'s arguments after (first, stride), in its order: the episode's time grid,
+    rules, end state and the step's tables around the state arrays given (the one place they are
+    written: the many-robot stepper and the one-robot call both pass this)."""
+    rules: EpisodeRules = ep.rules
+    return (int(n_steps), float(ep._t0), int(ep._k), int(ep.steps_taken), float(rules.dt), int(ep.substeps),
+            rule_args(rules), *tables.field_args(), tables.saddles, tables.ctl, x, y, phi, beta, ep.end_code,
+            ep.steps, ep.end_time, ep.path_length, minc, paths, record_paths, rows, record_rows)
+
+
 def advance_one(mod: ModuleType, ep: Episode, tables: StepTables, n_steps: int, beta: float,
                 minc: Array) -> tuple[int, Array, float]:
     """Up to ``n_steps`` steps of a one-robot episode on the compiled rollout (in this thread, the GIL
@@ -159,14 +170,11 @@ def advance_one(mod: ModuleType, ep: Episode, tables: StepTables, n_steps: int, 
     The rows are the scalar twin's (:class:`~ispace_viz.core.run.steppers.ScalarStepper`), bit for bit
     (tests/core/test_compiled.py); ``minc`` (1,) takes the smallest d₁ of every state controlled.
     """
-    rules: EpisodeRules = ep.rules
     x, y, phi = (np.array([float(v)]) for v in ep.final[0])
     b = np.array([float(beta)])
     rows = np.empty((n_steps, 1, 14))
-    taken = mod.rollout_kernel(0, 1, int(n_steps), float(ep._t0), int(ep._k), int(ep.steps_taken), float(rules.dt),
-                               int(ep.substeps), rule_args(rules), *tables.field_args(), tables.saddles, tables.ctl,
-                               x, y, phi, b, ep.end_code, ep.steps, ep.end_time, ep.path_length, minc,
-                               _NO_PATHS, False, rows, True)
+    args = kernel_args(ep, tables, n_steps, x, y, phi, b, minc, _NO_PATHS, False, rows, True)
+    taken = mod.rollout_kernel(0, 1, *args)
     ep.final[0, 0], ep.final[0, 1], ep.final[0, 2] = x[0], y[0], phi[0]
     return int(taken), rows[:taken, 0], float(b[0])
 
@@ -208,9 +216,6 @@ class CompiledStepper:
     def advance(self, n_steps: int) -> int:
         ep = self.ep
         tables: StepTables = ep.controller.compiled
-        rules: EpisodeRules = ep.rules
-        rules_arr = rule_args(rules)
-        nsub = int(ep.substeps)
         mod = _module()
         paths = self._paths if self._paths is not None else np.empty((1, 1, 3))
         keep_rows = ep.record == "trajectory"
@@ -222,10 +227,8 @@ class CompiledStepper:
             n = ep.n
             rows = np.empty((chunk, n, 14) if keep_rows else (1, 1, 14))
             stride = min(parallel.workers(), n) if n >= SPLIT_ROBOTS else 1
-            args = (chunk, float(ep._t0), int(ep._k), int(ep.steps_taken), float(rules.dt), nsub, rules_arr,
-                    *tables.field_args(), tables.saddles, tables.ctl, self._x, self._y, self._phi, self._beta,
-                    ep.end_code, ep.steps, ep.end_time, ep.path_length, self._minc, paths, self._paths is not None,
-                    rows, keep_rows)
+            args = kernel_args(ep, tables, chunk, self._x, self._y, self._phi, self._beta, self._minc, paths,
+                               self._paths is not None, rows, keep_rows)
             parts = parallel.map_chunks(lambda j, _, stride=stride, args=args: mod.rollout_kernel(j, stride, *args),
                                         [(j, j + 1) for j in range(stride)])
             ran = int(np.max(ep.steps - before))
