@@ -208,8 +208,8 @@ def test_compiled_trajectories_are_the_scalar_twins_records():
 def _one_robot_run(scene, chunks: tuple[int, ...], warm: bool):
     """A Simulation stepped in chunks (cycling through ``chunks``) to its end, with the compiled
     one-robot path on (``warm``) or off; (trajectory, path length, min clearance, compiled steps)."""
+    from ispace_viz.core.run.scalar_stepper import ScalarStepper
     from ispace_viz.core.run.sim import Simulation, max_steps_of
-    from ispace_viz.core.run.steppers import ScalarStepper
 
     on_compiled = []
     orig = ScalarStepper._advance_compiled
@@ -247,16 +247,16 @@ def test_the_one_robot_run_on_the_compiled_step_is_the_python_twins(path, monkey
     the record, path length, clearance, end and last controls (computed when asked, from the last
     step's starting state) are the Python twin's, bit for bit, stepped in the live loop's chunks, one
     step at a time, all at once, and all at once in blocks of 97 steps."""
-    from ispace_viz.core.run import steppers
+    from ispace_viz.core.run import scalar_stepper
     from ispace_viz.core.run.record import Trajectory
 
     assert compiled.preload()
     scene = load_scene(path).scene
     want, plen, minc, none, last = _one_robot_run(scene, (3, 4), warm=False)
     assert none == 0
-    for chunks, block in (((3, 4), steppers.COMPILED_BLOCK), ((1,), steppers.COMPILED_BLOCK),
-                          ((10**9,), steppers.COMPILED_BLOCK), ((10**9,), 97)):
-        monkeypatch.setattr(steppers, "COMPILED_BLOCK", block)  # "to the end" in one call, in blocks of 97 steps
+    for chunks, block in (((3, 4), scalar_stepper.COMPILED_BLOCK), ((1,), scalar_stepper.COMPILED_BLOCK),
+                          ((10**9,), scalar_stepper.COMPILED_BLOCK), ((10**9,), 97)):
+        monkeypatch.setattr(scalar_stepper, "COMPILED_BLOCK", block)  # "to the end" in one call, in blocks of 97 steps
         got, plen2, minc2, used, last2 = _one_robot_run(scene, chunks, warm=True)
         assert used >= len(want) - 1  # the compiled step took every step (the final row is not a step)
         assert got.end_reason == want.end_reason and len(got) == len(want)

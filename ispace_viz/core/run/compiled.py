@@ -167,7 +167,7 @@ def advance_one(mod: ModuleType, ep: Episode, tables: StepTables, n_steps: int, 
     released): the episode's end code, steps, end time and path length are updated in place, its
     pose and β are returned with the rows. Returns (steps taken, rows (taken, 14), β after).
 
-    The rows are the scalar twin's (:class:`~ispace_viz.core.run.steppers.ScalarStepper`), bit for bit
+    The rows are the scalar twin's (:class:`~ispace_viz.core.run.scalar_stepper.ScalarStepper`), bit for bit
     (tests/core/test_compiled.py); ``minc`` (1,) takes the smallest d₁ of every state controlled.
     """
     x, y, phi = (np.array([float(v)]) for v in ep.final[0])

@@ -34,7 +34,8 @@ from ispace_viz.core.rules import END_REASONS, RUNNING, EpisodeRules
 from ispace_viz.core.run import compiled
 from ispace_viz.core.run.controls import Controller, Controls, controls_of, zone_data  # noqa: F401 (re-exported)
 from ispace_viz.core.run.record import LiveRecord, Trajectory
-from ispace_viz.core.run.steppers import ScalarStepper, VectorStepper
+from ispace_viz.core.run.scalar_stepper import ScalarStepper
+from ispace_viz.core.run.steppers import VectorStepper
 from ispace_viz.core.world import Scene
 
 Array = np.ndarray
