@@ -123,7 +123,7 @@ class ScalarStepper:
             if taken < m:  # the run ends at its next step: the last call takes it
                 break
             left -= m
-        t = ep._t0 + ep._k * ep.rules.dt
+        t = ep.t  # the state the last step starts from: its controls, computed when asked
         x, y, phi = ep.final[0].tolist()
         beta = ep.final_beta.item()
         if self._compiled_block(mod, tables, 1, may_end=True):
