@@ -7,7 +7,17 @@ import os
 import sys
 import time
 
-from benchmarks.harness import machine, markdown_from_json, report, run_row, table
+from benchmarks.harness import (
+    _host_line,
+    cpu_ticks,
+    host_probe_ms,
+    machine,
+    markdown_from_json,
+    report,
+    run_row,
+    steal_percent,
+    table,
+)
 from benchmarks.rows_app import ROWS as APP_ROWS
 from benchmarks.rows_core import ROWS as CORE_ROWS
 from benchmarks.rows_crowd import LAST as CROWD_TABLE
@@ -55,6 +65,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     rows = []
     load_start = os.getloadavg()[0]
+    probe_start, ticks_start = host_probe_ms(), cpu_ticks()
     m = machine()
     print(f"[bench] {m['cpu']}, {m['cores']} cores (this process may use {len(os.sched_getaffinity(0))}); "
           f"load average {_load()} at start", file=sys.stderr, flush=True)
@@ -64,10 +75,13 @@ def main(argv: list[str] | None = None) -> int:
         t = time.perf_counter()
         rows.append(run_row(fn, args.quick))
         print(f"[bench]   done in {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
+    ticks_end, probe_end = cpu_ticks(), host_probe_ms()
     print(f"[bench] load average {_load()} at end, {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
     out = report(rows)
     out["machine"]["load_average_1min_at_start"] = load_start
     out["machine"]["load_average_1min_at_end"] = os.getloadavg()[0]
+    out["machine"]["probe_ms_at_start"], out["machine"]["probe_ms_at_end"] = probe_start, probe_end
+    out["machine"]["steal_percent"] = steal_percent(ticks_start, ticks_end)
     out["mode"] = "quick" if args.quick else "full"
     out["seconds"] = time.perf_counter() - t0
     out["date_utc"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
@@ -80,7 +94,8 @@ def main(argv: list[str] | None = None) -> int:
         m = out["machine"]
         print(f"\nmachine: {m['cpu']}, {m['cores']} cores, Python {m['python']}; {out['date_utc']}; "
               f"{out['mode']} mode, {out['seconds']:.0f} s; load average (1 min) "
-              f"{m['load_average_1min_at_start']:.2f} at start, {m['load_average_1min_at_end']:.2f} at end")
+              f"{m['load_average_1min_at_start']:.2f} at start, {m['load_average_1min_at_end']:.2f} at end; "
+              f"host {_host_line(m)}")
         if CROWD_TABLE:
             from benchmarks.crowd import markdown_table
 

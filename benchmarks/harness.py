@@ -212,6 +212,42 @@ def machine() -> dict:
     }
 
 
+def cpu_ticks() -> tuple[int, int] | None:
+    """(steal, total) clock ticks of all CPUs since boot (/proc/stat; None elsewhere): the time the
+    hypervisor ran someone else on this VM's vCPUs, and everything."""
+    try:
+        with open("/proc/stat", encoding="utf-8") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    return (v[7], sum(v[:8])) if len(v) >= 8 else None
+
+
+def steal_percent(before: tuple[int, int] | None, after: tuple[int, int] | None) -> float | None:
+    """Steal time between two :func:`cpu_ticks` readings, % of all CPU time (None if unreadable)."""
+    if before is None or after is None or after[1] <= before[1]:
+        return None
+    return 100.0 * (after[0] - before[0]) / (after[1] - before[1])
+
+
+#: The host-speed probe's work: a fixed pure-Python loop (one core, no library, no memory traffic).
+PROBE_ITERATIONS = 300_000
+
+
+def host_probe_ms(repeats: int = 5) -> float:
+    """CPU ms of a fixed pure-Python loop, best of ``repeats``: how fast this host runs one core right
+    now. The same machine type ran the same code 1.5–2× apart by the hour (issue 23), so a run states
+    it beside its load, and two runs compare only with their probes."""
+    best = math.inf
+    for _ in range(repeats):
+        t = time.process_time()
+        acc = 0.0
+        for i in range(PROBE_ITERATIONS):
+            acc += (i & 7) * 0.5
+        best = min(best, time.process_time() - t)
+    return best * 1e3
+
+
 def versions() -> dict:
     out = {}
     for dist in ("ispace-viz", "numpy", "scipy", "viser", "ir-sim", "shapely", "matplotlib"):
@@ -299,8 +335,16 @@ def markdown_from_json(out: dict) -> str:
               f"- clock: {m.get('clock')} time (see below); load average (1 min) "
               f"{m.get('load_average_1min_at_start')} at start, {m.get('load_average_1min_at_end')} at end; "
               f"OPENBLAS_CORETYPE={m.get('OPENBLAS_CORETYPE')}",
+              *([f"- host: {_host_line(m)}"] if "probe_ms_at_start" in m else []),
               "- versions: " + ", ".join(f"{k} {val}" for k, val in v.items() if val)]
     return "\n".join(lines)
+
+
+def _host_line(m: dict) -> str:
+    steal = m.get("steal_percent")
+    return (f"speed probe (a fixed pure-Python loop, CPU ms, best of 5; smaller is faster) "
+            f"{m['probe_ms_at_start']:.1f} ms at start, {m['probe_ms_at_end']:.1f} ms at end; steal "
+            + (f"{steal:.1f}% of CPU time during the run" if steal is not None else "not readable"))
 
 
 def report(rows: list[Row]) -> dict:

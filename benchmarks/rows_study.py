@@ -27,7 +27,10 @@ GOAL = "2 workers ≥ 0.9× in process and ≥ 1.6× 1 worker, on a ~15 s study"
 
 
 def _study_text(quick: bool) -> str:
-    count, grid, headings, duration = (1, 3, 1, 4.0) if quick else (24, 20, 4, 45.0)
+    # 32 sweeps: ~15 s in process at the compiled step's speed (24 were ~15 s before it; at the compiled
+    # step they took 7–12 s by the hour, and the cluster's fixed ~1.6 s start and close, not its
+    # workers, decided the row)
+    count, grid, headings, duration = (1, 3, 1, 4.0) if quick else (32, 20, 4, 45.0)
     return f"""
 name = "bench_study"
 [family]

@@ -32,6 +32,9 @@ def test_quick_benchmarks_report_every_row():
     out = json.loads(r.stdout, parse_constant=reject)  # stdout is exactly one strict JSON object
     assert set(out) >= {"rows", "machine", "versions"}
     assert out["machine"]["cores"] >= 1 and out["versions"]["numpy"]
+    m = out["machine"]  # the host's speed at both ends of the run, and the steal, are in the report
+    assert 0 < m["probe_ms_at_start"] < 10_000 and 0 < m["probe_ms_at_end"] < 10_000
+    assert m["steal_percent"] is None or 0 <= m["steal_percent"] <= 100
     names = [row["name"] for row in out["rows"]]
     for prefix in ROW_PREFIXES:
         assert sum(n.startswith(prefix) for n in names) == 1, (prefix, names)
@@ -54,3 +57,21 @@ def test_quick_benchmarks_report_every_row():
     # The rows that only need this branch's own code are always measured.
     core = [row for row in out["rows"] if row["name"].startswith(("field", "zone fields", "batch", "single-robot"))]
     assert len(core) == 4 and all(row["available"] for row in core)
+
+
+def test_the_host_probe_and_the_steal_reading_measure_what_they_say():
+    from benchmarks.harness import PROBE_ITERATIONS, cpu_ticks, host_probe_ms, markdown_from_json, steal_percent
+
+    a = cpu_ticks()
+    one = host_probe_ms(repeats=1)
+    b = cpu_ticks()
+    assert one > 0 and PROBE_ITERATIONS > 0
+    if a is not None:  # Linux: ticks only grow, and the share is a percentage
+        assert b[1] >= a[1] and b[0] >= a[0]
+        share = steal_percent(a, (a[0] + 1, a[1] + 4))
+        assert share == 25.0 and steal_percent(a, a) is None
+    out = {"rows": [], "versions": {}, "machine": {"cpu": "x", "cores": 2, "memory_gb": 1, "platform": "p",
+                                                   "python": "3", "probe_ms_at_start": 12.0, "probe_ms_at_end": 18.5,
+                                                   "steal_percent": 0.4}}
+    foot = markdown_from_json(out)
+    assert "12.0 ms at start, 18.5 ms at end" in foot and "steal 0.4%" in foot
