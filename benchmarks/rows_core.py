@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 
 from benchmarks import irsim_peer
-from benchmarks.harness import Row, Stat, measure, measure_interleaved, not_available
+from benchmarks.harness import Row, Stat, host_probe_ms, measure, measure_interleaved, not_available
 from benchmarks.loop_baseline import loop_field, loop_zone_fields
 from benchmarks.scenes import shipped, three_zone_scene
 from ispace_viz.core.backend import kernels, parallel
@@ -245,10 +245,13 @@ def row_batch(quick: bool) -> Row:
             batch()
 
     # one untimed call of each first (the first batch in a process pays one-off costs a steady stream of
-    # sweeps does not: allocator growth, the kernels' first calls), then interleaved repeats
+    # sweeps does not: allocator growth, the kernels' first calls), then interleaved repeats; the host's
+    # speed probe on both sides (this row's goal is an absolute rate, and the host's speed moves it)
+    probe = [host_probe_ms()]
     st = measure_interleaved({"ours": batch, "singles": singles}, repeats=1 if quick else 5, warmup=1,
                              clock="wall")
     one = measure(batch_one_thread, repeats=1, warmup=0, clock="wall")
+    probe.append(host_probe_ms())
     robot_steps = last["res"].robot_steps
     row.ours_stat = st["ours"]
     row.baseline_stat = _scaled(st["singles"], robot_steps / last["single_steps"])
@@ -258,8 +261,10 @@ def row_batch(quick: bool) -> Row:
     row.detail = (f"{rate / 1e6:.2f} M robot-steps/s ({robot_steps:,} robot-steps, {duration:g} s simulated); "
                   f"wall clock, {parallel.workers()} threads; "
                   f"CPU time {cpu_ours:.2f} s (all threads), single loop {cpu_loop:.1f} s; 1 thread {one.median:.2f} s "
-                  f"(threads {one.median / row.ours_stat.median:.2f}×); single loop timed on {m} starts and scaled")
-    row.extra = {"robot_steps": robot_steps, "robot_steps_per_s": rate, "robots": n, "one_thread_s": one.median}
+                  f"(threads {one.median / row.ours_stat.median:.2f}×); single loop timed on {m} starts and scaled; "
+                  f"host speed probe {probe[0]:.1f} → {probe[1]:.1f} ms")
+    row.extra = {"robot_steps": robot_steps, "robot_steps_per_s": rate, "robots": n, "one_thread_s": one.median,
+                 "probe_ms": probe}
     return row
 
 
