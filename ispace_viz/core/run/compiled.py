@@ -63,6 +63,10 @@ def _module() -> ModuleType:
     return kernels.compiled_module(_import_rollout, STEP_SOURCES)
 
 
+#: The kernel's record arguments when it records no paths or no rows (it writes neither then).
+_NO_PATHS = np.empty((1, 1, 3))
+_NO_ROWS = np.empty((1, 1, 14))
+
 #: Set once this process has called the rollout kernel (:func:`preload`, or a batch): from then on
 #: the one-robot stepper runs on it too (:func:`warm`), never waiting for numba's load or compile.
 _WARM = threading.Event()
@@ -84,8 +88,8 @@ def preload() -> bool:
     tables = StepTables(0j, 0.0, e, z, e, e, np.zeros(14))
     n = np.empty(0)
     _module().rollout_kernel(0, 1, 0, 0.0, 0, 0, 0.01, 1, np.zeros(6), *tables.field_args(), tables.saddles, tables.ctl,
-                             n, n, n, n, np.empty(0, np.int8), np.empty(0, np.int64), n, n, n, np.empty((1, 1, 3)),
-                             False, np.empty((1, 1, 14)), False)
+                             n, n, n, n, np.empty(0, np.int8), np.empty(0, np.int64), n, n, n, _NO_PATHS,
+                             False, _NO_ROWS, False)
     clearance(tables, n, n)
     _WARM.set()
     return True
@@ -179,9 +183,6 @@ def advance_one(mod: ModuleType, ep: Episode, tables: StepTables, n_steps: int, 
     return int(taken), rows[:taken, 0], float(b[0])
 
 
-_NO_PATHS = np.empty((1, 1, 3))
-
-
 class CompiledStepper:
     """N robots on the compiled step: the engine's rules, record and time grid, in one kernel per stretch
     of steps between progress calls (see the module docstring)."""
@@ -217,7 +218,7 @@ class CompiledStepper:
         ep = self.ep
         tables: StepTables = ep.controller.compiled
         mod = _module()
-        paths = self._paths if self._paths is not None else np.empty((1, 1, 3))
+        paths = self._paths if self._paths is not None else _NO_PATHS
         keep_rows = ep.record == "trajectory"
         taken = 0
         while taken < n_steps and np.any(ep.end_code == RUNNING):
@@ -225,7 +226,7 @@ class CompiledStepper:
             chunk = min(n_steps - taken, ep.progress_every - ep.steps_taken % ep.progress_every)
             before = ep.steps.copy()
             n = ep.n
-            rows = np.empty((chunk, n, 14) if keep_rows else (1, 1, 14))
+            rows = np.empty((chunk, n, 14)) if keep_rows else _NO_ROWS
             stride = min(parallel.workers(), n) if n >= SPLIT_ROBOTS else 1
             args = kernel_args(ep, tables, chunk, self._x, self._y, self._phi, self._beta, self._minc, paths,
                                self._paths is not None, rows, keep_rows)

@@ -221,7 +221,6 @@ class ScalarStepper:
                 self._last = st
         return taken
 
-
     def final_controls(self) -> Controls:
         ep = self.ep
         pose, beta = self.pose(), self.betas()
