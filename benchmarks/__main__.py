@@ -8,8 +8,8 @@ import sys
 import time
 
 from benchmarks.harness import (
-    _host_line,
     cpu_ticks,
+    host_line,
     host_probe_ms,
     machine,
     markdown_from_json,
@@ -95,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\nmachine: {m['cpu']}, {m['cores']} cores, Python {m['python']}; {out['date_utc']}; "
               f"{out['mode']} mode, {out['seconds']:.0f} s; load average (1 min) "
               f"{m['load_average_1min_at_start']:.2f} at start, {m['load_average_1min_at_end']:.2f} at end; "
-              f"host {_host_line(m)}")
+              f"host {host_line(m)}")
         if CROWD_TABLE:
             from benchmarks.crowd import markdown_table
 

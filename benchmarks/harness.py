@@ -230,11 +230,13 @@ def steal_percent(before: tuple[int, int] | None, after: tuple[int, int] | None)
     return 100.0 * (after[0] - before[0]) / (after[1] - before[1])
 
 
-#: The host-speed probe's work: a fixed pure-Python loop (one core, no library, no memory traffic).
+#: The host-speed probe's work: a fixed pure-Python loop (one core, no library, no memory traffic),
+#: timed this many times (the best is the probe).
 PROBE_ITERATIONS = 300_000
+PROBE_REPEATS = 5
 
 
-def host_probe_ms(repeats: int = 5) -> float:
+def host_probe_ms(repeats: int = PROBE_REPEATS) -> float:
     """CPU ms of a fixed pure-Python loop, best of ``repeats``: how fast this host runs one core right
     now. The same machine type ran the same code 1.5–2× apart by the hour (issue 23), so a run states
     it beside its load, and two runs compare only with their probes."""
@@ -335,14 +337,15 @@ def markdown_from_json(out: dict) -> str:
               f"- clock: {m.get('clock')} time (see below); load average (1 min) "
               f"{m.get('load_average_1min_at_start')} at start, {m.get('load_average_1min_at_end')} at end; "
               f"OPENBLAS_CORETYPE={m.get('OPENBLAS_CORETYPE')}",
-              *([f"- host: {_host_line(m)}"] if "probe_ms_at_start" in m else []),
+              *([f"- host: {host_line(m)}"] if "probe_ms_at_start" in m else []),
               "- versions: " + ", ".join(f"{k} {val}" for k, val in v.items() if val)]
     return "\n".join(lines)
 
 
-def _host_line(m: dict) -> str:
+def host_line(m: dict) -> str:
+    """The host's speed probe at both ends of a run and its steal, from the run's ``machine`` dict."""
     steal = m.get("steal_percent")
-    return (f"speed probe (a fixed pure-Python loop, CPU ms, best of 5; smaller is faster) "
+    return (f"speed probe (a fixed pure-Python loop, CPU ms, best of {PROBE_REPEATS}; smaller is faster) "
             f"{m['probe_ms_at_start']:.1f} ms at start, {m['probe_ms_at_end']:.1f} ms at end; steal "
             + (f"{steal:.1f}% of CPU time during the run" if steal is not None else "not readable"))
 
