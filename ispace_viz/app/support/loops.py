@@ -23,6 +23,15 @@ from ispace_viz.app.support.jobs import join_worker
 log = logging.getLogger(__name__)
 
 
+def _tick_or_end(name: str, tick: Callable[[], float | None]) -> float | None:
+    """One call of a loop's tick: its wait, or None when it ends the loop or raised (logged)."""
+    try:
+        return tick()
+    except Exception:
+        log.exception("%s: the loop's tick failed; the loop ends", name)
+        return None
+
+
 class Loop:
     """A daemon thread calling ``tick()`` until :meth:`stop`; ``tick`` returns the seconds to wait
     before its next call, or None to end the loop. An exception out of ``tick`` is logged and ends
@@ -69,11 +78,7 @@ class Loop:
         if first_wait_s > 0 and self._stop.wait(first_wait_s):
             return
         while not self._stop.is_set():
-            try:
-                wait = self.tick()
-            except Exception:
-                log.exception("%s: the loop's tick failed; the loop ends", self.name)
-                return
+            wait = _tick_or_end(self.name, self.tick)
             if wait is None or self._stop.wait(wait):
                 return
 
@@ -175,11 +180,7 @@ class SharedLoop:
         with self._busy:
             if run != self._run_id or self._stop.is_set():
                 return None
-            try:
-                wait = self.tick()
-            except Exception:
-                log.exception("%s: the loop's tick failed; the loop ends", self.name)
-                wait = None
+            wait = _tick_or_end(self.name, self.tick)
             if wait is None or self._stop.is_set():
                 if run == self._run_id:
                     self._live = False

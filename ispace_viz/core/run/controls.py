@@ -42,6 +42,10 @@ class Controls:
     lam: Array
     sample: FieldSample | None = None
 
+    def steering(self, i: int = 0) -> tuple[float, float]:
+        """(θ, d₁) of robot i: what the pose push shows of a step (its sample must be set)."""
+        return float(self.theta[i]), float(self.sample.d1[i])
+
 
 class Controller(Protocol):
     """Controls of N robots at time t (s; a (N,) array for the rows of their final states)."""

@@ -80,7 +80,7 @@ class ScalarStepper:
             row = self._rec.last_row()
             return float(row[4]), float(row[10])
         if isinstance(last, Controls):
-            return float(last.theta[0]), float(last.sample.d1[0])
+            return last.steering()
         return float(last.theta), float(last.sample.d1)
 
     def advance(self, n_steps: int) -> int:

@@ -66,7 +66,7 @@ class VectorStepper:
 
     def last_steering(self) -> tuple[float, float] | None:
         c = self._last_vec
-        return None if c is None else (float(c.theta[0]), float(c.sample.d1[0]))
+        return None if c is None else c.steering()
 
     def advance(self, n_steps: int) -> int:
         ep = self.ep
