@@ -50,7 +50,8 @@ class StudyResult:
         workers: worker processes (1 in process; for an existing cluster, those connected at start).
         scenes: distinct scenes (before scene values were varied).
         tasks: (scene, parameter set) sweeps run.
-        seconds: wall-clock time from starting (or connecting to) the cluster to the last result, s.
+        seconds: wall-clock time from starting (or connecting to) the cluster until it is closed (or
+            disconnected from) after the last result, s: what the command waits for.
         rows: one per parameter set, in ``[vary]`` product order (see :func:`aggregate`).
         robot_steps: robot-steps simulated over all tasks.
         warnings: distinct scene-loader warnings with the number of tasks each occurred in.
