@@ -285,7 +285,7 @@ def test_scalar_field_at_junctions_and_walls_equals_the_kernel(name, monkeypatch
     sf = ScalarField.of(field)
     n_junction = min(500, int(junction.sum()))
     got = [sf.evaluate(float(a), float(b)) for a, b in pts[:n_junction]]
-    calls.clear()  # a junction point measures its near zones again (junction_sample): count the others
+    calls.clear()  # count the zone measurements of the points off the junctions
     got += [sf.evaluate(float(a), float(b)) for a, b in pts[n_junction:]]
     ref = field.evaluate(pts)
     _close([(g.rho_x, g.rho_y) for g in got], ref.rho, "rho")

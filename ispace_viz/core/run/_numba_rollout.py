@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 from numba.extending import register_jitable
 
 from ispace_viz.core.backend import _numba_field  # noqa: F401 - registers the field's functions with numba
@@ -50,6 +51,7 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
     L = ctl[C_WHEELBASE]
     h = dt / nsub
     gx, gy, tol, W, D, t_end = rules[0], rules[1], rules[2], rules[3], rules[4], rules[5]
+    near = np.empty(zones.shape[0] // 2 + walls.shape[0])  # the field sample's scratch (scalar.field.scratch)
     total = 0
     for i in range(first, x.shape[0], stride):
         if code[i] != RUNNING:
@@ -61,7 +63,7 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
         c = RUNNING
         taken = 0
         while taken < n_steps and c == RUNNING:
-            st = control_at(xi, yi, pi, ci, si, bi, goal, delta, zones, fields, walls, saddles, ctl)
+            st = control_at(xi, yi, pi, ci, si, bi, goal, delta, zones, fields, walls, saddles, ctl, near)
             d1 = st[6][6]
             if d1 < mc:
                 mc = d1
@@ -76,7 +78,7 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
             pl += chord_length(x1 - xi, y1 - yi)
             xi, yi = x1, y1
             for _ in range(1, nsub):
-                sj = control_at(xi, yi, pi, ci, si, bi, goal, delta, zones, fields, walls, saddles, ctl)
+                sj = control_at(xi, yi, pi, ci, si, bi, goal, delta, zones, fields, walls, saddles, ctl, near)
                 d1 = sj[6][6]
                 if d1 < mc:
                     mc = d1
@@ -104,17 +106,19 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def clearance_kernel(x, y, goal, delta, zones, fields, walls, out):
     """d₁ of the field at each point (:func:`field_sample`; in place)."""
+    near = np.empty(zones.shape[0] // 2 + walls.shape[0])
     for i in range(x.shape[0]):
-        out[i] = field_sample(x[i], y[i], goal, delta, zones, fields, walls)[6]
+        out[i] = field_sample(x[i], y[i], goal, delta, zones, fields, walls, near)[6]
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def controls_kernel(x, y, phi, beta, goal, delta, zones, fields, walls, saddles, ctl, out):
     """The step's controls and field sample at N states: out (N, 23) = (θ, v, σ, β, φ_ρ, S, the 16 values
     of the sample, 0) per row (:func:`control_at`; the per-step equivalence tests read it)."""
+    near = np.empty(zones.shape[0] // 2 + walls.shape[0])
     for i in range(x.shape[0]):
         st = control_at(x[i], y[i], phi[i], math.cos(phi[i]), math.sin(phi[i]), beta[i], goal, delta, zones, fields,
-                        walls, saddles, ctl)
+                        walls, saddles, ctl, near)
         out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4], out[i, 5] = st[0], st[1], st[2], st[3], st[4], st[5]
         s = st[6]
         out[i, 6], out[i, 7], out[i, 8], out[i, 9], out[i, 10], out[i, 11] = s[0], s[1], s[2], s[3], s[4], s[5]

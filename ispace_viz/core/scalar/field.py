@@ -128,46 +128,34 @@ def _ranked(d: float, nx: float, ny: float, k: int, d1: float, d2: float, d3: fl
 
 
 def junction_sample(px: float, py: float, goal: complex, delta: float, zones, fields, walls, dmin: float,
-                    k2: int) -> tuple[float, float, float, float, float, float, float]:
+                    k2: int, near) -> tuple[float, float, float, float, float, float, float]:
     """The symmetric blend over every boundary (twin of core.junction.junction_blend): (ρ, J, λ).
 
-    Only the *live* boundaries (d < d_min + δ) get a weight, and a factor s((d_j − d_k)/δ) of a
-    live weight differs from 1 (its s′ from 0) only if d_j < d_min + 2δ: the others multiply by
-    exactly 1 and add exactly 0, so they are left out (the same floating-point result, far fewer
-    operations). A zone whose bound |p − o| − a already exceeds that reach is not measured.
+    ``near`` holds every boundary's (d, n_x, n_y) as :func:`field_sample` measured it (d = +inf for a
+    zone it did not measure: one beyond the reach below, see there). Only the *live* boundaries
+    (d < d_min + δ) get a weight, and a factor s((d_j − d_k)/δ) of a live weight differs from 1 (its
+    s′ from 0) only if d_j < d_min + 2δ: the others multiply by exactly 1 and add exactly 0, so they
+    are left out (the same floating-point result, far fewer operations). Each weight is formed twice,
+    for their sum W and then for its term (the same operations, so the same values), instead of
+    being kept: nothing here allocates, which keeps the compiled step free of numba's runtime.
     """
     z = complex(px, py)
-    K, nw = len(zones) // 6, len(walls) // 3
+    nb = len(zones) // 6 + len(walls) // 3
     reach = dmin + 2.0 * delta + PRUNE_MARGIN_M
-    near = []  # (d, n_x, n_y, index) of the boundaries within the reach, in index order
-    for k in range(K):
-        dx, dy = px - zones[6 * k], py - zones[6 * k + 1]
-        if math.sqrt(dx * dx + dy * dy) - zones[6 * k + 2] <= reach + PRUNE_MARGIN_M:
-            d, nx, ny = zone_distance(zones, k, dx, dy)
-            if d < reach:
-                near.append((d, nx, ny, k))
-    for i in range(nw):
-        wx, wy = walls[3 * i], walls[3 * i + 1]
-        d = wx * px + wy * py - walls[3 * i + 2]
-        if d < reach:
-            near.append((d, wx, wy, K + i))
     cut = dmin + delta
-    live = []  # (w_k, ∇w_k, k) of the live boundaries
     W = gWx = gWy = 0.0
-    for dk, nkx, nky, k in near:
-        if not dk < cut:
-            continue
-        wk, gx, gy = 1.0, 0.0, 0.0
-        for dj, njx, njy, j in near:
-            if j != k:
-                wk, gx, gy = junction_factor(wk, gx, gy, dj, dk, njx - nkx, njy - nky, delta)
-        live.append((wk, gx, gy, k))
-        W += wk
-        gWx += gx
-        gWy += gy
+    for k in range(nb):
+        if near[3 * k] < cut:
+            wk, gx, gy = _junction_weight_of(k, nb, near, reach, delta)
+            W += wk
+            gWx += gx
+            gWy += gy
     rx = ry = j00 = j01 = j10 = j11 = 0.0
     lam = 0.0
-    for wk, g0, g1, k in live:
+    for k in range(nb):
+        if not near[3 * k] < cut:
+            continue
+        wk, g0, g1 = _junction_weight_of(k, nb, near, reach, delta)
         if not wk > 0:
             continue
         wt, gwx, gwy = junction_weight(wk, g0, g1, W, gWx, gWy)
@@ -184,16 +172,36 @@ def junction_sample(px: float, py: float, goal: complex, delta: float, zones, fi
     return rx, ry, j00, j01, j10, j11, lam
 
 
-def field_sample(px: float, py: float, goal: complex, delta: float, zones, fields, walls) -> tuple:
+def _junction_weight_of(k: int, nb: int, near, reach: float, delta: float) -> tuple[float, float, float]:
+    """The live boundary k's unnormalised weight w_k = Π_{j≠k} s((d_j − d_k)/δ) and ∇w_k over the
+    boundaries within ``reach``, in boundary order (:func:`junction_sample`)."""
+    dk, nkx, nky = near[3 * k], near[3 * k + 1], near[3 * k + 2]
+    wk, gx, gy = 1.0, 0.0, 0.0
+    for j in range(nb):
+        dj = near[3 * j]
+        if j != k and dj < reach:
+            wk, gx, gy = junction_factor(wk, gx, gy, dj, dk, near[3 * j + 1] - nkx, near[3 * j + 2] - nky, delta)
+    return wk, gx, gy
+
+
+def scratch(zones, walls) -> list[float]:
+    """The ``near`` table :func:`field_sample` fills: 3 floats per boundary (zones and walls); the
+    compiled kernels make it as an array once per call."""
+    return [0.0] * (len(zones) // 2 + len(walls))
+
+
+def field_sample(px: float, py: float, goal: complex, delta: float, zones, fields, walls, near) -> tuple:
     """Blended ρ, J and switching data at one point, the fields of :class:`ScalarSample` in order
-    (twin of NavigationField.evaluate).
+    (twin of NavigationField.evaluate); ``near`` (:func:`scratch`) gets each boundary's (d, n_x, n_y),
+    which the junction blend reads.
 
     Eberly's iteration runs only for the zones that can matter: with r = |p − o|, every zone
     has r − a ≤ d ≤ r − b, and the walls' distances are exact, so U₁ ≤ U₂, the two smallest
     of the walls' distances and the zones' r − b, bound d₁ and d₂ from above. A zone with
     r − a > max(U₂, U₁ + 2δ) can be neither of the two closest nor within δ of the second
     (the junction test) nor within 2δ of the closest (the junction's weights): it is skipped,
-    and the sample is the same, bit for bit.
+    and the sample is the same, bit for bit. Such a zone's d in ``near`` is +inf: its true d is at
+    least the junction's reach (d₁ + 2δ, with U₁ ≥ d₁), where a factor is exactly 1 either way.
     """
     z = complex(px, py)
     K, nw = len(zones) // 6, len(walls) // 3
@@ -232,13 +240,17 @@ def field_sample(px: float, py: float, goal: complex, delta: float, zones, field
         dx, dy = px - zones[6 * k], py - zones[6 * k + 1]
         if K > 1 or nw:
             if not math.sqrt(dx * dx + dy * dy) - zones[6 * k + 2] <= reach:
+                near[3 * k] = _INF
                 continue
         d, nx, ny = zone_distance(zones, k, dx, dy)
+        near[3 * k], near[3 * k + 1], near[3 * k + 2] = d, nx, ny
         if d < d3:  # (_ranked keeps everything otherwise; a test here spares Python the call)
             d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, nx, ny, k, d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y)
     for i in range(nw):
         wx, wy = walls[3 * i], walls[3 * i + 1]
         d = wx * px + wy * py - walls[3 * i + 2]
+        j = 3 * (K + i)
+        near[j], near[j + 1], near[j + 2] = d, wx, wy
         if d < d3:
             d1, d2, d3, k1, k2, n1x, n1y, n2x, n2y = _ranked(d, wx, wy, K + i, d1, d2, d3, k1, k2, n1x, n1y, n2x,
                                                              n2y)
@@ -248,7 +260,7 @@ def field_sample(px: float, py: float, goal: complex, delta: float, zones, field
     if blend:
         uu = (d1 - d2) / delta
         if uu > -1.0 and d3 - d2 < delta:
-            rx, ry, j00, j01, j10, j11, lam = junction_sample(px, py, goal, delta, zones, fields, walls, d1, k2)
+            rx, ry, j00, j01, j10, j11, lam = junction_sample(px, py, goal, delta, zones, fields, walls, d1, k2, near)
         elif uu > -1.0:
             F2, dF2 = boundary_field(k2, z, goal, fields)
             rx, ry, j00, j01, j10, j11, lam = blend_pair(F1, dF1, F2, dF2, uu, delta, n1x - n2x, n1y - n2y)
@@ -322,7 +334,7 @@ class ScalarField:
     def evaluate(self, px: float, py: float) -> ScalarSample:
         """Blended ρ, J and switching data at one point (:func:`field_sample`; twin of NavigationField.evaluate)."""
         return ScalarSample(*self._exact(field_sample, px, py, self.goal, self.delta, self.zones, self.fields,
-                                         self.walls))
+                                         self.walls, scratch(self.zones, self.walls)))
 
     @staticmethod
     def _exact(fn, *args):
@@ -334,4 +346,5 @@ class ScalarField:
 
 #: The field's functions the compiled step calls (:mod:`ispace_viz.core.run.compiled` compiles them;
 #: :func:`boundary_field` gets its compiled form there).
-STEP_FUNCTIONS = (zone_distance, boundary_distance, boundary_field_exact, _ranked, junction_sample, field_sample)
+STEP_FUNCTIONS = (zone_distance, boundary_distance, boundary_field_exact, _ranked, _junction_weight_of,
+                  junction_sample, field_sample)

@@ -49,6 +49,7 @@ from ispace_viz.core.scalar.field import (  # noqa: F401 - re-exported: the fiel
     ScalarSample,
     closest_local_scalar,
     field_sample,
+    scratch,
 )
 from ispace_viz.core.scalar.guard import barrier_steering_scalar, saddle_escape_scalar, verify_step_scalar
 from ispace_viz.core.scalar.robot import hypot_c, tricycle_step_scalar, wrap_scalar  # noqa: F401 - re-exported
@@ -116,7 +117,7 @@ class ScalarController:
         try:
             th, v, sigma, beta, phi_rho, S, s = control_at(x, y, phi, math.cos(phi), math.sin(phi), beta_prev,
                                                            sf.goal, sf.delta, sf.zones, sf.fields, sf.walls,
-                                                           sf.saddles, self.table)
+                                                           sf.saddles, self.table, scratch(sf.zones, sf.walls))
         except ZeroDivisionError as e:
             raise FastPathUnavailable("a focal point, an ellipse centre or the goal") from e
         return ScalarStep(th, v, sigma, beta, phi_rho, S, ScalarSample(*s))
@@ -128,16 +129,17 @@ class ScalarController:
 
 
 def control_at(x: float, y: float, phi: float, ex: float, ey: float, beta_prev: float, goal: complex, delta: float,
-               zones, fields_, walls, saddles, ctl) -> tuple:
+               zones, fields_, walls, saddles, ctl, near) -> tuple:
     """Field, sliding surface (eq 12–13), S (eq 15) and steering (eq 16–17) at one pose, (ex, ey) =
     (cos φ, sin φ): (θ, v, σ, β, φ_ρ, S, the field sample's values).
 
     Twin of :func:`ispace_viz.core.run.sim.control_step` (fold, sliding_surface,
     path_curvature_term, steering_angle and speed_profile written inline, in their order; the
     guards of :func:`ispace_viz.core.control.law.sliding_mode_law` from :mod:`ispace_viz.core.scalar.guard`).
-    The field's tables are :class:`ScalarField`'s, ``ctl`` is :attr:`ScalarController.table`.
+    The field's tables are :class:`ScalarField`'s, ``ctl`` is :attr:`ScalarController.table`, ``near``
+    the field sample's scratch table (:func:`~ispace_viz.core.scalar.field.scratch`).
     """
-    s = field_sample(x, y, goal, delta, zones, fields_, walls)
+    s = field_sample(x, y, goal, delta, zones, fields_, walls, near)
     rx, ry, j00, j01, j10, j11 = s[0], s[1], s[2], s[3], s[4], s[5]
     d1, d2, k1, k2, lam, n1x, n1y, n2x, n2y = s[6], s[7], s[8], s[9], s[10], s[12], s[13], s[14], s[15]
     guard = ctl[C_GUARD]
