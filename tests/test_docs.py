@@ -209,6 +209,20 @@ def test_the_readme_python_api_example_is_the_code_the_docs_command_runs():
     assert code == dn.API_EXAMPLE and "iv.run(" in code and "prints" in block
 
 
+def test_the_benchmark_tables_are_the_recorded_runs():
+    """README's and BENCHMARKS.md's benchmark tables are what scripts/bench_tables.py writes from
+    docs/data/benchmarks_latest.json (a hand-edited or stale table fails; a changed row too)."""
+    res = subprocess.run([sys.executable, "scripts/bench_tables.py", "--check"], cwd=ROOT, capture_output=True,
+                         text=True, timeout=120)
+    assert res.returncode == 0 and "tables current" in res.stdout, res.stdout + res.stderr
+    import json
+
+    run = json.loads((ROOT / "docs/data/benchmarks_latest.json").read_text(encoding="utf-8"))
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    batch = next(r for r in run["rows"] if r["name"].startswith("batch rollouts"))
+    assert f"| {batch['name']} |" in readme and run["machine"]["probe_ms_at_start"] > 0
+
+
 #: Generated README blocks that state a wall-clock time (each must say on what machine, under what load).
 TIMED_BLOCKS = ("run", "learn-time", "figures-time", "gui-learn", "fast-tier", "full-suite")
 
