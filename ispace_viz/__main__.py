@@ -1,5 +1,5 @@
 import sys
 
-from ispace_viz.cli import main
+from ispace_viz.cli import entry
 
-sys.exit(main())
+sys.exit(entry())

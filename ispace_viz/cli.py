@@ -7,6 +7,7 @@ sub-command, ``ispace-viz`` serves the sandbox on the default scene.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import os
 import sys
@@ -80,5 +81,16 @@ def main(argv: list[str] | None = None) -> int:
         return BROKEN_PIPE_EXIT
 
 
+def entry() -> int:
+    """The process's entry (the ``ispace-viz`` script, ``python -m ispace_viz``): :func:`main`, then
+    :func:`gc.freeze` before the interpreter's exit. Whatever is alive then is freed by the exit
+    anyway; frozen, the exit's last garbage collections skip it — with numba's kernels loaded (a
+    run, a sweep, a study's workers) those took ~0.35 s of every command's exit (docs/bench.md
+    "Exits"). Not in :func:`main`, which tests and the API call in a process that goes on."""
+    code = main()
+    gc.freeze()
+    return code
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(entry())

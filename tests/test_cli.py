@@ -115,3 +115,21 @@ def test_ci_runs_the_readme_test_command():
     assert ci[-1] == readme_cmd
     assert re.match(r"ruff check \. && python -m pytest$", readme_cmd)
     assert 'python -m pytest -m "not slow"' in setup  # the fast tier (tests/conftest.py), named beside it
+
+
+def test_the_process_entry_runs_main_then_freezes_the_collector(monkeypatch, capsys):
+    """``ispace-viz`` and ``python -m ispace_viz`` enter through cli.entry: main's exit code, then
+    gc.freeze (a faster interpreter exit); main itself, which tests and the API call, does not freeze."""
+    import gc
+    import sys
+
+    from ispace_viz import cli
+
+    monkeypatch.setattr(sys, "argv", ["ispace-viz", "check", str(scene_path("single_ellipse"))])
+    assert cli.main(sys.argv[1:]) == 0 and gc.get_freeze_count() == 0
+    try:
+        assert cli.entry() == 0
+        assert gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
+    assert "single_ellipse" in capsys.readouterr().out

@@ -140,6 +140,9 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[tuple[An
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                           silence_logs=logging.ERROR, env={parallel.THREADS_ENV: "1"}) as cluster, \
                 Client(cluster) as client:
+            from ispace_viz.study._worker_exit import FreezeAtClose
+
+            client.register_plugin(FreezeAtClose())  # our workers exit in ~0.1 s, not ~0.6 s
             yield client, "dask LocalCluster", n
         return
     try:

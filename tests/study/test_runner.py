@@ -79,3 +79,26 @@ def test_embedded_cluster_workers_run_their_kernels_on_one_thread_each():
     assert engine == "dask LocalCluster" and n == 2
     assert sorted(threads.values()) == [1, 1]
     assert parallel.workers() == before
+
+
+def _plugin_names(dask_worker):
+    return sorted(dask_worker.plugins)
+
+
+def test_embedded_cluster_workers_freeze_the_collector_when_they_close():
+    """Our workers carry the plugin that freezes the garbage collector at their close (their exit's
+    last collections over numba's objects took ~0.5 s of a study's close); the plugin does freeze it."""
+    import gc
+
+    from ispace_viz.study._worker_exit import FreezeAtClose
+    from ispace_viz.study.runner import dask_client
+
+    with dask_client(None, 2) as (client, _, _):
+        names = client.run(_plugin_names)
+    assert len(names) == 2 and all(FreezeAtClose.name in v for v in names.values())
+    assert gc.get_freeze_count() == 0
+    try:
+        FreezeAtClose().teardown(None)
+        assert gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
