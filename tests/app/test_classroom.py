@@ -185,9 +185,11 @@ def test_connect_and_leave_30_times_leaves_nothing_behind(closing):
     grown_mb = (tracemalloc.get_traced_memory()[0] - traced0) / 2**20
     tracemalloc.stop()
     assert grown_mb < 2.0
-    # RSS also counts what glibc keeps in its per-thread malloc arenas after a free (measured
-    # here: +2 to +21 MB for 30 sessions while the traced memory grew < 0.1 MB), so its bound only
-    # catches what tracemalloc cannot see (native buffers): 30 sessions' worth would exceed it.
+    # RSS also counts what glibc keeps in its per-thread malloc arenas after a free; the classroom
+    # hands that back at every session's end (app/support/memory.py). Measured here: +9 to +14 MB
+    # for 30 sessions with it, +30 to +38 MB without (growing ~0.5 MB a session for as long as they
+    # came and went) while the traced memory grew < 0.1 MB. So the bound catches what tracemalloc
+    # cannot see (native buffers): 30 sessions' worth would exceed it.
     assert rss_mb() - rss0 < 32.0
 
 
@@ -288,3 +290,21 @@ def test_the_lab_folders_stay_in_their_own_sandbox(closing):
     assert b.wait_for(lambda c: len(c.poses) > b_poses + 10, 5), "B's robot stopped"
     a.click("Back to single room")
     assert a.wait_for(lambda c: not any(n.startswith("/compare") for n in c.nodes), 10)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc_trim")
+def test_freed_memory_goes_back_to_the_system_when_asked():
+    """What a thread freed stays in its malloc arena (RSS) until release_freed_memory hands it back:
+    the call a session's end makes."""
+    from ispace_viz.app.support.memory import release_freed_memory
+
+    def work():
+        blocks = [bytearray(2000) for _ in range(40_000)]  # ~80 MB of small blocks in this thread's arena
+        del blocks
+
+    t = threading.Thread(target=work)
+    t.start()
+    t.join()
+    before = rss_mb()
+    assert release_freed_memory()
+    assert rss_mb() < before - 40.0

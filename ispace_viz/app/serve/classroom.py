@@ -32,6 +32,7 @@ from ispace_viz.app.draw.camera import frame_camera
 from ispace_viz.app.draw.target import Target
 from ispace_viz.app.live.field_cache import SHARED, FieldCache
 from ispace_viz.app.session import Session
+from ispace_viz.app.support.memory import release_freed_memory
 from ispace_viz.app.support.paths import DEFAULT_MAX_CLIENTS
 from ispace_viz.scene import LoadedScene
 
@@ -169,6 +170,8 @@ class Classroom:
         if not keep:
             if app is not None:  # the browser left while its sandbox was being built
                 app.stop()
+                del app
+                release_freed_memory()
             return
         self.notify(f"session {cid} started ({n} of {self.max_clients})")
 
@@ -185,6 +188,7 @@ class Classroom:
                 return
         app.stop()
         del app  # nothing of the session outlives this call (the tests check with weak references)
+        release_freed_memory()  # glibc would keep its freed memory in the pool threads' arenas
         with self._changed:
             self.ended += 1
             n = len(self._sessions)
