@@ -27,7 +27,7 @@ from numba.extending import overload, register_jitable
 
 from ispace_viz.core.backend import _numba_elements  # noqa: F401 - registers the element functions with numba
 from ispace_viz.core.scalar import field as _field
-from ispace_viz.core.scalar.field import boundary_field_exact, field_sample
+from ispace_viz.core.scalar.field import boundary_field_exact, field_sample, scratch_size
 
 for _fn in _field.STEP_FUNCTIONS:
     register_jitable(error_model="numpy", _nrt=False)(_fn)
@@ -53,7 +53,7 @@ def sample_kernel(first, last, px, py, goal, delta, zones, fields, walls, rho, j
                   n1, n2):
     """Points first … last − 1: the field sample (:func:`field_sample`) into the arrays of a FieldSample
     (in place: ρ (N, 2), J (N, 2, 2), d₁, d₂, k₁, k₂, λ, inside, n₁ (N, 2), n₂ (N, 2))."""
-    near = np.empty(zones.shape[0] // 2 + walls.shape[0])
+    near = np.empty(scratch_size(zones, walls))
     for i in range(first, last):
         s = field_sample(px[i], py[i], goal, delta, zones, fields, walls, near)
         rho[i, 0], rho[i, 1] = s[0], s[1]

@@ -22,7 +22,7 @@ from ispace_viz.core.rules import NO_ZONE_CLEARANCE, RUNNING
 from ispace_viz.core.scalar import guard as _guard
 from ispace_viz.core.scalar import robot as _robot
 from ispace_viz.core.scalar import step as _step
-from ispace_viz.core.scalar.field import field_sample
+from ispace_viz.core.scalar.field import field_sample, scratch_size
 from ispace_viz.core.scalar.robot import arc_step, chord_length
 from ispace_viz.core.scalar.step import C_WHEELBASE, control_at, end_code_at
 
@@ -51,7 +51,7 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
     L = ctl[C_WHEELBASE]
     h = dt / nsub
     gx, gy, tol, W, D, t_end = rules[0], rules[1], rules[2], rules[3], rules[4], rules[5]
-    near = np.empty(zones.shape[0] // 2 + walls.shape[0])  # the field sample's scratch (scalar.field.scratch)
+    near = np.empty(scratch_size(zones, walls))  # the field sample's scratch (scalar.field.scratch)
     total = 0
     for i in range(first, x.shape[0], stride):
         if code[i] != RUNNING:
@@ -106,7 +106,7 @@ def rollout_kernel(first, stride, n_steps, t0, k0, s0, dt, nsub, rules, goal, de
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def clearance_kernel(x, y, goal, delta, zones, fields, walls, out):
     """d₁ of the field at each point (:func:`field_sample`; in place)."""
-    near = np.empty(zones.shape[0] // 2 + walls.shape[0])
+    near = np.empty(scratch_size(zones, walls))
     for i in range(x.shape[0]):
         out[i] = field_sample(x[i], y[i], goal, delta, zones, fields, walls, near)[6]
 
@@ -115,7 +115,7 @@ def clearance_kernel(x, y, goal, delta, zones, fields, walls, out):
 def controls_kernel(x, y, phi, beta, goal, delta, zones, fields, walls, saddles, ctl, out):
     """The step's controls and field sample at N states: out (N, 23) = (θ, v, σ, β, φ_ρ, S, the 16 values
     of the sample, 0) per row (:func:`control_at`; the per-step equivalence tests read it)."""
-    near = np.empty(zones.shape[0] // 2 + walls.shape[0])
+    near = np.empty(scratch_size(zones, walls))
     for i in range(x.shape[0]):
         st = control_at(x[i], y[i], phi[i], math.cos(phi[i]), math.sin(phi[i]), beta[i], goal, delta, zones, fields,
                         walls, saddles, ctl, near)

@@ -135,9 +135,9 @@ def junction_sample(px: float, py: float, goal: complex, delta: float, zones, fi
     zone it did not measure: one beyond the reach below, see there). Only the *live* boundaries
     (d < d_min + δ) get a weight, and a factor s((d_j − d_k)/δ) of a live weight differs from 1 (its
     s′ from 0) only if d_j < d_min + 2δ: the others multiply by exactly 1 and add exactly 0, so they
-    are left out (the same floating-point result, far fewer operations). Each weight is formed twice,
-    for their sum W and then for its term (the same operations, so the same values), instead of
-    being kept: nothing here allocates, which keeps the compiled step free of numba's runtime.
+    are left out (the same floating-point result, far fewer operations). The live weights are kept
+    in ``near``'s second half (w_k, ∇w_k at 3·(n + k), n boundaries) between their sum W and their
+    terms: nothing here allocates, which keeps the compiled step free of numba's runtime.
     """
     z = complex(px, py)
     nb = len(zones) // 6 + len(walls) // 3
@@ -147,6 +147,8 @@ def junction_sample(px: float, py: float, goal: complex, delta: float, zones, fi
     for k in range(nb):
         if near[3 * k] < cut:
             wk, gx, gy = _junction_weight_of(k, nb, near, reach, delta)
+            w = 3 * (nb + k)
+            near[w], near[w + 1], near[w + 2] = wk, gx, gy
             W += wk
             gWx += gx
             gWy += gy
@@ -155,7 +157,8 @@ def junction_sample(px: float, py: float, goal: complex, delta: float, zones, fi
     for k in range(nb):
         if not near[3 * k] < cut:
             continue
-        wk, g0, g1 = _junction_weight_of(k, nb, near, reach, delta)
+        w = 3 * (nb + k)
+        wk, g0, g1 = near[w], near[w + 1], near[w + 2]
         if not wk > 0:
             continue
         wt, gwx, gwy = junction_weight(wk, g0, g1, W, gWx, gWy)
@@ -184,10 +187,16 @@ def _junction_weight_of(k: int, nb: int, near, reach: float, delta: float) -> tu
     return wk, gx, gy
 
 
+def scratch_size(zones, walls) -> int:
+    """Floats of the ``near`` table: 3 per boundary (zones, then walls) for the distances and normals
+    :func:`field_sample` writes, and 3 more per boundary for the weights :func:`junction_sample` keeps."""
+    return 2 * (len(zones) // 2 + len(walls))
+
+
 def scratch(zones, walls) -> list[float]:
-    """The ``near`` table :func:`field_sample` fills: 3 floats per boundary (zones and walls); the
-    compiled kernels make it as an array once per call."""
-    return [0.0] * (len(zones) // 2 + len(walls))
+    """The ``near`` table of :func:`field_sample` (Python's; the compiled kernels make it as an array
+    of :func:`scratch_size` floats once per call)."""
+    return [0.0] * scratch_size(zones, walls)
 
 
 def field_sample(px: float, py: float, goal: complex, delta: float, zones, fields, walls, near) -> tuple:
@@ -347,4 +356,4 @@ class ScalarField:
 #: The field's functions the compiled step calls (:mod:`ispace_viz.core.run.compiled` compiles them;
 #: :func:`boundary_field` gets its compiled form there).
 STEP_FUNCTIONS = (zone_distance, boundary_distance, boundary_field_exact, _ranked, _junction_weight_of,
-                  junction_sample, field_sample)
+                  junction_sample, scratch_size, field_sample)
