@@ -298,8 +298,11 @@ def test_freed_memory_goes_back_to_the_system_when_asked():
     the call a session's end makes."""
     from ispace_viz.app.support.memory import release_freed_memory
 
+    pinned = []
+
     def work():
         blocks = [bytearray(2000) for _ in range(40_000)]  # ~80 MB of small blocks in this thread's arena
+        pinned.append(bytearray(2000))  # above them: free() cannot hand them back by shrinking the heap's top
         del blocks
 
     t = threading.Thread(target=work)
